@@ -1,0 +1,223 @@
+//! Dahl friction (paper eq. 3), integrated exactly over displacement.
+//!
+//! The model is `dF/dx = sigma * (1 - F/fc * sgn(dx))^i`. Along a monotone displacement of length
+//! `d >= 0` in direction `s = ±1`, write `y = 1 - s*F/fc` (0 at saturation in the direction of
+//! motion, 2 at saturation against it). Then `dy/dd = -(sigma/fc) * y^i`, whose exact solution is
+//!
+//! * `i = 1`: `y(d) = y0 * exp(-sigma*d/fc)`;
+//! * `i != 1`: `y(d)^(1-i) = y0^(1-i) + (i-1)*sigma*d/fc` (for `i < 1` the state reaches `y = 0`,
+//!   Coulomb saturation, at finite distance and stays there).
+//!
+//! A reversal maps `y -> 2 - y` (same force, opposite direction). The state is therefore kept as
+//! `(s, y)` and the force is `F = s*fc*(1-y)`, which makes `|F| <= fc` hold by construction and
+//! costs no division in the update. Explicit time stepping would need steps far below 1 µs:
+//! at 0.1 m/s the friction rate `sigma*v` is about 1e6 N/s.
+
+use crate::error::{non_negative, positive, NiasaError, Result};
+
+/// Parameters of the Dahl model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dahl {
+    /// Initial contact (pre-rolling) stiffness `sigma` [N/m].
+    pub sigma: f64,
+    /// Coulomb friction level `fc` [N].
+    pub fc: f64,
+    /// Shape factor `i` [-] (1 is the classical Dahl model).
+    pub shape: f64,
+}
+
+impl Dahl {
+    /// Builds and validates a Dahl model. `sigma` may be zero (no friction model, used by NIASA
+    /// to fall back to its base PID); `fc` and `shape` must be positive.
+    pub fn new(sigma: f64, fc: f64, shape: f64) -> Result<Self> {
+        Ok(Self {
+            sigma: non_negative("sigma", sigma, "N/m")?,
+            fc: positive("fc", fc, "N")?,
+            shape: positive("shape", shape, "")?,
+        })
+    }
+
+    /// A state holding force `f0` [N]; its remembered direction is the sign of `f0`
+    /// (the state reads as if `f0` had been reached by moving that way).
+    pub fn state(&self, f0: f64) -> Result<DahlState> {
+        if !(f0.is_finite() && f0.abs() <= self.fc) {
+            return Err(NiasaError::InvalidParameter {
+                name: "f0",
+                value: f0,
+                unit: "N",
+                reason: "initial friction must satisfy |f0| <= fc",
+            });
+        }
+        Ok(DahlState::from_force(*self, f0))
+    }
+
+    /// Friction force [N] at each point of a position path [m], starting from force `f0` at
+    /// `path[0]`.
+    pub fn force_along_path(&self, path: &[f64], f0: f64) -> Result<Vec<f64>> {
+        let mut state = self.state(f0)?;
+        let mut out = Vec::with_capacity(path.len());
+        let mut prev = match path.first() {
+            Some(&p) => p,
+            None => return Ok(out),
+        };
+        for (k, &p) in path.iter().enumerate() {
+            if !p.is_finite() {
+                return Err(NiasaError::Inconsistent {
+                    name: "path",
+                    reason: format!("path[{k}] = {p} m is not finite"),
+                });
+            }
+            state.advance(p - prev);
+            prev = p;
+            out.push(state.force());
+        }
+        Ok(out)
+    }
+}
+
+/// Exact-update state of a Dahl model, with its precomputed constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DahlState {
+    /// Remembered direction of motion, ±1.
+    s: f64,
+    /// `1 - s*F/fc`, in `[0, 2]`.
+    y: f64,
+    /// `sigma / fc` [1/m].
+    rate: f64,
+    sigma: f64,
+    fc: f64,
+    shape: f64,
+    /// Whether `shape == 1` (the exponential closed form).
+    unit_shape: bool,
+}
+
+impl DahlState {
+    fn from_force(p: Dahl, f0: f64) -> Self {
+        let s = if f0 < 0.0 { -1.0 } else { 1.0 };
+        Self {
+            s,
+            y: 1.0 - s * f0 / p.fc,
+            rate: p.sigma / p.fc,
+            sigma: p.sigma,
+            fc: p.fc,
+            shape: p.shape,
+            unit_shape: p.shape == 1.0,
+        }
+    }
+
+    /// Moves the state along a displacement `dx` [m]. `dx == 0` keeps the remembered direction.
+    #[inline(always)]
+    pub fn advance(&mut self, dx: f64) {
+        if dx * self.s < 0.0 {
+            self.s = -self.s;
+            self.y = 2.0 - self.y;
+        }
+        let d = dx.abs();
+        if self.unit_shape {
+            self.y *= (-self.rate * d).exp();
+        } else {
+            self.y = shaped_relax(self.y, self.shape, self.rate * d);
+        }
+    }
+
+    /// Friction force [N].
+    #[inline(always)]
+    pub fn force(&self) -> f64 {
+        self.s * self.fc * (1.0 - self.y)
+    }
+
+    /// Local slope `dF/dx` [N/m] for continued motion in the remembered direction.
+    #[inline(always)]
+    pub fn slope(&self) -> f64 {
+        if self.unit_shape {
+            self.sigma * self.y
+        } else {
+            self.sigma * self.y.powf(self.shape)
+        }
+    }
+
+    /// Remembered direction of motion, ±1.
+    pub fn direction(&self) -> f64 {
+        self.s
+    }
+}
+
+/// Exact solution of `dy/du = -y^i` over `u >= 0` for `i != 1`.
+fn shaped_relax(y: f64, shape: f64, u: f64) -> f64 {
+    let e = 1.0 - shape;
+    let base = y.powf(e) - e * u;
+    if shape < 1.0 && base <= 0.0 {
+        0.0
+    } else {
+        base.powf(1.0 / e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reference: eq. 3 integrated by a fine classical RK4 in displacement.
+    fn rk4_force(p: Dahl, f0: f64, x0: f64, x1: f64, n: usize) -> f64 {
+        let s = (x1 - x0).signum();
+        let g = |f: f64| p.sigma * (1.0 - f / p.fc * s).max(0.0).powf(p.shape);
+        let h = (x1 - x0) / n as f64;
+        let mut f = f0;
+        for _ in 0..n {
+            let k1 = g(f);
+            let k2 = g(f + 0.5 * h * k1);
+            let k3 = g(f + 0.5 * h * k2);
+            let k4 = g(f + h * k3);
+            f += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        f
+    }
+
+    #[test]
+    fn exact_update_matches_rk4_for_several_shapes() {
+        for &shape in &[0.5, 1.0, 1.5, 2.0] {
+            let p = Dahl::new(8.66e6, 0.64, shape).unwrap();
+            for &(f0, dx) in &[(0.0, 50e-9), (0.3, -120e-9), (-0.6, 30e-9), (0.6, 1e-6)] {
+                let mut st = p.state(f0).unwrap();
+                st.advance(dx);
+                let reference = rk4_force(p, f0, 0.0, dx, 20_000);
+                assert!(
+                    (st.force() - reference).abs() < 1e-8,
+                    "shape {shape}, f0 {f0}, dx {dx}: {} vs {reference}",
+                    st.force()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn slope_is_sigma_at_zero_force_and_zero_at_saturation() {
+        let p = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
+        let st = p.state(0.0).unwrap();
+        assert_eq!(st.slope(), 8.66e6);
+        let mut st = p.state(0.0).unwrap();
+        st.advance(1e-3);
+        assert!(st.slope() < 1e-6 && (st.force() - 0.64).abs() < 1e-12);
+        // After reversal from saturation the slope doubles (y = 2).
+        st.advance(-1e-15);
+        assert!((st.slope() - 2.0 * 8.66e6).abs() < 1.0);
+    }
+
+    #[test]
+    fn zero_step_keeps_direction_and_force() {
+        let p = Dahl::new(1e6, 1.0, 1.0).unwrap();
+        let mut st = p.state(-0.5).unwrap();
+        let before = st;
+        st.advance(0.0);
+        assert_eq!(st, before);
+        assert_eq!(st.direction(), -1.0);
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        assert!(Dahl::new(-1.0, 1.0, 1.0).is_err());
+        assert!(Dahl::new(1.0, 0.0, 1.0).is_err());
+        assert!(Dahl::new(1.0, 1.0, f64::NAN).is_err());
+        assert!(Dahl::new(1.0, 1.0, 1.0).unwrap().state(1.5).is_err());
+    }
+}

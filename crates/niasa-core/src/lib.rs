@@ -1,0 +1,33 @@
+//! # niasa-core
+//!
+//! Simulation of a precision linear stage under digital servo control — moving mass, Dahl
+//! pre-rolling friction, amplifier, encoder quantisation and noise — at the drive's sample rate,
+//! with the PID of the paper's eq. 2 and the Nonlinear Integral Action Settling Algorithm
+//! (NIASA, eq. 4) of Bucci, Vipperman, Cole and Ludwick, "Evaluation of a servo settling
+//! algorithm". Pure Rust, SI units everywhere (m, s, N, A, N/m).
+//!
+//! Data flows one way: [`profile`] (reference) → [`controller`] → [`amplifier`] → [`plant`]
+//! (with [`friction`]) → [`encoder`] → controller, driven by [`sim`] and recorded in a
+//! [`trace`]; [`metrics`] read the trace.
+#![warn(missing_docs)]
+
+pub mod amplifier;
+pub mod controller;
+pub mod encoder;
+pub mod error;
+pub mod friction;
+pub mod linear;
+pub mod metrics;
+pub mod plant;
+pub mod profile;
+pub mod sim;
+pub mod stage;
+pub mod trace;
+
+pub use controller::{Controller, NiasaModel, Pid};
+pub use error::{NiasaError, Result};
+pub use friction::Dahl;
+pub use profile::{DecayingSine, PointToPoint, Reference};
+pub use sim::{simulate, Start};
+pub use stage::Stage;
+pub use trace::Trace;

@@ -1,0 +1,99 @@
+//! Mechanical integration of the stage over one control period.
+//!
+//! `m·ẍ = Kf·i + F_bias + F_noise - F_r - c·ẋ` under a zero-order hold of the current command,
+//! integrated with velocity Verlet (kick–drift–kick) on `substeps` equal substeps. Each drift
+//! moves the Dahl state exactly over its displacement (see [`crate::friction`]), so the stiff
+//! friction never meets an explicit time step. For a friction-free, undamped stage Verlet is exact
+//! for the piecewise-constant force, which makes the linear limit a sharp test. The viscous term
+//! uses the half-step velocity; its error is of order `c·h/m` (≈ 1e-4 for c = 10 N·s/m).
+
+use crate::friction::{Dahl, DahlState};
+use crate::stage::Stage;
+
+/// State of the mechanics.
+#[derive(Debug, Clone, Copy)]
+pub struct PlantState {
+    /// Position [m].
+    pub x: f64,
+    /// Velocity [m/s].
+    pub v: f64,
+    /// Coil current [A].
+    pub current: f64,
+    /// Friction state (a zero-stiffness state for a friction-free stage).
+    pub friction: DahlState,
+}
+
+/// A friction model that never produces force: the friction-free stage.
+pub(crate) const NO_FRICTION: Dahl = Dahl {
+    sigma: 0.0,
+    fc: 1.0,
+    shape: 1.0,
+};
+
+/// Per-period constants of the plant integration.
+#[derive(Debug, Clone, Copy)]
+pub struct Plant {
+    inv_m: f64,
+    kf_m: f64,
+    c_m: f64,
+    bias_m: f64,
+    h: f64,
+    half_h: f64,
+    lag: f64,
+    substeps: usize,
+}
+
+impl Plant {
+    /// Constants for `stage` (assumed validated).
+    pub fn new(stage: &Stage) -> Self {
+        let h = stage.period() / stage.substeps as f64;
+        let inv_m = 1.0 / stage.mass;
+        Self {
+            inv_m,
+            kf_m: stage.amplifier.force_constant * inv_m,
+            c_m: stage.viscous * inv_m,
+            bias_m: stage.bias_force * inv_m,
+            h,
+            half_h: 0.5 * h,
+            lag: stage.amplifier.lag_factor(h),
+            substeps: stage.substeps,
+        }
+    }
+
+    /// Sets the current for the coming period: an ideal amplifier jumps to the command.
+    #[inline(always)]
+    pub fn start_period(&self, st: &mut PlantState, current_command: f64) {
+        if self.lag == 0.0 {
+            st.current = current_command;
+        }
+    }
+
+    /// Advances `st` over one control period with current command `i_cmd` [A] and force
+    /// disturbance `f_noise` [N].
+    #[inline(always)]
+    pub fn advance(&self, st: &mut PlantState, i_cmd: f64, f_noise: f64) {
+        let a_ext = self.bias_m + f_noise * self.inv_m;
+        let (mut x, mut v, mut i) = (st.x, st.v, st.current);
+        let mut fr = st.friction;
+        let accel = |i: f64, fr: &DahlState, v: f64| {
+            a_ext + self.kf_m * i - fr.force() * self.inv_m - self.c_m * v
+        };
+        v += self.half_h * accel(i, &fr, v);
+        for j in 0..self.substeps {
+            let dx = self.h * v;
+            x += dx;
+            fr.advance(dx);
+            i = i_cmd + (i - i_cmd) * self.lag;
+            let kick = if j + 1 == self.substeps {
+                self.half_h
+            } else {
+                self.h
+            };
+            v += kick * accel(i, &fr, v);
+        }
+        st.x = x;
+        st.v = v;
+        st.current = i;
+        st.friction = fr;
+    }
+}

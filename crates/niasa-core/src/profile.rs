@@ -1,0 +1,331 @@
+//! Reference profiles: point-to-point moves, the decaying-sinusoid identification profile
+//! (paper Fig. 7), and arbitrary position arrays — all turned into sampled position, velocity and
+//! acceleration for the controller and its feedforward.
+
+use crate::error::{finite, non_negative, positive, NiasaError, Result};
+
+/// A piece of constant jerk [m/s³] lasting `duration` [s], entered with acceleration
+/// `accel` [m/s²] (acceleration may jump between pieces; position and velocity are continuous).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Piece {
+    duration: f64,
+    accel: f64,
+    jerk: f64,
+}
+
+/// A rest-to-rest move of `distance` [m] with limited acceleration, optional velocity and jerk
+/// limits; it holds the target afterwards.
+///
+/// Without a jerk limit the acceleration is a bang-bang profile: triangular velocity when the
+/// velocity limit does not bind, trapezoidal otherwise. With a jerk limit every acceleration
+/// step becomes a ramp of slope `jerk` (an S-curve); the peak acceleration and velocity are
+/// lowered where the distance is too short to reach them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointToPoint {
+    /// Signed move distance [m].
+    pub distance: f64,
+    /// Peak velocity actually reached [m/s] (≤ the velocity limit).
+    pub peak_velocity: f64,
+    /// Peak acceleration actually reached [m/s²] (≤ the acceleration limit).
+    pub peak_accel: f64,
+    pieces: Vec<Piece>,
+}
+
+impl PointToPoint {
+    /// Plans the move. `accel` [m/s²] > 0; `vmax` [m/s] and `jerk` [m/s³] > 0 when given.
+    pub fn new(distance: f64, accel: f64, vmax: Option<f64>, jerk: Option<f64>) -> Result<Self> {
+        finite("distance", distance, "m")?;
+        positive("accel", accel, "m/s^2")?;
+        let vmax = vmax.map(|v| positive("vmax", v, "m/s")).transpose()?;
+        let jerk = jerk.map(|j| positive("jerk", j, "m/s^3")).transpose()?;
+        let d = distance.abs();
+        let sign = if distance < 0.0 { -1.0 } else { 1.0 };
+        if d == 0.0 {
+            return Ok(Self {
+                distance,
+                peak_velocity: 0.0,
+                peak_accel: 0.0,
+                pieces: Vec::new(),
+            });
+        }
+        // Time to ramp to acceleration a (0 without a jerk limit), and the plateau velocity v.
+        let ramp = |a: f64| jerk.map_or(0.0, |j| a / j);
+        // Distance covered accelerating to v and back to 0 with peak acceleration a:
+        // v * (v/a + a/j) for the S-curve (the a/j term vanishes without jerk limit).
+        let mut a = accel;
+        let mut v = vmax.unwrap_or(f64::INFINITY);
+        if let Some(j) = jerk {
+            // The acceleration plateau vanishes when v < a²/j.
+            if v < a * a / j {
+                a = (v * j).sqrt();
+            }
+        }
+        if !v.is_finite() || v * (v / a + ramp(a)) > d {
+            // Velocity limit not reached: solve v²/a + v·a/j = d, then re-check a for the jerk.
+            a = accel;
+            let t = ramp(a);
+            v = 0.5 * a * (-t + (t * t + 4.0 * d / a).sqrt());
+            if let Some(j) = jerk {
+                if v < a * a / j {
+                    // Triangular acceleration: d = 2 v^(3/2) / sqrt(j).
+                    v = (0.5 * d * j.sqrt()).powf(2.0 / 3.0);
+                    a = (v * j).sqrt();
+                }
+            }
+        }
+        let tj = ramp(a);
+        let ta = v / a - tj; // acceleration plateau
+        let cruise = d / v - (v / a + tj);
+        let mut pieces = Vec::new();
+        let mut push = |duration: f64, accel: f64, jerk: f64| {
+            if duration > 0.0 {
+                pieces.push(Piece {
+                    duration,
+                    accel: sign * accel,
+                    jerk: sign * jerk,
+                });
+            }
+        };
+        let j = jerk.unwrap_or(0.0);
+        push(tj, 0.0, j);
+        push(ta.max(0.0), a, 0.0);
+        push(tj, a, -j);
+        push(cruise.max(0.0), 0.0, 0.0);
+        push(tj, 0.0, -j);
+        push(ta.max(0.0), -a, 0.0);
+        push(tj, -a, j);
+        Ok(Self {
+            distance,
+            peak_velocity: v,
+            peak_accel: a,
+            pieces,
+        })
+    }
+
+    /// Duration of the move [s].
+    pub fn duration(&self) -> f64 {
+        self.pieces.iter().map(|p| p.duration).sum()
+    }
+
+    /// Position [m], velocity [m/s] and acceleration [m/s²] at time `t` [s] (relative to the
+    /// start, at position 0). Before the start and after the end the stage is at rest.
+    pub fn sample(&self, t: f64) -> (f64, f64, f64) {
+        let (mut p, mut v) = (0.0, 0.0);
+        let mut t0 = 0.0;
+        if t <= 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        for piece in &self.pieces {
+            let dt = (t - t0).min(piece.duration);
+            let (a0, j) = (piece.accel, piece.jerk);
+            if t - t0 <= piece.duration {
+                return (
+                    p + v * dt + a0 * dt * dt / 2.0 + j * dt * dt * dt / 6.0,
+                    v + a0 * dt + j * dt * dt / 2.0,
+                    a0 + j * dt,
+                );
+            }
+            p += v * dt + a0 * dt * dt / 2.0 + j * dt * dt * dt / 6.0;
+            v += a0 * dt + j * dt * dt / 2.0;
+            t0 += piece.duration;
+        }
+        // Hold the target exactly (no accumulated rounding in the held position).
+        (self.distance, 0.0, 0.0)
+    }
+}
+
+/// The identification profile of Fig. 7: `x(t) = A·exp(-λt)·sin(2πft)` for `t` in
+/// `[0, duration]`, then hold at the final value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecayingSine {
+    /// Start amplitude A [m].
+    pub amplitude: f64,
+    /// Base frequency f [Hz].
+    pub frequency: f64,
+    /// Decay rate λ [1/s].
+    pub decay: f64,
+    /// Length of the profile [s].
+    pub duration: f64,
+}
+
+impl DecayingSine {
+    /// Validates the parameters.
+    pub fn new(amplitude: f64, frequency: f64, decay: f64, duration: f64) -> Result<Self> {
+        Ok(Self {
+            amplitude: finite("amplitude", amplitude, "m")?,
+            frequency: positive("frequency", frequency, "Hz")?,
+            decay: non_negative("decay", decay, "1/s")?,
+            duration: positive("duration", duration, "s")?,
+        })
+    }
+
+    /// Position [m], velocity [m/s] and acceleration [m/s²] at time `t` [s].
+    pub fn sample(&self, t: f64) -> (f64, f64, f64) {
+        let t = t.clamp(0.0, self.duration);
+        let w = 2.0 * std::f64::consts::PI * self.frequency;
+        let (s, c) = (w * t).sin_cos();
+        let g = self.amplitude * (-self.decay * t).exp();
+        let l = self.decay;
+        let x = g * s;
+        if t >= self.duration {
+            return (x, 0.0, 0.0);
+        }
+        (x, g * (w * c - l * s), g * ((l * l - w * w) * s - 2.0 * l * w * c))
+    }
+}
+
+/// A reference sampled at the control rate: position [m], velocity [m/s], acceleration [m/s²].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Reference {
+    /// Position [m].
+    pub position: Vec<f64>,
+    /// Velocity [m/s] (for velocity feedforward).
+    pub velocity: Vec<f64>,
+    /// Acceleration [m/s²] (for acceleration feedforward).
+    pub acceleration: Vec<f64>,
+    /// Time at which the commanded motion ends [s].
+    pub move_end: f64,
+}
+
+impl Reference {
+    /// Samples `f(t)` at `t = k/sample_rate`, k = 0..n, offset by `start` [m].
+    pub fn sample(
+        f: impl Fn(f64) -> (f64, f64, f64),
+        start: f64,
+        n: usize,
+        sample_rate: f64,
+        move_end: f64,
+    ) -> Self {
+        let mut r = Reference {
+            position: Vec::with_capacity(n),
+            velocity: Vec::with_capacity(n),
+            acceleration: Vec::with_capacity(n),
+            move_end,
+        };
+        for k in 0..n {
+            let (p, v, a) = f(k as f64 / sample_rate);
+            r.position.push(start + p);
+            r.velocity.push(v);
+            r.acceleration.push(a);
+        }
+        r
+    }
+
+    /// An arbitrary position array sampled at `sample_rate` [Hz], held at its last value up to
+    /// `n` samples. Velocity and acceleration (for feedforward) are central differences; the move
+    /// ends at the last sample where the position changes.
+    pub fn from_positions(positions: &[f64], n: usize, sample_rate: f64) -> Result<Self> {
+        if positions.is_empty() {
+            return Err(NiasaError::Inconsistent {
+                name: "reference",
+                reason: "the reference array is empty".into(),
+            });
+        }
+        if let Some(k) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(NiasaError::Inconsistent {
+                name: "reference",
+                reason: format!("reference[{k}] = {} m is not finite", positions[k]),
+            });
+        }
+        let last = *positions.last().unwrap_or(&0.0);
+        let at = |k: isize| -> f64 {
+            if k < 0 {
+                positions[0]
+            } else {
+                *positions.get(k as usize).unwrap_or(&last)
+            }
+        };
+        let h = 1.0 / sample_rate;
+        let mut r = Reference {
+            position: Vec::with_capacity(n),
+            velocity: Vec::with_capacity(n),
+            acceleration: Vec::with_capacity(n),
+            move_end: 0.0,
+        };
+        let mut last_change = 0usize;
+        for k in 0..n as isize {
+            let (p0, p1, p2) = (at(k - 1), at(k), at(k + 1));
+            if p1 != p0 {
+                last_change = k as usize;
+            }
+            r.position.push(p1);
+            r.velocity.push((p2 - p0) / (2.0 * h));
+            r.acceleration.push((p2 - 2.0 * p1 + p0) / (h * h));
+        }
+        r.move_end = last_change as f64 * h;
+        Ok(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangular_move_matches_the_paper_numbers() {
+        // 5 mm at 1 m/s²: 141 ms, peak 70.7 mm/s (paper: "143 ms", "about 70 mm/s").
+        let m = PointToPoint::new(5e-3, 1.0, None, None).unwrap();
+        assert!((m.duration() - 2.0 * (5e-3f64).sqrt()).abs() < 1e-12);
+        assert!((m.peak_velocity - (5e-3f64).sqrt()).abs() < 1e-12);
+        let (p, v, a) = m.sample(m.duration() + 1.0);
+        assert_eq!((p, v, a), (5e-3, 0.0, 0.0));
+        let (p, v, _) = m.sample(m.duration() * 0.5);
+        assert!((p - 2.5e-3).abs() < 1e-12 && (v - m.peak_velocity).abs() < 1e-12);
+    }
+
+    #[test]
+    fn limited_moves_reach_the_target_at_rest() {
+        for &(d, a, vm, j) in &[
+            (5e-3, 10.0, Some(0.1), None),
+            (5e-3, 10.0, None, Some(1000.0)),
+            (-5e-3, 10.0, Some(0.1), Some(1000.0)),
+            (50e-9, 1e-3, None, Some(1.0)),
+            (5e-3, 10.0, Some(0.05), Some(1e6)),
+        ] {
+            let m = PointToPoint::new(d, a, vm, j).unwrap();
+            let te = m.duration();
+            // Integrate the sampled velocity and check the end state.
+            let n = 200_000;
+            let h = te / n as f64;
+            let mut x = 0.0;
+            let mut vpeak: f64 = 0.0;
+            let mut apeak: f64 = 0.0;
+            for k in 0..n {
+                let (_, v, acc) = m.sample((k as f64 + 0.5) * h);
+                x += v * h;
+                vpeak = vpeak.max(v.abs());
+                apeak = apeak.max(acc.abs());
+            }
+            let (p_end, v_end, _) = m.sample(te * (1.0 - 1e-12));
+            assert!((x - d).abs() < 1e-6 * d.abs(), "{d} {a} {vm:?} {j:?}: {x}");
+            assert!((p_end - d).abs() < 1e-9 * d.abs().max(1e-9));
+            assert!(v_end.abs() < 1e-6 * m.peak_velocity.max(1e-12));
+            assert!(vpeak <= vm.unwrap_or(f64::INFINITY) * (1.0 + 1e-9));
+            assert!(apeak <= a * (1.0 + 1e-9));
+        }
+    }
+
+    #[test]
+    fn decaying_sine_derivatives_are_consistent() {
+        let s = DecayingSine::new(1e-6, 8.0, 3.0, 1.0).unwrap();
+        let h = 1e-6;
+        for &t in &[0.1, 0.37, 0.8] {
+            let (x0, v0, a0) = s.sample(t);
+            let (x1, v1, _) = s.sample(t + h);
+            let (xm, vm, _) = s.sample(t - h);
+            assert!(((x1 - xm) / (2.0 * h) - v0).abs() < 1e-9 * 1e-6 * 100.0);
+            assert!(((v1 - vm) / (2.0 * h) - a0).abs() < 1e-6 * a0.abs().max(1e-6));
+            assert!(x0.abs() <= 1e-6);
+        }
+    }
+
+    #[test]
+    fn array_reference_holds_and_differentiates() {
+        let r = Reference::from_positions(&[0.0, 1.0, 2.0, 3.0], 6, 1.0).unwrap();
+        assert_eq!(r.position, vec![0.0, 1.0, 2.0, 3.0, 3.0, 3.0]);
+        assert_eq!(r.velocity[1], 1.0);
+        assert_eq!(r.move_end, 3.0);
+        assert!(Reference::from_positions(&[], 3, 1.0).is_err());
+        assert!(Reference::from_positions(&[f64::NAN], 3, 1.0).is_err());
+    }
+}

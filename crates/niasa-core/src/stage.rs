@@ -1,0 +1,158 @@
+//! The stage: moving mass, friction, amplifier, encoder, noise and the sampling of its drive,
+//! plus the embedded default stage after the paper's Aerotech ALS-130H.
+
+use crate::amplifier::Amplifier;
+use crate::encoder::Encoder;
+use crate::error::{non_negative, positive, NiasaError, Result};
+use crate::friction::Dahl;
+
+/// Everything that describes a simulated stage and its drive (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stage {
+    /// Moving mass [kg].
+    pub mass: f64,
+    /// Bearing friction; `None` is a friction-free (linear) stage.
+    pub friction: Option<Dahl>,
+    /// Servo sample rate [Hz].
+    pub sample_rate: f64,
+    /// Encoder (quantisation).
+    pub encoder: Encoder,
+    /// Amplifier (force constant, peak current, current loop).
+    pub amplifier: Amplifier,
+    /// Plant integration substeps per control period [-].
+    pub substeps: usize,
+    /// Computational delay between measurement and applied output [control samples].
+    pub delay_samples: usize,
+    /// White sensor noise added before quantisation [m rms].
+    pub sensor_noise: f64,
+    /// White force disturbance, constant over each control period [N rms].
+    pub force_noise: f64,
+    /// Constant force acting on the stage, e.g. amplifier offset [N].
+    pub bias_force: f64,
+    /// Viscous damping coefficient [N·s/m].
+    pub viscous: f64,
+    /// Length of travel [m]; a position beyond ten travels counts as divergence.
+    pub travel: f64,
+}
+
+/// Default number of plant substeps per control period: the smallest count whose settling
+/// times agree within 1 % with four times as many on a 5 mm step of the default stage
+/// (see the substep-convergence test in `tests/test_convergence.py`).
+pub const DEFAULT_SUBSTEPS: usize = 4;
+
+/// ALS-130H force constant [N/A].
+///
+/// The paper's Fig. 5 shows the loop transmission turning from the rolling regime (drive of
+/// 1.25 % of the 10 A peak output and above) to the pre-rolling regime (0.625 % and below): the
+/// Coulomb level fc = 0.64 N therefore lies between 0.625 % and 1.25 % of the peak output force,
+/// i.e. 5.12 N/A < Kf < 10.24 N/A. We take the geometric mean of the two drive ratios,
+/// Kf = 0.64 N / (10 A · sqrt(0.00625 · 0.0125)) = 7.24 N/A, which places the transition in the
+/// middle of the interval the paper reports (on a log scale, as the drives are spaced).
+pub const ALS130H_FORCE_CONSTANT: f64 = 7.24;
+
+/// ALS-130H sensor noise [m rms]: calibrated once, together with [`ALS130H_FORCE_NOISE`], so
+/// that the in-position noise under the factory PID is about 0.5 nm rms (paper, Table 3).
+/// The split between sensor and force noise is a modelling choice: the encoder's interpolation
+/// noise is taken as 0.3 nm rms, and the remainder comes from real motion driven by amplifier
+/// current noise, which is what makes the stage dither into pre-rolling friction.
+pub const ALS130H_SENSOR_NOISE: f64 = 0.3e-9;
+
+/// ALS-130H force noise [N rms per control sample]; see [`ALS130H_SENSOR_NOISE`].
+pub const ALS130H_FORCE_NOISE: f64 = 4.0e-3;
+
+impl Stage {
+    /// The embedded default stage after the paper's Aerotech ALS-130H (section 6.1):
+    /// 1.8 kg moving mass, 8 kHz servo rate, 4 µm / 65536 ≈ 61 pm encoder resolution, 10 A peak
+    /// amplifier, 100 mm travel, Dahl friction sigma = 8.66 N/µm and fc = 0.64 N (Table 2,
+    /// identification-profile mean), one sample of computational delay, no bias and no viscous
+    /// term (the paper models only inertia and friction, section 6.3).
+    pub fn als130h() -> Self {
+        Self {
+            mass: 1.8,
+            friction: Some(Dahl {
+                sigma: 8.66e6,
+                fc: 0.64,
+                shape: 1.0,
+            }),
+            sample_rate: 8000.0,
+            encoder: Encoder {
+                resolution: 4e-6 / 65536.0,
+            },
+            amplifier: Amplifier {
+                force_constant: ALS130H_FORCE_CONSTANT,
+                current_limit: 10.0,
+                current_bandwidth: None,
+            },
+            substeps: DEFAULT_SUBSTEPS,
+            delay_samples: 1,
+            sensor_noise: ALS130H_SENSOR_NOISE,
+            force_noise: ALS130H_FORCE_NOISE,
+            bias_force: 0.0,
+            viscous: 0.0,
+            travel: 0.1,
+        }
+    }
+
+    /// Validates every parameter; the error names the parameter and its unit.
+    pub fn validate(&self) -> Result<()> {
+        positive("mass", self.mass, "kg")?;
+        if let Some(f) = &self.friction {
+            Dahl::new(f.sigma, f.fc, f.shape)?;
+        }
+        positive("sample_rate", self.sample_rate, "Hz")?;
+        self.encoder.validate()?;
+        self.amplifier.validate()?;
+        if self.substeps == 0 || self.substeps > 4096 {
+            return Err(NiasaError::InvalidParameter {
+                name: "substeps",
+                value: self.substeps as f64,
+                unit: "",
+                reason: "must be an integer in 1..=4096",
+            });
+        }
+        if self.delay_samples > 1000 {
+            return Err(NiasaError::InvalidParameter {
+                name: "delay_samples",
+                value: self.delay_samples as f64,
+                unit: "samples",
+                reason: "must be an integer in 0..=1000",
+            });
+        }
+        non_negative("sensor_noise", self.sensor_noise, "m")?;
+        non_negative("force_noise", self.force_noise, "N")?;
+        crate::error::finite("bias_force", self.bias_force, "N")?;
+        non_negative("viscous", self.viscous, "N*s/m")?;
+        positive("travel", self.travel, "m")?;
+        Ok(())
+    }
+
+    /// Control period [s].
+    pub fn period(&self) -> f64 {
+        1.0 / self.sample_rate
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_stage_is_valid_and_matches_the_paper() {
+        let s = Stage::als130h();
+        s.validate().unwrap();
+        assert!((s.encoder.resolution - 61.035e-12).abs() < 1e-15);
+        // Coulomb friction between 0.625 % and 1.25 % of peak output (Fig. 5).
+        let ratio = 0.64 / s.amplifier.force_limit();
+        assert!(ratio > 0.00625 && ratio < 0.0125);
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let mut s = Stage::als130h();
+        s.mass = 0.0;
+        assert!(s.validate().unwrap_err().to_string().contains("mass"));
+        let mut s = Stage::als130h();
+        s.substeps = 0;
+        assert!(s.validate().unwrap_err().to_string().contains("substeps"));
+    }
+}

@@ -1,0 +1,441 @@
+//! Python bindings of niasa-core: conversion, error mapping, releasing the interpreter.
+//!
+//! Inputs are extracted from the Python layer's frozen dataclasses by attribute, converted into
+//! core structs, the core runs with the interpreter detached, and outputs are moved into numpy
+//! arrays without copying. Core errors map to the exception classes of `niasa.errors`; a panic
+//! in the core is caught and raised as `niasa.errors.InternalError`, never as an abort.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use niasa_core::amplifier::Amplifier;
+use niasa_core::encoder::Encoder;
+use niasa_core::{metrics, Controller, Dahl, DecayingSine, NiasaError, PointToPoint, Reference};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The Python exception for a core error.
+fn to_pyerr(e: NiasaError) -> PyErr {
+    Python::attach(|py| {
+        let errors = match py.import("niasa.errors") {
+            Ok(m) => m,
+            Err(err) => return err,
+        };
+        let (class, args): (&str, Vec<Py<PyAny>>) = match &e {
+            NiasaError::InvalidParameter { name, .. } | NiasaError::Inconsistent { name, .. } => (
+                "ParameterError",
+                vec![
+                    e.to_string().into_pyobject(py).unwrap().into_any().unbind(),
+                    name.into_pyobject(py).unwrap().into_any().unbind(),
+                ],
+            ),
+            NiasaError::Diverged { time, sample, .. } => (
+                "DivergenceError",
+                vec![
+                    e.to_string().into_pyobject(py).unwrap().into_any().unbind(),
+                    time.into_pyobject(py).unwrap().into_any().unbind(),
+                    sample.into_pyobject(py).unwrap().into_any().unbind(),
+                ],
+            ),
+        };
+        match errors
+            .getattr(class)
+            .and_then(|c| c.call1(pyo3::types::PyTuple::new(py, args)?))
+        {
+            Ok(obj) => PyErr::from_value(obj),
+            Err(err) => err,
+        }
+    })
+}
+
+/// Runs core code, turning errors into Python exceptions and a panic into `InternalError`.
+fn guarded<T>(f: impl FnOnce() -> Result<T, NiasaError>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(to_pyerr(e)),
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Python::attach(|py| {
+                let class = py.import("niasa.errors")?.getattr("InternalError")?;
+                Err(PyErr::from_value(
+                    class.call1((format!("internal error in niasa-core: {msg}"),))?,
+                ))
+            })
+        }
+    }
+}
+
+#[derive(FromPyObject)]
+struct PyDahl {
+    sigma: f64,
+    fc: f64,
+    shape: f64,
+}
+
+impl From<&PyDahl> for Dahl {
+    fn from(d: &PyDahl) -> Self {
+        Dahl {
+            sigma: d.sigma,
+            fc: d.fc,
+            shape: d.shape,
+        }
+    }
+}
+
+#[derive(FromPyObject)]
+struct PyStage {
+    mass: f64,
+    friction: Option<PyDahl>,
+    sample_rate: f64,
+    encoder_resolution: f64,
+    force_constant: f64,
+    current_limit: f64,
+    current_bandwidth: Option<f64>,
+    substeps: usize,
+    delay_samples: usize,
+    sensor_noise: f64,
+    force_noise: f64,
+    bias_force: f64,
+    viscous: f64,
+    travel: f64,
+}
+
+impl From<&PyStage> for niasa_core::Stage {
+    fn from(s: &PyStage) -> Self {
+        niasa_core::Stage {
+            mass: s.mass,
+            friction: s.friction.as_ref().map(Dahl::from),
+            sample_rate: s.sample_rate,
+            encoder: Encoder {
+                resolution: s.encoder_resolution,
+            },
+            amplifier: Amplifier {
+                force_constant: s.force_constant,
+                current_limit: s.current_limit,
+                current_bandwidth: s.current_bandwidth,
+            },
+            substeps: s.substeps,
+            delay_samples: s.delay_samples,
+            sensor_noise: s.sensor_noise,
+            force_noise: s.force_noise,
+            bias_force: s.bias_force,
+            viscous: s.viscous,
+            travel: s.travel,
+        }
+    }
+}
+
+#[derive(FromPyObject)]
+struct PyPid {
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    derivative_cutoff: Option<f64>,
+    kvff: f64,
+    kaff: f64,
+}
+
+impl From<&PyPid> for niasa_core::Pid {
+    fn from(p: &PyPid) -> Self {
+        niasa_core::Pid {
+            kp: p.kp,
+            ki: p.ki,
+            kd: p.kd,
+            derivative_cutoff: p.derivative_cutoff,
+            kvff: p.kvff,
+            kaff: p.kaff,
+        }
+    }
+}
+
+#[derive(FromPyObject)]
+struct PyNiasa {
+    pid: PyPid,
+    tau_d: f64,
+    sigma_hat: f64,
+    fc_hat: f64,
+    shape: f64,
+}
+
+/// A controller: NIASA objects carry a `pid` attribute, plain PIDs do not.
+#[derive(FromPyObject)]
+enum PyController {
+    Niasa(PyNiasa),
+    Pid(PyPid),
+}
+
+impl From<&PyController> for Controller {
+    fn from(c: &PyController) -> Self {
+        match c {
+            PyController::Pid(p) => Controller::pid(p.into()),
+            PyController::Niasa(n) => Controller {
+                pid: (&n.pid).into(),
+                niasa: Some(niasa_core::NiasaModel {
+                    tau_d: n.tau_d,
+                    model: Dahl {
+                        sigma: n.sigma_hat,
+                        fc: n.fc_hat,
+                        shape: n.shape,
+                    },
+                }),
+            },
+        }
+    }
+}
+
+#[derive(FromPyObject)]
+struct PyStart {
+    position: Option<f64>,
+    velocity: f64,
+    friction: f64,
+    friction_model: f64,
+    integrator: f64,
+}
+
+/// The embedded default stage (ALS-130H) as a dict of the Python `Stage` fields.
+#[pyfunction]
+fn als130h(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let s = niasa_core::Stage::als130h();
+    let d = PyDict::new(py);
+    d.set_item("mass", s.mass)?;
+    let f = s.friction.expect("the default stage has friction");
+    d.set_item("friction", (f.sigma, f.fc, f.shape))?;
+    d.set_item("sample_rate", s.sample_rate)?;
+    d.set_item("encoder_resolution", s.encoder.resolution)?;
+    d.set_item("force_constant", s.amplifier.force_constant)?;
+    d.set_item("current_limit", s.amplifier.current_limit)?;
+    d.set_item("current_bandwidth", s.amplifier.current_bandwidth)?;
+    d.set_item("substeps", s.substeps)?;
+    d.set_item("delay_samples", s.delay_samples)?;
+    d.set_item("sensor_noise", s.sensor_noise)?;
+    d.set_item("force_noise", s.force_noise)?;
+    d.set_item("bias_force", s.bias_force)?;
+    d.set_item("viscous", s.viscous)?;
+    d.set_item("travel", s.travel)?;
+    Ok(d)
+}
+
+/// Validates a Dahl model; raises ParameterError.
+#[pyfunction]
+fn validate_dahl(sigma: f64, fc: f64, shape: f64) -> PyResult<()> {
+    guarded(|| Dahl::new(sigma, fc, shape).map(|_| ()))
+}
+
+/// Validates a stage; raises ParameterError.
+#[pyfunction]
+fn validate_stage(stage: PyStage) -> PyResult<()> {
+    guarded(|| niasa_core::Stage::from(&stage).validate())
+}
+
+/// Validates a controller; raises ParameterError.
+#[pyfunction]
+fn validate_controller(controller: PyController) -> PyResult<()> {
+    guarded(|| Controller::from(&controller).validate())
+}
+
+/// Dahl friction force [N] along a position path [m], from force f0 [N] at path[0].
+#[pyfunction]
+fn dahl_force<'py>(
+    py: Python<'py>,
+    sigma: f64,
+    fc: f64,
+    shape: f64,
+    path: PyReadonlyArray1<'py, f64>,
+    f0: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let path = path.as_slice()?;
+    let out = py.detach(|| guarded(|| Dahl::new(sigma, fc, shape)?.force_along_path(path, f0)))?;
+    Ok(out.into_pyarray(py))
+}
+
+fn sampled<'py>(
+    py: Python<'py>,
+    t: &[f64],
+    f: impl Fn(f64) -> (f64, f64, f64),
+) -> (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+) {
+    let (mut p, mut v, mut a) = (
+        Vec::with_capacity(t.len()),
+        Vec::with_capacity(t.len()),
+        Vec::with_capacity(t.len()),
+    );
+    for &ti in t {
+        let (pi, vi, ai) = f(ti);
+        p.push(pi);
+        v.push(vi);
+        a.push(ai);
+    }
+    (p.into_pyarray(py), v.into_pyarray(py), a.into_pyarray(py))
+}
+
+type Sampled<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+/// Plans a point-to-point move: returns (duration [s], peak velocity [m/s], peak accel [m/s²]).
+#[pyfunction]
+#[pyo3(signature = (distance, accel, vmax=None, jerk=None))]
+fn point_to_point_plan(
+    distance: f64,
+    accel: f64,
+    vmax: Option<f64>,
+    jerk: Option<f64>,
+) -> PyResult<(f64, f64, f64)> {
+    let m = guarded(|| PointToPoint::new(distance, accel, vmax, jerk))?;
+    Ok((m.duration(), m.peak_velocity, m.peak_accel))
+}
+
+/// Samples a point-to-point move at times t [s]: (position, velocity, acceleration).
+#[pyfunction]
+#[pyo3(signature = (distance, accel, vmax, jerk, t))]
+fn point_to_point_sample<'py>(
+    py: Python<'py>,
+    distance: f64,
+    accel: f64,
+    vmax: Option<f64>,
+    jerk: Option<f64>,
+    t: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Sampled<'py>> {
+    let m = guarded(|| PointToPoint::new(distance, accel, vmax, jerk))?;
+    Ok(sampled(py, t.as_slice()?, |x| m.sample(x)))
+}
+
+/// Samples the decaying-sinusoid profile at times t [s]: (position, velocity, acceleration).
+#[pyfunction]
+fn decaying_sine_sample<'py>(
+    py: Python<'py>,
+    amplitude: f64,
+    frequency: f64,
+    decay: f64,
+    duration: f64,
+    t: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Sampled<'py>> {
+    let s = guarded(|| DecayingSine::new(amplitude, frequency, decay, duration))?;
+    Ok(sampled(py, t.as_slice()?, |x| s.sample(x)))
+}
+
+/// Velocity and acceleration (central differences) and move end [s] of a position array [m]
+/// sampled at `sample_rate` [Hz], held to `n` samples.
+#[pyfunction]
+fn reference_from_positions<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray1<'py, f64>,
+    n: usize,
+    sample_rate: f64,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    f64,
+)> {
+    let positions = positions.as_slice()?;
+    let r = guarded(|| Reference::from_positions(positions, n, sample_rate))?;
+    Ok((
+        r.position.into_pyarray(py),
+        r.velocity.into_pyarray(py),
+        r.acceleration.into_pyarray(py),
+        r.move_end,
+    ))
+}
+
+/// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` [s].
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    controller: PyController,
+    position: PyReadonlyArray1<'py, f64>,
+    velocity: PyReadonlyArray1<'py, f64>,
+    acceleration: PyReadonlyArray1<'py, f64>,
+    move_end: f64,
+    seed: u64,
+    start: PyStart,
+) -> PyResult<Bound<'py, PyDict>> {
+    let stage = niasa_core::Stage::from(&stage);
+    let controller = Controller::from(&controller);
+    let reference = Reference {
+        position: position.as_slice()?.to_vec(),
+        velocity: velocity.as_slice()?.to_vec(),
+        acceleration: acceleration.as_slice()?.to_vec(),
+        move_end,
+    };
+    let start = niasa_core::Start {
+        position: start.position,
+        velocity: start.velocity,
+        friction: start.friction,
+        friction_model: start.friction_model,
+        integrator: start.integrator,
+    };
+    let trace = py.detach(|| {
+        guarded(|| niasa_core::simulate(&stage, &controller, &reference, seed, &start))
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("t", trace.t.into_pyarray(py))?;
+    d.set_item("reference", trace.reference.into_pyarray(py))?;
+    d.set_item("position", trace.position.into_pyarray(py))?;
+    d.set_item("velocity", trace.velocity.into_pyarray(py))?;
+    d.set_item("measured", trace.measured.into_pyarray(py))?;
+    d.set_item("error", trace.error.into_pyarray(py))?;
+    d.set_item("current", trace.current.into_pyarray(py))?;
+    d.set_item("control", trace.control.into_pyarray(py))?;
+    d.set_item("friction", trace.friction.into_pyarray(py))?;
+    d.set_item("friction_model", trace.friction_model.into_pyarray(py))?;
+    d.set_item("integrator", trace.integrator.into_pyarray(py))?;
+    d.set_item("move_end", trace.move_end)?;
+    Ok(d)
+}
+
+/// Settling time [s] after `move_end` [s] for each tolerance [m]; NaN where not settled.
+#[pyfunction]
+fn settling_times<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    error: PyReadonlyArray1<'py, f64>,
+    move_end: f64,
+    tolerances: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (t, e, tols) = (t.as_slice()?, error.as_slice()?, tolerances.as_slice()?);
+    let out = guarded(|| {
+        if t.len() != e.len() {
+            return Err(NiasaError::Inconsistent {
+                name: "error",
+                reason: format!("t has {} samples but error has {}", t.len(), e.len()),
+            });
+        }
+        tols.iter()
+            .map(|&tol| {
+                niasa_core::error::positive("tol", tol, "m")?;
+                Ok(metrics::settling_time(t, e, move_end, tol).unwrap_or(f64::NAN))
+            })
+            .collect::<Result<Vec<f64>, NiasaError>>()
+    })?;
+    Ok(out.into_pyarray(py))
+}
+
+/// The compiled core of niasa.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(als130h, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_dahl, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_stage, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(dahl_force, m)?)?;
+    m.add_function(wrap_pyfunction!(point_to_point_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(point_to_point_sample, m)?)?;
+    m.add_function(wrap_pyfunction!(decaying_sine_sample, m)?)?;
+    m.add_function(wrap_pyfunction!(reference_from_positions, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(settling_times, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

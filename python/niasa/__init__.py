@@ -1,0 +1,42 @@
+"""niasa — ultra-precision point-to-point motion.
+
+Simulates a precision linear stage under digital servo control (moving mass, Dahl pre-rolling
+friction, amplifier, encoder quantisation, noise) at the drive's sample rate, with the PID of
+eq. 2 and the Nonlinear Integral Action Settling Algorithm (NIASA, eq. 4) of Bucci, Vipperman,
+Cole and Ludwick. SI units everywhere; see :mod:`niasa.units` for nm, µm, N/µm.
+
+>>> import niasa
+>>> stage = niasa.Stage.als130h()
+>>> pid = niasa.tunings.factory(stage)
+>>> ctrl = niasa.Niasa(pid, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6)
+>>> trace = niasa.simulate(stage, ctrl, niasa.profiles.point_to_point(5e-3, 1.0), 0.6)
+"""
+
+from __future__ import annotations
+
+from niasa import profiles, tunings, units
+from niasa._core import __version__
+from niasa.controllers import Niasa, Pid
+from niasa.errors import DivergenceError, InternalError, NiasaError, ParameterError
+from niasa.friction import Dahl
+from niasa.simulation import Start, simulate
+from niasa.stage import Stage
+from niasa.trace import Trace
+
+__all__ = [
+    "Dahl",
+    "DivergenceError",
+    "InternalError",
+    "Niasa",
+    "NiasaError",
+    "ParameterError",
+    "Pid",
+    "Stage",
+    "Start",
+    "Trace",
+    "__version__",
+    "profiles",
+    "simulate",
+    "tunings",
+    "units",
+]

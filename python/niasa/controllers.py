@@ -1,0 +1,129 @@
+"""Controllers: the discrete PID of eq. 2 and PID + NIASA (eq. 4).
+
+Both work in force units (the controller output is a force command [N]; the amplifier divides
+by the force constant), so the gains are those of the paper's equations. The discrete form is
+documented in niasa-core's ``controller.rs``: backward-rectangular integral on the current error,
+derivative of the error through a first-order low-pass, one NIASA model update per sample from
+the measured position increment (direction kept when the measurement does not change; the slope
+is taken after the update).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from niasa import _core
+
+if TYPE_CHECKING:
+    from niasa.stage import Stage
+
+__all__ = ["Niasa", "Pid"]
+
+
+def _floats(obj: Any, names: tuple[str, ...]) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if value is not None:
+            object.__setattr__(obj, name, float(value))
+
+
+@dataclass(frozen=True)
+class Pid:
+    """Discrete PID with filtered derivative and feedforward (paper eq. 2).
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain [N/m].
+    ki : float
+        Integral gain [N/(m·s)]; the paper ties it to NIASA as ``ki = kp / tau_d``.
+    kd : float
+        Derivative gain [N·s/m].
+    derivative_cutoff : float or None, default None
+        Corner of the derivative's first-order low-pass [Hz]; ``None`` is unfiltered.
+    kvff : float, default 0.0
+        Velocity feedforward [N·s/m].
+    kaff : float, default 0.0
+        Acceleration feedforward [N·s²/m]; the moving mass when tuned.
+    """
+
+    kp: float
+    ki: float
+    kd: float
+    derivative_cutoff: float | None = None
+    kvff: float = 0.0
+    kaff: float = 0.0
+
+    def __post_init__(self) -> None:
+        _floats(self, ("kp", "ki", "kd", "derivative_cutoff", "kvff", "kaff"))
+        _core.validate_controller(self)
+
+    def replace(self, **changes: Any) -> Pid:
+        """A copy with some gains changed."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def tune(
+        cls,
+        stage: Stage,
+        crossover_hz: float,
+        phase_margin_deg: float,
+        integral_time: float = 0.01,
+        derivative_cutoff: float | None = None,
+        kvff: float = 0.0,
+        kaff: float = 0.0,
+    ) -> Pid:
+        """Loop-shape a PID to a crossover frequency and phase margin on ``stage``.
+
+        See :func:`niasa.tuning.tune_pid`, which this calls.
+        """
+        from niasa.tuning import tune_pid
+
+        return tune_pid(
+            stage,
+            crossover_hz,
+            phase_margin_deg,
+            integral_time=integral_time,
+            derivative_cutoff=derivative_cutoff,
+            kvff=kvff,
+            kaff=kaff,
+        )
+
+
+@dataclass(frozen=True)
+class Niasa:
+    """PID + NIASA: integral rate ``(ki + (1/tau_d) dF̂/dx) e`` (paper eq. 4).
+
+    Parameters
+    ----------
+    pid : Pid
+        The base PID.
+    tau_d : float
+        Design time constant [s] (the paper uses 0.01).
+    sigma_hat : float
+        Model contact stiffness [N/m] (the paper uses 4 N/µm = 4e6); 0 gives the base PID.
+    fc_hat : float
+        Model Coulomb level [N] (the paper uses 0.6).
+    shape : float, default 1.0
+        Model shape factor [-].
+    """
+
+    pid: Pid
+    tau_d: float
+    sigma_hat: float
+    fc_hat: float
+    shape: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.pid, Pid):
+            from niasa.errors import ParameterError
+
+            raise ParameterError(f"invalid pid = {self.pid!r}: must be a niasa.Pid", "pid")
+        _floats(self, ("tau_d", "sigma_hat", "fc_hat", "shape"))
+        _core.validate_controller(self)
+
+    def replace(self, **changes: Any) -> Niasa:
+        """A copy with some parameters changed."""
+        return dataclasses.replace(self, **changes)

@@ -1,0 +1,55 @@
+"""The Dahl friction model (paper eq. 3), integrated exactly over displacement in niasa-core."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from niasa import _core
+
+__all__ = ["Dahl"]
+
+
+@dataclass(frozen=True)
+class Dahl:
+    """Dahl friction ``dF/dx = sigma * (1 - F/fc * sgn(dx))**shape``.
+
+    Parameters
+    ----------
+    sigma : float
+        Initial contact (pre-rolling) stiffness [N/m]; the ALS-130H has 8.66e6 (8.66 N/µm).
+    fc : float
+        Coulomb friction level [N]; the ALS-130H has 0.64.
+    shape : float, default 1.0
+        Shape factor ``i`` [-]; the paper uses 1. Any ``shape > 0`` is integrated in closed form.
+    """
+
+    sigma: float
+    fc: float
+    shape: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("sigma", "fc", "shape"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        _core.validate_dahl(self.sigma, self.fc, self.shape)
+
+    def force(self, path: ArrayLike, f0: float = 0.0) -> NDArray[np.float64]:
+        """Friction force [N] at each point of a position path [m].
+
+        Parameters
+        ----------
+        path : array_like
+            Positions [m], in the order they are visited.
+        f0 : float, default 0.0
+            Friction force at ``path[0]`` [N]; ``|f0| <= fc``.
+        """
+        p = np.ascontiguousarray(path, dtype=np.float64).reshape(-1)
+        return _core.dahl_force(self.sigma, self.fc, self.shape, p, float(f0))
+
+    def slope(self, force: ArrayLike, direction: ArrayLike) -> NDArray[np.float64]:
+        """Local slope ``dF/dx`` [N/m] at friction ``force`` [N] for motion in ``direction`` (±1)."""
+        f = np.asarray(force, dtype=np.float64)
+        s = np.sign(np.asarray(direction, dtype=np.float64))
+        return self.sigma * np.clip(1.0 - f / self.fc * s, 0.0, 2.0) ** self.shape

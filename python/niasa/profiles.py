@@ -1,0 +1,183 @@
+"""Reference profiles, sampled by niasa-core: point-to-point moves and the identification profile.
+
+Every profile has ``duration`` [s] (the end of the commanded motion) and
+``sample(t) -> (position [m], velocity [m/s], acceleration [m/s²])``; after its duration it holds
+its final position. :func:`niasa.simulate` also accepts plain position arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from niasa import _core
+
+__all__ = ["DecayingSine", "PointToPoint", "decaying_sine", "point_to_point"]
+
+Sampled = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+
+
+@dataclass(frozen=True)
+class PointToPoint:
+    """A rest-to-rest move with limited acceleration (and optional velocity and jerk limits).
+
+    Triangular velocity when no velocity limit binds, trapezoidal otherwise; a jerk limit turns
+    each acceleration step into a ramp (S-curve). Build it with :func:`point_to_point`.
+
+    Attributes
+    ----------
+    distance : float
+        Signed move distance [m].
+    accel : float
+        Acceleration limit [m/s²].
+    vmax : float or None
+        Velocity limit [m/s].
+    jerk : float or None
+        Jerk limit [m/s³].
+    start : float
+        Start position [m].
+    duration : float
+        Duration of the move [s].
+    peak_velocity : float
+        Peak velocity reached [m/s].
+    peak_accel : float
+        Peak acceleration reached [m/s²].
+    """
+
+    distance: float
+    accel: float
+    vmax: float | None = None
+    jerk: float | None = None
+    start: float = 0.0
+    duration: float = field(init=False)
+    peak_velocity: float = field(init=False)
+    peak_accel: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.start):
+            from niasa.errors import ParameterError
+
+            raise ParameterError(f"invalid start = {self.start} m: must be finite", "start")
+        duration, vpeak, apeak = _core.point_to_point_plan(
+            float(self.distance),
+            float(self.accel),
+            None if self.vmax is None else float(self.vmax),
+            None if self.jerk is None else float(self.jerk),
+        )
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "peak_velocity", vpeak)
+        object.__setattr__(self, "peak_accel", apeak)
+
+    @property
+    def target(self) -> float:
+        """Final position [m]."""
+        return self.start + self.distance
+
+    def sample(self, t: ArrayLike) -> Sampled:
+        """Position [m], velocity [m/s] and acceleration [m/s²] at times ``t`` [s]."""
+        tt = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
+        p, v, a = _core.point_to_point_sample(
+            float(self.distance), float(self.accel), self.vmax, self.jerk, tt
+        )
+        return p + self.start, v, a
+
+
+def point_to_point(
+    distance: float,
+    accel: float,
+    vmax: float | None = None,
+    jerk: float | None = None,
+    start: float = 0.0,
+) -> PointToPoint:
+    """A point-to-point move of ``distance`` [m] at ``accel`` [m/s²].
+
+    Parameters
+    ----------
+    distance : float
+        Signed move distance [m].
+    accel : float
+        Acceleration and deceleration limit [m/s²].
+    vmax : float, optional
+        Velocity limit [m/s]; without it the velocity profile is triangular.
+    jerk : float, optional
+        Jerk limit [m/s³]; without it the acceleration steps.
+    start : float, default 0.0
+        Start position [m].
+
+    Examples
+    --------
+    The paper's first experiment, 5 mm at 1 m/s² (141 ms, 70.7 mm/s peak):
+
+    >>> move = point_to_point(5e-3, 1.0)
+    >>> round(move.duration, 4), round(move.peak_velocity, 4)
+    (0.1414, 0.0707)
+    """
+    return PointToPoint(distance, accel, vmax, jerk, start)
+
+
+@dataclass(frozen=True)
+class DecayingSine:
+    """The identification profile of the paper's Fig. 7.
+
+    ``x(t) = start + amplitude * exp(-decay * t) * sin(2π frequency t)`` for ``0 <= t <= duration``,
+    then held. Build it with :func:`decaying_sine`.
+
+    Attributes
+    ----------
+    amplitude : float
+        Start amplitude [m] (the paper: 1 µm).
+    frequency : float
+        Base frequency [Hz] (the paper: 8, 16, 32).
+    decay : float
+        Exponential decay rate [1/s].
+    duration : float
+        Length of the profile [s].
+    start : float
+        Centre position [m].
+    """
+
+    amplitude: float
+    frequency: float
+    decay: float
+    duration: float
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        self.sample(np.zeros(1))  # validates through niasa-core
+
+    def sample(self, t: ArrayLike) -> Sampled:
+        """Position [m], velocity [m/s] and acceleration [m/s²] at times ``t`` [s]."""
+        tt = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
+        p, v, a = _core.decaying_sine_sample(
+            float(self.amplitude), float(self.frequency), float(self.decay), float(self.duration), tt
+        )
+        return p + self.start, v, a
+
+
+def decaying_sine(
+    amplitude: float = 1e-6,
+    frequency: float = 8.0,
+    decay: float | None = None,
+    duration: float = 1.0,
+    start: float = 0.0,
+) -> DecayingSine:
+    """The decaying-sinusoid identification profile (paper Fig. 7).
+
+    Parameters
+    ----------
+    amplitude : float, default 1e-6
+        Start amplitude [m] (the paper's 1 µm).
+    frequency : float, default 8.0
+        Base frequency [Hz].
+    decay : float, optional
+        Decay rate [1/s]; by default the amplitude falls to 1 % over ``duration``.
+    duration : float, default 1.0
+        Length of the profile [s].
+    start : float, default 0.0
+        Centre position [m].
+    """
+    if decay is None:
+        decay = np.log(100.0) / duration if duration > 0 else 0.0
+    return DecayingSine(amplitude, frequency, float(decay), duration, start)

@@ -1,0 +1,126 @@
+"""`simulate`: one point-to-point move (or any reference) of a stage under a controller."""
+
+from __future__ import annotations
+
+import operator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from niasa import _core
+from niasa.controllers import Niasa, Pid
+from niasa.errors import ParameterError
+from niasa.profiles import DecayingSine, PointToPoint
+from niasa.stage import Stage
+from niasa.trace import Trace
+
+__all__ = ["Start", "simulate"]
+
+Reference = PointToPoint | DecayingSine | ArrayLike
+
+
+@dataclass(frozen=True)
+class Start:
+    """Initial state of a simulation (SI units).
+
+    Parameters
+    ----------
+    position : float or None, default None
+        Stage position [m]; ``None`` starts on the reference's first value.
+    velocity : float, default 0.0
+        Stage velocity [m/s].
+    friction : float, default 0.0
+        True friction force [N], ``|friction| <= fc``.
+    friction_model : float, default 0.0
+        NIASA model friction F̂ [N], ``|F̂| <= fc_hat``.
+    integrator : float, default 0.0
+        Controller integral term [N] (also the output held during the initial delay).
+    """
+
+    position: float | None = None
+    velocity: float = 0.0
+    friction: float = 0.0
+    friction_model: float = 0.0
+    integrator: float = 0.0
+
+
+def _sampled_reference(
+    reference: Any, n: int, sample_rate: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    if isinstance(reference, PointToPoint | DecayingSine):
+        t = np.arange(n, dtype=np.float64) / sample_rate
+        p, v, a = reference.sample(t)
+        return p, v, a, float(reference.duration)
+    arr = np.ascontiguousarray(reference, dtype=np.float64).reshape(-1)
+    return _core.reference_from_positions(arr, n, float(sample_rate))
+
+
+def simulate(
+    stage: Stage,
+    controller: Pid | Niasa,
+    reference: Reference,
+    duration: float,
+    seed: int = 0,
+    *,
+    noise: bool = True,
+    start: Start | None = None,
+) -> Trace:
+    """Simulate ``stage`` under ``controller`` following ``reference`` for ``duration`` seconds.
+
+    The interpreter is released while niasa-core runs the loop.
+
+    Parameters
+    ----------
+    stage : Stage
+        The stage (e.g. :meth:`Stage.als130h`).
+    controller : Pid or Niasa
+        Controller at the stage's sample rate.
+    reference : PointToPoint, DecayingSine or array_like
+        A profile, or positions [m] sampled at the stage's rate (held at the last value).
+    duration : float
+        Length of the record [s]; ``round(duration * sample_rate)`` samples.
+    seed : int, default 0
+        Seed of the noise generator (Xoshiro256++); same seed, same result.
+    noise : bool, default True
+        ``False`` runs without sensor and force noise, whatever the stage's levels.
+    start : Start, optional
+        Initial state; by default at rest on the reference with no force anywhere.
+
+    Returns
+    -------
+    Trace
+
+    Raises
+    ------
+    ParameterError
+        Invalid argument (the message names it and its unit).
+    DivergenceError
+        The simulated state diverged (the message gives the time).
+    """
+    if not isinstance(stage, Stage):
+        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
+    if not isinstance(controller, Pid | Niasa):
+        raise ParameterError(
+            f"invalid controller = {controller!r}: must be a niasa.Pid or niasa.Niasa",
+            "controller",
+        )
+    if not (np.isfinite(duration) and duration > 0):
+        raise ParameterError(f"invalid duration = {duration} s: must be finite and > 0", "duration")
+    try:
+        seed = operator.index(seed)
+    except TypeError:
+        raise ParameterError(f"invalid seed = {seed!r}: must be an integer", "seed") from None
+    if not 0 <= seed < 2**64:
+        raise ParameterError(f"invalid seed = {seed}: must be in [0, 2**64)", "seed")
+    n = round(duration * stage.sample_rate)
+    if n < 1:
+        raise ParameterError(
+            f"invalid duration = {duration} s: shorter than one sample period", "duration"
+        )
+    if not noise:
+        stage = stage.without_noise()
+    p, v, a, move_end = _sampled_reference(reference, n, stage.sample_rate)
+    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start())
+    return Trace._from_core(d)

@@ -1,0 +1,133 @@
+"""The simulated stage and its drive, and the embedded default stage (ALS-130H)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from niasa import _core
+from niasa.friction import Dahl
+
+__all__ = ["Stage"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Stage:
+    """A precision linear stage under digital servo control (SI units).
+
+    Parameters
+    ----------
+    mass : float
+        Moving mass [kg].
+    friction : Dahl or None
+        Bearing friction; ``None`` is a friction-free (linear) stage.
+    sample_rate : float
+        Servo sample rate [Hz].
+    force_constant : float
+        Motor force constant [N/A].
+    current_limit : float
+        Amplifier peak current [A]; commands beyond it saturate.
+    encoder_resolution : float, default 0.0
+        Encoder resolution [m] (scale period / interpolation); 0 disables quantisation.
+    current_bandwidth : float or None, default None
+        First-order current-loop bandwidth [Hz]; ``None`` is an ideal current loop.
+    substeps : int, default 4
+        Plant integration substeps per control period [-].
+    delay_samples : int, default 1
+        Computational delay from measurement to applied output [control samples].
+    sensor_noise : float, default 0.0
+        White sensor noise added before quantisation [m rms].
+    force_noise : float, default 0.0
+        White force disturbance, constant over each control period [N rms].
+    bias_force : float, default 0.0
+        Constant force on the stage, e.g. amplifier offset [N].
+    viscous : float, default 0.0
+        Viscous damping [N·s/m].
+    travel : float, default 0.1
+        Length of travel [m]; a position beyond ten travels counts as divergence.
+
+    Examples
+    --------
+    >>> stage = Stage.als130h()
+    >>> quiet = stage.replace(sensor_noise=0.0, force_noise=0.0)
+    """
+
+    mass: float
+    friction: Dahl | None
+    sample_rate: float
+    force_constant: float
+    current_limit: float
+    encoder_resolution: float = 0.0
+    current_bandwidth: float | None = None
+    substeps: int = 4
+    delay_samples: int = 1
+    sensor_noise: float = 0.0
+    force_noise: float = 0.0
+    bias_force: float = 0.0
+    viscous: float = 0.0
+    travel: float = 0.1
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("substeps", "delay_samples"):
+                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                    from niasa.errors import ParameterError
+
+                    raise ParameterError(
+                        f"invalid {f.name} = {value!r}: must be a non-negative integer", f.name
+                    )
+            elif f.name == "friction":
+                if value is not None and not isinstance(value, Dahl):
+                    from niasa.errors import ParameterError
+
+                    raise ParameterError(
+                        f"invalid friction = {value!r}: must be a niasa.Dahl or None", "friction"
+                    )
+            elif value is not None:
+                object.__setattr__(self, f.name, float(value))
+        _core.validate_stage(self)
+
+    @classmethod
+    def als130h(cls, *, noise: bool = True, **overrides: Any) -> Stage:
+        """The embedded default stage after the paper's Aerotech ALS-130H.
+
+        1.8 kg moving mass, 8 kHz servo rate, 4 µm / 65536 ≈ 61 pm encoder, 10 A peak amplifier
+        with a 7.24 N/A force constant, Dahl friction sigma = 8.66 N/µm and fc = 0.64 N (Table 2),
+        one sample of computational delay, and noise calibrated to about 0.5 nm rms in-position
+        noise (Table 3). The reasons for every value are documented in ``niasa-core``'s
+        ``stage.rs``.
+
+        Parameters
+        ----------
+        noise : bool, default True
+            ``False`` zeroes the sensor and force noise (deterministic runs).
+        **overrides
+            Any :class:`Stage` field, e.g. ``substeps=16``.
+        """
+        fields: dict[str, Any] = dict(_core.als130h())
+        sigma, fc, shape = fields["friction"]
+        fields["friction"] = Dahl(sigma, fc, shape)
+        if not noise:
+            fields.update(sensor_noise=0.0, force_noise=0.0)
+        fields.update(overrides)
+        return cls(**fields)
+
+    def replace(self, **changes: Any) -> Stage:
+        """A copy with some fields changed (validated like a new stage)."""
+        return dataclasses.replace(self, **changes)
+
+    def without_noise(self) -> Stage:
+        """A copy with sensor and force noise set to zero."""
+        return self.replace(sensor_noise=0.0, force_noise=0.0)
+
+    @property
+    def period(self) -> float:
+        """Control period [s]."""
+        return 1.0 / self.sample_rate
+
+    @property
+    def force_limit(self) -> float:
+        """Largest force the amplifier can produce [N]."""
+        return self.force_constant * self.current_limit

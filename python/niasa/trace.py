@@ -1,0 +1,146 @@
+"""The record of one simulation: numpy arrays sampled at the control rate (SI units)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from niasa import _core
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
+
+__all__ = ["CHANNELS", "Trace"]
+
+CHANNELS: tuple[str, ...] = (
+    "t",
+    "reference",
+    "position",
+    "velocity",
+    "measured",
+    "error",
+    "current",
+    "control",
+    "friction",
+    "friction_model",
+    "integrator",
+)
+"""Names of the recorded channels, in order."""
+
+_UNITS = {
+    "t": "s",
+    "reference": "m",
+    "position": "m",
+    "velocity": "m/s",
+    "measured": "m",
+    "error": "m",
+    "current": "A",
+    "control": "N",
+    "friction": "N",
+    "friction_model": "N",
+    "integrator": "N",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Trace:
+    """One simulated move.
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times ``k / sample_rate`` [s].
+    reference : ndarray
+        Reference position [m].
+    position : ndarray
+        True stage position [m].
+    velocity : ndarray
+        True stage velocity [m/s].
+    measured : ndarray
+        Encoder reading (noise, then quantisation) [m].
+    error : ndarray
+        ``reference - measured`` [m]: what the controller sees.
+    current : ndarray
+        Coil current over the period starting at ``t`` [A].
+    control : ndarray
+        Controller force command computed at ``t`` [N] (applied after the delay).
+    friction : ndarray
+        True friction force [N].
+    friction_model : ndarray
+        NIASA model friction F̂ [N] (0 for a plain PID).
+    integrator : ndarray
+        Controller integral term [N].
+    move_end : float
+        Time at which the commanded move ends [s].
+    """
+
+    t: NDArray[np.float64]
+    reference: NDArray[np.float64]
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    measured: NDArray[np.float64]
+    error: NDArray[np.float64]
+    current: NDArray[np.float64]
+    control: NDArray[np.float64]
+    friction: NDArray[np.float64]
+    friction_model: NDArray[np.float64]
+    integrator: NDArray[np.float64]
+    move_end: float
+
+    @classmethod
+    def _from_core(cls, d: dict[str, Any]) -> Trace:
+        return cls(**d)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def settling_time(self, tol: float | ArrayLike) -> Any:
+        """Time [s] from ``move_end`` until ``|error|`` stays within ``tol`` [m] to the end.
+
+        NaN where the error is still outside the band at the last sample (not settled within
+        the record); see :meth:`settled`. Returns a float for a scalar ``tol``, else an array.
+        """
+        tols = np.atleast_1d(np.asarray(tol, dtype=np.float64))
+        out = _core.settling_times(self.t, self.error, float(self.move_end), tols.ravel())
+        return float(out[0]) if np.ndim(tol) == 0 else out.reshape(tols.shape)
+
+    def settled(self, tol: float | ArrayLike) -> Any:
+        """Whether the error settled within ``tol`` [m] inside the record."""
+        s = self.settling_time(tol)
+        return bool(np.isfinite(s)) if np.ndim(s) == 0 else np.isfinite(s)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The channels as a DataFrame indexed by time [s] (needs pandas)."""
+        import pandas as pd
+
+        data = {f"{c} [{_UNITS[c]}]": getattr(self, c) for c in CHANNELS if c != "t"}
+        return pd.DataFrame(data, index=pd.Index(self.t, name="t [s]"))
+
+    def plot(self, ax: Axes | None = None, *, after_move: bool = True, scale: float = 1e-9) -> Axes:
+        """Plot the position error against time from the end of the move.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Axes to draw on; a new figure otherwise.
+        after_move : bool, default True
+            Time axis relative to ``move_end`` and starting there.
+        scale : float, default 1e-9
+            Unit of the error axis [m] (1e-9: nanometres).
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        t = self.t - self.move_end if after_move else self.t
+        keep = t >= 0 if after_move else slice(None)
+        unit = {1e-9: "nm", 1e-6: "µm", 1e-3: "mm", 1.0: "m"}.get(scale, f"{scale:g} m")
+        ax.plot(t[keep], self.error[keep] / scale)
+        ax.set_xlabel("time after move end [s]" if after_move else "time [s]")
+        ax.set_ylabel(f"position error [{unit}]")
+        ax.grid(True, alpha=0.3)
+        return ax
