@@ -50,7 +50,7 @@ def _sampled_reference(
     reference: Any, n: int, sample_rate: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     if isinstance(reference, PointToPoint | DecayingSine):
-        t = np.arange(n, dtype=np.float64) / sample_rate
+        t = np.arange(n, dtype=np.float64) * (1.0 / sample_rate)  # as niasa-core: k * T
         p, v, a = reference.sample(t)
         return p, v, a, float(reference.duration)
     arr = np.ascontiguousarray(reference, dtype=np.float64).reshape(-1)

@@ -50,15 +50,22 @@ pub const DEFAULT_SUBSTEPS: usize = 4;
 /// middle of the interval the paper reports (on a log scale, as the drives are spaced).
 pub const ALS130H_FORCE_CONSTANT: f64 = 7.24;
 
-/// ALS-130H sensor noise [m rms]: calibrated once, together with [`ALS130H_FORCE_NOISE`], so
-/// that the in-position noise under the factory PID is about 0.5 nm rms (paper, Table 3).
-/// The split between sensor and force noise is a modelling choice: the encoder's interpolation
-/// noise is taken as 0.3 nm rms, and the remainder comes from real motion driven by amplifier
-/// current noise, which is what makes the stage dither into pre-rolling friction.
-pub const ALS130H_SENSOR_NOISE: f64 = 0.3e-9;
+/// ALS-130H sensor noise [m rms] (encoder interpolation noise), calibrated once together with
+/// [`ALS130H_FORCE_NOISE`] against the paper's in-position noise (Table 3: 0.48–0.50 nm rms,
+/// the RMS error over 0.5 s after settling to ±3 nm).
+///
+/// Calibration (factory PID + NIASA, 5 mm at 1 m/s², 12 seeds): scanning sensor noise
+/// 0–0.35 nm and force noise 0–4 mN, the in-position noise is smallest, 0.62 nm rms, at
+/// 0.35 nm / 1.5 mN, and *rises* when the noise is lowered further (0.75 nm at 0.2 nm / 1 mN):
+/// below that level the dither no longer relaxes the friction fast enough and the window
+/// after the ±3 nm crossing still holds the residual settling drift. This model therefore
+/// cannot reach 0.5 nm exactly; these levels are the closest it gets, and are used by every
+/// experiment. The sensor part is the encoder's interpolation noise; the force part models
+/// amplifier current noise (1.5 mN ≈ 0.2 mA rms), the real motion that makes micro-reversals.
+pub const ALS130H_SENSOR_NOISE: f64 = 0.35e-9;
 
 /// ALS-130H force noise [N rms per control sample]; see [`ALS130H_SENSOR_NOISE`].
-pub const ALS130H_FORCE_NOISE: f64 = 4.0e-3;
+pub const ALS130H_FORCE_NOISE: f64 = 1.5e-3;
 
 impl Stage {
     /// The embedded default stage after the paper's Aerotech ALS-130H (section 6.1):

@@ -1,0 +1,62 @@
+"""Friction off: the simulated closed loop equals the discrete linear system built independently."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.signal import cont2discrete
+
+import niasa
+
+
+def _linear_positions(stage: niasa.Stage, pid: niasa.Pid, r, vr, ar) -> np.ndarray:
+    """The loop as z[k+1] = A z[k] + B w[k], assembled here from the PID's difference equations
+    and scipy's ZOH discretisation of the rigid body (one sample of delay)."""
+    t, m = stage.period, stage.mass
+    ad, bd, *_ = cont2discrete(
+        (np.array([[0, 1], [0, 0]]), np.array([[0], [1 / m]]), np.eye(2), np.zeros((2, 1))),
+        t,
+        method="zoh",
+    )
+    alpha = np.exp(-2 * np.pi * pid.derivative_cutoff * t) if pid.derivative_cutoff else 0.0
+    g = pid.kd * (1 - alpha) / t
+    # state: x, v, I, D, e_prev, q (the output computed one sample earlier)
+    n = len(r)
+    z = np.array([r[0], 0.0, 0.0, 0.0, 0.0, 0.0])
+    out = np.empty(n)
+    for k in range(n):
+        x, v, i_prev, d_prev, e_prev, q = z
+        out[k] = x
+        e = r[k] - x
+        if k == 0:
+            e_prev = e
+        i_new = i_prev + pid.ki * t * e
+        d_new = alpha * d_prev + g * (e - e_prev)
+        u = pid.kp * e + i_new + d_new + pid.kvff * vr[k] + pid.kaff * ar[k]
+        plant = ad @ np.array([x, v]) + bd[:, 0] * (q + stage.bias_force)
+        z = np.array([plant[0], plant[1], i_new, d_new, e, u])
+    return out
+
+
+@pytest.mark.parametrize("preset", ["factory", "high_performance"])
+def test_friction_free_loop_equals_linear_system(preset: str) -> None:
+    stage = niasa.Stage.als130h(noise=False, friction=None, encoder_resolution=0.0)
+    stage = stage.replace(bias_force=0.05)
+    pid = getattr(niasa.tunings, preset)(stage)
+    move = niasa.profiles.point_to_point(5e-3, 10.0, vmax=0.2, jerk=5e3, start=1e-3)
+    tr = niasa.simulate(stage, pid, move, 0.2)
+    r, vr, ar = move.sample(tr.t)
+    expected = _linear_positions(stage, pid, r, vr, ar)
+    scale = np.max(np.abs(expected))
+    assert np.max(np.abs(tr.position - expected)) <= 1e-9 * scale
+    assert np.array_equal(tr.measured, tr.position)  # no noise, no quantisation
+
+
+def test_niasa_without_friction_changes_nothing_but_the_model() -> None:
+    """With σ' = 0 everywhere, NIASA still adds σ̂'/τ_d: the loop is *not* the PID's."""
+    stage = niasa.Stage.als130h(noise=False, friction=None, encoder_resolution=0.0)
+    pid = niasa.tunings.factory(stage)
+    move = niasa.profiles.point_to_point(1e-6, 0.1)
+    a = niasa.simulate(stage, pid, move, 0.05)
+    b = niasa.simulate(stage, niasa.Niasa(pid, 0.01, 4e6, 0.6), move, 0.05)
+    assert not np.array_equal(a.position, b.position)

@@ -1,0 +1,99 @@
+"""Pre-rolling theory of the settling tail, checked against the full nonlinear loop.
+
+Derivation. Near the target the stage creeps slowly, so inertia (m ẍ) and the derivative term
+(kD ė) are negligible against the stiffnesses: the controller force balances friction,
+``u = F_r``. With ``e = r - x`` and a fixed reference, ``dx = -de``. Differentiating in time,
+
+* friction: ``dF_r/dt = σ' ẋ = -σ' ė``, with σ' the local slope dF_r/dx of the true friction;
+* PID + NIASA (eq. 4): ``du/dt = kP ė + (kI + σ̂'/τ_d) e``, with σ̂' the model's slope.
+
+Equating: ``(kP + σ') ė = -(kI + σ̂'/τ_d) e``. With the paper's ``kI = kP/τ_d``:
+
+    ė = -e / τ,   τ = τ_d (σ' + kP) / (kP + σ̂')          (PID + NIASA)
+    τ = (σ' + kP) / kI                                   (PID: σ̂' = 0)
+
+σ' and σ̂' change as the stage creeps, so the test compares the integrated decay
+``ln(e(t0)/e(t1))`` with ``∫ dt/τ(t)``, τ(t) evaluated from the recorded true and model friction.
+
+Set-ups (noise and quantisation off, to see the law itself):
+
+* PID + NIASA: the tail of a 5 mm move, from the last exit of ±30 nm (after the reversals of the
+  settling oscillation) down to ±3 nm.
+* PID: the stage sits 20 nm from a fixed target with friction at 90 % of Coulomb pointing away
+  from it (it arrived moving the other way) and the integrator holding that force, so closing
+  the error is a reversal into pre-rolling, σ' ≈ 1.9 σ, with τ ≈ 0.4 s. (Under NIASA the same
+  start rings at the pre-rolling resonance, whose reversals relax the friction and speed the
+  decay beyond the inertia-free law; after a move the ringing has died out before the tail.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import niasa
+
+OFFSET = 20e-9  # initial distance from the target in the PID set-up [m]
+STAGE = niasa.Stage.als130h(noise=False, encoder_resolution=0.0)
+
+
+def _integrated(tr: niasa.Trace, controller: niasa.Pid | niasa.Niasa, k0: int, k1: int) -> tuple:
+    """Measured ln(e0/e1) and the law's ∫dt/τ over samples k0..k1 of a monotone tail."""
+    fr = STAGE.friction
+    assert fr is not None
+    e = tr.error
+    assert k1 > k0 + 10, "the tail is too short"
+    s = float(np.sign(e[k0]))  # direction of motion: towards the target
+    assert np.all(np.sign(e[k0:k1]) == s), "the tail must approach from one side"
+    pid = controller.pid if isinstance(controller, niasa.Niasa) else controller
+    sig_true = fr.sigma * (1.0 - s * tr.friction / fr.fc)
+    if isinstance(controller, niasa.Niasa):
+        sig_hat = controller.sigma_hat * (1.0 - s * tr.friction_model / controller.fc_hat)
+        tau = controller.tau_d * (sig_true + pid.kp) / (pid.kp + sig_hat)
+    else:
+        tau = (sig_true + pid.kp) / pid.ki
+    measured = float(np.log(e[k0] / e[k1]))
+    predicted = float(np.sum(STAGE.period / tau[k0:k1]))
+    return measured, predicted
+
+
+@pytest.mark.parametrize("sigma_hat", [4e6])
+def test_niasa_tail_follows_tau_d_law(sigma_hat: float) -> None:
+    """The paper's sigma_hat = 4 N/µm. (With 8 N/µm the tail rings at the pre-rolling resonance,
+    about 450 Hz, whose micro-reversals relax the friction: it then decays ~30 % faster than the
+    inertia-free law, a limit of the derivation rather than of the loop.)"""
+    pid = niasa.tunings.factory(STAGE)
+    ctrl = niasa.Niasa(pid, tau_d=0.01, sigma_hat=sigma_hat, fc_hat=0.6)
+    move = niasa.profiles.point_to_point(5e-3, 1.0)
+    tr = niasa.simulate(STAGE, ctrl, move, 0.6)
+    after = tr.t > move.duration
+    k0 = int(np.where(after & (np.abs(tr.error) > 30e-9))[0][-1]) + 1
+    k1 = k0 + int(np.argmax(np.abs(tr.error[k0:]) < 3e-9))
+    measured, predicted = _integrated(tr, ctrl, k0, k1)
+    assert measured == pytest.approx(predicted, rel=0.15)
+
+
+def test_pid_tail_follows_integral_law() -> None:
+    pid = niasa.tunings.factory(STAGE)
+    fr = STAGE.friction
+    assert fr is not None
+    target = 1e-3
+    start = niasa.Start(position=target + OFFSET, friction=0.9 * fr.fc, integrator=0.9 * fr.fc)
+    tr = niasa.simulate(STAGE, pid, np.full(24000, target), 3.0, start=start)
+    # Skip the first transient (inertia, delay), then follow the error down by a factor 5.
+    k0 = int(0.02 * STAGE.sample_rate)
+    k1 = k0 + int(np.argmax(np.abs(tr.error[k0:]) < abs(tr.error[k0]) / 5.0))
+    measured, predicted = _integrated(tr, pid, k0, k1)
+    assert measured == pytest.approx(predicted, rel=0.15)
+
+
+def test_niasa_tail_is_much_faster_than_pid() -> None:
+    """The point of NIASA: in pre-rolling, τ drops from (σ'+kP)/kI to τ_d(σ'+kP)/(kP+σ̂')."""
+    pid = niasa.tunings.factory(STAGE)
+    ctrl = niasa.Niasa(pid, 0.01, 8e6, 0.6)
+    start = niasa.Start(position=OFFSET, friction=0.9 * 0.64, integrator=0.9 * 0.64)
+    times = [
+        niasa.simulate(STAGE, c, np.zeros(8000), 1.0, start=start).settling_time(2e-9)
+        for c in (pid, ctrl)
+    ]
+    assert times[1] < times[0] / 5
