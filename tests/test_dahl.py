@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import itertools
+
+import niasa
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
-
-import niasa
 
 SIGMA, FC = 8.66e6, 0.64
 A, F, LAM = 1e-6, 8.0, 3.0  # Fig. 1 / Fig. 7 style decaying sinusoid: 1 µm, 8 Hz, 3 1/s
@@ -33,7 +34,7 @@ def _ivp_force(shape: float, t_end: float) -> tuple[np.ndarray, np.ndarray]:
     edges = [0.0, *reversals, t_end]
     ts, fs = [], []
     f0 = 0.0
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
+    for a, b in itertools.pairwise(edges):
         s = np.sign(_v(0.5 * (a + b)))
 
         def rhs(t, f, s=s):

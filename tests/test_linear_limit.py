@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
+import niasa
 import numpy as np
 import pytest
 from scipy.signal import cont2discrete
-
-import niasa
 
 
 def _linear_positions(stage: niasa.Stage, pid: niasa.Pid, r, vr, ar) -> np.ndarray:

@@ -28,10 +28,9 @@ Set-ups (noise and quantisation off, to see the law itself):
 
 from __future__ import annotations
 
+import niasa
 import numpy as np
 import pytest
-
-import niasa
 
 OFFSET = 20e-9  # initial distance from the target in the PID set-up [m]
 STAGE = niasa.Stage.als130h(noise=False, encoder_resolution=0.0)

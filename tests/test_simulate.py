@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
+import niasa
 import numpy as np
 import pytest
-
-import niasa
 from niasa.trace import CHANNELS
 
 STAGE = niasa.Stage.als130h()
@@ -61,7 +60,9 @@ def test_trace_shapes_units_and_move_end() -> None:
 
 def test_current_saturates_at_the_limit() -> None:
     stage = STAGE.replace(current_limit=1.0)
-    tr = niasa.simulate(stage, niasa.tunings.factory(STAGE), niasa.profiles.point_to_point(5e-3, 10.0), 0.2)
+    tr = niasa.simulate(
+        stage, niasa.tunings.factory(STAGE), niasa.profiles.point_to_point(5e-3, 10.0), 0.2
+    )
     assert np.max(np.abs(tr.current)) == pytest.approx(1.0)
 
 

@@ -49,7 +49,7 @@ class Dahl:
         return _core.dahl_force(self.sigma, self.fc, self.shape, p, float(f0))
 
     def slope(self, force: ArrayLike, direction: ArrayLike) -> NDArray[np.float64]:
-        """Local slope ``dF/dx`` [N/m] at friction ``force`` [N] for motion in ``direction`` (±1)."""
+        """Local slope ``dF/dx`` [N/m] at ``force`` [N] for motion in ``direction`` (±1)."""
         f = np.asarray(force, dtype=np.float64)
         s = np.sign(np.asarray(direction, dtype=np.float64))
         return self.sigma * np.clip(1.0 - f / self.fc * s, 0.0, 2.0) ** self.shape

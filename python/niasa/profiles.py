@@ -151,7 +151,11 @@ class DecayingSine:
         """Position [m], velocity [m/s] and acceleration [m/s²] at times ``t`` [s]."""
         tt = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
         p, v, a = _core.decaying_sine_sample(
-            float(self.amplitude), float(self.frequency), float(self.decay), float(self.duration), tt
+            float(self.amplitude),
+            float(self.frequency),
+            float(self.decay),
+            float(self.duration),
+            tt,
         )
         return p + self.start, v, a
 

@@ -54,7 +54,11 @@ def plant_response(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
 
 def _pid_terms(stage: Stage, pid: Pid, z: NDArray[np.complex128]) -> tuple:
     period = stage.period
-    alpha = 0.0 if pid.derivative_cutoff is None else np.exp(-2 * np.pi * pid.derivative_cutoff * period)
+    alpha = (
+        0.0
+        if pid.derivative_cutoff is None
+        else np.exp(-2 * np.pi * pid.derivative_cutoff * period)
+    )
     integral = period * z / (z - 1.0)
     derivative = (1.0 - alpha) / period * (z - 1.0) / (z - alpha)
     return integral, derivative
@@ -135,8 +139,13 @@ def tune_pid(
     kp, kd = _solve(stage, crossover_hz, phase_margin_deg, integral_time, derivative_cutoff)
     if not (kp > 0 and kd >= 0):
         grid = np.linspace(1.0, 89.0, 177)
-        ok = [pm for pm in grid if (lambda g: g[0] > 0 and g[1] >= 0)(
-            _solve(stage, crossover_hz, pm, integral_time, derivative_cutoff))]
+        ok = [
+            pm
+            for pm in grid
+            if (lambda g: g[0] > 0 and g[1] >= 0)(
+                _solve(stage, crossover_hz, pm, integral_time, derivative_cutoff)
+            )
+        ]
         best = f"{max(ok):.1f} deg" if ok else "none"
         raise ParameterError(
             f"invalid phase_margin_deg = {phase_margin_deg} deg: not reachable at crossover_hz = "
@@ -150,10 +159,12 @@ def tune_pid(
 
 
 def _check_crossover(stage: Stage, pid: Pid, crossover_hz: float) -> None:
-    """Warn when the loop crosses unity below the target too (the target is then not the bandwidth)."""
+    """Warn when the loop also crosses unity below the target (which is then not the bandwidth)."""
     f = np.geomspace(crossover_hz / 50, crossover_hz * 0.98, 400)
     mag = np.abs(loop_response(stage, pid, f))
     if np.any(mag < 1.0):
         warnings.warn(
-            f"the tuned loop also crosses |L| = 1 below {crossover_hz} Hz", RuntimeWarning, stacklevel=3
+            f"the tuned loop also crosses |L| = 1 below {crossover_hz} Hz",
+            RuntimeWarning,
+            stacklevel=3,
         )

@@ -27,11 +27,9 @@ def factory(stage: Stage) -> Pid:
 
 def high_performance(stage: Stage) -> Pid:
     """High-performance PID: crossover 315 Hz, 50° margin (Fig. 14), acceleration feedforward."""
-    return tune_pid(
-        stage, 315.0, 50.0, integral_time=TAU_D, kvff=stage.viscous, kaff=stage.mass
-    )
+    return tune_pid(stage, 315.0, 50.0, integral_time=TAU_D, kvff=stage.viscous, kaff=stage.mass)
 
 
 def niasa_for(pid: Pid, sigma_hat: float = 4e6, fc_hat: float = 0.6) -> Niasa:
-    """PID + NIASA as parameterised in the paper: tau_d = 0.01 s, sigma_hat = 4 N/µm, fc_hat = 0.6 N."""
+    """PID + NIASA as in the paper: tau_d = 0.01 s, sigma_hat = 4 N/µm, fc_hat = 0.6 N."""
     return Niasa(pid, TAU_D, sigma_hat, fc_hat)

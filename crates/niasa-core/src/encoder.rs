@@ -38,14 +38,29 @@ pub struct Quantiser {
 }
 
 impl Quantiser {
-    /// The measured position [m] for a (noisy) position [m]: a whole multiple of the resolution.
+    /// The measured position [m] for a (noisy) position [m]: a whole multiple of the resolution
+    /// (nearest count, ties to even).
     #[inline(always)]
     pub fn measure(&self, x: f64) -> f64 {
         if self.resolution > 0.0 {
-            (x * self.inv).round() * self.resolution
+            round_to_integer(x * self.inv) * self.resolution
         } else {
             x
         }
+    }
+}
+
+/// Rounds to the nearest integer, ties to even. For |c| < 2^51, adding and subtracting 1.5·2^52
+/// leaves no fractional bits: plain SSE2 arithmetic, unlike `f64::round`, which is a library call
+/// on baseline x86-64. Larger counts (never met on a stage) take the library path.
+#[inline(always)]
+fn round_to_integer(c: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
+    if c.abs() < 2_251_799_813_685_248.0 {
+        // 2^51
+        (c + MAGIC) - MAGIC
+    } else {
+        c.round_ties_even()
     }
 }
 
@@ -66,5 +81,12 @@ mod tests {
             assert!((m - x).abs() <= 0.5 * 4e-6 / 65536.0 * (1.0 + 1e-9));
         }
         assert_eq!(Encoder { resolution: 0.0 }.quantiser().measure(1.23), 1.23);
+        for &c in &[0.4, 0.6, -0.6, 2.5, 3.5, -2.5, 1e9 + 0.3, 4e15 + 0.5] {
+            let r = round_to_integer(c);
+            assert!(
+                (r - c).abs() <= 0.5 && r == r.round_ties_even(),
+                "{c} -> {r}"
+            );
+        }
     }
 }

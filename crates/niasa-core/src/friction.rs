@@ -79,16 +79,16 @@ impl Dahl {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DahlState {
     /// Remembered direction of motion, ±1.
-    s: f64,
+    pub(crate) s: f64,
     /// `1 - s*F/fc`, in `[0, 2]`.
-    y: f64,
+    pub(crate) y: f64,
     /// `sigma / fc` [1/m].
-    rate: f64,
+    pub(crate) rate: f64,
     sigma: f64,
-    fc: f64,
+    pub(crate) fc: f64,
     shape: f64,
     /// Whether `shape == 1` (the exponential closed form).
-    unit_shape: bool,
+    pub(crate) unit_shape: bool,
 }
 
 impl DahlState {

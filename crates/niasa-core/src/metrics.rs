@@ -1,12 +1,18 @@
 //! Settling metrics on an error record.
 
+/// Whether an error `e` [m] is inside the band ±`tol` [m] (NaN is not).
+#[inline]
+pub fn inside(e: f64, tol: f64) -> bool {
+    e.abs() <= tol
+}
+
 /// Time [s] from `move_end` until `|error|` stays within `tol` [m] for the rest of the record,
 /// or `None` when the last sample is outside the band (not settled within the record).
 ///
 /// `t` and `error` are sampled together; a record already inside the band from `move_end`
 /// on settles at 0.
 pub fn settling_time(t: &[f64], error: &[f64], move_end: f64, tol: f64) -> Option<f64> {
-    let last_out = error.iter().rposition(|e| !(e.abs() <= tol));
+    let last_out = error.iter().rposition(|&e| !inside(e, tol));
     match last_out {
         None => Some(0.0),
         Some(k) if k + 1 >= error.len() => None,

@@ -72,6 +72,15 @@ impl Plant {
     /// disturbance `f_noise` [N].
     #[inline(always)]
     pub fn advance(&self, st: &mut PlantState, i_cmd: f64, f_noise: f64) {
+        if st.friction.unit_shape {
+            self.advance_unit_shape(st, i_cmd, f_noise);
+        } else {
+            self.advance_general(st, i_cmd, f_noise);
+        }
+    }
+
+    /// Any shape: Verlet with [`DahlState::advance`] on each drift.
+    fn advance_general(&self, st: &mut PlantState, i_cmd: f64, f_noise: f64) {
         let a_ext = self.bias_m + f_noise * self.inv_m;
         let (mut x, mut v, mut i) = (st.x, st.v, st.current);
         let mut fr = st.friction;
@@ -95,5 +104,43 @@ impl Plant {
         st.v = v;
         st.current = i;
         st.friction = fr;
+    }
+
+    /// Shape 1, the hot path: the same scheme, arranged so that the chain from one velocity to
+    /// the next holds only the exponential and four multiply-adds. With `F = s·fc·(1-y)`,
+    /// `v += k·(a_lin - F/m - c·v/m)` is `v·(1 - k·c/m) + k·a_lin - k·s·fc/m + (k·s·fc/m)·y`.
+    #[inline(always)]
+    fn advance_unit_shape(&self, st: &mut PlantState, i_cmd: f64, f_noise: f64) {
+        let a_ext = self.bias_m + f_noise * self.inv_m;
+        let (mut x, mut v, mut i) = (st.x, st.v, st.current);
+        let fr = &mut st.friction;
+        let (mut s, mut y) = (fr.s, fr.y);
+        let fc_m = fr.fc * self.inv_m;
+        let neg_rate_h = -fr.rate * self.h;
+        let kick_step = |v: f64, i: f64, s: f64, y: f64, k: f64| {
+            let ks = k * fc_m * s;
+            v * (1.0 - k * self.c_m) + k * (a_ext + self.kf_m * i) - ks + ks * y
+        };
+        v = kick_step(v, i, s, y, self.half_h);
+        for j in 0..self.substeps {
+            x += self.h * v;
+            // Reversal: same force, opposite direction (see `DahlState::advance`).
+            let flip = v * s < 0.0;
+            s = if flip { -s } else { s };
+            y = if flip { 2.0 - y } else { y };
+            y *= (neg_rate_h * v.abs()).exp();
+            i = i_cmd + (i - i_cmd) * self.lag;
+            let k = if j + 1 == self.substeps {
+                self.half_h
+            } else {
+                self.h
+            };
+            v = kick_step(v, i, s, y, k);
+        }
+        st.x = x;
+        st.v = v;
+        st.current = i;
+        fr.s = s;
+        fr.y = y;
     }
 }

@@ -170,7 +170,11 @@ impl DecayingSine {
         if t >= self.duration {
             return (x, 0.0, 0.0);
         }
-        (x, g * (w * c - l * s), g * ((l * l - w * w) * s - 2.0 * l * w * c))
+        (
+            x,
+            g * (w * c - l * s),
+            g * ((l * l - w * w) * s - 2.0 * l * w * c),
+        )
     }
 }
 

@@ -84,12 +84,14 @@ pub fn simulate(
         x: x0,
         v: start.velocity,
         current: 0.0,
-        friction: friction.state(fr0).map_err(|_| NiasaError::InvalidParameter {
-            name: "start.friction",
-            value: fr0,
-            unit: "N",
-            reason: "initial friction must satisfy |F| <= fc",
-        })?,
+        friction: friction
+            .state(fr0)
+            .map_err(|_| NiasaError::InvalidParameter {
+                name: "start.friction",
+                value: fr0,
+                unit: "N",
+                reason: "initial friction must satisfy |F| <= fc",
+            })?,
     };
     let first_measure = quantiser.measure(x0);
     let first_error = reference.position.first().copied().unwrap_or(x0) - first_measure;
@@ -122,11 +124,7 @@ pub fn simulate(
     let mut trace = Trace::with_capacity(n, reference.move_end);
 
     for k in 0..n {
-        let noise_x = if sn > 0.0 {
-            sn * normal(&mut rng)
-        } else {
-            0.0
-        };
+        let noise_x = if sn > 0.0 { sn * normal(&mut rng) } else { 0.0 };
         let noise_f = if fnz > 0.0 {
             fnz * normal(&mut rng)
         } else {

@@ -252,15 +252,7 @@ fn dahl_force<'py>(
     Ok(out.into_pyarray(py))
 }
 
-fn sampled<'py>(
-    py: Python<'py>,
-    t: &[f64],
-    f: impl Fn(f64) -> (f64, f64, f64),
-) -> (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-) {
+fn sampled<'py>(py: Python<'py>, t: &[f64], f: impl Fn(f64) -> (f64, f64, f64)) -> Sampled<'py> {
     let (mut p, mut v, mut a) = (
         Vec::with_capacity(t.len()),
         Vec::with_capacity(t.len()),
@@ -275,11 +267,11 @@ fn sampled<'py>(
     (p.into_pyarray(py), v.into_pyarray(py), a.into_pyarray(py))
 }
 
-type Sampled<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-);
+/// A float64 numpy vector.
+type Array<'py> = Bound<'py, PyArray1<f64>>;
+
+/// Position, velocity and acceleration samples.
+type Sampled<'py> = (Array<'py>, Array<'py>, Array<'py>);
 
 /// Plans a point-to-point move: returns (duration [s], peak velocity [m/s], peak accel [m/s²]).
 #[pyfunction]
@@ -331,12 +323,7 @@ fn reference_from_positions<'py>(
     positions: PyReadonlyArray1<'py, f64>,
     n: usize,
     sample_rate: f64,
-) -> PyResult<(
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    f64,
-)> {
+) -> PyResult<(Array<'py>, Array<'py>, Array<'py>, f64)> {
     let positions = positions.as_slice()?;
     let r = guarded(|| Reference::from_positions(positions, n, sample_rate))?;
     Ok((

@@ -1,0 +1,102 @@
+//! Property tests: random valid stages, controllers and references never panic, never produce a
+//! non-finite state over 1 s, and the true friction never exceeds its Coulomb level.
+
+use niasa_core::{
+    simulate, Controller, Dahl, NiasaError, Pid, PointToPoint, Reference, Stage, Start,
+};
+use proptest::prelude::*;
+
+fn stage_strategy() -> impl Strategy<Value = Stage> {
+    (
+        0.2f64..20.0, // mass
+        1e5f64..3e7,  // sigma
+        0.05f64..3.0, // fc
+        0.3f64..3.0,  // shape
+        1usize..10,   // substeps
+        0usize..4,    // delay
+        0.0f64..2e-9, // sensor noise
+        0.0f64..1e-2, // force noise
+        -0.2f64..0.2, // bias
+        0.0f64..50.0, // viscous
+    )
+        .prop_map(
+            |(mass, sigma, fc, shape, substeps, delay, sn, fnz, bias, visc)| Stage {
+                mass,
+                friction: Some(Dahl { sigma, fc, shape }),
+                substeps,
+                delay_samples: delay,
+                sensor_noise: sn,
+                force_noise: fnz,
+                bias_force: bias,
+                viscous: visc,
+                ..Stage::als130h()
+            },
+        )
+}
+
+fn controller_strategy() -> impl Strategy<Value = Controller> {
+    (
+        0.0f64..2e6,
+        0.0f64..2e8,
+        0.0f64..5e3,
+        prop::option::of(50.0f64..3500.0),
+        prop::option::of((1e-3f64..0.1, 0.0f64..2e7, 0.05f64..2.0)),
+    )
+        .prop_map(|(kp, ki, kd, cutoff, niasa)| {
+            let pid = Pid {
+                kp,
+                ki,
+                kd,
+                derivative_cutoff: cutoff,
+                kvff: 0.0,
+                kaff: 0.0,
+            };
+            match niasa {
+                None => Controller::pid(pid),
+                Some((tau, sh, fh)) => Controller::niasa(pid, tau, sh, fh, 1.0).unwrap(),
+            }
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn never_panics_never_nan_friction_bounded(
+        stage in stage_strategy(),
+        controller in controller_strategy(),
+        distance in -5e-3f64..5e-3,
+        accel in 0.01f64..20.0,
+        seed in any::<u64>(),
+    ) {
+        let m = PointToPoint::new(distance, accel, None, None).unwrap();
+        let n = stage.sample_rate as usize; // 1 s
+        let r = Reference::sample(|t| m.sample(t), 0.0, n, stage.sample_rate, m.duration());
+        match simulate(&stage, &controller, &r, seed, &Start::default()) {
+            Ok(tr) => {
+                let fc = stage.friction.unwrap().fc;
+                for k in 0..tr.len() {
+                    prop_assert!(tr.position[k].is_finite() && tr.velocity[k].is_finite());
+                    prop_assert!(tr.control[k].is_finite() && tr.integrator[k].is_finite());
+                    prop_assert!(tr.friction[k].abs() <= fc * (1.0 + 1e-12));
+                }
+            }
+            // A random gain set may be unstable: that must be reported, never returned as NaN.
+            Err(NiasaError::Diverged { time, .. }) => prop_assert!(time > 0.0 && time <= 1.0),
+            Err(e) => prop_assert!(false, "unexpected error {e}"),
+        }
+    }
+
+    #[test]
+    fn dahl_path_force_is_bounded(
+        steps in prop::collection::vec(-1e-5f64..1e-5, 1..300),
+        shape in 0.2f64..4.0,
+        frac in -1.0f64..1.0,
+    ) {
+        let d = Dahl::new(8.66e6, 0.64, shape).unwrap();
+        let path: Vec<f64> = steps.iter().scan(0.0, |x, s| { *x += s; Some(*x) }).collect();
+        for f in d.force_along_path(&path, frac * 0.64).unwrap() {
+            prop_assert!(f.is_finite() && f.abs() <= 0.64 * (1.0 + 1e-12));
+        }
+    }
+}

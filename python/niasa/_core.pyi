@@ -1,0 +1,39 @@
+"""Type stub of the compiled extension ``niasa._core`` (crates/niasa-py). SI units throughout."""
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__version__: str
+
+_F = NDArray[np.float64]
+
+def als130h() -> dict[str, Any]: ...
+def validate_dahl(sigma: float, fc: float, shape: float) -> None: ...
+def validate_stage(stage: Any) -> None: ...
+def validate_controller(controller: Any) -> None: ...
+def dahl_force(sigma: float, fc: float, shape: float, path: _F, f0: float) -> _F: ...
+def point_to_point_plan(
+    distance: float, accel: float, vmax: float | None = None, jerk: float | None = None
+) -> tuple[float, float, float]: ...
+def point_to_point_sample(
+    distance: float, accel: float, vmax: float | None, jerk: float | None, t: _F
+) -> tuple[_F, _F, _F]: ...
+def decaying_sine_sample(
+    amplitude: float, frequency: float, decay: float, duration: float, t: _F
+) -> tuple[_F, _F, _F]: ...
+def reference_from_positions(
+    positions: _F, n: int, sample_rate: float
+) -> tuple[_F, _F, _F, float]: ...
+def simulate(
+    stage: Any,
+    controller: Any,
+    position: _F,
+    velocity: _F,
+    acceleration: _F,
+    move_end: float,
+    seed: int,
+    start: Any,
+) -> dict[str, Any]: ...
+def settling_times(t: _F, error: _F, move_end: float, tolerances: _F) -> _F: ...

@@ -1,0 +1,89 @@
+"""The ``niasa`` command: the main job on the embedded default stage.
+
+Simulates the paper's first experiment's move — 5 mm at 1 m/s² on the ALS-130H model — under the
+factory PID and under PID + NIASA (tau_d = 0.01 s, sigma_hat = 4 N/µm, fc_hat = 0.6 N) and prints
+the settling times to ±3 … ±100 nm.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from niasa import profiles, tunings
+from niasa.simulation import simulate
+from niasa.stage import Stage
+
+TOLERANCES_NM = (3, 5, 10, 20, 50, 100)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="niasa",
+        description="Settling of a 5 mm move of the default stage (ALS-130H model) under the "
+        "factory PID and PID + NIASA.",
+    )
+    p.add_argument("--seed", type=int, default=0, help="first noise seed (default 0)")
+    p.add_argument("--steps", type=int, default=10, help="moves per controller (default 10)")
+    p.add_argument("--record", type=float, default=2.5, help="record after start [s] (default 2.5)")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``niasa`` console command."""
+    args = _parser().parse_args(argv)
+    if args.steps < 1:
+        print("niasa: --steps must be >= 1", file=sys.stderr)
+        return 2
+    stage = Stage.als130h()
+    pid = tunings.factory(stage)
+    controllers = {"PID": pid, "PID+NIASA": tunings.niasa_for(pid)}
+    move = profiles.point_to_point(5e-3, 1.0)
+    tols = np.array(TOLERANCES_NM) * 1e-9
+    print("niasa: 5 mm at 1 m/s² on the ALS-130H model (8 kHz, 61 pm encoder, noise on)")
+    print(f"factory PID: kp = {pid.kp:.4g} N/m, ki = {pid.ki:.4g} N/(m·s), kd = {pid.kd:.4g} N·s/m")
+    print(
+        f"{args.steps} moves per controller, seeds {args.seed}…{args.seed + args.steps - 1}, "
+        f"record {args.record} s\n"
+    )
+    means = {}
+    t0 = time.perf_counter()
+    for name, ctrl in controllers.items():
+        ts = np.array(
+            [
+                simulate(stage, ctrl, move, args.record, seed=args.seed + k).settling_time(tols)
+                for k in range(args.steps)
+            ]
+        )
+        means[name] = ts
+    elapsed = time.perf_counter() - t0
+    header = "tolerance   " + "".join(f"{n:>22}" for n in controllers) + "   reduction"
+    print(header)
+    print("-" * len(header))
+    for j, tol in enumerate(TOLERANCES_NM):
+        cells = []
+        mean = {}
+        for name in controllers:
+            col = means[name][:, j]
+            ok = np.isfinite(col)
+            mean[name] = col[ok].mean() if ok.any() else np.nan
+            std = col[ok].std() if ok.sum() > 1 else 0.0
+            miss = f" ({(~ok).sum()} unsettled)" if (~ok).any() else ""
+            cells.append(f"{mean[name] * 1e3:8.1f} ± {std * 1e3:6.1f} ms{miss}")
+        red = 100 * (1 - mean["PID+NIASA"] / mean["PID"])
+        print(f"±{tol:>3} nm    " + "".join(f"{c:>22}" for c in cells) + f"   {red:7.1f} %")
+    n = 2 * args.steps * round(args.record * stage.sample_rate)
+    print(
+        f"\n{n} control samples in {elapsed:.2f} s ({n / elapsed / 1e6:.1f} M samples/s); "
+        "settling time counted from the end of the commanded move, mean ± std over the moves "
+        "that settled within the record."
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
