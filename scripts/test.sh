@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# All tests on a fresh machine: Rust (fmt, clippy, cargo test) and Python (ruff, pytest).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh test
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets -- -D warnings
+cargo test
+.venv/bin/ruff check python tests benches
+.venv/bin/ruff format --check python tests benches
+# pytest exits 5 when it collects nothing: set -e turns that into a failure too.
+.venv/bin/python -m pytest
