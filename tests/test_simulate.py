@@ -123,3 +123,19 @@ def test_stage_replace_and_defaults() -> None:
     assert s.friction == niasa.Dahl(8.66e6, 0.64)
     assert s.encoder_resolution == pytest.approx(4e-6 / 65536)
     assert 0.00625 < s.friction.fc / s.force_limit < 0.0125
+
+
+def test_current_loop_bandwidth_lags_the_command() -> None:
+    """A first-order current loop: after a command step the current follows 1 - exp(-2π f t)."""
+    stage = niasa.Stage.als130h(noise=False, friction=None, current_bandwidth=1000.0)
+    pid = niasa.Pid(kp=1e4, ki=0.0, kd=0.0)
+    start = niasa.Start(position=0.0)
+    tr = niasa.simulate(stage, pid, np.full(40, 1e-6), 40 / 8000, start=start)
+    # Command computed at sample 0 (kp * 1 µm) is applied from sample 1 through the lag.
+    i_cmd = tr.control[0] / stage.force_constant
+    expected = i_cmd * (1 - np.exp(-2 * np.pi * 1000.0 * stage.period))
+    assert tr.current[2] == pytest.approx(expected, rel=1e-3)
+    ideal = niasa.simulate(
+        stage.replace(current_bandwidth=None), pid, np.full(40, 1e-6), 40 / 8000, start=start
+    )
+    assert ideal.current[1] == pytest.approx(i_cmd)

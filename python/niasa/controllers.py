@@ -66,30 +66,17 @@ class Pid:
 
     @classmethod
     def tune(
-        cls,
-        stage: Stage,
-        crossover_hz: float,
-        phase_margin_deg: float,
-        integral_time: float = 0.01,
-        derivative_cutoff: float | None = None,
-        kvff: float = 0.0,
-        kaff: float = 0.0,
+        cls, stage: Stage, crossover_hz: float, phase_margin_deg: float, **options: Any
     ) -> Pid:
-        """Loop-shape a PID to a crossover frequency and phase margin on ``stage``.
+        """Loop-shape a PID to a crossover [Hz] and phase margin [deg] on ``stage``.
 
-        See :func:`niasa.tuning.tune_pid`, which this calls.
+        ``options``: ``integral_time`` [s] (default 0.01, ``ki = kp / integral_time``),
+        ``derivative_cutoff`` [Hz], ``kvff`` [N·s/m], ``kaff`` [N·s²/m]; see
+        :func:`niasa.tuning.tune_pid`.
         """
         from niasa.tuning import tune_pid
 
-        return tune_pid(
-            stage,
-            crossover_hz,
-            phase_margin_deg,
-            integral_time=integral_time,
-            derivative_cutoff=derivative_cutoff,
-            kvff=kvff,
-            kaff=kaff,
-        )
+        return tune_pid(stage, crossover_hz, phase_margin_deg, **options)
 
 
 @dataclass(frozen=True)
