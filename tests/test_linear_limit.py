@@ -51,7 +51,7 @@ def test_friction_free_loop_equals_linear_system(preset: str) -> None:
     assert np.array_equal(tr.measured, tr.position)  # no noise, no quantisation
 
 
-def test_niasa_without_friction_changes_nothing_but_the_model() -> None:
+def test_niasa_model_acts_even_without_true_friction() -> None:
     """With σ' = 0 everywhere, NIASA still adds σ̂'/τ_d: the loop is *not* the PID's."""
     stage = niasa.Stage.als130h(noise=False, friction=None, encoder_resolution=0.0)
     pid = niasa.tunings.factory(stage)
