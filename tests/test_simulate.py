@@ -139,3 +139,20 @@ def test_current_loop_bandwidth_lags_the_command() -> None:
         stage.replace(current_bandwidth=None), pid, np.full(40, 1e-6), 40 / 8000, start=start
     )
     assert ideal.current[1] == pytest.approx(i_cmd)
+
+
+def test_injection_adds_to_the_controller_output():
+    stage = niasa.Stage.als130h(noise=False).replace(friction=None)
+    pid = niasa.tunings.factory(stage)
+    n = 4000
+    base = niasa.simulate(stage, pid, np.zeros(n), n / stage.sample_rate)
+    zero = niasa.simulate(stage, pid, np.zeros(n), n / stage.sample_rate, injection=np.zeros(n))
+    np.testing.assert_array_equal(base.position, zero.position)
+    # A constant 0.5 N at the controller output: the integrator ends up holding -0.5 N and
+    # the current returns to zero; the control channel excludes the injection.
+    push = niasa.simulate(stage, pid, np.zeros(n), n / stage.sample_rate, injection=np.full(n, 0.5))
+    assert push.integrator[-1] == pytest.approx(-0.5, rel=1e-3)
+    assert abs(push.current[-1]) < 1e-3
+    assert push.control[-1] == pytest.approx(-0.5, rel=1e-3)
+    with pytest.raises(niasa.ParameterError, match="injection"):
+        niasa.simulate(stage, pid, np.zeros(n), n / stage.sample_rate, injection=np.zeros(3))

@@ -35,5 +35,6 @@ def simulate(
     move_end: float,
     seed: int,
     start: Any,
+    injection: _F | None = None,
 ) -> dict[str, Any]: ...
 def settling_times(t: _F, error: _F, move_end: float, tolerances: _F) -> _F: ...

@@ -66,6 +66,7 @@ def simulate(
     *,
     noise: bool = True,
     start: Start | None = None,
+    injection: ArrayLike | None = None,
 ) -> Trace:
     """Simulate ``stage`` under ``controller`` following ``reference`` for ``duration`` seconds.
 
@@ -87,6 +88,10 @@ def simulate(
         ``False`` runs without sensor and force noise, whatever the stage's levels.
     start : Start, optional
         Initial state; by default at rest on the reference with no force anywhere.
+    injection : array_like, optional
+        Test force [N] added to the controller output at each sample (before the computational
+        delay and the amplifier), one value per sample of the record; e.g. the sinusoid of a
+        loop-transmission measurement. ``Trace.control`` stays the controller's own output.
 
     Returns
     -------
@@ -122,5 +127,12 @@ def simulate(
     if not noise:
         stage = stage.without_noise()
     p, v, a, move_end = _sampled_reference(reference, n, stage.sample_rate)
-    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start())
+    inj = None
+    if injection is not None:
+        inj = np.ascontiguousarray(injection, dtype=np.float64).reshape(-1)
+        if inj.size != n:
+            raise ParameterError(
+                f"invalid injection: {inj.size} samples for a record of {n} samples", "injection"
+            )
+    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start(), inj)
     return Trace._from_core(d)

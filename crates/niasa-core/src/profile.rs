@@ -189,6 +189,10 @@ pub struct Reference {
     pub acceleration: Vec<f64>,
     /// Time at which the commanded motion ends [s].
     pub move_end: f64,
+    /// Test force added to the controller output at each sample [N] (before the computational
+    /// delay and the amplifier), e.g. the sinusoid of a loop-transmission measurement; empty for
+    /// none. The trace's `control` channel records the controller's own output, without it.
+    pub injection: Vec<f64>,
 }
 
 impl Reference {
@@ -205,6 +209,7 @@ impl Reference {
             velocity: Vec::with_capacity(n),
             acceleration: Vec::with_capacity(n),
             move_end,
+            injection: Vec::new(),
         };
         for k in 0..n {
             let (p, v, a) = f(k as f64 / sample_rate);
@@ -245,6 +250,7 @@ impl Reference {
             velocity: Vec::with_capacity(n),
             acceleration: Vec::with_capacity(n),
             move_end: 0.0,
+            injection: Vec::new(),
         };
         let mut last_change = 0usize;
         for k in 0..n as isize {

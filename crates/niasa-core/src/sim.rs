@@ -59,6 +59,22 @@ pub fn simulate(
             reason: "position, velocity and acceleration must have the same length".into(),
         });
     }
+    let injection = &reference.injection;
+    if !(injection.is_empty() || injection.len() == n) {
+        return Err(NiasaError::Inconsistent {
+            name: "injection",
+            reason: format!(
+                "the injection has {} samples but the reference has {n}",
+                injection.len()
+            ),
+        });
+    }
+    if let Some(k) = injection.iter().position(|f| !f.is_finite()) {
+        return Err(NiasaError::Inconsistent {
+            name: "injection",
+            reason: format!("injection[{k}] = {} N is not finite", injection[k]),
+        });
+    }
     let x0 = match start.position {
         Some(p) => finite("start.position", p, "m")?,
         None => reference.position.first().copied().unwrap_or(0.0),
@@ -137,11 +153,15 @@ pub fn simulate(
             reference.acceleration[k],
         );
         let u = cs.step(r, vr, ar, measured);
+        let out = match injection.get(k) {
+            Some(d) => u + d,
+            None => u,
+        };
         let applied = if delay == 0 {
-            u
+            out
         } else {
             let a = pending[slot];
-            pending[slot] = u;
+            pending[slot] = out;
             slot += 1;
             if slot == delay {
                 slot = 0;

@@ -336,6 +336,7 @@ fn reference_from_positions<'py>(
 
 /// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` [s].
 #[pyfunction]
+#[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -347,6 +348,7 @@ fn simulate<'py>(
     move_end: f64,
     seed: u64,
     start: PyStart,
+    injection: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let stage = niasa_core::Stage::from(&stage);
     let controller = Controller::from(&controller);
@@ -355,6 +357,10 @@ fn simulate<'py>(
         velocity: velocity.as_slice()?.to_vec(),
         acceleration: acceleration.as_slice()?.to_vec(),
         move_end,
+        injection: match &injection {
+            Some(a) => a.as_slice()?.to_vec(),
+            None => Vec::new(),
+        },
     };
     let start = niasa_core::Start {
         position: start.position,

@@ -1,0 +1,152 @@
+"""How the true friction varies from one step (or run) to the next.
+
+A friction specification turns a random generator into per-step Dahl parameters. Three kinds:
+
+* :class:`FixedFriction` — the same parameters for every step (default: the stage's own);
+* :class:`FrictionDistribution` — parameters re-drawn per step from truncated normals; the default
+  has the spread the paper's Table 2 reports for the ALS-130H (identification-profile method):
+  sigma 8.66 ± 1.84 N/µm within [3.46, 15.47] N/µm, fc 0.64 ± 0.18 N within [0.39, 2.13] N;
+* :class:`FrictionMap` — parameters as a function of position along the travel (interpolated at
+  the step's target).
+
+Draws use a :class:`numpy.random.Generator`, so the same seed gives the same parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import stats
+
+from niasa.errors import ParameterError
+from niasa.friction import Dahl
+
+__all__ = [
+    "FixedFriction",
+    "FrictionDistribution",
+    "FrictionMap",
+    "FrictionSpec",
+    "TruncatedNormal",
+]
+
+
+@dataclass(frozen=True)
+class TruncatedNormal:
+    """A normal distribution of ``mean`` ± ``std`` truncated to ``[low, high]`` (same unit)."""
+
+    mean: float
+    std: float
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        for name in ("mean", "std", "low", "high"):
+            value = float(getattr(self, name))
+            if not np.isfinite(value):
+                raise ParameterError(f"invalid {name} = {value}: must be finite", name)
+            object.__setattr__(self, name, value)
+        if self.std < 0:
+            raise ParameterError(f"invalid std = {self.std}: must be >= 0", "std")
+        if not self.low <= self.mean <= self.high:
+            raise ParameterError(
+                f"invalid bounds [{self.low}, {self.high}]: must contain mean = {self.mean}",
+                "low",
+            )
+
+    def sample(self, rng: np.random.Generator, n: int) -> NDArray[np.float64]:
+        """``n`` draws."""
+        if self.std == 0:
+            return np.full(n, self.mean)
+        a = (self.low - self.mean) / self.std
+        b = (self.high - self.mean) / self.std
+        return stats.truncnorm.rvs(a, b, loc=self.mean, scale=self.std, size=n, random_state=rng)
+
+
+@dataclass(frozen=True)
+class FixedFriction:
+    """The same friction for every step; ``None`` keeps the stage's own."""
+
+    dahl: Dahl | None = None
+
+    def draw(
+        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per-step ``(sigma [N/m], fc [N])`` for steps ending at ``targets`` [m]."""
+        n = np.size(targets)
+        d = self.dahl or default
+        if d is None:
+            raise ParameterError("the stage has no friction to keep fixed", "friction")
+        return np.full(n, d.sigma), np.full(n, d.fc)
+
+
+def _paper_sigma() -> TruncatedNormal:
+    return TruncatedNormal(8.66e6, 1.84e6, 3.46e6, 15.47e6)
+
+
+def _paper_fc() -> TruncatedNormal:
+    return TruncatedNormal(0.64, 0.18, 0.39, 2.13)
+
+
+@dataclass(frozen=True)
+class FrictionDistribution:
+    """Friction re-drawn per step from truncated normals (``sigma`` [N/m], ``fc`` [N]).
+
+    The default is the spread of the paper's Table 2 (identification-profile method). The shape
+    factor stays the stage's.
+    """
+
+    sigma: TruncatedNormal = field(default_factory=_paper_sigma)
+    fc: TruncatedNormal = field(default_factory=_paper_fc)
+
+    def __post_init__(self) -> None:
+        if self.sigma.low < 0:
+            raise ParameterError(f"invalid sigma.low = {self.sigma.low} N/m: must be >= 0", "sigma")
+        if self.fc.low <= 0:
+            raise ParameterError(f"invalid fc.low = {self.fc.low} N: must be > 0", "fc")
+
+    def draw(
+        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per-step ``(sigma [N/m], fc [N])``: all sigmas are drawn first, then all fcs."""
+        n = np.size(targets)
+        return self.sigma.sample(rng, n), self.fc.sample(rng, n)
+
+
+@dataclass(frozen=True)
+class FrictionMap:
+    """Friction along the travel: ``sigma`` [N/m] and ``fc`` [N] given at ``positions`` [m],
+    linearly interpolated at each step's target (held constant beyond the ends)."""
+
+    positions: tuple[float, ...]
+    sigma: tuple[float, ...]
+    fc: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        arrays = {
+            k: np.asarray(getattr(self, k), dtype=np.float64) for k in ("positions", "sigma", "fc")
+        }
+        n = arrays["positions"].size
+        for k, a in arrays.items():
+            if a.ndim != 1 or a.size != n or n == 0 or not np.all(np.isfinite(a)):
+                raise ParameterError(
+                    f"invalid {k}: need {max(n, 1)} finite values like positions", k
+                )
+            object.__setattr__(self, k, tuple(a.tolist()))
+        if np.any(np.diff(arrays["positions"]) <= 0):
+            raise ParameterError("invalid positions: must be strictly increasing [m]", "positions")
+        if np.any(arrays["sigma"] < 0):
+            raise ParameterError("invalid sigma: must be >= 0 N/m", "sigma")
+        if np.any(arrays["fc"] <= 0):
+            raise ParameterError("invalid fc: must be > 0 N", "fc")
+
+    def draw(
+        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per-step ``(sigma [N/m], fc [N])`` at ``targets`` [m] (no randomness)."""
+        x = np.asarray(targets, dtype=np.float64).reshape(-1)
+        return np.interp(x, self.positions, self.sigma), np.interp(x, self.positions, self.fc)
+
+
+FrictionSpec = FixedFriction | FrictionDistribution | FrictionMap
