@@ -14,16 +14,25 @@ Cole and Ludwick. SI units everywhere; see :mod:`niasa.units` for nm, µm, N/µm
 
 from __future__ import annotations
 
-from niasa import profiles, tunings, units
+from niasa import profiles, tunings, units, variation
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
-from niasa.errors import DivergenceError, InternalError, NiasaError, ParameterError
+from niasa.errors import (
+    CheckpointError,
+    DivergenceError,
+    InternalError,
+    NiasaError,
+    ParameterError,
+)
 from niasa.friction import Dahl
+from niasa.montecarlo import CampaignResult, StepPattern, campaign
 from niasa.simulation import Start, simulate
 from niasa.stage import Stage
 from niasa.trace import Trace
 
 __all__ = [
+    "CampaignResult",
+    "CheckpointError",
     "Dahl",
     "DivergenceError",
     "InternalError",
@@ -33,10 +42,13 @@ __all__ = [
     "Pid",
     "Stage",
     "Start",
+    "StepPattern",
     "Trace",
     "__version__",
+    "campaign",
     "profiles",
     "simulate",
     "tunings",
     "units",
+    "variation",
 ]

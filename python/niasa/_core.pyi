@@ -37,4 +37,29 @@ def simulate(
     start: Any,
     injection: _F | None = None,
 ) -> dict[str, Any]: ...
-def settling_times(t: _F, error: _F, move_end: float, tolerances: _F) -> _F: ...
+def trace_metrics(
+    t: _F,
+    error: _F,
+    move_end: float,
+    direction: float,
+    tolerances: _F,
+    in_position_tol: float,
+    in_position_window: float,
+) -> dict[str, Any]: ...
+def run_chain(
+    stage: Any,
+    controller: Any,
+    start: float,
+    targets: _F,
+    sigma: _F,
+    fc: _F,
+    recorded: list[bool],
+    accel: float,
+    vmax: float | None,
+    jerk: float | None,
+    record: float,
+    tolerances: _F,
+    in_position_tol: float,
+    in_position_window: float,
+    seed: int,
+) -> dict[str, Any]: ...

@@ -6,7 +6,7 @@ Every error is a :class:`NiasaError`; each also inherits the matching built-in s
 
 from __future__ import annotations
 
-__all__ = ["DivergenceError", "InternalError", "NiasaError", "ParameterError"]
+__all__ = ["CheckpointError", "DivergenceError", "InternalError", "NiasaError", "ParameterError"]
 
 
 class NiasaError(Exception):
@@ -46,3 +46,17 @@ class DivergenceError(NiasaError, ArithmeticError):
 
 class InternalError(NiasaError, RuntimeError):
     """A bug inside niasa-core (a caught Rust panic). Please report it."""
+
+
+class CheckpointError(NiasaError, ValueError):
+    """A campaign checkpoint is corrupt or was written by a different campaign.
+
+    Attributes
+    ----------
+    path : str
+        The checkpoint file.
+    """
+
+    def __init__(self, message: str, path: str = "") -> None:
+        super().__init__(message)
+        self.path = path

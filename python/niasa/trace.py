@@ -98,20 +98,62 @@ class Trace:
     def __len__(self) -> int:
         return len(self.t)
 
+    def _metrics(
+        self, tol: float | ArrayLike = 3e-9, ip_tol: float = 3e-9, window: float = 0.5
+    ) -> dict[str, Any]:
+        tols = np.atleast_1d(np.asarray(tol, dtype=np.float64)).ravel()
+        d = _core.trace_metrics(
+            self.t,
+            self.error,
+            float(self.move_end),
+            self.direction,
+            np.ascontiguousarray(tols),
+            float(ip_tol),
+            float(window),
+        )
+        return {k: np.asarray(v, dtype=np.float64) for k, v in d.items()}
+
+    @staticmethod
+    def _shaped(tol: float | ArrayLike, values: NDArray[np.float64]) -> Any:
+        return float(values[0]) if np.ndim(tol) == 0 else values.reshape(np.shape(tol))
+
+    @property
+    def direction(self) -> float:
+        """Direction of the commanded move: sign of ``reference[-1] - reference[0]`` (0 if none)."""
+        return float(np.sign(self.reference[-1] - self.reference[0])) if len(self) else 0.0
+
     def settling_time(self, tol: float | ArrayLike) -> Any:
         """Time [s] from ``move_end`` until ``|error|`` stays within ``tol`` [m] to the end.
 
         NaN where the error is still outside the band at the last sample (not settled within
         the record); see :meth:`settled`. Returns a float for a scalar ``tol``, else an array.
         """
-        tols = np.atleast_1d(np.asarray(tol, dtype=np.float64))
-        out = _core.settling_times(self.t, self.error, float(self.move_end), tols.ravel())
-        return float(out[0]) if np.ndim(tol) == 0 else out.reshape(tols.shape)
+        return self._shaped(tol, self._metrics(tol)["settling"])
 
     def settled(self, tol: float | ArrayLike) -> Any:
         """Whether the error settled within ``tol`` [m] inside the record."""
         s = self.settling_time(tol)
         return bool(np.isfinite(s)) if np.ndim(s) == 0 else np.isfinite(s)
+
+    def entry_time(self, tol: float | ArrayLike) -> Any:
+        """Time [s] from ``move_end`` until ``|error|`` first enters ±``tol`` [m] (NaN: never)."""
+        return self._shaped(tol, self._metrics(tol)["entry"])
+
+    def in_position_noise(self, window: float = 0.5, tol: float = 3e-9) -> float:
+        """RMS position error [m] over ``window`` [s] from the moment the error settles to
+        ±``tol`` [m] (the paper's Table 3: 0.5 s after settling to ±3 nm).
+
+        NaN when the error never settles or the record ends before the window does.
+        """
+        return float(self._metrics(tol, tol, window)["in_position_noise"])
+
+    def overshoot(self) -> float:
+        """Largest excursion [m] past the target after ``move_end`` (0 if none)."""
+        return float(self._metrics()["overshoot"])
+
+    def peak_error(self) -> float:
+        """Largest ``|error|`` [m] while the move runs (before ``move_end``)."""
+        return float(self._metrics()["peak_error"])
 
     def to_pandas(self) -> pd.DataFrame:
         """The channels as a DataFrame indexed by time [s] (needs pandas)."""

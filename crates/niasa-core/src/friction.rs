@@ -105,6 +105,19 @@ impl DahlState {
         }
     }
 
+    /// The same force (clipped to ±`p.fc`) and remembered direction under new parameters `p`.
+    /// Unchanged parameters leave the state bit for bit as it is.
+    pub fn reparametrised(&self, p: Dahl) -> Self {
+        if (p.sigma, p.fc, p.shape) == (self.sigma, self.fc, self.shape) {
+            return *self;
+        }
+        let f = self.force().clamp(-p.fc, p.fc);
+        let mut st = Self::from_force(p, f);
+        st.s = self.s;
+        st.y = (1.0 - self.s * f / p.fc).clamp(0.0, 2.0);
+        st
+    }
+
     /// Moves the state along a displacement `dx` [m]. `dx == 0` keeps the remembered direction.
     #[inline(always)]
     pub fn advance(&mut self, dx: f64) {

@@ -8,10 +8,12 @@
 //!
 //! Data flows one way: [`profile`] (reference) → [`controller`] → [`amplifier`] → [`plant`]
 //! (with [`friction`]) → [`encoder`] → controller, driven by [`sim`] and recorded in a
-//! [`trace`]; [`metrics`] read the trace.
+//! [`trace`]; [`metrics`] read the trace. A [`chain`] runs many steps back to back in one loop
+//! and keeps only their metrics: the unit of a Monte-Carlo campaign.
 #![warn(missing_docs)]
 
 pub mod amplifier;
+pub mod chain;
 pub mod controller;
 pub mod encoder;
 pub mod error;
@@ -24,9 +26,11 @@ pub mod sim;
 pub mod stage;
 pub mod trace;
 
+pub use chain::{run_chain, Chain, ChainStep, StepMove};
 pub use controller::{Controller, NiasaModel, Pid};
 pub use error::{NiasaError, Result};
 pub use friction::Dahl;
+pub use metrics::{MetricSettings, StepMetrics};
 pub use profile::{DecayingSine, PointToPoint, Reference};
 pub use sim::{simulate, Start};
 pub use stage::Stage;

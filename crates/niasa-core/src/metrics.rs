@@ -1,9 +1,35 @@
 //! Settling metrics on an error record.
+//!
+//! A record is an error sequence `e[k]` [m] at times `time(k)` [s] (the trace's `t`, or `k·T`
+//! within one step of a chain — the same numbers) and the time `move_end` at which the commanded
+//! move ends. Every metric is computed by the functions here, for single traces (through the
+//! Python `Trace` methods) and for the steps of a campaign alike.
 
 /// Whether an error `e` [m] is inside the band ±`tol` [m] (NaN is not).
 #[inline]
 pub fn inside(e: f64, tol: f64) -> bool {
     e.abs() <= tol
+}
+
+/// Index of the first sample of the final in-band stretch from `move_end` on: the sample from
+/// which `|e| <= tol` holds to the end of the record; `None` when the last sample is outside.
+fn settle_index(
+    time: impl Fn(usize) -> f64,
+    error: &[f64],
+    move_end: f64,
+    tol: f64,
+) -> Option<usize> {
+    let first = match error.iter().rposition(|&e| !inside(e, tol)) {
+        None => 0,
+        Some(k) if k + 1 >= error.len() => return None,
+        Some(k) => k + 1,
+    };
+    // Not before the end of the move.
+    let mut k = first;
+    while k < error.len() && time(k) < move_end {
+        k += 1;
+    }
+    Some(k.min(error.len() - 1))
 }
 
 /// Time [s] from `move_end` until `|error|` stays within `tol` [m] for the rest of the record,
@@ -12,11 +38,129 @@ pub fn inside(e: f64, tol: f64) -> bool {
 /// `t` and `error` are sampled together; a record already inside the band from `move_end`
 /// on settles at 0.
 pub fn settling_time(t: &[f64], error: &[f64], move_end: f64, tol: f64) -> Option<f64> {
+    settling_time_at(|k| t[k], error, move_end, tol)
+}
+
+/// [`settling_time`] with sample times given by `time(k)` [s].
+pub fn settling_time_at(
+    time: impl Fn(usize) -> f64,
+    error: &[f64],
+    move_end: f64,
+    tol: f64,
+) -> Option<f64> {
     let last_out = error.iter().rposition(|&e| !inside(e, tol));
     match last_out {
         None => Some(0.0),
         Some(k) if k + 1 >= error.len() => None,
-        Some(k) => Some((t[k + 1] - move_end).max(0.0)),
+        Some(k) => Some((time(k + 1) - move_end).max(0.0)),
+    }
+}
+
+/// Time [s] from `move_end` until `|error|` first enters ±`tol` [m] (at or after `move_end`);
+/// `None` if it never does.
+pub fn entry_time(
+    time: impl Fn(usize) -> f64,
+    error: &[f64],
+    move_end: f64,
+    tol: f64,
+) -> Option<f64> {
+    (0..error.len())
+        .find(|&k| time(k) >= move_end && inside(error[k], tol))
+        .map(|k| time(k) - move_end)
+}
+
+/// RMS error [m] over `window` [s] (`round(window/period)` samples) starting where the error
+/// settles to ±`tol` [m] (the paper's Table 3 in-position noise: 0.5 s after settling to
+/// ±3 nm). `None` when the record never settles or ends before the window does.
+pub fn in_position_noise(
+    time: impl Fn(usize) -> f64,
+    period: f64,
+    error: &[f64],
+    move_end: f64,
+    tol: f64,
+    window: f64,
+) -> Option<f64> {
+    let k0 = settle_index(&time, error, move_end, tol)?;
+    let nw = (window / period).round().max(1.0) as usize;
+    let w = error.get(k0..k0 + nw)?;
+    Some((w.iter().map(|e| e * e).sum::<f64>() / nw as f64).sqrt())
+}
+
+/// Largest excursion [m] past the target after `move_end` for a move in `direction` (±1; 0 gives
+/// 0): `max(0, max(-direction·e))`, since `e = reference - measured`.
+pub fn overshoot(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64, direction: f64) -> f64 {
+    let d = direction.signum() * (direction != 0.0) as u8 as f64;
+    (0..error.len())
+        .filter(|&k| time(k) >= move_end)
+        .map(|k| -d * error[k])
+        .fold(0.0, f64::max)
+}
+
+/// Largest `|error|` [m] while the move runs (`time < move_end`); 0 for an empty move.
+pub fn peak_error(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64) -> f64 {
+    (0..error.len())
+        .take_while(|&k| time(k) < move_end)
+        .map(|k| error[k].abs())
+        .fold(0.0, f64::max)
+}
+
+/// What a campaign measures on each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricSettings {
+    /// Band of the in-position window's start [m] (paper: 3 nm).
+    pub in_position_tol: f64,
+    /// Length of the in-position window [s] (paper: 0.5 s).
+    pub in_position_window: f64,
+}
+
+/// Metrics of one step (SI units; `NaN` where undefined: not settled, never entered, window
+/// beyond the record).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepMetrics {
+    /// Settling time per tolerance [s].
+    pub settling: Vec<f64>,
+    /// First entry into the band per tolerance [s after the move's end].
+    pub entry: Vec<f64>,
+    /// In-position noise [m rms].
+    pub in_position_noise: f64,
+    /// Overshoot past the target [m].
+    pub overshoot: f64,
+    /// Peak error during the move [m].
+    pub peak_error: f64,
+}
+
+impl StepMetrics {
+    /// All metrics of an error record at times `time(k)` [s], sampled every `period` [s].
+    pub fn of(
+        time: impl Fn(usize) -> f64 + Copy,
+        error: &[f64],
+        period: f64,
+        move_end: f64,
+        direction: f64,
+        tolerances: &[f64],
+        settings: &MetricSettings,
+    ) -> Self {
+        let nan = |o: Option<f64>| o.unwrap_or(f64::NAN);
+        Self {
+            settling: tolerances
+                .iter()
+                .map(|&tol| nan(settling_time_at(time, error, move_end, tol)))
+                .collect(),
+            entry: tolerances
+                .iter()
+                .map(|&tol| nan(entry_time(time, error, move_end, tol)))
+                .collect(),
+            in_position_noise: nan(in_position_noise(
+                time,
+                period,
+                error,
+                move_end,
+                settings.in_position_tol,
+                settings.in_position_window,
+            )),
+            overshoot: overshoot(time, error, move_end, direction),
+            peak_error: peak_error(time, error, move_end),
+        }
     }
 }
 
@@ -41,5 +185,27 @@ mod tests {
         let mut nan = vec![0.0; 10];
         nan[4] = f64::NAN;
         assert_eq!(settling_time(&t, &nan, 0.0, 1.0), Some(5.0));
+    }
+
+    #[test]
+    fn entry_overshoot_peak_and_window() {
+        let time = |k: usize| k as f64;
+        // Move ends at 3: the error shrinks, crosses the target (overshoot 0.5 for +1), settles.
+        let e = [5.0, 4.0, 3.0, 2.0, 0.8, -0.5, 0.2, 0.1, 0.1, 0.1];
+        assert_eq!(entry_time(time, &e, 3.0, 1.0), Some(1.0));
+        assert_eq!(entry_time(time, &e, 3.0, 0.01), None);
+        assert_eq!(overshoot(time, &e, 3.0, 1.0), 0.5);
+        assert_eq!(overshoot(time, &e, 3.0, -1.0), 0.8);
+        assert_eq!(overshoot(time, &e, 3.0, 0.0), 0.0);
+        assert_eq!(peak_error(time, &e, 3.0), 5.0);
+        // Settles to ±0.3 at k = 6: a 3-sample window fits, a 5-sample one does not.
+        let rms = in_position_noise(time, 1.0, &e, 3.0, 0.3, 3.0).unwrap();
+        assert!((rms - (0.06f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert_eq!(in_position_noise(time, 1.0, &e, 3.0, 0.3, 5.0), None);
+        assert_eq!(in_position_noise(time, 1.0, &e, 3.0, 0.01, 1.0), None);
+        // Inside the band from the start: the window starts at the move's end.
+        let quiet = [0.1; 10];
+        let rms = in_position_noise(time, 1.0, &quiet, 3.0, 0.3, 2.0).unwrap();
+        assert!((rms - 0.1).abs() < 1e-15);
     }
 }

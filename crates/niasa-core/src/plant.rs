@@ -60,6 +60,12 @@ impl Plant {
         }
     }
 
+    /// Gives `st`'s friction new parameters `dahl`, keeping its force (clipped to ±fc) and its
+    /// remembered direction.
+    pub fn set_friction(&self, st: &mut PlantState, dahl: Dahl) {
+        st.friction = st.friction.reparametrised(dahl);
+    }
+
     /// Sets the current for the coming period: an ideal amplifier jumps to the command.
     #[inline(always)]
     pub fn start_period(&self, st: &mut PlantState, current_command: f64) {

@@ -13,12 +13,15 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use crate::amplifier::Amplifier;
 use crate::controller::{Controller, ControllerState};
+use crate::encoder::Quantiser;
 use crate::error::{finite, NiasaError, Result};
+use crate::friction::Dahl;
 use crate::plant::{Plant, PlantState, NO_FRICTION};
 use crate::profile::Reference;
 use crate::stage::Stage;
-use crate::trace::Trace;
+use crate::trace::{Recorder, Trace};
 
 /// Where a simulation starts (SI units). The default is at rest at position 0 with no force
 /// anywhere.
@@ -42,16 +45,8 @@ fn normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
     StandardNormal.sample(rng)
 }
 
-/// Simulates `reference.position.len()` control samples of `stage` under `controller`.
-pub fn simulate(
-    stage: &Stage,
-    controller: &Controller,
-    reference: &Reference,
-    seed: u64,
-    start: &Start,
-) -> Result<Trace> {
-    stage.validate()?;
-    controller.validate()?;
+/// Checks that a reference's channels (and its injection, if any) agree in length and are usable.
+fn check_reference(reference: &Reference) -> Result<()> {
     let n = reference.position.len();
     if reference.velocity.len() != n || reference.acceleration.len() != n {
         return Err(NiasaError::Inconsistent {
@@ -75,125 +70,209 @@ pub fn simulate(
             reason: format!("injection[{k}] = {} N is not finite", injection[k]),
         });
     }
-    let x0 = match start.position {
-        Some(p) => finite("start.position", p, "m")?,
-        None => reference.position.first().copied().unwrap_or(0.0),
-    };
-    finite("start.velocity", start.velocity, "m/s")?;
-    finite("start.integrator", start.integrator, "N")?;
-    let friction = stage.friction.unwrap_or(NO_FRICTION);
-    let fr0 = if stage.friction.is_some() {
-        start.friction
-    } else {
-        0.0
-    };
-    let period = stage.period();
-    let plant = Plant::new(stage);
-    let amp = stage.amplifier;
-    let inv_kf = 1.0 / amp.force_constant;
-    let quantiser = stage.encoder.quantiser();
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    let (sn, fnz) = (stage.sensor_noise, stage.force_noise);
-    let limit = 10.0 * stage.travel;
+    Ok(())
+}
 
-    let mut ps = PlantState {
-        x: x0,
-        v: start.velocity,
-        current: 0.0,
-        friction: friction
-            .state(fr0)
-            .map_err(|_| NiasaError::InvalidParameter {
-                name: "start.friction",
-                value: fr0,
-                unit: "N",
-                reason: "initial friction must satisfy |F| <= fc",
-            })?,
-    };
-    let first_measure = quantiser.measure(x0);
-    let first_error = reference.position.first().copied().unwrap_or(x0) - first_measure;
-    let mut cs = ControllerState::new(
-        controller,
-        period,
-        amp.force_limit(),
-        first_measure,
-        first_error,
-        start.friction_model,
-        start.integrator,
-    )
-    .map_err(|e| match e {
-        NiasaError::InvalidParameter {
-            name: "f0",
-            value,
-            unit,
-            ..
-        } => NiasaError::InvalidParameter {
-            name: "start.friction_model",
-            value,
-            unit,
-            reason: "initial model friction must satisfy |F̂| <= fc_hat",
-        },
-        other => other,
-    })?;
-    let delay = stage.delay_samples;
-    let mut pending = vec![cs.integral; delay];
-    let mut slot = 0usize;
-    let mut trace = Trace::with_capacity(n, reference.move_end);
+/// The running servo loop: plant, controller, delay line and noise generator, advanced sample by
+/// sample along successive references. The sample count (and so the time) runs on across
+/// references, which is how a chain of steps carries its state from one step to the next.
+pub(crate) struct ServoLoop {
+    plant: Plant,
+    amp: Amplifier,
+    inv_kf: f64,
+    quantiser: Quantiser,
+    rng: Xoshiro256PlusPlus,
+    sensor_noise: f64,
+    force_noise: f64,
+    limit: f64,
+    period: f64,
+    has_friction: bool,
+    ps: PlantState,
+    cs: ControllerState,
+    pending: Vec<f64>,
+    slot: usize,
+    /// Samples simulated so far.
+    k: usize,
+}
 
-    for k in 0..n {
-        let noise_x = if sn > 0.0 { sn * normal(&mut rng) } else { 0.0 };
-        let noise_f = if fnz > 0.0 {
-            fnz * normal(&mut rng)
+impl ServoLoop {
+    /// A loop at `start`, about to follow a reference whose first position is `r0` [m].
+    pub(crate) fn new(
+        stage: &Stage,
+        controller: &Controller,
+        r0: f64,
+        seed: u64,
+        start: &Start,
+    ) -> Result<Self> {
+        stage.validate()?;
+        controller.validate()?;
+        let x0 = match start.position {
+            Some(p) => finite("start.position", p, "m")?,
+            None => r0,
+        };
+        finite("start.velocity", start.velocity, "m/s")?;
+        finite("start.integrator", start.integrator, "N")?;
+        let friction = stage.friction.unwrap_or(NO_FRICTION);
+        let fr0 = if stage.friction.is_some() {
+            start.friction
         } else {
             0.0
         };
-        let measured = quantiser.measure(ps.x + noise_x);
-        let (r, vr, ar) = (
-            reference.position[k],
-            reference.velocity[k],
-            reference.acceleration[k],
-        );
-        let u = cs.step(r, vr, ar, measured);
-        let out = match injection.get(k) {
-            Some(d) => u + d,
-            None => u,
+        let period = stage.period();
+        let amp = stage.amplifier;
+        let quantiser = stage.encoder.quantiser();
+        let ps = PlantState {
+            x: x0,
+            v: start.velocity,
+            current: 0.0,
+            friction: friction
+                .state(fr0)
+                .map_err(|_| NiasaError::InvalidParameter {
+                    name: "start.friction",
+                    value: fr0,
+                    unit: "N",
+                    reason: "initial friction must satisfy |F| <= fc",
+                })?,
         };
-        let applied = if delay == 0 {
-            out
-        } else {
-            let a = pending[slot];
-            pending[slot] = out;
-            slot += 1;
-            if slot == delay {
-                slot = 0;
-            }
-            a
-        };
-        let i_cmd = amp.current_command(applied, inv_kf);
-        plant.start_period(&mut ps, i_cmd);
-        trace.push(
-            k as f64 * period,
-            r,
-            &ps,
-            measured,
-            u,
-            cs.model_force(),
-            cs.integral,
-        );
-        plant.advance(&mut ps, i_cmd, noise_f);
-        if !(ps.x.abs() <= limit && ps.v.is_finite() && u.is_finite()) {
-            return Err(NiasaError::Diverged {
-                time: (k + 1) as f64 * period,
-                sample: k + 1,
-                position: ps.x,
-                velocity: ps.v,
-                control: u,
-                reason: if ps.x.is_finite() && ps.v.is_finite() {
-                    "position beyond ten travels of the stage"
-                } else {
-                    "non-finite state"
-                },
-            });
+        let first_measure = quantiser.measure(x0);
+        let cs = ControllerState::new(
+            controller,
+            period,
+            amp.force_limit(),
+            first_measure,
+            r0 - first_measure,
+            start.friction_model,
+            start.integrator,
+        )
+        .map_err(|e| match e {
+            NiasaError::InvalidParameter {
+                name: "f0",
+                value,
+                unit,
+                ..
+            } => NiasaError::InvalidParameter {
+                name: "start.friction_model",
+                value,
+                unit,
+                reason: "initial model friction must satisfy |F̂| <= fc_hat",
+            },
+            other => other,
+        })?;
+        Ok(Self {
+            plant: Plant::new(stage),
+            amp,
+            inv_kf: 1.0 / amp.force_constant,
+            quantiser,
+            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            sensor_noise: stage.sensor_noise,
+            force_noise: stage.force_noise,
+            limit: 10.0 * stage.travel,
+            period,
+            has_friction: stage.friction.is_some(),
+            pending: vec![cs.integral; stage.delay_samples],
+            slot: 0,
+            ps,
+            cs,
+            k: 0,
+        })
+    }
+
+    /// Replaces the true friction's parameters (e.g. a new draw for the next step), keeping its
+    /// force (clipped to the new ±fc) and its remembered direction. No-op on a friction-free
+    /// stage.
+    pub(crate) fn set_friction(&mut self, dahl: Dahl) {
+        if self.has_friction {
+            self.plant.set_friction(&mut self.ps, dahl);
         }
     }
+
+    /// Runs every sample of `reference` (already checked), recording into `rec`.
+    pub(crate) fn run<R: Recorder>(&mut self, reference: &Reference, rec: &mut R) -> Result<()> {
+        let (sn, fnz) = (self.sensor_noise, self.force_noise);
+        let delay = self.pending.len();
+        let injection = &reference.injection;
+        for j in 0..reference.position.len() {
+            let noise_x = if sn > 0.0 {
+                sn * normal(&mut self.rng)
+            } else {
+                0.0
+            };
+            let noise_f = if fnz > 0.0 {
+                fnz * normal(&mut self.rng)
+            } else {
+                0.0
+            };
+            let measured = self.quantiser.measure(self.ps.x + noise_x);
+            let (r, vr, ar) = (
+                reference.position[j],
+                reference.velocity[j],
+                reference.acceleration[j],
+            );
+            let u = self.cs.step(r, vr, ar, measured);
+            let out = match injection.get(j) {
+                Some(d) => u + d,
+                None => u,
+            };
+            let applied = if delay == 0 {
+                out
+            } else {
+                let a = self.pending[self.slot];
+                self.pending[self.slot] = out;
+                self.slot += 1;
+                if self.slot == delay {
+                    self.slot = 0;
+                }
+                a
+            };
+            let i_cmd = self.amp.current_command(applied, self.inv_kf);
+            self.plant.start_period(&mut self.ps, i_cmd);
+            rec.record(
+                self.k as f64 * self.period,
+                r,
+                &self.ps,
+                measured,
+                u,
+                self.cs.model_force(),
+                self.cs.integral,
+            );
+            self.plant.advance(&mut self.ps, i_cmd, noise_f);
+            self.k += 1;
+            let ps = &self.ps;
+            if !(ps.x.abs() <= self.limit && ps.v.is_finite() && u.is_finite()) {
+                return Err(NiasaError::Diverged {
+                    time: self.k as f64 * self.period,
+                    sample: self.k,
+                    position: ps.x,
+                    velocity: ps.v,
+                    control: u,
+                    reason: if ps.x.is_finite() && ps.v.is_finite() {
+                        "position beyond ten travels of the stage"
+                    } else {
+                        "non-finite state"
+                    },
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Simulates `reference.position.len()` control samples of `stage` under `controller`.
+pub fn simulate(
+    stage: &Stage,
+    controller: &Controller,
+    reference: &Reference,
+    seed: u64,
+    start: &Start,
+) -> Result<Trace> {
+    check_reference(reference)?;
+    let r0 = match (start.position, reference.position.first()) {
+        (_, Some(&r)) => r,
+        (Some(p), None) => p,
+        (None, None) => 0.0,
+    };
+    let mut servo = ServoLoop::new(stage, controller, r0, seed, start)?;
+    let mut trace = Trace::with_capacity(reference.position.len(), reference.move_end);
+    servo.run(reference, &mut trace)?;
     Ok(trace)
 }

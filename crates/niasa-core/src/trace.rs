@@ -51,10 +51,39 @@ impl Trace {
         }
     }
 
-    /// Appends one sample.
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether the trace holds no sample.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// What the servo loop hands over at each control sample: a full [`Trace`], or a lighter record
+/// (a chain of steps keeps only the error).
+pub trait Recorder {
+    /// Records sample at time `t` [s]: reference `reference` [m], plant state, encoder reading
+    /// `measured` [m], controller output `control` [N], model friction `friction_model` [N] and
+    /// integral term `integrator` [N].
     #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        t: f64,
+        reference: f64,
+        plant: &PlantState,
+        measured: f64,
+        control: f64,
+        friction_model: f64,
+        integrator: f64,
+    );
+}
+
+impl Recorder for Trace {
     #[inline(always)]
-    pub(crate) fn push(
+    fn record(
         &mut self,
         t: f64,
         reference: f64,
@@ -76,14 +105,24 @@ impl Trace {
         self.friction_model.push(friction_model);
         self.integrator.push(integrator);
     }
+}
 
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
+/// Records only the position error `reference - measured` [m].
+#[derive(Debug, Clone, Default)]
+pub struct ErrorRecord(pub Vec<f64>);
 
-    /// Whether the trace holds no sample.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
+impl Recorder for ErrorRecord {
+    #[inline(always)]
+    fn record(
+        &mut self,
+        _: f64,
+        reference: f64,
+        _: &PlantState,
+        measured: f64,
+        _: f64,
+        _: f64,
+        _: f64,
+    ) {
+        self.0.push(reference - measured);
     }
 }

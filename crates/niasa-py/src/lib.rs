@@ -9,7 +9,11 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use niasa_core::amplifier::Amplifier;
 use niasa_core::encoder::Encoder;
-use niasa_core::{metrics, Controller, Dahl, DecayingSine, NiasaError, PointToPoint, Reference};
+use niasa_core::{
+    Chain, ChainStep, Controller, Dahl, DecayingSine, MetricSettings, NiasaError, PointToPoint,
+    Reference, StepMetrics, StepMove,
+};
+use numpy::PyArrayMethods;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -388,31 +392,154 @@ fn simulate<'py>(
     Ok(d)
 }
 
-/// Settling time [s] after `move_end` [s] for each tolerance [m]; NaN where not settled.
+/// Metrics of one error record (see `niasa_core::metrics`): a dict of `settling` and `entry`
+/// per tolerance [s], `in_position_noise` [m], `overshoot` [m], `peak_error` [m]; NaN where
+/// undefined.
 #[pyfunction]
-fn settling_times<'py>(
+#[allow(clippy::too_many_arguments)]
+fn trace_metrics<'py>(
     py: Python<'py>,
     t: PyReadonlyArray1<'py, f64>,
     error: PyReadonlyArray1<'py, f64>,
     move_end: f64,
+    direction: f64,
     tolerances: PyReadonlyArray1<'py, f64>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    in_position_tol: f64,
+    in_position_window: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let (t, e, tols) = (t.as_slice()?, error.as_slice()?, tolerances.as_slice()?);
-    let out = guarded(|| {
+    let m = guarded(|| {
         if t.len() != e.len() {
             return Err(NiasaError::Inconsistent {
                 name: "error",
                 reason: format!("t has {} samples but error has {}", t.len(), e.len()),
             });
         }
-        tols.iter()
-            .map(|&tol| {
-                niasa_core::error::positive("tol", tol, "m")?;
-                Ok(metrics::settling_time(t, e, move_end, tol).unwrap_or(f64::NAN))
-            })
-            .collect::<Result<Vec<f64>, NiasaError>>()
+        for &tol in tols {
+            niasa_core::error::positive("tol", tol, "m")?;
+        }
+        niasa_core::error::positive("tol", in_position_tol, "m")?;
+        niasa_core::error::positive("window", in_position_window, "s")?;
+        let period = if t.len() > 1 {
+            (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64
+        } else {
+            1.0
+        };
+        let settings = MetricSettings {
+            in_position_tol,
+            in_position_window,
+        };
+        Ok(StepMetrics::of(
+            |k| t[k],
+            e,
+            period,
+            move_end,
+            direction,
+            tols,
+            &settings,
+        ))
     })?;
-    Ok(out.into_pyarray(py))
+    metrics_dict(
+        py,
+        m.settling,
+        m.entry,
+        m.in_position_noise,
+        m.overshoot,
+        m.peak_error,
+    )
+}
+
+/// A dict of metric arrays (per-step scalars become arrays, per-tolerance rows a 2-D array).
+fn metrics_dict<'py, T: IntoPyObject<'py>>(
+    py: Python<'py>,
+    settling: T,
+    entry: T,
+    in_position_noise: impl IntoPyObject<'py>,
+    overshoot: impl IntoPyObject<'py>,
+    peak_error: impl IntoPyObject<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("settling", settling)?;
+    d.set_item("entry", entry)?;
+    d.set_item("in_position_noise", in_position_noise)?;
+    d.set_item("overshoot", overshoot)?;
+    d.set_item("peak_error", peak_error)?;
+    Ok(d)
+}
+
+/// Runs one chain of steps (see `niasa_core::chain`) with the interpreter released; returns the
+/// recorded steps' metrics as a dict of arrays (`settling`, `entry`: steps × tolerances [s];
+/// `in_position_noise`, `overshoot`, `peak_error`: per step [m]).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn run_chain<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    controller: PyController,
+    start: f64,
+    targets: PyReadonlyArray1<'py, f64>,
+    sigma: PyReadonlyArray1<'py, f64>,
+    fc: PyReadonlyArray1<'py, f64>,
+    recorded: Vec<bool>,
+    accel: f64,
+    vmax: Option<f64>,
+    jerk: Option<f64>,
+    record: f64,
+    tolerances: PyReadonlyArray1<'py, f64>,
+    in_position_tol: f64,
+    in_position_window: f64,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let stage = niasa_core::Stage::from(&stage);
+    let controller = Controller::from(&controller);
+    let (targets, sigma, fc) = (targets.as_slice()?, sigma.as_slice()?, fc.as_slice()?);
+    if sigma.len() != targets.len() || fc.len() != targets.len() || recorded.len() != targets.len()
+    {
+        return Err(to_pyerr(NiasaError::Inconsistent {
+            name: "steps",
+            reason: "targets, sigma, fc and recorded must have one value per step".into(),
+        }));
+    }
+    let chain = Chain {
+        start,
+        steps: (0..targets.len())
+            .map(|j| ChainStep {
+                target: targets[j],
+                sigma: sigma[j],
+                fc: fc[j],
+                recorded: recorded[j],
+            })
+            .collect(),
+        step_move: StepMove {
+            accel,
+            vmax,
+            jerk,
+            record,
+        },
+        tolerances: tolerances.as_slice()?.to_vec(),
+        metrics: MetricSettings {
+            in_position_tol,
+            in_position_window,
+        },
+    };
+    let steps =
+        py.detach(|| guarded(|| niasa_core::run_chain(&stage, &controller, &chain, seed)))?;
+    let ntol = chain.tolerances.len();
+    let flat = |f: fn(&StepMetrics) -> &Vec<f64>| -> Vec<f64> {
+        steps.iter().flat_map(|m| f(m).iter().copied()).collect()
+    };
+    let shape = [steps.len(), ntol];
+    let settling = numpy::PyArray1::from_vec(py, flat(|m| &m.settling)).reshape(shape)?;
+    let entry = numpy::PyArray1::from_vec(py, flat(|m| &m.entry)).reshape(shape)?;
+    let col = |f: fn(&StepMetrics) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
+    metrics_dict(
+        py,
+        settling,
+        entry,
+        col(|m| m.in_position_noise).into_pyarray(py),
+        col(|m| m.overshoot).into_pyarray(py),
+        col(|m| m.peak_error).into_pyarray(py),
+    )
 }
 
 /// The compiled core of niasa.
@@ -428,7 +555,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(decaying_sine_sample, m)?)?;
     m.add_function(wrap_pyfunction!(reference_from_positions, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(settling_times, m)?)?;
+    m.add_function(wrap_pyfunction!(trace_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(run_chain, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,135 @@
+//! A chain of steps is the servo loop run back to back: its metrics equal those of one
+//! `simulate` call over the concatenated reference.
+
+use niasa_core::metrics::{MetricSettings, StepMetrics};
+use niasa_core::{
+    run_chain, simulate, Chain, ChainStep, Controller, Pid, PointToPoint, Reference, Stage, Start,
+};
+
+fn pid() -> Controller {
+    Controller::niasa(
+        Pid {
+            kp: 4.18e5,
+            ki: 4.18e7,
+            kd: 894.0,
+            derivative_cutoff: Some(500.0),
+            kvff: 0.0,
+            kaff: 0.0,
+        },
+        0.01,
+        4e6,
+        0.6,
+        1.0,
+    )
+    .unwrap()
+}
+
+fn chain(targets: &[f64], stage: &Stage) -> Chain {
+    let d = stage.friction.unwrap();
+    Chain {
+        start: 0.0,
+        steps: targets
+            .iter()
+            .map(|&target| ChainStep {
+                target,
+                sigma: d.sigma,
+                fc: d.fc,
+                recorded: true,
+            })
+            .collect(),
+        step_move: niasa_core::StepMove {
+            accel: 1.0,
+            vmax: None,
+            jerk: None,
+            record: 0.3,
+        },
+        tolerances: vec![3e-9, 10e-9, 100e-9],
+        metrics: MetricSettings {
+            in_position_tol: 3e-9,
+            in_position_window: 0.05,
+        },
+    }
+}
+
+#[test]
+fn chain_equals_one_long_simulation() {
+    let stage = Stage::als130h();
+    let ctrl = pid();
+    let targets = [1e-3, 2e-3, 1e-3];
+    let c = chain(&targets, &stage);
+    let got = run_chain(&stage, &ctrl, &c, 7).unwrap();
+    assert_eq!(got.len(), 3);
+
+    // The same three steps as one reference.
+    let fs = stage.sample_rate;
+    let (mut pos, mut vel, mut acc) = (vec![], vec![], vec![]);
+    let mut bounds = vec![];
+    let mut from = 0.0;
+    for &to in &targets {
+        let p = PointToPoint::new(to - from, 1.0, None, None).unwrap();
+        let n = ((p.duration() + 0.3) * fs).round() as usize;
+        let r = Reference::sample(|t| p.sample(t), from, n, fs, p.duration());
+        bounds.push((pos.len(), n, p.duration(), (to - from).signum()));
+        pos.extend(r.position);
+        vel.extend(r.velocity);
+        acc.extend(r.acceleration);
+        from = to;
+    }
+    let whole = Reference {
+        position: pos,
+        velocity: vel,
+        acceleration: acc,
+        move_end: 0.0,
+        injection: vec![],
+    };
+    let trace = simulate(&stage, &ctrl, &whole, 7, &Start::default()).unwrap();
+    for (j, &(k0, n, move_end, dir)) in bounds.iter().enumerate() {
+        let want = StepMetrics::of(
+            |k| k as f64 * stage.period(),
+            &trace.error[k0..k0 + n],
+            stage.period(),
+            move_end,
+            dir,
+            &c.tolerances,
+            &c.metrics,
+        );
+        assert_eq!(format!("{:?}", got[j]), format!("{want:?}"), "step {j}");
+    }
+    // Something was measured: the 100 nm band is reached within the record.
+    assert!(got.iter().all(|m| m.settling[2].is_finite()));
+}
+
+#[test]
+fn new_friction_per_step_changes_results_and_warmup_is_not_recorded() {
+    let stage = Stage::als130h();
+    let ctrl = pid();
+    let mut c = chain(&[1e-3, 0.0], &stage);
+    let base = run_chain(&stage, &ctrl, &c, 3).unwrap();
+    c.steps[1].sigma = 4e6;
+    c.steps[1].fc = 1.2;
+    let changed = run_chain(&stage, &ctrl, &c, 3).unwrap();
+    let same = |a: &StepMetrics, b: &StepMetrics| format!("{a:?}") == format!("{b:?}");
+    assert!(same(&base[0], &changed[0]));
+    assert!(!same(&base[1], &changed[1]));
+    c.steps[0].recorded = false;
+    let warm = run_chain(&stage, &ctrl, &c, 3).unwrap();
+    assert_eq!(warm.len(), 1);
+    assert!(same(&warm[0], &changed[1]));
+}
+
+#[test]
+fn bad_chains_are_refused_with_names() {
+    let stage = Stage::als130h();
+    let mut c = chain(&[1e-3], &stage);
+    c.tolerances.clear();
+    let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
+    assert!(e.contains("tolerances"), "{e}");
+    let mut c = chain(&[1e-3], &stage);
+    c.steps[0].fc = -1.0;
+    let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
+    assert!(e.contains("step 0") && e.contains("fc"), "{e}");
+    let mut c = chain(&[1e-3], &stage);
+    c.step_move.record = 0.0;
+    let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
+    assert!(e.contains("record"), "{e}");
+}

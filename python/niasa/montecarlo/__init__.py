@@ -1,0 +1,15 @@
+"""Monte-Carlo step campaigns: many point-to-point steps per controller, settling statistics.
+
+:func:`campaign` runs the paper's experiments (e.g. 25 passes of 5 steps up and 5 back) for
+several controllers with paired friction draws and noise, in parallel, and returns a
+:class:`CampaignResult` (per-step table, summaries, reductions with bootstrap intervals, plots,
+Parquet round trip).
+"""
+
+from __future__ import annotations
+
+from niasa.montecarlo.pattern import StepPattern
+from niasa.montecarlo.result import CampaignResult
+from niasa.montecarlo.run import DEFAULT_TOLERANCES, campaign
+
+__all__ = ["DEFAULT_TOLERANCES", "CampaignResult", "StepPattern", "campaign"]

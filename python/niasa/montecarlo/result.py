@@ -1,0 +1,305 @@
+"""`CampaignResult`: the per-step table of a campaign and what is read from it."""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from niasa.errors import ParameterError
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
+
+    from niasa.montecarlo.pattern import StepPattern
+
+__all__ = ["CampaignResult", "tolerance_label"]
+
+_META_KEY = b"niasa.campaign"
+
+
+def tolerance_label(tol: float) -> str:
+    """Column suffix of a tolerance [m], in nanometres: ``3e-9 -> "3nm"``."""
+    return f"{tol * 1e9:.6g}nm"
+
+
+class CampaignResult:
+    """Results of :func:`niasa.campaign`.
+
+    Attributes
+    ----------
+    steps : pandas.DataFrame
+        One row per controller and step: ``controller``, ``pass``, ``step``, ``start`` [m],
+        ``target`` [m], drawn ``sigma`` [N/m] and ``fc`` [N], then per tolerance
+        ``settling_<tol>`` [s] (NaN: not settled within the record), ``settled_<tol>`` (bool)
+        and ``entry_<tol>`` [s] (first entry into the band after the move; NaN: never), and
+        ``in_position_noise`` [m rms] (NaN when the window does not fit after settling to the
+        in-position tolerance), ``overshoot`` [m], ``peak_error`` [m] (during the move).
+    tolerances : ndarray
+        Settling tolerances [m].
+    controllers : list of str
+        Controller names, in the order given.
+    settings : dict
+        Every setting the campaign ran with (JSON-able).
+    """
+
+    def __init__(
+        self,
+        steps: pd.DataFrame,
+        tolerances: NDArray[np.float64],
+        controllers: list[str],
+        settings: dict[str, Any],
+    ) -> None:
+        self.steps = steps
+        self.tolerances = np.asarray(tolerances, dtype=np.float64)
+        self.controllers = list(controllers)
+        self.settings = settings
+
+    @classmethod
+    def _assemble(
+        cls,
+        *,
+        settings: dict[str, Any],
+        names: list[str],
+        pattern: StepPattern,
+        tolerances: NDArray[np.float64],
+        starts: NDArray[np.float64],
+        targets: NDArray[np.float64],
+        sigma: NDArray[np.float64],
+        fc: NDArray[np.float64],
+        chains: dict[tuple[str, int], dict[str, NDArray[np.float64]]],
+    ) -> CampaignResult:
+        import pandas as pd
+
+        per = pattern.steps_per_pass
+        frames = []
+        for name in names:
+            res = [chains[(name, p)] for p in range(pattern.passes)]
+            settling = np.concatenate([r["settling"] for r in res]).reshape(-1, tolerances.size)
+            entry = np.concatenate([r["entry"] for r in res]).reshape(-1, tolerances.size)
+            cols: dict[str, Any] = {
+                "controller": np.full(pattern.steps, name, dtype=object),
+                "pass": np.repeat(np.arange(pattern.passes), per),
+                "step": np.tile(np.arange(per), pattern.passes),
+                "start": starts.ravel(),
+                "target": targets.ravel(),
+                "sigma": sigma.ravel(),
+                "fc": fc.ravel(),
+            }
+            for j, tol in enumerate(tolerances):
+                lab = tolerance_label(tol)
+                cols[f"settling_{lab}"] = settling[:, j]
+                cols[f"settled_{lab}"] = np.isfinite(settling[:, j])
+                cols[f"entry_{lab}"] = entry[:, j]
+            for key in ("in_position_noise", "overshoot", "peak_error"):
+                cols[key] = np.concatenate([r[key] for r in res])
+            frames.append(pd.DataFrame(cols))
+        steps = pd.concat(frames, ignore_index=True)
+        steps["controller"] = steps["controller"].astype(str)
+        return cls(steps, tolerances, names, settings)
+
+    # -- reading ---------------------------------------------------------------------------
+
+    def _check(self, name: str) -> None:
+        if name not in self.controllers:
+            raise ParameterError(
+                f"unknown controller {name!r}: the campaign ran {self.controllers}", "controller"
+            )
+
+    def settling(self, controller: str) -> NDArray[np.float64]:
+        """Settling times [s] of ``controller``, steps × tolerances (NaN: not settled)."""
+        self._check(controller)
+        rows = self.steps[self.steps["controller"] == controller]
+        cols = [f"settling_{tolerance_label(t)}" for t in self.tolerances]
+        return rows[cols].to_numpy(dtype=np.float64)
+
+    def summary(self) -> pd.DataFrame:
+        """Settling statistics per controller and tolerance.
+
+        Columns: ``tolerance`` [m], ``n`` steps, ``settled``, ``not_settled``, ``mean``,
+        ``std``, ``median``, ``p05``, ``p95`` [s] over the steps that settled within the
+        record, and ``in_position_noise`` [m rms] (mean over steps with a full window).
+        Steps that did not settle are left out of the statistics, which biases the mean low
+        (censoring): ``censored`` marks such rows, and ``attrs["note"]`` says so.
+        """
+        import pandas as pd
+
+        rows = []
+        for name in self.controllers:
+            ts = self.settling(name)
+            ip = self.steps.loc[self.steps["controller"] == name, "in_position_noise"].to_numpy()
+            ip_mean = float(np.nanmean(ip)) if np.isfinite(ip).any() else np.nan
+            for j, tol in enumerate(self.tolerances):
+                col = ts[:, j]
+                ok = col[np.isfinite(col)]
+                stat = (
+                    (
+                        ok.mean(),
+                        ok.std(ddof=1) if ok.size > 1 else np.nan,
+                        np.median(ok),
+                        np.percentile(ok, 5),
+                        np.percentile(ok, 95),
+                    )
+                    if ok.size
+                    else (np.nan,) * 5
+                )
+                rows.append(
+                    {
+                        "controller": name,
+                        "tolerance": float(tol),
+                        "n": col.size,
+                        "settled": ok.size,
+                        "not_settled": col.size - ok.size,
+                        "mean": stat[0],
+                        "std": stat[1],
+                        "median": stat[2],
+                        "p05": stat[3],
+                        "p95": stat[4],
+                        "censored": ok.size < col.size,
+                        "in_position_noise": ip_mean,
+                    }
+                )
+        out = pd.DataFrame(rows).set_index(["controller", "tolerance"])
+        out.attrs["note"] = (
+            "statistics over the steps that settled within the record; where not_settled > 0 "
+            "(censored) the mean and percentiles are biased low"
+        )
+        return out
+
+    def reduction(
+        self,
+        base: str,
+        other: str,
+        *,
+        confidence: float = 0.95,
+        resamples: int = 2000,
+        seed: int = 0,
+    ) -> pd.DataFrame:
+        """Percent reduction of the mean settling time of ``other`` against ``base``.
+
+        ``reduction = 100 · (1 − mean_other / mean_base)`` per tolerance, means over the
+        settled steps; ``ci_low``, ``ci_high`` from a paired percentile bootstrap (steps
+        resampled together for both controllers, ``resamples`` times, generator ``seed``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by ``tolerance`` [m], columns ``reduction``, ``ci_low``, ``ci_high`` [%],
+            ``not_settled_base``, ``not_settled_other``.
+        """
+        import pandas as pd
+
+        if not 0 < confidence < 1:
+            raise ParameterError(
+                f"invalid confidence = {confidence}: must be in (0, 1)", "confidence"
+            )
+        if int(resamples) < 1:
+            raise ParameterError(f"invalid resamples = {resamples}: must be >= 1", "resamples")
+        a, b = self.settling(base), self.settling(other)
+        rng = np.random.default_rng(seed)
+        idx = rng.integers(0, a.shape[0], size=(int(resamples), a.shape[0]))
+
+        def red(x: NDArray[np.float64], y: NDArray[np.float64], axis: int | None) -> Any:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return 100.0 * (1.0 - _nanmean(y, axis) / _nanmean(x, axis))
+
+        rows = []
+        for j, tol in enumerate(self.tolerances):
+            x, y = a[:, j], b[:, j]
+            boot = red(x[idx], y[idx], axis=1)
+            boot = boot[np.isfinite(boot)]
+            lo, hi = (
+                np.percentile(boot, [50 * (1 - confidence), 50 * (1 + confidence)])
+                if boot.size
+                else (np.nan, np.nan)
+            )
+            rows.append(
+                {
+                    "tolerance": float(tol),
+                    "reduction": float(red(x, y, axis=None)),
+                    "ci_low": float(lo),
+                    "ci_high": float(hi),
+                    "not_settled_base": int(np.sum(~np.isfinite(x))),
+                    "not_settled_other": int(np.sum(~np.isfinite(y))),
+                }
+            )
+        return pd.DataFrame(rows).set_index("tolerance")
+
+    # -- plotting --------------------------------------------------------------------------
+
+    def plot(self, ax: Axes | None = None, *, title: str | None = None) -> Axes:
+        """Mean settling time vs tolerance per controller, ±1 std dashed (paper Figs. 10, 15–17)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6.4, 4.2))
+        s = self.summary()
+        tol_nm = self.tolerances * 1e9
+        for k, name in enumerate(self.controllers):
+            rows = s.loc[name]
+            color = f"C{k}"
+            mean = rows["mean"].to_numpy() * 1e3
+            std = rows["std"].to_numpy() * 1e3
+            ax.plot(tol_nm, mean, "o-", color=color, label=f"{name} mean")
+            ax.plot(tol_nm, mean + std, "--", color=color, lw=0.8, label=f"{name} ±1 std")
+            ax.plot(tol_nm, mean - std, "--", color=color, lw=0.8)
+        ax.set_xlabel("settling tolerance [± nm]")
+        ax.set_ylabel("settling time [ms]")
+        ax.set_title(title or "Mean settling time vs tolerance")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        return ax
+
+    # -- storage ---------------------------------------------------------------------------
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the per-step table and settings to a Parquet file (needs pyarrow)."""
+        pa, pq = _pyarrow()
+        table = pa.Table.from_pandas(self.steps, preserve_index=False)
+        meta = {
+            "tolerances": self.tolerances.tolist(),
+            "controllers": self.controllers,
+            "settings": self.settings,
+        }
+        schema_meta = dict(table.schema.metadata or {})
+        schema_meta[_META_KEY] = json.dumps(meta).encode()
+        pq.write_table(table.replace_schema_metadata(schema_meta), os.fspath(path))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> CampaignResult:
+        """Read a result written by :meth:`save`."""
+        _, pq = _pyarrow()
+        table = pq.read_table(os.fspath(path))
+        raw = (table.schema.metadata or {}).get(_META_KEY)
+        if raw is None:
+            raise ParameterError(f"{path} is not a niasa campaign result", "path")
+        meta = json.loads(raw)
+        steps = table.to_pandas()
+        return cls(steps, np.asarray(meta["tolerances"]), meta["controllers"], meta["settings"])
+
+    def __repr__(self) -> str:
+        return (
+            f"CampaignResult({len(self.steps)} steps, controllers={self.controllers}, "
+            f"tolerances={[tolerance_label(t) for t in self.tolerances]})"
+        )
+
+
+def _nanmean(x: NDArray[np.float64], axis: int | None) -> Any:
+    ok = np.isfinite(x)
+    n = ok.sum(axis=axis)
+    return np.where(ok, x, 0.0).sum(axis=axis) / np.where(n > 0, n, np.nan)
+
+
+def _pyarrow() -> tuple[Any, Any]:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "saving and loading campaign results needs pyarrow: pip install 'niasa[parquet]'"
+        ) from e
+    return pa, pq

@@ -1,0 +1,379 @@
+"""`campaign`: the paper's step experiments for several controllers, in parallel."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from niasa import _core
+from niasa._core import __version__
+from niasa.controllers import Niasa, Pid
+from niasa.errors import ParameterError
+from niasa.montecarlo.checkpoint import Checkpoint
+from niasa.montecarlo.pattern import StepPattern
+from niasa.montecarlo.result import CampaignResult
+from niasa.profiles import PointToPoint
+from niasa.stage import Stage
+from niasa.variation import FixedFriction, FrictionDistribution, FrictionMap, FrictionSpec
+
+__all__ = ["DEFAULT_TOLERANCES", "campaign"]
+
+DEFAULT_TOLERANCES: tuple[float, ...] = (3e-9, 5e-9, 10e-9, 20e-9, 50e-9, 100e-9)
+"""The paper's settling tolerances [m]: ±3 nm to ±100 nm."""
+
+
+@dataclass(frozen=True)
+class _ChainTask:
+    """Everything one chain needs; plain data, so it pickles to any executor's workers."""
+
+    name: str
+    pass_index: int
+    stage: Stage
+    controller: Pid | Niasa
+    start: float
+    targets: np.ndarray
+    sigma: np.ndarray
+    fc: np.ndarray
+    recorded: list[bool]
+    move: PointToPoint
+    record: float
+    tolerances: np.ndarray
+    in_position_tol: float
+    in_position_window: float
+    seed: int
+
+
+def _aligned(a: np.ndarray) -> np.ndarray:
+    # Arrays unpickled on a remote worker may come back unaligned; the core needs aligned ones.
+    return np.require(a, dtype=np.float64, requirements=["C_CONTIGUOUS", "ALIGNED"])
+
+
+def _run_chain(task: _ChainTask) -> dict[str, np.ndarray]:
+    """Runs one chain in niasa-core (the interpreter is released inside)."""
+    d = _core.run_chain(
+        task.stage,
+        task.controller,
+        task.start,
+        _aligned(task.targets),
+        _aligned(task.sigma),
+        _aligned(task.fc),
+        task.recorded,
+        task.move.accel,
+        task.move.vmax,
+        task.move.jerk,
+        task.record,
+        _aligned(task.tolerances),
+        task.in_position_tol,
+        task.in_position_window,
+        task.seed,
+    )
+    return {k: np.asarray(v, dtype=np.float64) for k, v in d.items()}
+
+
+def _chain_seed(seed: int, pass_index: int) -> int:
+    """Noise seed of pass ``pass_index``: the same for every controller (paired noise)."""
+    return int(np.random.SeedSequence([seed, 1, pass_index]).generate_state(1, np.uint64)[0])
+
+
+def _check_positive(name: str, value: float, unit: str) -> float:
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ParameterError(f"invalid {name} = {value} {unit}: must be finite and > 0", name)
+    return value
+
+
+def _tolerances(tolerances: ArrayLike) -> np.ndarray:
+    tols = np.ascontiguousarray(tolerances, dtype=np.float64).reshape(-1)
+    if tols.size == 0:
+        raise ParameterError(
+            "invalid tolerances: at least one tolerance [m] is needed", "tolerances"
+        )
+    if not np.all(np.isfinite(tols) & (tols > 0)):
+        raise ParameterError(
+            f"invalid tolerances = {tols.tolist()} m: each must be finite and > 0", "tolerances"
+        )
+    return tols
+
+
+def _controllers(controllers: Mapping[str, Pid | Niasa]) -> dict[str, Pid | Niasa]:
+    if not isinstance(controllers, Mapping) or not controllers:
+        raise ParameterError(
+            "invalid controllers: need a non-empty mapping name -> niasa.Pid | niasa.Niasa",
+            "controllers",
+        )
+    out = {}
+    for name, ctrl in controllers.items():
+        if not isinstance(ctrl, Pid | Niasa):
+            raise ParameterError(
+                f"invalid controllers[{name!r}] = {type(ctrl).__name__}: must be a niasa.Pid "
+                "or niasa.Niasa",
+                "controllers",
+            )
+        out[str(name)] = ctrl
+    return out
+
+
+def _executor(executor: Any, workers: int | None) -> tuple[cf.Executor, bool]:
+    """The executor to use and whether this call owns it (and shuts it down)."""
+    if executor is None:
+        n = workers if workers is not None else (os.cpu_count() or 1)
+        if int(n) < 1:
+            raise ParameterError(f"invalid workers = {workers}: must be >= 1", "workers")
+        return cf.ThreadPoolExecutor(max_workers=int(n), thread_name_prefix="niasa"), True
+    if hasattr(executor, "get_executor") and not isinstance(executor, cf.Executor):
+        return executor.get_executor(), False  # a dask.distributed Client
+    if isinstance(executor, cf.Executor):
+        return executor, False
+    raise ParameterError(
+        f"invalid executor = {executor!r}: must be a concurrent.futures.Executor or a "
+        "dask.distributed Client",
+        "executor",
+    )
+
+
+def campaign(
+    stage: Stage,
+    controllers: Mapping[str, Pid | Niasa],
+    move: PointToPoint,
+    pattern: StepPattern | None = None,
+    friction: FrictionSpec | None = None,
+    tolerances: ArrayLike = DEFAULT_TOLERANCES,
+    seed: int = 0,
+    *,
+    record: float = 1.0,
+    in_position_tol: float = 3e-9,
+    in_position_window: float = 0.5,
+    warmup: bool = True,
+    executor: Any = None,
+    workers: int | None = None,
+    checkpoint: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
+) -> CampaignResult:
+    """Run a Monte-Carlo step campaign: every controller on the same steps, friction and noise.
+
+    Each pass of the pattern is one chain: its steps run back to back in one servo loop, so the
+    plant's state (position, friction, integrator, NIASA model) carries from one step to the
+    next as on a real stage. Passes are independent chains and run in parallel; pass ``p``
+    starts where ``p`` earlier passes would have left the stage. With ``warmup`` (default),
+    each chain first makes one unrecorded step into its start position, in the direction of
+    the pattern's last step, so that its first recorded step starts from the friction and
+    integrator state a previous pass leaves rather than from a state of no force at all.
+
+    Parameters
+    ----------
+    stage : Stage
+        The stage (e.g. :meth:`niasa.Stage.als130h`).
+    controllers : mapping of str to Pid or Niasa
+        The controllers to compare, by name, e.g. ``{"PID": pid, "PID+NIASA": niasa}``.
+    move : PointToPoint
+        Every step's profile: ``abs(move.distance)`` [m], ``accel`` [m/s²], ``vmax`` [m/s],
+        ``jerk`` [m/s³]; up steps go in the direction of ``move.distance``. ``move.start`` [m]
+        is the pattern's origin.
+    pattern : StepPattern, default StepPattern(5, 5, 25)
+        Steps up and back per pass, and passes.
+    friction : FixedFriction, FrictionDistribution or FrictionMap, optional
+        How the true friction varies per step; default
+        :class:`~niasa.variation.FrictionDistribution` (the paper's Table 2 spread). Drawn
+        once per step from ``seed``, the same for every controller (paired).
+    tolerances : array_like, default 3, 5, 10, 20, 50, 100 nm
+        Settling tolerances [m].
+    seed : int, default 0
+        Seed of the friction draws and of every chain's noise; same seed, same result for any
+        executor or number of workers.
+    record : float, default 1.0
+        Record after the end of each move [s] (the step's settling window).
+    in_position_tol : float, default 3e-9
+        Band whose settling starts the in-position window [m] (paper Table 3: 3 nm).
+    in_position_window : float, default 0.5
+        Length of the in-position window [s] (paper: 0.5 s); must fit in ``record``.
+    warmup : bool, default True
+        Start each chain with one unrecorded step (see above).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Where chains run; default a thread pool over all cores (the GIL is released in each
+        simulation).
+    workers : int, optional
+        Threads of the default executor (default: all cores).
+    checkpoint : path, optional
+        A file where finished chains are appended; rerunning with the same settings resumes
+        from it. A corrupt file or one written with other settings raises
+        :class:`~niasa.errors.CheckpointError`.
+    progress : bool, optional
+        Show a tqdm progress bar; default: only on an interactive terminal.
+
+    Returns
+    -------
+    CampaignResult
+    """
+    if not isinstance(stage, Stage):
+        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
+    ctrls = _controllers(controllers)
+    if not isinstance(move, PointToPoint) or move.distance == 0:
+        raise ParameterError(
+            "invalid move: must be a niasa.profiles.PointToPoint with a non-zero distance", "move"
+        )
+    pattern = StepPattern() if pattern is None else pattern
+    if not isinstance(pattern, StepPattern):
+        raise ParameterError(f"invalid pattern = {pattern!r}: must be a StepPattern", "pattern")
+    if friction is None:
+        friction = FrictionDistribution() if stage.friction is not None else FixedFriction()
+    if not isinstance(friction, FixedFriction | FrictionDistribution | FrictionMap):
+        raise ParameterError(
+            f"invalid friction = {friction!r}: must be FixedFriction, FrictionDistribution or "
+            "FrictionMap",
+            "friction",
+        )
+    tols = _tolerances(tolerances)
+    record = _check_positive("record", record, "s")
+    in_position_tol = _check_positive("in_position_tol", in_position_tol, "m")
+    in_position_window = _check_positive("in_position_window", in_position_window, "s")
+    if in_position_window > record:
+        raise ParameterError(
+            f"invalid record = {record} s: shorter than the in-position window "
+            f"({in_position_window} s), which must fit after the move",
+            "record",
+        )
+    if not (isinstance(seed, int | np.integer) and 0 <= seed < 2**63):
+        raise ParameterError(f"invalid seed = {seed!r}: must be an integer in [0, 2**63)", "seed")
+    seed = int(seed)
+
+    # Geometry of every chain: warm-up start, then the pass's start and targets.
+    d = float(move.distance)
+    shift = (pattern.up - pattern.back) * d
+    one_pass = pattern.positions(float(move.start), d)
+    starts = one_pass[0] + shift * np.arange(pattern.passes)
+    targets = starts[:, None] + (one_pass[1:] - one_pass[0])[None, :]
+    warm_from = starts + (d if pattern.back > 0 else -d)
+    everywhere = np.concatenate([targets.ravel(), starts, warm_from if warmup else starts])
+    half = 0.5 * stage.travel
+    if np.any(np.abs(everywhere) > half):
+        raise ParameterError(
+            f"invalid pattern: its positions span [{everywhere.min():.6g}, "
+            f"{everywhere.max():.6g}] m, off the stage's travel [-{half:g}, {half:g}] m",
+            "pattern",
+        )
+
+    if stage.friction is None:
+        if not (isinstance(friction, FixedFriction) and friction.dahl is None):
+            raise ParameterError(
+                "invalid friction: the stage is friction-free; pass FixedFriction() or a stage "
+                "with friction",
+                "friction",
+            )
+        # Placeholders the core ignores on a friction-free stage; the table shows NaN.
+        sigma, fc = np.zeros(targets.shape), np.ones(targets.shape)
+    else:
+        rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
+        sigma, fc = friction.draw(rng, targets.ravel(), stage.friction)
+        sigma = np.asarray(sigma, dtype=np.float64).reshape(targets.shape)
+        fc = np.asarray(fc, dtype=np.float64).reshape(targets.shape)
+
+    tasks = []
+    for p in range(pattern.passes):
+        tg, sg, fcp, rec = targets[p], sigma[p], fc[p], [True] * pattern.steps_per_pass
+        start = float(starts[p])
+        if warmup:
+            tg = np.concatenate([[starts[p]], tg])
+            sg = np.concatenate([[sigma[p, 0]], sg])
+            fcp = np.concatenate([[fc[p, 0]], fcp])
+            rec = [False, *rec]
+            start = float(warm_from[p])
+        for name, ctrl in ctrls.items():
+            tasks.append(
+                _ChainTask(
+                    name,
+                    p,
+                    stage,
+                    ctrl,
+                    start,
+                    np.ascontiguousarray(tg),
+                    np.ascontiguousarray(sg),
+                    np.ascontiguousarray(fcp),
+                    rec,
+                    move,
+                    record,
+                    tols,
+                    in_position_tol,
+                    in_position_window,
+                    _chain_seed(seed, p),
+                )
+            )
+
+    settings = {
+        "niasa_version": __version__,
+        "stage": repr(stage),
+        "controllers": {k: repr(v) for k, v in ctrls.items()},
+        "move": repr(move),
+        "pattern": repr(pattern),
+        "friction": repr(friction),
+        "tolerances": tols.tolist(),
+        "seed": seed,
+        "record": record,
+        "in_position_tol": in_position_tol,
+        "in_position_window": in_position_window,
+        "warmup": warmup,
+    }
+    done: dict[tuple[str, int], dict[str, np.ndarray]] = {}
+    store = None
+    if checkpoint is not None:
+        fingerprint = hashlib.sha256(repr(sorted(settings.items())).encode()).hexdigest()
+        store = Checkpoint(checkpoint, fingerprint)
+        done = store.load()
+    todo = [t for t in tasks if (t.name, t.pass_index) not in done]
+    if todo:
+        _execute(todo, done, store, executor, workers, progress, len(tasks))
+    return CampaignResult._assemble(
+        settings=settings,
+        names=list(ctrls),
+        pattern=pattern,
+        tolerances=tols,
+        starts=np.concatenate([starts[:, None], targets[:, :-1]], axis=1),
+        targets=targets,
+        sigma=sigma if stage.friction is not None else np.full(targets.shape, np.nan),
+        fc=fc if stage.friction is not None else np.full(targets.shape, np.nan),
+        chains=done,
+    )
+
+
+def _execute(
+    todo: list[_ChainTask],
+    done: dict[tuple[str, int], dict[str, np.ndarray]],
+    store: Checkpoint | None,
+    executor: Any,
+    workers: int | None,
+    progress: bool | None,
+    total: int,
+) -> None:
+    from tqdm.auto import tqdm
+
+    pool, owned = _executor(executor, workers)
+    bar = tqdm(
+        total=total,
+        initial=total - len(todo),
+        unit="chain",
+        desc="campaign",
+        disable=None if progress is None else not progress,
+    )
+    futures = {pool.submit(_run_chain, t): t for t in todo}
+    try:
+        for fut in cf.as_completed(futures):
+            task = futures[fut]
+            result = fut.result()
+            done[(task.name, task.pass_index)] = result
+            if store is not None:
+                store.write((task.name, task.pass_index), result)
+            bar.update(1)
+    except BaseException:
+        for fut in futures:
+            fut.cancel()
+        raise
+    finally:
+        bar.close()
+        if owned:
+            pool.shutdown(wait=True, cancel_futures=True)
