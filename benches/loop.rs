@@ -5,7 +5,11 @@
 //! elements/s, one element being one control sample.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use niasa_core::{simulate, Controller, PointToPoint, Reference, Stage, Start};
+use niasa_core::metrics::MetricSettings;
+use niasa_core::{
+    run_chains, simulate, Chain, ChainStep, Controller, PointToPoint, Reference, Stage, Start,
+    StepMove,
+};
 
 /// The factory tuning of the default stage (as `niasa.tunings.factory` computes it:
 /// crossover 100 Hz, 35° phase margin, ki = kp / 0.01 s, derivative corner 500 Hz).
@@ -48,5 +52,58 @@ fn bench_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_loop);
+/// Chains of steps (a campaign's unit: 5 mm up then back at 10 m/s², 0.25 s record each, all
+/// metrics) run alone or `lanes` at a time in lock-step in one thread.
+fn bench_lanes(c: &mut Criterion) {
+    let stage = Stage::als130h();
+    let controller =
+        Controller::niasa(factory_pid(), 0.01, 4e6, 0.6, 1.0).expect("valid controller");
+    let chain = Chain {
+        start: 0.0,
+        steps: [5e-3, 0.0]
+            .iter()
+            .map(|&target| ChainStep {
+                target,
+                sigma: 8.66e6,
+                fc: 0.64,
+                recorded: true,
+            })
+            .collect(),
+        step_move: StepMove {
+            accel: 10.0,
+            vmax: None,
+            jerk: None,
+            record: 0.25,
+        },
+        tolerances: vec![3e-9, 5e-9, 10e-9, 20e-9, 50e-9, 100e-9],
+        metrics: MetricSettings {
+            in_position_tol: 3e-9,
+            in_position_window: 0.1,
+        },
+    };
+    let per_chain: u64 = 2
+        * ((PointToPoint::new(5e-3, 10.0, None, None)
+            .unwrap()
+            .duration()
+            + 0.25)
+            * 8000.0)
+            .round() as u64;
+    let mut group = c.benchmark_group("chains_lockstep");
+    for lanes in [1usize, 2, 4, 8] {
+        group.throughput(Throughput::Elements(per_chain * lanes as u64));
+        group.bench_with_input(BenchmarkId::new("lanes", lanes), &lanes, |b, &lanes| {
+            let mut seed = 0u64;
+            b.iter(|| {
+                seed += 1;
+                let batch: Vec<_> = (0..lanes)
+                    .map(|k| (controller, &chain, seed * 16 + k as u64))
+                    .collect();
+                run_chains(&stage, &batch).expect("runs")
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_loop, bench_lanes);
 criterion_main!(benches);

@@ -46,14 +46,9 @@ def trace_metrics(
     in_position_tol: float,
     in_position_window: float,
 ) -> dict[str, Any]: ...
-def run_chain(
+def run_chains(
     stage: Any,
-    controller: Any,
-    start: float,
-    targets: _F,
-    sigma: _F,
-    fc: _F,
-    recorded: list[bool],
+    lanes: list[Any],
     accel: float,
     vmax: float | None,
     jerk: float | None,
@@ -61,5 +56,4 @@ def run_chain(
     tolerances: _F,
     in_position_tol: float,
     in_position_window: float,
-    seed: int,
-) -> dict[str, Any]: ...
+) -> list[dict[str, Any]]: ...

@@ -69,82 +69,218 @@ pub fn run_chain(
     chain: &Chain,
     seed: u64,
 ) -> Result<Vec<StepMetrics>> {
-    let Chain {
-        start,
-        ref steps,
-        ref step_move,
-        ref tolerances,
-        metrics: ref settings,
-    } = *chain;
-    finite("start", start, "m")?;
-    positive("accel", step_move.accel, "m/s^2")?;
-    positive("record", step_move.record, "s")?;
-    positive("in_position_tol", settings.in_position_tol, "m")?;
-    positive("in_position_window", settings.in_position_window, "s")?;
-    if tolerances.is_empty() {
-        return Err(NiasaError::Inconsistent {
-            name: "tolerances",
-            reason: "at least one tolerance [m] is needed".into(),
-        });
-    }
-    for &tol in tolerances {
-        positive("tolerances", tol, "m")?;
-    }
-    let shape = stage.friction.map_or(1.0, |d| d.shape);
-    let params: Vec<Dahl> = steps
-        .iter()
-        .enumerate()
-        .map(|(j, s)| {
-            finite("target", s.target, "m")?;
-            Dahl::new(s.sigma, s.fc, shape).map_err(|e| NiasaError::Inconsistent {
-                name: "friction",
-                reason: format!("step {j}: {e}"),
-            })
-        })
-        .collect::<Result<_>>()?;
+    let mut lanes = run_chains(stage, &[(*controller, chain, seed)])?;
+    Ok(lanes.pop().unwrap_or_default())
+}
+
+/// Runs several chains — each `(controller, chain, seed)` — in lock-step in one thread and
+/// returns each chain's metrics, bit for bit what [`run_chain`] returns for it alone.
+///
+/// Chains whose steps have the same sample counts (e.g. every pass of a campaign) advance
+/// sample by sample side by side, which lets the processor overlap their independent
+/// dependency chains; the others run one after the other.
+pub fn run_chains(
+    stage: &Stage,
+    lanes: &[(Controller, &Chain, u64)],
+) -> Result<Vec<Vec<StepMetrics>>> {
     let fs = stage.sample_rate;
     let period = stage.period();
-    let mut servo = ServoLoop::new(
-        stage,
-        controller,
-        start,
-        seed,
-        &Start {
-            position: Some(start),
-            ..Start::default()
-        },
-    )?;
-    let mut from = start;
-    let mut out = Vec::with_capacity(steps.len());
-    let mut record = ErrorRecord::default();
-    for (step, dahl) in steps.iter().zip(params) {
-        let distance = step.target - from;
-        let (reference, direction) = if distance == 0.0 {
-            let n = (step_move.record * fs).round() as usize;
-            (hold(from, n), 0.0)
+    let mut prepared = lanes
+        .iter()
+        .map(|(controller, chain, seed)| Lane::new(stage, controller, chain, *seed))
+        .collect::<Result<Vec<_>>>()?;
+    let schedule = |l: &Lane| -> Vec<usize> {
+        l.chain
+            .steps
+            .iter()
+            .scan(l.chain.start, |from, s| {
+                let n = l.step_samples(*from, s.target, fs);
+                *from = s.target;
+                Some(n)
+            })
+            .collect()
+    };
+    let together = match prepared.first() {
+        Some(first) => {
+            let sched = schedule(first);
+            prepared.iter().all(|l| schedule(l) == sched)
+        }
+        None => true,
+    };
+    if !together {
+        for lane in &mut prepared {
+            lane.run_all(fs, period)?;
+        }
+        return Ok(prepared.into_iter().map(|l| l.out).collect());
+    }
+    let steps = prepared.first().map_or(0, |l| l.chain.steps.len());
+    let mut records = vec![ErrorRecord::default(); prepared.len()];
+    for j in 0..steps {
+        let refs = prepared
+            .iter_mut()
+            .map(|l| l.begin_step(j, fs))
+            .collect::<Result<Vec<_>>>()?;
+        let mut servos: Vec<ServoLoop> = Vec::new();
+        // Move the loops out, run them side by side, and put them back.
+        for l in &mut prepared {
+            servos.push(l.servo.take().expect("loop present"));
+        }
+        for r in &mut records {
+            r.0.clear();
+        }
+        let run = ServoLoop::run_lockstep(
+            &mut servos,
+            &refs.iter().map(|(r, _)| r).collect::<Vec<_>>(),
+            &mut records,
+        );
+        for (l, servo) in prepared.iter_mut().zip(servos) {
+            l.servo = Some(servo);
+        }
+        run?;
+        for ((l, (reference, direction)), record) in prepared.iter_mut().zip(&refs).zip(&records) {
+            l.end_step(j, reference, *direction, record, period);
+        }
+    }
+    Ok(prepared.into_iter().map(|l| l.out).collect())
+}
+
+/// One chain being run: its loop, its validated friction per step, its results so far.
+struct Lane<'a> {
+    chain: &'a Chain,
+    servo: Option<ServoLoop>,
+    params: Vec<Dahl>,
+    out: Vec<StepMetrics>,
+}
+
+impl<'a> Lane<'a> {
+    fn new(stage: &Stage, controller: &Controller, chain: &'a Chain, seed: u64) -> Result<Self> {
+        let Chain {
+            start,
+            ref steps,
+            ref step_move,
+            ref tolerances,
+            metrics: ref settings,
+        } = *chain;
+        finite("start", start, "m")?;
+        positive("accel", step_move.accel, "m/s^2")?;
+        positive("record", step_move.record, "s")?;
+        positive("in_position_tol", settings.in_position_tol, "m")?;
+        positive("in_position_window", settings.in_position_window, "s")?;
+        if tolerances.is_empty() {
+            return Err(NiasaError::Inconsistent {
+                name: "tolerances",
+                reason: "at least one tolerance [m] is needed".into(),
+            });
+        }
+        for &tol in tolerances {
+            positive("tolerances", tol, "m")?;
+        }
+        let shape = stage.friction.map_or(1.0, |d| d.shape);
+        let params: Vec<Dahl> = steps
+            .iter()
+            .enumerate()
+            .map(|(j, s)| {
+                finite("target", s.target, "m")?;
+                Dahl::new(s.sigma, s.fc, shape).map_err(|e| NiasaError::Inconsistent {
+                    name: "friction",
+                    reason: format!("step {j}: {e}"),
+                })
+            })
+            .collect::<Result<_>>()?;
+        // Validates the profile limits once.
+        PointToPoint::new(1.0, step_move.accel, step_move.vmax, step_move.jerk)?;
+        let servo = ServoLoop::new(
+            stage,
+            controller,
+            start,
+            seed,
+            &Start {
+                position: Some(start),
+                ..Start::default()
+            },
+        )?;
+        Ok(Self {
+            chain,
+            servo: Some(servo),
+            params,
+            out: Vec::with_capacity(steps.len()),
+        })
+    }
+
+    /// Where step `j` starts [m].
+    fn from(&self, j: usize) -> f64 {
+        if j == 0 {
+            self.chain.start
         } else {
-            let p = PointToPoint::new(distance, step_move.accel, step_move.vmax, step_move.jerk)?;
-            let n = ((p.duration() + step_move.record) * fs).round() as usize;
-            let r = Reference::sample(|t| p.sample(t), from, n, fs, p.duration());
-            (r, distance.signum())
+            self.chain.steps[j - 1].target
+        }
+    }
+
+    /// The profile of a step from `from` to `to` [m], `None` for a step of zero length.
+    fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
+        let m = &self.chain.step_move;
+        // Limits validated in `new`; a non-zero finite distance cannot fail.
+        (to != from).then(|| PointToPoint::new(to - from, m.accel, m.vmax, m.jerk).ok())?
+    }
+
+    /// Samples in a step from `from` to `to` [m] at `fs` [Hz].
+    fn step_samples(&self, from: f64, to: f64, fs: f64) -> usize {
+        let d = self.profile(from, to).map_or(0.0, |p| p.duration());
+        ((d + self.chain.step_move.record) * fs).round() as usize
+    }
+
+    /// Sets the friction for step `j` and returns its reference and direction.
+    fn begin_step(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
+        let (from, to) = (self.from(j), self.chain.steps[j].target);
+        let n = self.step_samples(from, to, fs);
+        let out = match self.profile(from, to) {
+            Some(p) => (
+                Reference::sample(|t| p.sample(t), from, n, fs, p.duration()),
+                (to - from).signum(),
+            ),
+            None => (hold(from, n), 0.0),
         };
-        servo.set_friction(dahl);
-        record.0.clear();
-        servo.run(&reference, &mut record)?;
-        if step.recorded {
-            out.push(StepMetrics::of(
+        if let Some(servo) = self.servo.as_mut() {
+            servo.set_friction(self.params[j]);
+        }
+        Ok(out)
+    }
+
+    /// Reduces step `j`'s record to its metrics (if the step is recorded).
+    fn end_step(
+        &mut self,
+        j: usize,
+        reference: &Reference,
+        direction: f64,
+        record: &ErrorRecord,
+        period: f64,
+    ) {
+        if self.chain.steps[j].recorded {
+            self.out.push(StepMetrics::of(
                 |k| k as f64 * period,
                 &record.0,
                 period,
                 reference.move_end,
                 direction,
-                tolerances,
-                settings,
+                &self.chain.tolerances,
+                &self.chain.metrics,
             ));
         }
-        from = step.target;
     }
-    Ok(out)
+
+    /// Runs every step alone.
+    fn run_all(&mut self, fs: f64, period: f64) -> Result<()> {
+        let mut record = ErrorRecord::default();
+        for j in 0..self.chain.steps.len() {
+            let (reference, direction) = self.begin_step(j, fs)?;
+            record.0.clear();
+            if let Some(servo) = self.servo.as_mut() {
+                servo.run(&reference, &mut record)?;
+            }
+            self.end_step(j, &reference, direction, &record, period);
+        }
+        Ok(())
+    }
 }
 
 /// A reference holding `position` [m] for `n` samples.

@@ -26,7 +26,7 @@ pub mod sim;
 pub mod stage;
 pub mod trace;
 
-pub use chain::{run_chain, Chain, ChainStep, StepMove};
+pub use chain::{run_chain, run_chains, Chain, ChainStep, StepMove};
 pub use controller::{Controller, NiasaModel, Pid};
 pub use error::{NiasaError, Result};
 pub use friction::Dahl;

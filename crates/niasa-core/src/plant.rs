@@ -149,4 +149,64 @@ impl Plant {
         fr.s = s;
         fr.y = y;
     }
+
+    /// [`Plant::advance`] for `LANES` independent states at once, each with its own current
+    /// command and force disturbance. Each lane does exactly the arithmetic of
+    /// [`Plant::advance`] (bit-for-bit the same result); on the shape-1 path the lanes'
+    /// substeps are interleaved so that their exponentials overlap in the processor.
+    #[inline(always)]
+    pub fn advance_lanes<const LANES: usize>(
+        &self,
+        st: [&mut PlantState; LANES],
+        i_cmd: [f64; LANES],
+        f_noise: [f64; LANES],
+    ) {
+        if !st.iter().all(|s| s.friction.unit_shape) {
+            for (l, s) in st.into_iter().enumerate() {
+                self.advance(s, i_cmd[l], f_noise[l]);
+            }
+            return;
+        }
+        let mut a_ext = [0.0; LANES];
+        let (mut x, mut v, mut i) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let (mut s, mut y) = ([0.0; LANES], [0.0; LANES]);
+        let (mut fc_m, mut neg_rate_h) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            a_ext[l] = self.bias_m + f_noise[l] * self.inv_m;
+            (x[l], v[l], i[l]) = (st[l].x, st[l].v, st[l].current);
+            (s[l], y[l]) = (st[l].friction.s, st[l].friction.y);
+            fc_m[l] = st[l].friction.fc * self.inv_m;
+            neg_rate_h[l] = -st[l].friction.rate * self.h;
+        }
+        let kick_step = |l: usize, v: f64, i: f64, s: f64, y: f64, k: f64| {
+            let ks = k * fc_m[l] * s;
+            v * (1.0 - k * self.c_m) + k * (a_ext[l] + self.kf_m * i) - ks + ks * y
+        };
+        for l in 0..LANES {
+            v[l] = kick_step(l, v[l], i[l], s[l], y[l], self.half_h);
+        }
+        for j in 0..self.substeps {
+            let k = if j + 1 == self.substeps {
+                self.half_h
+            } else {
+                self.h
+            };
+            for l in 0..LANES {
+                x[l] += self.h * v[l];
+                let flip = v[l] * s[l] < 0.0;
+                s[l] = if flip { -s[l] } else { s[l] };
+                y[l] = if flip { 2.0 - y[l] } else { y[l] };
+                y[l] *= (neg_rate_h[l] * v[l].abs()).exp();
+                i[l] = i_cmd[l] + (i[l] - i_cmd[l]) * self.lag;
+                v[l] = kick_step(l, v[l], i[l], s[l], y[l], k);
+            }
+        }
+        for (l, st) in st.into_iter().enumerate() {
+            st.x = x[l];
+            st.v = v[l];
+            st.current = i[l];
+            st.friction.s = s[l];
+            st.friction.y = y[l];
+        }
+    }
 }

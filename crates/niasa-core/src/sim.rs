@@ -73,6 +73,9 @@ fn check_reference(reference: &Reference) -> Result<()> {
     Ok(())
 }
 
+/// Loops whose plant substeps [`ServoLoop::run_lockstep`] interleaves.
+pub(crate) const LANES: usize = 4;
+
 /// The running servo loop: plant, controller, delay line and noise generator, advanced sample by
 /// sample along successive references. The sample count (and so the time) runs on across
 /// references, which is how a chain of steps carries its state from one step to the next.
@@ -188,70 +191,141 @@ impl ServoLoop {
 
     /// Runs every sample of `reference` (already checked), recording into `rec`.
     pub(crate) fn run<R: Recorder>(&mut self, reference: &Reference, rec: &mut R) -> Result<()> {
+        for j in 0..reference.position.len() {
+            self.sample(reference, j, rec)?;
+        }
+        Ok(())
+    }
+
+    /// Runs `loops` side by side, sample by sample, each along its own reference (all of the
+    /// same length) into its own recorder. Every loop does exactly the arithmetic it would do
+    /// alone — results are bit for bit those of [`ServoLoop::run`] — but the plant substeps of
+    /// groups of [`LANES`] loops are interleaved ([`Plant::advance_lanes`]) so that their
+    /// independent dependency chains (one `exp` per substep) overlap in the processor.
+    pub(crate) fn run_lockstep<R: Recorder>(
+        loops: &mut [ServoLoop],
+        references: &[&Reference],
+        recs: &mut [R],
+    ) -> Result<()> {
+        let n = references.first().map_or(0, |r| r.position.len());
+        debug_assert!(references.iter().all(|r| r.position.len() == n));
+        let m = loops.len();
+        let mut drive = vec![(0.0, 0.0, 0.0); m];
+        for j in 0..n {
+            for l in 0..m {
+                drive[l] = loops[l].control(references[l], j, &mut recs[l]);
+            }
+            let mut lo = 0;
+            for group in loops.chunks_mut(LANES) {
+                if let Ok(g) = <&mut [ServoLoop; LANES]>::try_from(&mut *group) {
+                    let plant = g[0].plant;
+                    let [a, b, c, d] = g;
+                    let dr = &drive[lo..lo + LANES];
+                    plant.advance_lanes(
+                        [&mut a.ps, &mut b.ps, &mut c.ps, &mut d.ps],
+                        [dr[0].0, dr[1].0, dr[2].0, dr[3].0],
+                        [dr[0].1, dr[1].1, dr[2].1, dr[3].1],
+                    );
+                } else {
+                    for (l, servo) in group.iter_mut().enumerate() {
+                        let (i_cmd, noise_f, _) = drive[lo + l];
+                        servo.plant.advance(&mut servo.ps, i_cmd, noise_f);
+                    }
+                }
+                lo += group.len();
+            }
+            for l in 0..m {
+                loops[l].finish_sample(drive[l].2)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sample `j` of `reference`.
+    #[inline(always)]
+    fn sample<R: Recorder>(&mut self, reference: &Reference, j: usize, rec: &mut R) -> Result<()> {
+        let (i_cmd, noise_f, u) = self.control(reference, j, rec);
+        self.plant.advance(&mut self.ps, i_cmd, noise_f);
+        self.finish_sample(u)
+    }
+
+    /// The first part of sample `j`: noise, measurement, controller, delay line, amplifier,
+    /// record. Returns the current command [A], the force disturbance [N] and the controller
+    /// output [N] for the plant step that follows.
+    #[inline(always)]
+    fn control<R: Recorder>(
+        &mut self,
+        reference: &Reference,
+        j: usize,
+        rec: &mut R,
+    ) -> (f64, f64, f64) {
         let (sn, fnz) = (self.sensor_noise, self.force_noise);
         let delay = self.pending.len();
-        let injection = &reference.injection;
-        for j in 0..reference.position.len() {
-            let noise_x = if sn > 0.0 {
-                sn * normal(&mut self.rng)
-            } else {
-                0.0
-            };
-            let noise_f = if fnz > 0.0 {
-                fnz * normal(&mut self.rng)
-            } else {
-                0.0
-            };
-            let measured = self.quantiser.measure(self.ps.x + noise_x);
-            let (r, vr, ar) = (
-                reference.position[j],
-                reference.velocity[j],
-                reference.acceleration[j],
-            );
-            let u = self.cs.step(r, vr, ar, measured);
-            let out = match injection.get(j) {
-                Some(d) => u + d,
-                None => u,
-            };
-            let applied = if delay == 0 {
-                out
-            } else {
-                let a = self.pending[self.slot];
-                self.pending[self.slot] = out;
-                self.slot += 1;
-                if self.slot == delay {
-                    self.slot = 0;
-                }
-                a
-            };
-            let i_cmd = self.amp.current_command(applied, self.inv_kf);
-            self.plant.start_period(&mut self.ps, i_cmd);
-            rec.record(
-                self.k as f64 * self.period,
-                r,
-                &self.ps,
-                measured,
-                u,
-                self.cs.model_force(),
-                self.cs.integral,
-            );
-            self.plant.advance(&mut self.ps, i_cmd, noise_f);
-            self.k += 1;
-            let ps = &self.ps;
-            if !(ps.x.abs() <= self.limit && ps.v.is_finite() && u.is_finite()) {
-                return Err(NiasaError::Diverged {
-                    time: self.k as f64 * self.period,
-                    sample: self.k,
-                    position: ps.x,
-                    velocity: ps.v,
-                    control: u,
-                    reason: if ps.x.is_finite() && ps.v.is_finite() {
-                        "position beyond ten travels of the stage"
-                    } else {
-                        "non-finite state"
-                    },
-                });
+        let noise_x = if sn > 0.0 {
+            sn * normal(&mut self.rng)
+        } else {
+            0.0
+        };
+        let noise_f = if fnz > 0.0 {
+            fnz * normal(&mut self.rng)
+        } else {
+            0.0
+        };
+        let measured = self.quantiser.measure(self.ps.x + noise_x);
+        let (r, vr, ar) = (
+            reference.position[j],
+            reference.velocity[j],
+            reference.acceleration[j],
+        );
+        let u = self.cs.step(r, vr, ar, measured);
+        let out = match reference.injection.get(j) {
+            Some(d) => u + d,
+            None => u,
+        };
+        let applied = if delay == 0 {
+            out
+        } else {
+            let a = self.pending[self.slot];
+            self.pending[self.slot] = out;
+            self.slot += 1;
+            if self.slot == delay {
+                self.slot = 0;
             }
+            a
+        };
+        let i_cmd = self.amp.current_command(applied, self.inv_kf);
+        self.plant.start_period(&mut self.ps, i_cmd);
+        rec.record(
+            self.k as f64 * self.period,
+            r,
+            &self.ps,
+            measured,
+            u,
+            self.cs.model_force(),
+            self.cs.integral,
+        );
+        (i_cmd, noise_f, u)
+    }
+
+    /// The end of a sample, after the plant step: the clock, and the divergence check on the
+    /// new state and the controller output `u` [N].
+    #[inline(always)]
+    fn finish_sample(&mut self, u: f64) -> Result<()> {
+        self.k += 1;
+        let ps = &self.ps;
+        if !(ps.x.abs() <= self.limit && ps.v.is_finite() && u.is_finite()) {
+            return Err(NiasaError::Diverged {
+                time: self.k as f64 * self.period,
+                sample: self.k,
+                position: ps.x,
+                velocity: ps.v,
+                control: u,
+                reason: if ps.x.is_finite() && ps.v.is_finite() {
+                    "position beyond ten travels of the stage"
+                } else {
+                    "non-finite state"
+                },
+            });
         }
         Ok(())
     }

@@ -133,3 +133,34 @@ fn bad_chains_are_refused_with_names() {
     let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
     assert!(e.contains("record"), "{e}");
 }
+
+#[test]
+fn lockstep_lanes_equal_single_chains_bit_for_bit() {
+    let stage = Stage::als130h();
+    let niasa = pid();
+    let plain = Controller::pid(niasa.pid);
+    let a = chain(&[1e-3, 0.0], &stage);
+    let mut b = chain(&[-1e-3, 0.0], &stage);
+    b.steps[0].sigma = 5e6;
+    b.steps[1].fc = 0.9;
+    let lanes = [
+        (niasa, &a, 1),
+        (plain, &a, 1),
+        (niasa, &b, 2),
+        (plain, &b, 9),
+    ];
+    let together = niasa_core::run_chains(&stage, &lanes).unwrap();
+    for (k, (ctrl, c, seed)) in lanes.iter().enumerate() {
+        let alone = run_chain(&stage, ctrl, c, *seed).unwrap();
+        assert_eq!(
+            format!("{alone:?}"),
+            format!("{:?}", together[k]),
+            "lane {k}"
+        );
+    }
+    // Different schedules (another move length) fall back to one after the other.
+    let c = chain(&[3e-3], &stage);
+    let mixed = niasa_core::run_chains(&stage, &[(niasa, &a, 1), (niasa, &c, 1)]).unwrap();
+    assert_eq!(format!("{:?}", mixed[0]), format!("{:?}", together[0]));
+    assert_eq!(mixed[1].len(), 1);
+}

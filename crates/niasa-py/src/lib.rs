@@ -467,20 +467,28 @@ fn metrics_dict<'py, T: IntoPyObject<'py>>(
     Ok(d)
 }
 
-/// Runs one chain of steps (see `niasa_core::chain`) with the interpreter released; returns the
-/// recorded steps' metrics as a dict of arrays (`settling`, `entry`: steps × tolerances [s];
-/// `in_position_noise`, `overshoot`, `peak_error`: per step [m]).
-#[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn run_chain<'py>(
-    py: Python<'py>,
-    stage: PyStage,
+/// One chain of a batch, as the Python layer hands it over.
+#[derive(FromPyObject)]
+struct PyLane {
     controller: PyController,
     start: f64,
-    targets: PyReadonlyArray1<'py, f64>,
-    sigma: PyReadonlyArray1<'py, f64>,
-    fc: PyReadonlyArray1<'py, f64>,
+    targets: Vec<f64>,
+    sigma: Vec<f64>,
+    fc: Vec<f64>,
     recorded: Vec<bool>,
+    seed: u64,
+}
+
+/// Runs a batch of chains of steps (see `niasa_core::chain`) in lock-step in one thread with
+/// the interpreter released; returns, per chain, its recorded steps' metrics as a dict of
+/// arrays (`settling`, `entry`: steps × tolerances [s]; `in_position_noise`, `overshoot`,
+/// `peak_error`: per step [m]).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn run_chains<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    lanes: Vec<PyLane>,
     accel: f64,
     vmax: Option<f64>,
     jerk: Option<f64>,
@@ -488,58 +496,68 @@ fn run_chain<'py>(
     tolerances: PyReadonlyArray1<'py, f64>,
     in_position_tol: f64,
     in_position_window: f64,
-    seed: u64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let stage = niasa_core::Stage::from(&stage);
-    let controller = Controller::from(&controller);
-    let (targets, sigma, fc) = (targets.as_slice()?, sigma.as_slice()?, fc.as_slice()?);
-    if sigma.len() != targets.len() || fc.len() != targets.len() || recorded.len() != targets.len()
-    {
-        return Err(to_pyerr(NiasaError::Inconsistent {
-            name: "steps",
-            reason: "targets, sigma, fc and recorded must have one value per step".into(),
-        }));
+    let tolerances = tolerances.as_slice()?.to_vec();
+    let mut chains = Vec::with_capacity(lanes.len());
+    for lane in &lanes {
+        let n = lane.targets.len();
+        if lane.sigma.len() != n || lane.fc.len() != n || lane.recorded.len() != n {
+            return Err(to_pyerr(NiasaError::Inconsistent {
+                name: "steps",
+                reason: "targets, sigma, fc and recorded must have one value per step".into(),
+            }));
+        }
+        chains.push(Chain {
+            start: lane.start,
+            steps: (0..n)
+                .map(|j| ChainStep {
+                    target: lane.targets[j],
+                    sigma: lane.sigma[j],
+                    fc: lane.fc[j],
+                    recorded: lane.recorded[j],
+                })
+                .collect(),
+            step_move: StepMove {
+                accel,
+                vmax,
+                jerk,
+                record,
+            },
+            tolerances: tolerances.clone(),
+            metrics: MetricSettings {
+                in_position_tol,
+                in_position_window,
+            },
+        });
     }
-    let chain = Chain {
-        start,
-        steps: (0..targets.len())
-            .map(|j| ChainStep {
-                target: targets[j],
-                sigma: sigma[j],
-                fc: fc[j],
-                recorded: recorded[j],
-            })
-            .collect(),
-        step_move: StepMove {
-            accel,
-            vmax,
-            jerk,
-            record,
-        },
-        tolerances: tolerances.as_slice()?.to_vec(),
-        metrics: MetricSettings {
-            in_position_tol,
-            in_position_window,
-        },
-    };
-    let steps =
-        py.detach(|| guarded(|| niasa_core::run_chain(&stage, &controller, &chain, seed)))?;
-    let ntol = chain.tolerances.len();
-    let flat = |f: fn(&StepMetrics) -> &Vec<f64>| -> Vec<f64> {
-        steps.iter().flat_map(|m| f(m).iter().copied()).collect()
-    };
-    let shape = [steps.len(), ntol];
-    let settling = numpy::PyArray1::from_vec(py, flat(|m| &m.settling)).reshape(shape)?;
-    let entry = numpy::PyArray1::from_vec(py, flat(|m| &m.entry)).reshape(shape)?;
-    let col = |f: fn(&StepMetrics) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
-    metrics_dict(
-        py,
-        settling,
-        entry,
-        col(|m| m.in_position_noise).into_pyarray(py),
-        col(|m| m.overshoot).into_pyarray(py),
-        col(|m| m.peak_error).into_pyarray(py),
-    )
+    let batch: Vec<(Controller, &Chain, u64)> = lanes
+        .iter()
+        .zip(&chains)
+        .map(|(lane, chain)| (Controller::from(&lane.controller), chain, lane.seed))
+        .collect();
+    let results = py.detach(|| guarded(|| niasa_core::run_chains(&stage, &batch)))?;
+    let ntol = tolerances.len();
+    results
+        .into_iter()
+        .map(|steps| {
+            let flat = |f: fn(&StepMetrics) -> &Vec<f64>| -> Vec<f64> {
+                steps.iter().flat_map(|m| f(m).iter().copied()).collect()
+            };
+            let shape = [steps.len(), ntol];
+            let settling = numpy::PyArray1::from_vec(py, flat(|m| &m.settling)).reshape(shape)?;
+            let entry = numpy::PyArray1::from_vec(py, flat(|m| &m.entry)).reshape(shape)?;
+            let col = |f: fn(&StepMetrics) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
+            metrics_dict(
+                py,
+                settling,
+                entry,
+                col(|m| m.in_position_noise).into_pyarray(py),
+                col(|m| m.overshoot).into_pyarray(py),
+                col(|m| m.peak_error).into_pyarray(py),
+            )
+        })
+        .collect()
 }
 
 /// The compiled core of niasa.
@@ -556,7 +574,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reference_from_positions, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(trace_metrics, m)?)?;
-    m.add_function(wrap_pyfunction!(run_chain, m)?)?;
+    m.add_function(wrap_pyfunction!(run_chains, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

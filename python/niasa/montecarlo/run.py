@@ -50,31 +50,27 @@ class _ChainTask:
     seed: int
 
 
-def _aligned(a: np.ndarray) -> np.ndarray:
-    # Arrays unpickled on a remote worker may come back unaligned; the core needs aligned ones.
-    return np.require(a, dtype=np.float64, requirements=["C_CONTIGUOUS", "ALIGNED"])
+_BATCH = 4
+"""Chains per executor task: niasa-core runs a batch's chains in lock-step in one thread,
+interleaving their plant substeps (bit-for-bit the results of one chain at a time)."""
 
 
-def _run_chain(task: _ChainTask) -> dict[str, np.ndarray]:
-    """Runs one chain in niasa-core (the interpreter is released inside)."""
-    d = _core.run_chain(
-        task.stage,
-        task.controller,
-        task.start,
-        _aligned(task.targets),
-        _aligned(task.sigma),
-        _aligned(task.fc),
-        task.recorded,
-        task.move.accel,
-        task.move.vmax,
-        task.move.jerk,
-        task.record,
-        _aligned(task.tolerances),
-        task.in_position_tol,
-        task.in_position_window,
-        task.seed,
+def _run_batch(batch: list[_ChainTask]) -> list[dict[str, np.ndarray]]:
+    """Runs a batch of chains with the same stage and move in niasa-core (GIL released)."""
+    first = batch[0]
+    tols = np.require(first.tolerances, dtype=np.float64, requirements=["C_CONTIGUOUS", "ALIGNED"])
+    out = _core.run_chains(
+        first.stage,
+        batch,
+        first.move.accel,
+        first.move.vmax,
+        first.move.jerk,
+        first.record,
+        tols,
+        first.in_position_tol,
+        first.in_position_window,
     )
-    return {k: np.asarray(v, dtype=np.float64) for k, v in d.items()}
+    return [{k: np.asarray(v, dtype=np.float64) for k, v in d.items()} for d in out]
 
 
 def _chain_seed(seed: int, pass_index: int) -> int:
@@ -360,15 +356,15 @@ def _execute(
         desc="campaign",
         disable=None if progress is None else not progress,
     )
-    futures = {pool.submit(_run_chain, t): t for t in todo}
+    batches = [todo[k : k + _BATCH] for k in range(0, len(todo), _BATCH)]
+    futures = {pool.submit(_run_batch, b): b for b in batches}
     try:
         for fut in cf.as_completed(futures):
-            task = futures[fut]
-            result = fut.result()
-            done[(task.name, task.pass_index)] = result
-            if store is not None:
-                store.write((task.name, task.pass_index), result)
-            bar.update(1)
+            for task, result in zip(futures[fut], fut.result(), strict=True):
+                done[(task.name, task.pass_index)] = result
+                if store is not None:
+                    store.write((task.name, task.pass_index), result)
+                bar.update(1)
     except BaseException:
         for fut in futures:
             fut.cancel()
