@@ -1,0 +1,109 @@
+"""`niasa reproduce`: every experiment of the paper on the embedded default stage, one report.
+
+:func:`reproduce` runs the experiments in order and writes ``report.html`` (self-contained),
+``report.md``, the figures as PNG and ``results.json`` into the output directory. The paper's
+numbers come only from :data:`niasa.reproduce.paper.PAPER` and appear only in the "paper"
+column; every other number is measured by the run that wrote the report.
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from niasa._core import __version__
+from niasa.reproduce import (
+    exp_hysteresis,
+    exp_noise,
+    exp_sensitivity,
+    exp_settling,
+    exp_tau,
+)
+from niasa.reproduce.context import Context, Counts
+from niasa.reproduce.paper import PAPER
+from niasa.reproduce.report import Report, Section
+
+__all__ = ["EXPERIMENTS", "PAPER", "Context", "Counts", "reproduce"]
+
+EXPERIMENTS: list[tuple[str, Callable[[Context], Section]]] = [
+    ("Dahl hysteresis", exp_hysteresis.run),
+    ("experiment 1", exp_settling.experiment_1),
+    ("experiment 2", exp_settling.experiment_2),
+    ("in-position noise", exp_noise.run),
+    ("small steps", exp_settling.experiment_small),
+    ("time constant", exp_tau.run),
+    ("sensitivities", exp_sensitivity.run),
+]
+"""The report's experiments, in the order they run (sections are numbered as in the issue)."""
+
+_INTRO = [
+    "This report reruns the experimental evaluation of Bucci, Vipperman, Cole and Ludwick, "
+    "*Evaluation of a servo settling algorithm*, on niasa's embedded default stage (a model of "
+    "the paper's Aerotech ALS-130H: 1.8 kg, 8 kHz, 61 pm encoder, Dahl friction with the "
+    "paper's Table 2 parameters, noise, quantisation, one sample of computational delay).",
+    "Every number in the 'this simulation' columns was measured by the run that wrote this "
+    "report; the 'paper' column comes from the package's one reference table "
+    "(`niasa.reproduce.paper.PAPER`). The model settings that the paper does not give (sensor "
+    "and force noise, force constant, bias, delay) were calibrated once, from the paper's own "
+    "statements, and are used by every experiment; nothing is tuned per experiment.",
+]
+
+
+def reproduce(
+    out: str | Path = "niasa-report",
+    *,
+    quick: bool = False,
+    seed: int = 0,
+    jobs: int | None = None,
+    progress: bool | None = None,
+    only: list[str] | None = None,
+) -> Report:
+    """Run the paper's experiments and write the report into ``out``.
+
+    Parameters
+    ----------
+    out : path, default "niasa-report"
+        Output directory (created).
+    quick : bool, default False
+        Reduced counts (minutes instead of the paper's full counts).
+    seed : int, default 0
+        Seed of every random draw.
+    jobs : int, optional
+        Worker threads (default: all cores).
+    progress : bool, optional
+        Progress bars; default only on an interactive terminal.
+    only : list of str, optional
+        Names (from :data:`EXPERIMENTS`) to run; default all.
+    """
+    ctx = Context(Path(out), seed=seed, jobs=jobs, quick=quick, progress=progress)
+    settings = {
+        "niasa_version": __version__,
+        "python": platform.python_version(),
+        "quick": quick,
+        "seed": seed,
+        "jobs": ctx.workers,
+        "counts": ctx.counts.__dict__,
+        "stage": repr(ctx.stage),
+        "factory_pid": repr(ctx.factory),
+        "high_performance_pid": repr(ctx.high_performance),
+    }
+    report = Report("niasa — reproduction of the paper's evaluation", _INTRO, settings)
+    t_all = time.perf_counter()
+    for name, fn in EXPERIMENTS:
+        if only is not None and name not in only:
+            continue
+        t0 = time.perf_counter()
+        print(f"niasa reproduce: {name} …", file=sys.stderr, flush=True)
+        section = fn(ctx)
+        section.seconds = time.perf_counter() - t0
+        report.sections.append(section)
+        print(
+            f"niasa reproduce: {name} done in {section.seconds:.1f} s", file=sys.stderr, flush=True
+        )
+    report.sections.sort(key=lambda s: s.number)
+    report.settings["seconds"] = time.perf_counter() - t_all
+    report.write(ctx.out)
+    return report

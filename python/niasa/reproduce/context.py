@@ -1,0 +1,78 @@
+"""What every experiment of the reproduction shares: the stage, the tunings, counts, output."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from niasa import tunings
+from niasa.controllers import Niasa, Pid
+from niasa.stage import Stage
+
+__all__ = ["Context", "Counts"]
+
+
+@dataclass(frozen=True)
+class Counts:
+    """Sizes of the experiments: the paper's (``full``) or reduced (``quick``)."""
+
+    exp1_passes: int
+    exp2_passes: int
+    small_passes: int
+    identification_runs: int
+    settling_identifications: int
+    sweep_frequencies: int
+    sensitivity_passes: int
+    example_traces: int = 3
+
+    @classmethod
+    def full(cls) -> Counts:
+        """The paper's counts: 250 and 500 steps, 300 runs per profile frequency, 250 settling
+        data sets, 500-step small-step tests, 40-frequency sweeps."""
+        return cls(25, 50, 50, 300, 250, 40, 10)
+
+    @classmethod
+    def quick(cls) -> Counts:
+        """Reduced counts for a run of a few minutes."""
+        return cls(5, 5, 3, 8, 20, 16, 2)
+
+
+@dataclass
+class Context:
+    """Shared by the experiments of one reproduction run."""
+
+    out: Path
+    seed: int = 0
+    jobs: int | None = None
+    quick: bool = False
+    progress: bool | None = None
+    stage: Stage = field(default_factory=Stage.als130h)
+    cache: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def counts(self) -> Counts:
+        return Counts.quick() if self.quick else Counts.full()
+
+    @property
+    def workers(self) -> int:
+        return self.jobs or os.cpu_count() or 1
+
+    @property
+    def factory(self) -> Pid:
+        """The first experiment's PID (Fig. 2: 100 Hz, 35°)."""
+        return tunings.factory(self.stage)
+
+    @property
+    def high_performance(self) -> Pid:
+        """The second experiment's PID with acceleration feedforward (Fig. 14: 315 Hz, 50°)."""
+        return tunings.high_performance(self.stage)
+
+    def niasa(self, pid: Pid, sigma_hat: float = 4e6) -> Niasa:
+        """PID + NIASA with the paper's parameters (tau_d 0.01 s, fc_hat 0.6 N)."""
+        return tunings.niasa_for(pid, sigma_hat=sigma_hat)
+
+    def figure_path(self, name: str) -> Path:
+        self.out.mkdir(parents=True, exist_ok=True)
+        return self.out / name

@@ -1,0 +1,62 @@
+"""Experiment 7: in-position noise of the four configurations (Table 3)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from niasa.reproduce.context import Context
+from niasa.reproduce.report import Comparison, Section, Table
+
+_CONFIGS = (
+    ("exp1", "PID", "PID", "table3.PID"),
+    ("exp1", "PID+NIASA", "PID+NIASA", "table3.PID+NIASA"),
+    ("exp2", "HP PID+AFF", "HP PID+AFF", "table3.HP PID+AFF"),
+    ("exp2", "HP PID+AFF+NIASA", "HP PID+AFF+NIASA", "table3.HP PID+AFF+NIASA"),
+)
+
+
+def run(ctx: Context) -> Section:
+    """Needs the campaigns of experiments 1 and 2 (in ``ctx.cache``)."""
+    s = Section(7, "In-position noise (Table 3)")
+    rows = []
+    values = {}
+    for key, name, label, paper_key in _CONFIGS:
+        steps = ctx.cache[key].steps
+        ip = steps.loc[steps.controller == name, "in_position_noise"].to_numpy()
+        ok = ip[np.isfinite(ip)]
+        mean = float(ok.mean()) if ok.size else float("nan")
+        values[label] = mean
+        rows.append(
+            [
+                label,
+                f"{mean * 1e9:.3f}",
+                f"{np.median(ok) * 1e9:.3f}" if ok.size else "n/a",
+                f"{ok.size} / {ip.size}",
+            ]
+        )
+        s.comparisons.append(
+            Comparison(f"in-position noise, {label}", paper_key, mean, 1e9, "mean over steps")
+        )
+    finite = [v for v in values.values() if np.isfinite(v)]
+    spread = (max(finite) / min(finite) - 1) * 100 if finite else float("nan")
+    s.tables.append(
+        Table(
+            "RMS position error over 0.5 s after settling to ±3 nm [nm rms]",
+            ["configuration", "mean", "median", "steps with a full window"],
+            rows,
+        )
+    )
+    s.text = [
+        "The paper's definition: the RMS of the position error over the 500 ms that follow "
+        "settling to ±3 nm, per step, averaged over the steps. Here the error is the encoder's "
+        "(quantised, noisy) reading, as on the real drive.",
+        f"The four configurations differ by {spread:.0f} % (largest over smallest). The "
+        "simulated levels are set by one calibration of the stage's noise (niasa-core "
+        "stage.rs): the model's minimum in-position noise is about 0.6 nm, above the paper's "
+        "0.48–0.50 nm, because lowering the noise further slows the dither-driven friction "
+        "relaxation and leaves residual drift inside the window. The PID rows are higher still "
+        "for the same reason: their window starts while the slow pre-rolling creep is still "
+        "going on.",
+    ]
+    s.results = {"in_position_noise_m": values, "spread_percent": spread}
+    return s
