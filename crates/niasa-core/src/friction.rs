@@ -75,6 +75,58 @@ impl Dahl {
     }
 }
 
+/// Least-squares cost of the Dahl model against a measured friction record, for many parameter
+/// sets at once (the population of a global search).
+///
+/// Each row of `params` is `[sigma, fc, shape, r0]`: the model starts from force `r0 * fc` at
+/// `path[0]` (`|r0| <= 1`) and is driven along `path` [m]. With `F` the model force, the
+/// residual is `target - F - b` where the constant `b` (an amplifier bias, [N]) takes its
+/// least-squares value `mean(target - F)`. Returns `(sse [N²], b [N])` per row.
+pub fn fit_costs(path: &[f64], target: &[f64], params: &[[f64; 4]]) -> Result<Vec<(f64, f64)>> {
+    if path.len() != target.len() || path.is_empty() {
+        return Err(NiasaError::Inconsistent {
+            name: "target",
+            reason: format!(
+                "{} target samples for {} path samples (need equal, non-zero lengths)",
+                target.len(),
+                path.len()
+            ),
+        });
+    }
+    if let Some(k) = target.iter().position(|v| !v.is_finite()) {
+        return Err(NiasaError::Inconsistent {
+            name: "target",
+            reason: format!("target[{k}] = {} N is not finite", target[k]),
+        });
+    }
+    let n = path.len() as f64;
+    let mut residual = vec![0.0; path.len()];
+    params
+        .iter()
+        .map(|&[sigma, fc, shape, r0]| {
+            let model = Dahl::new(sigma, fc, shape)?;
+            let mut state = model.state(r0 * fc)?;
+            let mut prev = path[0];
+            let mut sum = 0.0;
+            for ((r, &p), &y) in residual.iter_mut().zip(path).zip(target) {
+                if !p.is_finite() {
+                    return Err(NiasaError::Inconsistent {
+                        name: "path",
+                        reason: format!("path contains {p} m, not finite"),
+                    });
+                }
+                state.advance(p - prev);
+                prev = p;
+                *r = y - state.force();
+                sum += *r;
+            }
+            let bias = sum / n;
+            let sse = residual.iter().map(|r| (r - bias) * (r - bias)).sum();
+            Ok((sse, bias))
+        })
+        .collect()
+}
+
 /// Exact-update state of a Dahl model, with its precomputed constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DahlState {
@@ -219,5 +271,34 @@ mod tests {
         assert!(Dahl::new(1.0, 0.0, 1.0).is_err());
         assert!(Dahl::new(1.0, 1.0, f64::NAN).is_err());
         assert!(Dahl::new(1.0, 1.0, 1.0).unwrap().state(1.5).is_err());
+    }
+
+    #[test]
+    fn fit_costs_agree_with_force_along_path() {
+        let path: Vec<f64> = (0..500).map(|k| 1e-7 * (k as f64 * 0.05).sin()).collect();
+        let truth = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
+        let target: Vec<f64> = truth
+            .force_along_path(&path, 0.1)
+            .unwrap()
+            .iter()
+            .map(|f| f + 0.02)
+            .collect();
+        let costs = fit_costs(
+            &path,
+            &target,
+            &[[8.66e6, 0.64, 1.0, 0.1 / 0.64], [4e6, 0.5, 1.5, 0.0]],
+        )
+        .unwrap();
+        assert!(costs[0].0 < 1e-20 && (costs[0].1 - 0.02).abs() < 1e-12);
+        let other = Dahl::new(4e6, 0.5, 1.5)
+            .unwrap()
+            .force_along_path(&path, 0.0)
+            .unwrap();
+        let r: Vec<f64> = target.iter().zip(&other).map(|(y, f)| y - f).collect();
+        let b = r.iter().sum::<f64>() / r.len() as f64;
+        let sse: f64 = r.iter().map(|v| (v - b).powi(2)).sum();
+        assert!((costs[1].0 - sse).abs() <= 1e-12 * sse && (costs[1].1 - b).abs() < 1e-12);
+        assert!(fit_costs(&path, &target[1..], &[[1.0, 1.0, 1.0, 0.0]]).is_err());
+        assert!(fit_costs(&path, &target, &[[1.0, 1.0, 1.0, 2.0]]).is_err());
     }
 }

@@ -9,8 +9,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use niasa_core::amplifier::Amplifier;
 use niasa_core::encoder::Encoder;
-use niasa_core::{metrics, Controller, Dahl, DecayingSine, NiasaError, PointToPoint, Reference};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use niasa_core::{
+    friction, metrics, Controller, Dahl, DecayingSine, NiasaError, PointToPoint, Reference,
+};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -252,6 +254,38 @@ fn dahl_force<'py>(
     Ok(out.into_pyarray(py))
 }
 
+/// `(sse, bias)` arrays of `dahl_fit_costs`.
+type CostsOut<'py> = PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)>;
+
+/// Fit costs of the Dahl model for many parameter rows `[sigma, fc, shape, r0]` (see
+/// `niasa_core::friction::fit_costs`): returns `(sse [N²], bias [N])` arrays.
+#[pyfunction]
+fn dahl_fit_costs<'py>(
+    py: Python<'py>,
+    path: PyReadonlyArray1<'py, f64>,
+    target: PyReadonlyArray1<'py, f64>,
+    params: PyReadonlyArray2<'py, f64>,
+) -> CostsOut<'py> {
+    let (path, target) = (path.as_slice()?, target.as_slice()?);
+    let cols = params.as_array().ncols();
+    if cols != 4 {
+        return guarded(|| {
+            Err(NiasaError::Inconsistent {
+                name: "params",
+                reason: format!("{} columns, need 4 (sigma, fc, shape, r0)", cols),
+            })
+        });
+    }
+    let rows: Vec<[f64; 4]> = params
+        .as_slice()?
+        .chunks_exact(4)
+        .map(|c| [c[0], c[1], c[2], c[3]])
+        .collect();
+    let costs = py.detach(|| guarded(|| friction::fit_costs(path, target, &rows)))?;
+    let (sse, bias): (Vec<f64>, Vec<f64>) = costs.into_iter().unzip();
+    Ok((sse.into_pyarray(py), bias.into_pyarray(py)))
+}
+
 fn sampled<'py>(py: Python<'py>, t: &[f64], f: impl Fn(f64) -> (f64, f64, f64)) -> Sampled<'py> {
     let (mut p, mut v, mut a) = (
         Vec::with_capacity(t.len()),
@@ -423,6 +457,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_stage, m)?)?;
     m.add_function(wrap_pyfunction!(validate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(dahl_force, m)?)?;
+    m.add_function(wrap_pyfunction!(dahl_fit_costs, m)?)?;
     m.add_function(wrap_pyfunction!(point_to_point_plan, m)?)?;
     m.add_function(wrap_pyfunction!(point_to_point_sample, m)?)?;
     m.add_function(wrap_pyfunction!(decaying_sine_sample, m)?)?;
