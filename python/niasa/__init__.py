@@ -14,7 +14,7 @@ Cole and Ludwick. SI units everywhere; see :mod:`niasa.units` for nm, µm, N/µm
 
 from __future__ import annotations
 
-from niasa import profiles, tunings, units
+from niasa import identify, io, profiles, tunings, units
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
 from niasa.errors import DivergenceError, InternalError, NiasaError, ParameterError
@@ -35,6 +35,8 @@ __all__ = [
     "Start",
     "Trace",
     "__version__",
+    "identify",
+    "io",
     "profiles",
     "simulate",
     "tunings",

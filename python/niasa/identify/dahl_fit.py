@@ -187,7 +187,9 @@ def _bounds(name: str, value: Any, default: tuple[float, float], unit: str) -> t
     try:
         lo, hi = (float(v) for v in value)
     except (TypeError, ValueError):
-        raise ParameterError(f"invalid {name} = {value!r}: must be (low, high) [{unit}]", name)
+        raise ParameterError(
+            f"invalid {name} = {value!r}: must be (low, high) [{unit}]", name
+        ) from None
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise ParameterError(f"invalid {name} = ({lo}, {hi}) {unit}: need 0 < low < high", name)
     return lo, hi
@@ -275,7 +277,9 @@ def fit_dahl(
             "invalid data: position and friction must both vary to identify friction", "position"
         )
     fcb = _bounds("fc_bounds", fc_bounds, (0.2 * half, 5.0 * half), "N")
-    sgb = _bounds("sigma_bounds", sigma_bounds, (fcb[0] / (10 * span), fcb[1] / (1e-4 * span)), "N/m")
+    sgb = _bounds(
+        "sigma_bounds", sigma_bounds, (fcb[0] / (10 * span), fcb[1] / (1e-4 * span)), "N/m"
+    )
     shb = _bounds("shape_bounds", shape_bounds, (0.2, 5.0), "")
     if fit_shape and not shb[0] <= shape <= shb[1]:
         shape = float(np.sqrt(shb[0] * shb[1]))

@@ -202,7 +202,9 @@ def profile_study(
         raise ParameterError(f"invalid runs = {runs!r}: must be an integer >= 1", "runs")
     freqs = [float(f) for f in frequencies]
     if not freqs or not all(np.isfinite(f) and f > 0 for f in freqs):
-        raise ParameterError(f"invalid frequencies = {frequencies!r}: need values > 0 Hz", "frequencies")
+        raise ParameterError(
+            f"invalid frequencies = {frequencies!r}: need values > 0 Hz", "frequencies"
+        )
     spec = friction if friction is not None else FrictionDistribution()
     shape = stage.friction.shape if stage.friction is not None else 1.0
     n = runs * len(freqs)

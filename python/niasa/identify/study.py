@@ -139,15 +139,25 @@ class StudyResult:
                 f"{d['sigma'][key] / 1e6:10.2f}{d['fc'][key]:10.2f}" for d in s.values()
             )
             lines.append(name.ljust(22) + cells)
-        lines.append("truth, mean".ljust(22) + "".join(
-            f"{d['true_sigma']['mean'] / 1e6:10.2f}{d['true_fc']['mean']:10.2f}" for d in s.values()
-        ))
-        for name, key in (("error, mean [%]", "mean"), ("error, median |.| [%]", "median_abs"),
-                          ("error, std [%]", "std")):
-            lines.append(name.ljust(22) + "".join(
-                f"{100 * d['sigma_error'][key]:10.2f}{100 * d['fc_error'][key]:10.2f}"
+        lines.append(
+            "truth, mean".ljust(22)
+            + "".join(
+                f"{d['true_sigma']['mean'] / 1e6:10.2f}{d['true_fc']['mean']:10.2f}"
                 for d in s.values()
-            ))
+            )
+        )
+        for name, key in (
+            ("error, mean [%]", "mean"),
+            ("error, median |.| [%]", "median_abs"),
+            ("error, std [%]", "std"),
+        ):
+            lines.append(
+                name.ljust(22)
+                + "".join(
+                    f"{100 * d['sigma_error'][key]:10.2f}{100 * d['fc_error'][key]:10.2f}"
+                    for d in s.values()
+                )
+            )
         return "\n".join(lines)
 
     def __repr__(self) -> str:

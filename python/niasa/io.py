@@ -1,0 +1,352 @@
+"""Reading and writing motion logs (time, position, motor current) from CSV or NPZ files.
+
+A log is what a servo engineer records on a real stage: sample times, encoder position and
+motor current. The identification functions of :mod:`niasa.identify` take it like a simulated
+:class:`~niasa.Trace`. Units are declared by the caller (defaults: s, m, A) or by the CSV header
+(``position [um]``); nothing is guessed: a conflict, a missing column, a non-finite value,
+non-monotonic or irregular time, or values implausible in the declared unit raise
+:class:`LogError`, naming the row and column.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from niasa.errors import NiasaError
+
+if TYPE_CHECKING:
+    from niasa.trace import Trace
+
+__all__ = ["UNITS", "Log", "LogError", "load_log", "save_log"]
+
+UNITS: dict[str, dict[str, float]] = {
+    "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6},
+    "position": {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9},
+    "current": {"A": 1.0, "mA": 1e-3},
+}
+"""Accepted units per quantity, with their factor into SI."""
+
+# Plausibility limits in SI, beyond which the declared unit is taken to be wrong.
+_LIMITS = {"time": ("step", 1.0), "position": ("abs", 10.0), "current": ("abs", 1e3)}
+_HEADER = re.compile(r"^\s*(?P<name>[^\[\]]+?)\s*(?:\[(?P<unit>[^\]]*)\])?\s*$")
+
+
+class LogError(NiasaError, ValueError):
+    """A malformed log file.
+
+    Attributes
+    ----------
+    path : str
+        The file.
+    column : str or None
+        Column concerned (as named in the file), if any.
+    row : int or None
+        Data row concerned (1-based, header excluded; for NPZ the 1-based sample), if any.
+    """
+
+    def __init__(
+        self, message: str, path: str = "", column: str | None = None, row: int | None = None
+    ) -> None:
+        super().__init__(message)
+        self.path = path
+        self.column = column
+        self.row = row
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Log:
+    """A measured motion record in SI units.
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times [s], strictly increasing and regular.
+    position : ndarray
+        Measured position [m].
+    current : ndarray
+        Motor current [A].
+    source : str
+        File it was read from ("" if built in memory).
+    """
+
+    t: NDArray[np.float64]
+    position: NDArray[np.float64]
+    current: NDArray[np.float64]
+    source: str = ""
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @property
+    def sample_rate(self) -> float:
+        """Sample rate [Hz] (from the median step)."""
+        return 1.0 / float(np.median(np.diff(self.t)))
+
+    def __repr__(self) -> str:
+        return f"Log({len(self)} samples at {self.sample_rate:g} Hz, source={self.source!r})"
+
+    @classmethod
+    def from_trace(cls, trace: Trace) -> Log:
+        """What a drive would log of a simulated move: time, measured position, current."""
+        return cls(trace.t, trace.measured, trace.current)
+
+
+def _unit(quantity: str, declared: str | None, header: str | None, column: str, path: str) -> float:
+    table = UNITS[quantity]
+    if declared is not None and header is not None and declared != header:
+        raise LogError(
+            f"{path}: column {column!r} declares unit {header!r} but {quantity}_unit="
+            f"{declared!r} was given",
+            path,
+            column,
+        )
+    unit = declared or header or next(iter(table))
+    if unit not in table:
+        raise LogError(
+            f"{path}: unknown {quantity} unit {unit!r} for column {column!r}; "
+            f"use one of {sorted(table)}",
+            path,
+            column,
+        )
+    return table[unit]
+
+
+def _check(quantity: str, values: NDArray[np.float64], column: str, unit: str, path: str) -> None:
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        k = int(bad[0])
+        raise LogError(
+            f"{path}: row {k + 1}, column {column!r}: value {values[k]} is not finite",
+            path,
+            column,
+            k + 1,
+        )
+    kind, hi = _LIMITS[quantity]
+    if kind == "abs":
+        k = int(np.argmax(np.abs(values)))
+        if abs(values[k]) > hi:
+            raise LogError(
+                f"{path}: row {k + 1}, column {column!r}: |{quantity}| = {abs(values[k]):g} "
+                f"{'m' if quantity == 'position' else 'A'} after converting from {unit!r} is "
+                f"implausible (> {hi:g}); wrong {quantity}_unit?",
+                path,
+                column,
+                k + 1,
+            )
+
+
+def _check_time(t: NDArray[np.float64], column: str, unit: str, path: str, rel_tol: float) -> None:
+    if t.size < 3:
+        raise LogError(f"{path}: {t.size} data rows, need at least 3", path)
+    dt = np.diff(t)
+    bad = np.flatnonzero(dt <= 0)
+    if bad.size:
+        k = int(bad[0]) + 1
+        raise LogError(
+            f"{path}: row {k + 1}, column {column!r}: time {t[k]:.9g} s does not increase "
+            f"(previous row {t[k - 1]:.9g} s)",
+            path,
+            column,
+            k + 1,
+        )
+    step = float(np.median(dt))
+    if not 1e-7 <= step <= 1.0:
+        raise LogError(
+            f"{path}: column {column!r}: sample step {step:g} s after converting from {unit!r} "
+            f"is implausible for a servo log (1e-7 to 1 s); wrong time_unit?",
+            path,
+            column,
+        )
+    irregular = np.flatnonzero(np.abs(dt - step) > rel_tol * step)
+    if irregular.size:
+        k = int(irregular[0]) + 1
+        raise LogError(
+            f"{path}: row {k + 1}, column {column!r}: irregular sampling, step {dt[k - 1]:.6g} s "
+            f"against a median of {step:.6g} s (tolerance {rel_tol:g} relative)",
+            path,
+            column,
+            k + 1,
+        )
+
+
+def _read_csv(path: str, delimiter: str) -> tuple[list[str], NDArray[np.float64]]:
+    with open(path, newline="", encoding="utf-8") as fh:
+        reader = csv.reader(
+            (line for line in fh if not line.lstrip().startswith("#")), delimiter=delimiter
+        )
+        try:
+            header = next(reader)
+        except StopIteration:
+            raise LogError(f"{path}: empty file, no header row", path) from None
+        rows: list[list[float]] = []
+        for r, row in enumerate(reader, start=1):
+            if not row or all(not c.strip() for c in row):
+                continue
+            if len(row) != len(header):
+                raise LogError(
+                    f"{path}: row {r}: {len(row)} fields, the header has {len(header)}",
+                    path,
+                    None,
+                    r,
+                )
+            vals = []
+            for c, cell in zip(header, row, strict=True):
+                try:
+                    vals.append(float(cell))
+                except ValueError:
+                    raise LogError(
+                        f"{path}: row {r}, column {c.strip()!r}: {cell!r} is not a number",
+                        path,
+                        c.strip(),
+                        r,
+                    ) from None
+            rows.append(vals)
+    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
+    return [h.strip() for h in header], data
+
+
+def load_log(
+    path: str | os.PathLike[str],
+    *,
+    time: str = "t",
+    position: str = "position",
+    current: str = "current",
+    time_unit: str | None = None,
+    position_unit: str | None = None,
+    current_unit: str | None = None,
+    delimiter: str = ",",
+    rel_tol: float = 1e-3,
+) -> Log:
+    """Read a motion log (CSV with a header row, or NPZ) into SI units.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        ``.csv`` (or any text file; lines starting with ``#`` are comments) or ``.npz``.
+    time, position, current : str, default "t", "position", "current"
+        Column (CSV header) or array (NPZ key) names. A CSV header may carry a unit in brackets,
+        ``"position [um]"``; the name is matched without it.
+    time_unit : str, optional
+        Unit of the time column: ``s`` (default), ``ms``, ``us``.
+    position_unit : str, optional
+        Unit of the position column: ``m`` (default), ``mm``, ``um``, ``nm``.
+    current_unit : str, optional
+        Unit of the current column: ``A`` (default), ``mA``.
+    delimiter : str, default ","
+        CSV field separator.
+    rel_tol : float, default 1e-3
+        Relative tolerance on the regularity of the sample step [-].
+
+    Returns
+    -------
+    Log
+
+    Raises
+    ------
+    LogError
+        Missing file or column, unparsable or non-finite value, conflicting or unknown unit,
+        non-increasing or irregular time, implausible magnitudes for the declared unit (the
+        message names the row and column).
+    """
+    p = os.fspath(path)
+    if not Path(p).is_file():
+        raise LogError(f"{p}: no such file", p)
+    header_units: dict[str, str | None] = {}
+    columns: dict[str, NDArray[np.float64]] = {}
+    if p.lower().endswith(".npz"):
+        with np.load(p, allow_pickle=False) as z:
+            for key in z.files:
+                m = _HEADER.match(key)
+                name = m.group("name") if m else key
+                columns[name] = np.asarray(z[key], dtype=np.float64).reshape(-1)
+                header_units[name] = m.group("unit") if m else None
+    else:
+        header, data = _read_csv(p, delimiter)
+        for j, h in enumerate(header):
+            m = _HEADER.match(h)
+            name = m.group("name") if m else h
+            if name in columns:
+                raise LogError(f"{p}: column {name!r} appears twice in the header", p, name)
+            columns[name] = data[:, j]
+            header_units[name] = m.group("unit") if m else None
+    out = {}
+    for quantity, column, declared in (
+        ("time", time, time_unit),
+        ("position", position, position_unit),
+        ("current", current, current_unit),
+    ):
+        if column not in columns:
+            raise LogError(
+                f"{p}: missing column {column!r} ({quantity}); found {sorted(columns)}", p, column
+            )
+        raw = columns[column]
+        factor = _unit(quantity, declared, header_units[column], column, p)
+        unit = declared or header_units[column] or next(iter(UNITS[quantity]))
+        values = raw * factor
+        _check(quantity, values, column, unit, p)
+        out[quantity] = (values, column, unit)
+    n = {q: v[0].size for q, v in out.items()}
+    if len(set(n.values())) != 1:
+        raise LogError(f"{p}: columns of different lengths {n}", p)
+    t, tcol, tunit = out["time"]
+    _check_time(t, tcol, tunit, p, rel_tol)
+    return Log(t, out["position"][0], out["current"][0], p)
+
+
+def save_log(
+    path: str | os.PathLike[str],
+    t: ArrayLike | Trace | Log,
+    position: ArrayLike | None = None,
+    current: ArrayLike | None = None,
+) -> Path:
+    """Write a log as CSV (``t [s]``, ``position [m]``, ``current [A]``, full precision) or NPZ.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        Destination; ``.npz`` writes NumPy arrays, anything else CSV.
+    t : array_like, Trace or Log
+        Sample times [s]; or a :class:`~niasa.Trace` (its measured position and current are
+        written, as a drive would log them) or a :class:`Log`.
+    position : array_like, optional
+        Position [m] (when ``t`` is an array).
+    current : array_like, optional
+        Current [A] (when ``t`` is an array).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    from niasa.trace import Trace
+
+    if isinstance(t, Trace):
+        t = Log.from_trace(t)
+    if isinstance(t, Log):
+        tt, x, i = t.t, t.position, t.current
+    else:
+        if position is None or current is None:
+            raise LogError("save_log: give position and current with a time array", os.fspath(path))
+        tt, x, i = (np.asarray(a, dtype=np.float64).reshape(-1) for a in (t, position, current))
+    if not tt.size == x.size == i.size:
+        raise LogError(f"save_log: lengths differ ({tt.size}, {x.size}, {i.size})", os.fspath(path))
+    out = Path(path)
+    if out.suffix.lower() == ".npz":
+        np.savez(out, **{"t [s]": tt, "position [m]": x, "current [A]": i})
+    else:
+        with open(out, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(["t [s]", "position [m]", "current [A]"])
+            w.writerows(
+                (repr(float(a)), repr(float(b)), repr(float(c)))
+                for a, b, c in zip(tt, x, i, strict=True)
+            )
+    return out
