@@ -35,7 +35,7 @@ UNITS: dict[str, dict[str, float]] = {
 """Accepted units per quantity, with their factor into SI."""
 
 # Plausibility limits in SI, beyond which the declared unit is taken to be wrong.
-_LIMITS = {"time": ("step", 1.0), "position": ("abs", 10.0), "current": ("abs", 1e3)}
+_LIMITS = {"time": ("step", 1e-2), "position": ("abs", 10.0), "current": ("abs", 1e3)}
 _HEADER = re.compile(r"^\s*(?P<name>[^\[\]]+?)\s*(?:\[(?P<unit>[^\]]*)\])?\s*$")
 
 
@@ -131,8 +131,9 @@ def _check(quantity: str, values: NDArray[np.float64], column: str, unit: str, p
         )
     kind, hi = _LIMITS[quantity]
     if kind == "abs":
-        k = int(np.argmax(np.abs(values)))
-        if abs(values[k]) > hi:
+        over = np.flatnonzero(np.abs(values) > hi)
+        if over.size:
+            k = int(over[0])
             raise LogError(
                 f"{path}: row {k + 1}, column {column!r}: |{quantity}| = {abs(values[k]):g} "
                 f"{'m' if quantity == 'position' else 'A'} after converting from {unit!r} is "
@@ -158,10 +159,10 @@ def _check_time(t: NDArray[np.float64], column: str, unit: str, path: str, rel_t
             k + 1,
         )
     step = float(np.median(dt))
-    if not 1e-7 <= step <= 1.0:
+    if not 1e-7 <= step <= 1e-2:
         raise LogError(
             f"{path}: column {column!r}: sample step {step:g} s after converting from {unit!r} "
-            f"is implausible for a servo log (1e-7 to 1 s); wrong time_unit?",
+            f"is implausible for a servo log (1e-7 to 1e-2 s, 100 Hz to 10 MHz); wrong time_unit?",
             path,
             column,
         )
@@ -235,11 +236,14 @@ def load_log(
         Column (CSV header) or array (NPZ key) names. A CSV header may carry a unit in brackets,
         ``"position [um]"``; the name is matched without it.
     time_unit : str, optional
-        Unit of the time column: ``s`` (default), ``ms``, ``us``.
+        Unit of the time column: ``s`` (default), ``ms``, ``us``; the step must come out between
+        1e-7 and 1e-2 s.
     position_unit : str, optional
-        Unit of the position column: ``m`` (default), ``mm``, ``um``, ``nm``.
+        Unit of the position column: ``m`` (default), ``mm``, ``um``, ``nm``; ``|position|`` must
+        come out ≤ 10 m.
     current_unit : str, optional
-        Unit of the current column: ``A`` (default), ``mA``.
+        Unit of the current column: ``A`` (default), ``mA``; ``|current|`` must come out
+        ≤ 1000 A.
     delimiter : str, default ","
         CSV field separator.
     rel_tol : float, default 1e-3
