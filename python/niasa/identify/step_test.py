@@ -159,8 +159,8 @@ def step_response_test(
     duration departs from the prediction by more than ``deviation`` (relative) marks the
     pre-rolling regime; its start, the last extremum reached on schedule, is at the
     pre-rolling feature's distance from the target (:attr:`StepTest.feature`), and the extremum
-    before it bounds the linear regime (:attr:`StepTest.distance`). Physically the scale is the
-    pre-rolling length ``x_c = fc / sigma``: lower stiffness, longer distances.
+    before it bounds the linear regime (:attr:`StepTest.distance`). The physical expectation is a
+    scale of the pre-rolling length ``x_c = fc / sigma``.
 
     Parameters
     ----------
@@ -185,6 +185,18 @@ def step_response_test(
     Returns
     -------
     StepTest
+
+    Notes
+    -----
+    Measured on the default stage under the factory PID (100 µm raw step, friction-free linear
+    reference): the response departs right after the first overshoot, at interval 1, with
+    ``distance`` = 37 µm for sigma = 4 to 16 N/µm (x_c = 160 to 40 nm); the departing intervals
+    are *shorter* than predicted (2–3 ms against 6 ms: ringing of the pre-rolling spring near
+    350 Hz), not longer as in the paper's servo. ``feature`` (146–180 nm) does not follow x_c, and
+    only a very soft contact (2 N/µm) moves the departure one interval later. So in this
+    simulation the test reports where the responses part, but that distance is not a measure
+    of ``fc / sigma``; it is quantised by the extrema of the linear response, which this loop
+    damps strongly (a few extrema above 2 nm).
     """
     if not (np.isfinite(deviation) and deviation > 0):
         raise ParameterError(
