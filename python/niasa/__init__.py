@@ -14,7 +14,7 @@ Cole and Ludwick. SI units everywhere; see :mod:`niasa.units` for nm, µm, N/µm
 
 from __future__ import annotations
 
-from niasa import profiles, tunings, units, variation
+from niasa import identify, io, profiles, tunings, units, variation
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
 from niasa.errors import (
@@ -46,6 +46,8 @@ __all__ = [
     "Trace",
     "__version__",
     "campaign",
+    "identify",
+    "io",
     "profiles",
     "simulate",
     "tunings",
