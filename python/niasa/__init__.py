@@ -18,7 +18,9 @@ from niasa import profiles, tunings, units
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
 from niasa.errors import DivergenceError, InternalError, NiasaError, ParameterError
+from niasa.frequency import linear_loop, loop_transmission
 from niasa.friction import Dahl
+from niasa.loop import LoopTransmission
 from niasa.simulation import Start, simulate
 from niasa.stage import Stage
 from niasa.trace import Trace
@@ -27,6 +29,7 @@ __all__ = [
     "Dahl",
     "DivergenceError",
     "InternalError",
+    "LoopTransmission",
     "Niasa",
     "NiasaError",
     "ParameterError",
@@ -35,6 +38,8 @@ __all__ = [
     "Start",
     "Trace",
     "__version__",
+    "linear_loop",
+    "loop_transmission",
     "profiles",
     "simulate",
     "tunings",

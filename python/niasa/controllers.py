@@ -66,17 +66,61 @@ class Pid:
 
     @classmethod
     def tune(
-        cls, stage: Stage, crossover_hz: float, phase_margin_deg: float, **options: Any
+        cls,
+        stage: Stage,
+        crossover_hz: float,
+        phase_margin_deg: float,
+        integral_time: float = 0.01,
+        derivative_cutoff: float | None = None,
+        kvff: float = 0.0,
+        kaff: float = 0.0,
     ) -> Pid:
-        """Loop-shape a PID to a crossover [Hz] and phase margin [deg] on ``stage``.
+        """Loop-shape a PID to a crossover and phase margin on ``stage``'s discrete loop.
 
-        ``options``: ``integral_time`` [s] (default 0.01, ``ki = kp / integral_time``),
-        ``derivative_cutoff`` [Hz], ``kvff`` [N·s/m], ``kaff`` [N·s²/m]; see
+        ``kp`` and ``kd`` are solved exactly on the discrete rigid-body loop (ZOH plant,
+        amplifier, computational delay, derivative filter) and the result is checked on that
+        loop's own frequency response and closed-loop poles; see
         :func:`niasa.tuning.tune_pid`.
+
+        Parameters
+        ----------
+        stage : Stage
+            The stage; friction is ignored (rigid-body loop).
+        crossover_hz : float
+            Crossover frequency [Hz], below Nyquist.
+        phase_margin_deg : float
+            Phase margin at the crossover [deg], in (0, 90).
+        integral_time : float, default 0.01
+            ``kp / ki`` [s]; the paper's ``kI = kP / tau_d`` with tau_d = 0.01 s.
+        derivative_cutoff : float, optional
+            Derivative low-pass corner [Hz]; by default ``min(5 crossover_hz, sample_rate / 4)``.
+        kvff : float, default 0.0
+            Velocity feedforward [N·s/m].
+        kaff : float, default 0.0
+            Acceleration feedforward [N·s²/m] (the moving mass when tuned).
+
+        Raises
+        ------
+        ParameterError
+            A target no PID can reach (the message gives the best achievable margin, or the
+            highest reachable crossover), or an invalid argument.
+
+        Warns
+        -----
+        RuntimeWarning
+            When the tuned loop also crosses ``|L| = 1`` below ``crossover_hz``.
         """
         from niasa.tuning import tune_pid
 
-        return tune_pid(stage, crossover_hz, phase_margin_deg, **options)
+        return tune_pid(
+            stage,
+            crossover_hz,
+            phase_margin_deg,
+            integral_time=integral_time,
+            derivative_cutoff=derivative_cutoff,
+            kvff=kvff,
+            kaff=kaff,
+        )
 
 
 @dataclass(frozen=True)

@@ -13,13 +13,19 @@ import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.signal import cont2discrete
+from scipy.signal import cont2discrete, ss2tf
 
 from niasa.controllers import Niasa, Pid
 from niasa.errors import ParameterError
 from niasa.stage import Stage
 
-__all__ = ["controller_response", "loop_response", "plant_response", "tune_pid"]
+__all__ = [
+    "closed_loop_poles",
+    "controller_response",
+    "loop_response",
+    "plant_response",
+    "tune_pid",
+]
 
 
 def _z(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
@@ -32,9 +38,8 @@ def _z(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
     return np.exp(2j * np.pi * f / stage.sample_rate)
 
 
-def plant_response(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
-    """Discrete plant ``P`` from force command [N] to measured position [m] at ``freqs`` [Hz]."""
-    z = _z(stage, freqs)
+def _plant_ss(stage: Stage) -> tuple:
+    """ZOH discretisation (A, B, C) of force command [N] -> position [m], without the delay."""
     m, c = stage.mass, stage.viscous
     if stage.current_bandwidth is None:
         a = np.array([[0.0, 1.0], [0.0, -c / m]])
@@ -47,6 +52,13 @@ def plant_response(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
     cm = np.zeros((1, a.shape[0]))
     cm[0, 0] = 1.0
     ad, bd, cd, _, _ = cont2discrete((a, b, cm, np.zeros((1, 1))), stage.period, method="zoh")
+    return ad, bd, cd
+
+
+def plant_response(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
+    """Discrete plant ``P`` from force command [N] to measured position [m] at ``freqs`` [Hz]."""
+    z = _z(stage, freqs)
+    ad, bd, cd = _plant_ss(stage)
     eye = np.eye(ad.shape[0])
     g = np.array([(cd @ np.linalg.solve(zi * eye - ad, bd))[0, 0] for zi in z.ravel()])
     return g.reshape(z.shape) * z ** (-stage.delay_samples)
@@ -133,29 +145,88 @@ def tune_pid(
             f"invalid phase_margin_deg = {phase_margin_deg} deg: must be in (0, 90)",
             "phase_margin_deg",
         )
+    nyquist = 0.5 * stage.sample_rate
+    if crossover_hz >= nyquist:
+        raise ParameterError(
+            f"invalid crossover_hz = {crossover_hz} Hz: must be below the Nyquist frequency "
+            f"{nyquist:g} Hz",
+            "crossover_hz",
+        )
+    fixed_cutoff = derivative_cutoff
     if derivative_cutoff is None:
-        derivative_cutoff = min(5.0 * crossover_hz, 0.25 * stage.sample_rate)
-    _z(stage, [crossover_hz])
+        derivative_cutoff = _default_cutoff(stage, crossover_hz)
+    elif not (np.isfinite(derivative_cutoff) and 0 < derivative_cutoff < nyquist):
+        raise ParameterError(
+            f"invalid derivative_cutoff = {derivative_cutoff} Hz: must be in (0, {nyquist:g})",
+            "derivative_cutoff",
+        )
     kp, kd = _solve(stage, crossover_hz, phase_margin_deg, integral_time, derivative_cutoff)
-    if not (kp > 0 and kd >= 0):
-        grid = np.linspace(1.0, 89.0, 177)
-        ok = [
-            pm
-            for pm in grid
-            if (lambda g: g[0] > 0 and g[1] >= 0)(
-                _solve(stage, crossover_hz, pm, integral_time, derivative_cutoff)
+    if not _feasible(kp, kd):
+        best = _best_margin(stage, crossover_hz, integral_time, derivative_cutoff)
+        if best is None:
+            top = _highest_crossover(stage, phase_margin_deg, integral_time, fixed_cutoff)
+            hint = (
+                f"; the highest crossover with {phase_margin_deg} deg is about {top:.4g} Hz"
+                if top is not None
+                else ""
             )
-        ]
-        best = f"{max(ok):.1f} deg" if ok else "none"
+            raise ParameterError(
+                f"invalid crossover_hz = {crossover_hz} Hz: no PID reaches any phase margin "
+                f"there with this stage's delay ({_samples(stage)}) and "
+                f"derivative_cutoff = {derivative_cutoff:g} Hz{hint}",
+                "crossover_hz",
+            )
         raise ParameterError(
             f"invalid phase_margin_deg = {phase_margin_deg} deg: not reachable at crossover_hz = "
-            f"{crossover_hz} Hz with this stage's delay and derivative_cutoff = "
-            f"{derivative_cutoff:g} Hz; best achievable margin: {best}",
+            f"{crossover_hz} Hz with this stage's delay ({_samples(stage)}) and "
+            f"derivative_cutoff = {derivative_cutoff:g} Hz; best achievable margin: "
+            f"{best:.1f} deg",
             "phase_margin_deg",
         )
     pid = Pid(kp, kp / integral_time, kd, derivative_cutoff=derivative_cutoff, kvff=kvff, kaff=kaff)
     _check_crossover(stage, pid, crossover_hz)
+    _check_stable(stage, pid, crossover_hz, phase_margin_deg)
     return pid
+
+
+def _samples(stage: Stage) -> str:
+    n = stage.delay_samples
+    return f"{n} sample" if n == 1 else f"{n} samples"
+
+
+def _default_cutoff(stage: Stage, crossover_hz: float) -> float:
+    return min(5.0 * crossover_hz, 0.25 * stage.sample_rate)
+
+
+def _feasible(kp: float, kd: float) -> bool:
+    return bool(kp > 0 and kd >= 0)
+
+
+def _best_margin(stage: Stage, fc: float, ti: float, cutoff: float) -> float | None:
+    """Largest phase margin [deg] in (0, 90) that positive kp, kd reach at ``fc``, or None."""
+    grid = np.linspace(0.5, 89.5, 179)
+    ok = [pm for pm in grid if _feasible(*_solve(stage, fc, pm, ti, cutoff))]
+    if not ok:
+        return None
+    lo, hi = max(ok), min(max(ok) + 0.5, 89.999)
+    if _feasible(*_solve(stage, fc, hi, ti, cutoff)):
+        return hi
+    for _ in range(30):  # the feasible margins form an interval: bisect its upper end
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _feasible(*_solve(stage, fc, mid, ti, cutoff)) else (lo, mid)
+    return lo
+
+
+def _highest_crossover(stage: Stage, pm: float, ti: float, cutoff: float | None) -> float | None:
+    """Highest crossover [Hz] at which ``pm`` is reachable (cutoff fixed, or the default rule)."""
+
+    def ok(fc: float) -> bool:
+        c = _default_cutoff(stage, fc) if cutoff is None else cutoff
+        return _feasible(*_solve(stage, fc, pm, ti, c))
+
+    grid = np.geomspace(1.0, 0.499 * stage.sample_rate, 200)
+    good = [fc for fc in grid if ok(fc)]
+    return float(max(good)) if good else None
 
 
 def _check_crossover(stage: Stage, pid: Pid, crossover_hz: float) -> None:
@@ -167,4 +238,46 @@ def _check_crossover(stage: Stage, pid: Pid, crossover_hz: float) -> None:
             f"the tuned loop also crosses |L| = 1 below {crossover_hz} Hz",
             RuntimeWarning,
             stacklevel=3,
+        )
+
+
+def closed_loop_poles(stage: Stage, controller: Pid | Niasa) -> NDArray[np.complex128]:
+    """Poles (z-plane) of the discrete friction-free closed loop ``1 / (1 + C P)``.
+
+    The roots of ``den_C den_P z^d + num_C num_P`` with the ZOH plant, ``d`` samples of delay and
+    the filtered-derivative PID (a NIASA controller's base PID). Inside the unit circle: stable.
+    """
+    pid = controller.pid if isinstance(controller, Niasa) else controller
+    period = stage.period
+    ad, bd, cd = _plant_ss(stage)
+    num_p, den_p = ss2tf(ad, bd, cd, np.zeros((1, 1)))
+    num_p = np.trim_zeros(np.real(num_p[0]), "f")
+    alpha = (
+        0.0
+        if pid.derivative_cutoff is None
+        else np.exp(-2 * np.pi * pid.derivative_cutoff * period)
+    )
+    # C(z) = kp + ki T z/(z-1) + kd (1-alpha)/T (z-1)/(z-alpha), over (z-1)(z-alpha).
+    zm1, zma = np.array([1.0, -1.0]), np.array([1.0, -alpha])
+    num_c = (
+        pid.kp * np.polymul(zm1, zma)
+        + pid.ki * period * np.polymul([1.0, 0.0], zma)
+        + pid.kd * (1.0 - alpha) / period * np.polymul(zm1, zm1)
+    )
+    den_c = np.polymul(zm1, zma)
+    delay = np.zeros(stage.delay_samples + 1)
+    delay[0] = 1.0
+    char = np.polyadd(np.polymul(np.polymul(den_c, den_p), delay), np.polymul(num_c, num_p))
+    return np.roots(char)
+
+
+def _check_stable(stage: Stage, pid: Pid, crossover_hz: float, phase_margin_deg: float) -> None:
+    """The tuned loop must be a stable discrete closed loop, not only meet the margin."""
+    radius = float(np.max(np.abs(closed_loop_poles(stage, pid))))
+    if radius >= 1.0:
+        raise ParameterError(
+            f"invalid phase_margin_deg = {phase_margin_deg} deg: the PID meeting it at "
+            f"crossover_hz = {crossover_hz} Hz gives an unstable closed loop (largest pole "
+            f"radius {radius:.6f})",
+            "phase_margin_deg",
         )

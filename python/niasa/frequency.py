@@ -1,0 +1,325 @@
+"""Loop transmissions: analytic on the discrete linear loop, and swept sine on the simulation.
+
+:func:`linear_loop` evaluates the exact discrete loop transmission ``L = C(z) P(z)`` of the
+friction-free stage (ZOH rigid body, computational delay, filtered-derivative PID; see
+:mod:`niasa.tuning`). :func:`loop_transmission` measures ``L`` on the *nonlinear* simulated stage
+the way a servo analyser does on a real drive (paper section 3, Fig. 5; section 8, Figs. 21–25):
+
+1. a sinusoidal force ``d = drive · F_max · sin(2π f t)`` is added to the controller output ``u``
+   (before the computational delay and the amplifier), faded in over the first part of the
+   record with a raised cosine so the start excites as little transient as possible;
+2. the run waits ``settle`` for the transient (rigid body, integrator, friction state) to die;
+3. over the next whole number of periods the single-frequency Fourier coefficients ``U``, ``D``
+   are correlated out, and since ``u = -L (u + d)``, ``L = -U / (U + D)``.
+
+With friction the loop is not linear, and ``L`` is the describing function of the loop at that
+drive: at large drive the stage rolls and the loop is the rigid-body loop; at small drive it stays
+in pre-rolling, friction acts as a spring of stiffness about σ, and the loop shows a much lower
+bandwidth and a resonance near ``sqrt(σ/m) / 2π``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import operator
+import os
+import warnings
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from niasa.controllers import Niasa, Pid
+from niasa.errors import ParameterError
+from niasa.loop import LoopTransmission
+from niasa.simulation import simulate
+from niasa.stage import Stage
+from niasa.tuning import loop_response
+
+__all__ = ["linear_loop", "loop_transmission"]
+
+#: Number of segments the measurement window is split into for the coherence estimate.
+_SEGMENTS = 8
+
+
+def _check_freqs(stage: Stage, freqs: ArrayLike) -> NDArray[np.float64]:
+    f = np.atleast_1d(np.asarray(freqs, dtype=np.float64))
+    nyquist = 0.5 * stage.sample_rate
+    if f.ndim != 1 or f.size == 0:
+        raise ParameterError("invalid freqs: must be a non-empty 1-D array of Hz", "freqs")
+    if np.any(~np.isfinite(f)) or np.any(f <= 0) or np.any(f >= nyquist):
+        bad = f[~(np.isfinite(f) & (f > 0) & (f < nyquist))][0]
+        raise ParameterError(
+            f"invalid freqs: {bad:g} Hz; every frequency must lie in (0, {nyquist:g}) Hz "
+            "(below the Nyquist frequency)",
+            "freqs",
+        )
+    if np.any(np.diff(f) <= 0):
+        raise ParameterError("invalid freqs: frequencies must be strictly increasing", "freqs")
+    return f
+
+
+def _check_controller(controller: object) -> None:
+    if not isinstance(controller, Pid | Niasa):
+        raise ParameterError(
+            f"invalid controller = {controller!r}: must be a niasa.Pid or niasa.Niasa",
+            "controller",
+        )
+
+
+def linear_loop(stage: Stage, controller: Pid | Niasa, freqs: ArrayLike) -> LoopTransmission:
+    """The analytic discrete loop transmission of the friction-free stage.
+
+    ``L(e^{jωT}) = C(z) P(z)`` with the rigid-body plant under a zero-order hold (mass, viscous
+    term, current loop if any), the computational delay and the PID with its derivative filter,
+    evaluated exactly at ``z = e^{j2πf/f_s}`` (no continuous approximation). Friction and noise
+    are ignored; for a :class:`~niasa.Niasa` controller this is its base PID's loop (the NIASA
+    term is a nonlinear function of the friction state).
+
+    Parameters
+    ----------
+    stage : Stage
+        The stage; its mass, sample rate, delay, viscous term and current loop are used.
+    controller : Pid or Niasa
+        The controller.
+    freqs : array_like
+        Frequencies [Hz], strictly increasing, in (0, Nyquist).
+
+    Returns
+    -------
+    LoopTransmission
+        With ``coherence`` 1, ``distortion`` 0 and ``drive`` None.
+
+    Raises
+    ------
+    ParameterError
+        ``freqs`` empty, not increasing, or outside (0, Nyquist); ``controller`` of wrong type.
+    """
+    if not isinstance(stage, Stage):
+        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
+    _check_controller(controller)
+    f = _check_freqs(stage, freqs)
+    big_l = loop_response(stage, controller, f)
+    return LoopTransmission(
+        f, big_l, np.ones_like(f), np.zeros_like(f), None, stage.sample_rate, "linear"
+    )
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """One frequency's record: ``n_settle`` samples of settling, then ``n_meas`` samples holding
+    exactly ``periods`` periods of the excitation at ``freq`` [Hz]."""
+
+    freq: float
+    periods: int
+    n_settle: int
+    n_meas: int
+    n_ramp: int
+
+
+def _plan(f: float, fs: float, settle: float, measure: float, settle_periods: int) -> _Plan:
+    # Whole periods in whole samples: N samples hold P periods exactly at f' = P fs / N.
+    # At least 1000 samples: the frequency moves by at most 0.5 / 1000 = 0.05 %.
+    periods = max(_SEGMENTS, math.ceil(max(measure * f, 10.0, 1000.0 * f / fs)))
+    periods = _SEGMENTS * math.ceil(periods / _SEGMENTS)
+    n_meas = max(round(periods * fs / f), 2 * periods + 1)
+    n_settle = math.ceil(max(settle, settle_periods / f) * fs)
+    n_ramp = min(n_settle // 2, math.ceil(2 * fs / f))
+    return _Plan(periods * fs / n_meas, periods, n_settle, n_meas, n_ramp)
+
+
+@dataclass(frozen=True)
+class _Point:
+    L: complex
+    coherence: float
+    distortion: float
+    saturated: bool
+
+
+def _measure(
+    stage: Stage, controller: Pid | Niasa, amp: float, plan: _Plan, seed: int, noise: bool
+) -> _Point:
+    fs = stage.sample_rate
+    n = plan.n_settle + plan.n_meas
+    k = np.arange(n, dtype=np.float64)
+    phase = 2.0 * np.pi * plan.freq / fs * k
+    env = np.ones(n)
+    if plan.n_ramp > 0:
+        env[: plan.n_ramp] = 0.5 - 0.5 * np.cos(np.pi * k[: plan.n_ramp] / plan.n_ramp)
+    d = amp * env * np.sin(phase)
+    tr = simulate(stage, controller, [0.0], n / fs, seed, noise=noise, injection=d)
+    w = slice(plan.n_settle, n)
+    u, dd = tr.control[w], d[w]
+    basis = np.exp(-1j * phase[w])
+    big_u = 2.0 * np.mean(u * basis)
+    big_d = 2.0 * np.mean(dd * basis)
+    big_w = big_u + big_d
+    big_l = -big_u / big_w
+    # Distortion: what of u (about its mean) is not the fundamental.
+    ac = u - np.mean(u)
+    resid = ac - np.real(big_u * np.conj(basis))
+    total = float(np.sqrt(np.mean(ac**2)))
+    distortion = float(np.sqrt(np.mean(resid**2)) / total) if total > 0 else 0.0
+    # Coherence between plant input w = u + d and output u over segments of whole periods.
+    edges = np.round(np.linspace(0, plan.n_meas, _SEGMENTS + 1)).astype(int)
+    su, sw = [], []
+    for a, b in itertools.pairwise(edges):
+        bs = basis[a:b]
+        su.append(np.mean(u[a:b] * bs))
+        sw.append(np.mean((u[a:b] + dd[a:b]) * bs))
+    su_a, sw_a = np.array(su), np.array(sw)
+    den = np.sum(np.abs(su_a) ** 2) * np.sum(np.abs(sw_a) ** 2)
+    coherence = float(np.abs(np.sum(su_a * np.conj(sw_a))) ** 2 / den) if den > 0 else 0.0
+    saturated = bool(np.max(np.abs(tr.current[w])) >= stage.current_limit * (1.0 - 1e-12))
+    return _Point(complex(big_l), coherence, distortion, saturated)
+
+
+def _seeds(seed: int, count: int) -> list[int]:
+    """Per-frequency noise seeds, derived from ``(seed, index)`` only."""
+    return [
+        int(np.random.SeedSequence([seed, i]).generate_state(1, dtype=np.uint64)[0])
+        for i in range(count)
+    ]
+
+
+def loop_transmission(
+    stage: Stage,
+    controller: Pid | Niasa,
+    drive: float,
+    freqs: ArrayLike,
+    seed: int = 0,
+    *,
+    noise: bool = True,
+    settle: float = 0.5,
+    measure: float = 0.5,
+    settle_periods: int = 5,
+    workers: int | None = None,
+) -> LoopTransmission:
+    """Swept-sine loop transmission of the nonlinear simulated stage at one drive amplitude.
+
+    For each frequency a separate simulation of the stage at rest (reference constant at 0)
+    injects ``drive · stage.force_limit · sin(2π f t)`` at the controller output, waits out the
+    transient, then estimates ``L = -U / (U + D)`` by single-frequency correlation over a whole
+    number of periods. Frequencies run in parallel (the interpreter is released during each
+    simulation); the result does not depend on ``workers``.
+
+    Parameters
+    ----------
+    stage : Stage
+        The stage, friction included (e.g. :meth:`Stage.als130h`).
+    controller : Pid or Niasa
+        The controller in the loop.
+    drive : float
+        Excitation amplitude as a fraction of the amplifier's peak force ``stage.force_limit``
+        [-], in (0, 1]; the paper's "% of max output" divided by 100 (0.05 is Fig. 2's 5 %).
+    freqs : array_like
+        Excitation frequencies [Hz], strictly increasing, in (0, Nyquist). Each is moved by at
+        most 0.05 % so that whole periods fill whole samples; the result's ``freqs`` are the
+        frequencies used.
+    seed : int, default 0
+        Base noise seed; frequency ``i`` runs with a seed derived from ``(seed, i)``.
+    noise : bool, default True
+        Sensor and force noise as in the stage (the paper's measurements are on a noisy drive);
+        ``False`` for deterministic, noise-free loops.
+    settle : float, default 0.5
+        Time waited before measuring [s], at least ``settle_periods`` periods. The slowest
+        transient is the integrator's against the pre-rolling stiffness, ``(σ + kP) / kI``,
+        about 0.13 s for the factory PID on the default stage; 0.5 s leaves under 2 %.
+    measure : float, default 0.5
+        Least measurement time [s]; at least ten periods (and a multiple of eight periods, the
+        coherence segments) are always used. Longer averages out more noise.
+    settle_periods : int, default 5
+        Least number of excitation periods waited before measuring [-].
+    workers : int, optional
+        Threads running simulations; by default ``os.cpu_count()``.
+
+    Returns
+    -------
+    LoopTransmission
+        With per-frequency ``coherence`` and ``distortion`` and ``drive`` set.
+
+    Raises
+    ------
+    ParameterError
+        ``drive`` not in (0, 1]; ``freqs`` empty, not increasing, or at or above Nyquist;
+        ``settle``, ``measure`` not finite and >= 0; ``seed``, ``workers`` invalid.
+
+    Warns
+    -----
+    RuntimeWarning
+        When the amplifier saturates during a measurement (the estimate then includes the
+        saturation; lower ``drive``).
+
+    Examples
+    --------
+    >>> stage = Stage.als130h()
+    >>> lt = loop_transmission(stage, tunings.factory(stage), 0.05, np.geomspace(5, 2000, 40))
+    >>> lt.crossover_hz, lt.phase_margin_deg  # about 100 Hz and 35 deg
+    """
+    if not isinstance(stage, Stage):
+        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
+    _check_controller(controller)
+    if isinstance(drive, bool) or not isinstance(drive, int | float | np.floating | np.integer):
+        raise ParameterError(f"invalid drive = {drive!r}: must be a number", "drive")
+    drive = float(drive)
+    if not (np.isfinite(drive) and 0.0 < drive <= 1.0):
+        raise ParameterError(
+            f"invalid drive = {drive:g}: a fraction of the amplifier's peak output "
+            f"({stage.force_limit:g} N), must be in (0, 1]",
+            "drive",
+        )
+    f = _check_freqs(stage, freqs)
+    for name, value in (("settle", settle), ("measure", measure)):
+        if not (np.isfinite(value) and value >= 0):
+            raise ParameterError(f"invalid {name} = {value} s: must be finite and >= 0", name)
+    if isinstance(settle_periods, bool) or not isinstance(settle_periods, int | np.integer):
+        raise ParameterError(
+            f"invalid settle_periods = {settle_periods!r}: must be an integer", "settle_periods"
+        )
+    if settle_periods < 0:
+        raise ParameterError(
+            f"invalid settle_periods = {settle_periods}: must be >= 0", "settle_periods"
+        )
+    try:
+        seed = operator.index(seed)
+    except TypeError:
+        raise ParameterError(f"invalid seed = {seed!r}: must be an integer", "seed") from None
+    if not 0 <= seed < 2**64:
+        raise ParameterError(f"invalid seed = {seed}: must be in [0, 2**64)", "seed")
+    if workers is None:
+        workers = os.cpu_count() or 1
+    elif isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError(f"invalid workers = {workers!r}: must be an integer >= 1", "workers")
+
+    fs = stage.sample_rate
+    plans = [_plan(float(fi), fs, settle, measure, int(settle_periods)) for fi in f]
+    seeds = _seeds(seed, len(plans))
+    amp = drive * stage.force_limit
+    # Longest records first, so the pool's threads finish together.
+    order = sorted(range(len(plans)), key=lambda i: -(plans[i].n_settle + plans[i].n_meas))
+    with ThreadPoolExecutor(max_workers=min(workers, len(plans))) as pool:
+        futures = {
+            i: pool.submit(_measure, stage, controller, amp, plans[i], seeds[i], noise)
+            for i in order
+        }
+        points = [futures[i].result() for i in range(len(plans))]
+    saturated = [p.freq for p, pt in zip(plans, points, strict=True) if pt.saturated]
+    if saturated:
+        warnings.warn(
+            f"the amplifier saturated at {len(saturated)} of {len(plans)} frequencies "
+            f"(from {min(saturated):.4g} Hz to {max(saturated):.4g} Hz) with drive = {drive:g}; "
+            "those estimates include the saturation",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return LoopTransmission(
+        np.array([p.freq for p in plans]),
+        np.array([pt.L for pt in points]),
+        np.array([pt.coherence for pt in points]),
+        np.array([pt.distortion for pt in points]),
+        drive,
+        fs,
+        f"{100 * drive:.3g} % of max output",
+    )

@@ -1,0 +1,288 @@
+"""`LoopTransmission`: a loop transmission L(jω) on a frequency grid, measured or analytic.
+
+One result type for both :func:`niasa.loop_transmission` (swept sine on the nonlinear simulated
+stage) and :func:`niasa.linear_loop` (the exact discrete loop of the friction-free stage), so the
+two can be compared, plotted on one pair of Bode axes and exported alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    import control
+    import pandas as pd
+    from matplotlib.axes import Axes
+
+__all__ = ["Crossover", "LoopTransmission", "Resonance"]
+
+
+@dataclass(frozen=True)
+class Crossover:
+    """A frequency where ``|L|`` passes through 1.
+
+    Attributes
+    ----------
+    freq_hz : float
+        Crossing frequency [Hz], interpolated linearly in log-frequency and dB.
+    direction : {"down", "up"}
+        ``"down"``: ``|L|`` falls through 1 with rising frequency; ``"up"``: it rises through 1.
+    phase_margin_deg : float
+        ``180° + ∠L`` there, wrapped to (-180, 180] [deg].
+    """
+
+    freq_hz: float
+    direction: Literal["down", "up"]
+    phase_margin_deg: float
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """A local peak of ``|L|``.
+
+    Attributes
+    ----------
+    freq_hz : float
+        Frequency of the peak [Hz] (parabolic interpolation in log-frequency and dB).
+    magnitude_db : float
+        Peak magnitude [dB].
+    prominence_db : float
+        Height of the peak above the higher of the two valleys that separate it from higher
+        ground [dB] (scipy's ``find_peaks`` prominence).
+    """
+
+    freq_hz: float
+    magnitude_db: float
+    prominence_db: float
+
+
+def _wrap_deg(x: NDArray[np.float64] | float) -> Any:
+    """Wrap angles [deg] to (-180, 180]."""
+    return 180.0 - np.mod(180.0 - np.asarray(x, dtype=np.float64), 360.0)
+
+
+@dataclass(frozen=True, eq=False)
+class LoopTransmission:
+    """A loop transmission ``L`` on a frequency grid.
+
+    The sign convention is the servo engineer's: the closed loop is ``1 / (1 + L)``, so a loop
+    with phase margin ``PM`` has ``∠L = -180° + PM`` at crossover.
+
+    Attributes
+    ----------
+    freqs : ndarray
+        Frequencies [Hz], increasing. For a measurement, the excitation frequencies actually
+        used (each within 0.05 % of the requested one, so that whole periods fill whole samples).
+    L : ndarray of complex
+        Loop transmission [-] at ``freqs``.
+    coherence : ndarray
+        Magnitude-squared coherence [-] between the plant input and the controller output over
+        the measurement's segments; 1 for an analytic loop. Below about 0.9 noise dominates.
+    distortion : ndarray
+        Share of the controller output's rms not at the excitation frequency [-]: harmonics
+        (friction) and noise; 0 for an analytic loop.
+    drive : float or None
+        Excitation amplitude as a fraction of the amplifier's peak force [-]; ``None`` for an
+        analytic loop.
+    sample_rate : float
+        Sample rate of the discrete loop [Hz] (for :meth:`to_control`).
+    label : str
+        Legend text used by :meth:`plot`.
+    """
+
+    freqs: NDArray[np.float64]
+    L: NDArray[np.complex128]
+    coherence: NDArray[np.float64]
+    distortion: NDArray[np.float64]
+    drive: float | None
+    sample_rate: float
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        f = np.asarray(self.freqs, dtype=np.float64)
+        big_l = np.asarray(self.L, dtype=np.complex128)
+        if f.ndim != 1 or big_l.shape != f.shape or np.any(np.diff(f) <= 0):
+            raise ValueError("freqs must be 1-D and increasing, with one L per frequency")
+        object.__setattr__(self, "freqs", f)
+        object.__setattr__(self, "L", big_l)
+        object.__setattr__(self, "coherence", np.asarray(self.coherence, dtype=np.float64))
+        object.__setattr__(self, "distortion", np.asarray(self.distortion, dtype=np.float64))
+
+    def __len__(self) -> int:
+        return len(self.freqs)
+
+    @property
+    def magnitude_db(self) -> NDArray[np.float64]:
+        """``20 log10 |L|`` [dB]."""
+        return 20.0 * np.log10(np.abs(self.L))
+
+    @property
+    def phase_deg(self) -> NDArray[np.float64]:
+        """``∠L`` [deg], unwrapped along frequency and shifted so the first point is in
+        (-360, 0] — the usual Bode phase of a loop transmission."""
+        ph = np.rad2deg(np.unwrap(np.angle(self.L)))
+        if ph.size:
+            ph = ph - 360.0 * np.ceil(ph[0] / 360.0)
+        return ph
+
+    @property
+    def crossovers(self) -> list[Crossover]:
+        """Every frequency where ``|L|`` passes through 1, with its direction, increasing."""
+        mag = self.magnitude_db
+        logf = np.log10(self.freqs)
+        ph = np.rad2deg(np.unwrap(np.angle(self.L)))
+        out: list[Crossover] = []
+        for k in range(len(mag) - 1):
+            a, b = mag[k], mag[k + 1]
+            if (a > 0) == (b > 0) or not (np.isfinite(a) and np.isfinite(b)):
+                continue
+            w = a / (a - b)
+            f = 10.0 ** (logf[k] + w * (logf[k + 1] - logf[k]))
+            pm = float(_wrap_deg(180.0 + ph[k] + w * (ph[k + 1] - ph[k])))
+            out.append(Crossover(float(f), "down" if a > 0 else "up", pm))
+        return out
+
+    def _bandwidth_crossing(self) -> Crossover | None:
+        cs = self.crossovers
+        if not cs or cs[0].direction != "down":
+            return None
+        return cs[0]
+
+    @property
+    def crossover_hz(self) -> float:
+        """The lowest downward crossover [Hz]: the bandwidth a servo engineer reads.
+
+        NaN when there is none in the grid, or when ``|L| < 1`` already at the lowest frequency
+        (the bandwidth then lies below the sweep; an upward crossing further up, e.g. into a
+        friction resonance, is not the bandwidth). :attr:`crossovers` lists every crossing.
+        """
+        c = self._bandwidth_crossing()
+        return float("nan") if c is None else c.freq_hz
+
+    @property
+    def phase_margin_deg(self) -> float:
+        """Phase margin at :attr:`crossover_hz` [deg], ``180° + ∠L`` wrapped to (-180, 180];
+        NaN when :attr:`crossover_hz` is."""
+        c = self._bandwidth_crossing()
+        return float("nan") if c is None else c.phase_margin_deg
+
+    def resonances(self, min_prominence_db: float = 3.0) -> list[Resonance]:
+        """Local peaks of ``|L|`` standing at least ``min_prominence_db`` above their valleys.
+
+        Parameters
+        ----------
+        min_prominence_db : float, default 3.0
+            Smallest prominence [dB] that counts as a resonance; 3 dB ignores the ripple of a
+            noisy measurement at the default settings.
+
+        Returns
+        -------
+        list of Resonance
+            In increasing frequency.
+        """
+        from scipy.signal import find_peaks
+
+        mag = self.magnitude_db
+        logf = np.log10(self.freqs)
+        idx, props = find_peaks(mag, prominence=min_prominence_db)
+        out = []
+        for i, prom in zip(idx, props["prominences"], strict=True):
+            f, peak = 10.0 ** logf[i], mag[i]
+            y0, y1, y2 = mag[i - 1 : i + 2]
+            x0, x1, x2 = logf[i - 1 : i + 2]
+            denom = (x0 - x1) * (x0 - x2) * (x1 - x2)
+            if denom != 0:
+                # Vertex of the parabola through the three points (log-frequency, dB).
+                a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / denom
+                b = (x2**2 * (y0 - y1) + x1**2 * (y2 - y0) + x0**2 * (y1 - y2)) / denom
+                c = y0 - a * x0**2 - b * x0
+                if a < 0:
+                    xv = -b / (2 * a)
+                    if x0 <= xv <= x2:
+                        f, peak = 10.0**xv, a * xv**2 + b * xv + c
+            out.append(Resonance(float(f), float(peak), float(prom)))
+        return out
+
+    def to_control(self) -> control.FrequencyResponseData:
+        """The data as a python-control ``FrequencyResponseData`` (needs the ``control`` extra).
+
+        Frequencies are converted to rad/s; ``dt`` is the loop's sample period [s].
+        """
+        import control
+
+        return control.frd(self.L, 2.0 * np.pi * self.freqs, dt=1.0 / self.sample_rate)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Magnitude, phase, coherence and distortion as a DataFrame indexed by frequency."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "magnitude [dB]": self.magnitude_db,
+                "phase [deg]": self.phase_deg,
+                "coherence [-]": self.coherence,
+                "distortion [-]": self.distortion,
+            },
+            index=pd.Index(self.freqs, name="frequency [Hz]"),
+        )
+
+    def plot(
+        self,
+        axes: tuple[Axes, Axes] | None = None,
+        *,
+        label: str | None = None,
+        mark_crossover: bool = True,
+        **line_kwargs: Any,
+    ) -> tuple[Axes, Axes]:
+        """Bode plot: magnitude [dB] above phase [deg] against log frequency [Hz].
+
+        Pass the returned axes back in to draw a family of curves on one pair of axes, like the
+        paper's Figs. 5 and 21–25 (each curve is labelled and the legend is refreshed).
+
+        Parameters
+        ----------
+        axes : (Axes, Axes), optional
+            Magnitude and phase axes to draw on; a new figure otherwise.
+        label : str, optional
+            Legend text; by default :attr:`label`, else the drive in % of max output.
+        mark_crossover : bool, default True
+            Mark :attr:`crossover_hz` with a dot on the magnitude curve.
+        **line_kwargs
+            Passed to matplotlib's ``plot`` for both curves (e.g. ``color``, ``ls``).
+
+        Returns
+        -------
+        (Axes, Axes)
+            The magnitude and phase axes.
+        """
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            _, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+            ax_m.axhline(0.0, color="0.5", lw=0.8)
+            ax_p.axhline(-180.0, color="0.5", lw=0.8)
+            ax_m.set_ylabel("magnitude [dB]")
+            ax_p.set_ylabel("phase [deg]")
+            ax_p.set_xlabel("frequency [Hz]")
+            ax_m.set_title("loop transmission")
+            for ax in (ax_m, ax_p):
+                ax.set_xscale("log")
+                ax.grid(True, which="both", alpha=0.3)
+        else:
+            ax_m, ax_p = axes
+        if label is None:
+            label = self.label or (
+                f"{100 * self.drive:.3g} % of max output" if self.drive is not None else "linear"
+            )
+        (line,) = ax_m.plot(self.freqs, self.magnitude_db, label=label, **line_kwargs)
+        kwargs = {"color": line.get_color(), **line_kwargs}
+        ax_p.plot(self.freqs, self.phase_deg, **kwargs)
+        fc = self.crossover_hz
+        if mark_crossover and np.isfinite(fc):
+            ax_m.plot([fc], [0.0], "o", color=line.get_color(), ms=4)
+        ax_m.legend(fontsize="small")
+        return ax_m, ax_p
