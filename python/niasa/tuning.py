@@ -9,8 +9,6 @@ derivative gains that put ``|L| = 1`` with the requested phase margin at the cro
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import cont2discrete, ss2tf
@@ -115,15 +113,18 @@ def tune_pid(
     The integral gain is tied to the proportional one, ``ki = kp / integral_time`` (the paper's
     ``kI = kP / tau_d``); ``kp`` and ``kd`` then follow exactly from ``L(j2πf_c) = -1·e^{j·PM}``,
     a 2×2 real linear system, evaluated on the discrete loop (ZOH plant, delay, derivative filter).
+    The result is then verified on that loop's own frequency response (the target must be its
+    lowest downward crossover, within 1 % and 0.5°) and closed-loop poles (all inside the unit
+    circle), so a PID is never returned for a loop other than the one asked.
 
     Parameters
     ----------
     stage : Stage
         The stage; its friction is ignored (rigid-body loop).
     crossover_hz : float
-        Crossover frequency [Hz].
+        Crossover frequency [Hz], below Nyquist.
     phase_margin_deg : float
-        Phase margin at the crossover [deg].
+        Phase margin at the crossover [deg], in (0, 90).
     integral_time : float, default 0.01
         ``kp / ki`` [s]; the NIASA design time constant tau_d of the paper.
     derivative_cutoff : float, optional
@@ -135,7 +136,11 @@ def tune_pid(
     Raises
     ------
     ParameterError
-        When no positive kp, kd meet the target; the message gives the best achievable margin.
+        ``phase_margin_deg`` when no positive kp, kd meet it at the crossover (the message gives
+        the best achievable margin); ``crossover_hz`` when no margin at all is reachable there
+        (the message gives the highest crossover reaching the margin asked) or it is at or above
+        Nyquist; ``integral_time`` when the solution is unstable or the loop crosses ``|L| = 1``
+        below the target (so the target would not be its bandwidth).
     """
     for name, value in (("crossover_hz", crossover_hz), ("integral_time", integral_time)):
         if not (np.isfinite(value) and value > 0):
@@ -184,8 +189,7 @@ def tune_pid(
             "phase_margin_deg",
         )
     pid = Pid(kp, kp / integral_time, kd, derivative_cutoff=derivative_cutoff, kvff=kvff, kaff=kaff)
-    _check_crossover(stage, pid, crossover_hz)
-    _check_stable(stage, pid, crossover_hz, phase_margin_deg)
+    _verify(stage, pid, crossover_hz, phase_margin_deg, integral_time)
     return pid
 
 
@@ -229,15 +233,31 @@ def _highest_crossover(stage: Stage, pm: float, ti: float, cutoff: float | None)
     return float(max(good)) if good else None
 
 
-def _check_crossover(stage: Stage, pid: Pid, crossover_hz: float) -> None:
-    """Warn when the loop also crosses unity below the target (which is then not the bandwidth)."""
-    f = np.geomspace(crossover_hz / 50, crossover_hz * 0.98, 400)
-    mag = np.abs(loop_response(stage, pid, f))
-    if np.any(mag < 1.0):
-        warnings.warn(
-            f"the tuned loop also crosses |L| = 1 below {crossover_hz} Hz",
-            RuntimeWarning,
-            stacklevel=3,
+def _verify(stage: Stage, pid: Pid, crossover_hz: float, pm: float, ti: float) -> None:
+    """Check the tuned PID on the discrete loop itself: stable closed loop, and the target is the
+    loop's bandwidth (its lowest downward crossover) with the margin asked."""
+    from niasa.loop import LoopTransmission
+
+    radius = float(np.max(np.abs(closed_loop_poles(stage, pid))))
+    if radius >= 1.0:
+        raise ParameterError(
+            f"invalid integral_time = {ti} s: the PID meeting crossover_hz = {crossover_hz} Hz "
+            f"and phase_margin_deg = {pm} deg gives an unstable closed loop (largest pole radius "
+            f"{radius:.6f}); lengthen integral_time or lower the margin",
+            "integral_time",
+        )
+    f = np.geomspace(crossover_hz / 100, min(20 * crossover_hz, 0.499 * stage.sample_rate), 2000)
+    lt = LoopTransmission(
+        f, loop_response(stage, pid, f), np.ones_like(f), np.zeros_like(f), None, stage.sample_rate
+    )
+    bw, got = lt.crossover_hz, lt.phase_margin_deg
+    if not (abs(bw - crossover_hz) <= 0.01 * crossover_hz and abs(got - pm) <= 0.5):
+        crossings = ", ".join(f"{c.freq_hz:.4g} Hz {c.direction}" for c in lt.crossovers)
+        raise ParameterError(
+            f"invalid integral_time = {ti} s: the PID with |L| = 1 and {pm} deg at "
+            f"crossover_hz = {crossover_hz} Hz is not a loop with that bandwidth (|L| crosses 1 "
+            f"at {crossings}); lengthen integral_time",
+            "integral_time",
         )
 
 
@@ -269,15 +289,3 @@ def closed_loop_poles(stage: Stage, controller: Pid | Niasa) -> NDArray[np.compl
     delay[0] = 1.0
     char = np.polyadd(np.polymul(np.polymul(den_c, den_p), delay), np.polymul(num_c, num_p))
     return np.roots(char)
-
-
-def _check_stable(stage: Stage, pid: Pid, crossover_hz: float, phase_margin_deg: float) -> None:
-    """The tuned loop must be a stable discrete closed loop, not only meet the margin."""
-    radius = float(np.max(np.abs(closed_loop_poles(stage, pid))))
-    if radius >= 1.0:
-        raise ParameterError(
-            f"invalid phase_margin_deg = {phase_margin_deg} deg: the PID meeting it at "
-            f"crossover_hz = {crossover_hz} Hz gives an unstable closed loop (largest pole "
-            f"radius {radius:.6f})",
-            "phase_margin_deg",
-        )
