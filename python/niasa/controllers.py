@@ -103,12 +103,8 @@ class Pid:
         ------
         ParameterError
             A target no PID can reach (the message gives the best achievable margin, or the
-            highest reachable crossover), or an invalid argument.
-
-        Warns
-        -----
-        RuntimeWarning
-            When the tuned loop also crosses ``|L| = 1`` below ``crossover_hz``.
+            highest reachable crossover), an ``integral_time`` so short that the solution is
+            unstable or crosses ``|L| = 1`` below the target, or an invalid argument.
         """
         from niasa.tuning import tune_pid
 

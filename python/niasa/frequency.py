@@ -254,9 +254,10 @@ def loop_transmission(
 
     Examples
     --------
-    >>> stage = Stage.als130h()
-    >>> lt = loop_transmission(stage, tunings.factory(stage), 0.05, np.geomspace(5, 2000, 40))
-    >>> lt.crossover_hz, lt.phase_margin_deg  # about 100 Hz and 35 deg
+    >>> stage = niasa.Stage.als130h()
+    >>> pid = niasa.tunings.factory(stage)
+    >>> lt = niasa.loop_transmission(stage, pid, 0.05, np.geomspace(5, 2000, 40))
+    >>> lt.crossover_hz, lt.phase_margin_deg  # about 100 Hz; 45 deg (friction adds damping)
     """
     if not isinstance(stage, Stage):
         raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")

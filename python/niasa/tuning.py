@@ -4,7 +4,10 @@ The plant seen by the controller is the zero-order-hold discretisation of the ri
 (mass, optional viscous term and current loop) followed by the computational delay, from force
 command [N] to measured position [m]. :func:`loop_response` evaluates the exact discrete loop
 transmission ``L(e^{jωT}) = C(z) P(z)``; :func:`tune_pid` solves for the proportional and
-derivative gains that put ``|L| = 1`` with the requested phase margin at the crossover.
+derivative gains that put ``|L| = 1`` with the requested phase margin at the crossover, then
+verifies the result on the same discrete loop: its frequency response (the target must be the
+loop's bandwidth, its lowest downward crossover) and its closed-loop poles
+(:func:`closed_loop_poles`).
 """
 
 from __future__ import annotations
