@@ -182,6 +182,7 @@ def test_saturating_drive_warns() -> None:
         ({"freqs": [0.0, 10.0]}, "freqs"),
         ({"freqs": [100.0, 10.0]}, "freqs"),
         ({"freqs": []}, "freqs"),
+        ({"freqs": [1000.0, 1000.0001]}, "freqs"),
         ({"seed": -1}, "seed"),
         ({"settle": -1.0}, "settle"),
         ({"workers": 0}, "workers"),

@@ -40,7 +40,7 @@ from niasa.tuning import loop_response
 
 __all__ = ["linear_loop", "loop_transmission"]
 
-#: Number of segments the measurement window is split into for the coherence estimate.
+#: Most segments the measurement window is split into for the coherence estimate.
 _SEGMENTS = 8
 
 
@@ -110,10 +110,12 @@ def linear_loop(stage: Stage, controller: Pid | Niasa, freqs: ArrayLike) -> Loop
 @dataclass(frozen=True)
 class _Plan:
     """One frequency's record: ``n_settle`` samples of settling, then ``n_meas`` samples holding
-    exactly ``periods`` periods of the excitation at ``freq`` [Hz]."""
+    exactly ``periods`` periods of the excitation at ``freq`` [Hz], in ``segments`` segments of
+    whole periods for the coherence; the first ``n_ramp`` samples fade the excitation in."""
 
     freq: float
     periods: int
+    segments: int
     n_settle: int
     n_meas: int
     n_ramp: int
@@ -122,12 +124,16 @@ class _Plan:
 def _plan(f: float, fs: float, settle: float, measure: float, settle_periods: int) -> _Plan:
     # Whole periods in whole samples: N samples hold P periods exactly at f' = P fs / N.
     # At least 1000 samples: the frequency moves by at most 0.5 / 1000 = 0.05 %.
-    periods = max(_SEGMENTS, math.ceil(max(measure * f, 10.0, 1000.0 * f / fs)))
-    periods = _SEGMENTS * math.ceil(periods / _SEGMENTS)
+    periods = math.ceil(max(measure * f, 10.0, 1000.0 * f / fs))
+    if periods >= 2 * _SEGMENTS:
+        periods = _SEGMENTS * math.ceil(periods / _SEGMENTS)
+        segments = _SEGMENTS
+    else:
+        segments = periods  # one period per segment
     n_meas = max(round(periods * fs / f), 2 * periods + 1)
     n_settle = math.ceil(max(settle, settle_periods / f) * fs)
     n_ramp = min(n_settle // 2, math.ceil(2 * fs / f))
-    return _Plan(periods * fs / n_meas, periods, n_settle, n_meas, n_ramp)
+    return _Plan(periods * fs / n_meas, periods, segments, n_settle, n_meas, n_ramp)
 
 
 @dataclass(frozen=True)
@@ -163,7 +169,7 @@ def _measure(
     total = float(np.sqrt(np.mean(ac**2)))
     distortion = float(np.sqrt(np.mean(resid**2)) / total) if total > 0 else 0.0
     # Coherence between plant input w = u + d and output u over segments of whole periods.
-    edges = np.round(np.linspace(0, plan.n_meas, _SEGMENTS + 1)).astype(int)
+    edges = np.round(np.linspace(0, plan.n_meas, plan.segments + 1)).astype(int)
     su, sw = [], []
     for a, b in itertools.pairwise(edges):
         bs = basis[a:b]
@@ -228,8 +234,9 @@ def loop_transmission(
         transient is the integrator's against the pre-rolling stiffness, ``(σ + kP) / kI``,
         about 0.13 s for the factory PID on the default stage; 0.5 s leaves under 2 %.
     measure : float, default 0.5
-        Least measurement time [s]; at least ten periods (and a multiple of eight periods, the
-        coherence segments) are always used. Longer averages out more noise.
+        Least measurement time [s]; at least ten periods and 1000 samples are always used
+        (beyond 16 periods, a multiple of eight: the coherence segments). Longer averages out
+        more noise.
     settle_periods : int, default 5
         Least number of excitation periods waited before measuring [-].
     workers : int, optional
@@ -296,16 +303,28 @@ def loop_transmission(
 
     fs = stage.sample_rate
     plans = [_plan(float(fi), fs, settle, measure, int(settle_periods)) for fi in f]
+    if np.any(np.diff([p.freq for p in plans]) <= 0):
+        raise ParameterError(
+            "invalid freqs: two frequencies are so close (< 0.1 %) that the whole-period "
+            "adjustment reorders them",
+            "freqs",
+        )
     seeds = _seeds(seed, len(plans))
     amp = drive * stage.force_limit
     # Longest records first, so the pool's threads finish together.
     order = sorted(range(len(plans)), key=lambda i: -(plans[i].n_settle + plans[i].n_meas))
-    with ThreadPoolExecutor(max_workers=min(workers, len(plans))) as pool:
+    pool = ThreadPoolExecutor(max_workers=min(workers, len(plans)))
+    try:
         futures = {
             i: pool.submit(_measure, stage, controller, amp, plans[i], seeds[i], noise)
             for i in order
         }
         points = [futures[i].result() for i in range(len(plans))]
+    except BaseException:
+        # Ctrl-C or an error at one frequency: drop the frequencies not started yet.
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
     saturated = [p.freq for p, pt in zip(plans, points, strict=True) if pt.saturated]
     if saturated:
         warnings.warn(
