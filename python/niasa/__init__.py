@@ -24,7 +24,9 @@ from niasa.errors import (
     NiasaError,
     ParameterError,
 )
+from niasa.frequency import linear_loop, loop_transmission
 from niasa.friction import Dahl
+from niasa.loop import LoopTransmission
 from niasa.montecarlo import CampaignResult, StepPattern, campaign
 from niasa.simulation import Start, simulate
 from niasa.stage import Stage
@@ -36,6 +38,7 @@ __all__ = [
     "Dahl",
     "DivergenceError",
     "InternalError",
+    "LoopTransmission",
     "Niasa",
     "NiasaError",
     "ParameterError",
@@ -48,6 +51,8 @@ __all__ = [
     "campaign",
     "identify",
     "io",
+    "linear_loop",
+    "loop_transmission",
     "profiles",
     "simulate",
     "tunings",
