@@ -13,3 +13,14 @@ if [ -n "$extras" ]; then
 else
   .venv/bin/python -m pip install --quiet .
 fi
+
+# The test set-up renders the reproduction report in headless Chromium (Debian's package).
+if [[ ",${extras}," == *",test,"* ]] && ! command -v chromium > /dev/null 2>&1; then
+  if [ "$(id -u)" -eq 0 ]; then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium > /dev/null
+  elif command -v sudo > /dev/null 2>&1; then
+    sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium > /dev/null
+  else
+    echo "setup.sh: cannot install chromium (not root, no sudo); the browser test will fail" >&2
+  fi
+fi

@@ -181,9 +181,29 @@ def test_step_test_on_simulated_step(stage, pid) -> None:
     real = niasa.simulate(stage, pid, step, 0.5, seed=0)
     linear = niasa.simulate(stage.replace(friction=None), pid, step, 0.5, noise=False)
     r = step_response_test(real, linear)
-    # Pre-rolling takes over after the first overshoot (37 µm) on the default stage.
     assert r.departure is not None
-    assert r.feature < 1e-6 < r.distance
+    assert r.feature < r.distance
+
+
+def test_step_test_distance_follows_the_coulomb_band_not_sigma(stage, pid) -> None:
+    """In this loop the responses part where the swing falls into the Coulomb band of the
+    proportional loop, |e| ~ fc/kP (1.5 µm here, the paper's 3.8 µm scale), not at the
+    pre-rolling length fc/sigma (74 nm): the feature grows with fc and hardly moves with sigma.
+    """
+    quiet = stage.without_noise()
+    move = niasa.profiles.point_to_point(100e-6, 30.0)  # 54 N peak: within the amplifier
+    linear = niasa.simulate(quiet.replace(friction=None), pid, move, 0.5)
+
+    def feature(sigma: float, fc: float) -> float:
+        tr = niasa.simulate(quiet.replace(friction=niasa.Dahl(sigma, fc)), pid, move, 0.5)
+        return step_response_test(tr, linear).feature
+
+    by_fc = [feature(8.66e6, fc) for fc in (0.1, 0.64, 2.0)]
+    assert by_fc[0] < by_fc[1] < by_fc[2]
+    for fc, f in zip((0.1, 0.64, 2.0), by_fc, strict=True):
+        assert 0.5 < f / (fc / pid.kp) < 2.0
+    by_sigma = [feature(sigma, 0.64) for sigma in (2e6, 30e6)]
+    assert max(by_sigma) / min(by_sigma) < 1.25
 
 
 def test_bad_arguments(stage) -> None:

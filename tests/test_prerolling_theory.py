@@ -31,6 +31,7 @@ from __future__ import annotations
 import niasa
 import numpy as np
 import pytest
+from niasa.theory import integrated_decay
 
 OFFSET = 20e-9  # initial distance from the target in the PID set-up [m]
 STAGE = niasa.Stage.als130h(noise=False, encoder_resolution=0.0)
@@ -38,22 +39,7 @@ STAGE = niasa.Stage.als130h(noise=False, encoder_resolution=0.0)
 
 def _integrated(tr: niasa.Trace, controller: niasa.Pid | niasa.Niasa, k0: int, k1: int) -> tuple:
     """Measured ln(e0/e1) and the law's ∫dt/τ over samples k0..k1 of a monotone tail."""
-    fr = STAGE.friction
-    assert fr is not None
-    e = tr.error
-    assert k1 > k0 + 10, "the tail is too short"
-    s = float(np.sign(e[k0]))  # direction of motion: towards the target
-    assert np.all(np.sign(e[k0:k1]) == s), "the tail must approach from one side"
-    pid = controller.pid if isinstance(controller, niasa.Niasa) else controller
-    sig_true = fr.sigma * (1.0 - s * tr.friction / fr.fc)
-    if isinstance(controller, niasa.Niasa):
-        sig_hat = controller.sigma_hat * (1.0 - s * tr.friction_model / controller.fc_hat)
-        tau = controller.tau_d * (sig_true + pid.kp) / (pid.kp + sig_hat)
-    else:
-        tau = (sig_true + pid.kp) / pid.ki
-    measured = float(np.log(e[k0] / e[k1]))
-    predicted = float(np.sum(STAGE.period / tau[k0:k1]))
-    return measured, predicted
+    return integrated_decay(tr, STAGE, controller, k0, k1)
 
 
 @pytest.mark.parametrize("sigma_hat", [4e6])

@@ -1,8 +1,10 @@
-"""The ``niasa`` command: the main job on the embedded default stage.
+"""The ``niasa`` command.
 
-Simulates the paper's first experiment's move — 5 mm at 1 m/s² on the ALS-130H model — under the
-factory PID and under PID + NIASA (tau_d = 0.01 s, sigma_hat = 4 N/µm, fc_hat = 0.6 N) and prints
-the settling times to ±3 … ±100 nm.
+* ``niasa reproduce [--quick] [--out DIR] [--seed N] [--jobs N]``: every experiment of the paper
+  on the embedded default stage, written as a report (see :mod:`niasa.reproduce`).
+* ``niasa`` alone: a short demonstration — the paper's first experiment's move, 5 mm at 1 m/s²
+  on the ALS-130H model, under the factory PID and under PID + NIASA (tau_d = 0.01 s,
+  sigma_hat = 4 N/µm, fc_hat = 0.6 N), with the settling times to ±3 … ±100 nm.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="niasa",
         description="Settling of a 5 mm move of the default stage (ALS-130H model) under the "
-        "factory PID and PID + NIASA.",
+        "factory PID and PID + NIASA. `niasa reproduce --help`: the paper's whole evaluation.",
     )
     p.add_argument("--seed", type=int, default=0, help="first noise seed (default 0)")
     p.add_argument("--steps", type=int, default=10, help="moves per controller (default 10)")
@@ -33,8 +35,55 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _reproduce_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="niasa reproduce",
+        description="Run every experiment of the paper on the default stage and write a report "
+        "(report.html, report.md, PNG figures, results.json).",
+    )
+    p.add_argument("--quick", action="store_true", help="reduced counts (a few minutes)")
+    p.add_argument("--out", default="niasa-report", help="output directory (default niasa-report)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
+    p.add_argument("--jobs", type=int, default=None, help="worker threads (default: all cores)")
+    p.add_argument(
+        "--only", action="append", default=None, metavar="NAME", help="run only this experiment"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    return p
+
+
+def _reproduce(argv: Sequence[str]) -> int:
+    from niasa.reproduce import EXPERIMENTS, reproduce
+
+    args = _reproduce_parser().parse_args(argv)
+    names = [n for n, _ in EXPERIMENTS]
+    for name in args.only or []:
+        if name not in names:
+            print(f"niasa reproduce: unknown experiment {name!r}; one of {names}", file=sys.stderr)
+            return 2
+    if args.jobs is not None and args.jobs < 1:
+        print("niasa reproduce: --jobs must be >= 1", file=sys.stderr)
+        return 2
+    rep = reproduce(
+        args.out,
+        quick=args.quick,
+        seed=args.seed,
+        jobs=args.jobs,
+        progress=False if args.no_progress else None,
+        only=args.only,
+    )
+    print(
+        f"niasa reproduce: {len(rep.sections)} sections in {rep.settings['seconds']:.0f} s; "
+        f"report written to {args.out}/report.html"
+    )
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``niasa`` console command."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "reproduce":
+        return _reproduce(argv[1:])
     args = _parser().parse_args(argv)
     if args.steps < 1:
         print("niasa: --steps must be >= 1", file=sys.stderr)

@@ -188,15 +188,18 @@ def step_response_test(
 
     Notes
     -----
-    Measured on the default stage under the factory PID (100 µm raw step, friction-free linear
-    reference): the response departs right after the first overshoot, at interval 1, with
-    ``distance`` = 37 µm for sigma = 4 to 16 N/µm (x_c = 160 to 40 nm); the departing intervals
-    are *shorter* than predicted (2–3 ms against 6 ms: ringing of the pre-rolling spring near
-    350 Hz), not longer as in the paper's servo. ``feature`` (146–180 nm) does not follow x_c, and
-    only a very soft contact (2 N/µm) moves the departure one interval later. So in this
-    simulation the test reports where the responses part, but that distance is not a measure
-    of ``fc / sigma``; it is quantised by the extrema of the linear response, which this loop
-    damps strongly (a few extrema above 2 nm).
+    What sets the distance, measured on the default stage under the factory PID (a 100 µm
+    step profiled at 30 m/s², friction-free linear reference, noise off): the responses part
+    when the swing falls into the Coulomb band of the proportional loop, where the restoring
+    force ``kP·|e|`` no longer overcomes the Coulomb level; from there the stage sits in
+    pre-rolling and the integrator creeps it in without further extrema. ``feature`` is
+    0.85–1.7 × ``fc/kP`` for fc = 0.1 to 2 N and moves by 12 % when sigma goes from 2 to
+    30 N/µm; ``distance`` is the previous extremum and so jumps with the linear schedule. With
+    the factory tuning, fc/kP = 1.5 µm and 2·fc/kP = 3.1 µm — the scale of the paper's 3.8 µm —
+    while the pre-rolling length fc/sigma (74 nm) does not show: the test measures where
+    pre-rolling *takes over*, which in a soft loop is the Coulomb band, not the contact length.
+    The departing intervals can also be *shorter* than predicted (ringing of the pre-rolling
+    spring near 350 Hz just after a reversal), where the paper's servo showed longer ones.
     """
     if not (np.isfinite(deviation) and deviation > 0):
         raise ParameterError(

@@ -17,6 +17,9 @@ from pathlib import Path
 from niasa._core import __version__
 from niasa.reproduce import (
     exp_hysteresis,
+    exp_identify,
+    exp_linear,
+    exp_loops,
     exp_noise,
     exp_sensitivity,
     exp_settling,
@@ -30,10 +33,14 @@ __all__ = ["EXPERIMENTS", "PAPER", "Context", "Counts", "reproduce"]
 
 EXPERIMENTS: list[tuple[str, Callable[[Context], Section]]] = [
     ("Dahl hysteresis", exp_hysteresis.run),
+    ("linear vs friction", exp_linear.run),
+    ("loop transmission family", exp_loops.run_family),
+    ("identification", exp_identify.run),
     ("experiment 1", exp_settling.experiment_1),
     ("experiment 2", exp_settling.experiment_2),
     ("in-position noise", exp_noise.run),
     ("small steps", exp_settling.experiment_small),
+    ("loop transmissions with NIASA", exp_loops.run_niasa),
     ("time constant", exp_tau.run),
     ("sensitivities", exp_sensitivity.run),
 ]
@@ -78,6 +85,12 @@ def reproduce(
     only : list of str, optional
         Names (from :data:`EXPERIMENTS`) to run; default all.
     """
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:
+        raise ImportError(
+            "niasa reproduce draws figures with matplotlib: pip install 'niasa[plot]'"
+        )
     ctx = Context(Path(out), seed=seed, jobs=jobs, quick=quick, progress=progress)
     settings = {
         "niasa_version": __version__,

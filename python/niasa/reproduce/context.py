@@ -35,8 +35,9 @@ class Counts:
 
     @classmethod
     def quick(cls) -> Counts:
-        """Reduced counts for a run of a few minutes."""
-        return cls(5, 5, 3, 8, 20, 16, 2)
+        """Reduced counts for a run of a few minutes: the step campaigns keep the paper's sizes
+        (they are cheap), the identification studies, small steps and sweeps are cut."""
+        return cls(25, 50, 10, 30, 50, 16, 2)
 
 
 @dataclass

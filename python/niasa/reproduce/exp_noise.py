@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from niasa.profiles import point_to_point
 from niasa.reproduce.context import Context
+from niasa.reproduce.exp_settling import RECORD, Setup, example_traces
 from niasa.reproduce.report import Comparison, Section, Table
 
 _CONFIGS = (
@@ -37,12 +39,33 @@ def run(ctx: Context) -> Section:
         s.comparisons.append(
             Comparison(f"in-position noise, {label}", paper_key, mean, 1e9, "mean over steps")
         )
+    # The noise floor: RMS over the last 0.5 s of a full record, re-simulated steps.
+    setups = {
+        "exp1": Setup("exp1", "PID", ctx.factory, point_to_point(5e-3, 1.0), 1),
+        "exp2": Setup("exp2", "HP PID+AFF", ctx.high_performance, point_to_point(5e-3, 10.0), 1),
+    }
+    floor = {}
+    for key, name, label, _ in _CONFIGS:
+        setup = setups[key]
+        ctrl = setup.pid if name == setup.base else ctx.niasa(setup.pid)
+        traces = example_traces(ctx, setup, ctx.cache[key], ctrl, count=8, record=RECORD)
+        tail = int(0.5 * ctx.stage.sample_rate)
+        floor[label] = float(np.mean([np.sqrt(np.mean(t.error[-tail:] ** 2)) for t in traces]))
+    for row, label in zip(rows, floor, strict=True):
+        row.append(f"{floor[label] * 1e9:.3f}")
     finite = [v for v in values.values() if np.isfinite(v)]
     spread = (max(finite) / min(finite) - 1) * 100 if finite else float("nan")
+    floor_spread = (max(floor.values()) / min(floor.values()) - 1) * 100
     s.tables.append(
         Table(
             "RMS position error over 0.5 s after settling to ±3 nm [nm rms]",
-            ["configuration", "mean", "median", "steps with a full window"],
+            [
+                "configuration",
+                "mean",
+                "median",
+                "steps with a full window",
+                "noise floor: last 0.5 s of a 3 s record",
+            ],
             rows,
         )
     )
@@ -56,7 +79,15 @@ def run(ctx: Context) -> Section:
         "0.48–0.50 nm, because lowering the noise further slows the dither-driven friction "
         "relaxation and leaves residual drift inside the window. The PID rows are higher still "
         "for the same reason: their window starts while the slow pre-rolling creep is still "
-        "going on.",
+        "going on. The last column separates the two: the RMS error over the last 0.5 s of a "
+        f"{RECORD:g} s record (8 re-simulated steps per configuration), when every controller "
+        f"has settled, differs by {floor_spread:.0f} % across the four (largest over smallest; "
+        "the paper: 'no significant change … with or without the settling compensation').",
     ]
-    s.results = {"in_position_noise_m": values, "spread_percent": spread}
+    s.results = {
+        "in_position_noise_m": values,
+        "spread_percent": spread,
+        "noise_floor_m": floor,
+        "noise_floor_spread_percent": floor_spread,
+    }
     return s

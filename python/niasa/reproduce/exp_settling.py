@@ -84,19 +84,25 @@ def reduction_table(result: CampaignResult, base: str) -> tuple[Table, np.ndarra
 
 
 def example_traces(
-    ctx: Context, setup: Setup, result: CampaignResult, controller: Pid | Niasa
+    ctx: Context,
+    setup: Setup,
+    result: CampaignResult,
+    controller: Pid | Niasa,
+    count: int | None = None,
+    record: float = 1.0,
 ) -> list[Trace]:
-    """A few steps re-simulated with their drawn friction, each after one warm-up step back,
-    recorded in full (the campaign itself keeps only metrics)."""
+    """``count`` steps (default ``ctx.counts.example_traces``) re-simulated with their drawn
+    friction, each after one warm-up step back, recorded in full for ``record`` [s] after the
+    move (the campaign itself keeps only metrics). The same steps for every controller."""
     rng = np.random.default_rng(ctx.seed + 11)
     rows = result.steps[result.steps.controller == setup.base]
-    picks = rng.choice(len(rows), size=ctx.counts.example_traces, replace=False)
+    picks = rng.choice(len(rows), size=count or ctx.counts.example_traces, replace=False)
     fs = ctx.stage.sample_rate
     d = setup.move.distance
     back = point_to_point(-d, setup.move.accel, setup.move.vmax, setup.move.jerk, start=d)
     fwd = point_to_point(d, setup.move.accel, setup.move.vmax, setup.move.jerk)
     n_back = round((back.duration + 0.3) * fs)
-    n_fwd = round((fwd.duration + 1.0) * fs)
+    n_fwd = round((fwd.duration + record) * fs)
     t_back = np.arange(n_back) / fs
     t_fwd = np.arange(n_fwd) / fs
     positions = np.concatenate([back.sample(t_back)[0], fwd.sample(t_fwd)[0]])

@@ -1,0 +1,151 @@
+"""`niasa reproduce --quick`: the report's structure and the physics directions it must show."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+
+import niasa
+import numpy as np
+import pytest
+from niasa.reproduce import EXPERIMENTS, PAPER, reproduce
+from niasa.reproduce.report import Comparison
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    rep = reproduce(out, quick=True, seed=0, progress=False)
+    return out, rep, json.loads((out / "results.json").read_text())
+
+
+def _section(results: dict, number: int) -> dict:
+    return next(s for s in results["sections"] if s["number"] == number)
+
+
+def test_report_structure(report):
+    out, rep, results = report
+    assert [s.number for s in rep.sections] == sorted(s.number for s in rep.sections)
+    assert {s.number for s in rep.sections} == set(range(1, 12))
+    assert len(EXPERIMENTS) == 11
+    md = (out / "report.md").read_text()
+    html = (out / "report.html").read_text()
+    assert "| quantity | paper | this simulation | difference | note |" in md
+    for s in rep.sections:
+        assert f"## {s.number}. {s.title}" in md
+        for f in s.figures:
+            assert (out / f.file).stat().st_size > 1000
+            assert f.caption
+    # Self-contained: every figure is embedded, nothing is fetched.
+    assert html.count("data:image/png;base64,") == sum(len(s.figures) for s in rep.sections)
+    assert not re.search(r'src="(?!data:)', html)
+    assert results["settings"]["quick"] is True
+    assert "stage" in results["settings"]
+
+
+def test_paper_numbers_only_in_the_paper_column(report):
+    _, rep, _ = report
+    for s in rep.sections:
+        for c in s.comparisons:
+            assert c.key is None or c.key in PAPER
+            assert np.isfinite(c.value) or np.isnan(c.value)
+    # A comparison's simulated value is never the paper's own number by construction.
+    c = Comparison("x", "exp1.crossover", 99.0)
+    assert c.paper == PAPER["exp1.crossover"].value and c.value == 99.0
+
+
+def test_niasa_reduces_settling_at_every_tolerance(report):
+    _, _, results = report
+    for number in (5, 6):
+        reductions = _section(results, number)["results"]["reduction_percent"]
+        assert len(reductions) == 6
+        assert all(r > 0 for r in reductions.values()), reductions
+
+
+def test_in_position_noise(report):
+    """NIASA does not raise the in-position noise: with and without it, the noise floor (last
+    0.5 s of the record) agrees within 25 % for each tuning, and the Table-3 figure (0.5 s after
+    settling to ±3 nm, which for the PID still holds its slow creep) is no higher with NIASA."""
+    _, _, results = report
+    r = _section(results, 7)["results"]
+    floor = r["noise_floor_m"]
+    for base in ("PID", "HP PID+AFF"):
+        a, b = floor[base], floor[f"{base}+NIASA"]
+        assert max(a, b) / min(a, b) < 1.25, floor
+    assert all(0.2e-9 < v < 1e-9 for v in floor.values()), floor
+    table3 = r["in_position_noise_m"]
+    assert table3["PID+NIASA"] <= table3["PID"]
+    assert table3["HP PID+AFF+NIASA"] <= table3["HP PID+AFF"]
+    assert (
+        max(table3["PID+NIASA"], table3["HP PID+AFF+NIASA"])
+        / min(table3["PID+NIASA"], table3["HP PID+AFF+NIASA"])
+        < 1.25
+    )
+
+
+def test_low_drive_crossover_order(report):
+    _, _, results = report
+    c = _section(results, 9)["results"]["crossover_hz"]
+    low = 0.00625
+    assert c[f"PID @ {low}"] < c[f"NIASA σ̂=4 @ {low}"] < c[f"NIASA σ̂=8 @ {low}"]
+
+
+def test_identification_recovers_the_truth(report):
+    _, _, results = report
+    r = _section(results, 4)["results"]
+    for group in r["profile_summary"].values():
+        assert group["sigma_error"]["median_abs"] < 0.10
+        assert group["fc_error"]["median_abs"] < 0.10
+    for group in r["settling_summary"].values():
+        assert group["sigma_error"]["median_abs"] < 0.25
+        assert group["fc_error"]["median_abs"] < 0.25
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        if path := shutil.which(name):
+            return path
+    return None
+
+
+def test_report_renders_in_headless_chromium(report):
+    out, rep, _ = report
+    browser = _chromium()
+    if browser is None:
+        if os.environ.get("NIASA_SKIP_BROWSER"):
+            pytest.skip("no Chromium and NIASA_SKIP_BROWSER is set")
+        pytest.fail("headless Chromium not found: scripts/setup.sh test installs Debian's chromium")
+    proc = subprocess.run(
+        [
+            browser,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--virtual-time-budget=10000",
+            "--dump-dom",
+            (out / "report.html").as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    body = re.search(r"<body[^>]*>", proc.stdout)
+    assert body, proc.stdout[:500]
+    total = int(re.search(r'data-images-total="(\d+)"', body.group(0)).group(1))
+    loaded = int(re.search(r'data-images-loaded="(\d+)"', body.group(0)).group(1))
+    assert total == sum(len(s.figures) for s in rep.sections) > 20
+    assert loaded == total
+
+
+def test_cli_quick(tmp_path):
+    from niasa.cli import main
+
+    assert main(["reproduce", "--quick", "--out", str(tmp_path), "--only", "Dahl hysteresis"]) == 0
+    assert (tmp_path / "report.html").exists()
+    assert niasa.__version__
