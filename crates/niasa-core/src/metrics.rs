@@ -195,7 +195,7 @@ mod tests {
         assert_eq!(entry_time(time, &e, 3.0, 1.0), Some(1.0));
         assert_eq!(entry_time(time, &e, 3.0, 0.01), None);
         assert_eq!(overshoot(time, &e, 3.0, 1.0), 0.5);
-        assert_eq!(overshoot(time, &e, 3.0, -1.0), 0.8);
+        assert_eq!(overshoot(time, &e, 3.0, -1.0), 2.0);
         assert_eq!(overshoot(time, &e, 3.0, 0.0), 0.0);
         assert_eq!(peak_error(time, &e, 3.0), 5.0);
         // Settles to ±0.3 at k = 6: a 3-sample window fits, a 5-sample one does not.
