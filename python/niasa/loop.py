@@ -263,17 +263,18 @@ class LoopTransmission:
 
         if axes is None:
             _, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+            ax_m.set_title("loop transmission")
+        else:
+            ax_m, ax_p = axes
+        if ax_m.get_xscale() != "log":  # fresh axes, ours or the caller's: dress them once
             ax_m.axhline(0.0, color="0.5", lw=0.8)
             ax_p.axhline(-180.0, color="0.5", lw=0.8)
             ax_m.set_ylabel("magnitude [dB]")
             ax_p.set_ylabel("phase [deg]")
             ax_p.set_xlabel("frequency [Hz]")
-            ax_m.set_title("loop transmission")
             for ax in (ax_m, ax_p):
                 ax.set_xscale("log")
                 ax.grid(True, which="both", alpha=0.3)
-        else:
-            ax_m, ax_p = axes
         if label is None:
             label = self.label or (
                 f"{100 * self.drive:.3g} % of max output" if self.drive is not None else "linear"

@@ -137,17 +137,28 @@ def example_traces(
 
 
 def plot_traces(
-    ctx: Context, traces: list[Trace], name: str, title: str, tau: float | None = None
+    ctx: Context,
+    traces: list[Trace],
+    name: str,
+    title: str,
+    tau: float | None = None,
+    span: float = 0.6,
+    limit: float = 300.0,
 ) -> Figure:
+    """Position error after the move for ``span`` [s], ±``limit`` [nm]; with ``tau`` [s], the
+    ideal first-order decay from the first trace's largest excursion after its first zero
+    crossing (the start of its final approach)."""
     fig, ax = new_figure()
     for k, tr in enumerate(traces):
         keep = tr.t >= tr.move_end
         ax.plot(tr.t[keep] - tr.move_end, tr.error[keep] * 1e9, lw=0.8, label=f"step {k + 1}")
     if tau is not None and traces:
         tr = traces[0]
-        after = np.flatnonzero((tr.t >= tr.move_end) & (np.abs(tr.error) < 300e-9))
-        if after.size:
-            k0 = after[0]
+        after = np.flatnonzero(tr.t >= tr.move_end)
+        e = tr.error[after]
+        cross = np.flatnonzero(np.sign(e) != np.sign(e[0]))
+        if cross.size:
+            k0 = after[cross[0] + int(np.argmax(np.abs(e[cross[0] :])))]
             tt = tr.t[k0:] - tr.t[k0]
             ideal = tr.error[k0] * np.exp(-tt / tau)
             ax.plot(
@@ -157,8 +168,8 @@ def plot_traces(
                 lw=1.2,
                 label=f"first order, τ = {tau} s",
             )
-    ax.set_xlim(0, 0.6)
-    ax.set_ylim(-300, 300)
+    ax.set_xlim(0, span)
+    ax.set_ylim(-limit, limit)
     ax.axhspan(-3, 3, color="0.85", zorder=0)
     ax.set_xlabel("time after the move [s]")
     ax.set_ylabel("position error [nm]")
@@ -231,16 +242,25 @@ def experiment_1(ctx: Context) -> Section:
             "campaign_title": "Fig. 10 — 5 mm steps, factory PID",
         },
     )
-    pid_traces = example_traces(ctx, setup, ctx.cache["exp1"], setup.pid)
+    pid_traces = example_traces(ctx, setup, ctx.cache["exp1"], setup.pid, record=2.0)
     niasa_traces = example_traces(ctx, setup, ctx.cache["exp1"], ctx.niasa(setup.pid))
     s.figures += [
-        plot_traces(ctx, pid_traces, "fig11_pid_traces.png", "Fig. 11 — settling under PID alone"),
+        plot_traces(
+            ctx,
+            pid_traces,
+            "fig11_pid_traces.png",
+            "Fig. 11 — settling under PID alone",
+            span=2.0,
+            limit=150.0,
+        ),
         plot_traces(
             ctx,
             niasa_traces[:1],
             "fig12_niasa_vs_first_order.png",
             "Fig. 12 — PID+NIASA against the ideal first-order decay",
             tau=0.01,
+            span=0.2,
+            limit=100.0,
         ),
         plot_traces(
             ctx, niasa_traces, "fig13_niasa_traces.png", "Fig. 13 — settling under PID+NIASA"
