@@ -151,8 +151,13 @@ def run_family(ctx: Context) -> Section:
         "|1 + L|. The table above shows how the force constant moves it.",
         "Below crossover the large-drive curves flatten at |L| ≈ D/fc (D the injected "
         "amplitude): the plant input D/|1 + L| cannot fall below the Coulomb level while the "
-        "stage still slides, so the loop gain the friction stage shows is capped — 21, 15 and "
-        "9 dB for 10, 5 and 2.5 % — where the linear loop's integral action keeps rising.",
+        "stage still slides, so the loop gain the friction stage shows is capped — "
+        + ", ".join(
+            f"{20 * np.log10(d * ctx.stage.force_limit / ctx.stage.friction.fc):.0f} dB"
+            for d in DRIVES[:3]
+        )
+        + " by this estimate for 10, 5 and 2.5 % — where the linear loop's integral action "
+        "keeps rising.",
     ]
     s.results = {
         "drives": list(DRIVES),
