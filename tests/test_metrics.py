@@ -70,3 +70,22 @@ def test_metrics_reject_bad_tolerances():
         tr.settling_time(-1e-9)
     with pytest.raises(niasa.ParameterError, match="window"):
         tr.in_position_noise(window=0.0)
+
+
+def test_vectorised_metrics_match_the_trace_methods():
+    stage = niasa.Stage.als130h()
+    pid = niasa.tunings.factory(stage)
+    move = niasa.profiles.point_to_point(1e-3, 1.0)
+    traces = [niasa.simulate(stage, pid, move, 1.0, seed=k) for k in range(3)]
+    tols = np.array([10e-9, 100e-9])
+    ts = niasa.metrics.settling_times(traces, tols)
+    assert ts.shape == (3, 2)
+    for k, tr in enumerate(traces):
+        np.testing.assert_array_equal(ts[k], tr.settling_time(tols))
+    table = niasa.metrics.metrics_table(traces, tols, in_position_window=0.1)
+    np.testing.assert_array_equal(table["settling_10nm"].to_numpy(), ts[:, 0])
+    assert list(table["settled_10nm"]) == list(np.isfinite(ts[:, 0]))
+    assert table["overshoot"].iloc[1] == traces[1].overshoot()
+    assert table["in_position_noise"].iloc[0] == pytest.approx(
+        traces[0].in_position_noise(window=0.1), nan_ok=True
+    )

@@ -14,7 +14,7 @@ Cole and Ludwick. SI units everywhere; see :mod:`niasa.units` for nm, µm, N/µm
 
 from __future__ import annotations
 
-from niasa import identify, io, profiles, tunings, units, variation
+from niasa import identify, io, metrics, profiles, tunings, units, variation
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
 from niasa.errors import (
@@ -53,6 +53,7 @@ __all__ = [
     "io",
     "linear_loop",
     "loop_transmission",
+    "metrics",
     "profiles",
     "simulate",
     "tunings",

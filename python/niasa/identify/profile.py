@@ -154,7 +154,7 @@ def profile_study(
     friction: FrictionDistribution | None = None,
     seed: int = 0,
     workers: int | None = None,
-    progress: bool = True,
+    progress: bool | None = None,
     **fit_options: Any,
 ) -> StudyResult:
     """The paper's Table 1: ``runs`` identification profiles per frequency, each on a stage
@@ -185,8 +185,8 @@ def profile_study(
     workers : int, optional
         Threads (the simulation and the fit's cost evaluations release the interpreter);
         default the number of CPUs.
-    progress : bool, default True
-        Show a tqdm progress bar.
+    progress : bool, optional
+        Show a tqdm progress bar; default: only on an interactive terminal.
     **fit_options
         Passed to :func:`~niasa.identify.fit_dahl`.
 

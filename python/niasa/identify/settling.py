@@ -145,7 +145,7 @@ def settling_study(
     friction: FrictionDistribution | None = None,
     seed: int = 0,
     workers: int | None = None,
-    progress: bool = True,
+    progress: bool | None = None,
     **fit_options: Any,
 ) -> StudyResult:
     """The paper's Table 2 (step tests): ``runs`` moves, each on a stage whose true friction is
@@ -175,8 +175,8 @@ def settling_study(
         Base seed (truth drawn from it; run ``j`` uses a seed derived from ``(seed, j)``).
     workers : int, optional
         Threads; default the number of CPUs. Results do not depend on it.
-    progress : bool, default True
-        Show a tqdm progress bar.
+    progress : bool, optional
+        Show a tqdm progress bar; default: only on an interactive terminal.
     **fit_options
         Passed to :func:`~niasa.identify.fit_dahl`.
 

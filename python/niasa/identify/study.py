@@ -27,7 +27,7 @@ def run_seed(seed: int, index: int) -> int:
 
 
 def run_parallel(
-    fn: Callable[[int], T], n: int, workers: int | None, progress: bool, desc: str
+    fn: Callable[[int], T], n: int, workers: int | None, progress: bool | None, desc: str
 ) -> list[T]:
     """``[fn(0), …, fn(n-1)]`` on a thread pool, in order, with a tqdm progress bar."""
     from tqdm.auto import tqdm
@@ -37,7 +37,8 @@ def run_parallel(
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ParameterError(f"invalid workers = {workers!r}: must be an integer >= 1", "workers")
     out: list[Any] = [None] * n
-    with tqdm(total=n, desc=desc, disable=not progress, unit="run") as bar:
+    disable = None if progress is None else not progress  # None: auto, off when not a TTY
+    with tqdm(total=n, desc=desc, disable=disable, unit="run") as bar:
         if workers == 1:
             for j in range(n):
                 out[j] = fn(j)

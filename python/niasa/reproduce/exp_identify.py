@@ -90,7 +90,7 @@ def run(ctx: Context) -> Section:
         n,
         seed=ctx.seed,
         workers=ctx.workers,
-        progress=bool(ctx.progress),
+        progress=ctx.progress,
     )
     rows1, comps1 = _rows(profile, "table1.{g}hz.{stat}.{p}")
     s.tables.append(
@@ -123,7 +123,7 @@ def run(ctx: Context) -> Section:
 
     m = ctx.counts.settling_identifications
     steps = settling_study(
-        ctx.stage, pid, m, seed=ctx.seed, workers=ctx.workers, progress=bool(ctx.progress)
+        ctx.stage, pid, m, seed=ctx.seed, workers=ctx.workers, progress=ctx.progress
     )
     rows2, comps2 = _rows(steps, "table2.steps.{stat}.{p}")
     # Table 2's profile column: all frequencies pooled.
