@@ -11,21 +11,24 @@ pub fn inside(e: f64, tol: f64) -> bool {
     e.abs() <= tol
 }
 
-/// Index of the first sample of the final in-band stretch from `move_end` on: the sample from
-/// which `|e| <= tol` holds to the end of the record; `None` when the last sample is outside.
+/// Index of the first sample of the final in-band stretch: from it on `|e| <= tol` holds to the
+/// end of the record; `None` when the last sample is outside the band.
+fn final_entry(error: &[f64], tol: f64) -> Option<usize> {
+    match error.iter().rposition(|&e| !inside(e, tol)) {
+        None => Some(0),
+        Some(k) if k + 1 >= error.len() => None,
+        Some(k) => Some(k + 1),
+    }
+}
+
+/// [`final_entry`], but not before the end of the move: the start of the in-position window.
 fn settle_index(
     time: impl Fn(usize) -> f64,
     error: &[f64],
     move_end: f64,
     tol: f64,
 ) -> Option<usize> {
-    let first = match error.iter().rposition(|&e| !inside(e, tol)) {
-        None => 0,
-        Some(k) if k + 1 >= error.len() => return None,
-        Some(k) => k + 1,
-    };
-    // Not before the end of the move.
-    let mut k = first;
+    let mut k = final_entry(error, tol)?;
     while k < error.len() && time(k) < move_end {
         k += 1;
     }
@@ -48,11 +51,9 @@ pub fn settling_time_at(
     move_end: f64,
     tol: f64,
 ) -> Option<f64> {
-    let last_out = error.iter().rposition(|&e| !inside(e, tol));
-    match last_out {
-        None => Some(0.0),
-        Some(k) if k + 1 >= error.len() => None,
-        Some(k) => Some((time(k + 1) - move_end).max(0.0)),
+    match final_entry(error, tol)? {
+        0 => Some(0.0),
+        k => Some((time(k) - move_end).max(0.0)),
     }
 }
 

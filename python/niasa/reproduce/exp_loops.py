@@ -266,46 +266,30 @@ def run_niasa(ctx: Context) -> Section:
             tau_rows,
         )
     )
+    low_keys = {
+        "PID": "fig21.low_drive_crossover",
+        "NIASA σ̂=4": "fig22.low_drive_crossover_niasa4",
+        "NIASA σ̂=8": "fig24.low_drive_crossover_niasa8",
+    }
     s.comparisons = [
         Comparison(
             "high drive crossover, PID",
             "fig21.high_drive_crossover",
             curves[("PID", HIGH)].crossover_hz,
         ),
-        Comparison(
-            "low drive crossover, PID (1.25 %)",
-            "fig21.low_drive_crossover",
-            curves[("PID", LOW)].crossover_hz,
-        ),
-        Comparison(
-            "low drive crossover, PID (0.625 %)",
-            "fig21.low_drive_crossover",
-            curves[("PID", LOWER)].crossover_hz,
+        *(
+            Comparison(
+                f"low drive crossover, {name} ({d * 100:.3g} %)",
+                key,
+                curves[(name, d)].crossover_hz,
+            )
+            for name, key in low_keys.items()
+            for d in (LOW, LOWER)
         ),
         Comparison(
             "low drive resonance, PID (0.625 %)",
             "fig21.low_drive_resonance",
             _resonance(curves[("PID", LOWER)]),
-        ),
-        Comparison(
-            "low drive crossover, NIASA σ̂=4 (1.25 %)",
-            "fig22.low_drive_crossover_niasa4",
-            curves[("NIASA σ̂=4", LOW)].crossover_hz,
-        ),
-        Comparison(
-            "low drive crossover, NIASA σ̂=4 (0.625 %)",
-            "fig22.low_drive_crossover_niasa4",
-            curves[("NIASA σ̂=4", LOWER)].crossover_hz,
-        ),
-        Comparison(
-            "low drive crossover, NIASA σ̂=8 (1.25 %)",
-            "fig24.low_drive_crossover_niasa8",
-            curves[("NIASA σ̂=8", LOW)].crossover_hz,
-        ),
-        Comparison(
-            "low drive crossover, NIASA σ̂=8 (0.625 %)",
-            "fig24.low_drive_crossover_niasa8",
-            curves[("NIASA σ̂=8", LOWER)].crossover_hz,
         ),
         Comparison(
             "low-frequency gain, σ̂=8 over σ̂=4",

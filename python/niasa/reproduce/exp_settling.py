@@ -14,7 +14,7 @@ from niasa.reproduce.context import Context
 from niasa.reproduce.figures import new_figure, save
 from niasa.reproduce.report import Comparison, Figure, Section, Table
 from niasa.simulation import simulate
-from niasa.trace import Trace
+from niasa.trace import CHANNELS, Trace
 
 RECORD = 3.0
 """Record after each move [s]: long enough for the factory PID's slow pre-rolling tail to reach
@@ -114,22 +114,7 @@ def example_traces(
         cut = slice(n_back, None)
         traces.append(
             Trace(
-                **{
-                    c: getattr(tr, c)[cut] - (tr.t[n_back] if c == "t" else 0.0)
-                    for c in (
-                        "t",
-                        "reference",
-                        "position",
-                        "velocity",
-                        "measured",
-                        "error",
-                        "current",
-                        "control",
-                        "friction",
-                        "friction_model",
-                        "integrator",
-                    )
-                },
+                **{c: getattr(tr, c)[cut] - (tr.t[n_back] if c == "t" else 0.0) for c in CHANNELS},
                 move_end=fwd.duration,
             )
         )
