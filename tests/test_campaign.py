@@ -204,3 +204,16 @@ def test_bad_pattern_move_and_controllers():
     assert e.value.parameter == "passes"
     with pytest.raises(niasa.ParameterError):
         small().reduction("PID", "nope")
+
+
+def test_default_distribution_has_the_papers_moments():
+    d = FrictionDistribution()
+    sigma, fc = d.draw(np.random.default_rng(0), np.zeros(100_000))
+    assert sigma.mean() == pytest.approx(8.66e6, rel=0.005)
+    assert sigma.std() == pytest.approx(1.84e6, rel=0.01)
+    assert fc.mean() == pytest.approx(0.64, rel=0.005)
+    assert fc.std() == pytest.approx(0.18, rel=0.01)
+    assert sigma.min() >= 3.46e6 and sigma.max() <= 15.47e6
+    assert fc.min() >= 0.39 and fc.max() <= 2.13
+    with pytest.raises(niasa.ParameterError):
+        niasa.variation.TruncatedNormal(0.5, 0.5, 0.4, 0.6)

@@ -4,8 +4,9 @@ A friction specification turns a random generator into per-step Dahl parameters.
 
 * :class:`FixedFriction` — the same parameters for every step (default: the stage's own);
 * :class:`FrictionDistribution` — parameters re-drawn per step from truncated normals; the default
-  has the spread the paper's Table 2 reports for the ALS-130H (identification-profile method):
-  sigma 8.66 ± 1.84 N/µm within [3.46, 15.47] N/µm, fc 0.64 ± 0.18 N within [0.39, 2.13] N;
+  has the statistics the paper's Table 2 reports for the ALS-130H (identification-profile method):
+  mean ± std sigma 8.66 ± 1.84 N/µm within [3.46, 15.47] N/µm, fc 0.64 ± 0.18 N within
+  [0.39, 2.13] N (the truncated distributions themselves have these moments);
 * :class:`FrictionMap` — parameters as a function of position along the travel (interpolated at
   the step's target).
 
@@ -15,10 +16,12 @@ Draws use a :class:`numpy.random.Generator`, so the same seed gives the same par
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import stats
+from scipy import optimize, stats
 
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
@@ -32,14 +35,41 @@ __all__ = [
 ]
 
 
+@lru_cache(maxsize=64)
+def _normal_for_moments(mean: float, std: float, low: float, high: float) -> tuple[float, float]:
+    """``(loc, scale)`` of the normal whose truncation to ``[low, high]`` has ``mean``, ``std``."""
+
+    def dist(p: NDArray[np.float64]) -> Any:
+        loc, scale = p[0] * std + mean, np.exp(p[1]) * std
+        return stats.truncnorm((low - loc) / scale, (high - loc) / scale, loc=loc, scale=scale)
+
+    def residual(p: NDArray[np.float64]) -> list[float]:
+        d = dist(p)
+        return [(d.mean() - mean) / std, (d.std() - std) / std]
+
+    fit = optimize.least_squares(residual, [0.0, 0.0], xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    if max(abs(r) for r in residual(fit.x)) > 1e-8:
+        raise ParameterError(
+            f"invalid std = {std}: no normal truncated to [{low}, {high}] has mean {mean} and "
+            "that standard deviation",
+            "std",
+        )
+    return float(fit.x[0] * std + mean), float(np.exp(fit.x[1]) * std)
+
+
 @dataclass(frozen=True)
 class TruncatedNormal:
-    """A normal distribution of ``mean`` ± ``std`` truncated to ``[low, high]`` (same unit)."""
+    """A truncated normal distribution on ``[low, high]`` whose own mean and standard deviation
+    are ``mean`` and ``std`` (same unit) — the sample statistics a table such as the paper's
+    Table 2 reports. The underlying normal's ``loc`` and ``scale`` are solved for (they differ
+    from ``mean``, ``std`` when a bound is within a few standard deviations)."""
 
     mean: float
     std: float
     low: float
     high: float
+    loc: float = field(init=False, repr=False)
+    scale: float = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("mean", "std", "low", "high"):
@@ -54,14 +84,27 @@ class TruncatedNormal:
                 f"invalid bounds [{self.low}, {self.high}]: must contain mean = {self.mean}",
                 "low",
             )
+        if self.std > 0 and not self.low < self.mean < self.high:
+            raise ParameterError(
+                f"invalid mean = {self.mean}: must lie strictly inside [{self.low}, {self.high}] "
+                "when std > 0",
+                "mean",
+            )
+        loc, scale = (
+            (self.mean, 0.0)
+            if self.std == 0
+            else _normal_for_moments(self.mean, self.std, self.low, self.high)
+        )
+        object.__setattr__(self, "loc", loc)
+        object.__setattr__(self, "scale", scale)
 
     def sample(self, rng: np.random.Generator, n: int) -> NDArray[np.float64]:
         """``n`` draws."""
         if self.std == 0:
             return np.full(n, self.mean)
-        a = (self.low - self.mean) / self.std
-        b = (self.high - self.mean) / self.std
-        return stats.truncnorm.rvs(a, b, loc=self.mean, scale=self.std, size=n, random_state=rng)
+        a = (self.low - self.loc) / self.scale
+        b = (self.high - self.loc) / self.scale
+        return stats.truncnorm.rvs(a, b, loc=self.loc, scale=self.scale, size=n, random_state=rng)
 
 
 @dataclass(frozen=True)
