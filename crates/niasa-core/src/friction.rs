@@ -178,7 +178,9 @@ impl DahlState {
             self.y = 2.0 - self.y;
         }
         let d = dx.abs();
-        if self.unit_shape {
+        if self.rate == 0.0 {
+            // A zero-stiffness state (a plain PID's model): exp(-0·d) = 1, nothing moves.
+        } else if self.unit_shape {
             self.y *= (-self.rate * d).exp();
         } else {
             self.y = shaped_relax(self.y, self.shape, self.rate * d);
