@@ -36,6 +36,7 @@ def test_report_structure(report):
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()
     assert "| quantity | paper | this simulation | difference | note |" in md
+    assert "## Headline numbers" in md and len(rep.headlines()) >= 10
     for s in rep.sections:
         assert f"## {s.number}. {s.title}" in md
         for f in s.figures:

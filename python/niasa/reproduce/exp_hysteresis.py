@@ -66,6 +66,7 @@ def run(ctx: Context) -> Section:
             x95,
             1e9,
             "Dahl, shape 1, Table 2 means",
+            headline=True,
         )
     ]
     s.results = {"ode_max_error_N": ode_err, "x95_m": x95}

@@ -98,6 +98,7 @@ def run(ctx: Context) -> Section:
             "step_test.linear_beyond",
             test.distance,
             1e6,
+            headline=True,
         ),
         Comparison(
             "pre-rolling feature (extremum starting the deviation)",

@@ -105,9 +105,16 @@ def run_family(ctx: Context) -> Section:
         (d for d, r in zip(DRIVES, rolling, strict=True) if not r), default=float("nan")
     )
     s.comparisons = [
-        Comparison("factory PID crossover (discrete loop)", "exp1.crossover", lin_f.crossover_hz),
+        Comparison(
+            "factory PID crossover (discrete loop)",
+            "exp1.crossover",
+            lin_f.crossover_hz,
+            headline=True,
+        ),
         Comparison("factory PID phase margin", "exp1.phase_margin", lin_f.phase_margin_deg),
-        Comparison("high-performance PID crossover", "exp2.crossover", lin_h.crossover_hz),
+        Comparison(
+            "high-performance PID crossover", "exp2.crossover", lin_h.crossover_hz, headline=True
+        ),
         Comparison(
             "high-performance PID phase margin", "exp2.phase_margin", lin_h.phase_margin_deg
         ),
@@ -117,7 +124,13 @@ def run_family(ctx: Context) -> Section:
             last_rolling,
             100,
         ),
-        Comparison("largest drive no longer rolling", "fig5.transition_below", first_not, 100),
+        Comparison(
+            "largest drive no longer rolling",
+            "fig5.transition_below",
+            first_not,
+            100,
+            headline=True,
+        ),
     ]
     # Sensitivity of the transition to the force constant (the drive is a fraction of Kf·10 A).
     kf_rows = []
@@ -282,6 +295,7 @@ def run_niasa(ctx: Context) -> Section:
                 f"low drive crossover, {name} ({d * 100:.3g} %)",
                 key,
                 curves[(name, d)].crossover_hz,
+                headline=True,
             )
             for name, key in low_keys.items()
             for d in (LOW, LOWER)
@@ -298,8 +312,18 @@ def run_niasa(ctx: Context) -> Section:
             1,
             "below 3 Hz, 0.625 %",
         ),
-        Comparison("effective τ, NIASA σ̂=4 (theory)", "sec8.tau_eff_niasa4", theory["NIASA σ̂=4"]),
-        Comparison("effective τ, NIASA σ̂=8 (theory)", "sec8.tau_eff_niasa8", theory["NIASA σ̂=8"]),
+        Comparison(
+            "effective τ, NIASA σ̂=4 (theory)",
+            "sec8.tau_eff_niasa4",
+            theory["NIASA σ̂=4"],
+            headline=True,
+        ),
+        Comparison(
+            "effective τ, NIASA σ̂=8 (theory)",
+            "sec8.tau_eff_niasa8",
+            theory["NIASA σ̂=8"],
+            headline=True,
+        ),
         Comparison(
             "low-drive bandwidth gain, σ̂=4 over PID (0.625 %)",
             "abstract.bandwidth_factor_min",

@@ -37,7 +37,14 @@ def run(ctx: Context) -> Section:
             ]
         )
         s.comparisons.append(
-            Comparison(f"in-position noise, {label}", paper_key, mean, 1e9, "mean over steps")
+            Comparison(
+                f"in-position noise, {label}",
+                paper_key,
+                mean,
+                1e9,
+                "mean over steps",
+                headline=True,
+            )
         )
     # The noise floor: RMS over the last 0.5 s of a full record, re-simulated steps.
     setups = {

@@ -195,10 +195,16 @@ def _step_section(
     s.comparisons = [
         *move_comparisons(setup.move, key),
         Comparison(
-            "smallest reduction over the tolerances", f"{key}.reduction_min", np.min(reductions)
+            "smallest reduction over the tolerances",
+            f"{key}.reduction_min",
+            np.min(reductions),
+            headline=True,
         ),
         Comparison(
-            "largest reduction over the tolerances", f"{key}.reduction_max", np.max(reductions)
+            "largest reduction over the tolerances",
+            f"{key}.reduction_max",
+            np.max(reductions),
+            headline=True,
         ),
     ]
     summary = result.summary()

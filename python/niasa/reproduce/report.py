@@ -26,6 +26,7 @@ class Comparison:
     simulation: float
     scale: float = 1.0
     note: str = ""
+    headline: bool = False
 
     @property
     def paper(self) -> float | None:
@@ -162,9 +163,18 @@ class Report:
 
     # -- markdown ------------------------------------------------------------------------
 
+    def headlines(self) -> list[list[str]]:
+        """Rows of the summary table: every comparison marked ``headline``, with its section."""
+        return [
+            [f"{s.number}", *c.row()] for s in self.sections for c in s.comparisons if c.headline
+        ]
+
     def markdown(self) -> str:
         lines = [f"# {self.title}", ""]
         lines += [*self.intro, ""]
+        if self.headlines():
+            lines += ["## Headline numbers", ""]
+            lines += [*_md_table(["section", *_COMPARISON_COLUMNS], self.headlines()), ""]
         for s in self.sections:
             lines += [f"## {s.number}. {s.title}", ""]
             for p in s.text:
@@ -194,6 +204,9 @@ class Report:
             f"<h1>{e(self.title)}</h1>",
         ]
         parts += [f"<p>{_inline(p)}</p>" for p in self.intro]
+        if self.headlines():
+            parts.append("<h2>Headline numbers</h2>")
+            parts.append(_html_table(["section", *_COMPARISON_COLUMNS], self.headlines()))
         parts.append("<ul>")
         parts += [
             f'<li><a href="#s{s.number}">{s.number}. {e(s.title)}</a></li>' for s in self.sections
