@@ -65,7 +65,7 @@ def run(ctx: Context) -> Section:
             "step_test.prerolling_feature",
             x95,
             1e9,
-            "Dahl, shape 1, Table 2 means",
+            "Table 2 means imply ln20·fc/σ; the paper's 600 nm is a larger feature",
             headline=True,
         )
     ]

@@ -49,7 +49,7 @@ def run(ctx: Context) -> Section:
         )
     ]
     ax = test.plot(scale=1e-6)
-    ax.set_title("Step response test: extrema of both responses")
+    ax.set_title("Step response test (sec. 5.1, Figs. 3–4): extrema of both responses")
     figs.append(
         save(
             ax.figure,
@@ -98,6 +98,7 @@ def run(ctx: Context) -> Section:
             "step_test.linear_beyond",
             test.distance,
             1e6,
+            note="departure at the Coulomb band ~2fc/kP; quantised by the extrema",
             headline=True,
         ),
         Comparison(

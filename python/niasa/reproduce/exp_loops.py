@@ -129,6 +129,7 @@ def run_family(ctx: Context) -> Section:
             "fig5.transition_below",
             first_not,
             100,
+            note="transition broader than fc alone (force at plant = D/|1+L|); see Kf table",
             headline=True,
         ),
     ]
@@ -295,6 +296,7 @@ def run_niasa(ctx: Context) -> Section:
                 f"low drive crossover, {name} ({d * 100:.3g} %)",
                 key,
                 curves[(name, d)].crossover_hz,
+                note="the paper's low drive is not stated",
                 headline=True,
             )
             for name, key in low_keys.items()

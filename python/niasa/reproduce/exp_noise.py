@@ -42,7 +42,7 @@ def run(ctx: Context) -> Section:
                 paper_key,
                 mean,
                 1e9,
-                "mean over steps",
+                "window holds the end of the creep; noise floor in section 7's table",
                 headline=True,
             )
         )

@@ -198,12 +198,14 @@ def _step_section(
             "smallest reduction over the tolerances",
             f"{key}.reduction_min",
             np.min(reductions),
+            note="at ±100 nm, reached before pre-rolling dominates",
             headline=True,
         ),
         Comparison(
             "largest reduction over the tolerances",
             f"{key}.reduction_max",
             np.max(reductions),
+            note="inside pre-rolling: PID creeps with (σ′+kP)/kI",
             headline=True,
         ),
     ]
