@@ -7,6 +7,7 @@ import base64
 import html
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -238,10 +239,12 @@ class Report:
 
 
 def _inline(text: str) -> str:
-    """Escapes text and renders ``code`` spans."""
-    out = html.escape(text)
-    pieces = out.split("`")
-    return "".join(f"<code>{p}</code>" if k % 2 else p for k, p in enumerate(pieces))
+    """Escapes text and renders the markdown it uses: ``code`` spans and *emphasis*."""
+    pieces = html.escape(text).split("`")
+    return "".join(
+        f"<code>{p}</code>" if k % 2 else re.sub(r"\*([^*\s][^*]*)\*", r"<em>\1</em>", p)
+        for k, p in enumerate(pieces)
+    )
 
 
 def _md_table(columns: list[str], rows: list[list[str]]) -> list[str]:
