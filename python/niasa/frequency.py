@@ -232,7 +232,9 @@ def loop_transmission(
     settle : float, default 0.5
         Time waited before measuring [s], at least ``settle_periods`` periods. The slowest
         transient is the integrator's against the pre-rolling stiffness, ``(σ + kP) / kI``,
-        about 0.13 s for the factory PID on the default stage; 0.5 s leaves under 2 %.
+        about 0.22 s for the factory PID on the default stage (0.12 s for the high-performance
+        one); 0.5 s leaves about 10 % (1.5 %) of it, and the correlation over whole periods
+        rejects most of what remains.
     measure : float, default 0.5
         Least measurement time [s]; at least ten periods and 1000 samples are always used
         (beyond 16 periods, a multiple of eight: the coherence segments). Longer averages out
