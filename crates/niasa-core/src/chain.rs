@@ -150,6 +150,9 @@ struct Lane<'a> {
     servo: Option<ServoLoop>,
     params: Vec<Dahl>,
     out: Vec<StepMetrics>,
+    /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
+    /// back): each step only offsets one, the same `from + p` that sampling it would compute.
+    profiles: Vec<(f64, Reference)>,
 }
 
 impl<'a> Lane<'a> {
@@ -204,6 +207,7 @@ impl<'a> Lane<'a> {
             servo: Some(servo),
             params,
             out: Vec::with_capacity(steps.len()),
+            profiles: Vec::new(),
         })
     }
 
@@ -233,11 +237,27 @@ impl<'a> Lane<'a> {
     fn begin_step(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
         let (from, to) = (self.from(j), self.chain.steps[j].target);
         let n = self.step_samples(from, to, fs);
+        let distance = to - from;
         let out = match self.profile(from, to) {
-            Some(p) => (
-                Reference::sample(|t| p.sample(t), from, n, fs, p.duration()),
-                (to - from).signum(),
-            ),
+            Some(p) => {
+                let k = match self.profiles.iter().position(|(d, _)| *d == distance) {
+                    Some(k) => k,
+                    None => {
+                        let r = Reference::sample(|t| p.sample(t), 0.0, n, fs, p.duration());
+                        self.profiles.push((distance, r));
+                        self.profiles.len() - 1
+                    }
+                };
+                let shape = &self.profiles[k].1;
+                let reference = Reference {
+                    position: shape.position.iter().map(|&x| from + x).collect(),
+                    velocity: shape.velocity.clone(),
+                    acceleration: shape.acceleration.clone(),
+                    move_end: shape.move_end,
+                    injection: Vec::new(),
+                };
+                (reference, distance.signum())
+            }
             None => (hold(from, n), 0.0),
         };
         if let Some(servo) = self.servo.as_mut() {
