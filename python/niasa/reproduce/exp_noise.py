@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from niasa.profiles import point_to_point
 from niasa.reproduce.context import Context
-from niasa.reproduce.exp_settling import RECORD, Setup, example_traces
+from niasa.reproduce.exp_settling import (
+    RECORD,
+    example_traces,
+    run_campaign,
+    setup_exp1,
+    setup_exp2,
+)
 from niasa.reproduce.report import Comparison, Section, Table
 
 _CONFIGS = (
@@ -18,8 +23,11 @@ _CONFIGS = (
 
 
 def run(ctx: Context) -> Section:
-    """Needs the campaigns of experiments 1 and 2 (in ``ctx.cache``)."""
+    """Reads the campaigns of experiments 1 and 2 (run here if they have not run yet)."""
     s = Section(7, "In-position noise (Table 3)")
+    setups = {"exp1": setup_exp1(ctx), "exp2": setup_exp2(ctx)}
+    for key, setup in setups.items():
+        run_campaign(ctx, setup, key)
     rows = []
     values = {}
     for key, name, label, paper_key in _CONFIGS:
@@ -47,10 +55,6 @@ def run(ctx: Context) -> Section:
             )
         )
     # The noise floor: RMS over the last 0.5 s of a full record, re-simulated steps.
-    setups = {
-        "exp1": Setup("exp1", "PID", ctx.factory, point_to_point(5e-3, 1.0), 1),
-        "exp2": Setup("exp2", "HP PID+AFF", ctx.high_performance, point_to_point(5e-3, 10.0), 1),
-    }
     floor = {}
     for key, name, label, _ in _CONFIGS:
         setup = setups[key]

@@ -221,9 +221,25 @@ def _step_section(
     return s
 
 
+def setup_exp1(ctx: Context) -> Setup:
+    """The first experiment: factory PID, 5 mm at 1 m/s², 25 passes (250 steps)."""
+    return Setup("exp1", "PID", ctx.factory, point_to_point(5e-3, 1.0), ctx.counts.exp1_passes)
+
+
+def setup_exp2(ctx: Context) -> Setup:
+    """The second experiment: high-performance PID + AFF, 5 mm at 10 m/s², 50 passes."""
+    return Setup(
+        "exp2",
+        "HP PID+AFF",
+        ctx.high_performance,
+        point_to_point(5e-3, 10.0),
+        ctx.counts.exp2_passes,
+    )
+
+
 def experiment_1(ctx: Context) -> Section:
     """Factory PID vs PID+NIASA, 5 mm at 1 m/s² (Figs. 10-13)."""
-    setup = Setup("exp1", "PID", ctx.factory, point_to_point(5e-3, 1.0), ctx.counts.exp1_passes)
+    setup = setup_exp1(ctx)
     s = _step_section(
         ctx,
         5,
@@ -275,13 +291,7 @@ def experiment_1(ctx: Context) -> Section:
 
 def experiment_2(ctx: Context) -> Section:
     """High-performance PID + acceleration feedforward vs + NIASA, 5 mm at 10 m/s² (Fig. 15)."""
-    setup = Setup(
-        "exp2",
-        "HP PID+AFF",
-        ctx.high_performance,
-        point_to_point(5e-3, 10.0),
-        ctx.counts.exp2_passes,
-    )
+    setup = setup_exp2(ctx)
     s = _step_section(
         ctx,
         6,
