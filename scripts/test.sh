@@ -8,5 +8,7 @@ cargo clippy --workspace --all-targets -- -D warnings
 cargo test
 .venv/bin/ruff check python tests benches
 .venv/bin/ruff format --check python tests benches
+# The hand-written stub of the extension matches the compiled module (names and signatures).
+.venv/bin/python -m mypy.stubtest niasa._core
 # pytest exits 5 when it collects nothing: set -e turns that into a failure too.
 .venv/bin/python -m pytest

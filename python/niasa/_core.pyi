@@ -5,6 +5,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+__all__ = [
+    "__version__",
+    "als130h",
+    "dahl_fit_costs",
+    "dahl_force",
+    "decaying_sine_sample",
+    "point_to_point_plan",
+    "point_to_point_sample",
+    "reference_from_positions",
+    "run_chains",
+    "simulate",
+    "trace_metrics",
+    "validate_controller",
+    "validate_dahl",
+    "validate_stage",
+]
+
 __version__: str
 
 _F = NDArray[np.float64]
