@@ -14,7 +14,7 @@ Cole and Ludwick. SI units everywhere; see :mod:`niasa.units` for nm, µm, N/µm
 
 from __future__ import annotations
 
-from niasa import identify, io, metrics, profiles, tunings, units, variation
+from niasa import metrics, profiles, tunings, units, variation
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
 from niasa.errors import (
@@ -60,3 +60,13 @@ __all__ = [
     "units",
     "variation",
 ]
+
+
+def __getattr__(name: str) -> object:
+    # The identification, log and reproduction subpackages pull in scipy.optimize and friends;
+    # they load on first use so that `import niasa` stays light.
+    if name in ("identify", "io", "reproduce"):
+        import importlib
+
+        return importlib.import_module(f"niasa.{name}")
+    raise AttributeError(f"module 'niasa' has no attribute {name!r}")

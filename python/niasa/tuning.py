@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.signal import cont2discrete, ss2tf
 
 from niasa.controllers import Niasa, Pid
 from niasa.errors import ParameterError
@@ -52,6 +51,8 @@ def _plant_ss(stage: Stage) -> tuple:
         b = np.array([[0.0], [0.0], [wc / kf]])
     cm = np.zeros((1, a.shape[0]))
     cm[0, 0] = 1.0
+    from scipy.signal import cont2discrete  # scipy.signal is slow to import: load on use
+
     ad, bd, cd, _, _ = cont2discrete((a, b, cm, np.zeros((1, 1))), stage.period, method="zoh")
     return ad, bd, cd
 
@@ -273,6 +274,8 @@ def closed_loop_poles(stage: Stage, controller: Pid | Niasa) -> NDArray[np.compl
     pid = controller.pid if isinstance(controller, Niasa) else controller
     period = stage.period
     ad, bd, cd = _plant_ss(stage)
+    from scipy.signal import ss2tf
+
     num_p, den_p = ss2tf(ad, bd, cd, np.zeros((1, 1)))
     num_p = np.trim_zeros(np.real(num_p[0]), "f")
     alpha = (

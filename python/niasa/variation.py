@@ -21,7 +21,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import optimize, stats
 
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
@@ -38,6 +37,7 @@ __all__ = [
 @lru_cache(maxsize=64)
 def _normal_for_moments(mean: float, std: float, low: float, high: float) -> tuple[float, float]:
     """``(loc, scale)`` of the normal whose truncation to ``[low, high]`` has ``mean``, ``std``."""
+    from scipy import optimize, stats
 
     def dist(p: NDArray[np.float64]) -> Any:
         loc, scale = p[0] * std + mean, np.exp(p[1]) * std
@@ -100,6 +100,8 @@ class TruncatedNormal:
 
     def sample(self, rng: np.random.Generator, n: int) -> NDArray[np.float64]:
         """``n`` draws."""
+        from scipy import stats
+
         if self.std == 0:
             return np.full(n, self.mean)
         a = (self.low - self.loc) / self.scale
