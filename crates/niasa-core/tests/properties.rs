@@ -1,8 +1,10 @@
 //! Property tests: random valid stages, controllers and references never panic, never produce a
 //! non-finite state over 1 s, and the true friction never exceeds its Coulomb level.
 
+use niasa_core::metrics::MetricSettings;
 use niasa_core::{
-    simulate, Controller, Dahl, NiasaError, Pid, PointToPoint, Reference, Stage, Start,
+    run_chain, run_chains, simulate, Chain, ChainStep, Controller, Dahl, NiasaError, Pid,
+    PointToPoint, Reference, Stage, Start, StepMove,
 };
 use proptest::prelude::*;
 
@@ -97,6 +99,44 @@ proptest! {
         let path: Vec<f64> = steps.iter().scan(0.0, |x, s| { *x += s; Some(*x) }).collect();
         for f in d.force_along_path(&path, frac * 0.64).unwrap() {
             prop_assert!(f.is_finite() && f.abs() <= 0.64 * (1.0 + 1e-12));
+        }
+    }
+
+    #[test]
+    fn chains_never_panic_and_lanes_match(
+        stage in stage_strategy(),
+        controller in controller_strategy(),
+        steps in prop::collection::vec((-2e-3f64..2e-3, 1e5f64..3e7, 0.05f64..3.0), 1..5),
+        accel in 0.5f64..20.0,
+        seed in any::<u64>(),
+    ) {
+        let chain = Chain {
+            start: 0.0,
+            steps: steps
+                .iter()
+                .map(|&(target, sigma, fc)| ChainStep { target, sigma, fc, recorded: true })
+                .collect(),
+            step_move: StepMove { accel, vmax: None, jerk: None, record: 0.05 },
+            tolerances: vec![3e-9, 1e-7],
+            metrics: MetricSettings { in_position_tol: 3e-9, in_position_window: 0.01 },
+        };
+        let alone = run_chain(&stage, &controller, &chain, seed);
+        let lanes = run_chains(&stage, &[(controller, &chain, seed); 5]);
+        match (alone, lanes) {
+            (Ok(a), Ok(l)) => {
+                prop_assert_eq!(a.len(), steps.len());
+                for m in &a {
+                    prop_assert!(m.overshoot >= 0.0 && m.overshoot.is_finite());
+                    prop_assert!(m.peak_error >= 0.0 && m.peak_error.is_finite());
+                    prop_assert!(m.settling.iter().all(|t| t.is_nan() || *t >= 0.0));
+                    prop_assert!(m.in_position_noise.is_nan() || m.in_position_noise >= 0.0);
+                }
+                for lane in &l {
+                    prop_assert_eq!(format!("{a:?}"), format!("{lane:?}"));
+                }
+            }
+            (Err(NiasaError::Diverged { .. }), Err(NiasaError::Diverged { .. })) => {}
+            (a, l) => prop_assert!(false, "alone {a:?} but in lanes {l:?}"),
         }
     }
 }
