@@ -25,6 +25,7 @@ STAGE = niasa.Stage.als130h()
 FACTORY = niasa.tunings.factory(STAGE)
 HIGH = niasa.tunings.high_performance(STAGE)
 HIGH_NO_FF = HIGH.replace(kaff=0.0, kvff=0.0)
+SAMPLED = HIGH.replace(feedforward_timing="sampled")
 SLOW = niasa.profiles.point_to_point(5e-3, 1.0)
 FAST = niasa.profiles.point_to_point(5e-3, 10.0)
 
@@ -79,11 +80,22 @@ CASES: dict[str, Callable[[], str]] = {
     "simulate high-performance PID+NIASA with feedforward": lambda: _trace_digest(
         niasa.simulate(STAGE, niasa.tunings.niasa_for(HIGH), FAST, 0.2, seed=4)
     ),
+    # The sampled form is niasa 0.1's feedforward, bit for bit: these digests are those that the
+    # two cases above had before the interval rule became the default.
+    "simulate high-performance PID with sampled feedforward": lambda: _trace_digest(
+        niasa.simulate(STAGE, SAMPLED, FAST, 0.2, seed=4)
+    ),
+    "simulate high-performance PID+NIASA with sampled feedforward": lambda: _trace_digest(
+        niasa.simulate(STAGE, niasa.tunings.niasa_for(SAMPLED), FAST, 0.2, seed=4)
+    ),
     "campaign factory PID and PID+NIASA": lambda: _campaign(
         {"PID": FACTORY, "PID+NIASA": niasa.tunings.niasa_for(FACTORY)}, SLOW
     ),
     "campaign high-performance PID and PID+NIASA with feedforward": lambda: _campaign(
         {"PID": HIGH, "PID+NIASA": niasa.tunings.niasa_for(HIGH)}, FAST
+    ),
+    "campaign high-performance PID and PID+NIASA with sampled feedforward": lambda: _campaign(
+        {"PID": SAMPLED, "PID+NIASA": niasa.tunings.niasa_for(SAMPLED)}, FAST
     ),
 }
 

@@ -54,6 +54,7 @@ def simulate(
     seed: int,
     start: Any,
     injection: _F | None = None,
+    lookahead: _F | None = None,
 ) -> dict[str, Any]: ...
 def trace_metrics(
     t: _F,

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from niasa import _core
 
@@ -47,6 +47,15 @@ class Pid:
         Velocity feedforward [N·s/m].
     kaff : float, default 0.0
         Acceleration feedforward [N·s²/m]; the moving mass when tuned.
+    feedforward_timing : {"interval", "sampled"}, default "interval"
+        Which reference samples the feedforward uses. With ``d = stage.delay_samples`` and
+        period ``T``, the command computed at sample ``k`` acts over the hold interval
+        ``[(k+d)T, (k+d+1)T)``. ``"interval"``: the feedforward of that interval,
+        ``kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`` (the mean reference
+        velocity and acceleration over it; a trajectory generator knows the reference ahead,
+        and a simulation at rest starts with its delay line holding the first ``d`` intervals'
+        feedforward). ``"sampled"``: ``kvff v_ref[k] + kaff a_ref[k]``, delayed with the
+        feedback (niasa 0.1's form: it acts ``d`` samples plus half an interval late).
     """
 
     kp: float
@@ -55,6 +64,7 @@ class Pid:
     derivative_cutoff: float | None = None
     kvff: float = 0.0
     kaff: float = 0.0
+    feedforward_timing: Literal["interval", "sampled"] = "interval"
 
     def __post_init__(self) -> None:
         _floats(self, ("kp", "ki", "kd", "derivative_cutoff", "kvff", "kaff"))

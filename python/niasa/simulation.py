@@ -47,14 +47,19 @@ class Start:
 
 
 def _sampled_reference(
-    reference: Any, n: int, sample_rate: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    reference: Any, n: int, sample_rate: float, lookahead: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
+    """Position, velocity, acceleration and move end of ``n`` samples, and the ``lookahead``
+    samples ``[position, velocity]`` that follow them (read by the interval feedforward)."""
     if isinstance(reference, PointToPoint | DecayingSine):
-        t = np.arange(n, dtype=np.float64) * (1.0 / sample_rate)  # as niasa-core: k * T
+        t = np.arange(n + lookahead, dtype=np.float64) * (1.0 / sample_rate)  # as the core: k*T
         p, v, a = reference.sample(t)
-        return p, v, a, float(reference.duration)
+        ahead = np.column_stack((p[n:], v[n:]))
+        return p[:n], v[:n], a[:n], float(reference.duration), ahead
     arr = np.ascontiguousarray(reference, dtype=np.float64).reshape(-1)
-    return _core.reference_from_positions(arr, n, float(sample_rate))
+    p, v, a, move_end = _core.reference_from_positions(arr, n, float(sample_rate))
+    longer = _core.reference_from_positions(arr, n + lookahead, float(sample_rate))
+    return p, v, a, move_end, np.column_stack((longer[0][n:], longer[1][n:]))
 
 
 def simulate(
@@ -126,7 +131,9 @@ def simulate(
         )
     if not noise:
         stage = stage.without_noise()
-    p, v, a, move_end = _sampled_reference(reference, n, stage.sample_rate)
+    pid = controller.pid if isinstance(controller, Niasa) else controller
+    lookahead = stage.delay_samples + 1 if pid.feedforward_timing == "interval" else 0
+    p, v, a, move_end, ahead = _sampled_reference(reference, n, stage.sample_rate, lookahead)
     inj = None
     if injection is not None:
         inj = np.ascontiguousarray(injection, dtype=np.float64).reshape(-1)
@@ -134,5 +141,5 @@ def simulate(
             raise ParameterError(
                 f"invalid injection: {inj.size} samples for a record of {n} samples", "injection"
             )
-    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start(), inj)
+    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start(), inj, ahead)
     return Trace._from_core(d)

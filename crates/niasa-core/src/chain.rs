@@ -153,6 +153,9 @@ struct Lane<'a> {
     /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
     /// back): each step only offsets one, the same `from + p` that sampling it would compute.
     profiles: Vec<(f64, Reference)>,
+    /// Samples of the next step that the interval feedforward reads (`delay_samples + 1`, or 0
+    /// without interval feedforward).
+    lookahead: usize,
 }
 
 impl<'a> Lane<'a> {
@@ -208,6 +211,11 @@ impl<'a> Lane<'a> {
             params,
             out: Vec::with_capacity(steps.len()),
             profiles: Vec::new(),
+            lookahead: if controller.pid.interval_feedforward() {
+                stage.delay_samples + 1
+            } else {
+                0
+            },
         })
     }
 
@@ -255,15 +263,37 @@ impl<'a> Lane<'a> {
                     acceleration: shape.acceleration.clone(),
                     move_end: shape.move_end,
                     injection: Vec::new(),
+                    lookahead: Vec::new(),
                 };
                 (reference, distance.signum())
             }
             None => (hold(from, n), 0.0),
         };
+        let mut out = out;
+        out.0.lookahead = self.lookahead(j + 1, fs);
         if let Some(servo) = self.servo.as_mut() {
             servo.set_friction(self.params[j]);
         }
         Ok(out)
+    }
+
+    /// The first `lookahead` samples `[position, velocity]` of step `j` (none after the last
+    /// step: the chain ends in a hold), which the interval feedforward of the step before reads.
+    fn lookahead(&self, j: usize, fs: f64) -> Vec<[f64; 2]> {
+        let Some(step) = self.chain.steps.get(j) else {
+            return Vec::new();
+        };
+        let from = self.from(j);
+        let n = self.lookahead.min(self.step_samples(from, step.target, fs));
+        match self.profile(from, step.target) {
+            Some(p) => (0..n)
+                .map(|k| {
+                    let (x, v, _) = p.sample(k as f64 / fs);
+                    [from + x, v]
+                })
+                .collect(),
+            None => vec![[from, 0.0]; n],
+        }
     }
 
     /// Reduces step `j`'s record to its metrics (if the step is recorded).
@@ -311,5 +341,6 @@ fn hold(position: f64, n: usize) -> Reference {
         acceleration: vec![0.0; n],
         move_end: 0.0,
         injection: Vec::new(),
+        lookahead: Vec::new(),
     }
 }

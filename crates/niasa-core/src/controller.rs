@@ -9,7 +9,10 @@
 //! * derivative of the *error* (eq. 2 differentiates e), backward difference through a
 //!   first-order low-pass of corner `derivative_cutoff`:
 //!   `D[k] = a*D[k-1] + kD*(1-a)/T * (e[k] - e[k-1])`, `a = exp(-2π f_d T)` (`a = 0`: unfiltered);
-//! * output `u[k] = kP e[k] + I[k] + D[k] + kvff v_ref[k] + kaff a_ref[k]`.
+//! * output `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k]`, where the
+//!   feedforward's velocity and acceleration follow the [`FeedforwardTiming`] rule: by default
+//!   the mean reference velocity and acceleration over the hold interval in which the command
+//!   will act (see [`crate::sim`] for the rule and its delay).
 //!
 //! NIASA's model is a Dahl state driven by the measured position increments
 //! `x_m[k] - x_m[k-1]`, updated exactly (see [`crate::friction`]). When the measured position
@@ -22,6 +25,38 @@
 
 use crate::error::{non_negative, positive, NiasaError, Result};
 use crate::friction::{Dahl, DahlState};
+
+/// Which reference samples the velocity and acceleration feedforward use.
+///
+/// With `d` samples of computational delay and period `T`, the command computed at sample `k`
+/// acts over the hold interval `[(k+d)T, (k+d+1)T)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FeedforwardTiming {
+    /// The mean reference velocity and acceleration over the interval in which the command
+    /// acts: `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`. A zero-order
+    /// hold of this force moves a mass `kaff` along the reference's velocity samples exactly.
+    /// The default: a trajectory generator knows the reference ahead and a drive with a known
+    /// delay applies its feedforward for the interval it acts in.
+    #[default]
+    Interval,
+    /// The reference's own samples at `k`: `kvff v_ref[k] + kaff a_ref[k]`, delayed like the
+    /// feedback (the form before niasa 0.2; it acts `d` samples late plus half an interval).
+    Sampled,
+}
+
+impl FeedforwardTiming {
+    /// The rule named `name`: `"interval"` or `"sampled"`.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "interval" => Ok(Self::Interval),
+            "sampled" => Ok(Self::Sampled),
+            other => Err(NiasaError::Inconsistent {
+                name: "feedforward_timing",
+                reason: format!("{other:?} is not one of \"interval\", \"sampled\""),
+            }),
+        }
+    }
+}
 
 /// PID gains and feedforward (force units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,9 +73,18 @@ pub struct Pid {
     pub kvff: f64,
     /// Acceleration feedforward [N·s²/m] (the moving mass, when tuned).
     pub kaff: f64,
+    /// Which reference samples the feedforward uses.
+    pub feedforward_timing: FeedforwardTiming,
 }
 
 impl Pid {
+    /// Whether the feedforward is on (a non-zero `kvff` or `kaff`) with interval timing: the
+    /// loop then reads the reference `delay_samples + 1` samples ahead.
+    pub fn interval_feedforward(&self) -> bool {
+        self.feedforward_timing == FeedforwardTiming::Interval
+            && (self.kvff != 0.0 || self.kaff != 0.0)
+    }
+
     /// Validates the gains.
     pub fn validate(&self) -> Result<()> {
         non_negative("kp", self.kp, "N/m")?;
@@ -191,9 +235,11 @@ impl ControllerState {
         })
     }
 
-    /// One control sample: returns the force command [N].
+    /// One control sample: returns the force command [N]. `vff` [m/s] and `aff` [m/s²] are the
+    /// velocity and acceleration the feedforward multiplies (chosen by the loop's
+    /// [`FeedforwardTiming`] rule).
     #[inline(always)]
-    pub fn step(&mut self, reference: f64, vref: f64, aref: f64, measured: f64) -> f64 {
+    pub fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         self.model.advance(measured - self.prev_measured);
         self.prev_measured = measured;
@@ -201,7 +247,13 @@ impl ControllerState {
         self.integral = (self.integral + gain_t * e).clamp(-self.limit, self.limit);
         self.derivative = self.alpha * self.derivative + self.kd_gain * (e - self.prev_error);
         self.prev_error = e;
-        self.kp * e + self.integral + self.derivative + self.kvff * vref + self.kaff * aref
+        self.kp * e + self.integral + self.derivative + self.kvff * vff + self.kaff * aff
+    }
+
+    /// The feedforward force [N] for velocity `vff` [m/s] and acceleration `aff` [m/s²].
+    #[inline(always)]
+    pub fn feedforward(&self, vff: f64, aff: f64) -> f64 {
+        self.kvff * vff + self.kaff * aff
     }
 
     /// Model friction force F̂ [N].

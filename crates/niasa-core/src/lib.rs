@@ -27,7 +27,7 @@ pub mod stage;
 pub mod trace;
 
 pub use chain::{run_chain, run_chains, Chain, ChainStep, StepMove};
-pub use controller::{Controller, NiasaModel, Pid};
+pub use controller::{Controller, FeedforwardTiming, NiasaModel, Pid};
 pub use error::{NiasaError, Result};
 pub use friction::Dahl;
 pub use metrics::{MetricSettings, StepMetrics};

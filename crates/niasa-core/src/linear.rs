@@ -5,7 +5,9 @@
 //! `z[k+1] = A z[k] + B w[k]`, `x[k] = C z[k]`, with state
 //! `z = [x, v, I[k-1], D[k-1], e[k-1], q_1 … q_d]` (position, velocity, integral, derivative,
 //! previous error and the `d` delayed outputs, oldest first) and input
-//! `w = [r, v_ref, a_ref, F_bias]`. The plant part is the exact zero-order-hold discretisation
+//! `w = [r, v_ff, a_ff, F_bias]`, where `v_ff` and `a_ff` are the velocity and acceleration the
+//! feedforward multiplies at that sample (by the loop's [`crate::FeedforwardTiming`] rule). The
+//! plant part is the exact zero-order-hold discretisation
 //! of the double integrator. This is the independent computation the simulation is checked
 //! against in the linear limit.
 
@@ -95,12 +97,16 @@ impl ClosedLoop {
         Self { a, b }
     }
 
-    /// Positions [m] at each sample for inputs `w[k] = [r, v_ref, a_ref, F_bias]`, starting at rest
-    /// at position `x0` with the previous error equal to the first one (as the simulation does).
-    pub fn response(&self, x0: f64, inputs: &[[f64; 4]]) -> Vec<f64> {
+    /// Positions [m] at each sample for inputs `w[k] = [r, v_ff, a_ff, F_bias]`, starting at rest
+    /// at position `x0` with the previous error equal to the first one (as the simulation does)
+    /// and the delay line holding `held` [N] (oldest first; missing entries are 0).
+    pub fn response(&self, x0: f64, held: &[f64], inputs: &[[f64; 4]]) -> Vec<f64> {
         let n = self.a.nrows();
         let mut z = DVector::zeros(n);
         z[0] = x0;
+        for (j, &q) in held.iter().enumerate().take(n - 5) {
+            z[5 + j] = q;
+        }
         if let Some(w) = inputs.first() {
             z[4] = w[0] - x0;
         }

@@ -193,6 +193,12 @@ pub struct Reference {
     /// delay and the amplifier), e.g. the sinusoid of a loop-transmission measurement; empty for
     /// none. The trace's `control` channel records the controller's own output, without it.
     pub injection: Vec<f64>,
+    /// `[position [m], velocity [m/s]]` of the samples that follow the last one on the reference
+    /// timeline (e.g. the first samples of the next step of a chain, or of a profile beyond the
+    /// record), read by the interval feedforward ([`crate::FeedforwardTiming::Interval`]), which
+    /// looks `delay_samples + 1` samples ahead. Beyond them the reference repeats its last
+    /// sample (a hold). Empty: a hold right after the last sample.
+    pub lookahead: Vec<[f64; 2]>,
 }
 
 impl Reference {
@@ -210,6 +216,7 @@ impl Reference {
             acceleration: Vec::with_capacity(n),
             move_end,
             injection: Vec::new(),
+            lookahead: Vec::new(),
         };
         for k in 0..n {
             let (p, v, a) = f(k as f64 / sample_rate);
@@ -251,6 +258,7 @@ impl Reference {
             acceleration: Vec::with_capacity(n),
             move_end: 0.0,
             injection: Vec::new(),
+            lookahead: Vec::new(),
         };
         let mut last_change = 0usize;
         for k in 0..n as isize {
@@ -264,6 +272,34 @@ impl Reference {
         }
         r.move_end = last_change as f64 * h;
         Ok(r)
+    }
+
+    /// Position [m] and velocity [m/s] at sample `i` of the reference timeline: the reference's
+    /// own samples, then its [`Reference::lookahead`], then a hold of the last sample.
+    #[inline]
+    pub fn at(&self, i: usize) -> (f64, f64) {
+        let n = self.position.len();
+        if i < n {
+            return (self.position[i], self.velocity[i]);
+        }
+        let held = self
+            .lookahead
+            .get(i - n)
+            .or(self.lookahead.last())
+            .map(|s| (s[0], s[1]));
+        held.unwrap_or_else(|| match (self.position.last(), self.velocity.last()) {
+            (Some(&p), Some(&v)) => (p, v),
+            _ => (0.0, 0.0),
+        })
+    }
+
+    /// The mean velocity [m/s] and mean acceleration [m/s²] of the reference over the hold
+    /// interval `[iT, (i+1)T)` of period `period` [s]: `(r[i+1] - r[i])/T` and
+    /// `(v[i+1] - v[i])/T`.
+    #[inline]
+    pub fn interval_mean(&self, i: usize, period: f64) -> (f64, f64) {
+        let ((r0, v0), (r1, v1)) = (self.at(i), self.at(i + 1));
+        ((r1 - r0) / period, (v1 - v0) / period)
     }
 }
 

@@ -4,7 +4,18 @@
 //! quantises it; the controller computes its force command from the reference and the
 //! measurement; the command computed `delay_samples` samples earlier is converted to a saturated
 //! current by the amplifier; the mechanics advance over `[kT, (k+1)T)` under that current and a
-//! force disturbance that is constant over the period. Noise comes from one seeded
+//! force disturbance that is constant over the period.
+//!
+//! Feedforward timing ([`FeedforwardTiming`]): with `d = delay_samples`, the command computed at
+//! sample k acts over `[(k+d)T, (k+d+1)T)`. By default (`Interval`) its feedforward is that of
+//! this interval, `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`: the mass
+//! times the mean reference acceleration over the interval (exact for a zero-order hold on a
+//! rigid mass) plus the viscous gain times the mean reference velocity. The rule runs over the
+//! whole reference timeline: the last samples of a reference read its
+//! [`Reference::lookahead`] (in a chain, the next step's first samples), and a loop that starts
+//! at rest starts with its delay line holding the feedforward of the first d intervals (added to
+//! the held integral), as a trajectory generator issues it ahead of the move. `Sampled` uses
+//! `kvff v_ref[k] + kaff a_ref[k]` and delays it with the feedback. Noise comes from one seeded
 //! `Xoshiro256PlusPlus` stream, drawn in a fixed order (sensor, then force, each when its level is
 //! non-zero), so the same seed gives the same noise whatever the controller: comparisons are
 //! paired.
@@ -90,6 +101,8 @@ pub(crate) struct ServoLoop {
     limit: f64,
     period: f64,
     has_friction: bool,
+    /// Feedforward of the interval in which each command acts (and the gains are not zero).
+    interval_ff: bool,
     ps: PlantState,
     cs: ControllerState,
     pending: Vec<f64>,
@@ -172,6 +185,7 @@ impl ServoLoop {
             limit: 10.0 * stage.travel,
             period,
             has_friction: stage.friction.is_some(),
+            interval_ff: controller.pid.interval_feedforward(),
             pending: vec![cs.integral; stage.delay_samples],
             slot: 0,
             ps,
@@ -189,8 +203,22 @@ impl ServoLoop {
         }
     }
 
+    /// Before the first sample of a loop that starts at rest: with interval feedforward, the
+    /// delay line's held outputs gain the feedforward of the first `delay_samples` intervals of
+    /// `reference` (slot i is applied over interval i).
+    fn prime(&mut self, reference: &Reference) {
+        if self.k != 0 || !self.interval_ff {
+            return;
+        }
+        for (i, held) in self.pending.iter_mut().enumerate() {
+            let (vff, aff) = reference.interval_mean(i, self.period);
+            *held += self.cs.feedforward(vff, aff);
+        }
+    }
+
     /// Runs every sample of `reference` (already checked), recording into `rec`.
     pub(crate) fn run<R: Recorder>(&mut self, reference: &Reference, rec: &mut R) -> Result<()> {
+        self.prime(reference);
         for j in 0..reference.position.len() {
             self.sample(reference, j, rec)?;
         }
@@ -210,6 +238,9 @@ impl ServoLoop {
         let n = references.first().map_or(0, |r| r.position.len());
         debug_assert!(references.iter().all(|r| r.position.len() == n));
         let m = loops.len();
+        for (servo, reference) in loops.iter_mut().zip(references) {
+            servo.prime(reference);
+        }
         let mut drive = vec![(0.0, 0.0, 0.0); m];
         for j in 0..n {
             for l in 0..m {
@@ -272,12 +303,13 @@ impl ServoLoop {
             0.0
         };
         let measured = self.quantiser.measure(self.ps.x + noise_x);
-        let (r, vr, ar) = (
-            reference.position[j],
-            reference.velocity[j],
-            reference.acceleration[j],
-        );
-        let u = self.cs.step(r, vr, ar, measured);
+        let r = reference.position[j];
+        let (vff, aff) = if self.interval_ff {
+            reference.interval_mean(j + delay, self.period)
+        } else {
+            (reference.velocity[j], reference.acceleration[j])
+        };
+        let u = self.cs.step(r, vff, aff, measured);
         let out = match reference.injection.get(j) {
             Some(d) => u + d,
             None => u,

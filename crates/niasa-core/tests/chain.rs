@@ -15,6 +15,7 @@ fn pid() -> Controller {
             derivative_cutoff: Some(500.0),
             kvff: 0.0,
             kaff: 0.0,
+            feedforward_timing: Default::default(),
         },
         0.01,
         4e6,
@@ -53,8 +54,29 @@ fn chain(targets: &[f64], stage: &Stage) -> Chain {
 
 #[test]
 fn chain_equals_one_long_simulation() {
-    let stage = Stage::als130h();
-    let ctrl = pid();
+    chain_equals_simulation(pid());
+}
+
+#[test]
+fn chain_with_interval_feedforward_equals_one_long_simulation() {
+    // The commands issued in the last samples of a step carry the next step's first intervals'
+    // feedforward, as they do in one simulation over the concatenated reference.
+    let mut ctrl = pid();
+    ctrl.pid.kaff = 1.8;
+    ctrl.pid.kvff = 3.0;
+    let stage = Stage {
+        delay_samples: 2,
+        ..Stage::als130h()
+    };
+    chain_equals_simulation_on(&stage, ctrl);
+}
+
+fn chain_equals_simulation(ctrl: Controller) {
+    chain_equals_simulation_on(&Stage::als130h(), ctrl);
+}
+
+fn chain_equals_simulation_on(stage: &Stage, ctrl: Controller) {
+    let stage = *stage;
     let targets = [1e-3, 2e-3, 1e-3];
     let c = chain(&targets, &stage);
     let got = run_chain(&stage, &ctrl, &c, 7).unwrap();
@@ -81,6 +103,7 @@ fn chain_equals_one_long_simulation() {
         acceleration: acc,
         move_end: 0.0,
         injection: vec![],
+        lookahead: vec![],
     };
     let trace = simulate(&stage, &ctrl, &whole, 7, &Start::default()).unwrap();
     for (j, &(k0, n, move_end, dir)) in bounds.iter().enumerate() {

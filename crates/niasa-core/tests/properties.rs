@@ -52,6 +52,7 @@ fn controller_strategy() -> impl Strategy<Value = Controller> {
                 derivative_cutoff: cutoff,
                 kvff: 0.0,
                 kaff: 0.0,
+                feedforward_timing: Default::default(),
             };
             match niasa {
                 None => Controller::pid(pid),

@@ -10,8 +10,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use niasa_core::amplifier::Amplifier;
 use niasa_core::encoder::Encoder;
 use niasa_core::{
-    friction, Chain, ChainStep, Controller, Dahl, DecayingSine, MetricSettings, NiasaError,
-    PointToPoint, Reference, StepMetrics, StepMove,
+    friction, Chain, ChainStep, Controller, Dahl, DecayingSine, FeedforwardTiming, MetricSettings,
+    NiasaError, PointToPoint, Reference, StepMetrics, StepMove,
 };
 use numpy::PyArrayMethods;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
@@ -141,18 +141,22 @@ struct PyPid {
     derivative_cutoff: Option<f64>,
     kvff: f64,
     kaff: f64,
+    feedforward_timing: String,
 }
 
-impl From<&PyPid> for niasa_core::Pid {
-    fn from(p: &PyPid) -> Self {
-        niasa_core::Pid {
+impl TryFrom<&PyPid> for niasa_core::Pid {
+    type Error = NiasaError;
+
+    fn try_from(p: &PyPid) -> Result<Self, NiasaError> {
+        Ok(niasa_core::Pid {
             kp: p.kp,
             ki: p.ki,
             kd: p.kd,
             derivative_cutoff: p.derivative_cutoff,
             kvff: p.kvff,
             kaff: p.kaff,
-        }
+            feedforward_timing: FeedforwardTiming::parse(&p.feedforward_timing)?,
+        })
     }
 }
 
@@ -172,12 +176,14 @@ enum PyController {
     Pid(PyPid),
 }
 
-impl From<&PyController> for Controller {
-    fn from(c: &PyController) -> Self {
-        match c {
-            PyController::Pid(p) => Controller::pid(p.into()),
+impl TryFrom<&PyController> for Controller {
+    type Error = NiasaError;
+
+    fn try_from(c: &PyController) -> Result<Self, NiasaError> {
+        Ok(match c {
+            PyController::Pid(p) => Controller::pid(p.try_into()?),
             PyController::Niasa(n) => Controller {
-                pid: (&n.pid).into(),
+                pid: (&n.pid).try_into()?,
                 niasa: Some(niasa_core::NiasaModel {
                     tau_d: n.tau_d,
                     model: Dahl {
@@ -187,7 +193,7 @@ impl From<&PyController> for Controller {
                     },
                 }),
             },
-        }
+        })
     }
 }
 
@@ -238,7 +244,7 @@ fn validate_stage(stage: PyStage) -> PyResult<()> {
 /// Validates a controller; raises ParameterError.
 #[pyfunction]
 fn validate_controller(controller: PyController) -> PyResult<()> {
-    guarded(|| Controller::from(&controller).validate())
+    guarded(|| Controller::try_from(&controller)?.validate())
 }
 
 /// Dahl friction force [N] along a position path [m], from force f0 [N] at path[0].
@@ -269,23 +275,33 @@ fn dahl_fit_costs<'py>(
     params: PyReadonlyArray2<'py, f64>,
 ) -> CostsOut<'py> {
     let (path, target) = (path.as_slice()?, target.as_slice()?);
-    let cols = params.as_array().ncols();
-    if cols != 4 {
-        return guarded(|| {
-            Err(NiasaError::Inconsistent {
-                name: "params",
-                reason: format!("{} columns, need 4 (sigma, fc, shape, r0)", cols),
-            })
-        });
-    }
-    let rows: Vec<[f64; 4]> = params
-        .as_slice()?
-        .chunks_exact(4)
-        .map(|c| [c[0], c[1], c[2], c[3]])
-        .collect();
+    let rows = rows::<4>(&params, "params", "sigma, fc, shape, r0")?;
     let costs = py.detach(|| guarded(|| friction::fit_costs(path, target, &rows)))?;
     let (sse, bias): (Vec<f64>, Vec<f64>) = costs.into_iter().unzip();
     Ok((sse.into_pyarray(py), bias.into_pyarray(py)))
+}
+
+/// The rows of an `(n, N)` float array named `name` whose columns are `columns`.
+fn rows<const N: usize>(
+    a: &PyReadonlyArray2<'_, f64>,
+    name: &'static str,
+    columns: &str,
+) -> PyResult<Vec<[f64; N]>> {
+    let cols = a.as_array().ncols();
+    if cols != N {
+        return guarded(|| {
+            Err(NiasaError::Inconsistent {
+                name,
+                reason: format!("{cols} columns, need {N} ({columns})"),
+            })
+        });
+    }
+    let view = a.as_array();
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|r| std::array::from_fn(|k| r[k]))
+        .collect())
 }
 
 fn sampled<'py>(py: Python<'py>, t: &[f64], f: impl Fn(f64) -> (f64, f64, f64)) -> Sampled<'py> {
@@ -372,7 +388,7 @@ fn reference_from_positions<'py>(
 
 /// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` [s].
 #[pyfunction]
-#[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None))]
+#[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None, lookahead=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -385,9 +401,10 @@ fn simulate<'py>(
     seed: u64,
     start: PyStart,
     injection: Option<PyReadonlyArray1<'py, f64>>,
+    lookahead: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let stage = niasa_core::Stage::from(&stage);
-    let controller = Controller::from(&controller);
+    let controller = guarded(|| Controller::try_from(&controller))?;
     let reference = Reference {
         position: position.as_slice()?.to_vec(),
         velocity: velocity.as_slice()?.to_vec(),
@@ -395,6 +412,10 @@ fn simulate<'py>(
         move_end,
         injection: match &injection {
             Some(a) => a.as_slice()?.to_vec(),
+            None => Vec::new(),
+        },
+        lookahead: match &lookahead {
+            Some(a) => rows::<2>(a, "lookahead", "position [m], velocity [m/s]")?,
             None => Vec::new(),
         },
     };
@@ -563,11 +584,13 @@ fn run_chains<'py>(
             },
         });
     }
-    let batch: Vec<(Controller, &Chain, u64)> = lanes
-        .iter()
-        .zip(&chains)
-        .map(|(lane, chain)| (Controller::from(&lane.controller), chain, lane.seed))
-        .collect();
+    let batch: Vec<(Controller, &Chain, u64)> = guarded(|| {
+        lanes
+            .iter()
+            .zip(&chains)
+            .map(|(lane, chain)| Ok((Controller::try_from(&lane.controller)?, chain, lane.seed)))
+            .collect()
+    })?;
     let results = py.detach(|| guarded(|| niasa_core::run_chains(&stage, &batch)))?;
     let ntol = tolerances.len();
     results
