@@ -147,6 +147,28 @@ def test_report_renders_in_headless_chromium(report):
 def test_cli_quick(tmp_path):
     from niasa.cli import main
 
-    assert main(["reproduce", "--quick", "--out", str(tmp_path), "--only", "Dahl hysteresis"]) == 0
+    assert main(["reproduce", "--quick", "--out", str(tmp_path), "--only", "hysteresis"]) == 0
     assert (tmp_path / "report.html").exists()
     assert niasa.__version__
+
+
+def test_cli_lists_typeable_slugs_and_refuses_unknown_ones(tmp_path, capsys):
+    from niasa.cli import main
+
+    assert main(["reproduce", "--list"]) == 0
+    listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert listed == [slug for slug, _, _ in EXPERIMENTS]
+    assert all(re.fullmatch(r"[a-z0-9-]+", slug) for slug in listed)
+    assert main(["reproduce", "--out", str(tmp_path), "--only", "Dahl hysteresis"]) == 2
+    assert "hysteresis" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("fmt", ["svg", "pdf"])
+def test_figure_formats(tmp_path, fmt):
+    out = tmp_path / fmt
+    rep = reproduce(out, quick=True, only=["hysteresis"], figure_format=fmt, dpi=50)
+    figures = [f for s in rep.sections for f in s.figures]
+    assert figures and all(f.file.endswith(f".{fmt}") and (out / f.file).exists() for f in figures)
+    html = (out / "report.html").read_text()
+    mime = "image/svg+xml" if fmt == "svg" else "image/png"
+    assert html.count(f"data:{mime};base64,") == len(figures)

@@ -46,8 +46,20 @@ def _reproduce_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
     p.add_argument("--jobs", type=int, default=None, help="worker threads (default: all cores)")
     p.add_argument(
-        "--only", action="append", default=None, metavar="NAME", help="run only this experiment"
+        "--only",
+        action="append",
+        default=None,
+        metavar="SLUG",
+        help="run only this section (repeatable; `--list` prints the slugs)",
     )
+    p.add_argument("--list", action="store_true", help="print the section slugs and exit")
+    p.add_argument(
+        "--format",
+        choices=("png", "svg", "pdf"),
+        default="png",
+        help="figure file format (default png)",
+    )
+    p.add_argument("--dpi", type=int, default=100, help="raster figure resolution (default 100)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     return p
 
@@ -56,11 +68,21 @@ def _reproduce(argv: Sequence[str]) -> int:
     from niasa.reproduce import EXPERIMENTS, reproduce
 
     args = _reproduce_parser().parse_args(argv)
-    names = [n for n, _ in EXPERIMENTS]
+    names = [n for n, _, _ in EXPERIMENTS]
+    if args.list:
+        for name, title, _ in EXPERIMENTS:
+            print(f"{name:20s} {title}")
+        return 0
     for name in args.only or []:
         if name not in names:
-            print(f"niasa reproduce: unknown experiment {name!r}; one of {names}", file=sys.stderr)
+            print(
+                f"niasa reproduce: unknown section {name!r}; one of: {' '.join(names)}",
+                file=sys.stderr,
+            )
             return 2
+    if not 10 <= args.dpi <= 1200:
+        print("niasa reproduce: --dpi must be in [10, 1200]", file=sys.stderr)
+        return 2
     if args.jobs is not None and args.jobs < 1:
         print("niasa reproduce: --jobs must be >= 1", file=sys.stderr)
         return 2
@@ -71,6 +93,8 @@ def _reproduce(argv: Sequence[str]) -> int:
         jobs=args.jobs,
         progress=False if args.no_progress else None,
         only=args.only,
+        figure_format=args.format,
+        dpi=args.dpi,
     )
     print(
         f"niasa reproduce: {len(rep.sections)} sections in {rep.settings['seconds']:.0f} s; "

@@ -31,20 +31,28 @@ from niasa.reproduce.report import Report, Section
 
 __all__ = ["EXPERIMENTS", "PAPER", "Context", "Counts", "reproduce"]
 
-EXPERIMENTS: list[tuple[str, Callable[[Context], Section]]] = [
-    ("Dahl hysteresis", exp_hysteresis.run),
-    ("linear vs friction", exp_linear.run),
-    ("loop transmission family", exp_loops.run_family),
-    ("identification", exp_identify.run),
-    ("experiment 1", exp_settling.experiment_1),
-    ("experiment 2", exp_settling.experiment_2),
-    ("in-position noise", exp_noise.run),
-    ("small steps", exp_settling.experiment_small),
-    ("loop transmissions with NIASA", exp_loops.run_niasa),
-    ("time constant", exp_tau.run),
-    ("sensitivities", exp_sensitivity.run),
+EXPERIMENTS: list[tuple[str, str, Callable[[Context], Section]]] = [
+    ("hysteresis", "Dahl hysteresis (Fig. 4)", exp_hysteresis.run),
+    ("linear-vs-friction", "the linear loop against the friction stage (Fig. 3)", exp_linear.run),
+    ("loop-family", "loop transmissions over drive (Figs. 2, 5, 14)", exp_loops.run_family),
+    ("identification", "friction identification (Table 1, Figs. 6-9)", exp_identify.run),
+    ("experiment-1", "experiment 1, factory PID (Figs. 10-13)", exp_settling.experiment_1),
+    (
+        "experiment-2",
+        "experiment 2, high-performance PID + AFF (Fig. 15)",
+        exp_settling.experiment_2,
+    ),
+    ("in-position-noise", "in-position noise (Table 3)", exp_noise.run),
+    ("small-steps", "5 um and 50 nm steps (Figs. 16-20)", exp_settling.experiment_small),
+    ("loops-niasa", "loop transmissions with NIASA (Figs. 21-25)", exp_loops.run_niasa),
+    ("time-constant", "the effective time constant (section 8)", exp_tau.run),
+    ("sensitivities", "sensitivities the paper leaves open", exp_sensitivity.run),
 ]
-"""The report's experiments, in the order they run (sections are numbered as in the issue)."""
+"""The report's experiments as ``(slug, title, function)``, in the order they run; the slugs are
+what ``niasa reproduce --only`` takes (``niasa reproduce --list`` prints them with titles)."""
+
+FIGURE_FORMATS = ("png", "svg", "pdf")
+"""Figure file formats of :func:`reproduce`."""
 
 _INTRO = [
     "This report reruns the experimental evaluation of Bucci, Vipperman, Cole and Ludwick, "
@@ -67,6 +75,8 @@ def reproduce(
     jobs: int | None = None,
     progress: bool | None = None,
     only: list[str] | None = None,
+    figure_format: str = "png",
+    dpi: int = 100,
 ) -> Report:
     """Run the paper's experiments and write the report into ``out``.
 
@@ -83,7 +93,12 @@ def reproduce(
     progress : bool, optional
         Progress bars; default only on an interactive terminal.
     only : list of str, optional
-        Names (from :data:`EXPERIMENTS`) to run; default all.
+        Slugs (from :data:`EXPERIMENTS`) to run; default all.
+    figure_format : {"png", "svg", "pdf"}, default "png"
+        File format of the figures. The HTML report embeds PNG or SVG; with PDF a PNG copy of
+        each figure is written for the HTML.
+    dpi : int, default 100
+        Resolution of raster figures [dots per inch].
     """
     import importlib.util
 
@@ -91,7 +106,28 @@ def reproduce(
         raise ImportError(
             "niasa reproduce draws figures with matplotlib: pip install 'niasa[plot]'"
         )
-    ctx = Context(Path(out), seed=seed, jobs=jobs, quick=quick, progress=progress)
+    from niasa.errors import ParameterError
+
+    slugs = [n for n, _, _ in EXPERIMENTS]
+    for name in only or []:
+        if name not in slugs:
+            raise ParameterError(f"unknown section {name!r}: one of {', '.join(slugs)}", "only")
+    if figure_format not in FIGURE_FORMATS:
+        raise ParameterError(
+            f"invalid figure_format = {figure_format!r}: one of {', '.join(FIGURE_FORMATS)}",
+            "figure_format",
+        )
+    if not (isinstance(dpi, int) and 10 <= dpi <= 1200):
+        raise ParameterError(f"invalid dpi = {dpi!r}: an integer in [10, 1200]", "dpi")
+    ctx = Context(
+        Path(out),
+        seed=seed,
+        jobs=jobs,
+        quick=quick,
+        progress=progress,
+        figure_format=figure_format,
+        dpi=dpi,
+    )
     settings = {
         "niasa_version": __version__,
         "python": platform.python_version(),
@@ -105,7 +141,7 @@ def reproduce(
     }
     report = Report("niasa — reproduction of the paper's evaluation", _INTRO, settings)
     t_all = time.perf_counter()
-    for name, fn in EXPERIMENTS:
+    for name, _, fn in EXPERIMENTS:
         if only is not None and name not in only:
             continue
         t0 = time.perf_counter()

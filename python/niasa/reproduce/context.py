@@ -49,6 +49,10 @@ class Context:
     jobs: int | None = None
     quick: bool = False
     progress: bool | None = None
+    figure_format: str = "png"
+    """File format of the figures: png, svg or pdf."""
+    dpi: int = 100
+    """Resolution of raster figures [dots per inch]."""
     stage: Stage = field(default_factory=Stage.als130h)
     cache: dict[str, Any] = field(default_factory=dict)
 

@@ -1,4 +1,5 @@
-"""Figure helpers: matplotlib without a display, saved as PNG into the report directory."""
+"""Figure helpers: matplotlib without a display, saved into the report directory in the run's
+format (PNG, SVG or PDF; a PDF figure gets a PNG copy for the HTML report)."""
 
 from __future__ import annotations
 
@@ -22,10 +23,16 @@ def new_figure(rows: int = 1, cols: int = 1, **kw: Any) -> tuple[Any, Any]:
 
 
 def save(fig: Any, ctx: Context, name: str, caption: str) -> Figure:
-    """Saves ``fig`` as ``name`` (PNG) in the output directory and closes it."""
+    """Saves ``fig`` as ``name`` (its suffix replaced by the run's format) in the output
+    directory and closes it."""
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
-    fig.savefig(ctx.figure_path(name), dpi=100)
+    path = ctx.figure_path(name).with_suffix(f".{ctx.figure_format}")
+    fig.savefig(path, dpi=ctx.dpi)
+    embed = path
+    if ctx.figure_format == "pdf":
+        embed = path.with_suffix(".png")
+        fig.savefig(embed, dpi=ctx.dpi)
     plt.close(fig)
-    return Figure(name, caption)
+    return Figure(path.name, caption, embed=embed.name)

@@ -92,10 +92,16 @@ class Table:
 
 @dataclass
 class Figure:
-    """A saved figure: file name in the output directory and its caption."""
+    """A saved figure: file name in the output directory, its caption, and the file the HTML
+    report embeds (PNG or SVG; the figure itself by default)."""
 
     file: str
     caption: str
+    embed: str = ""
+
+    @property
+    def embedded(self) -> str:
+        return self.embed or self.file
 
 
 @dataclass
@@ -221,9 +227,10 @@ class Report:
             for t in s.tables:
                 parts.append(f"<p><b>{e(t.title)}</b></p>" + _html_table(t.columns, t.rows))
             for f in s.figures:
-                data = base64.b64encode((out / f.file).read_bytes()).decode()
+                data = base64.b64encode((out / f.embedded).read_bytes()).decode()
+                mime = "image/svg+xml" if f.embedded.endswith(".svg") else "image/png"
                 parts.append(
-                    f'<figure><img alt="{e(f.caption)}" src="data:image/png;base64,{data}">'
+                    f'<figure><img alt="{e(f.caption)}" src="data:{mime};base64,{data}">'
                     f"<figcaption>{e(f.caption)}</figcaption></figure>"
                 )
             parts.append(f"<p><small>section run time {s.seconds:.1f} s</small></p>")
