@@ -14,6 +14,8 @@ and ``τ = (σ′ + kP)/kI`` for a plain PID (σ̂′ = 0).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -21,7 +23,20 @@ from niasa.controllers import Niasa, Pid
 from niasa.stage import Stage
 from niasa.trace import Trace
 
-__all__ = ["integrated_decay", "local_slopes", "tail_time_constant"]
+__all__ = [
+    "PREROLLING_SLOPE",
+    "TailRegime",
+    "integrated_decay",
+    "local_slopes",
+    "tail_regime",
+    "tail_time_constant",
+    "tail_window",
+]
+
+PREROLLING_SLOPE: float = 0.2
+"""A stretch of motion is in pre-rolling when the velocity reverses inside it, or when the true
+friction's local slope σ′ for continued motion towards the target stays (median) above this
+fraction of σ; below it the contact slides (σ′ → 0 as |F| → fc) and the law does not apply."""
 
 
 def tail_time_constant(
@@ -71,3 +86,45 @@ def integrated_decay(
     measured = float(np.log(e[k0] / e[k1]))
     predicted = float(np.sum(stage.period / tau[k0:k1]))
     return measured, predicted
+
+
+@dataclass(frozen=True)
+class TailRegime:
+    """The friction regime of a stretch of a trace (see :func:`tail_regime`)."""
+
+    reversals: int
+    """Velocity sign changes inside the stretch."""
+    slope_ratio: float
+    """Median σ′/σ over the stretch, σ′ for continued motion towards the target."""
+
+    @property
+    def prerolling(self) -> bool:
+        """Reversals inside the stretch, or a slope well above zero (:data:`PREROLLING_SLOPE`)."""
+        return self.reversals > 0 or self.slope_ratio >= PREROLLING_SLOPE
+
+
+def tail_regime(trace: Trace, stage: Stage, k0: int, k1: int) -> TailRegime:
+    """The friction regime of samples ``k0 … k1 - 1`` of ``trace``: velocity reversals and the
+    median local slope of the true friction for motion towards the target (the sign of the error
+    at ``k0``), relative to σ."""
+    fr = stage.friction
+    if fr is None:
+        raise ValueError("the stage has no friction")
+    k1 = max(k1, k0 + 1)
+    v = trace.velocity[k0:k1]
+    signs = np.sign(v[v != 0.0])
+    reversals = int(np.count_nonzero(signs[1:] != signs[:-1]))
+    towards = float(np.sign(trace.error[k0])) or 1.0
+    ratio = float(np.median(fr.slope(trace.friction[k0:k1], towards))) / fr.sigma
+    return TailRegime(reversals, ratio)
+
+
+def tail_window(trace: Trace, high: float, low: float) -> tuple[int, int]:
+    """Samples from the last exit of ±``high`` [m] after the move to the first entry into
+    ±``low`` [m] after it (the final approach); an empty window (``k0 == k1``) when the record
+    ends first."""
+    after = trace.t >= trace.move_end
+    out = np.flatnonzero(after & (np.abs(trace.error) > high))
+    k0 = int(out[-1]) + 1 if out.size else int(np.argmax(after))
+    inside = np.flatnonzero(np.abs(trace.error[k0:]) < low)
+    return (k0, k0 + int(inside[0])) if inside.size else (k0, k0)

@@ -11,6 +11,7 @@ from niasa.friction import Dahl
 from niasa.montecarlo import CampaignResult, StepPattern, campaign
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
+from niasa.reproduce.evidence import StepEvidence, step_evidence
 from niasa.reproduce.figures import new_figure, save
 from niasa.reproduce.report import Comparison, Figure, Section, Table
 from niasa.simulation import simulate
@@ -183,6 +184,42 @@ def move_comparisons(move: PointToPoint, key: str) -> list[Comparison]:
     ]
 
 
+def evidence(ctx: Context, setup: Setup, key: str, name: str, pid: Pid | Niasa) -> StepEvidence:
+    """The measured evidence (:mod:`niasa.reproduce.evidence`) for controller ``name`` of the
+    campaign ``key`` (cached)."""
+    cache = f"{key}.evidence.{name}"
+    if cache not in ctx.cache:
+        count = 20 if ctx.quick else 60
+        result = run_campaign(ctx, setup, key)
+        ctx.cache[cache] = step_evidence(ctx, setup.move, result, name, pid, count, record=RECORD)
+    return ctx.cache[cache]
+
+
+def _pct(x: float) -> str:
+    return "n/a" if not np.isfinite(x) else f"{100 * x:.0f} %"
+
+
+def reduction_note(
+    tol: float, base: str, ev_base: StepEvidence, ev_niasa: StepEvidence, law_tau: float
+) -> str:
+    """What the measured evidence says at tolerance ``tol`` [m] (one line for a headline row)."""
+    inside = (ev_base.inside_at_end[tol], ev_niasa.inside_at_end[tol])
+    pre = ev_base.prerolling_at_settling[tol]
+    parts = [f"at ±{tol * 1e9:g} nm"]
+    if max(inside) > 0.05:
+        parts.append(
+            f"{_pct(inside[0])} of {base} and {_pct(inside[1])} of NIASA steps are already inside "
+            f"when the profile ends (mean |e| there {ev_base.end_error_abs * 1e9:.0f} nm)"
+        )
+    if np.isfinite(pre):
+        regime = "in pre-rolling" if pre >= 0.5 else "still sliding"
+        parts.append(
+            f"{base} settles into the band {regime} in {_pct(pre if pre >= 0.5 else 1 - pre)} "
+            f"of steps (pre-rolling creep law (σ+kP)/kI = {law_tau:.2f} s)"
+        )
+    return "; ".join(parts)
+
+
 def _step_section(
     ctx: Context, number: int, title: str, setup: Setup, key: str, figs: dict[str, str]
 ) -> Section:
@@ -192,23 +229,32 @@ def _step_section(
     fig_campaign = plot_campaign(ctx, result, figs["campaign"], figs["campaign_title"])
     s.figures.append(fig_campaign)
     s.tables.append(table)
+    other = f"{setup.base}+NIASA"
+    ev_base = evidence(ctx, setup, key, setup.base, setup.pid)
+    ev_niasa = evidence(ctx, setup, key, other, ctx.niasa(setup.pid))
+    law_tau = (ctx.stage.friction.sigma + setup.pid.kp) / setup.pid.ki
+    tols = result.tolerances
+    lo, hi = int(np.argmin(reductions)), int(np.argmax(reductions))
     s.comparisons = [
         *move_comparisons(setup.move, key),
         Comparison(
             "smallest reduction over the tolerances",
             f"{key}.reduction_min",
-            np.min(reductions),
-            note="at ±100 nm, reached before pre-rolling dominates",
+            reductions[lo],
+            note=reduction_note(float(tols[lo]), setup.base, ev_base, ev_niasa, law_tau),
             headline=True,
+            tolerance=float(tols[lo]),
         ),
         Comparison(
             "largest reduction over the tolerances",
             f"{key}.reduction_max",
-            np.max(reductions),
-            note="inside pre-rolling: PID creeps with (σ′+kP)/kI",
+            reductions[hi],
+            note=reduction_note(float(tols[hi]), setup.base, ev_base, ev_niasa, law_tau),
             headline=True,
+            tolerance=float(tols[hi]),
         ),
     ]
+    s.tables.append(evidence_table(result.tolerances, setup.base, ev_base, ev_niasa))
     summary = result.summary()
     s.results = {
         "steps_per_controller": int(len(result.steps) // 2),
@@ -217,8 +263,36 @@ def _step_section(
         "reduction_percent": dict(
             zip(result.tolerances.tolist(), reductions.tolist(), strict=True)
         ),
+        "evidence": {setup.base: ev_base.__dict__, other: ev_niasa.__dict__},
     }
     return s
+
+
+def evidence_table(
+    tolerances: np.ndarray, base: str, ev_base: StepEvidence, ev_niasa: StepEvidence
+) -> Table:
+    """The measured evidence per tolerance, for both controllers."""
+    rows = [
+        [
+            f"±{t * 1e9:g} nm",
+            f"{_pct(ev_base.inside_at_end[t])} / {_pct(ev_niasa.inside_at_end[t])}",
+            f"{_pct(ev_base.prerolling_at_settling[t])} / "
+            f"{_pct(ev_niasa.prerolling_at_settling[t])}",
+        ]
+        for t in map(float, tolerances)
+    ]
+    return Table(
+        f"Measured evidence ({ev_base.steps} re-simulated steps per controller with their drawn "
+        f"friction): share of steps inside the band when the profile ends (campaign), and share "
+        f"settling into the band with the friction in pre-rolling (velocity reversals or "
+        f"σ′ ≥ 0.2 σ over the last 5 ms), {base} / +NIASA. Mean error at the end of the profile "
+        f"{ev_base.end_error * 1e9:+.1f} nm / {ev_niasa.end_error * 1e9:+.1f} nm (mean |e| "
+        f"{ev_base.end_error_abs * 1e9:.1f} / {ev_niasa.end_error_abs * 1e9:.1f} nm); final "
+        f"approaches (±100 → ±3 nm) in pre-rolling {_pct(ev_base.tail_prerolling)} / "
+        f"{_pct(ev_niasa.tail_prerolling)}",
+        ["tolerance", "inside at profile end", "pre-rolling when settling"],
+        rows,
+    )
 
 
 def setup_exp1(ctx: Context) -> Setup:
@@ -289,6 +363,46 @@ def experiment_1(ctx: Context) -> Section:
     return s
 
 
+CORNER_FACTORS = (0.5, 0.75, 1.0, 2.0)
+"""Plausible derivative-filter corners of the high-performance tuning, as multiples of the
+default (the paper gives none); capped at 0.45 of the sample rate."""
+
+
+def corner_range(ctx: Context) -> dict[str, object]:
+    """Experiment 2 retuned (315 Hz, 50°) at each plausible derivative corner: the corners that
+    reach the target, those that do not, and the reduction per tolerance at each (cached)."""
+    if "exp2.corners" in ctx.cache:
+        return ctx.cache["exp2.corners"]
+    from niasa.errors import ParameterError
+    from niasa.tuning import tune_pid
+
+    setup = setup_exp2(ctx)
+    default = float(setup.pid.derivative_cutoff or 0.0)
+    reached: dict[float, list[float]] = {}
+    missed: list[float] = []
+    for factor in CORNER_FACTORS:
+        corner = min(factor * default, 0.45 * ctx.stage.sample_rate)
+        try:
+            pid = tune_pid(
+                ctx.stage,
+                315.0,
+                50.0,
+                0.01,
+                derivative_cutoff=corner,
+                kvff=setup.pid.kvff,
+                kaff=setup.pid.kaff,
+            )
+        except ParameterError:
+            missed.append(corner)
+            continue
+        variant = Setup(setup.label, setup.base, pid, setup.move, setup.passes)
+        res = run_campaign(ctx, variant, f"exp2.corner.{corner:.0f}")
+        reached[corner] = res.reduction(setup.base, f"{setup.base}+NIASA")["reduction"].tolist()
+    out = {"default": default, "reductions": reached, "unreachable": missed}
+    ctx.cache["exp2.corners"] = out
+    return out
+
+
 def experiment_2(ctx: Context) -> Section:
     """High-performance PID + acceleration feedforward vs + NIASA, 5 mm at 10 m/s² (Fig. 15)."""
     setup = setup_exp2(ctx)
@@ -304,12 +418,79 @@ def experiment_2(ctx: Context) -> Section:
             "campaign_title": "Fig. 15 — 5 mm steps, high-performance PID + AFF",
         },
     )
-    n = int(len(ctx.cache["exp2"].steps) // 2)
+    result = ctx.cache["exp2"]
+    n = int(len(result.steps) // 2)
+    ev = evidence(ctx, setup, "exp2", setup.base, setup.pid)
+    late_pid = setup.pid.replace(feedforward_timing="sampled")
+    late = step_evidence(ctx, setup.move, result, setup.base, late_pid, ev.steps, record=0.05)
+    corners = corner_range(ctx)
+    tols = result.tolerances
+    names = ", ".join(f"{c:.0f}" for c in corners["reductions"])
+    for c in s.comparisons:
+        if c.key in ("exp2.reduction_min", "exp2.reduction_max"):
+            j = int(np.argmin(np.abs(tols - c.tolerance)))
+            at = [r[j] for r in corners["reductions"].values()]
+            c.note += (
+                f"; retuned at derivative corners {names} Hz: {np.nanmin(at):.0f}–"
+                f"{np.nanmax(at):.0f} % at this tolerance"
+            )
+    sampled = Setup(setup.label, setup.base, late_pid, setup.move, setup.passes)
+    red_late = reduction_table(run_campaign(ctx, sampled, "exp2.sampled"), setup.base)[1]
+    red_now = np.array([s.results["reduction_percent"][float(t)] for t in tols])
+    s.tables.append(
+        Table(
+            "Feedforward timing: reduction of the mean settling time [%] with the interval "
+            "feedforward (default) and with niasa 0.1's sampled feedforward, same steps",
+            ["feedforward", *[f"±{t * 1e9:g} nm" for t in tols]],
+            [
+                ["interval (default)", *[f"{v:.1f}" for v in red_now]],
+                ["sampled (niasa 0.1)", *[f"{v:.1f}" for v in red_late]],
+            ],
+        )
+    )
+    s.tables.append(
+        Table(
+            "Reduction of the mean settling time [%] against the derivative-filter corner "
+            "(retuned to 315 Hz / 50° at each corner)",
+            ["corner [Hz]", *[f"±{t * 1e9:g} nm" for t in tols]],
+            [
+                [f"{c:.0f}" + (" (default)" if c == corners["default"] else "")]
+                + [f"{v:.1f}" for v in red]
+                for c, red in corners["reductions"].items()
+            ]
+            + [
+                [f"{c:.0f}", "315 Hz / 50° not reachable", *[""] * (len(tols) - 1)]
+                for c in corners["unreachable"]
+            ],
+        )
+    )
     s.text = [
         f"{n} steps per controller (500 in the paper), {RECORD:g} s of record after each move. "
-        "Acceleration feedforward is the moving mass (1.8 kg), which leaves the stage close to "
-        "the target when the profile ends; what remains is settling in pre-rolling.",
+        f"The acceleration feedforward is the moving mass ({ctx.stage.mass:g} kg) applied for the "
+        'hold interval in which each command acts (`Pid(feedforward_timing="interval")`): '
+        f"the profile ends {ev.end_error_abs * 1e9:.0f} nm from the target on average (mean "
+        f"signed error {ev.end_error * 1e9:+.0f} nm over {ev.steps} re-simulated steps). With "
+        "niasa 0.1's sampled feedforward (`kaff·a_ref(kT)` through the one-sample delay, acting "
+        f"late) the same steps ended {late.end_error_abs * 1e9:.0f} nm off "
+        f"({late.end_error * 1e9:+.0f} nm) and the reduction at ±100 nm was "
+        f"{red_late[-1]:.0f} % instead of {red_now[-1]:.0f} % (the timing table below): the "
+        "late feedforward, not the friction, made 0.1's reductions small at ±20 … ±100 nm.",
+        f"So at ±100 nm {_pct(ev.inside_at_end[float(tols[-1])])} of the PID's steps are already "
+        "inside the band when the profile ends, and the reduction there compares two means "
+        "near zero (the table above); a reduction like the paper's at ±100 nm needs a PID that "
+        "is still outside the band when its profile ends. "
+        "At ±3 … ±50 nm the PID's remaining error closes in pre-rolling (the evidence table), "
+        "where NIASA's extra integral gain acts.",
+        "The paper does not give the derivative-filter corner of its high-performance tuning. "
+        "niasa's rule (`Pid.tune`): min(5 × crossover, sample rate / 4) = "
+        f"{corners['default']:.0f} Hz. The last table reruns this experiment retuned at other "
+        "plausible corners; the headline notes carry the range.",
     ]
+    s.results["corners"] = corners
+    s.results["sampled_feedforward"] = {
+        "end_error_m": [late.end_error, late.end_error_abs],
+        "reduction_percent": dict(zip(tols.tolist(), red_late.tolist(), strict=True)),
+    }
     return s
 
 

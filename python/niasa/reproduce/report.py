@@ -28,6 +28,11 @@ class Comparison:
     scale: float = 1.0
     note: str = ""
     headline: bool = False
+    tolerance: float | None = None
+    """The settling tolerance [m] the number belongs to, where it belongs to one."""
+    reading: str = ""
+    """A unit to read the paper's number in instead of the one it states (e.g. "rad/s" for a
+    number the paper labels Hz); ``scale`` then converts the simulated value to it."""
 
     @property
     def paper(self) -> float | None:
@@ -35,6 +40,8 @@ class Comparison:
 
     @property
     def unit(self) -> str:
+        if self.reading:
+            return self.reading
         return "" if self.key is None else PAPER[self.key].unit
 
     @property
@@ -55,16 +62,23 @@ class Comparison:
             return None
         return 100.0 * d / abs(self.paper)
 
+    @property
+    def difference_unit(self) -> str:
+        """The difference's unit: percentage points for a quantity that is a percentage."""
+        return "pp" if self.unit.startswith("%") else self.unit
+
     def row(self) -> list[str]:
         rel = self.relative
         diff = self.difference
+        unit = f" {self.difference_unit}" if self.difference_unit else ""
         return [
             self.quantity,
             "—" if self.paper is None else f"{self.paper:g} {self.unit}",
             _fmt(self.value) + (f" {self.unit}" if self.unit else ""),
             "—"
             if diff is None
-            else f"{diff:+.3g}" + (f" ({rel:+.0f} %)" if rel is not None else ""),
+            else f"{diff:+.3g}{unit}"
+            + (f" ({rel:+.0f} %)" if rel is not None and unit != " pp" else ""),
             self.note,
         ]
 
