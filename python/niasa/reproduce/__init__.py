@@ -8,7 +8,9 @@ column; every other number is measured by the run that wrote the report.
 
 from __future__ import annotations
 
+import datetime
 import platform
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -65,6 +67,32 @@ _INTRO = [
     "and force noise, force constant, bias, delay) were calibrated once, from the paper's own "
     "statements, and are used by every experiment; nothing is tuned per experiment.",
 ]
+
+
+def _git_revision() -> str | None:
+    """The git revision of the source tree niasa was imported from, when it is a checkout."""
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "--short=12", "HEAD"],
+            cwd=Path(__file__).resolve().parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    dirty = subprocess.run(
+        ["git", "status", "--porcelain", "--untracked-files=no"],
+        cwd=Path(__file__).resolve().parent,
+        capture_output=True,
+        text=True,
+        timeout=5,
+        check=False,
+    ).stdout.strip()
+    return out.stdout.strip() + (" (with local changes)" if dirty else "")
 
 
 def reproduce(
@@ -129,17 +157,29 @@ def reproduce(
         dpi=dpi,
     )
     settings = {
+        "mode": "quick (reduced counts)" if quick else "full (the paper's counts)",
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "git_revision": _git_revision(),
         "niasa_version": __version__,
         "python": platform.python_version(),
         "quick": quick,
         "seed": seed,
         "jobs": ctx.workers,
+        "figures": f"{figure_format}, {dpi} dpi",
         "counts": ctx.counts.__dict__,
         "stage": repr(ctx.stage),
         "factory_pid": repr(ctx.factory),
         "high_performance_pid": repr(ctx.high_performance),
     }
-    report = Report("niasa — reproduction of the paper's evaluation", _INTRO, settings)
+    intro = list(_INTRO)
+    if quick:
+        intro.insert(
+            0,
+            "**This is a quick run** (`--quick`): the identification studies, small steps, "
+            "sweeps and sensitivity campaigns use reduced counts (the settings block above); "
+            "`niasa reproduce` without `--quick` runs the paper's counts.",
+        )
+    report = Report("niasa — reproduction of the paper's evaluation", intro, settings)
     t_all = time.perf_counter()
     for name, _, fn in EXPERIMENTS:
         if only is not None and name not in only:

@@ -28,6 +28,9 @@ __all__ = ["StepEvidence", "resimulate_steps", "step_evidence"]
 WINDOW = 5e-3
 """Stretch before the settling instant whose friction regime is read [s]."""
 
+SLIDING = 0.95
+"""|F|/fc at which a step counts as sliding (Dahl friction approaches fc only while sliding)."""
+
 
 def resimulate_steps(
     ctx: Context,
@@ -79,6 +82,9 @@ class StepEvidence:
     settle after the profile ends."""
     tail_prerolling: float
     """Share of final approaches (last exit of ±100 nm to ±3 nm) in pre-rolling."""
+    sliding: float
+    """Share of re-simulated steps whose friction reaches :data:`SLIDING` of its Coulomb level
+    during the step (the contact leaves pre-rolling and slides)."""
 
 
 def step_evidence(
@@ -116,6 +122,9 @@ def step_evidence(
         inside_at_end=inside,
         prerolling_at_settling=pre,
         tail_prerolling=float(np.mean(tails)) if tails else float("nan"),
+        sliding=float(
+            np.mean([np.max(np.abs(tr.friction)) >= SLIDING * st.friction.fc for st, tr in traces])
+        ),
     )
 
 

@@ -12,15 +12,19 @@ from niasa.frequency import linear_loop, loop_transmission
 from niasa.loop import LoopTransmission
 from niasa.reproduce.context import Context
 from niasa.reproduce.figures import new_figure, save
+from niasa.reproduce.paper import PAPER
 from niasa.reproduce.report import Comparison, Figure, Section, Table
 from niasa.stage import Stage
 
 DRIVES = (0.1, 0.05, 0.025, 0.0125, 0.00625, 0.003125, 0.0015625, 0.00078125)
 """The paper's Fig. 5 drives, fractions of the amplifier's peak output (10 % … 0.078 %)."""
 
-HIGH, LOW, LOWER = 0.1, 0.0125, 0.00625
+HIGH, LOW, LOWER, LOWEST = 0.1, 0.0125, 0.00625, 0.00078125
 """Drives of section 9: the paper does not give its 'high' and 'low' amplitudes; we report the
-top of Fig. 5 and its two drives on either side of the transition."""
+top of Fig. 5, its two drives on either side of the transition, and its lowest drive (0.078 %),
+where the force reaching the plant stays below fc (checked in the section)."""
+
+SECTION9_DRIVES = (HIGH, LOW, LOWER, LOWEST)
 
 
 def _freqs(ctx: Context, low: float = 1.0) -> np.ndarray:
@@ -191,8 +195,14 @@ def run_niasa(ctx: Context) -> Section:
     curves = {
         (name, d): _sweep(ctx, c, d, f"{name}, {d * 100:.3g} %")
         for name, c in ctrls.items()
-        for d in (HIGH, LOW, LOWER)
+        for d in SECTION9_DRIVES
     }
+    # The force reaching the plant is the injection D divided by |1 + L| (L measured).
+    plant_force = {
+        name: float(np.max(LOWEST * ctx.stage.force_limit / np.abs(1.0 + curves[(name, LOWEST)].L)))
+        for name in ctrls
+    }
+    fc = ctx.stage.friction.fc
     s.figures += [
         _bode(
             ctx,
@@ -227,14 +237,33 @@ def run_niasa(ctx: Context) -> Section:
     ]
     rows = []
     for name in ctrls:
-        rows.append([name] + [f"{curves[(name, d)].crossover_hz:.3g}" for d in (HIGH, LOW, LOWER)])
+        rows.append(
+            [name]
+            + [f"{curves[(name, d)].crossover_hz:.3g}" for d in SECTION9_DRIVES]
+            + [f"{plant_force[name]:.3f}"]
+        )
     s.tables.append(
         Table(
-            "Crossover [Hz] (lowest downward crossing)",
-            ["controller", "10 %", "1.25 %", "0.625 %"],
+            "Crossover [Hz] (lowest downward crossing), and the largest force reaching the plant "
+            f"at 0.078 % drive, max over f of D/|1 + L| [N] (fc = {fc:g} N)",
+            ["controller", "10 %", "1.25 %", "0.625 %", "0.078 %", "plant force at 0.078 % [N]"],
             rows,
         )
     )
+    # The paper's 15 / 50 / 90 read as Hz and as rad/s, against the crossovers at 0.078 %.
+    low_keys = {
+        "PID": "fig21.low_drive_crossover",
+        "NIASA σ̂=4": "fig22.low_drive_crossover_niasa4",
+        "NIASA σ̂=8": "fig24.low_drive_crossover_niasa8",
+    }
+    misfit = {}
+    for reading, scale in (("Hz", 1.0), ("rad/s", 2 * np.pi)):
+        logs = [
+            abs(np.log(curves[(n, LOWEST)].crossover_hz * scale / PAPER[k].value))
+            for n, k in low_keys.items()
+        ]
+        misfit[reading] = float(np.exp(np.mean(logs)))
+    fits = min(misfit, key=misfit.get)
 
     # High drive: NIASA stays on PID's curve near crossover.
     base = curves[("PID", HIGH)]
@@ -280,11 +309,6 @@ def run_niasa(ctx: Context) -> Section:
             tau_rows,
         )
     )
-    low_keys = {
-        "PID": "fig21.low_drive_crossover",
-        "NIASA σ̂=4": "fig22.low_drive_crossover_niasa4",
-        "NIASA σ̂=8": "fig24.low_drive_crossover_niasa8",
-    }
     s.comparisons = [
         Comparison(
             "high drive crossover, PID",
@@ -297,10 +321,24 @@ def run_niasa(ctx: Context) -> Section:
                 key,
                 curves[(name, d)].crossover_hz,
                 note="the paper's low drive is not stated",
-                headline=True,
             )
             for name, key in low_keys.items()
             for d in (LOW, LOWER)
+        ),
+        *(
+            Comparison(
+                f"low drive crossover, {name} (0.078 %, plant force ≤ {plant_force[name]:.2f} N "
+                f"< fc), the paper's number read as {reading}",
+                key,
+                curves[(name, LOWEST)].crossover_hz,
+                scale=scale,
+                reading="" if reading == "Hz" else reading,
+                note=f"geometric mean misfit of the three crossovers read as {reading}: "
+                f"×{misfit[reading]:.2f}" + (" — the reading that fits" if reading == fits else ""),
+                headline=True,
+            )
+            for name, key in low_keys.items()
+            for reading, scale in (("Hz", 1.0), ("rad/s", 2 * np.pi))
         ),
         Comparison(
             "low drive resonance, PID (0.625 %)",
@@ -359,11 +397,22 @@ def run_niasa(ctx: Context) -> Section:
         f"{theory['NIASA σ̂=4'] * 1e3:.1f} ms and {theory['NIASA σ̂=8'] * 1e3:.1f} ms for this "
         "tuning — the paper's two numbers — so its reasoning supports the rad/s reading. The "
         "table above compares both readings of the simulated crossovers against the theory.",
+        "At 0.078 % drive the force reaching the plant stays below fc for every controller "
+        f"(at most {max(plant_force.values()):.3f} N against fc = {fc:g} N, from the measured "
+        "L), so the stage stays in pre-rolling throughout the sweep. There the crossovers are "
+        + ", ".join(f"{curves[(n, LOWEST)].crossover_hz:.3g} Hz" for n in ctrls)
+        + " ("
+        + ", ".join(f"{2 * np.pi * curves[(n, LOWEST)].crossover_hz:.3g} rad/s" for n in ctrls)
+        + f"). Finding: against the paper's 15 / 50 / 90 the {fits} reading fits (geometric "
+        f"mean misfit ×{misfit[fits]:.2f}, against ×{max(misfit.values()):.2f} for the other).",
     ]
     s.results = {
         "crossover_hz": {
-            f"{n} @ {d}": curves[(n, d)].crossover_hz for n in ctrls for d in (HIGH, LOW, LOWER)
+            f"{n} @ {d}": curves[(n, d)].crossover_hz for n in ctrls for d in SECTION9_DRIVES
         },
+        "plant_force_at_lowest_drive_N": plant_force,
+        "reading_misfit": misfit,
+        "reading_that_fits": fits,
         "high_drive_deviation_db_deg": dev,
         "low_frequency_gain_db": gain,
         "tau_theory_s": theory,

@@ -502,6 +502,7 @@ def experiment_small(ctx: Context) -> Section:
     tol_50nm = np.array([3, 5, 10, 20]) * 1e-9
     rows = []
     reductions = {}
+    sliding = {}
     for size, move, tols, key in (
         ("5 µm", point_to_point(5e-6, 0.1), tol_5um, "small.5um"),
         ("50 nm", point_to_point(50e-9, 1e-3), tol_50nm, "small.50nm"),
@@ -517,7 +518,18 @@ def experiment_small(ctx: Context) -> Section:
             table.title = f"{size} steps, {base}: " + table.title
             s.tables.append(table)
             reductions[f"{size} {base}"] = red.tolist()
-            rows.append([size, base, f"{red.min():.1f}", f"{red.max():.1f}"])
+            ev = evidence(ctx, setup, f"{key}.{base}", base, pid)
+            sliding[(size, base)] = ev.sliding
+            rows.append(
+                [
+                    size,
+                    base,
+                    f"{red.min():.1f}",
+                    f"{red.max():.1f}",
+                    _pct(ev.sliding),
+                    f"{ev.end_error_abs * 1e9:.1f}",
+                ]
+            )
             if size == "5 µm":
                 s.figures.append(
                     plot_campaign(
@@ -530,8 +542,10 @@ def experiment_small(ctx: Context) -> Section:
     s.tables.insert(
         0,
         Table(
-            "Reduction of the mean settling time [%]",
-            ["step", "base PID", "smallest", "largest"],
+            "Reduction of the mean settling time [%], share of the base PID's steps whose "
+            "friction reaches 95 % of fc (sliding), and its mean |error| at the end of the "
+            "profile [nm] (re-simulated steps)",
+            ["step", "base PID", "smallest", "largest", "sliding", "|e| at profile end"],
             rows,
         ),
     )
@@ -559,10 +573,25 @@ def experiment_small(ctx: Context) -> Section:
                 f"Fig. {fig} — typical 50 nm step, {label}",
             )
         )
+    fr = ctx.stage.friction
     s.text = [
         f"{passes * 10} steps per configuration (the paper: 500), 5 steps up and 5 back, "
-        f"{RECORD:g} s of record. The 5 µm step leaves the pre-rolling regime briefly; the 50 nm "
-        "step stays inside it (x_c = fc/σ ≈ 74 nm).",
+        f"{RECORD:g} s of record. The pre-rolling length is x_c = fc/σ = "
+        f"{fr.fc / fr.sigma * 1e9:.0f} nm. Measured on re-simulated steps: the 5 µm step slides "
+        f"(friction at ≥ 95 % of fc) in {_pct(sliding[('5 µm', 'PID')])} of the factory PID's "
+        f"steps and {_pct(sliding[('5 µm', 'HP PID+AFF')])} of the high-performance PID's; the "
+        f"50 nm step in {_pct(sliding[('50 nm', 'PID')])} and "
+        f"{_pct(sliding[('50 nm', 'HP PID+AFF')])}: it stays in pre-rolling, so all of its "
+        "settling is the pre-rolling creep that NIASA shortens.",
+        "The high-performance PID carries the interval acceleration feedforward; its peak force "
+        f"m·a is {ctx.stage.mass * 0.1 * 1e3:.0f} mN at 5 µm and "
+        f"{ctx.stage.mass * 1e-3 * 1e3:.1f} mN at 50 nm, against fc = {fr.fc:g} N and a force "
+        f"noise of {ctx.stage.force_noise * 1e3:.1f} mN rms per sample: feedforward cannot "
+        "carry these moves through friction, which is why the high-performance PID ends them "
+        "nearly as far off as the factory PID (last column).",
     ]
-    s.results = {"reduction_percent": reductions}
+    s.results = {
+        "reduction_percent": reductions,
+        "sliding_share": {f"{a} {b}": v for (a, b), v in sliding.items()},
+    }
     return s

@@ -190,9 +190,30 @@ class Report:
             [f"{s.number}", *c.row()] for s in self.sections for c in s.comparisons if c.headline
         ]
 
+    def settings_rows(self) -> list[list[str]]:
+        """The settings block: how the report was made."""
+        st = self.settings
+        counts = st.get("counts", {})
+        rows = [
+            ["run", str(st.get("mode", ""))],
+            ["counts", ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in counts.items())],
+            ["seed", str(st.get("seed", ""))],
+            ["niasa", str(st.get("niasa_version", ""))],
+            ["git revision", str(st.get("git_revision") or "not a git checkout")],
+            ["date", str(st.get("date", ""))],
+            ["wall time", f"{st['seconds']:.0f} s" if "seconds" in st else "running"],
+            ["worker threads", str(st.get("jobs", ""))],
+            ["figures", str(st.get("figures", ""))],
+            ["python", str(st.get("python", ""))],
+        ]
+        return rows
+
     def markdown(self) -> str:
         lines = [f"# {self.title}", ""]
-        lines += [*self.intro, ""]
+        lines += ["## How this report was made", ""]
+        lines += [*_md_table(["setting", "value"], self.settings_rows()), ""]
+        for p in self.intro:
+            lines += [p, ""]
         if self.headlines():
             lines += ["## Headline numbers", ""]
             lines += [*_md_table(["section", *_COMPARISON_COLUMNS], self.headlines()), ""]
@@ -223,6 +244,8 @@ class Report:
             "figure{margin:1em 0}figcaption{font-style:italic}</style>",
             "</head><body>",
             f"<h1>{e(self.title)}</h1>",
+            "<h2>How this report was made</h2>",
+            _html_table(["setting", "value"], self.settings_rows()),
         ]
         parts += [f"<p>{_inline(p)}</p>" for p in self.intro]
         if self.headlines():
@@ -263,7 +286,13 @@ def _inline(text: str) -> str:
     """Escapes text and renders the markdown it uses: ``code`` spans and *emphasis*."""
     pieces = html.escape(text).split("`")
     return "".join(
-        f"<code>{p}</code>" if k % 2 else re.sub(r"\*([^*\s][^*]*)\*", r"<em>\1</em>", p)
+        f"<code>{p}</code>"
+        if k % 2
+        else re.sub(
+            r"\*([^*\s][^*]*)\*",
+            r"<em>\1</em>",
+            re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", p),
+        )
         for k, p in enumerate(pieces)
     )
 
