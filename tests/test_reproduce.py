@@ -96,6 +96,62 @@ def test_low_drive_crossover_order(report):
     assert c[f"PID @ {low}"] < c[f"NIASA σ̂=4 @ {low}"] < c[f"NIASA σ̂=8 @ {low}"]
 
 
+def test_settings_block_says_how_the_report_was_made(report):
+    out, _, results = report
+    md = (out / "report.md").read_text()
+    head = md.split("## Headline numbers")[0]
+    assert "## How this report was made" in head
+    for key in ("quick (reduced counts)", "seed", "git revision", "wall time", "date"):
+        assert key in head, key
+    assert "**This is a quick run**" in head
+    assert results["settings"]["mode"].startswith("quick")
+
+
+def test_differences_carry_units_and_percentage_points(report):
+    _, rep, _ = report
+    rows = {r[1]: r for r in rep.headlines()}
+    reduction = rows["smallest reduction over the tolerances"]
+    assert reduction[4].endswith("pp"), reduction
+    crossover = rows["factory PID crossover (discrete loop)"]
+    assert " Hz" in crossover[4], crossover
+
+
+def test_deviation_notes_are_backed_by_measured_numbers(report):
+    """Every explanation of an experiment-1/2 reduction row names a measured share or error."""
+    _, rep, results = report
+    for s in rep.sections:
+        if s.number in (5, 6):
+            for c in s.comparisons:
+                if c.headline:
+                    assert re.search(r"\d+ %", c.note), c.note
+    exp2 = _section(results, 6)["results"]
+    ev = exp2["evidence"]["HP PID+AFF"]
+    late = exp2["sampled_feedforward"]["end_error_m"][1]
+    # The interval feedforward leaves the stage far closer at the end of the profile.
+    assert ev["end_error_abs"] < 0.5 * late
+    assert len(exp2["corners"]["reductions"]) >= 2
+
+
+def test_lowest_drive_stays_below_fc_and_both_readings_are_compared(report):
+    _, rep, results = report
+    r = _section(results, 9)["results"]
+    fc = niasa.Stage.als130h().friction.fc
+    assert all(f < fc for f in r["plant_force_at_lowest_drive_N"].values())
+    assert r["reading_that_fits"] in ("Hz", "rad/s")
+    readings = [c.unit for s in rep.sections for c in s.comparisons if "0.078 %" in c.quantity]
+    assert readings.count("Hz") == 3 and readings.count("rad/s") == 3
+
+
+def test_time_constant_compares_only_prerolling_tails(report):
+    _, _, results = report
+    rows = _section(results, 10)["results"]["rows"]
+    assert any(r["prerolling"] for r in rows)
+    for r in rows:
+        assert (r["tau_law_s"] is not None) == r["prerolling"]
+        if not r["prerolling"]:
+            assert r["reversals"] == 0 and r["slope_ratio"] < 0.2
+
+
 def test_identification_recovers_the_truth(report):
     _, _, results = report
     r = _section(results, 4)["results"]

@@ -350,15 +350,23 @@ def experiment_1(ctx: Context) -> Section:
         ),
     ]
     n = int(len(ctx.cache["exp1"].steps) // 2)
+    ev = evidence(ctx, setup, "exp1", setup.base, setup.pid)
+    sigma = ctx.stage.friction.sigma
+    law_pid = (sigma + setup.pid.kp) / setup.pid.ki
+    law_niasa = 0.01 * (sigma + setup.pid.kp) / (setup.pid.kp + 4e6)
+    pre = list(ev.prerolling_at_settling.values())  # by tolerance, 3 … 100 nm
     s.text = [
         f"{n} steps per controller (passes of 5 steps up and 5 back over 25 mm, friction drawn per "
         f"step from Table 2's spread, paired noise), {RECORD:g} s of record after each move. "
         "Figs. 11–13 re-simulate three of the drawn steps in full, each after one step back.",
-        "The PID's tail is the pre-rolling creep the paper describes: inside the pre-rolling "
-        "regime the loop is a stiff spring, and the integrator closes the remaining error with "
-        "the time constant (σ′ + kP)/kI ≈ 0.2 s for this tuning (section 10). NIASA raises the "
-        "integral gain with the model's slope and shortens that time constant about tenfold, so "
-        "the reduction is largest at the tolerances reached inside pre-rolling.",
+        f"The PID's tail is the pre-rolling creep the paper describes: "
+        f"{_pct(pre[0])} of its steps settle into ±3 nm with the friction "
+        "in pre-rolling (the evidence table), where the loop is a stiff spring and the "
+        f"integrator closes the error with τ = (σ + kP)/kI = {law_pid:.2f} s at the nominal σ; "
+        f"NIASA's law gives τ_d(σ + kP)/(kP + σ̂) = {law_niasa * 1e3:.0f} ms (section 10 checks "
+        "both on pre-rolling tails). At ±100 nm the PID settles with the friction still sliding "
+        f"in {_pct(1 - pre[-1])} of steps, where NIASA's model slope is "
+        "near zero too, so the reduction there is the smallest.",
     ]
     return s
 
