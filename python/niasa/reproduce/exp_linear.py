@@ -98,7 +98,8 @@ def run(ctx: Context) -> Section:
             "step_test.linear_beyond",
             test.distance,
             1e6,
-            note="departure at the Coulomb band ~2fc/kP; quantised by the extrema",
+            note=f"departure at the Coulomb band: 2fc/kP = {2 * fc / kp * 1e6:.1f} µm for this "
+            "tuning; quantised by the extrema",
             headline=True,
         ),
         Comparison(

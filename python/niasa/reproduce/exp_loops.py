@@ -105,6 +105,11 @@ def run_family(ctx: Context) -> Section:
         )
     )
     last_rolling = min((d for d, r in zip(DRIVES, rolling, strict=True) if r), default=float("nan"))
+    # Largest force reaching the plant, injection / |1 + L| from the measured L, per drive.
+    plant = {
+        d: float(np.max(d * ctx.stage.force_limit / np.abs(1.0 + lt.L)))
+        for d, lt in zip(DRIVES, family, strict=True)
+    }
     first_not = max(
         (d for d, r in zip(DRIVES, rolling, strict=True) if not r), default=float("nan")
     )
@@ -133,7 +138,12 @@ def run_family(ctx: Context) -> Section:
             "fig5.transition_below",
             first_not,
             100,
-            note="transition broader than fc alone (force at plant = D/|1+L|); see Kf table",
+            note=(
+                f"largest force reaching the plant (D/|1+L|, measured L): "
+                f"{plant.get(first_not, float('nan')):.2f} N here, "
+                f"{plant.get(last_rolling, float('nan')):.2f} N at {last_rolling * 100:.3g} %, "
+                f"against fc = {ctx.stage.friction.fc:g} N; see the Kf table"
+            ),
             headline=True,
         ),
     ]
@@ -181,6 +191,7 @@ def run_family(ctx: Context) -> Section:
         "drives": list(DRIVES),
         "crossover_hz": [lt.crossover_hz for lt in family],
         "resonance_hz": [_resonance(lt) for lt in family],
+        "plant_force_N": [plant[d] for d in DRIVES],
         "linear_factory": [lin_f.crossover_hz, lin_f.phase_margin_deg],
         "linear_high_performance": [lin_h.crossover_hz, lin_h.phase_margin_deg],
     }

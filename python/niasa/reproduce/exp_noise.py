@@ -30,7 +30,7 @@ def run(ctx: Context) -> Section:
         run_campaign(ctx, setup, key)
     rows = []
     values = {}
-    for key, name, label, paper_key in _CONFIGS:
+    for key, name, label, _ in _CONFIGS:
         steps = ctx.cache[key].steps
         ip = steps.loc[steps.controller == name, "in_position_noise"].to_numpy()
         ok = ip[np.isfinite(ip)]
@@ -44,16 +44,6 @@ def run(ctx: Context) -> Section:
                 f"{ok.size} / {ip.size}",
             ]
         )
-        s.comparisons.append(
-            Comparison(
-                f"in-position noise, {label}",
-                paper_key,
-                mean,
-                1e9,
-                "window holds the end of the creep; noise floor in section 7's table",
-                headline=True,
-            )
-        )
     # The noise floor: RMS over the last 0.5 s of a full record, re-simulated steps.
     floor = {}
     for key, name, label, _ in _CONFIGS:
@@ -64,6 +54,18 @@ def run(ctx: Context) -> Section:
         floor[label] = float(np.mean([np.sqrt(np.mean(t.error[-tail:] ** 2)) for t in traces]))
     for row, label in zip(rows, floor, strict=True):
         row.append(f"{floor[label] * 1e9:.3f}")
+    for _, _, label, paper_key in _CONFIGS:
+        s.comparisons.append(
+            Comparison(
+                f"in-position noise, {label}",
+                paper_key,
+                values[label],
+                1e9,
+                f"noise floor (last 0.5 s of the record) {floor[label] * 1e9:.2f} nm rms: the "
+                "Table-3 window holds the end of the creep",
+                headline=True,
+            )
+        )
     finite = [v for v in values.values() if np.isfinite(v)]
     spread = (max(finite) / min(finite) - 1) * 100 if finite else float("nan")
     floor_spread = (max(floor.values()) / min(floor.values()) - 1) * 100
