@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from niasa.errors import ParameterError
+
 if TYPE_CHECKING:
     import control
     import pandas as pd
@@ -129,6 +131,59 @@ class LoopTransmission:
             ph = ph - 360.0 * np.ceil(ph[0] / 360.0)
         return ph
 
+    def anchored_phase_deg(self, reference: LoopTransmission | None = None) -> NDArray[np.float64]:
+        """``∠L`` [deg] unwrapped with both ends anchored: the lowest frequency in (-360, 0] as
+        in :attr:`phase_deg`, the highest on the branch of ``reference``'s phase there.
+
+        Plain unwrapping keeps each step between neighbouring frequencies within ±180°, which
+        picks the wrong turn where the phase really falls by about 180° between two grid points
+        — across a friction resonance on a coarse sweep — and leaves the rest of the curve a
+        whole turn off. At high frequency the loop is the friction-free one (inertia dominates
+        the friction's stiffness), so the linear loop of the same controller, on a dense grid,
+        knows the branch there. Where the two anchors disagree by ``k`` turns, the ``k`` steps
+        closest to a half turn in the offending direction are taken the other way round.
+
+        Parameters
+        ----------
+        reference : LoopTransmission, optional
+            A loop whose phase is known at this loop's highest frequency (e.g.
+            :func:`niasa.linear_loop` of the same controller on a dense grid covering it);
+            without it, :attr:`phase_deg`.
+
+        Returns
+        -------
+        ndarray
+            Phase [deg] at :attr:`freqs`.
+
+        Raises
+        ------
+        ParameterError
+            ``reference``'s grid does not cover this loop's highest frequency.
+        """
+        ph = self.phase_deg
+        if reference is None or ph.size < 2:
+            return ph
+        top = self.freqs[-1]
+        if not reference.freqs[0] <= top <= reference.freqs[-1]:
+            raise ParameterError(
+                f"invalid reference: its grid [{reference.freqs[0]:g}, {reference.freqs[-1]:g}]"
+                f" Hz does not cover {top:g} Hz",
+                "reference",
+            )
+        ref_top = np.interp(np.log(top), np.log(reference.freqs), reference.phase_deg)
+        turns = int(np.round((ph[-1] - ref_top) / 360.0))
+        steps = np.diff(ph)
+        while turns:
+            if turns > 0:  # a turn too high: the largest rise was really a fall
+                j = int(np.argmax(steps))
+                steps[j] -= 360.0
+                turns -= 1
+            else:
+                j = int(np.argmin(steps))
+                steps[j] += 360.0
+                turns += 1
+        return np.concatenate([ph[:1], ph[0] + np.cumsum(steps)])
+
     @property
     def crossovers(self) -> list[Crossover]:
         """Every frequency where ``|L|`` passes through 1, with its direction, increasing."""
@@ -236,6 +291,8 @@ class LoopTransmission:
         *,
         label: str | None = None,
         mark_crossover: bool = True,
+        phase_reference: LoopTransmission | None = None,
+        legend: Literal["right", "best"] | None = "right",
         **line_kwargs: Any,
     ) -> tuple[Axes, Axes]:
         """Bode plot: magnitude [dB] above phase [deg] against log frequency [Hz].
@@ -251,6 +308,13 @@ class LoopTransmission:
             Legend text; by default :attr:`label`, else the drive in % of max output.
         mark_crossover : bool, default True
             Mark :attr:`crossover_hz` with a dot on the magnitude curve.
+        phase_reference : LoopTransmission, optional
+            Anchor the phase's high-frequency end on this loop's branch
+            (:meth:`anchored_phase_deg`); pass the linear loop of the same controller for a
+            measured loop with a resonance on a coarse grid.
+        legend : {"right", "best"} or None, default "right"
+            ``"right"``: outside the axes, right of the magnitude plot, so that no curve is
+            hidden; ``"best"``: matplotlib's choice inside the magnitude axes; None: none.
         **line_kwargs
             Passed to matplotlib's ``plot`` for both curves (e.g. ``color``, ``ls``).
 
@@ -281,9 +345,14 @@ class LoopTransmission:
             )
         (line,) = ax_m.plot(self.freqs, self.magnitude_db, label=label, **line_kwargs)
         kwargs = {"color": line.get_color(), **line_kwargs}
-        ax_p.plot(self.freqs, self.phase_deg, **kwargs)
+        ax_p.plot(self.freqs, self.anchored_phase_deg(phase_reference), **kwargs)
         fc = self.crossover_hz
         if mark_crossover and np.isfinite(fc):
             ax_m.plot([fc], [0.0], "o", color=line.get_color(), ms=4)
-        ax_m.legend(fontsize="small")
+        if legend == "right":
+            ax_m.legend(
+                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0
+            )
+        elif legend == "best":
+            ax_m.legend(fontsize="small", loc="best")
         return ax_m, ax_p

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -43,11 +44,54 @@ def _resonance(lt: LoopTransmission) -> float:
     return max(peaks, key=lambda r: r.prominence_db).freq_hz if peaks else float("nan")
 
 
-def _bode(ctx: Context, curves: list[LoopTransmission], name: str, title: str) -> Figure:
-    fig, (m, p) = new_figure(2, 1, figsize=(6.4, 6.4), sharex=True)
+def bode_figure(
+    curves: list[LoopTransmission], title: str, reference: LoopTransmission | None = None
+) -> tuple[Any, Any, Any]:
+    """A family of Bode curves on one pair of axes, the legend right of the magnitude plot
+    (a single curve: in the magnitude plot's free lower left, with its crossover and margin).
+
+    ``reference`` (the linear loop of the curves' controller, on a dense grid) anchors each
+    curve's phase at the top of the sweep, so that a coarse sweep across a friction resonance
+    is not left a turn off (:meth:`LoopTransmission.anchored_phase_deg`); it is drawn dotted
+    and grey on both axes.
+    """
+    single = len(curves) == 1 and reference is None
+    fig, (m, p) = new_figure(2, 1, figsize=(6.4 if single else 8.0, 6.4), sharex=True)
+    # Where the action is: the sweep's band (a dense reference may reach further).
+    lo = min(lt.freqs[0] for lt in curves) / 1.1
+    hi = max(lt.freqs[-1] for lt in curves) * 1.1
+    style = {"color": "0.4", "lw": 0.9, "ls": ":", "zorder": 1}
+    if reference is not None:
+        band = (reference.freqs >= lo) & (reference.freqs <= hi)
+        for ax, y in ((m, reference.magnitude_db), (p, reference.phase_deg)):
+            ax.plot(reference.freqs[band], y[band], **style)
     for k, lt in enumerate(curves):
-        lt.plot((m, p), color=f"C{k % 10}")
+        label = None
+        if single and np.isfinite(lt.crossover_hz):
+            label = (
+                f"{lt.label}: crossover {lt.crossover_hz:.0f} Hz, "
+                f"phase margin {lt.phase_margin_deg:.0f}°"
+            )
+        lt.plot((m, p), label=label, color=f"C{k % 10}", phase_reference=reference, legend=None)
+    if reference is not None:
+        m.plot([], [], label=reference.label or "linear", **style)
+    if single:
+        m.legend(fontsize="small", loc="lower left")
+    else:
+        m.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    m.set_xlim(lo, hi)
     m.set_title(title)
+    return fig, m, p
+
+
+def _bode(
+    ctx: Context,
+    curves: list[LoopTransmission],
+    name: str,
+    title: str,
+    reference: LoopTransmission | None = None,
+) -> Figure:
+    fig, _, _ = bode_figure(curves, title, reference)
     return save(fig, ctx, name, title)
 
 
@@ -68,7 +112,13 @@ def run_family(ctx: Context) -> Section:
     )
     family = [_sweep(ctx, ctx.factory, d, f"{d * 100:.3g} %") for d in DRIVES]
     s.figures.append(
-        _bode(ctx, family, "fig05_family.png", "Fig. 5 — factory PID, loop transmission vs drive")
+        _bode(
+            ctx,
+            family,
+            "fig05_family.png",
+            "Fig. 5 — factory PID, loop transmission vs drive",
+            reference=lin_f,
+        )
     )
     rows = []
     rolling = []
@@ -193,36 +243,45 @@ def run_niasa(ctx: Context) -> Section:
         for name, c in ctrls.items()
         for d in (HIGH, LOW, LOWER)
     }
+    ref = dataclasses.replace(
+        linear_loop(ctx.stage, hp, np.geomspace(5.0, 3000.0, 400)),
+        label="high-performance PID, linear",
+    )
     s.figures += [
         _bode(
             ctx,
             [curves[("PID", HIGH)], curves[("PID", LOWER)]],
             "fig21_pid_high_low.png",
             "Fig. 21 — high-performance PID, high and low drive",
+            reference=ref,
         ),
         _bode(
             ctx,
             [curves[("NIASA σ̂=4", HIGH)], curves[("NIASA σ̂=4", LOWER)]],
             "fig22_niasa4_high_low.png",
             "Fig. 22 — PID+NIASA σ̂ = 4 N/µm, high and low drive",
+            reference=ref,
         ),
         _bode(
             ctx,
             [curves[("PID", HIGH)], curves[("NIASA σ̂=4", HIGH)]],
             "fig23_high_pid_niasa4.png",
             "Fig. 23 — high drive, PID against PID+NIASA σ̂ = 4",
+            reference=ref,
         ),
         _bode(
             ctx,
             [curves[("NIASA σ̂=4", LOWER)], curves[("NIASA σ̂=8", LOWER)]],
             "fig24_low_niasa4_niasa8.png",
             "Fig. 24 — low drive, σ̂ = 4 against σ̂ = 8 N/µm",
+            reference=ref,
         ),
         _bode(
             ctx,
             [curves[("PID", HIGH)], curves[("NIASA σ̂=8", HIGH)]],
             "fig25_high_pid_niasa8.png",
             "Fig. 25 — high drive, PID against PID+NIASA σ̂ = 8",
+            reference=ref,
         ),
     ]
     rows = []
