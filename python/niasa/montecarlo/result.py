@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -231,27 +231,99 @@ class CampaignResult:
 
     # -- plotting --------------------------------------------------------------------------
 
-    def plot(self, ax: Axes | None = None, *, title: str | None = None) -> Axes:
-        """Mean settling time vs tolerance per controller, ±1 std dashed (paper Figs. 10, 15–17)."""
-        import matplotlib.pyplot as plt
+    def plot(
+        self,
+        ax: Axes | None = None,
+        *,
+        title: str | None = None,
+        center: Literal["mean", "median"] = "mean",
+        band: bool = True,
+        logy: bool = False,
+        legend: Literal["right", "best"] | None = "right",
+    ) -> Axes:
+        """Settling time against tolerance per controller, with the spread of the steps
+        (paper Figs. 10, 15–17).
 
+        Each controller's ``center`` line (markers hollow where some steps did not settle in
+        the record, so the statistic is censored) over a shaded band from the 5th to the 95th
+        percentile of the settled steps (``p05``, ``p95`` of :meth:`summary`): a spread that
+        cannot fall below zero, unlike mean ± std of a skewed distribution. The tolerance
+        axis is logarithmic, ticked at the campaign's tolerances.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Axes to draw on; a new figure otherwise.
+        title : str, optional
+            Axes title; by default "Mean settling time vs tolerance" (or "Median …").
+        center : {"mean", "median"}, default "mean"
+            The line drawn: the mean is the paper's statistic and the one the reduction
+            compares; the median stays inside the band for any skew.
+        band : bool, default True
+            Shade the 5–95 % range.
+        logy : bool, default False
+            Logarithmic settling-time axis (for controllers an order of magnitude apart).
+        legend : {"right", "best"} or None, default "right"
+            ``"right"``: outside the axes, so that no curve or band is hidden; ``"best"``:
+            matplotlib's choice inside the axes; None: none.
+
+        Returns
+        -------
+        matplotlib Axes
+        """
+        import matplotlib.pyplot as plt
+        from matplotlib.ticker import NullLocator
+
+        if center not in ("mean", "median"):
+            raise ParameterError(
+                f"invalid center = {center!r}: must be 'mean' or 'median'", "center"
+            )
         if ax is None:
-            _, ax = plt.subplots(figsize=(6.4, 4.2))
+            _, ax = plt.subplots(figsize=(7.6, 4.2))
         s = self.summary()
         tol_nm = self.tolerances * 1e9
         for k, name in enumerate(self.controllers):
             rows = s.loc[name]
             color = f"C{k}"
-            mean = rows["mean"].to_numpy() * 1e3
-            std = rows["std"].to_numpy() * 1e3
-            ax.plot(tol_nm, mean, "o-", color=color, label=f"{name} mean")
-            ax.plot(tol_nm, mean + std, "--", color=color, lw=0.8, label=f"{name} ±1 std")
-            ax.plot(tol_nm, mean - std, "--", color=color, lw=0.8)
+            y = rows[center].to_numpy() * 1e3
+            censored = rows["censored"].to_numpy(dtype=bool)
+            ax.plot(tol_nm, y, "o-", color=color, label=f"{name}, {center}")
+            if censored.any():
+                ax.plot(
+                    tol_nm[censored],
+                    y[censored],
+                    "o",
+                    mfc="white",
+                    color=color,
+                    label=f"{name}: some steps not settled",
+                )
+            if band:
+                ax.fill_between(
+                    tol_nm,
+                    rows["p05"].to_numpy() * 1e3,
+                    rows["p95"].to_numpy() * 1e3,
+                    color=color,
+                    alpha=0.2,
+                    lw=0,
+                    label=f"{name}, 5–95 % of steps",
+                )
+        ax.set_xscale("log")
+        ax.set_xticks(tol_nm, labels=[f"{t:g}" for t in tol_nm])
+        ax.xaxis.set_minor_locator(NullLocator())
+        if logy:
+            ax.set_yscale("log")
+        else:
+            ax.set_ylim(bottom=0.0)
         ax.set_xlabel("settling tolerance [± nm]")
         ax.set_ylabel("settling time [ms]")
-        ax.set_title(title or "Mean settling time vs tolerance")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
+        ax.set_title(title or f"{center.capitalize()} settling time vs tolerance")
+        ax.grid(True, which="both", alpha=0.3)
+        if legend == "right":
+            ax.legend(
+                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0
+            )
+        elif legend == "best":
+            ax.legend(fontsize="small", loc="best")
         return ax
 
     # -- storage ---------------------------------------------------------------------------

@@ -3,14 +3,18 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from niasa.identify import step_response_test
+from niasa.identify.step_test import StepTest
 from niasa.profiles import point_to_point
 from niasa.reproduce.context import Context
-from niasa.reproduce.figures import new_figure, save
+from niasa.reproduce.figures import legend_below, new_figure, save
 from niasa.reproduce.report import Comparison, Section, Table
 from niasa.simulation import simulate
+from niasa.trace import Trace
 
 STEP = 100e-6
 """The paper's step [m]."""
@@ -21,15 +25,18 @@ amplifier (the paper: 'a profiled step … that produces a number of velocity re
 keeping within the amplifier limits'; it does not give the profile)."""
 
 
-def run(ctx: Context) -> Section:
-    pid = ctx.factory
-    move = point_to_point(STEP, ACCEL)
-    linear = simulate(ctx.stage.replace(friction=None), pid, move, 1.0, noise=False)
-    real = simulate(ctx.stage, pid, move, 1.0, seed=ctx.seed)
-    test = step_response_test(real, linear)
+def _settled_by(trace: Trace, band: float) -> float:
+    """Time [s] after which ``|measured − STEP|`` stays within ``band`` [m]."""
+    out = np.flatnonzero(np.abs(trace.measured - STEP) > band)
+    return float(trace.t[out[-1] + 1]) if out.size and out[-1] + 1 < trace.t.size else 0.0
 
+
+def _linear_vs_friction(linear: Trace, real: Trace) -> Any:
+    """Figs. 3–4: the whole step up to where both responses have entered ±1 % of it (twice
+    that time), and the last micrometre; one legend, in the top panel's free upper right."""
     fig, (a, b) = new_figure(2, 1, figsize=(6.4, 7.0))
-    for ax, scale, unit, lim in ((a, 1e-6, "µm", None), (b, 1e-9, "nm", 1000.0)):
+    zoom = 2e3 * max(_settled_by(linear, 0.01 * STEP), _settled_by(real, 0.01 * STEP))
+    for ax, scale, unit, lim, span in ((a, 1e-6, "µm", None, zoom), (b, 1e-9, "nm", 1000.0, 300.0)):
         ax.plot(
             linear.t * 1e3, (linear.measured - STEP) / scale, label="linear model (no friction)"
         )
@@ -37,27 +44,126 @@ def run(ctx: Context) -> Section:
         ax.set_xlabel("time [ms]")
         ax.set_ylabel(f"position − target [{unit}]")
         ax.grid(True, alpha=0.3)
-        ax.legend()
+        ax.set_xlim(0, span)
         if lim:
             ax.set_ylim(-lim, lim)
-            ax.set_xlim(0, 300)
+    a.legend(loc="upper right", fontsize="small")
     a.set_title("Fig. 3 — 100 µm step, factory PID, no feedforward")
     b.set_title("Fig. 4 — the last micrometre")
+    return fig
+
+
+def _step_test_figure(test: StepTest, linear: Trace, real: Trace, band: float | None) -> Any:
+    """Both responses as |distance from target| on a log axis, their extrema marked, zoomed on
+    the time up to the departure and a little beyond; the departing interval shaded, the last
+    extremum on schedule and the one starting the departure annotated, and the proportional
+    loop's Coulomb band fc/kP drawn."""
+    fig, ax = new_figure(figsize=(6.4, 4.8))
+    k = test.departure
+    ends = [test.linear_times[-1] if test.linear_times.size else 0.0]
+    if k is not None:
+        ends.append(test.times[min(k + 1, test.times.size - 1)])
+    span = 1.6e3 * max(ends)
+    for tr, color, label in ((linear, "C0", "linear model"), (real, "C1", "stage with friction")):
+        keep = tr.t >= test.times[0] / 2
+        ax.semilogy(
+            tr.t[keep] * 1e3,
+            np.abs(tr.measured[keep] - STEP) * 1e6,
+            color=color,
+            lw=0.7,
+            alpha=0.6,
+            label=f"{label}, |position − target|",
+        )
+    ax.semilogy(
+        test.linear_times * 1e3,
+        np.abs(test.linear_distances) * 1e6,
+        "o",
+        color="C0",
+        ms=5,
+        label="linear extrema",
+    )
+    ax.semilogy(
+        test.times * 1e3, np.abs(test.distances) * 1e6, "s", color="C1", ms=5, label="real extrema"
+    )
+    if band is not None:
+        ax.axhline(band * 1e6, color="0.4", ls=":", lw=1, label=f"fc/kP = {band * 1e6:.2f} µm")
+    if k is not None and k + 1 < test.times.size:
+        t0, t1 = test.times[k] * 1e3, test.times[k + 1] * 1e3
+        ax.axvspan(
+            t0,
+            t1,
+            color="C3",
+            alpha=0.2,
+            lw=0,
+            label=(
+                f"departure: interval {k} took {test.intervals[k] * 1e3:.2f} ms, "
+                f"linear {test.predicted[k] * 1e3:.2f} ms"
+            ),
+        )
+        ax.axvline(t0, color="C3", lw=0.8)
+        notes = [(test.times[k], test.feature, f"departs at {test.feature * 1e6:.2f} µm")]
+        if k >= 1:
+            notes.append(
+                (
+                    test.times[k - 1],
+                    test.distance,
+                    f"last on schedule: {test.distance * 1e6:.1f} µm",
+                )
+            )
+        for t, d, text in notes:
+            ax.annotate(
+                text,
+                (t * 1e3, d * 1e6),
+                xytext=(12, 10),
+                textcoords="offset points",
+                fontsize=8,
+                color="C3",
+                arrowprops={"arrowstyle": "->", "color": "C3", "lw": 0.8},
+            )
+    later = test.times[test.times * 1e3 > span]
+    if later.size:
+        ax.text(
+            0.99,
+            0.97,
+            f"next real extremum at {later[0] * 1e3:.0f} ms →",
+            transform=ax.transAxes,
+            ha="right",
+            va="top",
+            fontsize=8,
+            color="C1",
+        )
+    ax.set_xlim(0, span)
+    ax.set_ylim(1e-2, 2 * STEP * 1e6)
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("|position − target| [µm]")
+    ax.set_title("Step response test (sec. 5.1): where the responses part")
+    ax.grid(True, which="both", alpha=0.3)
+    legend_below(ax)
+    return fig
+
+
+def run(ctx: Context) -> Section:
+    pid = ctx.factory
+    move = point_to_point(STEP, ACCEL)
+    linear = simulate(ctx.stage.replace(friction=None), pid, move, 1.0, noise=False)
+    real = simulate(ctx.stage, pid, move, 1.0, seed=ctx.seed)
+    test = step_response_test(real, linear)
+
     figs = [
         save(
-            fig, ctx, "fig03_04_linear_vs_friction.png", "Figs. 3–4: linear model vs friction stage"
-        )
-    ]
-    ax = test.plot(scale=1e-6)
-    ax.set_title("Step response test (sec. 5.1, Figs. 3–4): extrema of both responses")
-    figs.append(
+            _linear_vs_friction(linear, real),
+            ctx,
+            "fig03_04_linear_vs_friction.png",
+            "Figs. 3–4: linear model vs friction stage",
+        ),
         save(
-            ax.figure,
+            _step_test_figure(test, linear, real, ctx.stage.friction.fc / pid.kp),
             ctx,
             "fig_step_test.png",
-            "Step response test (sec. 5.1): extrema, departure shaded",
-        )
-    )
+            "Step response test (sec. 5.1): |distance from target| of both responses and their "
+            "extrema, log scale; the first interval off the linear schedule shaded",
+        ),
+    ]
 
     interval = (
         float(np.median(np.diff(test.linear_times))) if test.linear_times.size > 1 else np.nan

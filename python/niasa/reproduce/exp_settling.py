@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -11,7 +12,7 @@ from niasa.friction import Dahl
 from niasa.montecarlo import CampaignResult, StepPattern, campaign
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
-from niasa.reproduce.figures import new_figure, save
+from niasa.reproduce.figures import legend_below, new_figure, save
 from niasa.reproduce.report import Comparison, Figure, Section, Table
 from niasa.simulation import simulate
 from niasa.trace import CHANNELS, Trace
@@ -83,6 +84,14 @@ def reduction_table(result: CampaignResult, base: str) -> tuple[Table, np.ndarra
     return table, red["reduction"].to_numpy()
 
 
+@dataclass(frozen=True, eq=False)
+class ExampleTrace(Trace):
+    """A campaign step re-simulated in full (:func:`example_traces`), with the friction drawn
+    for it, so that a figure can say which step it shows."""
+
+    drawn: Dahl | None = None
+
+
 def example_traces(
     ctx: Context,
     setup: Setup,
@@ -113,12 +122,48 @@ def example_traces(
         tr = simulate(stage, controller, positions, len(positions) / fs, seed=ctx.seed + int(k))
         cut = slice(n_back, None)
         traces.append(
-            Trace(
+            ExampleTrace(
                 **{c: getattr(tr, c)[cut] - (tr.t[n_back] if c == "t" else 0.0) for c in CHANNELS},
                 move_end=fwd.duration,
+                drawn=stage.friction,
             )
         )
     return traces
+
+
+BANDS = (3e-9, 10e-9)
+"""Tolerance bands shaded and labelled on the trace figures [m]: the paper's tightest and the
+one its Table 3 and section 10 discuss."""
+
+
+def tolerance_bands(ax: Any, bands: tuple[float, ...] = BANDS, scale: float = 1e-9) -> None:
+    """Shade ``±band`` for each of ``bands`` [m] (on an axis in units of ``scale`` [m]), the
+    narrower darker, each labelled just outside the right edge of the axes: the widest above
+    its upper edge, the others below their lower edges, so that labels never overlap."""
+    from matplotlib.transforms import blended_transform_factory
+
+    edge = blended_transform_factory(ax.transAxes, ax.transData)
+    for k, band in enumerate(sorted(bands, reverse=True)):
+        b = band / scale
+        ax.axhspan(-b, b, color=str(0.9 - 0.1 * k), zorder=0, lw=0)
+        ax.text(
+            1.01,
+            b if k == 0 else -b,
+            f"±{b:g} nm",
+            transform=edge,
+            va="bottom" if k == 0 else "top",
+            ha="left",
+            fontsize=7,
+            color="0.3",
+            clip_on=False,
+        )
+
+
+def _step_label(k: int, tr: Trace) -> str:
+    drawn = getattr(tr, "drawn", None)
+    if drawn is None:
+        return f"step {k + 1}"
+    return f"step {k + 1}: σ = {drawn.sigma / 1e6:.2f} N/µm, Fc = {drawn.fc:.3f} N"
 
 
 def plot_traces(
@@ -129,14 +174,18 @@ def plot_traces(
     tau: float | None = None,
     span: float = 0.6,
     limit: float = 300.0,
+    *,
+    bands: tuple[float, ...] = BANDS,
 ) -> Figure:
     """Position error after the move for ``span`` [s], ±``limit`` [nm]; with ``tau`` [s], the
     ideal first-order decay from the first trace's largest excursion after its first zero
-    crossing (the start of its final approach)."""
-    fig, ax = new_figure()
+    crossing (the start of its final approach). ``bands`` [m] are shaded and labelled; each
+    step's label gives the friction drawn for it (traces from :func:`example_traces`). The
+    legend sits below the axes."""
+    fig, ax = new_figure(figsize=(6.4, 4.8))
     for k, tr in enumerate(traces):
         keep = tr.t >= tr.move_end
-        ax.plot(tr.t[keep] - tr.move_end, tr.error[keep] * 1e9, lw=0.8, label=f"step {k + 1}")
+        ax.plot(tr.t[keep] - tr.move_end, tr.error[keep] * 1e9, lw=0.8, label=_step_label(k, tr))
     if tau is not None and traces:
         tr = traces[0]
         after = np.flatnonzero(tr.t >= tr.move_end)
@@ -155,17 +204,46 @@ def plot_traces(
             )
     ax.set_xlim(0, span)
     ax.set_ylim(-limit, limit)
-    ax.axhspan(-3, 3, color="0.85", zorder=0)
+    tolerance_bands(ax, bands)
+    if traces and bands and max(bands) * 1e9 < 0.05 * limit:
+        _zoom_on_bands(ax, traces, bands, span)
     ax.set_xlabel("time after the move [s]")
     ax.set_ylabel("position error [nm]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_below(ax)
     return save(fig, ctx, name, title)
 
 
+def _zoom_on_bands(ax: Any, traces: list[Trace], bands: tuple[float, ...], span: float) -> None:
+    """An inset in the (settled, so free) upper right of ``ax``: ±2.5 × the widest band over
+    the time after every trace has entered it, y ticked at the bands."""
+    wide = 2.5 * max(bands) * 1e9
+    start = 0.0
+    for tr in traces:
+        after = tr.t >= tr.move_end
+        t, e = tr.t[after] - tr.move_end, np.abs(tr.error[after]) * 1e9
+        out = np.flatnonzero((e > wide) & (t <= span))
+        if out.size:
+            start = max(start, float(t[min(out[-1] + 1, t.size - 1)]))
+    start = min(start, 0.8 * span)
+    inset = ax.inset_axes((0.45, 0.55, 0.53, 0.4))
+    for tr, line in zip(traces, ax.get_lines(), strict=False):
+        keep = (tr.t >= tr.move_end + start) & (tr.t <= tr.move_end + span)
+        inset.plot(tr.t[keep] - tr.move_end, tr.error[keep] * 1e9, lw=0.6, color=line.get_color())
+    for k, band in enumerate(sorted(bands, reverse=True)):
+        inset.axhspan(-band * 1e9, band * 1e9, color=str(0.9 - 0.1 * k), zorder=0, lw=0)
+    ticks = sorted({*(b * 1e9 for b in bands), *(-b * 1e9 for b in bands)})
+    inset.set_yticks(ticks, labels=[f"{v:+g}" for v in ticks])
+    inset.set_xlim(start, span)
+    inset.set_ylim(-wide, wide)
+    inset.tick_params(labelsize=7)
+    inset.set_title("zoom on the tolerance bands [nm]", fontsize=7)
+    inset.grid(True, alpha=0.3)
+
+
 def plot_campaign(ctx: Context, result: CampaignResult, name: str, title: str) -> Figure:
-    fig, ax = new_figure()
+    fig, ax = new_figure(figsize=(7.6, 4.2))
     result.plot(ax=ax, title=title)
     return save(fig, ctx, name, title)
 
