@@ -7,7 +7,7 @@ from scipy.integrate import solve_ivp
 
 from niasa.friction import Dahl
 from niasa.reproduce.context import Context
-from niasa.reproduce.figures import new_figure, save
+from niasa.reproduce.figures import legend_below, new_figure, save
 from niasa.reproduce.report import Comparison, Section
 
 TITLE = "Dahl hysteresis along a decaying sinusoid (Fig. 1)"
@@ -41,7 +41,8 @@ def run(ctx: Context) -> Section:
     ax.set_ylabel("friction force [N]")
     ax.set_title("Fig. 1 — Dahl model along a decaying sinusoid")
     ax.grid(True, alpha=0.3)
-    ax.legend([f"sigma = {d.sigma / 1e6:.2f} N/µm, fc = {d.fc:.2f} N"])
+    ax.lines[0].set_label(f"σ = {d.sigma / 1e6:.2f} N/µm, fc = {d.fc:.2f} N")
+    legend_below(ax)
     fig1 = save(fig, ctx, "fig01_dahl_hysteresis.png", "Fig. 1: Dahl hysteresis, clockwise loops")
 
     s = Section(1, TITLE)

@@ -9,7 +9,7 @@ from niasa.identify import from_settling, identification_run, profile_study, set
 from niasa.identify.study import StudyResult
 from niasa.profiles import point_to_point
 from niasa.reproduce.context import Context
-from niasa.reproduce.figures import new_figure, save
+from niasa.reproduce.figures import legend_below, new_figure, save
 from niasa.reproduce.report import Comparison, Section, Table
 from niasa.simulation import simulate
 
@@ -72,12 +72,13 @@ def run(ctx: Context) -> Section:
     ax.set_ylabel("position [µm]")
     ax.set_title("Fig. 7 — identification profile, 8 Hz decaying sinusoid")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper right", fontsize="small")  # the sinusoid has decayed there
     s.figures.append(
         save(fig, ctx, "fig07_identification_profile.png", "Fig. 7 — identification profile (8 Hz)")
     )
     ax = one.fit.plot()
     ax.set_title("Fig. 6 — separated friction against displacement, with the Dahl fit")
+    legend_below(ax)  # the loops fill the axes
     s.figures.append(
         save(ax.figure, ctx, "fig06_force_displacement.png", "Fig. 6 — force vs displacement, fit")
     )
@@ -116,7 +117,7 @@ def run(ctx: Context) -> Section:
     ax.set_ylabel("force [N]")
     ax.set_title("Fig. 9 — total and frictional force during settling, 5 mm step")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    legend_below(ax, ncol=3)
     s.figures.append(
         save(fig, ctx, "fig09_settling_friction.png", "Fig. 9 — frictional component of settling")
     )

@@ -12,7 +12,7 @@ from niasa.controllers import Niasa, Pid
 from niasa.frequency import linear_loop, loop_transmission
 from niasa.loop import LoopTransmission
 from niasa.reproduce.context import Context
-from niasa.reproduce.figures import new_figure, save
+from niasa.reproduce.figures import legend_right, new_figure, save
 from niasa.reproduce.report import Comparison, Figure, Section, Table
 from niasa.stage import Stage
 
@@ -78,7 +78,7 @@ def bode_figure(
     if single:
         m.legend(fontsize="small", loc="lower left")
     else:
-        m.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+        legend_right(m)
     m.set_xlim(lo, hi)
     m.set_title(title)
     return fig, m, p

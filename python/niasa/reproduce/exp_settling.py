@@ -136,19 +136,22 @@ BANDS = (3e-9, 10e-9)
 one its Table 3 and section 10 discuss."""
 
 
-def tolerance_bands(ax: Any, bands: tuple[float, ...] = BANDS, scale: float = 1e-9) -> None:
-    """Shade ``±band`` for each of ``bands`` [m] (on an axis in units of ``scale`` [m]), the
-    narrower darker, each labelled just outside the right edge of the axes: the widest above
-    its upper edge, the others below their lower edges, so that labels never overlap."""
+def tolerance_bands(
+    ax: Any, bands: tuple[float, ...] = BANDS, scale: float = 1e-9, center: float = 0.0
+) -> None:
+    """Shade ``center ± band`` for each of ``bands`` [m] (on an axis in units of ``scale``
+    [m], ``center`` in those units), the narrower darker, each labelled just outside the right
+    edge of the axes: the widest above its upper edge, the others below their lower edges, so
+    that labels never overlap."""
     from matplotlib.transforms import blended_transform_factory
 
     edge = blended_transform_factory(ax.transAxes, ax.transData)
     for k, band in enumerate(sorted(bands, reverse=True)):
         b = band / scale
-        ax.axhspan(-b, b, color=str(0.9 - 0.1 * k), zorder=0, lw=0)
+        ax.axhspan(center - b, center + b, color=str(0.9 - 0.1 * k), zorder=0, lw=0)
         ax.text(
             1.01,
-            b if k == 0 else -b,
+            center + b if k == 0 else center - b,
             f"±{b:g} nm",
             transform=edge,
             va="bottom" if k == 0 else "top",
@@ -182,6 +185,20 @@ def plot_traces(
     crossing (the start of its final approach). ``bands`` [m] are shaded and labelled; each
     step's label gives the friction drawn for it (traces from :func:`example_traces`). The
     legend sits below the axes."""
+    fig = trace_figure(traces, title, tau, span, limit, bands=bands)
+    return save(fig, ctx, name, title)
+
+
+def trace_figure(
+    traces: list[Trace],
+    title: str,
+    tau: float | None = None,
+    span: float = 0.6,
+    limit: float = 300.0,
+    *,
+    bands: tuple[float, ...] = BANDS,
+) -> Any:
+    """The figure of :func:`plot_traces`, not saved."""
     fig, ax = new_figure(figsize=(6.4, 4.8))
     for k, tr in enumerate(traces):
         keep = tr.t >= tr.move_end
@@ -212,7 +229,7 @@ def plot_traces(
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     legend_below(ax)
-    return save(fig, ctx, name, title)
+    return fig
 
 
 def _zoom_on_bands(ax: Any, traces: list[Trace], bands: tuple[float, ...], span: float) -> None:
@@ -447,7 +464,8 @@ def experiment_small(ctx: Context) -> Section:
         ax.set_ylabel("position [nm]")
         ax.set_title(f"Fig. {fig} — typical 50 nm step, {label}")
         ax.grid(True, alpha=0.3)
-        ax.legend()
+        tolerance_bands(ax, center=move.distance * 1e9)
+        legend_below(ax, ncol=2)
         s.figures.append(
             save(
                 f,

@@ -94,7 +94,7 @@ def run(ctx: Context) -> Section:
     ax.set_ylabel("|position error| [nm]")
     ax.set_title("Pre-rolling tails, σ = 8.66 N/µm (noise and quantisation off)")
     ax.grid(True, alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper right")  # the tails decay away from it
     s.figures.append(save(fig, ctx, "fig_tau_tails.png", "Pre-rolling tails on a log scale"))
     s.tables.append(
         Table(
