@@ -21,9 +21,9 @@ from niasa.reproduce.context import Context
 from niasa.simulation import Start, simulate
 from niasa.stage import Stage
 from niasa.theory import tail_regime, tail_window
-from niasa.trace import Trace
+from niasa.trace import CHANNELS, Trace
 
-__all__ = ["StepEvidence", "resimulate_steps", "step_evidence"]
+__all__ = ["ExampleTrace", "StepEvidence", "pick_steps", "resimulate_steps", "step_evidence"]
 
 WINDOW = 5e-3
 """Stretch before the settling instant whose friction regime is read [s]."""
@@ -32,18 +32,37 @@ SLIDING = 0.95
 """|F|/fc at which a step counts as sliding (Dahl friction approaches fc only while sliding)."""
 
 
+@dataclass(frozen=True, eq=False)
+class ExampleTrace(Trace):
+    """A campaign step re-simulated in full (:func:`resimulate_steps`), with the friction drawn
+    for it, so that a figure can say which step it shows."""
+
+    drawn: Dahl | None = None
+
+
+def pick_steps(
+    ctx: Context, result: CampaignResult, name: str, count: int, salt: int
+) -> list[tuple[float, float]]:
+    """The drawn friction ``(sigma, fc)`` of ``count`` steps of controller ``name`` in
+    ``result``, picked at random (seeded by the run's seed and ``salt``); the same steps for
+    every controller of the campaign."""
+    rng = np.random.default_rng(ctx.seed + salt)
+    steps = result.steps[result.steps.controller == name]
+    picks = rng.choice(len(steps), size=min(count, len(steps)), replace=False)
+    return [(float(steps.sigma.iloc[k]), float(steps.fc.iloc[k])) for k in picks]
+
+
 def resimulate_steps(
     ctx: Context,
     move: PointToPoint,
     rows: list[tuple[float, float]],
     controller: Pid | Niasa,
     record: float,
-) -> list[tuple[Stage, Trace]]:
+) -> list[ExampleTrace]:
     """Steps of ``move`` re-simulated in full, one per drawn friction ``(sigma, fc)`` in
     ``rows``, each after one step back (from which it inherits position, velocity, friction,
     model friction and integral, as in a campaign chain), with ``record`` [s] after the move.
-    The profiles are the analytic ones, so the feedforward is exactly the campaign's. Returns
-    each step's stage (with its drawn friction) and trace."""
+    The profiles are the analytic ones, so the feedforward is exactly the campaign's."""
     d = move.distance
     back = point_to_point(-d, move.accel, move.vmax, move.jerk, start=move.start + d)
     traces = []
@@ -59,7 +78,13 @@ def resimulate_steps(
             integrator=float(prior.integrator[-1]),
         )
         tr = simulate(stage, controller, move, move.duration + record, seed=seed + 1, start=start)
-        traces.append((stage, tr))
+        traces.append(
+            ExampleTrace(
+                **{c: getattr(tr, c) for c in CHANNELS},
+                move_end=tr.move_end,
+                drawn=stage.friction,
+            )
+        )
     return traces
 
 
@@ -98,11 +123,12 @@ def step_evidence(
 ) -> StepEvidence:
     """Evidence for controller ``name`` of ``result``: ``count`` of its steps re-simulated with
     their drawn friction (the same steps for every controller of the campaign)."""
-    rng = np.random.default_rng(ctx.seed + 17)
-    steps = result.steps[result.steps.controller == name]
-    picks = rng.choice(len(steps), size=min(count, len(steps)), replace=False)
-    rows = [(float(steps.sigma.iloc[k]), float(steps.fc.iloc[k])) for k in picks]
-    traces = resimulate_steps(ctx, move, rows, controller, record)
+    traces = [
+        (ctx.stage.replace(friction=tr.drawn), tr)
+        for tr in resimulate_steps(
+            ctx, move, pick_steps(ctx, result, name, count, 17), controller, record
+        )
+    ]
     sign = float(np.sign(move.distance)) or 1.0
     ends = np.array([_at_end(tr) for _, tr in traces]) * sign
     settling = result.settling(name)

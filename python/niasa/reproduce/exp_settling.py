@@ -3,19 +3,25 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from niasa.controllers import Niasa, Pid
-from niasa.friction import Dahl
 from niasa.montecarlo import CampaignResult, StepPattern, campaign
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
-from niasa.reproduce.evidence import StepEvidence, step_evidence
-from niasa.reproduce.figures import new_figure, save
+from niasa.reproduce.evidence import (
+    ExampleTrace,
+    StepEvidence,
+    pick_steps,
+    resimulate_steps,
+    step_evidence,
+)
+from niasa.reproduce.figures import legend_below, new_figure, save
 from niasa.reproduce.report import Comparison, Figure, Section, Table
 from niasa.simulation import simulate
-from niasa.trace import CHANNELS, Trace
+from niasa.trace import Trace
 
 RECORD = 3.0
 """Record after each move [s]: long enough for the factory PID's slow pre-rolling tail to reach
@@ -91,35 +97,51 @@ def example_traces(
     controller: Pid | Niasa,
     count: int | None = None,
     record: float = 1.0,
-) -> list[Trace]:
+) -> list[ExampleTrace]:
     """``count`` steps (default ``ctx.counts.example_traces``) re-simulated with their drawn
-    friction, each after one warm-up step back, recorded in full for ``record`` [s] after the
-    move (the campaign itself keeps only metrics). The same steps for every controller."""
-    rng = np.random.default_rng(ctx.seed + 11)
-    rows = result.steps[result.steps.controller == setup.base]
-    picks = rng.choice(len(rows), size=count or ctx.counts.example_traces, replace=False)
-    fs = ctx.stage.sample_rate
-    d = setup.move.distance
-    back = point_to_point(-d, setup.move.accel, setup.move.vmax, setup.move.jerk, start=d)
-    fwd = point_to_point(d, setup.move.accel, setup.move.vmax, setup.move.jerk)
-    n_back = round((back.duration + 0.3) * fs)
-    n_fwd = round((fwd.duration + record) * fs)
-    t_back = np.arange(n_back) / fs
-    t_fwd = np.arange(n_fwd) / fs
-    positions = np.concatenate([back.sample(t_back)[0], fwd.sample(t_fwd)[0]])
-    traces = []
-    for k in picks:
-        row = rows.iloc[int(k)]
-        stage = ctx.stage.replace(friction=Dahl(row.sigma, row.fc, ctx.stage.friction.shape))
-        tr = simulate(stage, controller, positions, len(positions) / fs, seed=ctx.seed + int(k))
-        cut = slice(n_back, None)
-        traces.append(
-            Trace(
-                **{c: getattr(tr, c)[cut] - (tr.t[n_back] if c == "t" else 0.0) for c in CHANNELS},
-                move_end=fwd.duration,
-            )
+    friction (:func:`niasa.reproduce.evidence.resimulate_steps`), each after one step back,
+    recorded in full for ``record`` [s] after the move (the campaign itself keeps only
+    metrics). The same steps for every controller."""
+    rows = pick_steps(ctx, result, setup.base, count or ctx.counts.example_traces, 11)
+    return resimulate_steps(ctx, setup.move, rows, controller, record)
+
+
+BANDS = (3e-9, 10e-9)
+"""Tolerance bands shaded and labelled on the trace figures [m]: the paper's tightest and the
+one its Table 3 and section 10 discuss."""
+
+
+def tolerance_bands(
+    ax: Any, bands: tuple[float, ...] = BANDS, scale: float = 1e-9, center: float = 0.0
+) -> None:
+    """Shade ``center ± band`` for each of ``bands`` [m] (on an axis in units of ``scale``
+    [m], ``center`` in those units), the narrower darker, each labelled just outside the right
+    edge of the axes: the widest above its upper edge, the others below their lower edges, so
+    that labels never overlap."""
+    from matplotlib.transforms import blended_transform_factory
+
+    edge = blended_transform_factory(ax.transAxes, ax.transData)
+    for k, band in enumerate(sorted(bands, reverse=True)):
+        b = band / scale
+        ax.axhspan(center - b, center + b, color=str(0.9 - 0.1 * k), zorder=0, lw=0)
+        ax.text(
+            1.01,
+            center + b if k == 0 else center - b,
+            f"±{b:g} nm",
+            transform=edge,
+            va="bottom" if k == 0 else "top",
+            ha="left",
+            fontsize=7,
+            color="0.3",
+            clip_on=False,
         )
-    return traces
+
+
+def _step_label(k: int, tr: Trace) -> str:
+    drawn = getattr(tr, "drawn", None)
+    if drawn is None:
+        return f"step {k + 1}"
+    return f"step {k + 1}: σ = {drawn.sigma / 1e6:.2f} N/µm, Fc = {drawn.fc:.3f} N"
 
 
 def plot_traces(
@@ -130,14 +152,32 @@ def plot_traces(
     tau: float | None = None,
     span: float = 0.6,
     limit: float = 300.0,
+    *,
+    bands: tuple[float, ...] = BANDS,
 ) -> Figure:
     """Position error after the move for ``span`` [s], ±``limit`` [nm]; with ``tau`` [s], the
     ideal first-order decay from the first trace's largest excursion after its first zero
-    crossing (the start of its final approach)."""
-    fig, ax = new_figure()
+    crossing (the start of its final approach). ``bands`` [m] are shaded and labelled; each
+    step's label gives the friction drawn for it (traces from :func:`example_traces`). The
+    legend sits below the axes."""
+    fig = trace_figure(traces, title, tau, span, limit, bands=bands)
+    return save(fig, ctx, name, title)
+
+
+def trace_figure(
+    traces: list[Trace],
+    title: str,
+    tau: float | None = None,
+    span: float = 0.6,
+    limit: float = 300.0,
+    *,
+    bands: tuple[float, ...] = BANDS,
+) -> Any:
+    """The figure of :func:`plot_traces`, not saved."""
+    fig, ax = new_figure(figsize=(6.4, 4.8))
     for k, tr in enumerate(traces):
         keep = tr.t >= tr.move_end
-        ax.plot(tr.t[keep] - tr.move_end, tr.error[keep] * 1e9, lw=0.8, label=f"step {k + 1}")
+        ax.plot(tr.t[keep] - tr.move_end, tr.error[keep] * 1e9, lw=0.8, label=_step_label(k, tr))
     if tau is not None and traces:
         tr = traces[0]
         after = np.flatnonzero(tr.t >= tr.move_end)
@@ -156,17 +196,46 @@ def plot_traces(
             )
     ax.set_xlim(0, span)
     ax.set_ylim(-limit, limit)
-    ax.axhspan(-3, 3, color="0.85", zorder=0)
+    tolerance_bands(ax, bands)
+    if traces and bands and max(bands) * 1e9 < 0.05 * limit:
+        _zoom_on_bands(ax, traces, bands, span)
     ax.set_xlabel("time after the move [s]")
     ax.set_ylabel("position error [nm]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    return save(fig, ctx, name, title)
+    legend_below(ax)
+    return fig
+
+
+def _zoom_on_bands(ax: Any, traces: list[Trace], bands: tuple[float, ...], span: float) -> None:
+    """An inset in the (settled, so free) upper right of ``ax``: ±2.5 × the widest band over
+    the time after every trace has entered it, y ticked at the bands."""
+    wide = 2.5 * max(bands) * 1e9
+    start = 0.0
+    for tr in traces:
+        after = tr.t >= tr.move_end
+        t, e = tr.t[after] - tr.move_end, np.abs(tr.error[after]) * 1e9
+        out = np.flatnonzero((e > wide) & (t <= span))
+        if out.size:
+            start = max(start, float(t[min(out[-1] + 1, t.size - 1)]))
+    start = min(start, 0.8 * span)
+    inset = ax.inset_axes((0.45, 0.55, 0.53, 0.4))
+    for tr, line in zip(traces, ax.get_lines(), strict=False):
+        keep = (tr.t >= tr.move_end + start) & (tr.t <= tr.move_end + span)
+        inset.plot(tr.t[keep] - tr.move_end, tr.error[keep] * 1e9, lw=0.6, color=line.get_color())
+    for k, band in enumerate(sorted(bands, reverse=True)):
+        inset.axhspan(-band * 1e9, band * 1e9, color=str(0.9 - 0.1 * k), zorder=0, lw=0)
+    ticks = sorted({*(b * 1e9 for b in bands), *(-b * 1e9 for b in bands)})
+    inset.set_yticks(ticks, labels=[f"{v:+g}" for v in ticks])
+    inset.set_xlim(start, span)
+    inset.set_ylim(-wide, wide)
+    inset.tick_params(labelsize=7)
+    inset.set_title("zoom on the tolerance bands [nm]", fontsize=7)
+    inset.grid(True, alpha=0.3)
 
 
 def plot_campaign(ctx: Context, result: CampaignResult, name: str, title: str) -> Figure:
-    fig, ax = new_figure()
+    fig, ax = new_figure(figsize=(7.6, 4.2))
     result.plot(ax=ax, title=title)
     return save(fig, ctx, name, title)
 
@@ -572,7 +641,8 @@ def experiment_small(ctx: Context) -> Section:
         ax.set_ylabel("position [nm]")
         ax.set_title(f"Fig. {fig} — typical 50 nm step, {label}")
         ax.grid(True, alpha=0.3)
-        ax.legend()
+        tolerance_bands(ax, center=move.distance * 1e9)
+        legend_below(ax, ncol=2)
         s.figures.append(
             save(
                 f,
