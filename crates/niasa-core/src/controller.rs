@@ -24,7 +24,7 @@
 //! `sigma_hat = 0` reproduces the base PID bit for bit.
 
 use crate::error::{non_negative, positive, NiasaError, Result};
-use crate::friction::{Dahl, DahlState};
+use crate::friction::{Dahl, DahlState, FrictionModel};
 
 /// Which reference samples the velocity and acceleration feedforward use.
 ///
@@ -241,7 +241,7 @@ impl ControllerState {
     #[inline(always)]
     pub fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let e = reference - measured;
-        self.model.advance(measured - self.prev_measured);
+        self.model.move_by(measured - self.prev_measured);
         self.prev_measured = measured;
         let gain_t = self.ki_t + self.slope_t * self.model.slope();
         self.integral = (self.integral + gain_t * e).clamp(-self.limit, self.limit);

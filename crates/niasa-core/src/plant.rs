@@ -97,7 +97,7 @@ impl Plant {
         for j in 0..self.substeps {
             let dx = self.h * v;
             x += dx;
-            fr.advance(dx);
+            fr.move_by(dx);
             i = i_cmd + (i - i_cmd) * self.lag;
             let kick = if j + 1 == self.substeps {
                 self.half_h

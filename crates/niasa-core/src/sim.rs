@@ -28,7 +28,7 @@ use crate::amplifier::Amplifier;
 use crate::controller::{Controller, ControllerState};
 use crate::encoder::Quantiser;
 use crate::error::{finite, NiasaError, Result};
-use crate::friction::Dahl;
+use crate::friction::{Dahl, FrictionModel};
 use crate::plant::{Plant, PlantState, NO_FRICTION};
 use crate::profile::Reference;
 use crate::stage::Stage;

@@ -13,6 +13,7 @@
 //! costs no division in the update. Explicit time stepping would need steps far below 1 µs:
 //! at 0.1 m/s the friction rate `sigma*v` is about 1e6 N/s.
 
+use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
 
 /// Parameters of the Dahl model.
@@ -37,9 +38,18 @@ impl Dahl {
         })
     }
 
+}
+
+impl FrictionModel for Dahl {
+    type State = DahlState;
+
+    fn validate(&self) -> Result<()> {
+        Dahl::new(self.sigma, self.fc, self.shape).map(|_| ())
+    }
+
     /// A state holding force `f0` [N]; its remembered direction is the sign of `f0`
     /// (the state reads as if `f0` had been reached by moving that way).
-    pub fn state(&self, f0: f64) -> Result<DahlState> {
+    fn state(&self, f0: f64) -> Result<DahlState> {
         if !(f0.is_finite() && f0.abs() <= self.fc) {
             return Err(NiasaError::InvalidParameter {
                 name: "f0",
@@ -51,27 +61,13 @@ impl Dahl {
         Ok(DahlState::from_force(*self, f0))
     }
 
-    /// Friction force [N] at each point of a position path [m], starting from force `f0` at
-    /// `path[0]`.
-    pub fn force_along_path(&self, path: &[f64], f0: f64) -> Result<Vec<f64>> {
-        let mut state = self.state(f0)?;
-        let mut out = Vec::with_capacity(path.len());
-        let mut prev = match path.first() {
-            Some(&p) => p,
-            None => return Ok(out),
-        };
-        for (k, &p) in path.iter().enumerate() {
-            if !p.is_finite() {
-                return Err(NiasaError::Inconsistent {
-                    name: "path",
-                    reason: format!("path[{k}] = {p} m is not finite"),
-                });
-            }
-            state.advance(p - prev);
-            prev = p;
-            out.push(state.force());
-        }
-        Ok(out)
+    fn force_bound(&self) -> f64 {
+        self.fc
+    }
+
+    /// `sigma × stiffness`, `fc × force`; the shape is kept.
+    fn scaled(&self, stiffness: f64, force: f64) -> Result<Self> {
+        Dahl::new(self.sigma * stiffness, self.fc * force, self.shape)
     }
 }
 
@@ -115,7 +111,7 @@ pub fn fit_costs(path: &[f64], target: &[f64], params: &[[f64; 4]]) -> Result<Ve
                         reason: format!("path contains {p} m, not finite"),
                     });
                 }
-                state.advance(p - prev);
+                state.move_by(p - prev);
                 prev = p;
                 *r = y - state.force();
                 sum += *r;
@@ -172,7 +168,7 @@ impl DahlState {
 
     /// Moves the state along a displacement `dx` [m]. `dx == 0` keeps the remembered direction.
     #[inline(always)]
-    pub fn advance(&mut self, dx: f64) {
+    pub fn move_by(&mut self, dx: f64) {
         if dx * self.s < 0.0 {
             self.s = -self.s;
             self.y = 2.0 - self.y;
@@ -209,6 +205,43 @@ impl DahlState {
     }
 }
 
+impl FrictionState for DahlState {
+    type Model = Dahl;
+
+    #[inline(always)]
+    fn advance(&mut self, dx: f64, _h: f64) {
+        self.move_by(dx);
+    }
+
+    #[inline(always)]
+    fn force(&self) -> f64 {
+        DahlState::force(self)
+    }
+
+    #[inline(always)]
+    fn slope(&self) -> f64 {
+        DahlState::slope(self)
+    }
+
+    fn reparametrised(&self, model: &Dahl) -> Self {
+        DahlState::reparametrised(self, *model)
+    }
+
+    #[inline(always)]
+    fn fused_dahl(&self) -> Option<&DahlState> {
+        self.unit_shape.then_some(self)
+    }
+
+    #[inline(always)]
+    fn fused_dahl_mut(&mut self) -> Option<&mut DahlState> {
+        if self.unit_shape {
+            Some(self)
+        } else {
+            None
+        }
+    }
+}
+
 /// Exact solution of `dy/du = -y^i` over `u >= 0` for `i != 1`.
 fn shaped_relax(y: f64, shape: f64, u: f64) -> f64 {
     let e = 1.0 - shape;
@@ -223,6 +256,7 @@ fn shaped_relax(y: f64, shape: f64, u: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::friction::FrictionModel;
 
     /// Reference: eq. 3 integrated by a fine classical RK4 in displacement.
     fn rk4_force(p: Dahl, f0: f64, x0: f64, x1: f64, n: usize) -> f64 {
@@ -246,7 +280,7 @@ mod tests {
             let p = Dahl::new(8.66e6, 0.64, shape).unwrap();
             for &(f0, dx) in &[(0.0, 50e-9), (0.3, -120e-9), (-0.6, 30e-9), (0.6, 1e-6)] {
                 let mut st = p.state(f0).unwrap();
-                st.advance(dx);
+                st.move_by(dx);
                 let reference = rk4_force(p, f0, 0.0, dx, 20_000);
                 assert!(
                     (st.force() - reference).abs() < 1e-8,
@@ -263,10 +297,10 @@ mod tests {
         let st = p.state(0.0).unwrap();
         assert_eq!(st.slope(), 8.66e6);
         let mut st = p.state(0.0).unwrap();
-        st.advance(1e-3);
+        st.move_by(1e-3);
         assert!(st.slope() < 1e-6 && (st.force() - 0.64).abs() < 1e-12);
         // After reversal from saturation the slope doubles (y = 2).
-        st.advance(-1e-15);
+        st.move_by(-1e-15);
         assert!((st.slope() - 2.0 * 8.66e6).abs() < 1.0);
     }
 
@@ -275,7 +309,7 @@ mod tests {
         let p = Dahl::new(1e6, 1.0, 1.0).unwrap();
         let mut st = p.state(-0.5).unwrap();
         let before = st;
-        st.advance(0.0);
+        st.move_by(0.0);
         assert_eq!(st, before);
         assert_eq!(st.direction(), -1.0);
     }
@@ -293,7 +327,7 @@ mod tests {
         let path: Vec<f64> = (0..500).map(|k| 1e-7 * (k as f64 * 0.05).sin()).collect();
         let truth = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
         let target: Vec<f64> = truth
-            .force_along_path(&path, 0.1)
+            .force_along_path(&path, 1.0, 0.1)
             .unwrap()
             .iter()
             .map(|f| f + 0.02)
@@ -307,7 +341,7 @@ mod tests {
         assert!(costs[0].0 < 1e-20 && (costs[0].1 - 0.02).abs() < 1e-12);
         let other = Dahl::new(4e6, 0.5, 1.5)
             .unwrap()
-            .force_along_path(&path, 0.0)
+            .force_along_path(&path, 1.0, 0.0)
             .unwrap();
         let r: Vec<f64> = target.iter().zip(&other).map(|(y, f)| y - f).collect();
         let b = r.iter().sum::<f64>() / r.len() as f64;

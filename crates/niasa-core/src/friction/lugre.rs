@@ -1,0 +1,237 @@
+//! LuGre friction (Canudas de Wit, Olsson, Åström and Lischinsky, IEEE TAC 40(3), 1995).
+//!
+//! `dz/dt = v - sigma0 |v| z / g(v)`, `g(v) = fc + (fs - fc) exp(-(v/vs)^2)`,
+//! `F = sigma0 z + sigma1 dz/dt + sigma2 v`.
+//!
+//! **Scheme.** While sliding, the z-equation is stiff (rate `sigma0 |v| / g(v)`, ~1e6 1/s at
+//! 0.1 m/s) but, for a velocity `v = dx/h` held over a substep of length `h`, it is linear in
+//! z, so each substep is integrated exactly: with `a h = sigma0 |dx| / g(v)` and the sliding
+//! value `z_ss = sgn(v) g(v) / sigma0`, `z(h) = z_ss + (z(0) - z_ss) exp(-a h)`. The
+//! micro-damping uses the substep's mean rate `(z(h) - z(0)) / h`, so that the impulse it gives
+//! the mass over the substep is exactly `sigma1 Δz` (the instantaneous `dz/dt` at the end of a
+//! stiff substep would lose it). In pre-rolling `Δz ≈ dx`, so `sigma1` acts on the mass as a
+//! damper of the substep's velocity; the plant's kick then sees a damping rate of at most
+//! `2 sigma1 / m` (the factor 2 right after a reversal), which the velocity-Verlet kick survives
+//! while `2 sigma1 h / m < 2`: at `sigma1 = sqrt(sigma0 m)` ≈ 4,000 N·s/m, 1.8 kg and 4 substeps
+//! at 8 kHz the product is 0.14. Convergence in substeps and the comparison with scipy's Radau
+//! on a driven mass in closed loop are in the Python tests (`tests/test_lugre.py`).
+
+use super::{FrictionModel, FrictionState};
+use crate::error::{non_negative, positive, NiasaError, Result};
+
+/// Parameters of the LuGre model (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LuGre {
+    /// Bristle stiffness `sigma0` [N/m] (the pre-rolling stiffness, like Dahl's sigma).
+    pub sigma0: f64,
+    /// Micro-damping `sigma1` [N·s/m].
+    pub sigma1: f64,
+    /// Viscous friction `sigma2` [N·s/m].
+    pub sigma2: f64,
+    /// Coulomb level `fc` [N].
+    pub fc: f64,
+    /// Stiction (breakaway) level `fs` [N], `fs >= fc`.
+    pub fs: f64,
+    /// Stribeck velocity `vs` [m/s].
+    pub vs: f64,
+}
+
+impl LuGre {
+    /// Builds and validates a LuGre model.
+    pub fn new(sigma0: f64, sigma1: f64, sigma2: f64, fc: f64, fs: f64, vs: f64) -> Result<Self> {
+        let m = Self {
+            sigma0,
+            sigma1,
+            sigma2,
+            fc,
+            fs,
+            vs,
+        };
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// `g(v)` [N]: the steady sliding friction at velocity `v` [m/s], Stribeck curve.
+    #[inline(always)]
+    pub fn g(&self, v: f64) -> f64 {
+        let r = v / self.vs;
+        self.fc + (self.fs - self.fc) * (-r * r).exp()
+    }
+}
+
+impl FrictionModel for LuGre {
+    type State = LuGreState;
+
+    fn validate(&self) -> Result<()> {
+        positive("sigma0", self.sigma0, "N/m")?;
+        non_negative("sigma1", self.sigma1, "N*s/m")?;
+        non_negative("sigma2", self.sigma2, "N*s/m")?;
+        positive("fc", self.fc, "N")?;
+        positive("fs", self.fs, "N")?;
+        positive("vs", self.vs, "m/s")?;
+        if self.fs < self.fc {
+            return Err(NiasaError::InvalidParameter {
+                name: "fs",
+                value: self.fs,
+                unit: "N",
+                reason: "the stiction level must be at least fc",
+            });
+        }
+        Ok(())
+    }
+
+    /// A state at rest with `z = f0 / sigma0` (the bristles hold `f0`), remembered direction
+    /// the sign of `f0`.
+    fn state(&self, f0: f64) -> Result<LuGreState> {
+        self.validate()?;
+        if !(f0.is_finite() && f0.abs() <= self.fs) {
+            return Err(NiasaError::InvalidParameter {
+                name: "f0",
+                value: f0,
+                unit: "N",
+                reason: "initial friction must satisfy |f0| <= fs",
+            });
+        }
+        Ok(LuGreState {
+            model: *self,
+            z: f0 / self.sigma0,
+            force: f0,
+            s: if f0 < 0.0 { -1.0 } else { 1.0 },
+        })
+    }
+
+    fn force_bound(&self) -> f64 {
+        self.fs
+    }
+
+    /// `sigma0 × stiffness` and `sigma1 × sqrt(stiffness)` (the bristles' damping ratio
+    /// `sigma1 / (2 sqrt(sigma0 m))` is kept), `fc, fs × force`; `sigma2` and `vs` kept.
+    fn scaled(&self, stiffness: f64, force: f64) -> Result<Self> {
+        LuGre::new(
+            self.sigma0 * stiffness,
+            self.sigma1 * stiffness.max(0.0).sqrt(),
+            self.sigma2,
+            self.fc * force,
+            self.fs * force,
+            self.vs,
+        )
+    }
+}
+
+/// Running state of a LuGre model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LuGreState {
+    model: LuGre,
+    /// Bristle deflection z [m].
+    z: f64,
+    /// Friction force over the last substep [N].
+    force: f64,
+    /// Remembered direction of motion, ±1.
+    s: f64,
+}
+
+impl LuGreState {
+    /// Bristle deflection z [m].
+    pub fn z(&self) -> f64 {
+        self.z
+    }
+}
+
+impl FrictionState for LuGreState {
+    type Model = LuGre;
+
+    #[inline(always)]
+    fn advance(&mut self, dx: f64, h: f64) {
+        let m = &self.model;
+        if dx == 0.0 {
+            self.force = m.sigma0 * self.z;
+            return;
+        }
+        let v = dx / h;
+        self.s = if dx < 0.0 { -1.0 } else { 1.0 };
+        let g = m.g(v);
+        let z_ss = self.s * g / m.sigma0;
+        let z0 = self.z;
+        self.z = z_ss + (z0 - z_ss) * (-m.sigma0 * dx.abs() / g).exp();
+        self.force = m.sigma0 * self.z + m.sigma1 * (self.z - z0) / h + m.sigma2 * v;
+    }
+
+    #[inline(always)]
+    fn force(&self) -> f64 {
+        self.force
+    }
+
+    /// `sigma0 (1 - s sigma0 z / fs)` for slow motion in the remembered direction `s`.
+    #[inline(always)]
+    fn slope(&self) -> f64 {
+        let m = &self.model;
+        m.sigma0 * (1.0 - self.s * m.sigma0 * self.z / m.fs).max(0.0)
+    }
+
+    fn reparametrised(&self, model: &LuGre) -> Self {
+        if *model == self.model {
+            return *self;
+        }
+        let f = (self.model.sigma0 * self.z).clamp(-model.fs, model.fs);
+        Self {
+            model: *model,
+            z: f / model.sigma0,
+            force: f,
+            s: self.s,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model() -> LuGre {
+        LuGre::new(8.66e6, 1000.0, 0.0, 0.64, 0.8, 1e-3).unwrap()
+    }
+
+    #[test]
+    fn sliding_settles_on_the_stribeck_curve() {
+        let m = model();
+        let mut st = m.state(0.0).unwrap();
+        let (v, h) = (0.05, 1.0 / 32000.0);
+        for _ in 0..200 {
+            st.advance(v * h, h);
+        }
+        assert!((st.force() - m.g(v)).abs() < 1e-9, "{}", st.force());
+        let mut back = st;
+        for _ in 0..200 {
+            back.advance(-v * h, h);
+        }
+        assert!((back.force() + m.g(v)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn exact_z_update_matches_a_fine_rk4() {
+        let m = model();
+        let (v, h) = (2e-4, 1.0 / 32000.0);
+        let mut st = m.state(0.1).unwrap();
+        st.advance(v * h, h);
+        // RK4 of dz/dt = v - sigma0 |v| z / g(v) over h in 10,000 steps.
+        let f = |z: f64| v - m.sigma0 * v.abs() * z / m.g(v);
+        let (mut z, n) = (0.1 / m.sigma0, 10_000);
+        let dt = h / n as f64;
+        for _ in 0..n {
+            let k1 = f(z);
+            let k2 = f(z + 0.5 * dt * k1);
+            let k3 = f(z + 0.5 * dt * k2);
+            let k4 = f(z + dt * k3);
+            z += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        assert!((st.z() - z).abs() <= 1e-12 * z.abs().max(1e-12), "{} vs {z}", st.z());
+    }
+
+    #[test]
+    fn rejects_bad_parameters_with_names() {
+        let e = LuGre::new(8.66e6, 0.0, 0.0, 0.64, 0.5, 1e-3).unwrap_err();
+        assert!(e.to_string().contains("fs"), "{e}");
+        assert!(LuGre::new(-1.0, 0.0, 0.0, 0.64, 0.8, 1e-3).is_err());
+        assert!(LuGre::new(1.0, 0.0, 0.0, 0.64, 0.8, 0.0).is_err());
+        assert!(model().state(0.9).is_err());
+    }
+}

@@ -1,0 +1,301 @@
+//! Maxwell-slip friction: `N` elastic-slip elements in parallel (Lampaert, Al-Bender and
+//! Swevers, IEEE TAC 48(4), 2003; Al-Bender, Lampaert and Swevers, 2005).
+//!
+//! Element `i` is a spring of stiffness `k_i` whose deflection `δ_i` follows the motion until
+//! its force reaches the slip force `f_i`, then slips: `δ_i ← clamp(δ_i + dx, -w_i, w_i)` with
+//! `w_i = f_i / k_i`. This is exact over any displacement, and `F = Σ k_i δ_i`. Unlike Dahl,
+//! the model has non-local memory: closing an inner hysteresis loop returns the force to its
+//! value at the loop's start (return-point memory).
+//!
+//! The elements live in a fixed-capacity array ([`MAX_ELEMENTS`]), so that a model is `Copy`
+//! and needs no allocation (as an embedded controller or a stage description needs).
+
+use super::{Dahl, FrictionModel, FrictionState};
+use crate::error::{positive, NiasaError, Result};
+
+/// Capacity of a [`MaxwellSlip`] model [elements].
+pub const MAX_ELEMENTS: usize = 32;
+
+/// Parameters of a Maxwell-slip model: element stiffnesses [N/m] and slip forces [N].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MaxwellSlip {
+    stiffness: [f64; MAX_ELEMENTS],
+    slip_force: [f64; MAX_ELEMENTS],
+    len: usize,
+}
+
+impl MaxwellSlip {
+    /// Builds and validates a model from element stiffnesses [N/m] and slip forces [N] (one
+    /// each per element, between 1 and [`MAX_ELEMENTS`] elements, all positive).
+    pub fn new(stiffness: &[f64], slip_force: &[f64]) -> Result<Self> {
+        if stiffness.len() != slip_force.len() || stiffness.is_empty() {
+            return Err(NiasaError::Inconsistent {
+                name: "slip_force",
+                reason: format!(
+                    "{} slip forces for {} stiffnesses (need one per element, at least one)",
+                    slip_force.len(),
+                    stiffness.len()
+                ),
+            });
+        }
+        if stiffness.len() > MAX_ELEMENTS {
+            return Err(NiasaError::Inconsistent {
+                name: "stiffness",
+                reason: format!("{} elements; at most {MAX_ELEMENTS}", stiffness.len()),
+            });
+        }
+        let mut m = Self {
+            stiffness: [0.0; MAX_ELEMENTS],
+            slip_force: [0.0; MAX_ELEMENTS],
+            len: stiffness.len(),
+        };
+        m.stiffness[..m.len].copy_from_slice(stiffness);
+        m.slip_force[..m.len].copy_from_slice(slip_force);
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Element stiffnesses [N/m].
+    pub fn stiffness(&self) -> &[f64] {
+        &self.stiffness[..self.len]
+    }
+
+    /// Element slip forces [N].
+    pub fn slip_force(&self) -> &[f64] {
+        &self.slip_force[..self.len]
+    }
+
+    /// A model of `elements` elements whose virgin curve matches `dahl`'s (shape 1): the same
+    /// initial stiffness `Σ k_i = sigma` and the same saturation force `Σ f_i = fc`.
+    ///
+    /// The virgin curve of Maxwell-slip is piecewise linear, with slope `Σ k_i` over the
+    /// elements not yet slipping. It is built in force: `elements` segments, each adding
+    /// `fc / elements` of force, the first with Dahl's initial slope `sigma` and segment
+    /// `j >= 2` with Dahl's slope at the segment's middle force,
+    /// `sigma (1 - (j - 1/2)/elements)`. Element `j` slips at the end of segment `j`; its
+    /// stiffness is the drop in slope there. The largest force error against the Dahl virgin
+    /// curve, over all displacements, is 3.5 % of fc for 8 elements and 1.0 % for 32 (measured by
+    /// the test below; it falls roughly as 1/elements).
+    pub fn matching(dahl: &Dahl, elements: usize) -> Result<Self> {
+        positive("sigma", dahl.sigma, "N/m")?;
+        if !(1..=MAX_ELEMENTS).contains(&elements) {
+            return Err(NiasaError::Inconsistent {
+                name: "elements",
+                reason: format!("{elements} elements; between 1 and {MAX_ELEMENTS}"),
+            });
+        }
+        let n = elements as f64;
+        let slope = |j: usize| -> f64 {
+            if j == 1 {
+                dahl.sigma
+            } else {
+                dahl.sigma * (1.0 - (j as f64 - 0.5) / n)
+            }
+        };
+        let mut ends = [0.0; MAX_ELEMENTS];
+        let mut d = 0.0;
+        for (j, end) in ends.iter_mut().enumerate().take(elements) {
+            d += dahl.fc / n / slope(j + 1);
+            *end = d;
+        }
+        let mut k = [0.0; MAX_ELEMENTS];
+        let mut f = [0.0; MAX_ELEMENTS];
+        for j in 0..elements {
+            let next = if j + 1 < elements { slope(j + 2) } else { 0.0 };
+            k[j] = slope(j + 1) - next;
+            f[j] = k[j] * ends[j];
+        }
+        MaxwellSlip::new(&k[..elements], &f[..elements])
+    }
+}
+
+impl FrictionModel for MaxwellSlip {
+    type State = MaxwellSlipState;
+
+    fn validate(&self) -> Result<()> {
+        for (&k, &f) in self.stiffness().iter().zip(self.slip_force()) {
+            positive("stiffness", k, "N/m")?;
+            positive("slip_force", f, "N")?;
+        }
+        Ok(())
+    }
+
+    /// The virgin-curve state holding `f0` [N]: from no deflection, moved in the direction of
+    /// `f0`'s sign until the elements hold `f0` (the stiffest-to-slip elements saturate first).
+    fn state(&self, f0: f64) -> Result<MaxwellSlipState> {
+        self.validate()?;
+        let bound = self.force_bound();
+        if !(f0.is_finite() && f0.abs() <= bound) {
+            return Err(NiasaError::InvalidParameter {
+                name: "f0",
+                value: f0,
+                unit: "N",
+                reason: "initial friction must satisfy |f0| <= the sum of the slip forces",
+            });
+        }
+        let s = if f0 < 0.0 { -1.0 } else { 1.0 };
+        let mut st = MaxwellSlipState {
+            model: *self,
+            deflection: [0.0; MAX_ELEMENTS],
+            s,
+        };
+        // The displacement d along the virgin curve with Σ k_i min(d, w_i) = |f0|.
+        let target = f0.abs();
+        let mut w: Vec<(f64, f64)> = self
+            .stiffness()
+            .iter()
+            .zip(self.slip_force())
+            .map(|(&k, &f)| (f / k, k))
+            .collect();
+        w.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut force, mut slope, mut d) = (0.0, self.stiffness().iter().sum::<f64>(), 0.0);
+        for &(wi, ki) in &w {
+            let at = force + slope * (wi - d);
+            if at >= target {
+                break;
+            }
+            force = at;
+            d = wi;
+            slope -= ki;
+        }
+        if target >= bound {
+            d = f64::INFINITY; // every element slips
+        } else if slope > 0.0 {
+            d += (target - force) / slope;
+        }
+        for i in 0..self.len {
+            st.deflection[i] = s * d.min(self.slip_force[i] / self.stiffness[i]);
+        }
+        Ok(st)
+    }
+
+    fn force_bound(&self) -> f64 {
+        self.slip_force().iter().sum()
+    }
+
+    /// Stiffnesses × `stiffness`, slip forces × `force`.
+    fn scaled(&self, stiffness: f64, force: f64) -> Result<Self> {
+        let k: Vec<f64> = self.stiffness().iter().map(|k| k * stiffness).collect();
+        let f: Vec<f64> = self.slip_force().iter().map(|f| f * force).collect();
+        MaxwellSlip::new(&k, &f)
+    }
+}
+
+/// Running state of a Maxwell-slip model: the element deflections.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MaxwellSlipState {
+    model: MaxwellSlip,
+    deflection: [f64; MAX_ELEMENTS],
+    s: f64,
+}
+
+impl FrictionState for MaxwellSlipState {
+    type Model = MaxwellSlip;
+
+    #[inline(always)]
+    fn advance(&mut self, dx: f64, _h: f64) {
+        if dx != 0.0 {
+            self.s = if dx < 0.0 { -1.0 } else { 1.0 };
+        }
+        let m = &self.model;
+        for i in 0..m.len {
+            let w = m.slip_force[i] / m.stiffness[i];
+            self.deflection[i] = (self.deflection[i] + dx).clamp(-w, w);
+        }
+    }
+
+    #[inline(always)]
+    fn force(&self) -> f64 {
+        let m = &self.model;
+        (0..m.len).map(|i| m.stiffness[i] * self.deflection[i]).sum()
+    }
+
+    /// `Σ k_i` over the elements that still deflect when moving on in the remembered direction.
+    fn slope(&self) -> f64 {
+        let m = &self.model;
+        (0..m.len)
+            .filter(|&i| self.s * self.deflection[i] < m.slip_force[i] / m.stiffness[i])
+            .map(|i| m.stiffness[i])
+            .sum()
+    }
+
+    /// The virgin-curve state of the same force (clipped) under the new model, with the
+    /// remembered direction kept (the memory of earlier reversals is not carried over).
+    fn reparametrised(&self, model: &MaxwellSlip) -> Self {
+        if *model == self.model {
+            return *self;
+        }
+        let bound = model.force_bound();
+        let f = self.force().clamp(-bound, bound);
+        match model.state(f) {
+            Ok(mut st) => {
+                st.s = self.s;
+                st
+            }
+            Err(_) => *self,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn path_force(m: &MaxwellSlip, path: &[f64]) -> Vec<f64> {
+        m.force_along_path(path, 1.0, 0.0).unwrap()
+    }
+
+    #[test]
+    fn closing_an_inner_loop_returns_the_force_to_its_start() {
+        let m = MaxwellSlip::matching(&Dahl::new(8.66e6, 0.64, 1.0).unwrap(), 8).unwrap();
+        // 0 → 200 nm → 120 nm (inner reversal) → 200 nm (closes the loop) → 250 nm.
+        let mut path = vec![];
+        for (a, b) in [(0.0, 200e-9), (200e-9, 120e-9), (120e-9, 200e-9), (200e-9, 250e-9)] {
+            for k in 0..100 {
+                path.push(a + (b - a) * k as f64 / 100.0);
+            }
+        }
+        path.push(250e-9);
+        let f = path_force(&m, &path);
+        // Force at 200 nm before the inner loop (sample 100) and after closing it (sample 300).
+        assert!((f[100] - f[300]).abs() < 1e-12, "{} vs {}", f[100], f[300]);
+        // Moving on continues the virgin curve as if the loop had not happened.
+        let direct = path_force(&m, &[0.0, 250e-9]);
+        assert!((f[f.len() - 1] - direct[1]).abs() < 1e-12);
+        // Dahl has no such memory: after the same inner loop its force at 200 nm differs.
+        let dahl = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
+        let fd = dahl.force_along_path(&path, 1.0, 0.0).unwrap();
+        assert!((fd[100] - fd[300]).abs() > 1e-3);
+    }
+
+    #[test]
+    fn matching_keeps_stiffness_and_saturation_and_bounds_the_curve_error() {
+        let dahl = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
+        for (elements, bound) in [(8, 0.035), (32, 0.010)] {
+            let m = MaxwellSlip::matching(&dahl, elements).unwrap();
+            let k: f64 = m.stiffness().iter().sum();
+            assert!((k - dahl.sigma).abs() < 1e-6 * dahl.sigma);
+            assert!((m.force_bound() - dahl.fc).abs() < 1e-12);
+            let path: Vec<f64> = (0..=4000).map(|j| j as f64 * 0.25e-9).collect();
+            let a = path_force(&m, &path);
+            let b = dahl.force_along_path(&path, 1.0, 0.0).unwrap();
+            let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(worst <= bound * dahl.fc, "{elements}: {}", worst / dahl.fc);
+            assert!(worst > 0.2 * bound * dahl.fc, "{elements}: the stated error is tight");
+        }
+    }
+
+    #[test]
+    fn virgin_state_holds_the_force_and_slopes_add_up() {
+        let m = MaxwellSlip::matching(&Dahl::new(8.66e6, 0.64, 1.0).unwrap(), 8).unwrap();
+        for f0 in [0.0, 0.2, -0.5, 0.64] {
+            let st = m.state(f0).unwrap();
+            assert!((st.force() - f0).abs() < 1e-12, "{f0}: {}", st.force());
+        }
+        assert_eq!(m.state(0.0).unwrap().slope(), m.stiffness().iter().sum::<f64>());
+        assert_eq!(m.state(0.64).unwrap().slope(), 0.0);
+        assert!(m.state(0.7).is_err());
+        assert!(MaxwellSlip::new(&[1.0], &[1.0, 2.0]).is_err());
+        assert!(MaxwellSlip::new(&[1.0, -1.0], &[1.0, 2.0]).is_err());
+    }
+}
