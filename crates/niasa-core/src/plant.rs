@@ -2,25 +2,27 @@
 //!
 //! `m·ẍ = Kf·i + F_bias + F_noise - F_r - c·ẋ` under a zero-order hold of the current command,
 //! integrated with velocity Verlet (kick–drift–kick) on `substeps` equal substeps. Each drift
-//! moves the Dahl state exactly over its displacement (see [`crate::friction`]), so the stiff
-//! friction never meets an explicit time step. For a friction-free, undamped stage Verlet is exact
+//! advances the friction state over its displacement and duration by the model's own exact or
+//! stable update (see [`crate::friction`]), so the stiff friction never meets an explicit time
+//! step. The integration is generic over the friction state; shape-1 Dahl, the hot path, runs a
+//! fused arrangement of the same arithmetic. For a friction-free, undamped stage Verlet is exact
 //! for the piecewise-constant force, which makes the linear limit a sharp test. The viscous term
 //! uses the half-step velocity; its error is of order `c·h/m` (≈ 1e-4 for c = 10 N·s/m).
 
-use crate::friction::{Dahl, DahlState};
+use crate::friction::{Dahl, DahlState, FrictionState};
 use crate::stage::Stage;
 
-/// State of the mechanics.
+/// State of the mechanics, with friction state `S`.
 #[derive(Debug, Clone, Copy)]
-pub struct PlantState {
+pub struct PlantState<S = DahlState> {
     /// Position [m].
     pub x: f64,
     /// Velocity [m/s].
     pub v: f64,
     /// Coil current [A].
     pub current: f64,
-    /// Friction state (a zero-stiffness state for a friction-free stage).
-    pub friction: DahlState,
+    /// Friction state (a zero-stiffness Dahl state for a friction-free stage).
+    pub friction: S,
 }
 
 /// A friction model that never produces force: the friction-free stage.
@@ -60,15 +62,15 @@ impl Plant {
         }
     }
 
-    /// Gives `st`'s friction new parameters `dahl`, keeping its force (clipped to ±fc) and its
-    /// remembered direction.
-    pub fn set_friction(&self, st: &mut PlantState, dahl: Dahl) {
-        st.friction = st.friction.reparametrised(dahl);
+    /// Gives `st`'s friction new parameters `model`, keeping its force (clipped to the new
+    /// bound) and its remembered direction.
+    pub fn set_friction<S: FrictionState>(&self, st: &mut PlantState<S>, model: &S::Model) {
+        st.friction = st.friction.reparametrised(model);
     }
 
     /// Sets the current for the coming period: an ideal amplifier jumps to the command.
     #[inline(always)]
-    pub fn start_period(&self, st: &mut PlantState, current_command: f64) {
+    pub fn start_period<S>(&self, st: &mut PlantState<S>, current_command: f64) {
         if self.lag == 0.0 {
             st.current = current_command;
         }
@@ -77,27 +79,26 @@ impl Plant {
     /// Advances `st` over one control period with current command `i_cmd` [A] and force
     /// disturbance `f_noise` [N].
     #[inline(always)]
-    pub fn advance(&self, st: &mut PlantState, i_cmd: f64, f_noise: f64) {
-        if st.friction.unit_shape {
+    pub fn advance<S: FrictionState>(&self, st: &mut PlantState<S>, i_cmd: f64, f_noise: f64) {
+        if st.friction.fused_dahl().is_some() {
             self.advance_unit_shape(st, i_cmd, f_noise);
         } else {
             self.advance_general(st, i_cmd, f_noise);
         }
     }
 
-    /// Any shape: Verlet with [`DahlState::advance`] on each drift.
-    fn advance_general(&self, st: &mut PlantState, i_cmd: f64, f_noise: f64) {
+    /// Any model: Verlet with [`FrictionState::advance`] on each drift.
+    fn advance_general<S: FrictionState>(&self, st: &mut PlantState<S>, i_cmd: f64, f_noise: f64) {
         let a_ext = self.bias_m + f_noise * self.inv_m;
         let (mut x, mut v, mut i) = (st.x, st.v, st.current);
         let mut fr = st.friction;
-        let accel = |i: f64, fr: &DahlState, v: f64| {
-            a_ext + self.kf_m * i - fr.force() * self.inv_m - self.c_m * v
-        };
+        let accel =
+            |i: f64, fr: &S, v: f64| a_ext + self.kf_m * i - fr.force() * self.inv_m - self.c_m * v;
         v += self.half_h * accel(i, &fr, v);
         for j in 0..self.substeps {
             let dx = self.h * v;
             x += dx;
-            fr.move_by(dx);
+            fr.advance(dx, self.h);
             i = i_cmd + (i - i_cmd) * self.lag;
             let kick = if j + 1 == self.substeps {
                 self.half_h
@@ -116,10 +117,17 @@ impl Plant {
     /// the next holds only the exponential and four multiply-adds. With `F = s·fc·(1-y)`,
     /// `v += k·(a_lin - F/m - c·v/m)` is `v·(1 - k·c/m) + k·a_lin - k·s·fc/m + (k·s·fc/m)·y`.
     #[inline(always)]
-    fn advance_unit_shape(&self, st: &mut PlantState, i_cmd: f64, f_noise: f64) {
+    fn advance_unit_shape<S: FrictionState>(
+        &self,
+        st: &mut PlantState<S>,
+        i_cmd: f64,
+        f_noise: f64,
+    ) {
         let a_ext = self.bias_m + f_noise * self.inv_m;
         let (mut x, mut v, mut i) = (st.x, st.v, st.current);
-        let fr = &mut st.friction;
+        let Some(fr) = st.friction.fused_dahl_mut() else {
+            return;
+        };
         let (mut s, mut y) = (fr.s, fr.y);
         let fc_m = fr.fc * self.inv_m;
         let neg_rate_h = -fr.rate * self.h;
@@ -155,13 +163,13 @@ impl Plant {
     /// [`Plant::advance`] (bit-for-bit the same result); on the shape-1 path the lanes'
     /// substeps are interleaved so that their exponentials overlap in the processor.
     #[inline(always)]
-    pub fn advance_lanes<const LANES: usize>(
+    pub fn advance_lanes<S: FrictionState, const LANES: usize>(
         &self,
-        st: [&mut PlantState; LANES],
+        mut st: [&mut PlantState<S>; LANES],
         i_cmd: [f64; LANES],
         f_noise: [f64; LANES],
     ) {
-        if !st.iter().all(|s| s.friction.unit_shape) {
+        if !st.iter().all(|s| s.friction.fused_dahl().is_some()) {
             for (l, s) in st.into_iter().enumerate() {
                 self.advance(s, i_cmd[l], f_noise[l]);
             }
@@ -174,9 +182,11 @@ impl Plant {
         for l in 0..LANES {
             a_ext[l] = self.bias_m + f_noise[l] * self.inv_m;
             (x[l], v[l], i[l]) = (st[l].x, st[l].v, st[l].current);
-            (s[l], y[l]) = (st[l].friction.s, st[l].friction.y);
-            fc_m[l] = st[l].friction.fc * self.inv_m;
-            neg_rate_h[l] = -st[l].friction.rate * self.h;
+            if let Some(fr) = st[l].friction.fused_dahl() {
+                (s[l], y[l]) = (fr.s, fr.y);
+                fc_m[l] = fr.fc * self.inv_m;
+                neg_rate_h[l] = -fr.rate * self.h;
+            }
         }
         let kick_step = |l: usize, v: f64, i: f64, s: f64, y: f64, k: f64| {
             let ks = k * fc_m[l] * s;
@@ -201,12 +211,14 @@ impl Plant {
                 v[l] = kick_step(l, v[l], i[l], s[l], y[l], k);
             }
         }
-        for (l, st) in st.into_iter().enumerate() {
+        for (l, st) in st.iter_mut().enumerate() {
             st.x = x[l];
             st.v = v[l];
             st.current = i[l];
-            st.friction.s = s[l];
-            st.friction.y = y[l];
+            if let Some(fr) = st.friction.fused_dahl_mut() {
+                fr.s = s[l];
+                fr.y = y[l];
+            }
         }
     }
 }

@@ -199,7 +199,7 @@ impl ServoLoop {
     /// stage.
     pub(crate) fn set_friction(&mut self, dahl: Dahl) {
         if self.has_friction {
-            self.plant.set_friction(&mut self.ps, dahl);
+            self.plant.set_friction(&mut self.ps, &dahl);
         }
     }
 

@@ -98,7 +98,7 @@ proptest! {
     ) {
         let d = Dahl::new(8.66e6, 0.64, shape).unwrap();
         let path: Vec<f64> = steps.iter().scan(0.0, |x, s| { *x += s; Some(*x) }).collect();
-        for f in d.force_along_path(&path, frac * 0.64).unwrap() {
+        for f in niasa_core::friction::FrictionModel::force_along_path(&d, &path, 1.0, frac * 0.64).unwrap() {
             prop_assert!(f.is_finite() && f.abs() <= 0.64 * (1.0 + 1e-12));
         }
     }

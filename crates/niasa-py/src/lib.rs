@@ -258,7 +258,16 @@ fn dahl_force<'py>(
     f0: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let path = path.as_slice()?;
-    let out = py.detach(|| guarded(|| niasa_core::friction::FrictionModel::force_along_path(&Dahl::new(sigma, fc, shape)?, path, 1.0, f0)))?;
+    let out = py.detach(|| {
+        guarded(|| {
+            niasa_core::friction::FrictionModel::force_along_path(
+                &Dahl::new(sigma, fc, shape)?,
+                path,
+                1.0,
+                f0,
+            )
+        })
+    })?;
     Ok(out.into_pyarray(py))
 }
 

@@ -37,7 +37,6 @@ impl Dahl {
             shape: positive("shape", shape, "")?,
         })
     }
-
 }
 
 impl FrictionModel for Dahl {

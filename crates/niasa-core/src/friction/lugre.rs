@@ -223,7 +223,11 @@ mod tests {
             let k4 = f(z + dt * k3);
             z += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
-        assert!((st.z() - z).abs() <= 1e-12 * z.abs().max(1e-12), "{} vs {z}", st.z());
+        assert!(
+            (st.z() - z).abs() <= 1e-12 * z.abs().max(1e-12),
+            "{} vs {z}",
+            st.z()
+        );
     }
 
     #[test]

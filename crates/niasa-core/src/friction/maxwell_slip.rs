@@ -207,7 +207,9 @@ impl FrictionState for MaxwellSlipState {
     #[inline(always)]
     fn force(&self) -> f64 {
         let m = &self.model;
-        (0..m.len).map(|i| m.stiffness[i] * self.deflection[i]).sum()
+        (0..m.len)
+            .map(|i| m.stiffness[i] * self.deflection[i])
+            .sum()
     }
 
     /// `Σ k_i` over the elements that still deflect when moving on in the remembered direction.
@@ -250,7 +252,12 @@ mod tests {
         let m = MaxwellSlip::matching(&Dahl::new(8.66e6, 0.64, 1.0).unwrap(), 8).unwrap();
         // 0 → 200 nm → 120 nm (inner reversal) → 200 nm (closes the loop) → 250 nm.
         let mut path = vec![];
-        for (a, b) in [(0.0, 200e-9), (200e-9, 120e-9), (120e-9, 200e-9), (200e-9, 250e-9)] {
+        for (a, b) in [
+            (0.0, 200e-9),
+            (200e-9, 120e-9),
+            (120e-9, 200e-9),
+            (200e-9, 250e-9),
+        ] {
             for k in 0..100 {
                 path.push(a + (b - a) * k as f64 / 100.0);
             }
@@ -279,9 +286,16 @@ mod tests {
             let path: Vec<f64> = (0..=4000).map(|j| j as f64 * 0.25e-9).collect();
             let a = path_force(&m, &path);
             let b = dahl.force_along_path(&path, 1.0, 0.0).unwrap();
-            let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let worst = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
             assert!(worst <= bound * dahl.fc, "{elements}: {}", worst / dahl.fc);
-            assert!(worst > 0.2 * bound * dahl.fc, "{elements}: the stated error is tight");
+            assert!(
+                worst > 0.2 * bound * dahl.fc,
+                "{elements}: the stated error is tight"
+            );
         }
     }
 
@@ -292,7 +306,10 @@ mod tests {
             let st = m.state(f0).unwrap();
             assert!((st.force() - f0).abs() < 1e-12, "{f0}: {}", st.force());
         }
-        assert_eq!(m.state(0.0).unwrap().slope(), m.stiffness().iter().sum::<f64>());
+        assert_eq!(
+            m.state(0.0).unwrap().slope(),
+            m.stiffness().iter().sum::<f64>()
+        );
         assert_eq!(m.state(0.64).unwrap().slope(), 0.0);
         assert!(m.state(0.7).is_err());
         assert!(MaxwellSlip::new(&[1.0], &[1.0, 2.0]).is_err());
