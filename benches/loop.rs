@@ -65,8 +65,7 @@ fn bench_lanes(c: &mut Criterion) {
             .iter()
             .map(|&target| ChainStep {
                 target,
-                sigma: 8.66e6,
-                fc: 0.64,
+                friction: None,
                 recorded: true,
             })
             .collect(),

@@ -11,10 +11,11 @@
 //! The noise stream is seeded once per chain, so every controller run on the same chain with the
 //! same seed sees the same noise and the same friction: comparisons are paired.
 
-use crate::controller::Controller;
+use crate::control::{ControlLaw, Controller, FromController};
 use crate::error::{finite, positive, NiasaError, Result};
-use crate::friction::Dahl;
+use crate::friction::{Friction, FrictionModel, FromFriction};
 use crate::metrics::{MetricSettings, StepMetrics};
+use crate::plant::NO_FRICTION;
 use crate::profile::{PointToPoint, Reference};
 use crate::sim::{ServoLoop, Start};
 use crate::stage::Stage;
@@ -38,10 +39,9 @@ pub struct StepMove {
 pub struct ChainStep {
     /// Target position [m].
     pub target: f64,
-    /// True friction during the step (the stage's shape factor is kept).
-    pub sigma: f64,
-    /// Coulomb level during the step [N].
-    pub fc: f64,
+    /// True friction during the step, a model of the stage's friction family; `None` keeps
+    /// the stage's own.
+    pub friction: Option<Friction>,
     /// Whether the step's metrics are kept (a warm-up step's are not).
     pub recorded: bool,
 }
@@ -83,13 +83,62 @@ pub fn run_chains(
     stage: &Stage,
     lanes: &[(Controller, &Chain, u64)],
 ) -> Result<Vec<Vec<StepMetrics>>> {
+    // One group per controller kind, in order of appearance; each group runs generic code.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, (c, _, _)) in lanes.iter().enumerate() {
+        let kind = std::mem::discriminant(c);
+        match groups
+            .iter_mut()
+            .find(|g| std::mem::discriminant(&lanes[g[0]].0) == kind)
+        {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
+    let friction = stage.friction.unwrap_or(Friction::Dahl(NO_FRICTION));
+    let mut out: Vec<Vec<StepMetrics>> = vec![Vec::new(); lanes.len()];
+    for group in groups {
+        let results = crate::with_friction!(friction, |model| crate::with_controller!(
+            lanes[group[0]].0,
+            |first| {
+                let typed = group
+                    .iter()
+                    .map(|&i| {
+                        let (c, chain, seed) = &lanes[i];
+                        Ok((from_controller(first, c)?, *chain, *seed))
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                run_group(stage, &model, &typed)?
+            }
+        ));
+        for (&i, r) in group.iter().zip(results) {
+            out[i] = r;
+        }
+    }
+    Ok(out)
+}
+
+/// The law of `c`, of the same kind as `_like`.
+fn from_controller<L: FromController>(_like: L, c: &Controller) -> Result<L> {
+    L::from_controller(c).ok_or_else(|| NiasaError::Inconsistent {
+        name: "controller",
+        reason: "lanes of one group must have one controller kind".into(),
+    })
+}
+
+/// [`run_chains`] for lanes of one control law `L` on a stage whose friction is `model`.
+fn run_group<M: FrictionModel + FromFriction, L: ControlLaw>(
+    stage: &Stage,
+    model: &M,
+    lanes: &[(L, &Chain, u64)],
+) -> Result<Vec<Vec<StepMetrics>>> {
     let fs = stage.sample_rate;
     let period = stage.period();
     let mut prepared = lanes
         .iter()
-        .map(|(controller, chain, seed)| Lane::new(stage, controller, chain, *seed))
+        .map(|(law, chain, seed)| Lane::new(stage, model, law, chain, *seed))
         .collect::<Result<Vec<_>>>()?;
-    let schedule = |l: &Lane| -> Vec<usize> {
+    let schedule = |l: &Lane<M, L>| -> Vec<usize> {
         l.chain
             .steps
             .iter()
@@ -120,7 +169,7 @@ pub fn run_chains(
             .iter_mut()
             .map(|l| l.begin_step(j, fs))
             .collect::<Result<Vec<_>>>()?;
-        let mut servos: Vec<ServoLoop> = Vec::new();
+        let mut servos: Vec<ServoLoop<M::State, L::State>> = Vec::new();
         // Move the loops out, run them side by side, and put them back.
         for l in &mut prepared {
             servos.push(l.servo.take().expect("loop present"));
@@ -145,10 +194,10 @@ pub fn run_chains(
 }
 
 /// One chain being run: its loop, its validated friction per step, its results so far.
-struct Lane<'a> {
+struct Lane<'a, M: FrictionModel, L: ControlLaw> {
     chain: &'a Chain,
-    servo: Option<ServoLoop>,
-    params: Vec<Dahl>,
+    servo: Option<ServoLoop<M::State, L::State>>,
+    params: Vec<M>,
     out: Vec<StepMetrics>,
     /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
     /// back): each step only offsets one, the same `from + p` that sampling it would compute.
@@ -158,8 +207,8 @@ struct Lane<'a> {
     lookahead: usize,
 }
 
-impl<'a> Lane<'a> {
-    fn new(stage: &Stage, controller: &Controller, chain: &'a Chain, seed: u64) -> Result<Self> {
+impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
+    fn new(stage: &Stage, model: &M, law: &L, chain: &'a Chain, seed: u64) -> Result<Self> {
         let Chain {
             start,
             ref steps,
@@ -181,23 +230,28 @@ impl<'a> Lane<'a> {
         for &tol in tolerances {
             positive("tolerances", tol, "m")?;
         }
-        let shape = stage.friction.map_or(1.0, |d| d.shape);
-        let params: Vec<Dahl> = steps
+        let params: Vec<M> = steps
             .iter()
             .enumerate()
             .map(|(j, s)| {
                 finite("target", s.target, "m")?;
-                Dahl::new(s.sigma, s.fc, shape).map_err(|e| NiasaError::Inconsistent {
+                let m = match &s.friction {
+                    Some(f) => M::from_friction(f, "friction")?,
+                    None => *model,
+                };
+                m.validate().map_err(|e| NiasaError::Inconsistent {
                     name: "friction",
                     reason: format!("step {j}: {e}"),
-                })
+                })?;
+                Ok(m)
             })
             .collect::<Result<_>>()?;
         // Validates the profile limits once.
         PointToPoint::new(1.0, step_move.accel, step_move.vmax, step_move.jerk)?;
         let servo = ServoLoop::new(
             stage,
-            controller,
+            model,
+            law,
             start,
             seed,
             &Start {
@@ -211,7 +265,7 @@ impl<'a> Lane<'a> {
             params,
             out: Vec::with_capacity(steps.len()),
             profiles: Vec::new(),
-            lookahead: if controller.pid.interval_feedforward() {
+            lookahead: if law.pid().interval_feedforward() {
                 stage.delay_samples + 1
             } else {
                 0
@@ -272,7 +326,7 @@ impl<'a> Lane<'a> {
         let mut out = out;
         out.0.lookahead = self.lookahead(j + 1, fs);
         if let Some(servo) = self.servo.as_mut() {
-            servo.set_friction(self.params[j]);
+            servo.set_friction(&self.params[j]);
         }
         Ok(out)
     }

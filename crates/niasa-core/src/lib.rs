@@ -14,7 +14,7 @@
 
 pub mod amplifier;
 pub mod chain;
-pub mod controller;
+pub mod control;
 pub mod encoder;
 pub mod error;
 pub mod friction;
@@ -27,9 +27,9 @@ pub mod stage;
 pub mod trace;
 
 pub use chain::{run_chain, run_chains, Chain, ChainStep, StepMove};
-pub use controller::{Controller, FeedforwardTiming, NiasaModel, Pid};
+pub use control::{Controller, FeedforwardTiming, Niasa, Pid};
 pub use error::{NiasaError, Result};
-pub use friction::Dahl;
+pub use friction::{Dahl, Friction, LuGre, MaxwellSlip};
 pub use metrics::{MetricSettings, StepMetrics};
 pub use profile::{DecayingSine, PointToPoint, Reference};
 pub use sim::{simulate, Start};

@@ -13,7 +13,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::controller::Controller;
+use crate::control::Controller;
 use crate::stage::Stage;
 
 /// State-space matrices of the friction-free closed loop.
@@ -28,11 +28,11 @@ pub struct ClosedLoop {
 
 impl ClosedLoop {
     /// Builds the loop for `stage` (its friction, noise and quantisation are ignored) and
-    /// `controller` (its NIASA model, if any, is ignored: friction-free means no slope).
+    /// `controller`'s base PID (a NIASA model, if any, is ignored: friction-free means no slope).
     pub fn new(stage: &Stage, controller: &Controller) -> Self {
         let t = stage.period();
         let m = stage.mass;
-        let p = controller.pid;
+        let p = *controller.base();
         let alpha = match p.derivative_cutoff {
             Some(f) => (-2.0 * std::f64::consts::PI * f * t).exp(),
             None => 0.0,

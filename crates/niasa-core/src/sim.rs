@@ -25,14 +25,14 @@ use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::amplifier::Amplifier;
-use crate::controller::{Controller, ControllerState};
+use crate::control::{ControlLaw, ControlStart, ControlState, Controller};
 use crate::encoder::Quantiser;
 use crate::error::{finite, NiasaError, Result};
-use crate::friction::{Dahl, FrictionModel};
+use crate::friction::{Friction, FrictionModel, FrictionState};
 use crate::plant::{Plant, PlantState, NO_FRICTION};
 use crate::profile::Reference;
 use crate::stage::Stage;
-use crate::trace::{Recorder, Trace};
+use crate::trace::{Recorder, Sample, Trace};
 
 /// Where a simulation starts (SI units). The default is at rest at position 0 with no force
 /// anywhere.
@@ -42,7 +42,7 @@ pub struct Start {
     pub position: Option<f64>,
     /// Stage velocity [m/s].
     pub velocity: f64,
-    /// True friction force [N] (|F| ≤ fc).
+    /// True friction force [N] (at most the model's force bound, e.g. fc for Dahl).
     pub friction: f64,
     /// NIASA model friction F̂ [N] (|F̂| ≤ fc_hat).
     pub friction_model: f64,
@@ -87,10 +87,11 @@ fn check_reference(reference: &Reference) -> Result<()> {
 /// Loops whose plant substeps [`ServoLoop::run_lockstep`] interleaves.
 pub(crate) const LANES: usize = 4;
 
-/// The running servo loop: plant, controller, delay line and noise generator, advanced sample by
-/// sample along successive references. The sample count (and so the time) runs on across
-/// references, which is how a chain of steps carries its state from one step to the next.
-pub(crate) struct ServoLoop {
+/// The running servo loop: plant (friction state `S`), controller (state `C`), delay line and
+/// noise generator, advanced sample by sample along successive references. The sample count (and
+/// so the time) runs on across references, which is how a chain of steps carries its state from
+/// one step to the next.
+pub(crate) struct ServoLoop<S: FrictionState, C: ControlState> {
     plant: Plant,
     amp: Amplifier,
     inv_kf: f64,
@@ -103,37 +104,34 @@ pub(crate) struct ServoLoop {
     has_friction: bool,
     /// Feedforward of the interval in which each command acts (and the gains are not zero).
     interval_ff: bool,
-    ps: PlantState,
-    cs: ControllerState,
+    ps: PlantState<S>,
+    cs: C,
     pending: Vec<f64>,
     slot: usize,
     /// Samples simulated so far.
     k: usize,
 }
 
-impl ServoLoop {
-    /// A loop at `start`, about to follow a reference whose first position is `r0` [m].
-    pub(crate) fn new(
+impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
+    /// A loop at `start` with true friction `model` (ignored on a friction-free stage) and
+    /// control law `law`, about to follow a reference whose first position is `r0` [m].
+    pub(crate) fn new<M: FrictionModel<State = S>, L: ControlLaw<State = C>>(
         stage: &Stage,
-        controller: &Controller,
+        model: &M,
+        law: &L,
         r0: f64,
         seed: u64,
         start: &Start,
     ) -> Result<Self> {
         stage.validate()?;
-        controller.validate()?;
+        law.validate()?;
         let x0 = match start.position {
             Some(p) => finite("start.position", p, "m")?,
             None => r0,
         };
         finite("start.velocity", start.velocity, "m/s")?;
-        finite("start.integrator", start.integrator, "N")?;
-        let friction = stage.friction.unwrap_or(NO_FRICTION);
-        let fr0 = if stage.friction.is_some() {
-            start.friction
-        } else {
-            0.0
-        };
+        let has_friction = stage.friction.is_some();
+        let fr0 = if has_friction { start.friction } else { 0.0 };
         let period = stage.period();
         let amp = stage.amplifier;
         let quantiser = stage.encoder.quantiser();
@@ -141,39 +139,24 @@ impl ServoLoop {
             x: x0,
             v: start.velocity,
             current: 0.0,
-            friction: friction
-                .state(fr0)
-                .map_err(|_| NiasaError::InvalidParameter {
-                    name: "start.friction",
-                    value: fr0,
-                    unit: "N",
-                    reason: "initial friction must satisfy |F| <= fc",
-                })?,
+            friction: model.state(fr0).map_err(|_| NiasaError::InvalidParameter {
+                name: "start.friction",
+                value: fr0,
+                unit: "N",
+                reason: "initial friction must lie within the model's force bound",
+            })?,
         };
         let first_measure = quantiser.measure(x0);
-        let cs = ControllerState::new(
-            controller,
+        let cs = law.start(
             period,
             amp.force_limit(),
-            first_measure,
-            r0 - first_measure,
-            start.friction_model,
-            start.integrator,
-        )
-        .map_err(|e| match e {
-            NiasaError::InvalidParameter {
-                name: "f0",
-                value,
-                unit,
-                ..
-            } => NiasaError::InvalidParameter {
-                name: "start.friction_model",
-                value,
-                unit,
-                reason: "initial model friction must satisfy |F̂| <= fc_hat",
+            &ControlStart {
+                measured: first_measure,
+                error: r0 - first_measure,
+                friction_model: start.friction_model,
+                integral: start.integrator,
             },
-            other => other,
-        })?;
+        )?;
         Ok(Self {
             plant: Plant::new(stage),
             amp,
@@ -184,9 +167,9 @@ impl ServoLoop {
             force_noise: stage.force_noise,
             limit: 10.0 * stage.travel,
             period,
-            has_friction: stage.friction.is_some(),
-            interval_ff: controller.pid.interval_feedforward(),
-            pending: vec![cs.integral; stage.delay_samples],
+            has_friction,
+            interval_ff: law.pid().interval_feedforward(),
+            pending: vec![cs.integral(); stage.delay_samples],
             slot: 0,
             ps,
             cs,
@@ -195,11 +178,11 @@ impl ServoLoop {
     }
 
     /// Replaces the true friction's parameters (e.g. a new draw for the next step), keeping its
-    /// force (clipped to the new ±fc) and its remembered direction. No-op on a friction-free
+    /// force (clipped to the new bound) and its remembered direction. No-op on a friction-free
     /// stage.
-    pub(crate) fn set_friction(&mut self, dahl: Dahl) {
+    pub(crate) fn set_friction(&mut self, model: &S::Model) {
         if self.has_friction {
-            self.plant.set_friction(&mut self.ps, &dahl);
+            self.plant.set_friction(&mut self.ps, model);
         }
     }
 
@@ -231,7 +214,7 @@ impl ServoLoop {
     /// groups of [`LANES`] loops are interleaved ([`Plant::advance_lanes`]) so that their
     /// independent dependency chains (one `exp` per substep) overlap in the processor.
     pub(crate) fn run_lockstep<R: Recorder>(
-        loops: &mut [ServoLoop],
+        loops: &mut [ServoLoop<S, C>],
         references: &[&Reference],
         recs: &mut [R],
     ) -> Result<()> {
@@ -248,7 +231,7 @@ impl ServoLoop {
             }
             let mut lo = 0;
             for group in loops.chunks_mut(LANES) {
-                if let Ok(g) = <&mut [ServoLoop; LANES]>::try_from(&mut *group) {
+                if let Ok(g) = <&mut [ServoLoop<S, C>; LANES]>::try_from(&mut *group) {
                     let plant = g[0].plant;
                     let [a, b, c, d] = g;
                     let dr = &drive[lo..lo + LANES];
@@ -327,15 +310,18 @@ impl ServoLoop {
         };
         let i_cmd = self.amp.current_command(applied, self.inv_kf);
         self.plant.start_period(&mut self.ps, i_cmd);
-        rec.record(
-            self.k as f64 * self.period,
-            r,
-            &self.ps,
+        rec.record(&Sample {
+            t: self.k as f64 * self.period,
+            reference: r,
+            position: self.ps.x,
+            velocity: self.ps.v,
+            current: self.ps.current,
+            friction: self.ps.friction.force(),
             measured,
-            u,
-            self.cs.model_force(),
-            self.cs.integral,
-        );
+            control: u,
+            friction_model: self.cs.model_force(),
+            integrator: self.cs.integral(),
+        });
         (i_cmd, noise_f, u)
     }
 
@@ -377,8 +363,14 @@ pub fn simulate(
         (Some(p), None) => p,
         (None, None) => 0.0,
     };
-    let mut servo = ServoLoop::new(stage, controller, r0, seed, start)?;
-    let mut trace = Trace::with_capacity(reference.position.len(), reference.move_end);
-    servo.run(reference, &mut trace)?;
-    Ok(trace)
+    let friction = stage.friction.unwrap_or(Friction::Dahl(NO_FRICTION));
+    crate::with_friction!(friction, |model| crate::with_controller!(
+        controller,
+        |law| {
+            let mut servo = ServoLoop::new(stage, &model, law, r0, seed, start)?;
+            let mut trace = Trace::with_capacity(reference.position.len(), reference.move_end);
+            servo.run(reference, &mut trace)?;
+            Ok(trace)
+        }
+    ))
 }

@@ -4,7 +4,7 @@
 use crate::amplifier::Amplifier;
 use crate::encoder::Encoder;
 use crate::error::{non_negative, positive, NiasaError, Result};
-use crate::friction::Dahl;
+use crate::friction::{Dahl, Friction};
 
 /// Everything that describes a simulated stage and its drive (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,7 +12,7 @@ pub struct Stage {
     /// Moving mass [kg].
     pub mass: f64,
     /// Bearing friction; `None` is a friction-free (linear) stage.
-    pub friction: Option<Dahl>,
+    pub friction: Option<Friction>,
     /// Servo sample rate [Hz].
     pub sample_rate: f64,
     /// Encoder (quantisation).
@@ -83,11 +83,11 @@ impl Stage {
     pub fn als130h() -> Self {
         Self {
             mass: 1.8,
-            friction: Some(Dahl {
+            friction: Some(Friction::Dahl(Dahl {
                 sigma: 8.66e6,
                 fc: 0.64,
                 shape: 1.0,
-            }),
+            })),
             sample_rate: 8000.0,
             encoder: Encoder {
                 resolution: 4e-6 / 65536.0,
@@ -111,7 +111,7 @@ impl Stage {
     pub fn validate(&self) -> Result<()> {
         positive("mass", self.mass, "kg")?;
         if let Some(f) = &self.friction {
-            Dahl::new(f.sigma, f.fc, f.shape)?;
+            f.validate()?;
         }
         positive("sample_rate", self.sample_rate, "Hz")?;
         self.encoder.validate()?;

@@ -1,7 +1,5 @@
 //! The record of a simulation: one value per control sample and channel (SI units).
 
-use crate::plant::PlantState;
-
 /// Channels recorded at each control sample k (time `t[k] = k/sample_rate`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trace {
@@ -62,48 +60,52 @@ impl Trace {
     }
 }
 
-/// What the servo loop hands over at each control sample: a full [`Trace`], or a lighter record
-/// (a chain of steps keeps only the error).
+/// What the servo loop hands over at each control sample (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time [s].
+    pub t: f64,
+    /// Reference position [m].
+    pub reference: f64,
+    /// True position [m].
+    pub position: f64,
+    /// True velocity [m/s].
+    pub velocity: f64,
+    /// Coil current over the coming period [A].
+    pub current: f64,
+    /// True friction force [N].
+    pub friction: f64,
+    /// Encoder reading [m].
+    pub measured: f64,
+    /// Controller output [N].
+    pub control: f64,
+    /// Controller model friction [N].
+    pub friction_model: f64,
+    /// Controller integral term [N].
+    pub integrator: f64,
+}
+
+/// Where the servo loop puts each [`Sample`]: a full [`Trace`], or a lighter record (a chain of
+/// steps keeps only the error).
 pub trait Recorder {
-    /// Records sample at time `t` [s]: reference `reference` [m], plant state, encoder reading
-    /// `measured` [m], controller output `control` [N], model friction `friction_model` [N] and
-    /// integral term `integrator` [N].
-    #[allow(clippy::too_many_arguments)]
-    fn record(
-        &mut self,
-        t: f64,
-        reference: f64,
-        plant: &PlantState,
-        measured: f64,
-        control: f64,
-        friction_model: f64,
-        integrator: f64,
-    );
+    /// Records one sample.
+    fn record(&mut self, s: &Sample);
 }
 
 impl Recorder for Trace {
     #[inline(always)]
-    fn record(
-        &mut self,
-        t: f64,
-        reference: f64,
-        plant: &PlantState,
-        measured: f64,
-        control: f64,
-        friction_model: f64,
-        integrator: f64,
-    ) {
-        self.t.push(t);
-        self.reference.push(reference);
-        self.position.push(plant.x);
-        self.velocity.push(plant.v);
-        self.measured.push(measured);
-        self.error.push(reference - measured);
-        self.current.push(plant.current);
-        self.control.push(control);
-        self.friction.push(plant.friction.force());
-        self.friction_model.push(friction_model);
-        self.integrator.push(integrator);
+    fn record(&mut self, s: &Sample) {
+        self.t.push(s.t);
+        self.reference.push(s.reference);
+        self.position.push(s.position);
+        self.velocity.push(s.velocity);
+        self.measured.push(s.measured);
+        self.error.push(s.reference - s.measured);
+        self.current.push(s.current);
+        self.control.push(s.control);
+        self.friction.push(s.friction);
+        self.friction_model.push(s.friction_model);
+        self.integrator.push(s.integrator);
     }
 }
 
@@ -113,16 +115,7 @@ pub struct ErrorRecord(pub Vec<f64>);
 
 impl Recorder for ErrorRecord {
     #[inline(always)]
-    fn record(
-        &mut self,
-        _: f64,
-        reference: f64,
-        _: &PlantState,
-        measured: f64,
-        _: f64,
-        _: f64,
-        _: f64,
-    ) {
-        self.0.push(reference - measured);
+    fn record(&mut self, s: &Sample) {
+        self.0.push(s.reference - s.measured);
     }
 }

@@ -3,7 +3,8 @@
 
 use niasa_core::metrics::{MetricSettings, StepMetrics};
 use niasa_core::{
-    run_chain, simulate, Chain, ChainStep, Controller, Pid, PointToPoint, Reference, Stage, Start,
+    run_chain, simulate, Chain, ChainStep, Controller, Dahl, Friction, Pid, PointToPoint,
+    Reference, Stage, Start,
 };
 
 fn pid() -> Controller {
@@ -26,15 +27,16 @@ fn pid() -> Controller {
 }
 
 fn chain(targets: &[f64], stage: &Stage) -> Chain {
-    let d = stage.friction.unwrap();
+    let Some(Friction::Dahl(d)) = stage.friction else {
+        panic!("the default stage has Dahl friction")
+    };
     Chain {
         start: 0.0,
         steps: targets
             .iter()
             .map(|&target| ChainStep {
                 target,
-                sigma: d.sigma,
-                fc: d.fc,
+                friction: Some(Friction::Dahl(d)),
                 recorded: true,
             })
             .collect(),
@@ -62,8 +64,8 @@ fn chain_with_interval_feedforward_equals_one_long_simulation() {
     // The commands issued in the last samples of a step carry the next step's first intervals'
     // feedforward, as they do in one simulation over the concatenated reference.
     let mut ctrl = pid();
-    ctrl.pid.kaff = 1.8;
-    ctrl.pid.kvff = 3.0;
+    ctrl.base_mut().kaff = 1.8;
+    ctrl.base_mut().kvff = 3.0;
     let stage = Stage {
         delay_samples: 2,
         ..Stage::als130h()
@@ -128,8 +130,7 @@ fn new_friction_per_step_changes_results_and_warmup_is_not_recorded() {
     let ctrl = pid();
     let mut c = chain(&[1e-3, 0.0], &stage);
     let base = run_chain(&stage, &ctrl, &c, 3).unwrap();
-    c.steps[1].sigma = 4e6;
-    c.steps[1].fc = 1.2;
+    c.steps[1].friction = Some(Friction::Dahl(Dahl::new(4e6, 1.2, 1.0).unwrap()));
     let changed = run_chain(&stage, &ctrl, &c, 3).unwrap();
     let same = |a: &StepMetrics, b: &StepMetrics| format!("{a:?}") == format!("{b:?}");
     assert!(same(&base[0], &changed[0]));
@@ -148,7 +149,11 @@ fn bad_chains_are_refused_with_names() {
     let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
     assert!(e.contains("tolerances"), "{e}");
     let mut c = chain(&[1e-3], &stage);
-    c.steps[0].fc = -1.0;
+    c.steps[0].friction = Some(Friction::Dahl(Dahl {
+        sigma: 8.66e6,
+        fc: -1.0,
+        shape: 1.0,
+    }));
     let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
     assert!(e.contains("step 0") && e.contains("fc"), "{e}");
     let mut c = chain(&[1e-3], &stage);
@@ -161,11 +166,11 @@ fn bad_chains_are_refused_with_names() {
 fn lockstep_lanes_equal_single_chains_bit_for_bit() {
     let stage = Stage::als130h();
     let niasa = pid();
-    let plain = Controller::pid(niasa.pid);
+    let plain = Controller::pid(*niasa.base());
     let a = chain(&[1e-3, 0.0], &stage);
     let mut b = chain(&[-1e-3, 0.0], &stage);
-    b.steps[0].sigma = 5e6;
-    b.steps[1].fc = 0.9;
+    b.steps[0].friction = Some(Friction::Dahl(Dahl::new(5e6, 0.64, 1.0).unwrap()));
+    b.steps[1].friction = Some(Friction::Dahl(Dahl::new(8.66e6, 0.9, 1.0).unwrap()));
     let lanes = [
         (niasa, &a, 1),
         (plain, &a, 1),

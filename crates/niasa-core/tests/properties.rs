@@ -1,12 +1,37 @@
-//! Property tests: random valid stages, controllers and references never panic, never produce a
-//! non-finite state over 1 s, and the true friction never exceeds its Coulomb level.
+//! Property tests: random valid stages (every friction model of the family), controllers and
+//! references never panic, never produce a non-finite state over 1 s, and the true friction of
+//! a rate-independent model (Dahl, Maxwell-slip) never exceeds its force bound.
 
+use niasa_core::friction::FrictionModel;
 use niasa_core::metrics::MetricSettings;
 use niasa_core::{
-    run_chain, run_chains, simulate, Chain, ChainStep, Controller, Dahl, NiasaError, Pid,
-    PointToPoint, Reference, Stage, Start, StepMove,
+    run_chain, run_chains, simulate, Chain, ChainStep, Controller, Dahl, Friction, LuGre,
+    MaxwellSlip, NiasaError, Pid, PointToPoint, Reference, Stage, Start, StepMove,
 };
 use proptest::prelude::*;
+
+/// A friction model of any family member, with stiffness about `sigma` and level about `fc`.
+fn friction_strategy(sigma: f64, fc: f64, shape: f64) -> impl Strategy<Value = Friction> {
+    prop_oneof![
+        Just(Friction::Dahl(Dahl { sigma, fc, shape })),
+        (0.0f64..4000.0, 0.0f64..20.0, 1.0f64..1.5, 1e-4f64..1e-2).prop_map(
+            move |(s1, s2, ratio, vs)| Friction::LuGre(
+                LuGre::new(sigma, s1, s2, fc, fc * ratio, vs).unwrap()
+            )
+        ),
+        (1usize..12).prop_map(move |n| Friction::MaxwellSlip(
+            MaxwellSlip::matching(
+                &Dahl {
+                    sigma,
+                    fc,
+                    shape: 1.0
+                },
+                n
+            )
+            .unwrap()
+        )),
+    ]
+}
 
 fn stage_strategy() -> impl Strategy<Value = Stage> {
     (
@@ -21,17 +46,19 @@ fn stage_strategy() -> impl Strategy<Value = Stage> {
         -0.2f64..0.2, // bias
         0.0f64..50.0, // viscous
     )
-        .prop_map(
-            |(mass, sigma, fc, shape, substeps, delay, sn, fnz, bias, visc)| Stage {
-                mass,
-                friction: Some(Dahl { sigma, fc, shape }),
-                substeps,
-                delay_samples: delay,
-                sensor_noise: sn,
-                force_noise: fnz,
-                bias_force: bias,
-                viscous: visc,
-                ..Stage::als130h()
+        .prop_flat_map(
+            |(mass, sigma, fc, shape, substeps, delay, sn, fnz, bias, visc)| {
+                friction_strategy(sigma, fc, shape).prop_map(move |friction| Stage {
+                    mass,
+                    friction: Some(friction),
+                    substeps,
+                    delay_samples: delay,
+                    sensor_noise: sn,
+                    force_noise: fnz,
+                    bias_force: bias,
+                    viscous: visc,
+                    ..Stage::als130h()
+                })
             },
         )
 }
@@ -77,11 +104,17 @@ proptest! {
         let r = Reference::sample(|t| m.sample(t), 0.0, n, stage.sample_rate, m.duration());
         match simulate(&stage, &controller, &r, seed, &Start::default()) {
             Ok(tr) => {
-                let fc = stage.friction.unwrap().fc;
+                let friction = stage.friction.unwrap();
+                // LuGre's damping terms may exceed fs while moving; the others are bounded.
+                let bound = match friction {
+                    Friction::LuGre(_) => f64::INFINITY,
+                    other => other.force_bound(),
+                };
                 for k in 0..tr.len() {
                     prop_assert!(tr.position[k].is_finite() && tr.velocity[k].is_finite());
                     prop_assert!(tr.control[k].is_finite() && tr.integrator[k].is_finite());
-                    prop_assert!(tr.friction[k].abs() <= fc * (1.0 + 1e-12));
+                    prop_assert!(tr.friction[k].is_finite());
+                    prop_assert!(tr.friction[k].abs() <= bound * (1.0 + 1e-12));
                 }
             }
             // A random gain set may be unstable: that must be reported, never returned as NaN.
@@ -98,7 +131,7 @@ proptest! {
     ) {
         let d = Dahl::new(8.66e6, 0.64, shape).unwrap();
         let path: Vec<f64> = steps.iter().scan(0.0, |x, s| { *x += s; Some(*x) }).collect();
-        for f in niasa_core::friction::FrictionModel::force_along_path(&d, &path, 1.0, frac * 0.64).unwrap() {
+        for f in d.force_along_path(&path, 1.0, frac * 0.64).unwrap() {
             prop_assert!(f.is_finite() && f.abs() <= 0.64 * (1.0 + 1e-12));
         }
     }
@@ -115,7 +148,13 @@ proptest! {
             start: 0.0,
             steps: steps
                 .iter()
-                .map(|&(target, sigma, fc)| ChainStep { target, sigma, fc, recorded: true })
+                .map(|&(target, stiffness, force)| ChainStep {
+                    target,
+                    friction: stage
+                        .friction
+                        .map(|f| f.scaled(stiffness / 8.66e6, force / 0.64).unwrap()),
+                    recorded: true,
+                })
                 .collect(),
             step_move: StepMove { accel, vmax: None, jerk: None, record: 0.05 },
             tolerances: vec![3e-9, 1e-7],

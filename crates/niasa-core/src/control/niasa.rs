@@ -1,0 +1,131 @@
+//! PID + NIASA (paper eq. 4): the integral gain follows a Dahl friction model.
+//!
+//! `I[k] = I[k-1] + T (kI + slope[k]/tau_d) e[k]` (otherwise the PID of [`super::pid`]).
+//! The model is a Dahl state driven by the measured position increments `x_m[k] - x_m[k-1]`,
+//! updated exactly (see [`crate::friction`]). When the measured position does not change, the
+//! model keeps its remembered direction. The slope in the integral gain is taken *after* this
+//! sample's update, i.e. from the newest measured motion; it is the slope for continued motion
+//! in the remembered direction: `dF̂/dx = sigma_hat * (1 - s F̂/fc_hat)^i`. With
+//! `sigma_hat = 0` the law runs the base PID's arithmetic and reproduces it bit for bit.
+
+use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use crate::error::{positive, NiasaError, Result};
+use crate::friction::{Dahl, DahlState, FrictionModel};
+
+/// PID + NIASA parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Niasa {
+    /// The base PID.
+    pub pid: Pid,
+    /// Design time constant tau_d [s].
+    pub tau_d: f64,
+    /// Model friction (`sigma_hat` [N/m], `fc_hat` [N], `shape`).
+    pub model: Dahl,
+}
+
+impl Niasa {
+    /// PID + NIASA with design time constant `tau_d` [s] and model `sigma_hat` [N/m],
+    /// `fc_hat` [N], `shape` [-].
+    pub fn new(pid: Pid, tau_d: f64, sigma_hat: f64, fc_hat: f64, shape: f64) -> Result<Self> {
+        let n = Self {
+            pid,
+            tau_d,
+            model: Dahl {
+                sigma: sigma_hat,
+                fc: fc_hat,
+                shape,
+            },
+        };
+        n.validate()?;
+        Ok(n)
+    }
+}
+
+/// The model's parameter names as the public API spells them (`sigma_hat`, `fc_hat`).
+fn model_name(name: &'static str) -> &'static str {
+    match name {
+        "sigma" => "sigma_hat",
+        "fc" => "fc_hat",
+        "f0" => "start.friction_model",
+        other => other,
+    }
+}
+
+/// The model's error with its parameter named as the public API spells it.
+fn renamed(e: NiasaError) -> NiasaError {
+    match e {
+        NiasaError::InvalidParameter {
+            name,
+            value,
+            unit,
+            reason,
+        } => NiasaError::InvalidParameter {
+            name: model_name(name),
+            value,
+            unit,
+            reason,
+        },
+        other => other,
+    }
+}
+
+impl ControlLaw for Niasa {
+    type State = NiasaState;
+
+    fn validate(&self) -> Result<()> {
+        self.pid.validate()?;
+        positive("tau_d", self.tau_d, "s")?;
+        Dahl::new(self.model.sigma, self.model.fc, self.model.shape)
+            .map(|_| ())
+            .map_err(renamed)
+    }
+
+    fn pid(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<NiasaState> {
+        self.validate()?;
+        Ok(NiasaState {
+            core: PidCore::new(&self.pid, period, force_limit, start)?,
+            slope_t: period / self.tau_d,
+            prev_measured: start.measured,
+            model: self.model.state(start.friction_model).map_err(renamed)?,
+        })
+    }
+}
+
+/// Running state of PID + NIASA.
+#[derive(Debug, Clone, Copy)]
+pub struct NiasaState {
+    core: PidCore,
+    slope_t: f64,
+    prev_measured: f64,
+    model: DahlState,
+}
+
+impl ControlState for NiasaState {
+    #[inline(always)]
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+        let e = reference - measured;
+        self.model.move_by(measured - self.prev_measured);
+        self.prev_measured = measured;
+        let gain_t = self.core.ki_t + self.slope_t * self.model.slope();
+        self.core.step(e, gain_t, vff, aff)
+    }
+
+    #[inline(always)]
+    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
+        self.core.feedforward(vff, aff)
+    }
+
+    #[inline(always)]
+    fn model_force(&self) -> f64 {
+        self.model.force()
+    }
+
+    #[inline(always)]
+    fn integral(&self) -> f64 {
+        self.core.integral
+    }
+}
