@@ -27,7 +27,8 @@ fn factory_pid() -> niasa_core::Pid {
 fn bench_loop(c: &mut Criterion) {
     let move_ = PointToPoint::new(5e-3, 1.0, None, None).expect("valid move");
     let n = 8000; // one second at 8 kHz
-    let reference = Reference::sample(|t| move_.sample(t), 0.0, n, 8000.0, move_.duration());
+    let reference =
+        Reference::sample(|t| move_.sample(t), 0.0, n, 8000.0, move_.duration()).unwrap();
     let controller =
         Controller::niasa(factory_pid(), 0.01, 4e6, 0.6, 1.0).expect("valid controller");
     let mut group = c.benchmark_group("pid_niasa_default_stage");

@@ -44,6 +44,7 @@ def decaying_sine_sample(
 def reference_from_positions(
     positions: _F, n: int, sample_rate: float
 ) -> tuple[_F, _F, _F, float]: ...
+def record_samples(duration: float, sample_rate: float, channels: int) -> int: ...
 def simulate(
     stage: Any,
     controller: Any,

@@ -15,18 +15,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from niasa import _core
+from niasa._args import reals
 
 if TYPE_CHECKING:
     from niasa.stage import Stage
 
 __all__ = ["Niasa", "Pid"]
-
-
-def _floats(obj: Any, names: tuple[str, ...]) -> None:
-    for name in names:
-        value = getattr(obj, name)
-        if value is not None:
-            object.__setattr__(obj, name, float(value))
 
 
 @dataclass(frozen=True)
@@ -57,7 +51,17 @@ class Pid:
     kaff: float = 0.0
 
     def __post_init__(self) -> None:
-        _floats(self, ("kp", "ki", "kd", "derivative_cutoff", "kvff", "kaff"))
+        reals(
+            self,
+            {
+                "kp": "N/m",
+                "ki": "N/(m·s)",
+                "kd": "N·s/m",
+                "derivative_cutoff": "Hz",
+                "kvff": "N·s/m",
+                "kaff": "N·s²/m",
+            },
+        )
         _core.validate_controller(self)
 
     def replace(self, **changes: Any) -> Pid:
@@ -148,7 +152,7 @@ class Niasa:
             from niasa.errors import ParameterError
 
             raise ParameterError(f"invalid pid = {self.pid!r}: must be a niasa.Pid", "pid")
-        _floats(self, ("tau_d", "sigma_hat", "fc_hat", "shape"))
+        reals(self, {"tau_d": "s", "sigma_hat": "N/m", "fc_hat": "N", "shape": ""})
         _core.validate_controller(self)
 
     def replace(self, **changes: Any) -> Niasa:

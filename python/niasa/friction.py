@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
+from niasa._args import floats, real, reals
 
 __all__ = ["Dahl"]
 
@@ -31,8 +32,7 @@ class Dahl:
     shape: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("sigma", "fc", "shape"):
-            object.__setattr__(self, name, float(getattr(self, name)))
+        reals(self, {"sigma": "N/m", "fc": "N", "shape": ""})
         _core.validate_dahl(self.sigma, self.fc, self.shape)
 
     def force(self, path: ArrayLike, f0: float = 0.0) -> NDArray[np.float64]:
@@ -45,8 +45,8 @@ class Dahl:
         f0 : float, default 0.0
             Friction force at ``path[0]`` [N]; ``|f0| <= fc``.
         """
-        p = np.ascontiguousarray(path, dtype=np.float64).reshape(-1)
-        return _core.dahl_force(self.sigma, self.fc, self.shape, p, float(f0))
+        p = floats("path", path, "m")
+        return _core.dahl_force(self.sigma, self.fc, self.shape, p, real("f0", f0, "N"))
 
     def slope(self, force: ArrayLike, direction: ArrayLike) -> NDArray[np.float64]:
         """Local slope ``dF/dx`` [N/m] at ``force`` [N] for motion in ``direction`` (±1)."""

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
+from niasa._args import finite_real, real, reals
 
 __all__ = ["DecayingSine", "PointToPoint", "decaying_sine", "point_to_point"]
 
@@ -56,10 +57,8 @@ class PointToPoint:
     peak_accel: float = field(init=False)
 
     def __post_init__(self) -> None:
-        if not np.isfinite(self.start):
-            from niasa.errors import ParameterError
-
-            raise ParameterError(f"invalid start = {self.start} m: must be finite", "start")
+        reals(self, {"distance": "m", "accel": "m/s^2", "vmax": "m/s", "jerk": "m/s^3"})
+        object.__setattr__(self, "start", finite_real("start", self.start, "m"))
         duration, vpeak, apeak = _core.point_to_point_plan(
             float(self.distance),
             float(self.accel),
@@ -145,6 +144,8 @@ class DecayingSine:
     start: float = 0.0
 
     def __post_init__(self) -> None:
+        reals(self, {"amplitude": "m", "frequency": "Hz", "decay": "1/s", "duration": "s"})
+        object.__setattr__(self, "start", finite_real("start", self.start, "m"))
         self.sample(np.zeros(1))  # validates through niasa-core
 
     def sample(self, t: ArrayLike) -> Sampled:
@@ -183,5 +184,6 @@ def decaying_sine(
         Centre position [m].
     """
     if decay is None:
+        duration = real("duration", duration, "s")
         decay = np.log(100.0) / duration if duration > 0 else 0.0
-    return DecayingSine(amplitude, frequency, float(decay), duration, start)
+    return DecayingSine(amplitude, frequency, decay, duration, start)

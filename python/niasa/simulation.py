@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from niasa import _core
+from niasa._args import floats, real, reals
 from niasa.controllers import Niasa, Pid
 from niasa.errors import ParameterError
 from niasa.profiles import DecayingSine, PointToPoint
@@ -19,6 +20,9 @@ from niasa.trace import Trace
 __all__ = ["Start", "simulate"]
 
 Reference = PointToPoint | DecayingSine | ArrayLike
+
+_SIM_CHANNELS = 18
+"""Float buffers of one record length that a simulation allocates (for the size limit's message)."""
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,18 @@ class Start:
     friction_model: float = 0.0
     integrator: float = 0.0
 
+    def __post_init__(self) -> None:
+        reals(
+            self,
+            {
+                "position": "m",
+                "velocity": "m/s",
+                "friction": "N",
+                "friction_model": "N",
+                "integrator": "N",
+            },
+        )
+
 
 def _sampled_reference(
     reference: Any, n: int, sample_rate: float
@@ -53,7 +69,7 @@ def _sampled_reference(
         t = np.arange(n, dtype=np.float64) * (1.0 / sample_rate)  # as niasa-core: k * T
         p, v, a = reference.sample(t)
         return p, v, a, float(reference.duration)
-    arr = np.ascontiguousarray(reference, dtype=np.float64).reshape(-1)
+    arr = floats("reference", reference, "m")
     return _core.reference_from_positions(arr, n, float(sample_rate))
 
 
@@ -111,6 +127,7 @@ def simulate(
             f"invalid controller = {controller!r}: must be a niasa.Pid or niasa.Niasa",
             "controller",
         )
+    duration = real("duration", duration, "s")
     if not (np.isfinite(duration) and duration > 0):
         raise ParameterError(f"invalid duration = {duration} s: must be finite and > 0", "duration")
     try:
@@ -119,7 +136,8 @@ def simulate(
         raise ParameterError(f"invalid seed = {seed!r}: must be an integer", "seed") from None
     if not 0 <= seed < 2**64:
         raise ParameterError(f"invalid seed = {seed}: must be in [0, 2**64)", "seed")
-    n = round(duration * stage.sample_rate)
+    # Python's float arrays t, p, v, a, the core's copies and the 11 channels of the trace.
+    n = _core.record_samples(float(duration), float(stage.sample_rate), _SIM_CHANNELS)
     if n < 1:
         raise ParameterError(
             f"invalid duration = {duration} s: shorter than one sample period", "duration"
@@ -129,10 +147,12 @@ def simulate(
     p, v, a, move_end = _sampled_reference(reference, n, stage.sample_rate)
     inj = None
     if injection is not None:
-        inj = np.ascontiguousarray(injection, dtype=np.float64).reshape(-1)
+        inj = floats("injection", injection, "N")
         if inj.size != n:
             raise ParameterError(
                 f"invalid injection: {inj.size} samples for a record of {n} samples", "injection"
             )
+    if start is not None and not isinstance(start, Start):
+        raise ParameterError(f"invalid start = {start!r}: must be a niasa.Start", "start")
     d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start(), inj)
     return Trace._from_core(d)

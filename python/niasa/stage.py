@@ -7,9 +7,24 @@ from dataclasses import dataclass
 from typing import Any
 
 from niasa import _core
+from niasa._args import real
 from niasa.friction import Dahl
 
 __all__ = ["Stage"]
+
+_UNITS = {
+    "mass": "kg",
+    "sample_rate": "Hz",
+    "force_constant": "N/A",
+    "current_limit": "A",
+    "encoder_resolution": "m",
+    "current_bandwidth": "Hz",
+    "sensor_noise": "m",
+    "force_noise": "N",
+    "bias_force": "N",
+    "viscous": "N·s/m",
+    "travel": "m",
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -72,11 +87,13 @@ class Stage:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if f.name in ("substeps", "delay_samples"):
-                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                # Below 2**32 so that niasa-core can take it (and check its range).
+                if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
                     from niasa.errors import ParameterError
 
                     raise ParameterError(
-                        f"invalid {f.name} = {value!r}: must be a non-negative integer", f.name
+                        f"invalid {f.name} = {value!r}: must be a non-negative integer below 2**32",
+                        f.name,
                     )
             elif f.name == "friction":
                 if value is not None and not isinstance(value, Dahl):
@@ -86,7 +103,7 @@ class Stage:
                         f"invalid friction = {value!r}: must be a niasa.Dahl or None", "friction"
                     )
             elif value is not None:
-                object.__setattr__(self, f.name, float(value))
+                object.__setattr__(self, f.name, real(f.name, value, _UNITS[f.name]))
         _core.validate_stage(self)
 
     @classmethod

@@ -12,13 +12,26 @@
 //! same seed sees the same noise and the same friction: comparisons are paired.
 
 use crate::controller::Controller;
-use crate::error::{finite, positive, NiasaError, Result};
+use crate::error::{buffer, finite, positive, sample_count, NiasaError, Result};
 use crate::friction::Dahl;
 use crate::metrics::{MetricSettings, StepMetrics};
 use crate::profile::{PointToPoint, Reference};
 use crate::sim::{ServoLoop, Start};
 use crate::stage::Stage;
 use crate::trace::ErrorRecord;
+
+/// Buffers of 8-byte values sized by a chain step's samples: the reference (3), its cached
+/// shape (3) and the error record.
+const STEP_CHANNELS: usize = 7;
+
+/// Empties `record` and makes room for `n` samples, fallibly.
+fn ready(record: &mut ErrorRecord, n: usize) -> Result<()> {
+    record.0.clear();
+    if record.0.capacity() < n {
+        record.0 = buffer("record", n)?;
+    }
+    Ok(())
+}
 
 /// The move every step of a chain makes (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,8 +138,9 @@ pub fn run_chains(
         for l in &mut prepared {
             servos.push(l.servo.take().expect("loop present"));
         }
+        let n = refs.first().map_or(0, |(r, _)| r.position.len());
         for r in &mut records {
-            r.0.clear();
+            ready(r, n)?;
         }
         let run = ServoLoop::run_lockstep(
             &mut servos,
@@ -202,13 +216,20 @@ impl<'a> Lane<'a> {
                 ..Start::default()
             },
         )?;
-        Ok(Self {
+        let lane = Self {
             chain,
             servo: Some(servo),
             params,
             out: Vec::with_capacity(steps.len()),
             profiles: Vec::new(),
-        })
+        };
+        // Every step's length, checked before any step allocates.
+        let mut from = start;
+        for s in steps {
+            lane.checked_samples(from, s.target, stage.sample_rate)?;
+            from = s.target;
+        }
+        Ok(lane)
     }
 
     /// Where step `j` starts [m].
@@ -229,8 +250,22 @@ impl<'a> Lane<'a> {
 
     /// Samples in a step from `from` to `to` [m] at `fs` [Hz].
     fn step_samples(&self, from: f64, to: f64, fs: f64) -> usize {
+        // Every step was checked in `new`.
+        self.checked_samples(from, to, fs).unwrap_or(usize::MAX)
+    }
+
+    /// [`Lane::step_samples`], or the error naming what makes a step too long: the record, or
+    /// the acceleration limit when the move itself is longer.
+    fn checked_samples(&self, from: f64, to: f64, fs: f64) -> Result<usize> {
         let d = self.profile(from, to).map_or(0.0, |p| p.duration());
-        ((d + self.chain.step_move.record) * fs).round() as usize
+        let m = &self.chain.step_move;
+        let (name, value, unit) = if d > m.record {
+            ("accel", m.accel, "m/s^2")
+        } else {
+            ("record", m.record, "s")
+        };
+        let n = ((d + m.record) * fs).round();
+        sample_count(name, value, unit, n, STEP_CHANNELS)
     }
 
     /// Sets the friction for step `j` and returns its reference and direction.
@@ -243,7 +278,7 @@ impl<'a> Lane<'a> {
                 let k = match self.profiles.iter().position(|(d, _)| *d == distance) {
                     Some(k) => k,
                     None => {
-                        let r = Reference::sample(|t| p.sample(t), 0.0, n, fs, p.duration());
+                        let r = Reference::sample(|t| p.sample(t), 0.0, n, fs, p.duration())?;
                         self.profiles.push((distance, r));
                         self.profiles.len() - 1
                     }
@@ -293,7 +328,7 @@ impl<'a> Lane<'a> {
         let mut record = ErrorRecord::default();
         for j in 0..self.chain.steps.len() {
             let (reference, direction) = self.begin_step(j, fs)?;
-            record.0.clear();
+            ready(&mut record, reference.position.len())?;
             if let Some(servo) = self.servo.as_mut() {
                 servo.run(&reference, &mut record)?;
             }

@@ -2,7 +2,7 @@
 //! (paper Fig. 7), and arbitrary position arrays — all turned into sampled position, velocity and
 //! acceleration for the controller and its feedforward.
 
-use crate::error::{finite, non_negative, positive, NiasaError, Result};
+use crate::error::{buffer, finite, non_negative, positive, sample_count, NiasaError, Result};
 
 /// A piece of constant jerk [m/s³] lasting `duration` [s], entered with acceleration
 /// `accel` [m/s²] (acceleration may jump between pieces; position and velocity are continuous).
@@ -196,6 +196,19 @@ pub struct Reference {
 }
 
 impl Reference {
+    /// Room for `n` samples of position, velocity and acceleration, checked against
+    /// [`crate::error::MAX_SAMPLES`] and allocated fallibly.
+    fn with_capacity(n: usize, move_end: f64) -> Result<Self> {
+        let n = sample_count("duration", n as f64, "samples", n as f64, 3)?;
+        Ok(Reference {
+            position: buffer("duration", n)?,
+            velocity: buffer("duration", n)?,
+            acceleration: buffer("duration", n)?,
+            move_end,
+            ..Reference::default()
+        })
+    }
+
     /// Samples `f(t)` at `t = k/sample_rate`, k = 0..n, offset by `start` [m].
     pub fn sample(
         f: impl Fn(f64) -> (f64, f64, f64),
@@ -203,21 +216,15 @@ impl Reference {
         n: usize,
         sample_rate: f64,
         move_end: f64,
-    ) -> Self {
-        let mut r = Reference {
-            position: Vec::with_capacity(n),
-            velocity: Vec::with_capacity(n),
-            acceleration: Vec::with_capacity(n),
-            move_end,
-            injection: Vec::new(),
-        };
+    ) -> Result<Self> {
+        let mut r = Reference::with_capacity(n, move_end)?;
         for k in 0..n {
             let (p, v, a) = f(k as f64 / sample_rate);
             r.position.push(start + p);
             r.velocity.push(v);
             r.acceleration.push(a);
         }
-        r
+        Ok(r)
     }
 
     /// An arbitrary position array sampled at `sample_rate` [Hz], held at its last value up to
@@ -245,13 +252,7 @@ impl Reference {
             }
         };
         let h = 1.0 / sample_rate;
-        let mut r = Reference {
-            position: Vec::with_capacity(n),
-            velocity: Vec::with_capacity(n),
-            acceleration: Vec::with_capacity(n),
-            move_end: 0.0,
-            injection: Vec::new(),
-        };
+        let mut r = Reference::with_capacity(n, 0.0)?;
         let mut last_change = 0usize;
         for k in 0..n as isize {
             let (p0, p1, p2) = (at(k - 1), at(k), at(k + 1));
@@ -337,5 +338,8 @@ mod tests {
         assert_eq!(r.move_end, 3.0);
         assert!(Reference::from_positions(&[], 3, 1.0).is_err());
         assert!(Reference::from_positions(&[f64::NAN], 3, 1.0).is_err());
+        // A finite but huge count is an error before anything is allocated, not an abort.
+        let huge = Reference::from_positions(&[0.0], 8_000_000_000_000, 8e3).unwrap_err();
+        assert!(matches!(huge, NiasaError::TooLarge { .. }), "{huge}");
     }
 }

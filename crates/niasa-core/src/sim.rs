@@ -73,6 +73,32 @@ fn check_reference(reference: &Reference) -> Result<()> {
     Ok(())
 }
 
+/// Checks that the start and every reference position lie on the stage's travel,
+/// `[-travel/2, travel/2]` (a position off it would only diverge at the first sample).
+fn check_travel(stage: &Stage, reference: &Reference, start: &Start) -> Result<()> {
+    let half = 0.5 * stage.travel;
+    if let Some(p) = start.position {
+        if p.is_finite() && p.abs() > half {
+            return Err(NiasaError::InvalidParameter {
+                name: "start.position",
+                value: p,
+                unit: "m",
+                reason: "must lie on the stage's travel, within travel/2 of 0",
+            });
+        }
+    }
+    if let Some(k) = reference.position.iter().position(|p| p.abs() > half) {
+        return Err(NiasaError::Inconsistent {
+            name: "reference",
+            reason: format!(
+                "reference[{k}] = {} m is off the stage's travel [-{half}, {half}] m",
+                reference.position[k]
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Loops whose plant substeps [`ServoLoop::run_lockstep`] interleaves.
 pub(crate) const LANES: usize = 4;
 
@@ -340,13 +366,15 @@ pub fn simulate(
     start: &Start,
 ) -> Result<Trace> {
     check_reference(reference)?;
+    stage.validate()?;
+    check_travel(stage, reference, start)?;
     let r0 = match (start.position, reference.position.first()) {
         (_, Some(&r)) => r,
         (Some(p), None) => p,
         (None, None) => 0.0,
     };
     let mut servo = ServoLoop::new(stage, controller, r0, seed, start)?;
-    let mut trace = Trace::with_capacity(reference.position.len(), reference.move_end);
+    let mut trace = Trace::with_capacity(reference.position.len(), reference.move_end)?;
     servo.run(reference, &mut trace)?;
     Ok(trace)
 }

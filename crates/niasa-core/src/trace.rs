@@ -1,5 +1,6 @@
 //! The record of a simulation: one value per control sample and channel (SI units).
 
+use crate::error::{buffer, Result};
 use crate::plant::PlantState;
 
 /// Channels recorded at each control sample k (time `t[k] = k/sample_rate`).
@@ -32,23 +33,24 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// An empty trace with room for `n` samples.
-    pub fn with_capacity(n: usize, move_end: f64) -> Self {
-        let v = || Vec::with_capacity(n);
-        Self {
-            t: v(),
-            reference: v(),
-            position: v(),
-            velocity: v(),
-            measured: v(),
-            error: v(),
-            current: v(),
-            control: v(),
-            friction: v(),
-            friction_model: v(),
-            integrator: v(),
+    /// An empty trace with room for `n` samples, allocated fallibly (an error, not an abort,
+    /// when memory runs out).
+    pub fn with_capacity(n: usize, move_end: f64) -> Result<Self> {
+        let v = || buffer("duration", n);
+        Ok(Self {
+            t: v()?,
+            reference: v()?,
+            position: v()?,
+            velocity: v()?,
+            measured: v()?,
+            error: v()?,
+            current: v()?,
+            control: v()?,
+            friction: v()?,
+            friction_model: v()?,
+            integrator: v()?,
             move_end,
-        }
+        })
     }
 
     /// Number of samples.

@@ -68,7 +68,7 @@ fn chain_equals_one_long_simulation() {
     for &to in &targets {
         let p = PointToPoint::new(to - from, 1.0, None, None).unwrap();
         let n = ((p.duration() + 0.3) * fs).round() as usize;
-        let r = Reference::sample(|t| p.sample(t), from, n, fs, p.duration());
+        let r = Reference::sample(|t| p.sample(t), from, n, fs, p.duration()).unwrap();
         bounds.push((pos.len(), n, p.duration(), (to - from).signum()));
         pos.extend(r.position);
         vel.extend(r.velocity);

@@ -25,7 +25,7 @@ fn friction_free_simulation_equals_state_space() {
     let controller = Controller::pid(pid);
     let m = PointToPoint::new(2e-3, 5.0, Some(0.05), Some(2e3)).unwrap();
     let n = 1600;
-    let r = Reference::sample(|t| m.sample(t), 1e-3, n, stage.sample_rate, m.duration());
+    let r = Reference::sample(|t| m.sample(t), 1e-3, n, stage.sample_rate, m.duration()).unwrap();
     let tr = simulate(&stage, &controller, &r, 0, &Start::default()).unwrap();
     let sys = ClosedLoop::new(&stage, &controller);
     assert!(sys.spectral_radius() < 1.0);

@@ -73,7 +73,7 @@ proptest! {
     ) {
         let m = PointToPoint::new(distance, accel, None, None).unwrap();
         let n = stage.sample_rate as usize; // 1 s
-        let r = Reference::sample(|t| m.sample(t), 0.0, n, stage.sample_rate, m.duration());
+        let r = Reference::sample(|t| m.sample(t), 0.0, n, stage.sample_rate, m.duration()).unwrap();
         match simulate(&stage, &controller, &r, seed, &Start::default()) {
             Ok(tr) => {
                 let fc = stage.friction.unwrap().fc;
@@ -137,6 +137,47 @@ proptest! {
             }
             (Err(NiasaError::Diverged { .. }), Err(NiasaError::Diverged { .. })) => {}
             (a, l) => prop_assert!(false, "alone {a:?} but in lanes {l:?}"),
+        }
+    }
+
+    /// Sizes from user input (record, acceleration, sample counts) of any magnitude are an
+    /// error or a result, never a panic or an abort (issue 11).
+    #[test]
+    fn huge_sizes_are_errors_not_aborts(
+        exp_record in -3.0f64..300.0,
+        exp_accel in -300.0f64..3.0,
+        exp_n in 0.0f64..19.0,
+    ) {
+        let stage = Stage::als130h();
+        let chain = Chain {
+            start: 0.0,
+            steps: vec![ChainStep { target: 1e-3, sigma: 8.66e6, fc: 0.64, recorded: true }],
+            step_move: StepMove {
+                accel: 10f64.powf(exp_accel),
+                vmax: None,
+                jerk: None,
+                record: 10f64.powf(exp_record),
+            },
+            tolerances: vec![1e-7],
+            metrics: MetricSettings { in_position_tol: 1e-7, in_position_window: 1e-3 },
+        };
+        let samples = (chain.step_move.record + 2.0 * (1e-3 / chain.step_move.accel).sqrt())
+            * stage.sample_rate;
+        if samples > niasa_core::error::MAX_SAMPLES as f64 {
+            let pid = Pid { kp: 1e5, ki: 1e6, kd: 100.0, derivative_cutoff: None, kvff: 0.0, kaff: 0.0 };
+            let e = run_chain(&stage, &Controller::pid(pid), &chain, 0).unwrap_err();
+            prop_assert!(matches!(e, NiasaError::TooLarge { .. }), "{e}");
+        }
+        let n = 10f64.powf(exp_n) as usize;
+        if (100_000..=niasa_core::error::MAX_SAMPLES).contains(&n) {
+            return Ok(()); // valid but slow to fill: the small counts stand for them
+        }
+        match Reference::from_positions(&[0.0], n, stage.sample_rate) {
+            Ok(r) => prop_assert_eq!(r.position.len(), n),
+            Err(e) => prop_assert!(
+                n > niasa_core::error::MAX_SAMPLES && matches!(e, NiasaError::TooLarge { .. }),
+                "{e}"
+            ),
         }
     }
 }

@@ -5,6 +5,7 @@
 //! arrays without copying. Core errors map to the exception classes of `niasa.errors`; a panic
 //! in the core is caught and raised as `niasa.errors.InternalError`, never as an abort.
 
+use std::cell::RefCell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use niasa_core::amplifier::Amplifier;
@@ -26,7 +27,9 @@ fn to_pyerr(e: NiasaError) -> PyErr {
             Err(err) => return err,
         };
         let (class, args): (&str, Vec<Py<PyAny>>) = match &e {
-            NiasaError::InvalidParameter { name, .. } | NiasaError::Inconsistent { name, .. } => (
+            NiasaError::InvalidParameter { name, .. }
+            | NiasaError::Inconsistent { name, .. }
+            | NiasaError::TooLarge { name, .. } => (
                 "ParameterError",
                 vec![
                     e.to_string().into_pyobject(py).unwrap().into_any().unbind(),
@@ -41,6 +44,9 @@ fn to_pyerr(e: NiasaError) -> PyErr {
                     sample.into_pyobject(py).unwrap().into_any().unbind(),
                 ],
             ),
+            NiasaError::OutOfMemory { .. } => {
+                return pyo3::exceptions::PyMemoryError::new_err(e.to_string());
+            }
         };
         match errors
             .getattr(class)
@@ -52,17 +58,32 @@ fn to_pyerr(e: NiasaError) -> PyErr {
     })
 }
 
+thread_local! {
+    /// The last panic of this thread inside [`guarded`]: message and location.
+    static PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Installed once at import: a panic is recorded for [`guarded`] to raise as `InternalError`
+/// (message and location), instead of being printed to stderr with a backtrace.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        PANIC.with(|p| *p.borrow_mut() = Some(info.to_string()));
+    }));
+}
+
 /// Runs core code, turning errors into Python exceptions and a panic into `InternalError`.
 fn guarded<T>(f: impl FnOnce() -> Result<T, NiasaError>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(to_pyerr(e)),
         Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
+            let msg = PANIC.with(|p| p.borrow_mut().take()).unwrap_or_else(|| {
+                payload
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "unknown panic".into())
+            });
             Python::attach(|py| {
                 let class = py.import("niasa.errors")?.getattr("InternalError")?;
                 Err(PyErr::from_value(
@@ -370,6 +391,24 @@ fn reference_from_positions<'py>(
     ))
 }
 
+/// Samples of a record of `duration` [s] at `sample_rate` [Hz], `round(duration *
+/// sample_rate)` (ties to even, as Python's `round`), checked against the core's limit for
+/// `channels` buffers: raises ParameterError naming `duration` beyond it.
+#[pyfunction]
+fn record_samples(duration: f64, sample_rate: f64, channels: usize) -> PyResult<usize> {
+    guarded(|| {
+        let n = (duration * sample_rate).round_ties_even();
+        niasa_core::error::sample_count("duration", duration, "s", n, channels)
+    })
+}
+
+/// A copy of `values` in a buffer allocated fallibly (MemoryError, not an abort).
+fn copied(name: &'static str, values: &[f64]) -> PyResult<Vec<f64>> {
+    let mut v = guarded(|| niasa_core::error::buffer(name, values.len()))?;
+    v.extend_from_slice(values);
+    Ok(v)
+}
+
 /// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` [s].
 #[pyfunction]
 #[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None))]
@@ -389,12 +428,12 @@ fn simulate<'py>(
     let stage = niasa_core::Stage::from(&stage);
     let controller = Controller::from(&controller);
     let reference = Reference {
-        position: position.as_slice()?.to_vec(),
-        velocity: velocity.as_slice()?.to_vec(),
-        acceleration: acceleration.as_slice()?.to_vec(),
+        position: copied("reference", position.as_slice()?)?,
+        velocity: copied("reference", velocity.as_slice()?)?,
+        acceleration: copied("reference", acceleration.as_slice()?)?,
         move_end,
         injection: match &injection {
-            Some(a) => a.as_slice()?.to_vec(),
+            Some(a) => copied("injection", a.as_slice()?)?,
             None => Vec::new(),
         },
     };
@@ -595,6 +634,8 @@ fn run_chains<'py>(
 /// The compiled core of niasa.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    install_panic_hook();
+    m.add_function(wrap_pyfunction!(record_samples, m)?)?;
     m.add_function(wrap_pyfunction!(als130h, m)?)?;
     m.add_function(wrap_pyfunction!(validate_dahl, m)?)?;
     m.add_function(wrap_pyfunction!(validate_stage, m)?)?;
