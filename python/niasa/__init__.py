@@ -23,6 +23,7 @@ from niasa.errors import (
     InternalError,
     NiasaError,
     ParameterError,
+    ResultFileError,
 )
 from niasa.frequency import linear_loop, loop_transmission
 from niasa.friction import Dahl
@@ -43,6 +44,7 @@ __all__ = [
     "NiasaError",
     "ParameterError",
     "Pid",
+    "ResultFileError",
     "Stage",
     "Start",
     "StepPattern",

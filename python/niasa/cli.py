@@ -64,6 +64,17 @@ def _reproduce(argv: Sequence[str]) -> int:
     if args.jobs is not None and args.jobs < 1:
         print("niasa reproduce: --jobs must be >= 1", file=sys.stderr)
         return 2
+    if not 0 <= args.seed < 2**63:
+        print("niasa reproduce: --seed must be an integer in [0, 2**63)", file=sys.stderr)
+        return 2
+    from niasa.errors import ParameterError
+    from niasa.reproduce import check_out
+
+    try:
+        check_out(args.out)
+    except ParameterError as e:
+        print(f"niasa reproduce: --out: {e}", file=sys.stderr)
+        return 2
     rep = reproduce(
         args.out,
         quick=args.quick,
@@ -87,6 +98,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.steps < 1:
         print("niasa: --steps must be >= 1", file=sys.stderr)
+        return 2
+    if not 0 <= args.seed <= 2**64 - args.steps:
+        print("niasa: --seed must be an integer >= 0 (and seed + steps <= 2**64)", file=sys.stderr)
+        return 2
+    if not (np.isfinite(args.record) and 0 < args.record <= 3600):
+        print("niasa: --record must be a duration in (0, 3600] s", file=sys.stderr)
         return 2
     stage = Stage.als130h()
     pid = tunings.factory(stage)

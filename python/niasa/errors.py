@@ -6,7 +6,14 @@ Every error is a :class:`NiasaError`; each also inherits the matching built-in s
 
 from __future__ import annotations
 
-__all__ = ["CheckpointError", "DivergenceError", "InternalError", "NiasaError", "ParameterError"]
+__all__ = [
+    "CheckpointError",
+    "DivergenceError",
+    "InternalError",
+    "NiasaError",
+    "ParameterError",
+    "ResultFileError",
+]
 
 
 class NiasaError(Exception):
@@ -46,6 +53,21 @@ class DivergenceError(NiasaError, ArithmeticError):
 
 class InternalError(NiasaError, RuntimeError):
     """A bug inside niasa-core (a caught Rust panic). Please report it."""
+
+
+class ResultFileError(NiasaError, ValueError):
+    """A saved campaign result is not one, is corrupt (its content digest does not match), or a
+    directory does not hold exactly one.
+
+    Attributes
+    ----------
+    path : str
+        The file or directory.
+    """
+
+    def __init__(self, message: str, path: str = "") -> None:
+        super().__init__(message)
+        self.path = path
 
 
 class CheckpointError(NiasaError, ValueError):

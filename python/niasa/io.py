@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa.errors import NiasaError
+from niasa._args import finite_real
+from niasa.errors import NiasaError, ParameterError
 
 if TYPE_CHECKING:
     from niasa.trace import Trace
@@ -179,7 +180,21 @@ def _check_time(t: NDArray[np.float64], column: str, unit: str, path: str, rel_t
 
 
 def _read_csv(path: str, delimiter: str) -> tuple[list[str], NDArray[np.float64]]:
-    with open(path, newline="", encoding="utf-8") as fh:
+    try:
+        return _parse_csv(path, delimiter)
+    except UnicodeDecodeError as e:
+        raise LogError(
+            f"{path}: not UTF-8 text (byte {e.start}: {e.object[e.start : e.start + 1]!r}); "
+            "save the log as UTF-8",
+            path,
+        ) from None
+    except csv.Error as e:
+        raise LogError(f"{path}: not a CSV text file ({e})", path) from None
+
+
+def _parse_csv(path: str, delimiter: str) -> tuple[list[str], NDArray[np.float64]]:
+    # utf-8-sig: a byte-order mark (as spreadsheets write) is not part of the first column name.
+    with open(path, newline="", encoding="utf-8-sig") as fh:
         reader = csv.reader(
             (line for line in fh if not line.lstrip().startswith("#")), delimiter=delimiter
         )
@@ -263,15 +278,21 @@ def load_log(
     p = os.fspath(path)
     if not Path(p).is_file():
         raise LogError(f"{p}: no such file", p)
+    rel_tol = finite_real("rel_tol", rel_tol)
+    if not rel_tol > 0:
+        raise ParameterError(f"invalid rel_tol = {rel_tol}: must be finite and > 0", "rel_tol")
     header_units: dict[str, str | None] = {}
     columns: dict[str, NDArray[np.float64]] = {}
     if p.lower().endswith(".npz"):
-        with np.load(p, allow_pickle=False) as z:
-            for key in z.files:
-                m = _HEADER.match(key)
-                name = m.group("name") if m else key
-                columns[name] = np.asarray(z[key], dtype=np.float64).reshape(-1)
-                header_units[name] = m.group("unit") if m else None
+        try:
+            with np.load(p, allow_pickle=False) as z:
+                for key in z.files:
+                    m = _HEADER.match(key)
+                    name = m.group("name") if m else key
+                    columns[name] = np.asarray(z[key], dtype=np.float64).reshape(-1)
+                    header_units[name] = m.group("unit") if m else None
+        except Exception as e:  # zipfile, numpy format and conversion errors of a bad file
+            raise LogError(f"{p}: not a readable NPZ log ({type(e).__name__}: {e})", p) from None
     else:
         header, data = _read_csv(p, delimiter)
         for j, h in enumerate(header):

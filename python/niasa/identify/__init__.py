@@ -15,7 +15,12 @@ Measured logs (:func:`niasa.io.load_log`) go through the same functions.
 from __future__ import annotations
 
 from niasa.identify.dahl_fit import DahlFit, fit_dahl
-from niasa.identify.profile import IdentificationRun, identification_run, profile_study
+from niasa.identify.profile import (
+    IdentificationRun,
+    identification_run,
+    max_frequency,
+    profile_study,
+)
 from niasa.identify.separation import Separation, friction_from_motion
 from niasa.identify.settling import SettlingIdentification, from_settling, settling_study
 from niasa.identify.step_test import StepTest, step_response_test
@@ -32,6 +37,7 @@ __all__ = [
     "friction_from_motion",
     "from_settling",
     "identification_run",
+    "max_frequency",
     "profile_study",
     "settling_study",
     "step_response_test",

@@ -65,13 +65,20 @@ class DahlFit:
     nfev : int
         Forward-model evaluations (global search + refinement).
     success : bool
-        Whether the refinement converged.
+        Whether the refinement converged and every parameter is identified by the data; when
+        not, ``reason`` says why.
     position : ndarray
         The path the model was driven along [m].
     friction : ndarray
         The friction record that was fitted [N].
     fitted : ndarray
         The fitted model along ``position`` [N].
+    reason : str
+        Why the fit is not a success ("" when it is): a parameter the data do not excite, a
+        rank-deficient or ill-conditioned Jacobian, a path without velocity reversal, too few
+        independent samples, an exact fit (no residual to estimate uncertainty from), or a
+        residual no better than a zero-friction model. The intervals of the parameters it
+        concerns are infinite, never of zero width.
     """
 
     sigma: float
@@ -91,6 +98,7 @@ class DahlFit:
     position: NDArray[np.float64] = field(repr=False)
     friction: NDArray[np.float64] = field(repr=False)
     fitted: NDArray[np.float64] = field(repr=False)
+    reason: str = ""
 
     @property
     def dahl(self) -> Dahl:
@@ -114,7 +122,13 @@ class DahlFit:
         }
         for k, (lo, hi) in self.ci.items():
             out[f"{k}_low"], out[f"{k}_high"] = lo, hi
-        out.update(level=self.level, ci_method=self.ci_method, nfev=self.nfev)
+        out.update(
+            level=self.level,
+            ci_method=self.ci_method,
+            nfev=self.nfev,
+            success=self.success,
+            reason=self.reason,
+        )
         return out
 
     def __repr__(self) -> str:
@@ -126,9 +140,10 @@ class DahlFit:
             return f"{k}={v:.4g} [{lo:.4g}, {hi:.4g}]"
 
         names = ["sigma", "fc", *(["shape"] if self.fit_shape else []), "f0", "bias"]
+        status = "" if self.success else f", NOT IDENTIFIED: {self.reason or 'no convergence'}"
         return (
             f"DahlFit({', '.join(one(k) for k in names)}, rms={self.rms:.3g} N, "
-            f"{self.level:.0%} {self.ci_method} intervals)"
+            f"{self.level:.0%} {self.ci_method} intervals{status})"
         )
 
     def plot(self, ax: Axes | None = None, *, scale: float = 1e-6) -> Axes:
@@ -179,6 +194,86 @@ def _correlation_length(r: NDArray[np.float64]) -> float:
     neg = np.flatnonzero(rho < 0)
     stop = int(neg[0]) if neg.size else n
     return float(max(1.0, 1.0 + 2.0 * np.sum(rho[1:stop])))
+
+
+_MIN_SAMPLES_PER_PARAMETER = 10
+"""Samples needed per free parameter."""
+
+_MAX_CONDITION = 1e8
+"""Largest condition number of the scaled Jacobian for which all parameters count as
+identified; beyond it the directions of the smallest singular values are not."""
+
+_SIGNIFICANCE = 1e-3
+"""p-value below which the Dahl model must beat a constant force (the zero-friction model),
+by an F-test counting every sample as independent (which favours the Dahl model: a fit that
+fails it is no better than no friction at all)."""
+
+
+def _diagnose(
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    resid: NDArray[np.float64],
+    jac: NDArray[np.float64],
+    names: list[str],
+    sigma: float,
+    fc: float,
+) -> tuple[list[str], set[str]]:
+    """Why the data do not identify the fit, and which parameters that concerns."""
+    from scipy.stats import f as fisher
+
+    reasons: list[str] = []
+    unknown: set[str] = set()
+    n, k = x.size, len(names)
+    if n < _MIN_SAMPLES_PER_PARAMETER * k:
+        reasons.append(
+            f"only {n} samples for {k} parameters; need {_MIN_SAMPLES_PER_PARAMETER} per parameter"
+        )
+        unknown.update(names)
+    sse1 = float(resid @ resid)
+    sse0 = float(np.sum((y - y.mean()) ** 2))
+    if sse1 <= 1e-24 * max(sse0, 1e-300):
+        reasons.append("the fit is exact: no residual to estimate the uncertainty from")
+        unknown.update(names)
+    elif n > k:
+        stat = ((sse0 - sse1) / (k - 1)) / (sse1 / (n - k))
+        p = float(fisher.sf(stat, k - 1, n - k)) if np.isfinite(stat) else 0.0
+        if not p < _SIGNIFICANCE:
+            reasons.append(
+                f"the residual is no better than a zero-friction (constant force) model: "
+                f"rms {np.sqrt(sse1 / n):.3g} N against {np.sqrt(sse0 / n):.3g} N, p = {p:.2g}"
+            )
+            unknown.update(names)
+    dx = np.diff(x)
+    moving = np.sign(dx[dx != 0])
+    if np.count_nonzero(np.diff(moving)) == 0:
+        reasons.append("the path never reverses: fc, f0 and bias cannot be told apart")
+        unknown.update({"fc", "f0", "bias"})
+    x_c = fc / sigma
+    span = float(np.ptp(x))
+    if span < x_c:
+        reasons.append(
+            f"the path (span {span:.3g} m) never leaves pre-rolling (x_c = fc/sigma = "
+            f"{x_c:.3g} m): fc is not excited"
+        )
+        unknown.add("fc")
+    step = float(np.median(np.abs(dx))) if dx.size else 0.0
+    if step > x_c:
+        reasons.append(
+            f"pre-rolling (x_c = {x_c:.3g} m) is passed within one sample (median step "
+            f"{step:.3g} m): sigma is not excited"
+        )
+        unknown.add("sigma")
+    sv, vt = np.linalg.svd(jac, full_matrices=False)[1:]
+    if sv.size == 0 or not np.all(np.isfinite(sv)) or sv[-1] <= sv[0] / _MAX_CONDITION:
+        cond = sv[0] / sv[-1] if sv.size and sv[-1] > 0 else np.inf
+        weak = np.abs(vt[sv <= sv[0] / _MAX_CONDITION]) > 0.1 if sv.size else []
+        hit = {names[j] for j in range(k) if sv.size and np.any(np.asarray(weak)[:, j])}
+        reasons.append(
+            f"the Jacobian is rank-deficient or ill-conditioned (condition number {cond:.3g}): "
+            f"{', '.join(sorted(hit or set(names)))} not determined by the data"
+        )
+        unknown.update(hit or set(names))
+    return reasons, unknown
 
 
 def _bounds(name: str, value: Any, default: tuple[float, float], unit: str) -> tuple[float, float]:
@@ -378,6 +473,12 @@ def fit_dahl(
         a = 0.5 * (1 - level)
         lo, hi = np.quantile(draws, [a, 1 - a], axis=0)
         intervals = {nm: (float(lo[j]), float(hi[j])) for j, nm in enumerate(names)}
+    reasons, unknown = _diagnose(x, y, resid, ls.jac, names, float(est[0]), float(est[1]))
+    se = np.asarray(se, dtype=np.float64).copy()
+    for j, nm in enumerate(names):
+        if nm in unknown:
+            intervals[nm] = (-np.inf, np.inf)
+            se[j] = np.inf
     return DahlFit(
         sigma=float(est[0]),
         fc=float(est[1]),
@@ -392,8 +493,9 @@ def fit_dahl(
         correlation_length=tau,
         fit_shape=bool(fit_shape),
         nfev=nfev,
-        success=bool(ls.success),
+        success=bool(ls.success) and not reasons,
         position=x,
         friction=y,
         fitted=fitted,
+        reason="; ".join(reasons) if reasons else ("" if ls.success else str(ls.message)),
     )

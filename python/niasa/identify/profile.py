@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from niasa._args import real
 from niasa.controllers import Niasa, Pid
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
 
     from niasa.variation import FrictionDistribution
 
-__all__ = ["IdentificationRun", "identification_run", "profile_study"]
+__all__ = ["IdentificationRun", "identification_run", "max_frequency", "profile_study"]
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -83,6 +84,30 @@ def _check_controller(stage: Any, controller: Any) -> None:
         )
 
 
+def max_frequency(sample_rate: float, window: int | None = None) -> float:
+    """Highest profile frequency [Hz] the separation can follow at ``sample_rate`` [Hz]: half a
+    period must span two Savitzky–Golay windows (``window`` samples, default
+    :func:`~niasa.identify.separation.default_window`), i.e. ``sample_rate / (4 · window)``
+    (118 Hz at 8 kHz with the default 17-sample window; the paper uses 8–32 Hz)."""
+    from niasa.identify.separation import default_window
+
+    w = default_window(sample_rate) if window is None else int(window)
+    return sample_rate / (4.0 * w)
+
+
+def _check_frequency(stage: Stage, frequency: Any, window: int | None) -> float:
+    f = real("frequency", frequency, "Hz")
+    limit = max_frequency(stage.sample_rate, window)
+    if not (np.isfinite(f) and 0 < f <= limit):
+        raise ParameterError(
+            f"invalid frequency = {f} Hz: must be > 0 and at most {limit:.4g} Hz, the highest "
+            f"the sample rate ({stage.sample_rate:g} Hz) and the separation's window can carry "
+            "(half a period spans two windows)",
+            "frequency",
+        )
+    return f
+
+
 def identification_run(
     stage: Stage,
     controller: Pid | Niasa,
@@ -132,6 +157,7 @@ def identification_run(
     IdentificationRun
     """
     _check_controller(stage, controller)
+    frequency = _check_frequency(stage, frequency, window)
     profile = decaying_sine(amplitude, frequency, decay, duration)
     trace = simulate(stage, controller, profile, duration, seed=seed, noise=noise)
     sep = friction_from_motion(trace.t, trace.measured, trace.current, stage, window=window)
@@ -200,8 +226,11 @@ def profile_study(
     _check_controller(stage, controller)
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise ParameterError(f"invalid runs = {runs!r}: must be an integer >= 1", "runs")
-    freqs = [float(f) for f in frequencies]
-    if not freqs or not all(np.isfinite(f) and f > 0 for f in freqs):
+    try:
+        freqs = [_check_frequency(stage, f, fit_options.get("window")) for f in frequencies]
+    except TypeError:
+        freqs = []
+    if not freqs:
         raise ParameterError(
             f"invalid frequencies = {frequencies!r}: need values > 0 Hz", "frequencies"
         )

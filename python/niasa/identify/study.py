@@ -44,13 +44,20 @@ def run_parallel(
                 out[j] = fn(j)
                 bar.update()
         else:
-            with ThreadPoolExecutor(max_workers=workers) as pool:
-                futures = {pool.submit(fn, j): j for j in range(n)}
-                from concurrent.futures import as_completed
+            from concurrent.futures import as_completed
 
+            pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="niasa-study")
+            futures = {pool.submit(fn, j): j for j in range(n)}
+            try:
                 for fut in as_completed(futures):
                     out[futures[fut]] = fut.result()
                     bar.update()
+            except BaseException:
+                # Ctrl-C or a failed run: drop the queued runs and return at once (the runs in
+                # flight, a fraction of a second each, finish on their own threads).
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+            pool.shutdown(wait=True)
     return out
 
 

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from niasa.errors import ParameterError
+from niasa.errors import ParameterError, ResultFileError
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -20,6 +20,22 @@ if TYPE_CHECKING:
 __all__ = ["CampaignResult", "tolerance_label"]
 
 _META_KEY = b"niasa.campaign"
+
+
+def _content_digest(steps: pd.DataFrame, meta: dict[str, Any]) -> str:
+    """SHA-256 over the table's columns (names, kinds and values, bit for bit) and ``meta``."""
+    import hashlib
+
+    h = hashlib.sha256(json.dumps(meta, sort_keys=True, allow_nan=True).encode())
+    for name in steps.columns:
+        values = steps[name].to_numpy()
+        h.update(json.dumps(str(name)).encode())
+        if values.dtype.kind in "biuf":
+            h.update(f"{values.dtype.kind}{values.dtype.itemsize}".encode())
+            h.update(np.ascontiguousarray(values).tobytes())
+        else:
+            h.update(json.dumps([str(v) for v in values]).encode())
+    return h.hexdigest()
 
 
 def tolerance_label(tol: float) -> str:
@@ -193,12 +209,20 @@ class CampaignResult:
         """
         import pandas as pd
 
-        if not 0 < confidence < 1:
+        from niasa._args import real
+
+        if not 0 < real("confidence", confidence) < 1:
             raise ParameterError(
                 f"invalid confidence = {confidence}: must be in (0, 1)", "confidence"
             )
-        if int(resamples) < 1:
-            raise ParameterError(f"invalid resamples = {resamples}: must be >= 1", "resamples")
+        if isinstance(resamples, bool) or not isinstance(resamples, int | np.integer):
+            raise ParameterError(
+                f"invalid resamples = {resamples!r}: must be an integer >= 1", "resamples"
+            )
+        if not 1 <= resamples <= 100_000:
+            raise ParameterError(
+                f"invalid resamples = {resamples}: must be in [1, 100000]", "resamples"
+            )
         a, b = self.settling(base), self.settling(other)
         rng = np.random.default_rng(seed)
         idx = rng.integers(0, a.shape[0], size=(int(resamples), a.shape[0]))
@@ -260,26 +284,61 @@ class CampaignResult:
         """Write the per-step table and settings to a Parquet file (needs pyarrow)."""
         pa, pq = _pyarrow()
         table = pa.Table.from_pandas(self.steps, preserve_index=False)
-        meta = {
+        meta: dict[str, Any] = {
             "tolerances": self.tolerances.tolist(),
             "controllers": self.controllers,
             "settings": self.settings,
         }
+        meta["sha256"] = _content_digest(self.steps, meta)
         schema_meta = dict(table.schema.metadata or {})
         schema_meta[_META_KEY] = json.dumps(meta).encode()
         pq.write_table(table.replace_schema_metadata(schema_meta), os.fspath(path))
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> CampaignResult:
-        """Read a result written by :meth:`save`."""
+        """Read a result written by :meth:`save`.
+
+        ``path`` is the file, or a directory holding exactly one result. The content digest
+        saved with the result is checked: a corrupt file raises
+        :class:`~niasa.errors.ResultFileError` rather than returning changed values.
+        """
         _, pq = _pyarrow()
-        table = pq.read_table(os.fspath(path))
-        raw = (table.schema.metadata or {}).get(_META_KEY)
-        if raw is None:
-            raise ParameterError(f"{path} is not a niasa campaign result", "path")
-        meta = json.loads(raw)
-        steps = table.to_pandas()
-        return cls(steps, np.asarray(meta["tolerances"]), meta["controllers"], meta["settings"])
+        name = os.fspath(path)
+        if os.path.isdir(name):
+            found = [
+                os.path.join(name, f)
+                for f in sorted(os.listdir(name))
+                if os.path.isfile(os.path.join(name, f)) and _is_result(pq, os.path.join(name, f))
+            ]
+            if len(found) != 1:
+                raise ResultFileError(
+                    f"{name} is a directory holding {len(found)} niasa campaign results "
+                    f"{[os.path.basename(f) for f in found]}; pass one file",
+                    name,
+                )
+            name = found[0]
+        try:
+            table = pq.read_table(name)
+            raw = (table.schema.metadata or {}).get(_META_KEY)
+            if raw is None:
+                raise ResultFileError(f"{name} is not a niasa campaign result", name)
+            meta = json.loads(raw)
+            digest = meta.pop("sha256")
+            steps = table.to_pandas()
+            result = cls(
+                steps, np.asarray(meta["tolerances"]), meta["controllers"], meta["settings"]
+            )
+        except ResultFileError:
+            raise
+        except Exception as e:  # pyarrow, JSON, missing keys: anything a damaged file causes
+            raise ResultFileError(
+                f"{name} is not a readable niasa campaign result ({type(e).__name__}: {e})", name
+            ) from None
+        if digest != _content_digest(steps, meta):
+            raise ResultFileError(
+                f"{name} is corrupt: its content does not match the digest saved with it", name
+            )
+        return result
 
     def __repr__(self) -> str:
         return (
@@ -292,6 +351,14 @@ def _nanmean(x: NDArray[np.float64], axis: int | None) -> Any:
     ok = np.isfinite(x)
     n = ok.sum(axis=axis)
     return np.where(ok, x, 0.0).sum(axis=axis) / np.where(n > 0, n, np.nan)
+
+
+def _is_result(pq: Any, path: str) -> bool:
+    """Whether ``path`` is a Parquet file with niasa's campaign metadata."""
+    try:
+        return _META_KEY in (pq.read_schema(path).metadata or {})
+    except Exception:
+        return False
 
 
 def _pyarrow() -> tuple[Any, Any]:

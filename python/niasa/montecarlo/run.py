@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from niasa import _core
+from niasa._args import floats, real
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
 from niasa.errors import ParameterError
@@ -79,14 +80,14 @@ def _chain_seed(seed: int, pass_index: int) -> int:
 
 
 def _check_positive(name: str, value: float, unit: str) -> float:
-    value = float(value)
+    value = real(name, value, unit)
     if not (np.isfinite(value) and value > 0):
         raise ParameterError(f"invalid {name} = {value} {unit}: must be finite and > 0", name)
     return value
 
 
 def _tolerances(tolerances: ArrayLike) -> np.ndarray:
-    tols = np.ascontiguousarray(tolerances, dtype=np.float64).reshape(-1)
+    tols = floats("tolerances", tolerances, "m")
     if tols.size == 0:
         raise ParameterError(
             "invalid tolerances: at least one tolerance [m] is needed", "tolerances"
@@ -94,6 +95,16 @@ def _tolerances(tolerances: ArrayLike) -> np.ndarray:
     if not np.all(np.isfinite(tols) & (tols > 0)):
         raise ParameterError(
             f"invalid tolerances = {tols.tolist()} m: each must be finite and > 0", "tolerances"
+        )
+    from niasa.montecarlo.result import tolerance_label
+
+    labels = [tolerance_label(t) for t in tols]
+    dup = next((lab for lab in labels if labels.count(lab) > 1), None)
+    if dup is not None:
+        raise ParameterError(
+            f"invalid tolerances = {tols.tolist()} m: {labels.count(dup)} of them are "
+            f"±{dup} (the result's columns are named by tolerance); give each once",
+            "tolerances",
         )
     return tols
 
@@ -112,6 +123,12 @@ def _controllers(controllers: Mapping[str, Pid | Niasa]) -> dict[str, Pid | Nias
                 "or niasa.Niasa",
                 "controllers",
             )
+        if str(name) in out:
+            raise ParameterError(
+                f"invalid controllers: the names {name!r} and {str(name)!r} collide (results "
+                "are keyed by str(name)); give each controller its own name",
+                "controllers",
+            )
         out[str(name)] = ctrl
     return out
 
@@ -120,8 +137,10 @@ def _executor(executor: Any, workers: int | None) -> tuple[cf.Executor, bool]:
     """The executor to use and whether this call owns it (and shuts it down)."""
     if executor is None:
         n = workers if workers is not None else (os.cpu_count() or 1)
-        if int(n) < 1:
-            raise ParameterError(f"invalid workers = {workers}: must be >= 1", "workers")
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise ParameterError(
+                f"invalid workers = {workers!r}: must be an integer >= 1", "workers"
+            )
         return cf.ThreadPoolExecutor(max_workers=int(n), thread_name_prefix="niasa"), True
     if hasattr(executor, "get_executor") and not isinstance(executor, cf.Executor):
         return executor.get_executor(), False  # a dask.distributed Client

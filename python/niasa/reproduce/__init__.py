@@ -8,13 +8,17 @@ column; every other number is measured by the run that wrote the report.
 
 from __future__ import annotations
 
+import os
 import platform
+import shutil
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 from niasa._core import __version__
+from niasa.errors import ParameterError
 from niasa.reproduce import (
     exp_hysteresis,
     exp_identify,
@@ -29,7 +33,7 @@ from niasa.reproduce.context import Context, Counts
 from niasa.reproduce.paper import PAPER
 from niasa.reproduce.report import Report, Section
 
-__all__ = ["EXPERIMENTS", "PAPER", "Context", "Counts", "reproduce"]
+__all__ = ["EXPERIMENTS", "PAPER", "Context", "Counts", "check_out", "reproduce"]
 
 EXPERIMENTS: list[tuple[str, Callable[[Context], Section]]] = [
     ("Dahl hysteresis", exp_hysteresis.run),
@@ -59,6 +63,63 @@ _INTRO = [
 ]
 
 
+_REPORT_FILES = ("report.md", "report.html", "results.json")
+
+
+def check_out(out: str | Path) -> Path:
+    """``out`` as a path a report can be written to, or :class:`ParameterError` saying why not:
+    it is a file, it holds files that are not a niasa report (which replacing it would lose),
+    or its nearest existing parent is not writable."""
+    path = Path(os.path.abspath(out))
+    if path.exists() and not path.is_dir():
+        raise ParameterError(f"invalid out = {str(path)!r}: it is a file, not a directory", "out")
+    if path.is_dir():
+        foreign = [
+            p.name
+            for p in path.iterdir()
+            if not (p.is_file() and (p.name in _REPORT_FILES or p.suffix == ".png"))
+        ]
+        if foreign:
+            raise ParameterError(
+                f"invalid out = {str(path)!r}: it holds {len(foreign)} entries that are not part "
+                f"of a niasa report (e.g. {foreign[0]!r}); choose an empty or report directory",
+                "out",
+            )
+    parent = path.absolute()
+    while not parent.exists():
+        parent = parent.parent
+    try:
+        if not parent.is_dir():
+            raise NotADirectoryError(f"{parent} is not a directory")
+        tempfile.TemporaryDirectory(dir=parent).cleanup()  # can a directory be made there?
+    except OSError as e:
+        raise ParameterError(
+            f"invalid out = {str(path)!r}: cannot write in {parent} ({e.strerror or e})", "out"
+        ) from None
+    return path
+
+
+def _staging(out: Path) -> Path:
+    """A fresh temporary directory beside ``out`` for the report being written; removed at
+    exit if the run does not complete (e.g. Ctrl-C)."""
+    import atexit
+
+    out.absolute().parent.mkdir(parents=True, exist_ok=True)
+    staging = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    shutil.rmtree(staging, ignore_errors=True)
+    atexit.register(shutil.rmtree, staging, ignore_errors=True)
+    return staging
+
+
+def _move_into_place(staging: Path, out: Path) -> None:
+    """Replaces ``out`` by the complete report in ``staging`` (two renames)."""
+    old = out.with_name(f".{out.name}.old-{os.getpid()}")
+    if out.exists():
+        out.rename(old)
+    staging.rename(out)
+    shutil.rmtree(old, ignore_errors=True)
+
+
 def reproduce(
     out: str | Path = "niasa-report",
     *,
@@ -73,7 +134,9 @@ def reproduce(
     Parameters
     ----------
     out : path, default "niasa-report"
-        Output directory (created).
+        Output directory (created). The report is written into a temporary directory beside
+        it and moved into place when complete: an interrupted run leaves the old report (or
+        none), never a mix of old and new files. A directory holding other files is refused.
     quick : bool, default False
         Reduced counts (minutes instead of the paper's full counts).
     seed : int, default 0
@@ -91,7 +154,8 @@ def reproduce(
         raise ImportError(
             "niasa reproduce draws figures with matplotlib: pip install 'niasa[plot]'"
         )
-    ctx = Context(Path(out), seed=seed, jobs=jobs, quick=quick, progress=progress)
+    final = check_out(out)
+    ctx = Context(_staging(final), seed=seed, jobs=jobs, quick=quick, progress=progress)
     settings = {
         "niasa_version": __version__,
         "python": platform.python_version(),
@@ -119,4 +183,5 @@ def reproduce(
     report.sections.sort(key=lambda s: s.number)
     report.settings["seconds"] = time.perf_counter() - t_all
     report.write(ctx.out)
+    _move_into_place(ctx.out, final)
     return report
