@@ -50,10 +50,10 @@ def finite_real(name: str, value: Any, unit: str = "") -> float:
     return v
 
 
-def reals(obj: Any, units: dict[str, str]) -> None:
+def reals(obj: Any, units: dict[str, str], optional: tuple[str, ...] = ()) -> None:
     """Converts the fields ``units`` names of frozen dataclass ``obj`` with :func:`real`
-    (``None`` stays ``None``)."""
+    (``None`` stays ``None`` for the fields in ``optional``)."""
     for name, unit in units.items():
         value = getattr(obj, name)
-        if value is not None:
+        if value is not None or name not in optional:
             object.__setattr__(obj, name, real(name, value, unit))

@@ -61,6 +61,7 @@ class Pid:
                 "kvff": "N·s/m",
                 "kaff": "N·s²/m",
             },
+            optional=("derivative_cutoff",),
         )
         _core.validate_controller(self)
 

@@ -285,7 +285,7 @@ def load_log(
     columns: dict[str, NDArray[np.float64]] = {}
     if p.lower().endswith(".npz"):
         try:
-            with np.load(p, allow_pickle=False) as z:
+            with open(p, "rb") as fh, np.load(fh, allow_pickle=False) as z:
                 for key in z.files:
                     m = _HEADER.match(key)
                     name = m.group("name") if m else key

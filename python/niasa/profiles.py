@@ -57,7 +57,11 @@ class PointToPoint:
     peak_accel: float = field(init=False)
 
     def __post_init__(self) -> None:
-        reals(self, {"distance": "m", "accel": "m/s^2", "vmax": "m/s", "jerk": "m/s^3"})
+        reals(
+            self,
+            {"distance": "m", "accel": "m/s^2", "vmax": "m/s", "jerk": "m/s^3"},
+            optional=("vmax", "jerk"),
+        )
         object.__setattr__(self, "start", finite_real("start", self.start, "m"))
         duration, vpeak, apeak = _core.point_to_point_plan(
             float(self.distance),

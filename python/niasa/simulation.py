@@ -59,6 +59,7 @@ class Start:
                 "friction_model": "N",
                 "integrator": "N",
             },
+            optional=("position",),
         )
 
 

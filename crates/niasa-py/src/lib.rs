@@ -244,6 +244,13 @@ fn als130h(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
+/// Panics inside the core's guard with `message`: for the test that a panic becomes
+/// `InternalError` with its message and location, and prints nothing.
+#[pyfunction]
+fn panic(message: String) -> PyResult<()> {
+    guarded(|| -> Result<(), NiasaError> { panic!("{message}") })
+}
+
 /// Validates a Dahl model; raises ParameterError.
 #[pyfunction]
 fn validate_dahl(sigma: f64, fc: f64, shape: f64) -> PyResult<()> {
@@ -636,6 +643,7 @@ fn run_chains<'py>(
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     install_panic_hook();
     m.add_function(wrap_pyfunction!(record_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(panic, m)?)?;
     m.add_function(wrap_pyfunction!(als130h, m)?)?;
     m.add_function(wrap_pyfunction!(validate_dahl, m)?)?;
     m.add_function(wrap_pyfunction!(validate_stage, m)?)?;

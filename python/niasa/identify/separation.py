@@ -178,12 +178,6 @@ def friction_from_motion(
     tt = as_series("t", t, "s")
     x = as_series("position", position, "m", tt.size)
     i = as_series("current", current, "A", tt.size)
-    if not np.any(i):
-        raise ParameterError(
-            "invalid current: zero at every sample; without a drive force there is no friction "
-            "to separate from the inertia",
-            "current",
-        )
     rate = check_time(tt)
     if window is None:
         window = default_window(rate)
@@ -219,6 +213,12 @@ def friction_from_motion(
         b = float(bias)
         if not np.isfinite(b):
             raise ParameterError(f"invalid bias = {bias} N: must be finite", "bias")
+    if not np.any(i):
+        raise ParameterError(
+            "invalid current: zero at every sample; without a drive force there is no friction "
+            "to separate from the inertia",
+            "current",
+        )
     return Separation(
         t=tt,
         position=x,
