@@ -16,6 +16,7 @@ from scipy.optimize import differential_evolution, least_squares
 from scipy.stats import norm
 
 from niasa import _core
+from niasa._args import real
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
 from niasa.identify._checks import as_series
@@ -359,6 +360,19 @@ def fit_dahl(
     y = as_series("friction", friction, "N", x.size)
     if x.size < 10:
         raise ParameterError(f"invalid position: {x.size} samples, need at least 10", "position")
+    shape = real("shape", shape)
+    for name, value, top in (("popsize", popsize, 1000), ("maxiter", maxiter, 100_000)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | np.integer)
+            or not 1 <= value <= top
+        ):
+            raise ParameterError(
+                f"invalid {name} = {value!r}: must be an integer in [1, {top}]", name
+            )
+    if not (np.isfinite(real("tol", tol)) and tol >= 0):
+        raise ParameterError(f"invalid tol = {tol}: must be finite and >= 0", "tol")
+    level = real("level", level)
     if not (np.isfinite(shape) and shape > 0):
         raise ParameterError(f"invalid shape = {shape}: must be finite and > 0", "shape")
     if ci not in ("jacobian", "bootstrap"):
@@ -456,8 +470,10 @@ def fit_dahl(
         se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
         intervals = {nm: (est[j] - z * se[j], est[j] + z * se[j]) for j, nm in enumerate(names)}
     else:
-        if isinstance(n_boot, bool) or not isinstance(n_boot, int) or n_boot < 10:
-            raise ParameterError(f"invalid n_boot = {n_boot!r}: must be an integer >= 10", "n_boot")
+        if isinstance(n_boot, bool) or not isinstance(n_boot, int) or not 10 <= n_boot <= 10_000:
+            raise ParameterError(
+                f"invalid n_boot = {n_boot!r}: must be an integer in [10, 10000]", "n_boot"
+            )
         rng = np.random.default_rng(seed)
         block = int(min(max(1, round(4 * tau)), n))
         nblocks = -(-n // block)

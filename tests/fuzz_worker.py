@@ -1,0 +1,130 @@
+"""The subprocess of the API fuzz test (``test_fuzz.py``): evaluates calls under a memory cap.
+
+Usage: ``python fuzz_worker.py LIMIT_BYTES``. Reads one call a line on stdin (base64 of a
+pickled ``(target, kwargs)``), runs it, and writes one JSON line per call on stdout:
+``{"outcome": "ok" | "allowed" | "bad", "detail": ...}``. ``allowed`` is a niasa error,
+``TypeError`` or ``MemoryError``; ``bad`` is any other exception or a result holding a
+non-finite array. A crash or a hang shows as the worker dying or not answering.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import pickle
+import resource
+import sys
+import tempfile
+import warnings
+from typing import Any
+
+import numpy as np
+
+
+def _finite_arrays(obj: Any) -> bool:
+    """Whether every float array of a result is finite (the arrays a user computes with)."""
+    import niasa
+    from niasa.identify import DahlFit
+
+    if isinstance(obj, np.ndarray):
+        return obj.dtype.kind != "f" or bool(np.all(np.isfinite(obj)))
+    if isinstance(obj, tuple):
+        return all(_finite_arrays(o) for o in obj)
+    if isinstance(obj, niasa.Trace):
+        names = ("t", "reference", "position", "velocity", "measured", "error", "current")
+        return all(_finite_arrays(getattr(obj, n)) for n in names)
+    if isinstance(obj, DahlFit):
+        return all(_finite_arrays(getattr(obj, n)) for n in ("position", "friction", "fitted"))
+    return True
+
+
+def _file(content: bytes, suffix: str) -> str:
+    fd, path = tempfile.mkstemp(suffix=suffix, prefix="niasa-fuzz-")
+    with os.fdopen(fd, "wb") as f:
+        f.write(content)
+    return path
+
+
+def _targets() -> dict[str, Any]:
+    import niasa
+    from niasa import identify
+    from niasa.io import load_log
+
+    stage = niasa.Stage.als130h()
+    pid = niasa.tunings.factory(stage)
+    move = niasa.profiles.point_to_point(1e-3, 1.0)
+    one = niasa.StepPattern(up=1, back=1, passes=1)
+    t = np.arange(400) / 8000.0
+    x = 1e-6 * np.sin(2 * np.pi * 20 * t)
+    current = niasa.Dahl(8.66e6, 0.64).force(x) / stage.force_constant
+    trace = niasa.simulate(stage, pid, move, 0.3, seed=0)
+
+    def campaign(**kw: Any) -> Any:
+        kw.setdefault("progress", False)
+        return niasa.campaign(stage, {"PID": pid}, move, one, **kw)
+
+    def result_load(content: bytes) -> Any:
+        return niasa.CampaignResult.load(_file(content, ".parquet"))
+
+    def log(content: bytes, suffix: str, **kw: Any) -> Any:
+        return load_log(_file(content, suffix), **kw)
+
+    def reduction(**kw: Any) -> Any:
+        res = campaign(record=0.6)
+        return res.reduction("PID", "PID", **kw)
+
+    return {
+        "Dahl": niasa.Dahl,
+        "Dahl.force": lambda path, f0: niasa.Dahl(8.66e6, 0.64).force(path, f0),
+        "Stage": lambda **kw: stage.replace(**kw),
+        "Pid": niasa.Pid,
+        "Niasa": lambda **kw: niasa.Niasa(pid, **kw),
+        "Start": niasa.Start,
+        "point_to_point": niasa.profiles.point_to_point,
+        "decaying_sine": niasa.profiles.decaying_sine,
+        "simulate": lambda reference, duration, seed, start: niasa.simulate(
+            stage, pid, move if reference == "move" else reference, duration, seed, start=start
+        ),
+        "simulate_stage": lambda **kw: niasa.simulate(stage.replace(**kw), pid, move, 0.05),
+        "campaign": campaign,
+        "StepPattern": niasa.StepPattern,
+        "reduction": reduction,
+        "settling_time": lambda tol: trace.settling_time(tol),
+        "linear_loop": lambda freqs: niasa.linear_loop(stage, pid, freqs),
+        "loop_transmission": lambda drive, freqs: niasa.loop_transmission(stage, pid, drive, freqs),
+        "fit_dahl": identify.fit_dahl,
+        "friction_from_motion": lambda **kw: identify.friction_from_motion(
+            kw.get("t", t), kw.get("position", x), kw.get("current", current), stage
+        ),
+        "identification_run": lambda **kw: identify.identification_run(stage, pid, **kw),
+        "load_log": log,
+        "CampaignResult.load": result_load,
+    }
+
+
+def main() -> None:
+    limit = int(sys.argv[1])
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    warnings.simplefilter("ignore")
+    import niasa
+
+    targets = _targets()
+    allowed = (niasa.NiasaError, TypeError, MemoryError)
+    print(json.dumps({"ready": True}), flush=True)
+    for line in sys.stdin:
+        target, kwargs = pickle.loads(base64.b64decode(line))
+        try:
+            out = targets[target](**kwargs)
+        except allowed as e:
+            reply = {"outcome": "allowed", "detail": f"{type(e).__name__}: {e}"[:300]}
+        except Exception as e:
+            reply = {"outcome": "bad", "detail": f"{type(e).__name__}: {e}"[:2000]}
+        else:
+            ok = _finite_arrays(out)
+            reply = {"outcome": "ok" if ok else "bad", "detail": "" if ok else "non-finite"}
+        print(json.dumps(reply), flush=True)
+
+
+if __name__ == "__main__":
+    main()
