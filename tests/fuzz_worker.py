@@ -84,7 +84,12 @@ def _targets() -> dict[str, Any]:
         "point_to_point": niasa.profiles.point_to_point,
         "decaying_sine": niasa.profiles.decaying_sine,
         "simulate": lambda reference, duration, seed, start: niasa.simulate(
-            stage, pid, move if reference == "move" else reference, duration, seed, start=start
+            stage,
+            pid,
+            move if isinstance(reference, str) and reference == "move" else reference,
+            duration,
+            seed,
+            start=start,
         ),
         "simulate_stage": lambda **kw: niasa.simulate(stage.replace(**kw), pid, move, 0.05),
         "campaign": campaign,

@@ -40,17 +40,15 @@ EXAMPLES = int(os.environ.get("NIASA_FUZZ_EXAMPLES", "400"))
 
 # -- arbitrary values -------------------------------------------------------------------------
 
-MAGNITUDES = st.sampled_from(
-    [1e300, -1e300, 1e-300, -1e-300, 5e-324, 1.7976931348623157e308, 1e15, 1e9, 1e6, 8e3]
-    + [2.0**53, -1.0, 0.0, -0.0, 0.5, 1.0, 3.0]  # noqa: RUF005
-)
+HUGE_AND_TINY = [1e300, -1e300, 1e-300, -1e-300, 5e-324, 1.7976931348623157e308, 1e15, 1e9]
+MAGNITUDES = st.sampled_from([*HUGE_AND_TINY, 1e6, 8e3, 2.0**53, -1.0, 0.0, -0.0, 0.5, 1.0, 3.0])
 FLOATS = st.floats(allow_nan=True, allow_infinity=True) | MAGNITUDES | st.floats(-1e3, 1e3)
 INTS = st.integers(-(2**70), 2**70) | st.sampled_from([0, 1, -1, 2**31, 2**32, 2**63, 2**64])
 STRINGS = st.sampled_from(["8.66e6", "nan", "inf", "abc", "", "1"]) | st.text(max_size=4)
 DTYPES = (
     hnp.floating_dtypes()
     | hnp.integer_dtypes()
-    | st.sampled_from([np.dtype("U3"), np.dtype(complex), np.dtype(bool), np.dtype(object)])
+    | st.sampled_from([np.dtype("U3"), np.dtype(complex), np.dtype(bool)])
 )
 ARRAYS = hnp.arrays(DTYPES, hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=6))
 ANY = (

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from niasa import _core
 from niasa.controllers import Niasa, Pid
 from niasa.errors import ParameterError
 from niasa.loop import LoopTransmission
@@ -45,15 +46,19 @@ _SEGMENTS = 8
 
 
 def _check_freqs(stage: Stage, freqs: ArrayLike) -> NDArray[np.float64]:
-    f = np.atleast_1d(np.asarray(freqs, dtype=np.float64))
+    try:
+        f = np.atleast_1d(np.asarray(freqs, dtype=np.float64))
+    except (TypeError, ValueError, OverflowError):
+        f = np.empty((0, 0))
     nyquist = 0.5 * stage.sample_rate
+    lowest = 1e-9 * stage.sample_rate  # below it z = exp(2πjf/fs) is 1 to double precision
     if f.ndim != 1 or f.size == 0:
         raise ParameterError("invalid freqs: must be a non-empty 1-D array of Hz", "freqs")
-    if np.any(~np.isfinite(f)) or np.any(f <= 0) or np.any(f >= nyquist):
-        bad = f[~(np.isfinite(f) & (f > 0) & (f < nyquist))][0]
+    if np.any(~np.isfinite(f)) or np.any(f < lowest) or np.any(f >= nyquist):
+        bad = f[~(np.isfinite(f) & (f >= lowest) & (f < nyquist))][0]
         raise ParameterError(
-            f"invalid freqs: {bad:g} Hz; every frequency must lie in (0, {nyquist:g}) Hz "
-            "(below the Nyquist frequency)",
+            f"invalid freqs: {bad:g} Hz; every frequency must lie in [{lowest:g}, {nyquist:g}) Hz "
+            "(1e-9 of the sample rate up to the Nyquist frequency)",
             "freqs",
         )
     if np.any(np.diff(f) <= 0):
@@ -305,6 +310,13 @@ def loop_transmission(
 
     fs = stage.sample_rate
     plans = [_plan(float(fi), fs, settle, measure, int(settle_periods)) for fi in f]
+    for p in plans:
+        try:
+            _core.record_samples((p.n_settle + p.n_meas) / fs, fs, 18)
+        except ParameterError as e:
+            raise ParameterError(
+                f"invalid freqs: {p.freq:g} Hz needs too long a record ({e})", "freqs"
+            ) from None
     if np.any(np.diff([p.freq for p in plans]) <= 0):
         raise ParameterError(
             "invalid freqs: two frequencies are so close (< 0.1 %) that the whole-period "

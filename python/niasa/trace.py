@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
+from niasa.errors import ParameterError
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -101,7 +102,12 @@ class Trace:
     def _metrics(
         self, tol: float | ArrayLike = 3e-9, ip_tol: float = 3e-9, window: float = 0.5
     ) -> dict[str, Any]:
-        tols = np.atleast_1d(np.asarray(tol, dtype=np.float64)).ravel()
+        try:
+            tols = np.atleast_1d(np.asarray(tol, dtype=np.float64)).ravel()
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(
+                f"invalid tol = {tol!r}: must be real numbers [m]", "tol"
+            ) from None
         d = _core.trace_metrics(
             self.t,
             self.error,
