@@ -39,6 +39,11 @@ def _finite_arrays(obj: Any) -> bool:
     return True
 
 
+def _settled(times: Any) -> np.ndarray:
+    t = np.asarray(times, dtype=np.float64)
+    return t[~np.isnan(t)]
+
+
 def _file(content: bytes, suffix: str) -> str:
     fd, path = tempfile.mkstemp(suffix=suffix, prefix="niasa-fuzz-")
     with os.fdopen(fd, "wb") as f:
@@ -95,7 +100,8 @@ def _targets() -> dict[str, Any]:
         "campaign": campaign,
         "StepPattern": niasa.StepPattern,
         "reduction": reduction,
-        "settling_time": lambda tol: trace.settling_time(tol),
+        # NaN is the documented "not settled": the settled times must be finite.
+        "settling_time": lambda tol: _settled(trace.settling_time(tol)),
         "linear_loop": lambda freqs: niasa.linear_loop(stage, pid, freqs),
         "loop_transmission": lambda drive, freqs: niasa.loop_transmission(stage, pid, drive, freqs),
         "fit_dahl": identify.fit_dahl,

@@ -8,7 +8,7 @@ worker subprocess under a memory cap (``RLIMIT_AS``) and a timeout (``fuzz_worke
 calls per subprocess); the only allowed outcomes are a result whose arrays are finite, a niasa
 error, ``TypeError`` or ``MemoryError``. A crash, a hang or any other exception fails.
 
-CI runs ``NIASA_FUZZ_EXAMPLES`` examples in all (default 400, spread over the targets); set it
+CI runs ``NIASA_FUZZ_EXAMPLES`` examples in all (default 2000, spread over the targets); set it
 higher for a long run, e.g. ``NIASA_FUZZ_EXAMPLES=20000 pytest tests/test_fuzz.py``.
 """
 
@@ -36,7 +36,7 @@ MEMORY_CAP = 3 << 30
 """Address-space cap of the worker [bytes]: a call may not need more (MemoryError instead)."""
 TIMEOUT = 60.0
 """Longest a call may take [s] (the slowest valid calls drawn take a few seconds)."""
-EXAMPLES = int(os.environ.get("NIASA_FUZZ_EXAMPLES", "400"))
+EXAMPLES = int(os.environ.get("NIASA_FUZZ_EXAMPLES", "2000"))
 
 # -- arbitrary values -------------------------------------------------------------------------
 

@@ -55,7 +55,7 @@ impl Dahl {
     /// `path[0]`.
     pub fn force_along_path(&self, path: &[f64], f0: f64) -> Result<Vec<f64>> {
         let mut state = self.state(f0)?;
-        let mut out = Vec::with_capacity(path.len());
+        let mut out = crate::error::buffer("path", path.len())?;
         let mut prev = match path.first() {
             Some(&p) => p,
             None => return Ok(out),

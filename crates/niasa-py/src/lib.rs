@@ -316,19 +316,20 @@ fn dahl_fit_costs<'py>(
     Ok((sse.into_pyarray(py), bias.into_pyarray(py)))
 }
 
-fn sampled<'py>(py: Python<'py>, t: &[f64], f: impl Fn(f64) -> (f64, f64, f64)) -> Sampled<'py> {
-    let (mut p, mut v, mut a) = (
-        Vec::with_capacity(t.len()),
-        Vec::with_capacity(t.len()),
-        Vec::with_capacity(t.len()),
-    );
+fn sampled<'py>(
+    py: Python<'py>,
+    t: &[f64],
+    f: impl Fn(f64) -> (f64, f64, f64),
+) -> PyResult<Sampled<'py>> {
+    let room = || guarded(|| niasa_core::error::buffer("t", t.len()));
+    let (mut p, mut v, mut a) = (room()?, room()?, room()?);
     for &ti in t {
         let (pi, vi, ai) = f(ti);
         p.push(pi);
         v.push(vi);
         a.push(ai);
     }
-    (p.into_pyarray(py), v.into_pyarray(py), a.into_pyarray(py))
+    Ok((p.into_pyarray(py), v.into_pyarray(py), a.into_pyarray(py)))
 }
 
 /// A float64 numpy vector.
@@ -362,7 +363,7 @@ fn point_to_point_sample<'py>(
     t: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Sampled<'py>> {
     let m = guarded(|| PointToPoint::new(distance, accel, vmax, jerk))?;
-    Ok(sampled(py, t.as_slice()?, |x| m.sample(x)))
+    sampled(py, t.as_slice()?, |x| m.sample(x))
 }
 
 /// Samples the decaying-sinusoid profile at times t [s]: (position, velocity, acceleration).
@@ -376,7 +377,7 @@ fn decaying_sine_sample<'py>(
     t: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Sampled<'py>> {
     let s = guarded(|| DecayingSine::new(amplitude, frequency, decay, duration))?;
-    Ok(sampled(py, t.as_slice()?, |x| s.sample(x)))
+    sampled(py, t.as_slice()?, |x| s.sample(x))
 }
 
 /// Velocity and acceleration (central differences) and move end [s] of a position array [m]

@@ -223,6 +223,8 @@ class CampaignResult:
             raise ParameterError(
                 f"invalid resamples = {resamples}: must be in [1, 100000]", "resamples"
             )
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise ParameterError(f"invalid seed = {seed!r}: must be an integer >= 0", "seed")
         a, b = self.settling(base), self.settling(other)
         rng = np.random.default_rng(seed)
         idx = rng.integers(0, a.shape[0], size=(int(resamples), a.shape[0]))
