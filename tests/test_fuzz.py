@@ -227,7 +227,15 @@ class Worker:
             return ""
         self.proc.kill()
         self.proc.wait()
-        return self.proc.stderr.read()[-3000:]
+        err = self.proc.stderr.read()[-3000:]
+        self._close_pipes()
+        return err
+
+    def _close_pipes(self) -> None:
+        assert self.proc is not None
+        for pipe in (self.proc.stdin, self.proc.stdout, self.proc.stderr):
+            if pipe is not None:
+                pipe.close()
 
     def call(self, target: str, kwargs: dict[str, Any]) -> dict[str, str]:
         if self.proc is None or self.proc.poll() is not None:
@@ -254,6 +262,7 @@ class Worker:
             assert self.proc.stdin is not None
             self.proc.stdin.close()
             self.proc.wait(timeout=30)
+            self._close_pipes()
 
 
 @pytest.fixture(scope="module")
