@@ -4,6 +4,11 @@ A change that alters any of these results must be deliberate: rerun with
 ``NIASA_UPDATE_GOLDEN=1`` to rewrite ``tests/golden.json`` in the commit that changes the
 physics, and say in that commit why and by how much. Every case runs with the default stage's
 noise (sensor and force) so that the digests cover the noise stream too.
+
+Values are hashed with the sign of zero canonicalised (``x + 0.0`` maps -0.0 to +0.0): a plain
+PID's model-friction channel is identically zero, and which sign that zero carries is not a
+result (niasa 0.1 recorded -0.0 after a negative motion, from a zero-stiffness model that kept a
+direction; the controller family records +0.0).
 """
 
 from __future__ import annotations
@@ -30,10 +35,14 @@ SLOW = niasa.profiles.point_to_point(5e-3, 1.0)
 FAST = niasa.profiles.point_to_point(5e-3, 10.0)
 
 
+def _bytes(values: np.ndarray) -> bytes:
+    return (np.ascontiguousarray(values, dtype="<f8") + 0.0).tobytes()
+
+
 def _trace_digest(trace: niasa.Trace) -> str:
     h = hashlib.sha256()
     for c in CHANNELS:
-        h.update(np.ascontiguousarray(getattr(trace, c), dtype="<f8").tobytes())
+        h.update(_bytes(getattr(trace, c)))
     return h.hexdigest()
 
 
@@ -41,7 +50,7 @@ def _table_digest(df: pd.DataFrame) -> str:
     h = hashlib.sha256()
     for name in df.columns:
         h.update(str(name).encode())
-        h.update(np.ascontiguousarray(df[name].to_numpy(dtype=np.float64), dtype="<f8").tobytes())
+        h.update(_bytes(df[name].to_numpy(dtype=np.float64)))
     return h.hexdigest()
 
 

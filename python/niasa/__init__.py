@@ -23,9 +23,10 @@ from niasa.errors import (
     InternalError,
     NiasaError,
     ParameterError,
+    ResultFileError,
 )
 from niasa.frequency import linear_loop, loop_transmission
-from niasa.friction import Dahl
+from niasa.friction import Dahl, LuGre, MaxwellSlip
 from niasa.loop import LoopTransmission
 from niasa.montecarlo import CampaignResult, StepPattern, campaign
 from niasa.simulation import Start, simulate
@@ -39,10 +40,13 @@ __all__ = [
     "DivergenceError",
     "InternalError",
     "LoopTransmission",
+    "LuGre",
+    "MaxwellSlip",
     "Niasa",
     "NiasaError",
     "ParameterError",
     "Pid",
+    "ResultFileError",
     "Stage",
     "Start",
     "StepPattern",

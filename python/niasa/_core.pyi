@@ -8,29 +8,41 @@ from numpy.typing import NDArray
 __all__ = [
     "__version__",
     "als130h",
+    "DEFAULT_SUBSTEPS",
+    "MAX_ELEMENTS",
     "dahl_fit_costs",
-    "dahl_force",
+    "dahl_slope",
     "decaying_sine_sample",
+    "friction_force",
+    "maxwell_slip_matching",
+    "panic",
     "point_to_point_plan",
     "point_to_point_sample",
+    "record_samples",
     "reference_from_positions",
     "run_chains",
     "simulate",
     "trace_metrics",
     "validate_controller",
-    "validate_dahl",
+    "validate_friction",
     "validate_stage",
 ]
 
 __version__: str
+DEFAULT_SUBSTEPS: int
+MAX_ELEMENTS: int
 
 _F = NDArray[np.float64]
 
 def als130h() -> dict[str, Any]: ...
-def validate_dahl(sigma: float, fc: float, shape: float) -> None: ...
+def validate_friction(model: Any) -> None: ...
 def validate_stage(stage: Any) -> None: ...
 def validate_controller(controller: Any) -> None: ...
-def dahl_force(sigma: float, fc: float, shape: float, path: _F, f0: float) -> _F: ...
+def friction_force(model: Any, path: _F, t: _F, f0: float) -> _F: ...
+def dahl_slope(sigma: float, fc: float, shape: float, force: _F, direction: _F) -> _F: ...
+def maxwell_slip_matching(
+    sigma: float, fc: float, shape: float, elements: int
+) -> tuple[list[float], list[float]]: ...
 def dahl_fit_costs(path: _F, target: _F, params: NDArray[np.float64]) -> tuple[_F, _F]: ...
 def point_to_point_plan(
     distance: float, accel: float, vmax: float | None = None, jerk: float | None = None
@@ -44,6 +56,8 @@ def decaying_sine_sample(
 def reference_from_positions(
     positions: _F, n: int, sample_rate: float
 ) -> tuple[_F, _F, _F, float]: ...
+def panic(message: str) -> None: ...
+def record_samples(duration: float, sample_rate: float, channels: int) -> int: ...
 def simulate(
     stage: Any,
     controller: Any,

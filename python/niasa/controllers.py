@@ -12,21 +12,15 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from niasa import _core
+from niasa._args import reals
 
 if TYPE_CHECKING:
     from niasa.stage import Stage
 
 __all__ = ["Niasa", "Pid"]
-
-
-def _floats(obj: Any, names: tuple[str, ...]) -> None:
-    for name in names:
-        value = getattr(obj, name)
-        if value is not None:
-            object.__setattr__(obj, name, float(value))
 
 
 @dataclass(frozen=True)
@@ -58,6 +52,8 @@ class Pid:
         feedback (niasa 0.1's form: it acts ``d`` samples plus half an interval late).
     """
 
+    kind: ClassVar[str] = "Pid"
+
     kp: float
     ki: float
     kd: float
@@ -67,7 +63,18 @@ class Pid:
     feedforward_timing: Literal["interval", "sampled"] = "interval"
 
     def __post_init__(self) -> None:
-        _floats(self, ("kp", "ki", "kd", "derivative_cutoff", "kvff", "kaff"))
+        reals(
+            self,
+            {
+                "kp": "N/m",
+                "ki": "N/(m·s)",
+                "kd": "N·s/m",
+                "derivative_cutoff": "Hz",
+                "kvff": "N·s/m",
+                "kaff": "N·s²/m",
+            },
+            optional=("derivative_cutoff",),
+        )
         _core.validate_controller(self)
 
     def replace(self, **changes: Any) -> Pid:
@@ -147,6 +154,8 @@ class Niasa:
         Model shape factor [-].
     """
 
+    kind: ClassVar[str] = "Niasa"
+
     pid: Pid
     tau_d: float
     sigma_hat: float
@@ -158,7 +167,7 @@ class Niasa:
             from niasa.errors import ParameterError
 
             raise ParameterError(f"invalid pid = {self.pid!r}: must be a niasa.Pid", "pid")
-        _floats(self, ("tau_d", "sigma_hat", "fc_hat", "shape"))
+        reals(self, {"tau_d": "s", "sigma_hat": "N/m", "fc_hat": "N", "shape": ""})
         _core.validate_controller(self)
 
     def replace(self, **changes: Any) -> Niasa:

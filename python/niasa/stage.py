@@ -7,9 +7,24 @@ from dataclasses import dataclass
 from typing import Any
 
 from niasa import _core
-from niasa.friction import Dahl
+from niasa._args import real
+from niasa.friction import MODELS, Dahl, FrictionModel
 
 __all__ = ["Stage"]
+
+_UNITS = {
+    "mass": "kg",
+    "sample_rate": "Hz",
+    "force_constant": "N/A",
+    "current_limit": "A",
+    "encoder_resolution": "m",
+    "current_bandwidth": "Hz",
+    "sensor_noise": "m",
+    "force_noise": "N",
+    "bias_force": "N",
+    "viscous": "N·s/m",
+    "travel": "m",
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -20,8 +35,9 @@ class Stage:
     ----------
     mass : float
         Moving mass [kg].
-    friction : Dahl or None
-        Bearing friction; ``None`` is a friction-free (linear) stage.
+    friction : Dahl, LuGre, MaxwellSlip or None
+        Bearing friction (any model of :mod:`niasa.friction`); ``None`` is a friction-free
+        (linear) stage.
     sample_rate : float
         Servo sample rate [Hz].
     force_constant : float
@@ -54,13 +70,13 @@ class Stage:
     """
 
     mass: float
-    friction: Dahl | None
+    friction: FrictionModel | None
     sample_rate: float
     force_constant: float
     current_limit: float
     encoder_resolution: float = 0.0
     current_bandwidth: float | None = None
-    substeps: int = 4
+    substeps: int = _core.DEFAULT_SUBSTEPS
     delay_samples: int = 1
     sensor_noise: float = 0.0
     force_noise: float = 0.0
@@ -72,21 +88,25 @@ class Stage:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if f.name in ("substeps", "delay_samples"):
-                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                # Below 2**32 so that niasa-core can take it (and check its range).
+                if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
                     from niasa.errors import ParameterError
 
                     raise ParameterError(
-                        f"invalid {f.name} = {value!r}: must be a non-negative integer", f.name
+                        f"invalid {f.name} = {value!r}: must be a non-negative integer below 2**32",
+                        f.name,
                     )
             elif f.name == "friction":
-                if value is not None and not isinstance(value, Dahl):
+                if value is not None and not isinstance(value, MODELS):
                     from niasa.errors import ParameterError
 
                     raise ParameterError(
-                        f"invalid friction = {value!r}: must be a niasa.Dahl or None", "friction"
+                        f"invalid friction = {value!r}: must be a friction model (niasa.Dahl, "
+                        "niasa.LuGre, niasa.MaxwellSlip) or None",
+                        "friction",
                     )
             elif value is not None:
-                object.__setattr__(self, f.name, float(value))
+                object.__setattr__(self, f.name, real(f.name, value, _UNITS[f.name]))
         _core.validate_stage(self)
 
     @classmethod

@@ -1,6 +1,9 @@
 """How the true friction varies from one step (or run) to the next.
 
-A friction specification turns a random generator into per-step Dahl parameters. Three kinds:
+A friction specification turns a random generator into per-step Dahl parameters (``draw``), or
+into scales of a nominal model (``scales``: stiffness and force level relative to the spec's
+nominal Dahl parameters), which any friction model applies with its ``scaled`` — so Table 2's
+spread varies a LuGre or Maxwell-slip plant as it varies a Dahl one. Three kinds:
 
 * :class:`FixedFriction` — the same parameters for every step (default: the stage's own);
 * :class:`FrictionDistribution` — parameters re-drawn per step from truncated normals; the default
@@ -125,6 +128,19 @@ class FixedFriction:
             raise ParameterError("the stage has no friction to keep fixed", "friction")
         return np.full(n, d.sigma), np.full(n, d.fc)
 
+    def scales(
+        self, rng: np.random.Generator, targets: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per-step ``(stiffness, force)`` scales [-]: 1 (the stage's own model every step)."""
+        if self.dahl is not None:
+            raise ParameterError(
+                "invalid friction: FixedFriction(dahl) fixes Dahl parameters; on a stage of "
+                "another friction model use FixedFriction() (the stage's own model)",
+                "friction",
+            )
+        n = np.size(targets)
+        return np.ones(n), np.ones(n)
+
 
 def _paper_sigma() -> TruncatedNormal:
     return TruncatedNormal(8.66e6, 1.84e6, 3.46e6, 15.47e6)
@@ -157,6 +173,14 @@ class FrictionDistribution:
         """Per-step ``(sigma [N/m], fc [N])``: all sigmas are drawn first, then all fcs."""
         n = np.size(targets)
         return self.sigma.sample(rng, n), self.fc.sample(rng, n)
+
+    def scales(
+        self, rng: np.random.Generator, targets: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per-step ``(stiffness, force)`` scales [-]: the draws relative to the means (the
+        same random numbers as :meth:`draw`)."""
+        sigma, fc = self.draw(rng, targets)
+        return sigma / self.sigma.mean, fc / self.fc.mean
 
 
 @dataclass(frozen=True)
@@ -192,6 +216,13 @@ class FrictionMap:
         """Per-step ``(sigma [N/m], fc [N])`` at ``targets`` [m] (no randomness)."""
         x = np.asarray(targets, dtype=np.float64).reshape(-1)
         return np.interp(x, self.positions, self.sigma), np.interp(x, self.positions, self.fc)
+
+    def scales(
+        self, rng: np.random.Generator, targets: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per-step ``(stiffness, force)`` scales [-]: the map relative to its mean values."""
+        sigma, fc = self.draw(rng, targets)
+        return sigma / np.mean(self.sigma), fc / np.mean(self.fc)
 
 
 FrictionSpec = FixedFriction | FrictionDistribution | FrictionMap

@@ -51,7 +51,7 @@ fn feedforward_only(mass: f64, timing: FeedforwardTiming) -> Controller {
 fn errors(distance: f64, st: &Stage, timing: FeedforwardTiming) -> Vec<f64> {
     let m = PointToPoint::new(distance, 10.0, None, None).unwrap();
     let n = ((m.duration() + 0.01) * st.sample_rate).round() as usize;
-    let r = Reference::sample(|t| m.sample(t), 0.0, n, st.sample_rate, m.duration());
+    let r = Reference::sample(|t| m.sample(t), 0.0, n, st.sample_rate, m.duration()).unwrap();
     let c = feedforward_only(st.mass, timing);
     let tr = simulate(st, &c, &r, 0, &Start::default()).unwrap();
     tr.reference

@@ -213,6 +213,12 @@ def friction_from_motion(
         b = float(bias)
         if not np.isfinite(b):
             raise ParameterError(f"invalid bias = {bias} N: must be finite", "bias")
+    if not np.any(i):
+        raise ParameterError(
+            "invalid current: zero at every sample; without a drive force there is no friction "
+            "to separate from the inertia",
+            "current",
+        )
     return Separation(
         t=tt,
         position=x,

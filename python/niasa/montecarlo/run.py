@@ -13,9 +13,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from niasa import _core
+from niasa._args import floats, real
 from niasa._core import __version__
 from niasa.controllers import Niasa, Pid
 from niasa.errors import ParameterError
+from niasa.friction import Dahl, FrictionModel
 from niasa.montecarlo.checkpoint import Checkpoint
 from niasa.montecarlo.pattern import StepPattern
 from niasa.montecarlo.result import CampaignResult
@@ -39,8 +41,7 @@ class _ChainTask:
     controller: Pid | Niasa
     start: float
     targets: np.ndarray
-    sigma: np.ndarray
-    fc: np.ndarray
+    friction: list[FrictionModel | None]
     recorded: list[bool]
     move: PointToPoint
     record: float
@@ -73,20 +74,58 @@ def _run_batch(batch: list[_ChainTask]) -> list[dict[str, np.ndarray]]:
     return [{k: np.asarray(v, dtype=np.float64) for k, v in d.items()} for d in out]
 
 
+def _draw(
+    stage: Stage, friction: FrictionSpec, seed: int, targets: np.ndarray
+) -> tuple[list[list[FrictionModel | None]], dict[str, np.ndarray]]:
+    """The true friction model of every step (passes × steps) and the table columns of what
+    was drawn: ``sigma`` [N/m] and ``fc`` [N] on a Dahl stage (the drawn parameters
+    themselves), ``stiffness_scale`` and ``force_scale`` [-] on a stage of another model (the
+    spec's draws relative to its nominal, applied with the model's ``scaled``)."""
+    shape = targets.shape
+    nominal = stage.friction
+    if nominal is None:
+        if not (isinstance(friction, FixedFriction) and friction.dahl is None):
+            raise ParameterError(
+                "invalid friction: the stage is friction-free; pass FixedFriction() or a stage "
+                "with friction",
+                "friction",
+            )
+        nan = np.full(shape, np.nan)
+        return [[None] * shape[1] for _ in range(shape[0])], {"sigma": nan, "fc": nan}
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
+    if isinstance(nominal, Dahl):
+        sigma, fc = friction.draw(rng, targets.ravel(), nominal)
+        sigma = np.asarray(sigma, dtype=np.float64).reshape(shape)
+        fc = np.asarray(fc, dtype=np.float64).reshape(shape)
+        models = [
+            [Dahl(float(s), float(f), nominal.shape) for s, f in zip(rs, rf, strict=True)]
+            for rs, rf in zip(sigma, fc, strict=True)
+        ]
+        return models, {"sigma": sigma, "fc": fc}
+    ks, kf = friction.scales(rng, targets.ravel())
+    ks = np.asarray(ks, dtype=np.float64).reshape(shape)
+    kf = np.asarray(kf, dtype=np.float64).reshape(shape)
+    models = [
+        [nominal.scaled(float(a), float(b)) for a, b in zip(ra, rb, strict=True)]
+        for ra, rb in zip(ks, kf, strict=True)
+    ]
+    return models, {"stiffness_scale": ks, "force_scale": kf}
+
+
 def _chain_seed(seed: int, pass_index: int) -> int:
     """Noise seed of pass ``pass_index``: the same for every controller (paired noise)."""
     return int(np.random.SeedSequence([seed, 1, pass_index]).generate_state(1, np.uint64)[0])
 
 
 def _check_positive(name: str, value: float, unit: str) -> float:
-    value = float(value)
+    value = real(name, value, unit)
     if not (np.isfinite(value) and value > 0):
         raise ParameterError(f"invalid {name} = {value} {unit}: must be finite and > 0", name)
     return value
 
 
 def _tolerances(tolerances: ArrayLike) -> np.ndarray:
-    tols = np.ascontiguousarray(tolerances, dtype=np.float64).reshape(-1)
+    tols = floats("tolerances", tolerances, "m")
     if tols.size == 0:
         raise ParameterError(
             "invalid tolerances: at least one tolerance [m] is needed", "tolerances"
@@ -94,6 +133,16 @@ def _tolerances(tolerances: ArrayLike) -> np.ndarray:
     if not np.all(np.isfinite(tols) & (tols > 0)):
         raise ParameterError(
             f"invalid tolerances = {tols.tolist()} m: each must be finite and > 0", "tolerances"
+        )
+    from niasa.montecarlo.result import tolerance_label
+
+    labels = [tolerance_label(t) for t in tols]
+    dup = next((lab for lab in labels if labels.count(lab) > 1), None)
+    if dup is not None:
+        raise ParameterError(
+            f"invalid tolerances = {tols.tolist()} m: {labels.count(dup)} of them are "
+            f"±{dup} (the result's columns are named by tolerance); give each once",
+            "tolerances",
         )
     return tols
 
@@ -112,6 +161,12 @@ def _controllers(controllers: Mapping[str, Pid | Niasa]) -> dict[str, Pid | Nias
                 "or niasa.Niasa",
                 "controllers",
             )
+        if str(name) in out:
+            raise ParameterError(
+                f"invalid controllers: the names {name!r} and {str(name)!r} collide (results "
+                "are keyed by str(name)); give each controller its own name",
+                "controllers",
+            )
         out[str(name)] = ctrl
     return out
 
@@ -120,8 +175,10 @@ def _executor(executor: Any, workers: int | None) -> tuple[cf.Executor, bool]:
     """The executor to use and whether this call owns it (and shuts it down)."""
     if executor is None:
         n = workers if workers is not None else (os.cpu_count() or 1)
-        if int(n) < 1:
-            raise ParameterError(f"invalid workers = {workers}: must be >= 1", "workers")
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise ParameterError(
+                f"invalid workers = {workers!r}: must be an integer >= 1", "workers"
+            )
         return cf.ThreadPoolExecutor(max_workers=int(n), thread_name_prefix="niasa"), True
     if hasattr(executor, "get_executor") and not isinstance(executor, cf.Executor):
         return executor.get_executor(), False  # a dask.distributed Client
@@ -255,29 +312,14 @@ def campaign(
             "pattern",
         )
 
-    if stage.friction is None:
-        if not (isinstance(friction, FixedFriction) and friction.dahl is None):
-            raise ParameterError(
-                "invalid friction: the stage is friction-free; pass FixedFriction() or a stage "
-                "with friction",
-                "friction",
-            )
-        # Placeholders the core ignores on a friction-free stage; the table shows NaN.
-        sigma, fc = np.zeros(targets.shape), np.ones(targets.shape)
-    else:
-        rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
-        sigma, fc = friction.draw(rng, targets.ravel(), stage.friction)
-        sigma = np.asarray(sigma, dtype=np.float64).reshape(targets.shape)
-        fc = np.asarray(fc, dtype=np.float64).reshape(targets.shape)
-
+    models, drawn = _draw(stage, friction, seed, targets)
     tasks = []
     for p in range(pattern.passes):
-        tg, sg, fcp, rec = targets[p], sigma[p], fc[p], [True] * pattern.steps_per_pass
+        tg, fr, rec = targets[p], list(models[p]), [True] * pattern.steps_per_pass
         start = float(starts[p])
         if warmup:
             tg = np.concatenate([[starts[p]], tg])
-            sg = np.concatenate([[sigma[p, 0]], sg])
-            fcp = np.concatenate([[fc[p, 0]], fcp])
+            fr = [models[p][0], *fr]
             rec = [False, *rec]
             start = float(warm_from[p])
         for name, ctrl in ctrls.items():
@@ -289,8 +331,7 @@ def campaign(
                     ctrl,
                     start,
                     np.ascontiguousarray(tg),
-                    np.ascontiguousarray(sg),
-                    np.ascontiguousarray(fcp),
+                    fr,
                     rec,
                     move,
                     record,
@@ -331,8 +372,7 @@ def campaign(
         tolerances=tols,
         starts=np.concatenate([starts[:, None], targets[:, :-1]], axis=1),
         targets=targets,
-        sigma=sigma if stage.friction is not None else np.full(targets.shape, np.nan),
-        fc=fc if stage.friction is not None else np.full(targets.shape, np.nan),
+        drawn=drawn,
         chains=done,
     )
 

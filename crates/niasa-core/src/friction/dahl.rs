@@ -152,6 +152,22 @@ impl DahlState {
         }
     }
 
+    /// The state of force `force` [N] with remembered direction `direction` (its sign; 0 reads
+    /// as the slope at y = 1 − 0 = 1), as a slope lookup: `y = clamp(1 − s F/fc, 0, 2)`.
+    pub fn at(p: Dahl, force: f64, direction: f64) -> Self {
+        let s = if direction > 0.0 {
+            1.0
+        } else if direction < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        let mut st = Self::from_force(p, force);
+        st.s = s;
+        st.y = (1.0 - s * force / p.fc).clamp(0.0, 2.0);
+        st
+    }
+
     /// The same force (clipped to ±`p.fc`) and remembered direction under new parameters `p`.
     /// Unchanged parameters leave the state bit for bit as it is.
     pub fn reparametrised(&self, p: Dahl) -> Self {
@@ -326,7 +342,7 @@ mod tests {
         let path: Vec<f64> = (0..500).map(|k| 1e-7 * (k as f64 * 0.05).sin()).collect();
         let truth = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
         let target: Vec<f64> = truth
-            .force_along_path(&path, 1.0, 0.1)
+            .force_along_path(&path, &[], 0.1)
             .unwrap()
             .iter()
             .map(|f| f + 0.02)
@@ -340,7 +356,7 @@ mod tests {
         assert!(costs[0].0 < 1e-20 && (costs[0].1 - 0.02).abs() < 1e-12);
         let other = Dahl::new(4e6, 0.5, 1.5)
             .unwrap()
-            .force_along_path(&path, 1.0, 0.0)
+            .force_along_path(&path, &[], 0.0)
             .unwrap();
         let r: Vec<f64> = target.iter().zip(&other).map(|(y, f)| y - f).collect();
         let b = r.iter().sum::<f64>() / r.len() as f64;

@@ -244,7 +244,7 @@ mod tests {
     use super::*;
 
     fn path_force(m: &MaxwellSlip, path: &[f64]) -> Vec<f64> {
-        m.force_along_path(path, 1.0, 0.0).unwrap()
+        m.force_along_path(path, &[], 0.0).unwrap()
     }
 
     #[test]
@@ -271,7 +271,7 @@ mod tests {
         assert!((f[f.len() - 1] - direct[1]).abs() < 1e-12);
         // Dahl has no such memory: after the same inner loop its force at 200 nm differs.
         let dahl = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
-        let fd = dahl.force_along_path(&path, 1.0, 0.0).unwrap();
+        let fd = dahl.force_along_path(&path, &[], 0.0).unwrap();
         assert!((fd[100] - fd[300]).abs() > 1e-3);
     }
 
@@ -285,7 +285,7 @@ mod tests {
             assert!((m.force_bound() - dahl.fc).abs() < 1e-12);
             let path: Vec<f64> = (0..=4000).map(|j| j as f64 * 0.25e-9).collect();
             let a = path_force(&m, &path);
-            let b = dahl.force_along_path(&path, 1.0, 0.0).unwrap();
+            let b = dahl.force_along_path(&path, &[], 0.0).unwrap();
             let worst = a
                 .iter()
                 .zip(&b)

@@ -41,18 +41,20 @@ pub trait FrictionModel: Copy + std::fmt::Debug + PartialEq + Send + Sync {
     /// `force` [-] (a friction draw expressed as scales of a nominal model).
     fn scaled(&self, stiffness: f64, force: f64) -> Result<Self>;
 
-    /// Friction force [N] at each sample of a motion sampled every `period` [s] (positions
-    /// `path` [m]), from a state at rest holding `f0` [N] at `path[0]`.
-    fn force_along_path(&self, path: &[f64], period: f64, f0: f64) -> Result<Vec<f64>> {
+    /// Friction force [N] at each sample of a motion: positions `path` [m] at times `times`
+    /// [s] (increasing; empty for a rate-independent model, which then takes unit steps), from
+    /// a state at rest holding `f0` [N] at `path[0]`.
+    fn force_along_path(&self, path: &[f64], times: &[f64], f0: f64) -> Result<Vec<f64>> {
+        if !(times.is_empty() || times.len() == path.len()) {
+            return Err(NiasaError::Inconsistent {
+                name: "t",
+                reason: format!("{} times for {} positions", times.len(), path.len()),
+            });
+        }
         let mut state = self.state(f0)?;
-        let mut out = Vec::new();
-        out.try_reserve_exact(path.len())
-            .map_err(|_| NiasaError::Inconsistent {
-                name: "path",
-                reason: format!("no memory for {} samples", path.len()),
-            })?;
-        let mut prev = match path.first() {
-            Some(&p) => p,
+        let mut out = crate::error::buffer("path", path.len())?;
+        let (mut prev, mut t_prev) = match path.first() {
+            Some(&p) => (p, times.first().copied().unwrap_or(0.0)),
             None => return Ok(out),
         };
         for (k, &p) in path.iter().enumerate() {
@@ -63,7 +65,16 @@ pub trait FrictionModel: Copy + std::fmt::Debug + PartialEq + Send + Sync {
                 });
             }
             if k > 0 {
-                state.advance(p - prev, period);
+                let t = times.get(k).copied().unwrap_or(k as f64);
+                let h = t - t_prev;
+                if !(h > 0.0 && h.is_finite()) {
+                    return Err(NiasaError::Inconsistent {
+                        name: "t",
+                        reason: format!("t[{k}] = {t} s does not follow t[{}] = {t_prev} s", k - 1),
+                    });
+                }
+                state.advance(p - prev, h);
+                t_prev = t;
             }
             prev = p;
             out.push(state.force());
@@ -106,6 +117,11 @@ pub trait FrictionState: Copy + std::fmt::Debug + Send + Sync {
 }
 
 /// A friction model of any family member.
+///
+/// Kept inline (Maxwell-slip's elements are a fixed array) so that a stage stays `Copy` and
+/// allocation-free, as a stage description and an embedded controller need; a stage is copied
+/// once per simulation or chain, never per sample.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Friction {
     /// Dahl (paper eq. 3).
@@ -150,8 +166,8 @@ impl Friction {
     }
 
     /// See [`FrictionModel::force_along_path`].
-    pub fn force_along_path(&self, path: &[f64], period: f64, f0: f64) -> Result<Vec<f64>> {
-        with_friction!(self, |m| m.force_along_path(path, period, f0))
+    pub fn force_along_path(&self, path: &[f64], times: &[f64], f0: f64) -> Result<Vec<f64>> {
+        with_friction!(self, |m| m.force_along_path(path, times, f0))
     }
 
     /// The family member's name, as the Python layer spells it.

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
+from niasa._args import floats, real, reals
 
 __all__ = ["Dahl"]
+
+_EMPTY = np.empty(0)
 
 
 @dataclass(frozen=True)
@@ -26,14 +30,24 @@ class Dahl:
         Shape factor ``i`` [-]; the paper uses 1. Any ``shape > 0`` is integrated in closed form.
     """
 
+    kind: ClassVar[str] = "Dahl"
+
     sigma: float
     fc: float
     shape: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("sigma", "fc", "shape"):
-            object.__setattr__(self, name, float(getattr(self, name)))
-        _core.validate_dahl(self.sigma, self.fc, self.shape)
+        reals(self, {"sigma": "N/m", "fc": "N", "shape": ""})
+        _core.validate_friction(self)
+
+    @property
+    def force_bound(self) -> float:
+        """Largest force magnitude [N]: ``fc``."""
+        return self.fc
+
+    def scaled(self, stiffness: float, force: float) -> Dahl:
+        """``sigma × stiffness`` and ``fc × force`` [-]; the shape is kept."""
+        return Dahl(self.sigma * stiffness, self.fc * force, self.shape)
 
     def force(self, path: ArrayLike, f0: float = 0.0) -> NDArray[np.float64]:
         """Friction force [N] at each point of a position path [m].
@@ -45,11 +59,15 @@ class Dahl:
         f0 : float, default 0.0
             Friction force at ``path[0]`` [N]; ``|f0| <= fc``.
         """
-        p = np.ascontiguousarray(path, dtype=np.float64).reshape(-1)
-        return _core.dahl_force(self.sigma, self.fc, self.shape, p, float(f0))
+        p = floats("path", path, "m")
+        return _core.friction_force(self, p, _EMPTY, real("f0", f0, "N"))
 
     def slope(self, force: ArrayLike, direction: ArrayLike) -> NDArray[np.float64]:
-        """Local slope ``dF/dx`` [N/m] at ``force`` [N] for motion in ``direction`` (±1)."""
+        """Local slope ``dF/dx`` [N/m] at ``force`` [N] for motion in ``direction`` (its sign;
+        one direction for every force, or one each)."""
         f = np.asarray(force, dtype=np.float64)
-        s = np.sign(np.asarray(direction, dtype=np.float64))
-        return self.sigma * np.clip(1.0 - f / self.fc * s, 0.0, 2.0) ** self.shape
+        d = np.broadcast_to(np.asarray(direction, dtype=np.float64), f.shape)
+        out = _core.dahl_slope(
+            self.sigma, self.fc, self.shape, np.ascontiguousarray(f.ravel()), d.ravel().copy()
+        )
+        return out.reshape(f.shape)

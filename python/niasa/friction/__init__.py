@@ -1,0 +1,24 @@
+"""The friction family: plant friction models, each integrated in niasa-core.
+
+* :class:`Dahl` — the paper's eq. 3, exact over displacement (what NIASA's model assumes);
+* :class:`LuGre` — bristles with stiction, Stribeck effect and micro-damping;
+* :class:`MaxwellSlip` — elastic-slip elements with non-local memory.
+
+Every model declares its ``kind`` (how niasa-core recognises it), has ``scaled(stiffness,
+force)`` (a friction draw as scales of a nominal model) and ``force_bound`` [N], and goes into
+``Stage(friction=...)``. A new model is one file here and one arm in each layer below.
+"""
+
+from __future__ import annotations
+
+from niasa.friction.dahl import Dahl
+from niasa.friction.lugre import LuGre
+from niasa.friction.maxwell_slip import MaxwellSlip
+
+__all__ = ["MODELS", "Dahl", "FrictionModel", "LuGre", "MaxwellSlip"]
+
+FrictionModel = Dahl | LuGre | MaxwellSlip
+"""Any friction model of the family."""
+
+MODELS: tuple[type, ...] = (Dahl, LuGre, MaxwellSlip)
+"""The family's classes."""
