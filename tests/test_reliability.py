@@ -175,9 +175,7 @@ def test_interrupted_reproduce_leaves_the_old_report(tmp_path, monkeypatch):
         save(fig, ctx, "new.png", "a new figure")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(
-        rp, "EXPERIMENTS", [("broken", "a section that is interrupted", interrupted)]
-    )
+    monkeypatch.setattr(rp, "EXPERIMENTS", [("broken", "an interrupted section", interrupted)])
     with pytest.raises(KeyboardInterrupt):
         rp.reproduce(out, quick=True, progress=False)
     assert sorted(p.name for p in out.iterdir()) == ["report.html"]

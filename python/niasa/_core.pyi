@@ -6,10 +6,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
-    "__version__",
-    "als130h",
     "DEFAULT_SUBSTEPS",
     "MAX_ELEMENTS",
+    "__version__",
+    "als130h",
     "dahl_fit_costs",
     "dahl_slope",
     "decaying_sine_sample",
