@@ -38,7 +38,7 @@ def _radau_closed_loop(
         return model.fc + (model.fs - model.fc) * np.exp(-((v / model.vs) ** 2))
 
     def rhs(_t: float, y: np.ndarray, force: float) -> list[float]:
-        x, v, z = y
+        _, v, z = y
         dz = v - model.sigma0 * abs(v) * z / g(v)
         friction = model.sigma0 * z + model.sigma1 * dz + model.sigma2 * v
         return [v, (force - friction) / m, dz]
