@@ -27,6 +27,7 @@ from niasa.reproduce import (
     exp_linear,
     exp_loops,
     exp_noise,
+    exp_plants,
     exp_sensitivity,
     exp_settling,
     exp_tau,
@@ -53,6 +54,7 @@ EXPERIMENTS: list[tuple[str, str, Callable[[Context], Section]]] = [
     ("loops-niasa", "loop transmissions with NIASA (Figs. 21-25)", exp_loops.run_niasa),
     ("time-constant", "the effective time constant (section 8)", exp_tau.run),
     ("sensitivities", "sensitivities the paper leaves open", exp_sensitivity.run),
+    ("plants", "when the plant is not Dahl: LuGre and Maxwell-slip", exp_plants.run),
 ]
 """The report's experiments as ``(slug, title, function)``, in the order they run; the slugs are
 what ``niasa reproduce --only`` takes (``niasa reproduce --list`` prints them with titles)."""

@@ -21,6 +21,7 @@ from niasa.reproduce.evidence import (
 from niasa.reproduce.figures import legend_below, new_figure, save
 from niasa.reproduce.report import Comparison, Figure, Section, Table
 from niasa.simulation import simulate
+from niasa.stage import Stage
 from niasa.trace import Trace
 
 RECORD = 3.0
@@ -42,6 +43,8 @@ class Setup:
     move: PointToPoint
     passes: int
     tolerances: tuple[float, ...] = tuple(TOLERANCES)
+    stage: Stage | None = None
+    """The plant, if not the context's default stage (e.g. another friction model)."""
 
 
 def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
@@ -52,7 +55,7 @@ def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
             f"{setup.base}+NIASA": ctx.niasa(setup.pid),
         }
         ctx.cache[key] = campaign(
-            ctx.stage,
+            setup.stage or ctx.stage,
             ctrls,
             setup.move,
             StepPattern(5, 5, setup.passes),
@@ -102,8 +105,9 @@ def example_traces(
     friction (:func:`niasa.reproduce.evidence.resimulate_steps`), each after one step back,
     recorded in full for ``record`` [s] after the move (the campaign itself keeps only
     metrics). The same steps for every controller."""
-    rows = pick_steps(ctx, result, setup.base, count or ctx.counts.example_traces, 11)
-    return resimulate_steps(ctx, setup.move, rows, controller, record)
+    stage = setup.stage or ctx.stage
+    models = pick_steps(ctx, stage, result, setup.base, count or ctx.counts.example_traces, 11)
+    return resimulate_steps(ctx, stage, setup.move, models, controller, record)
 
 
 BANDS = (3e-9, 10e-9)
@@ -260,7 +264,9 @@ def evidence(ctx: Context, setup: Setup, key: str, name: str, pid: Pid | Niasa) 
     if cache not in ctx.cache:
         count = 20 if ctx.quick else 60
         result = run_campaign(ctx, setup, key)
-        ctx.cache[cache] = step_evidence(ctx, setup.move, result, name, pid, count, record=RECORD)
+        ctx.cache[cache] = step_evidence(
+            ctx, setup.stage or ctx.stage, setup.move, result, name, pid, count, record=RECORD
+        )
     return ctx.cache[cache]
 
 
@@ -499,7 +505,9 @@ def experiment_2(ctx: Context) -> Section:
     n = int(len(result.steps) // 2)
     ev = evidence(ctx, setup, "exp2", setup.base, setup.pid)
     late_pid = setup.pid.replace(feedforward_timing="sampled")
-    late = step_evidence(ctx, setup.move, result, setup.base, late_pid, ev.steps, record=0.05)
+    late = step_evidence(
+        ctx, ctx.stage, setup.move, result, setup.base, late_pid, ev.steps, record=0.05
+    )
     corners = corner_range(ctx)
     tols = result.tolerances
     names = ", ".join(f"{c:.0f}" for c in corners["reductions"])
