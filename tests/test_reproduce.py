@@ -31,8 +31,8 @@ def _section(results: dict, number: int) -> dict:
 def test_report_structure(report):
     out, rep, results = report
     assert [s.number for s in rep.sections] == sorted(s.number for s in rep.sections)
-    assert {s.number for s in rep.sections} == set(range(1, 12))
-    assert len(EXPERIMENTS) == 11
+    assert {s.number for s in rep.sections} == set(range(1, 13))
+    assert len(EXPERIMENTS) == 12
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()
     assert "| quantity | paper | this simulation | difference | note |" in md
@@ -150,6 +150,19 @@ def test_time_constant_compares_only_prerolling_tails(report):
         assert (r["tau_law_s"] is not None) == r["prerolling"]
         if not r["prerolling"]:
             assert r["reversals"] == 0 and r["slope_ratio"] < 0.2
+
+
+def test_plants_section_compares_three_friction_families(report):
+    _, _, results = report
+    r = _section(results, 12)["results"]
+    keys = {f"{e} {p}" for e in ("exp1", "exp2") for p in ("Dahl", "LuGre", "Maxwell-slip")}
+    assert set(r["reduction_percent"]) == keys
+    # NIASA still helps at ±3 nm on every plant, with its Dahl model.
+    assert all(v[0] > 0 for v in r["reduction_percent"].values())
+    assert all(np.isfinite(v) for v in r["tail_stiffness_N_per_m"].values())
+    # The Dahl plant's numbers are sections 5 and 6's own campaigns.
+    exp1 = _section(results, 5)["results"]["reduction_percent"]
+    assert r["reduction_percent"]["exp1 Dahl"] == pytest.approx(list(exp1.values()))
 
 
 def test_identification_recovers_the_truth(report):
