@@ -181,6 +181,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
                 error: r0 - first_measure,
                 friction_model: start.friction_model,
                 integral: start.integrator,
+                delay: stage.delay_samples,
             },
         )?;
         Ok(Self {

@@ -2,6 +2,9 @@
 //! references never panic, never produce a non-finite state over 1 s, and the true friction of
 //! a rate-independent model (Dahl, Maxwell-slip) never exceeds its force bound.
 
+use niasa_core::control::{
+    DisturbanceObserver, Dither, Drive, FrictionFeedforward, ResetPid, VariableGainIntegral,
+};
 use niasa_core::friction::FrictionModel;
 use niasa_core::metrics::MetricSettings;
 use niasa_core::{
@@ -69,23 +72,55 @@ fn controller_strategy() -> impl Strategy<Value = Controller> {
         0.0f64..2e8,
         0.0f64..5e3,
         prop::option::of(50.0f64..3500.0),
-        prop::option::of((1e-3f64..0.1, 0.0f64..2e7, 0.05f64..2.0)),
+        0usize..7,
+        (1e-3f64..0.1, 0.0f64..2e7, 0.05f64..2.0),
+        (0.0f64..1e-6, 0.0f64..20.0, 0.1f64..500.0, 0.0f64..1.0),
     )
-        .prop_map(|(kp, ki, kd, cutoff, niasa)| {
-            let pid = Pid {
-                kp,
-                ki,
-                kd,
-                derivative_cutoff: cutoff,
-                kvff: 0.0,
-                kaff: 0.0,
-                feedforward_timing: Default::default(),
-            };
-            match niasa {
-                None => Controller::pid(pid),
-                Some((tau, sh, fh)) => Controller::niasa(pid, tau, sh, fh, 1.0).unwrap(),
-            }
-        })
+        .prop_map(
+            |(kp, ki, kd, cutoff, kind, (tau, sh, fh), (band, gain, f, amp))| {
+                let pid = Pid {
+                    kp,
+                    ki,
+                    kd,
+                    derivative_cutoff: cutoff,
+                    kvff: 0.0,
+                    kaff: 0.0,
+                    feedforward_timing: Default::default(),
+                };
+                let dahl = Dahl {
+                    sigma: sh,
+                    fc: fh,
+                    shape: 1.0,
+                };
+                match kind {
+                    0 => Controller::pid(pid),
+                    1 => Controller::niasa(pid, tau, sh, fh, 1.0).unwrap(),
+                    2 => Controller::FrictionFeedforward(FrictionFeedforward {
+                        pid,
+                        model: Friction::Dahl(dahl),
+                        drive: if band > 5e-7 {
+                            Drive::Measured
+                        } else {
+                            Drive::Reference
+                        },
+                    }),
+                    3 => Controller::DisturbanceObserver(DisturbanceObserver {
+                        pid,
+                        mass: 0.5 + gain,
+                        bandwidth_hz: f,
+                    }),
+                    4 => Controller::ResetPid(ResetPid { pid, band }),
+                    5 => Controller::VariableGainIntegral(VariableGainIntegral { pid, band, gain }),
+                    _ => Controller::Dither(Dither {
+                        pid,
+                        amplitude: amp,
+                        frequency_hz: 10.0 * f,
+                        off_band: band,
+                        off_hold: 0.01,
+                    }),
+                }
+            },
+        )
 }
 
 proptest! {

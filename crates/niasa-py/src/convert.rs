@@ -5,6 +5,9 @@
 //! carried through unchanged, so a core error names the parameter as Python spells it.
 
 use niasa_core::amplifier::Amplifier;
+use niasa_core::control::{
+    DisturbanceObserver, Dither, Drive, FrictionFeedforward, ResetPid, VariableGainIntegral,
+};
 use niasa_core::encoder::Encoder;
 use niasa_core::{Controller, Dahl, FeedforwardTiming, Friction, LuGre, MaxwellSlip, Niasa, Pid};
 use numpy::{PyArray1, PyReadonlyArray2};
@@ -111,6 +114,46 @@ impl<'a, 'py> FromPyObject<'a, 'py> for PyController {
                     fc: f(&obj, "fc_hat")?,
                     shape: f(&obj, "shape")?,
                 },
+            }),
+            "FrictionFeedforward" => {
+                let drive: String = obj.getattr("drive")?.extract()?;
+                Controller::FrictionFeedforward(FrictionFeedforward {
+                    pid: pid(&obj.getattr("pid")?)?,
+                    model: obj.getattr("model")?.extract::<PyFriction>()?.0,
+                    drive: match drive.as_str() {
+                        "measured" => Drive::Measured,
+                        "reference" => Drive::Reference,
+                        other => {
+                            return Err(to_pyerr(NiasaError::Inconsistent {
+                                name: "drive",
+                                reason: format!(
+                                    "{other:?} is not one of \"measured\", \"reference\""
+                                ),
+                            }))
+                        }
+                    },
+                })
+            }
+            "DisturbanceObserver" => Controller::DisturbanceObserver(DisturbanceObserver {
+                pid: pid(&obj.getattr("pid")?)?,
+                mass: f(&obj, "mass")?,
+                bandwidth_hz: f(&obj, "bandwidth_hz")?,
+            }),
+            "ResetPid" => Controller::ResetPid(ResetPid {
+                pid: pid(&obj.getattr("pid")?)?,
+                band: f(&obj, "band")?,
+            }),
+            "VariableGainIntegral" => Controller::VariableGainIntegral(VariableGainIntegral {
+                pid: pid(&obj.getattr("pid")?)?,
+                band: f(&obj, "band")?,
+                gain: f(&obj, "gain")?,
+            }),
+            "Dither" => Controller::Dither(Dither {
+                pid: pid(&obj.getattr("pid")?)?,
+                amplitude: f(&obj, "amplitude")?,
+                frequency_hz: f(&obj, "frequency_hz")?,
+                off_band: f(&obj, "off_band")?,
+                off_hold: f(&obj, "off_hold")?,
             }),
             other => return Err(unknown("controller", other)),
         };

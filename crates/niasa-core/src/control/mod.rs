@@ -6,15 +6,28 @@
 //! over the state, so it is compiled once per law and [`Controller`] is matched once per
 //! simulation or chain ([`with_controller!`](crate::with_controller)).
 //!
-//! Members: [`Pid`] (paper eq. 2) and [`Niasa`] (eq. 4, a PID whose integral gain follows a
-//! Dahl model). Every law is built on a base PID, whose gains and feedforward it exposes. A new
-//! law is one file here and one arm of [`Controller`].
+//! Members: [`Pid`] (paper eq. 2), [`Niasa`] (eq. 4, a PID whose integral gain follows a Dahl
+//! model), and the friction compensators NIASA is compared with: [`FrictionFeedforward`],
+//! [`DisturbanceObserver`], [`ResetPid`], [`VariableGainIntegral`], [`Dither`]. Every law is
+//! built on a base PID, whose gains and feedforward it exposes. A new law is one file here, one
+//! arm of [`Controller`] (and of [`with_controller!`](crate::with_controller)), and one
+//! `from_controller!` line.
 
+mod disturbance_observer;
+mod dither;
+mod friction_feedforward;
 mod niasa;
 mod pid;
+mod reset_pid;
+mod variable_gain;
 
+pub use disturbance_observer::{DisturbanceObserver, DisturbanceObserverState, MAX_DELAY};
+pub use dither::{Dither, DitherState};
+pub use friction_feedforward::{Drive, FrictionFeedforward, FrictionFeedforwardState};
 pub use niasa::{Niasa, NiasaState};
 pub use pid::{FeedforwardTiming, Pid, PidCore, PidState};
+pub use reset_pid::{ResetPid, ResetPidState};
+pub use variable_gain::{VariableGainIntegral, VariableGainState};
 
 use crate::error::Result;
 
@@ -29,6 +42,9 @@ pub struct ControlStart {
     pub friction_model: f64,
     /// Integral term [N], clamped to the force limit.
     pub integral: f64,
+    /// Computational delay of the loop [control samples] (a law that models the applied force
+    /// needs it).
+    pub delay: usize,
 }
 
 /// Parameters of one control law of the family.
@@ -69,6 +85,16 @@ pub enum Controller {
     Pid(Pid),
     /// PID + NIASA.
     Niasa(Niasa),
+    /// PID + model-based friction feedforward.
+    FrictionFeedforward(FrictionFeedforward),
+    /// PID + disturbance observer.
+    DisturbanceObserver(DisturbanceObserver),
+    /// PID with a reset integrator.
+    ResetPid(ResetPid),
+    /// PID with a variable-gain integral.
+    VariableGainIntegral(VariableGainIntegral),
+    /// PID + dither after each move.
+    Dither(Dither),
 }
 
 /// Runs `$body` with `$c` bound to the concrete law inside a [`Controller`].
@@ -78,6 +104,11 @@ macro_rules! with_controller {
         match $controller {
             $crate::control::Controller::Pid($c) => $body,
             $crate::control::Controller::Niasa($c) => $body,
+            $crate::control::Controller::FrictionFeedforward($c) => $body,
+            $crate::control::Controller::DisturbanceObserver($c) => $body,
+            $crate::control::Controller::ResetPid($c) => $body,
+            $crate::control::Controller::VariableGainIntegral($c) => $body,
+            $crate::control::Controller::Dither($c) => $body,
         }
     };
 }
@@ -104,6 +135,11 @@ macro_rules! from_controller {
 
 from_controller!(Pid, Pid);
 from_controller!(Niasa, Niasa);
+from_controller!(FrictionFeedforward, FrictionFeedforward);
+from_controller!(DisturbanceObserver, DisturbanceObserver);
+from_controller!(ResetPid, ResetPid);
+from_controller!(VariableGainIntegral, VariableGainIntegral);
+from_controller!(Dither, Dither);
 
 impl Controller {
     /// A plain PID.
@@ -133,7 +169,12 @@ impl Controller {
     pub fn base_mut(&mut self) -> &mut Pid {
         match self {
             Controller::Pid(p) => p,
-            Controller::Niasa(n) => &mut n.pid,
+            Controller::Niasa(c) => &mut c.pid,
+            Controller::FrictionFeedforward(c) => &mut c.pid,
+            Controller::DisturbanceObserver(c) => &mut c.pid,
+            Controller::ResetPid(c) => &mut c.pid,
+            Controller::VariableGainIntegral(c) => &mut c.pid,
+            Controller::Dither(c) => &mut c.pid,
         }
     }
 }

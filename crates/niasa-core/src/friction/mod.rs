@@ -170,12 +170,57 @@ impl Friction {
         with_friction!(self, |m| m.force_along_path(path, times, f0))
     }
 
+    /// A state of this model at rest holding `f0` [N] (see [`FrictionModel::state`]).
+    pub fn state(&self, f0: f64) -> Result<AnyFrictionState> {
+        Ok(match self {
+            Friction::Dahl(m) => AnyFrictionState::Dahl(m.state(f0)?),
+            Friction::LuGre(m) => AnyFrictionState::LuGre(m.state(f0)?),
+            Friction::MaxwellSlip(m) => AnyFrictionState::MaxwellSlip(m.state(f0)?),
+        })
+    }
+
     /// The family member's name, as the Python layer spells it.
     pub fn kind(&self) -> &'static str {
         match self {
             Friction::Dahl(_) => "Dahl",
             Friction::LuGre(_) => "LuGre",
             Friction::MaxwellSlip(_) => "MaxwellSlip",
+        }
+    }
+}
+
+/// The running state of any family member, dispatched per call: for a controller's online
+/// copy of a friction model (one update per control sample), not for the plant's substeps,
+/// which are generic.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy)]
+pub enum AnyFrictionState {
+    /// A Dahl state.
+    Dahl(DahlState),
+    /// A LuGre state.
+    LuGre(LuGreState),
+    /// A Maxwell-slip state.
+    MaxwellSlip(MaxwellSlipState),
+}
+
+impl AnyFrictionState {
+    /// See [`FrictionState::advance`].
+    #[inline]
+    pub fn advance(&mut self, dx: f64, h: f64) {
+        match self {
+            AnyFrictionState::Dahl(s) => s.advance(dx, h),
+            AnyFrictionState::LuGre(s) => s.advance(dx, h),
+            AnyFrictionState::MaxwellSlip(s) => s.advance(dx, h),
+        }
+    }
+
+    /// See [`FrictionState::force`].
+    #[inline]
+    pub fn force(&self) -> f64 {
+        match self {
+            AnyFrictionState::Dahl(s) => FrictionState::force(s),
+            AnyFrictionState::LuGre(s) => s.force(),
+            AnyFrictionState::MaxwellSlip(s) => s.force(),
         }
     }
 }
