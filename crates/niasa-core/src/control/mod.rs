@@ -79,6 +79,10 @@ pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
 }
 
 /// A controller of any family member.
+///
+/// Kept inline (friction feedforward holds a friction model by value) so that a controller is
+/// `Copy` and allocation-free, as an embedded controller needs; it is copied once per run.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Controller {
     /// A plain PID.
