@@ -315,10 +315,10 @@ fn dither_is_on_after_the_move_and_off_once_in_position() {
     // the dither's sine and cosine over whole periods).
     let line = |from: usize, n: usize| -> f64 {
         let (mut s, mut c) = (0.0, 0.0);
-        for k in from..from + n {
+        for (k, d) in diff.iter().enumerate().skip(from).take(n) {
             let w = 2.0 * std::f64::consts::PI * f * k as f64 / fs;
-            s += diff[k] * w.sin();
-            c += diff[k] * w.cos();
+            s += d * w.sin();
+            c += d * w.cos();
         }
         2.0 * (s * s + c * c).sqrt() / n as f64
     };
