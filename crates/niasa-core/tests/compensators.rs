@@ -189,14 +189,9 @@ fn disturbance_observer_removes_a_bias_with_qs_time_constant() {
         *p = q2;
     }
     let mut checked = 0;
-    for k in 0..tr.len() {
-        if predicted[k] > 0.01 * bias {
-            let got = tr.friction_model[k];
-            assert!(
-                (got - predicted[k]).abs() <= 0.05 * predicted[k],
-                "{k}: {got} vs {}",
-                predicted[k]
-            );
+    for (k, (&want, &got)) in predicted.iter().zip(&tr.friction_model).enumerate() {
+        if want > 0.01 * bias {
+            assert!((got - want).abs() <= 0.05 * want, "{k}: {got} vs {want}");
             checked += 1;
         }
     }
