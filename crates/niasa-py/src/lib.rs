@@ -10,6 +10,7 @@ mod campaign;
 mod convert;
 mod errors;
 mod friction;
+mod linear;
 mod profiles;
 mod simulate;
 
@@ -79,6 +80,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::trace_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::run_chains, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::plant_response, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::controller_response, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::loop_response, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::pid_terms, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::closed_loop_poles, m)?)?;
     m.add("DEFAULT_SUBSTEPS", niasa_core::stage::DEFAULT_SUBSTEPS)?;
     m.add("MAX_ELEMENTS", niasa_core::friction::MAX_ELEMENTS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

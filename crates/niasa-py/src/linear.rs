@@ -1,0 +1,86 @@
+//! The friction-free loop: plant, controller and loop responses, PID factors, closed-loop poles.
+
+use niasa_core::linear::{self, ClosedLoop, C64};
+use numpy::{Complex64, IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+use crate::convert::{PyController, PyStage};
+use crate::errors::guarded;
+
+/// A 1-D complex128 numpy array.
+type ComplexArray<'py> = Bound<'py, PyArray1<Complex64>>;
+
+fn complex(py: Python<'_>, values: Vec<C64>) -> ComplexArray<'_> {
+    values.into_pyarray(py)
+}
+
+/// The discrete plant `P` from force command [N] to measured position [m] at `freqs` [Hz].
+#[pyfunction]
+pub fn plant_response<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    freqs: PyReadonlyArray1<'py, f64>,
+) -> PyResult<ComplexArray<'py>> {
+    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let out = guarded(|| linear::plant_response(&stage, freqs))?;
+    Ok(complex(py, out))
+}
+
+/// The discrete base PID `C` [N/m] of `controller` at `freqs` [Hz].
+#[pyfunction]
+pub fn controller_response<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    controller: PyController,
+    freqs: PyReadonlyArray1<'py, f64>,
+) -> PyResult<ComplexArray<'py>> {
+    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let out = guarded(|| linear::controller_response(&stage, &controller.0, freqs))?;
+    Ok(complex(py, out))
+}
+
+/// The loop transmission `L = C P` of the friction-free loop at `freqs` [Hz].
+#[pyfunction]
+pub fn loop_response<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    controller: PyController,
+    freqs: PyReadonlyArray1<'py, f64>,
+) -> PyResult<ComplexArray<'py>> {
+    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let out = guarded(|| linear::loop_response(&stage, &controller.0, freqs))?;
+    Ok(complex(py, out))
+}
+
+/// The PID's integral [s] and filtered-derivative [1/s] factors at `freqs` [Hz] for a
+/// derivative low-pass corner `derivative_cutoff` [Hz] (None: unfiltered).
+#[pyfunction]
+#[pyo3(signature = (stage, derivative_cutoff, freqs))]
+pub fn pid_terms<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    derivative_cutoff: Option<f64>,
+    freqs: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(ComplexArray<'py>, ComplexArray<'py>)> {
+    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (i, d): (Vec<C64>, Vec<C64>) = guarded(|| {
+        let t = stage.period();
+        Ok(linear::unit_circle(&stage, freqs)?
+            .into_iter()
+            .map(|z| linear::pid_terms(derivative_cutoff, t, z))
+            .unzip())
+    })?;
+    Ok((complex(py, i), complex(py, d)))
+}
+
+/// The poles (z-plane) of the friction-free closed loop of `stage` under `controller`'s base PID.
+#[pyfunction]
+pub fn closed_loop_poles<'py>(
+    py: Python<'py>,
+    stage: PyStage,
+    controller: PyController,
+) -> PyResult<ComplexArray<'py>> {
+    let stage = niasa_core::Stage::from(&stage);
+    let poles = py.detach(|| guarded(|| Ok(ClosedLoop::new(&stage, &controller.0).poles())))?;
+    Ok(complex(py, poles))
+}
