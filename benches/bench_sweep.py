@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     pid = niasa.tunings.factory(stage)
     freqs = np.geomspace(5.0, 2000.0, 40)
     lt = niasa.loop_transmission(stage, pid, 0.05, freqs)
-    from niasa.frequency import _plan
+    from niasa.frequency.sweep import _plan
 
     samples = sum(
         p.n_settle + p.n_meas

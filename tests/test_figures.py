@@ -12,9 +12,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
-from niasa.frequency import linear_loop
-from niasa.loop import LoopTransmission
-from niasa.montecarlo.result import CampaignResult, tolerance_label
+from niasa.campaigns import CampaignResult
+from niasa.frequency import LoopTransmission, linear_loop
+from niasa.metrics import tolerance_label
 from niasa.profiles import point_to_point
 from niasa.reproduce import exp_loops, exp_settling
 from niasa.reproduce.context import Context

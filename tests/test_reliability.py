@@ -17,8 +17,8 @@ import niasa
 import numpy as np
 import pytest
 from niasa import identify
+from niasa._parallel import run_parallel
 from niasa.cli import main
-from niasa.identify.study import run_parallel
 
 STAGE = niasa.Stage.als130h()
 PID = niasa.tunings.factory(STAGE)
@@ -280,7 +280,7 @@ def test_ctrl_c_during_a_study_returns_within_a_second():
     timer.start()
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
-        run_parallel(slow, 200, 2, False, "study")  # 20 s of queued work
+        run_parallel(slow, range(200), workers=2, desc="study")  # 20 s of queued work
     assert time.perf_counter() - t0 < 1.5
 
 

@@ -8,7 +8,7 @@ import control
 import niasa
 import numpy as np
 import pytest
-from niasa.tuning import closed_loop_poles
+from niasa.frequency import closed_loop_poles
 
 STAGE = niasa.Stage.als130h()
 GRID = np.geomspace(1.0, 3900.0, 3000)

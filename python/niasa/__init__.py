@@ -16,7 +16,8 @@ from __future__ import annotations
 
 from niasa import metrics, profiles, tunings, units, variation
 from niasa._core import __version__
-from niasa.controllers import Niasa, Pid
+from niasa.campaigns import CampaignResult, StepPattern, campaign
+from niasa.control import Niasa, Pid
 from niasa.errors import (
     CheckpointError,
     DivergenceError,
@@ -25,10 +26,8 @@ from niasa.errors import (
     ParameterError,
     ResultFileError,
 )
-from niasa.frequency import linear_loop, loop_transmission
+from niasa.frequency import LoopTransmission, linear_loop, loop_transmission
 from niasa.friction import Dahl, LuGre, MaxwellSlip
-from niasa.loop import LoopTransmission
-from niasa.montecarlo import CampaignResult, StepPattern, campaign
 from niasa.simulation import Start, simulate
 from niasa.stage import Stage
 from niasa.trace import Trace

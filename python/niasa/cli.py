@@ -17,10 +17,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from niasa import profiles, tunings
+from niasa._checks import SEED_LIMIT
+from niasa.metrics import DEFAULT_TOLERANCES
 from niasa.simulation import simulate
 from niasa.stage import Stage
-
-TOLERANCES_NM = (3, 5, 10, 20, 50, 100)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -86,8 +86,8 @@ def _reproduce(argv: Sequence[str]) -> int:
     if args.jobs is not None and args.jobs < 1:
         print("niasa reproduce: --jobs must be >= 1", file=sys.stderr)
         return 2
-    if not 0 <= args.seed < 2**63:
-        print("niasa reproduce: --seed must be an integer in [0, 2**63)", file=sys.stderr)
+    if not 0 <= args.seed < SEED_LIMIT:
+        print("niasa reproduce: --seed must be an integer in [0, 2**64)", file=sys.stderr)
         return 2
     from niasa.errors import ParameterError
     from niasa.reproduce import check_out
@@ -123,7 +123,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.steps < 1:
         print("niasa: --steps must be >= 1", file=sys.stderr)
         return 2
-    if not 0 <= args.seed <= 2**64 - args.steps:
+    if not 0 <= args.seed <= SEED_LIMIT - args.steps:
         print("niasa: --seed must be an integer >= 0 (and seed + steps <= 2**64)", file=sys.stderr)
         return 2
     if not (np.isfinite(args.record) and 0 < args.record <= 3600):
@@ -133,7 +133,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     pid = tunings.factory(stage)
     controllers = {"PID": pid, "PID+NIASA": tunings.niasa_for(pid)}
     move = profiles.point_to_point(5e-3, 1.0)
-    tols = np.array(TOLERANCES_NM) * 1e-9
+    tols = np.array(DEFAULT_TOLERANCES)
     print("niasa: 5 mm at 1 m/s² on the ALS-130H model (8 kHz, 61 pm encoder, noise on)")
     print(f"factory PID: kp = {pid.kp:.4g} N/m, ki = {pid.ki:.4g} N/(m·s), kd = {pid.kd:.4g} N·s/m")
     print(
@@ -154,7 +154,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     header = "tolerance   " + "".join(f"{n:>22}" for n in controllers) + "   reduction"
     print(header)
     print("-" * len(header))
-    for j, tol in enumerate(TOLERANCES_NM):
+    for j, tol in enumerate(round(t * 1e9) for t in DEFAULT_TOLERANCES):
         cells = []
         mean = {}
         for name in controllers:

@@ -14,7 +14,15 @@ from niasa.trace import Trace
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["metrics_table", "settling_times"]
+__all__ = ["DEFAULT_TOLERANCES", "metrics_table", "settling_times", "tolerance_label"]
+
+DEFAULT_TOLERANCES: tuple[float, ...] = (3e-9, 5e-9, 10e-9, 20e-9, 50e-9, 100e-9)
+"""The paper's settling tolerances [m]: ±3 nm to ±100 nm (Figs. 10 and 15, Table 3)."""
+
+
+def tolerance_label(tol: float) -> str:
+    """Column suffix of a tolerance [m], in nanometres: ``3e-9 -> "3nm"``."""
+    return f"{tol * 1e9:.6g}nm"
 
 
 def settling_times(traces: Sequence[Trace], tolerances: ArrayLike) -> NDArray[np.float64]:
@@ -37,8 +45,6 @@ def metrics_table(
     ``settled_<tol>``, ``in_position_noise`` [m rms], ``overshoot`` [m], ``peak_error`` [m] —
     the columns of :attr:`niasa.CampaignResult.steps`."""
     import pandas as pd
-
-    from niasa.montecarlo.result import tolerance_label
 
     tols = np.atleast_1d(np.asarray(tolerances, dtype=np.float64))
     rows = []

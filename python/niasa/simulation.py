@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import operator
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from niasa import _core
+from niasa import _checks, _core
 from niasa._args import floats, real, reals
-from niasa.controllers import Niasa, Pid
+from niasa.control import Niasa, Pid
 from niasa.errors import ParameterError
 from niasa.profiles import DecayingSine, PointToPoint
 from niasa.stage import Stage
@@ -126,22 +125,12 @@ def simulate(
     DivergenceError
         The simulated state diverged (the message gives the time).
     """
-    if not isinstance(stage, Stage):
-        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
-    if not isinstance(controller, Pid | Niasa):
-        raise ParameterError(
-            f"invalid controller = {controller!r}: must be a niasa.Pid or niasa.Niasa",
-            "controller",
-        )
+    _checks.stage(stage)
+    _checks.controller(controller)
     duration = real("duration", duration, "s")
     if not (np.isfinite(duration) and duration > 0):
         raise ParameterError(f"invalid duration = {duration} s: must be finite and > 0", "duration")
-    try:
-        seed = operator.index(seed)
-    except TypeError:
-        raise ParameterError(f"invalid seed = {seed!r}: must be an integer", "seed") from None
-    if not 0 <= seed < 2**64:
-        raise ParameterError(f"invalid seed = {seed}: must be in [0, 2**64)", "seed")
+    seed = _checks.seed(seed)
     # Python's float arrays t, p, v, a, the core's copies and the 11 channels of the trace.
     n = _core.record_samples(float(duration), float(stage.sample_rate), _SIM_CHANNELS)
     if n < 1:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa.controllers import Niasa, Pid
+from niasa.control import Niasa, Pid
 from niasa.stage import Stage
 from niasa.trace import Trace
 

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
+from niasa._plot import pyplot
 from niasa.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -180,8 +181,7 @@ class Trace:
         scale : float, default 1e-9
             Unit of the error axis [m] (1e-9: nanometres).
         """
-        import matplotlib.pyplot as plt
-
+        plt = pyplot()
         if ax is None:
             _, ax = plt.subplots()
         t = self.t - self.move_end if after_move else self.t

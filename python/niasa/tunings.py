@@ -10,9 +10,8 @@ Both use ``ki = kp / 0.01 s``, the paper's ``kI = kP / tau_d`` with tau_d = 0.01
 
 from __future__ import annotations
 
-from niasa.controllers import Niasa, Pid
+from niasa.control import Niasa, Pid
 from niasa.stage import Stage
-from niasa.tuning import tune_pid
 
 __all__ = ["TAU_D", "factory", "high_performance", "niasa_for"]
 
@@ -22,12 +21,12 @@ TAU_D: float = 0.01
 
 def factory(stage: Stage) -> Pid:
     """Factory PID: crossover 100 Hz, phase margin 35° (paper Fig. 2)."""
-    return tune_pid(stage, 100.0, 35.0, integral_time=TAU_D)
+    return Pid.tune(stage, 100.0, 35.0, integral_time=TAU_D)
 
 
 def high_performance(stage: Stage) -> Pid:
     """High-performance PID: crossover 315 Hz, 50° margin (Fig. 14), acceleration feedforward."""
-    return tune_pid(stage, 315.0, 50.0, integral_time=TAU_D, kvff=stage.viscous, kaff=stage.mass)
+    return Pid.tune(stage, 315.0, 50.0, integral_time=TAU_D, kvff=stage.viscous, kaff=stage.mass)
 
 
 def niasa_for(pid: Pid, sigma_hat: float = 4e6, fc_hat: float = 0.6) -> Niasa:

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from niasa import _core
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
 
@@ -142,12 +143,18 @@ class FixedFriction:
         return np.ones(n), np.ones(n)
 
 
+_TABLE2_SPREAD = {"sigma": (1.84e6, 3.46e6, 15.47e6), "fc": (0.18, 0.39, 2.13)}
+"""Table 2 (identification-profile method): standard deviation, minimum and maximum of sigma
+[N/m] and fc [N]. Their means are the default stage's Dahl parameters (niasa-core's
+``stage.rs``), read from there so that the calibration is written down once."""
+
+
 def _paper_sigma() -> TruncatedNormal:
-    return TruncatedNormal(8.66e6, 1.84e6, 3.46e6, 15.47e6)
+    return TruncatedNormal(_core.als130h()["friction"][0], *_TABLE2_SPREAD["sigma"])
 
 
 def _paper_fc() -> TruncatedNormal:
-    return TruncatedNormal(0.64, 0.18, 0.39, 2.13)
+    return TruncatedNormal(_core.als130h()["friction"][1], *_TABLE2_SPREAD["fc"])
 
 
 @dataclass(frozen=True)

@@ -17,9 +17,10 @@ from scipy.stats import norm
 
 from niasa import _core
 from niasa._args import real
+from niasa._plot import pyplot
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
-from niasa.identify._checks import as_series
+from niasa.identify._series import as_series
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -161,8 +162,7 @@ class DahlFit:
         -------
         matplotlib Axes
         """
-        import matplotlib.pyplot as plt
-
+        plt = pyplot()
         if ax is None:
             _, ax = plt.subplots()
         unit = {1e-9: "nm", 1e-6: "µm", 1e-3: "mm", 1.0: "m"}.get(scale, f"{scale:g} m")

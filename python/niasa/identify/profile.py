@@ -7,13 +7,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from niasa import _checks
 from niasa._args import real
-from niasa.controllers import Niasa, Pid
+from niasa._parallel import derive_seed, run_parallel
+from niasa.control import Niasa, Pid
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
 from niasa.identify.dahl_fit import DahlFit
 from niasa.identify.separation import Separation, friction_from_motion
-from niasa.identify.study import StudyResult, run_parallel, run_seed
+from niasa.identify.study import StudyResult
 from niasa.profiles import DecayingSine, decaying_sine
 from niasa.simulation import simulate
 from niasa.stage import Stage
@@ -75,13 +77,8 @@ class IdentificationRun:
 
 
 def _check_controller(stage: Any, controller: Any) -> None:
-    if not isinstance(stage, Stage):
-        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
-    if not isinstance(controller, Pid | Niasa):
-        raise ParameterError(
-            f"invalid controller = {controller!r}: must be a niasa.Pid or niasa.Niasa",
-            "controller",
-        )
+    _checks.stage(stage)
+    _checks.controller(controller)
 
 
 def max_frequency(sample_rate: float, window: int | None = None) -> float:
@@ -248,11 +245,11 @@ def profile_study(
             float(group[j]),
             amplitude,
             decay,
-            run_seed(seed, j),
+            derive_seed(seed, j),
             duration=duration,
             **fit_options,
         )
         return r.fit
 
-    fits = run_parallel(one, n, workers, progress, "profile study")
+    fits = run_parallel(one, range(n), workers=workers, progress=progress, desc="profile study")
     return StudyResult._from_runs("profile", group, truth, fits)

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.signal import savgol_filter
 
 from niasa.errors import ParameterError
-from niasa.identify._checks import as_series, check_time
+from niasa.identify._series import as_series, check_time
 from niasa.stage import Stage
 
 if TYPE_CHECKING:

@@ -7,19 +7,21 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from niasa import _checks
+from niasa._parallel import derive_seed, run_parallel
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
-from niasa.identify._checks import motion_channels
+from niasa.identify._series import motion_channels
 from niasa.identify.dahl_fit import DahlFit
 from niasa.identify.separation import Separation, friction_from_motion
-from niasa.identify.study import StudyResult, run_parallel, run_seed
+from niasa.identify.study import StudyResult
 from niasa.profiles import point_to_point
 from niasa.simulation import simulate
 from niasa.stage import Stage
 from niasa.trace import Trace
 
 if TYPE_CHECKING:
-    from niasa.controllers import Niasa, Pid
+    from niasa.control import Niasa, Pid
     from niasa.io import Log
     from niasa.variation import FrictionDistribution
 
@@ -185,10 +187,10 @@ def settling_study(
     StudyResult
         ``kind="settling"``, grouped by the move distance [m].
     """
-    from niasa.identify.profile import _check_controller
     from niasa.variation import FrictionDistribution
 
-    _check_controller(stage, controller)
+    _checks.stage(stage)
+    _checks.controller(controller)
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise ParameterError(f"invalid runs = {runs!r}: must be an integer >= 1", "runs")
     if not (np.isfinite(settle) and settle >= length):
@@ -201,9 +203,9 @@ def settling_study(
         st = stage.replace(friction=Dahl(float(truth[0][j]), float(truth[1][j]), shape))
         sign = 1.0 if (j // 5) % 2 == 0 else -1.0
         move = point_to_point(sign * distance, accel)
-        s = run_seed(seed, j)
+        s = derive_seed(seed, j)
         trace = simulate(st, controller, move, move.duration + settle, seed=s)
         return from_settling(trace, st, length=length, seed=s, **fit_options).fit
 
-    fits = run_parallel(one, runs, workers, progress, "settling study")
+    fits = run_parallel(one, range(runs), workers=workers, progress=progress, desc="settling study")
     return StudyResult._from_runs("settling", np.full(runs, abs(distance)), truth, fits)

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from niasa._plot import pyplot
 from niasa.errors import ParameterError
 from niasa.trace import Trace
 
@@ -115,8 +116,7 @@ class StepTest:
         -------
         matplotlib Axes
         """
-        import matplotlib.pyplot as plt
-
+        plt = pyplot()
         if ax is None:
             _, ax = plt.subplots()
         unit = {1e-9: "nm", 1e-6: "µm", 1.0: "m"}.get(scale, f"{scale:g} m")

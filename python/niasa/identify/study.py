@@ -2,63 +2,17 @@
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from niasa.errors import ParameterError
-
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["StudyResult", "run_parallel", "run_seed"]
-
-T = TypeVar("T")
-
-
-def run_seed(seed: int, index: int) -> int:
-    """Seed of run ``index`` of a study seeded ``seed`` (independent of the worker count)."""
-    return int(np.random.SeedSequence([seed, index]).generate_state(1, np.uint64)[0])
-
-
-def run_parallel(
-    fn: Callable[[int], T], n: int, workers: int | None, progress: bool | None, desc: str
-) -> list[T]:
-    """``[fn(0), …, fn(n-1)]`` on a thread pool, in order, with a tqdm progress bar."""
-    from tqdm.auto import tqdm
-
-    if workers is None:
-        workers = os.cpu_count() or 1
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ParameterError(f"invalid workers = {workers!r}: must be an integer >= 1", "workers")
-    out: list[Any] = [None] * n
-    disable = None if progress is None else not progress  # None: auto, off when not a TTY
-    with tqdm(total=n, desc=desc, disable=disable, unit="run") as bar:
-        if workers == 1:
-            for j in range(n):
-                out[j] = fn(j)
-                bar.update()
-        else:
-            from concurrent.futures import as_completed
-
-            pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="niasa-study")
-            futures = {pool.submit(fn, j): j for j in range(n)}
-            try:
-                for fut in as_completed(futures):
-                    out[futures[fut]] = fut.result()
-                    bar.update()
-            except BaseException:
-                # Ctrl-C or a failed run: drop the queued runs and return at once (the runs in
-                # flight, a fraction of a second each, finish on their own threads).
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-            pool.shutdown(wait=True)
-    return out
+__all__ = ["StudyResult"]
 
 
 def _stats(v: NDArray[np.float64]) -> dict[str, float]:

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from niasa import tunings
-from niasa.controllers import Niasa, Pid
+from niasa.control import Niasa, Pid
 from niasa.stage import Stage
 
 __all__ = ["Context", "Counts"]

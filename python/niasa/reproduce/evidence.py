@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from niasa.controllers import Niasa, Pid
+from niasa.campaigns import CampaignResult
+from niasa.control import Niasa, Pid
 from niasa.friction import Dahl
-from niasa.montecarlo import CampaignResult
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
 from niasa.simulation import Start, simulate

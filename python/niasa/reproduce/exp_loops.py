@@ -8,9 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from niasa.controllers import Niasa, Pid
-from niasa.frequency import linear_loop, loop_transmission
-from niasa.loop import LoopTransmission
+from niasa.control import Niasa, Pid
+from niasa.frequency import LoopTransmission, linear_loop, loop_transmission
 from niasa.reproduce.context import Context
 from niasa.reproduce.figures import legend_right, new_figure, save
 from niasa.reproduce.paper import PAPER

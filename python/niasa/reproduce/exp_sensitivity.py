@@ -6,15 +6,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from niasa.controllers import Pid
+from niasa.campaigns import StepPattern, campaign
+from niasa.control import Pid
 from niasa.errors import ParameterError
-from niasa.montecarlo import StepPattern, campaign
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
 from niasa.reproduce.exp_settling import RECORD
 from niasa.reproduce.report import Section, Table
 from niasa.stage import Stage
-from niasa.tuning import tune_pid
 
 _TOLS = np.array([3e-9, 10e-9, 100e-9])
 
@@ -96,7 +95,7 @@ def run(ctx: Context) -> Section:
             min(2 * default, 0.45 * stage.sample_rate),
         ):
             try:
-                pid = tune_pid(stage, 315.0, 50.0, 0.01, derivative_cutoff=corner, kaff=stage.mass)
+                pid = Pid.tune(stage, 315.0, 50.0, 0.01, derivative_cutoff=corner, kaff=stage.mass)
             except ParameterError as e:
                 best = str(e).rsplit("best achievable margin:", 1)[-1].strip()
                 rows.append(

@@ -7,8 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from niasa.controllers import Niasa, Pid
-from niasa.montecarlo import CampaignResult, StepPattern, campaign
+from niasa.campaigns import CampaignResult, StepPattern, campaign
+from niasa.control import Niasa, Pid
+from niasa.metrics import DEFAULT_TOLERANCES
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
 from niasa.reproduce.evidence import (
@@ -28,9 +29,6 @@ RECORD = 3.0
 ±3 nm in (almost) every step, so that the means are not censored. The paper does not state its
 record length."""
 
-TOLERANCES = np.array([3, 5, 10, 20, 50, 100]) * 1e-9
-"""The paper's settling tolerances [m]."""
-
 
 @dataclass(frozen=True)
 class Setup:
@@ -41,7 +39,7 @@ class Setup:
     pid: Pid
     move: PointToPoint
     passes: int
-    tolerances: tuple[float, ...] = tuple(TOLERANCES)
+    tolerances: tuple[float, ...] = DEFAULT_TOLERANCES
 
 
 def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
@@ -451,7 +449,6 @@ def corner_range(ctx: Context) -> dict[str, object]:
     if "exp2.corners" in ctx.cache:
         return ctx.cache["exp2.corners"]
     from niasa.errors import ParameterError
-    from niasa.tuning import tune_pid
 
     setup = setup_exp2(ctx)
     default = float(setup.pid.derivative_cutoff or 0.0)
@@ -460,7 +457,7 @@ def corner_range(ctx: Context) -> dict[str, object]:
     for factor in CORNER_FACTORS:
         corner = min(factor * default, 0.45 * ctx.stage.sample_rate)
         try:
-            pid = tune_pid(
+            pid = Pid.tune(
                 ctx.stage,
                 315.0,
                 50.0,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from niasa.controllers import Niasa, Pid
+from niasa.control import Niasa, Pid
 from niasa.friction import Dahl
 from niasa.profiles import point_to_point
 from niasa.reproduce.context import Context

@@ -9,15 +9,17 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from niasa._plot import pyplot
 from niasa.errors import ParameterError, ResultFileError
+from niasa.metrics import tolerance_label
 
 if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.axes import Axes
 
-    from niasa.montecarlo.pattern import StepPattern
+    from niasa.campaigns.pattern import StepPattern
 
-__all__ = ["CampaignResult", "tolerance_label"]
+__all__ = ["CampaignResult"]
 
 _META_KEY = b"niasa.campaign"
 
@@ -36,11 +38,6 @@ def _content_digest(steps: pd.DataFrame, meta: dict[str, Any]) -> str:
         else:
             h.update(json.dumps([str(v) for v in values]).encode())
     return h.hexdigest()
-
-
-def tolerance_label(tol: float) -> str:
-    """Column suffix of a tolerance [m], in nanometres: ``3e-9 -> "3nm"``."""
-    return f"{tol * 1e9:.6g}nm"
 
 
 class CampaignResult:
@@ -295,7 +292,7 @@ class CampaignResult:
         -------
         matplotlib Axes
         """
-        import matplotlib.pyplot as plt
+        plt = pyplot()
         from matplotlib.ticker import NullLocator
 
         if center not in ("mean", "median"):

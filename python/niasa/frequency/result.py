@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from niasa._plot import pyplot
+from niasa.crossover import Crossover, bandwidth, crossings
 from niasa.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -21,25 +23,6 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
 __all__ = ["Crossover", "LoopTransmission", "Resonance"]
-
-
-@dataclass(frozen=True)
-class Crossover:
-    """A frequency where ``|L|`` passes through 1.
-
-    Attributes
-    ----------
-    freq_hz : float
-        Crossing frequency [Hz], interpolated linearly in log-frequency and dB.
-    direction : {"down", "up"}
-        ``"down"``: ``|L|`` falls through 1 with rising frequency; ``"up"``: it rises through 1.
-    phase_margin_deg : float
-        ``180° + ∠L`` there, wrapped to (-180, 180] [deg].
-    """
-
-    freq_hz: float
-    direction: Literal["down", "up"]
-    phase_margin_deg: float
 
 
 @dataclass(frozen=True)
@@ -60,11 +43,6 @@ class Resonance:
     freq_hz: float
     magnitude_db: float
     prominence_db: float
-
-
-def _wrap_deg(x: NDArray[np.float64] | float) -> Any:
-    """Wrap angles [deg] to (-180, 180]."""
-    return 180.0 - np.mod(180.0 - np.asarray(x, dtype=np.float64), 360.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,25 +165,7 @@ class LoopTransmission:
     @property
     def crossovers(self) -> list[Crossover]:
         """Every frequency where ``|L|`` passes through 1, with its direction, increasing."""
-        mag = self.magnitude_db
-        logf = np.log10(self.freqs)
-        ph = np.rad2deg(np.unwrap(np.angle(self.L)))
-        out: list[Crossover] = []
-        for k in range(len(mag) - 1):
-            a, b = mag[k], mag[k + 1]
-            if (a > 0) == (b > 0) or not (np.isfinite(a) and np.isfinite(b)):
-                continue
-            w = a / (a - b)
-            f = 10.0 ** (logf[k] + w * (logf[k + 1] - logf[k]))
-            pm = float(_wrap_deg(180.0 + ph[k] + w * (ph[k + 1] - ph[k])))
-            out.append(Crossover(float(f), "down" if a > 0 else "up", pm))
-        return out
-
-    def _bandwidth_crossing(self) -> Crossover | None:
-        cs = self.crossovers
-        if not cs or cs[0].direction != "down":
-            return None
-        return cs[0]
+        return crossings(self.freqs, self.L)
 
     @property
     def crossover_hz(self) -> float:
@@ -215,14 +175,14 @@ class LoopTransmission:
         (the bandwidth then lies below the sweep; an upward crossing further up, e.g. into a
         friction resonance, is not the bandwidth). :attr:`crossovers` lists every crossing.
         """
-        c = self._bandwidth_crossing()
+        c = bandwidth(self.crossovers)
         return float("nan") if c is None else c.freq_hz
 
     @property
     def phase_margin_deg(self) -> float:
         """Phase margin at :attr:`crossover_hz` [deg], ``180° + ∠L`` wrapped to (-180, 180];
         NaN when :attr:`crossover_hz` is."""
-        c = self._bandwidth_crossing()
+        c = bandwidth(self.crossovers)
         return float("nan") if c is None else c.phase_margin_deg
 
     def resonances(self, min_prominence_db: float = 3.0) -> list[Resonance]:
@@ -323,8 +283,7 @@ class LoopTransmission:
         (Axes, Axes)
             The magnitude and phase axes.
         """
-        import matplotlib.pyplot as plt
-
+        plt = pyplot()
         if axes is None:
             _, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
             ax_m.set_title("loop transmission")

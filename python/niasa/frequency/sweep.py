@@ -1,9 +1,7 @@
-"""Loop transmissions: analytic on the discrete linear loop, and swept sine on the simulation.
+"""Swept-sine loop transmission of the simulated stage.
 
-:func:`linear_loop` evaluates the exact discrete loop transmission ``L = C(z) P(z)`` of the
-friction-free stage (ZOH rigid body, computational delay, filtered-derivative PID; see
-:mod:`niasa.tuning`). :func:`loop_transmission` measures ``L`` on the *nonlinear* simulated stage
-the way a servo analyser does on a real drive (paper section 3, Fig. 5; section 8, Figs. 21–25):
+:func:`loop_transmission` measures ``L`` on the *nonlinear* simulated stage the way a servo
+analyser does on a real drive (paper section 3, Fig. 5; section 8, Figs. 21–25):
 
 1. a sinusoidal force ``d = drive · F_max · sin(2π f t)`` is added to the controller output ``u``
    (before the computational delay and the amplifier), faded in over the first part of the
@@ -22,94 +20,24 @@ from __future__ import annotations
 
 import itertools
 import math
-import operator
-import os
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from niasa import _core
-from niasa.controllers import Niasa, Pid
+from niasa import _checks, _core
+from niasa._parallel import derive_seed, run_parallel, worker_count
+from niasa.control import Niasa, Pid
 from niasa.errors import ParameterError
-from niasa.loop import LoopTransmission
+from niasa.frequency.result import LoopTransmission
 from niasa.simulation import simulate
 from niasa.stage import Stage
-from niasa.tuning import loop_response
 
-__all__ = ["linear_loop", "loop_transmission"]
+__all__ = ["loop_transmission"]
 
 #: Most segments the measurement window is split into for the coherence estimate.
 _SEGMENTS = 8
-
-
-def _check_freqs(stage: Stage, freqs: ArrayLike) -> NDArray[np.float64]:
-    try:
-        f = np.atleast_1d(np.asarray(freqs, dtype=np.float64))
-    except (TypeError, ValueError, OverflowError):
-        f = np.empty((0, 0))
-    nyquist = 0.5 * stage.sample_rate
-    lowest = 1e-9 * stage.sample_rate  # below it z = exp(2πjf/fs) is 1 to double precision
-    if f.ndim != 1 or f.size == 0:
-        raise ParameterError("invalid freqs: must be a non-empty 1-D array of Hz", "freqs")
-    if np.any(~np.isfinite(f)) or np.any(f < lowest) or np.any(f >= nyquist):
-        bad = f[~(np.isfinite(f) & (f >= lowest) & (f < nyquist))][0]
-        raise ParameterError(
-            f"invalid freqs: {bad:g} Hz; every frequency must lie in [{lowest:g}, {nyquist:g}) Hz "
-            "(1e-9 of the sample rate up to the Nyquist frequency)",
-            "freqs",
-        )
-    if np.any(np.diff(f) <= 0):
-        raise ParameterError("invalid freqs: frequencies must be strictly increasing", "freqs")
-    return f
-
-
-def _check_controller(controller: object) -> None:
-    if not isinstance(controller, Pid | Niasa):
-        raise ParameterError(
-            f"invalid controller = {controller!r}: must be a niasa.Pid or niasa.Niasa",
-            "controller",
-        )
-
-
-def linear_loop(stage: Stage, controller: Pid | Niasa, freqs: ArrayLike) -> LoopTransmission:
-    """The analytic discrete loop transmission of the friction-free stage.
-
-    ``L(e^{jωT}) = C(z) P(z)`` with the rigid-body plant under a zero-order hold (mass, viscous
-    term, current loop if any), the computational delay and the PID with its derivative filter,
-    evaluated exactly at ``z = e^{j2πf/f_s}`` (no continuous approximation). Friction and noise
-    are ignored; for a :class:`~niasa.Niasa` controller this is its base PID's loop (the NIASA
-    term is a nonlinear function of the friction state).
-
-    Parameters
-    ----------
-    stage : Stage
-        The stage; its mass, sample rate, delay, viscous term and current loop are used.
-    controller : Pid or Niasa
-        The controller.
-    freqs : array_like
-        Frequencies [Hz], strictly increasing, in (0, Nyquist).
-
-    Returns
-    -------
-    LoopTransmission
-        With ``coherence`` 1, ``distortion`` 0 and ``drive`` None.
-
-    Raises
-    ------
-    ParameterError
-        ``freqs`` empty, not increasing, or outside (0, Nyquist); ``controller`` of wrong type.
-    """
-    if not isinstance(stage, Stage):
-        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
-    _check_controller(controller)
-    f = _check_freqs(stage, freqs)
-    big_l = loop_response(stage, controller, f)
-    return LoopTransmission(
-        f, big_l, np.ones_like(f), np.zeros_like(f), None, stage.sample_rate, "linear"
-    )
 
 
 @dataclass(frozen=True)
@@ -185,14 +113,6 @@ def _measure(
     coherence = float(np.abs(np.sum(su_a * np.conj(sw_a))) ** 2 / den) if den > 0 else 0.0
     saturated = bool(np.max(np.abs(tr.current[w])) >= stage.current_limit * (1.0 - 1e-12))
     return _Point(complex(big_l), coherence, distortion, saturated)
-
-
-def _seeds(seed: int, count: int) -> list[int]:
-    """Per-frequency noise seeds, derived from ``(seed, index)`` only."""
-    return [
-        int(np.random.SeedSequence([seed, i]).generate_state(1, dtype=np.uint64)[0])
-        for i in range(count)
-    ]
 
 
 def loop_transmission(
@@ -273,9 +193,8 @@ def loop_transmission(
     >>> lt = niasa.loop_transmission(stage, pid, 0.05, np.geomspace(5, 2000, 40))
     >>> lt.crossover_hz, lt.phase_margin_deg  # about 100 Hz; 45 deg (friction adds damping)
     """
-    if not isinstance(stage, Stage):
-        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
-    _check_controller(controller)
+    _checks.stage(stage)
+    _checks.controller(controller)
     if isinstance(drive, bool) or not isinstance(drive, int | float | np.floating | np.integer):
         raise ParameterError(f"invalid drive = {drive!r}: must be a number", "drive")
     drive = float(drive)
@@ -285,7 +204,7 @@ def loop_transmission(
             f"({stage.force_limit:g} N), must be in (0, 1]",
             "drive",
         )
-    f = _check_freqs(stage, freqs)
+    f = _checks.frequencies(stage, freqs)
     for name, value in (("settle", settle), ("measure", measure)):
         if not (np.isfinite(value) and value >= 0):
             raise ParameterError(f"invalid {name} = {value} s: must be finite and >= 0", name)
@@ -297,16 +216,8 @@ def loop_transmission(
         raise ParameterError(
             f"invalid settle_periods = {settle_periods}: must be >= 0", "settle_periods"
         )
-    try:
-        seed = operator.index(seed)
-    except TypeError:
-        raise ParameterError(f"invalid seed = {seed!r}: must be an integer", "seed") from None
-    if not 0 <= seed < 2**64:
-        raise ParameterError(f"invalid seed = {seed}: must be in [0, 2**64)", "seed")
-    if workers is None:
-        workers = os.cpu_count() or 1
-    elif isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ParameterError(f"invalid workers = {workers!r}: must be an integer >= 1", "workers")
+    seed = _checks.seed(seed)
+    workers = worker_count(workers)
 
     fs = stage.sample_rate
     plans = [_plan(float(fi), fs, settle, measure, int(settle_periods)) for fi in f]
@@ -323,22 +234,15 @@ def loop_transmission(
             "adjustment reorders them",
             "freqs",
         )
-    seeds = _seeds(seed, len(plans))
     amp = drive * stage.force_limit
     # Longest records first, so the pool's threads finish together.
     order = sorted(range(len(plans)), key=lambda i: -(plans[i].n_settle + plans[i].n_meas))
-    pool = ThreadPoolExecutor(max_workers=min(workers, len(plans)))
-    try:
-        futures = {
-            i: pool.submit(_measure, stage, controller, amp, plans[i], seeds[i], noise)
-            for i in order
-        }
-        points = [futures[i].result() for i in range(len(plans))]
-    except BaseException:
-        # Ctrl-C or an error at one frequency: drop the frequencies not started yet.
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
+
+    def one(i: int) -> _Point:
+        return _measure(stage, controller, amp, plans[i], derive_seed(seed, i), noise)
+
+    done = run_parallel(one, order, workers=min(workers, len(plans)))
+    points = [pt for _, pt in sorted(zip(order, done, strict=True))]
     saturated = [p.freq for p, pt in zip(plans, points, strict=True) if pt.saturated]
     if saturated:
         warnings.warn(

@@ -1,101 +1,43 @@
-"""PID loop shaping on the stage's discrete, friction-free loop.
+"""PID loop shaping on the stage's discrete, friction-free loop (niasa-core's ``linear.rs``).
 
 The plant seen by the controller is the zero-order-hold discretisation of the rigid body
 (mass, optional viscous term and current loop) followed by the computational delay, from force
-command [N] to measured position [m]. :func:`loop_response` evaluates the exact discrete loop
-transmission ``L(e^{jωT}) = C(z) P(z)``; :func:`tune_pid` solves for the proportional and
+command [N] to measured position [m]. :func:`tune_pid` solves for the proportional and
 derivative gains that put ``|L| = 1`` with the requested phase margin at the crossover, then
 verifies the result on the same discrete loop: its frequency response (the target must be the
-loop's bandwidth, its lowest downward crossover) and its closed-loop poles
-(:func:`closed_loop_poles`).
+loop's bandwidth, its lowest downward crossover) and its closed-loop poles. Every loop quantity
+comes from niasa-core; this module holds only the design rule.
+
+The tuner is generic over the PID class (``Pid.tune`` passes its own ``cls``), so that it needs
+no import of the controllers it builds: the controllers depend on it, not the reverse.
 """
 
 from __future__ import annotations
 
+from typing import Any, Protocol, TypeVar
+
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
-from niasa.controllers import Niasa, Pid
+from niasa import _core
+from niasa.crossover import bandwidth, crossings
 from niasa.errors import ParameterError
-from niasa.stage import Stage
 
-__all__ = [
-    "closed_loop_poles",
-    "controller_response",
-    "loop_response",
-    "plant_response",
-    "tune_pid",
-]
+__all__ = ["tune_pid"]
 
 
-def _z(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
-    f = np.asarray(freqs, dtype=np.float64)
-    nyquist = 0.5 * stage.sample_rate
-    if np.any(~np.isfinite(f)) or np.any(f <= 0) or np.any(f >= nyquist):
-        raise ParameterError(
-            f"invalid freqs: every frequency must lie in (0, {nyquist:g}) Hz (Nyquist)", "freqs"
-        )
-    return np.exp(2j * np.pi * f / stage.sample_rate)
+class _PidLike(Protocol):
+    kp: float
+    ki: float
+    kd: float
 
 
-def _plant_ss(stage: Stage) -> tuple:
-    """ZOH discretisation (A, B, C) of force command [N] -> position [m], without the delay."""
-    m, c = stage.mass, stage.viscous
-    if stage.current_bandwidth is None:
-        a = np.array([[0.0, 1.0], [0.0, -c / m]])
-        b = np.array([[0.0], [1.0 / m]])
-    else:
-        wc = 2 * np.pi * stage.current_bandwidth
-        kf = stage.force_constant
-        a = np.array([[0.0, 1.0, 0.0], [0.0, -c / m, kf / m], [0.0, 0.0, -wc]])
-        b = np.array([[0.0], [0.0], [wc / kf]])
-    cm = np.zeros((1, a.shape[0]))
-    cm[0, 0] = 1.0
-    from scipy.signal import cont2discrete  # scipy.signal is slow to import: load on use
-
-    ad, bd, cd, _, _ = cont2discrete((a, b, cm, np.zeros((1, 1))), stage.period, method="zoh")
-    return ad, bd, cd
+P = TypeVar("P", bound=_PidLike)
 
 
-def plant_response(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
-    """Discrete plant ``P`` from force command [N] to measured position [m] at ``freqs`` [Hz]."""
-    z = _z(stage, freqs)
-    ad, bd, cd = _plant_ss(stage)
-    eye = np.eye(ad.shape[0])
-    g = np.array([(cd @ np.linalg.solve(zi * eye - ad, bd))[0, 0] for zi in z.ravel()])
-    return g.reshape(z.shape) * z ** (-stage.delay_samples)
-
-
-def _pid_terms(stage: Stage, pid: Pid, z: NDArray[np.complex128]) -> tuple:
-    period = stage.period
-    alpha = (
-        0.0
-        if pid.derivative_cutoff is None
-        else np.exp(-2 * np.pi * pid.derivative_cutoff * period)
-    )
-    integral = period * z / (z - 1.0)
-    derivative = (1.0 - alpha) / period * (z - 1.0) / (z - alpha)
-    return integral, derivative
-
-
-def controller_response(stage: Stage, controller: Pid | Niasa, freqs: ArrayLike) -> NDArray:
-    """Discrete PID ``C`` [N/m] at ``freqs`` [Hz] (a NIASA controller's base PID)."""
-    pid = controller.pid if isinstance(controller, Niasa) else controller
-    z = _z(stage, freqs)
-    integral, derivative = _pid_terms(stage, pid, z)
-    return pid.kp + pid.ki * integral + pid.kd * derivative
-
-
-def loop_response(stage: Stage, controller: Pid | Niasa, freqs: ArrayLike) -> NDArray:
-    """Discrete loop transmission ``L = C P`` of the friction-free loop at ``freqs`` [Hz]."""
-    return controller_response(stage, controller, freqs) * plant_response(stage, freqs)
-
-
-def _solve(stage: Stage, fc: float, pm: float, ti: float, cutoff: float | None) -> tuple:
-    probe = Pid(1.0, 0.0, 0.0, derivative_cutoff=cutoff)
-    z = _z(stage, [fc])
-    integral, derivative = _pid_terms(stage, probe, z)
-    target = np.exp(1j * np.deg2rad(-180.0 + pm)) / plant_response(stage, [fc])
+def _solve(stage: Any, fc: float, pm: float, ti: float, cutoff: float | None) -> tuple:
+    f = np.array([fc], dtype=np.float64)
+    integral, derivative = _core.pid_terms(stage, cutoff, f)
+    target = np.exp(1j * np.deg2rad(-180.0 + pm)) / _core.plant_response(stage, f)
     a = 1.0 + integral / ti  # coefficient of kp (ki = kp / ti)
     b = derivative  # coefficient of kd
     mat = np.array([[a.real[0], b.real[0]], [a.imag[0], b.imag[0]]])
@@ -104,14 +46,15 @@ def _solve(stage: Stage, fc: float, pm: float, ti: float, cutoff: float | None) 
 
 
 def tune_pid(
-    stage: Stage,
+    pid_type: type[P],
+    stage: Any,
     crossover_hz: float,
     phase_margin_deg: float,
     integral_time: float = 0.01,
     derivative_cutoff: float | None = None,
     kvff: float = 0.0,
     kaff: float = 0.0,
-) -> Pid:
+) -> P:
     """PID whose discrete loop on ``stage`` crosses over at ``crossover_hz`` with the margin asked.
 
     The integral gain is tied to the proportional one, ``ki = kp / integral_time`` (the paper's
@@ -123,6 +66,8 @@ def tune_pid(
 
     Parameters
     ----------
+    pid_type : type
+        The PID class to build (:class:`~niasa.Pid`, or a subclass).
     stage : Stage
         The stage; its friction is ignored (rigid-body loop).
     crossover_hz : float
@@ -192,17 +137,19 @@ def tune_pid(
             f"{best:.1f} deg",
             "phase_margin_deg",
         )
-    pid = Pid(kp, kp / integral_time, kd, derivative_cutoff=derivative_cutoff, kvff=kvff, kaff=kaff)
+    pid = pid_type(
+        kp, kp / integral_time, kd, derivative_cutoff=derivative_cutoff, kvff=kvff, kaff=kaff
+    )
     _verify(stage, pid, crossover_hz, phase_margin_deg, integral_time)
     return pid
 
 
-def _samples(stage: Stage) -> str:
+def _samples(stage: Any) -> str:
     n = stage.delay_samples
     return f"{n} sample" if n == 1 else f"{n} samples"
 
 
-def _default_cutoff(stage: Stage, crossover_hz: float) -> float:
+def _default_cutoff(stage: Any, crossover_hz: float) -> float:
     return min(5.0 * crossover_hz, 0.25 * stage.sample_rate)
 
 
@@ -210,7 +157,7 @@ def _feasible(kp: float, kd: float) -> bool:
     return bool(kp > 0 and kd >= 0)
 
 
-def _best_margin(stage: Stage, fc: float, ti: float, cutoff: float) -> float | None:
+def _best_margin(stage: Any, fc: float, ti: float, cutoff: float) -> float | None:
     """Largest phase margin [deg] in (0, 90) that positive kp, kd reach at ``fc``, or None."""
     grid = np.linspace(0.5, 89.5, 179)
     ok = [pm for pm in grid if _feasible(*_solve(stage, fc, pm, ti, cutoff))]
@@ -225,7 +172,7 @@ def _best_margin(stage: Stage, fc: float, ti: float, cutoff: float) -> float | N
     return lo
 
 
-def _highest_crossover(stage: Stage, pm: float, ti: float, cutoff: float | None) -> float | None:
+def _highest_crossover(stage: Any, pm: float, ti: float, cutoff: float | None) -> float | None:
     """Highest crossover [Hz] at which ``pm`` is reachable (cutoff fixed, or the default rule)."""
 
     def ok(fc: float) -> bool:
@@ -237,12 +184,10 @@ def _highest_crossover(stage: Stage, pm: float, ti: float, cutoff: float | None)
     return float(max(good)) if good else None
 
 
-def _verify(stage: Stage, pid: Pid, crossover_hz: float, pm: float, ti: float) -> None:
+def _verify(stage: Any, pid: _PidLike, crossover_hz: float, pm: float, ti: float) -> None:
     """Check the tuned PID on the discrete loop itself: stable closed loop, and the target is the
     loop's bandwidth (its lowest downward crossover) with the margin asked."""
-    from niasa.loop import LoopTransmission
-
-    radius = float(np.max(np.abs(closed_loop_poles(stage, pid))))
+    radius = float(np.max(np.abs(_core.closed_loop_poles(stage, pid))))
     if radius >= 1.0:
         raise ParameterError(
             f"invalid integral_time = {ti} s: the PID meeting crossover_hz = {crossover_hz} Hz "
@@ -251,47 +196,14 @@ def _verify(stage: Stage, pid: Pid, crossover_hz: float, pm: float, ti: float) -
             "integral_time",
         )
     f = np.geomspace(crossover_hz / 100, min(20 * crossover_hz, 0.499 * stage.sample_rate), 2000)
-    lt = LoopTransmission(
-        f, loop_response(stage, pid, f), np.ones_like(f), np.zeros_like(f), None, stage.sample_rate
-    )
-    bw, got = lt.crossover_hz, lt.phase_margin_deg
+    found = crossings(f, _core.loop_response(stage, pid, f))
+    band = bandwidth(found)
+    bw, got = (np.nan, np.nan) if band is None else (band.freq_hz, band.phase_margin_deg)
     if not (abs(bw - crossover_hz) <= 0.01 * crossover_hz and abs(got - pm) <= 0.5):
-        crossings = ", ".join(f"{c.freq_hz:.4g} Hz {c.direction}" for c in lt.crossovers)
+        listed = ", ".join(f"{c.freq_hz:.4g} Hz {c.direction}" for c in found)
         raise ParameterError(
             f"invalid integral_time = {ti} s: the PID with |L| = 1 and {pm} deg at "
             f"crossover_hz = {crossover_hz} Hz is not a loop with that bandwidth (|L| crosses 1 "
-            f"at {crossings}); lengthen integral_time",
+            f"at {listed}); lengthen integral_time",
             "integral_time",
         )
-
-
-def closed_loop_poles(stage: Stage, controller: Pid | Niasa) -> NDArray[np.complex128]:
-    """Poles (z-plane) of the discrete friction-free closed loop ``1 / (1 + C P)``.
-
-    The roots of ``den_C den_P z^d + num_C num_P`` with the ZOH plant, ``d`` samples of delay and
-    the filtered-derivative PID (a NIASA controller's base PID). Inside the unit circle: stable.
-    """
-    pid = controller.pid if isinstance(controller, Niasa) else controller
-    period = stage.period
-    ad, bd, cd = _plant_ss(stage)
-    from scipy.signal import ss2tf
-
-    num_p, den_p = ss2tf(ad, bd, cd, np.zeros((1, 1)))
-    num_p = np.trim_zeros(np.real(num_p[0]), "f")
-    alpha = (
-        0.0
-        if pid.derivative_cutoff is None
-        else np.exp(-2 * np.pi * pid.derivative_cutoff * period)
-    )
-    # C(z) = kp + ki T z/(z-1) + kd (1-alpha)/T (z-1)/(z-alpha), over (z-1)(z-alpha).
-    zm1, zma = np.array([1.0, -1.0]), np.array([1.0, -alpha])
-    num_c = (
-        pid.kp * np.polymul(zm1, zma)
-        + pid.ki * period * np.polymul([1.0, 0.0], zma)
-        + pid.kd * (1.0 - alpha) / period * np.polymul(zm1, zm1)
-    )
-    den_c = np.polymul(zm1, zma)
-    delay = np.zeros(stage.delay_samples + 1)
-    delay[0] = 1.0
-    char = np.polyadd(np.polymul(np.polymul(den_c, den_p), delay), np.polymul(num_c, num_p))
-    return np.roots(char)

@@ -1,11 +1,7 @@
-"""Controllers: the discrete PID of eq. 2 and PID + NIASA (eq. 4).
+"""The discrete PID of the paper's eq. 2, in force units (its output is a force command [N]).
 
-Both work in force units (the controller output is a force command [N]; the amplifier divides
-by the force constant), so the gains are those of the paper's equations. The discrete form is
-documented in niasa-core's ``controller.rs``: backward-rectangular integral on the current error,
-derivative of the error through a first-order low-pass, one NIASA model update per sample from
-the measured position increment (direction kept when the measurement does not change; the slope
-is taken after the update).
+The discrete form is documented in niasa-core's ``control/pid.rs``: backward-rectangular
+integral on the current error, derivative of the error through a first-order low-pass.
 """
 
 from __future__ import annotations
@@ -16,11 +12,12 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from niasa import _core
 from niasa._args import reals
+from niasa.control.tuning import tune_pid
 
 if TYPE_CHECKING:
     from niasa.stage import Stage
 
-__all__ = ["Niasa", "Pid"]
+__all__ = ["Pid"]
 
 
 @dataclass(frozen=True)
@@ -97,7 +94,7 @@ class Pid:
         ``kp`` and ``kd`` are solved exactly on the discrete rigid-body loop (ZOH plant,
         amplifier, computational delay, derivative filter) and the result is checked on that
         loop's own frequency response and closed-loop poles; see
-        :func:`niasa.tuning.tune_pid`.
+        :func:`niasa.control.tuning.tune_pid`.
 
         Parameters
         ----------
@@ -123,9 +120,8 @@ class Pid:
             highest reachable crossover), an ``integral_time`` so short that the solution is
             unstable or crosses ``|L| = 1`` below the target, or an invalid argument.
         """
-        from niasa.tuning import tune_pid
-
         return tune_pid(
+            cls,
             stage,
             crossover_hz,
             phase_margin_deg,
@@ -134,42 +130,3 @@ class Pid:
             kvff=kvff,
             kaff=kaff,
         )
-
-
-@dataclass(frozen=True)
-class Niasa:
-    """PID + NIASA: integral rate ``(ki + (1/tau_d) dF̂/dx) e`` (paper eq. 4).
-
-    Parameters
-    ----------
-    pid : Pid
-        The base PID.
-    tau_d : float
-        Design time constant [s] (the paper uses 0.01).
-    sigma_hat : float
-        Model contact stiffness [N/m] (the paper uses 4 N/µm = 4e6); 0 gives the base PID.
-    fc_hat : float
-        Model Coulomb level [N] (the paper uses 0.6).
-    shape : float, default 1.0
-        Model shape factor [-].
-    """
-
-    kind: ClassVar[str] = "Niasa"
-
-    pid: Pid
-    tau_d: float
-    sigma_hat: float
-    fc_hat: float
-    shape: float = 1.0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.pid, Pid):
-            from niasa.errors import ParameterError
-
-            raise ParameterError(f"invalid pid = {self.pid!r}: must be a niasa.Pid", "pid")
-        reals(self, {"tau_d": "s", "sigma_hat": "N/m", "fc_hat": "N", "shape": ""})
-        _core.validate_controller(self)
-
-    def replace(self, **changes: Any) -> Niasa:
-        """A copy with some parameters changed."""
-        return dataclasses.replace(self, **changes)

@@ -8,8 +8,9 @@ Parquet round trip).
 
 from __future__ import annotations
 
-from niasa.montecarlo.pattern import StepPattern
-from niasa.montecarlo.result import CampaignResult
-from niasa.montecarlo.run import DEFAULT_TOLERANCES, campaign
+from niasa.campaigns.pattern import StepPattern
+from niasa.campaigns.result import CampaignResult
+from niasa.campaigns.run import campaign
+from niasa.metrics import DEFAULT_TOLERANCES
 
 __all__ = ["DEFAULT_TOLERANCES", "CampaignResult", "StepPattern", "campaign"]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import hashlib
 import os
 from collections.abc import Mapping
@@ -12,23 +11,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from niasa import _core
+from niasa import _checks, _core
 from niasa._args import floats, real
 from niasa._core import __version__
-from niasa.controllers import Niasa, Pid
+from niasa._parallel import derive_seed, run_parallel
+from niasa.campaigns.checkpoint import Checkpoint
+from niasa.campaigns.pattern import StepPattern
+from niasa.campaigns.result import CampaignResult
+from niasa.control import Niasa, Pid
 from niasa.errors import ParameterError
 from niasa.friction import Dahl, FrictionModel
-from niasa.montecarlo.checkpoint import Checkpoint
-from niasa.montecarlo.pattern import StepPattern
-from niasa.montecarlo.result import CampaignResult
+from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 from niasa.profiles import PointToPoint
 from niasa.stage import Stage
 from niasa.variation import FixedFriction, FrictionDistribution, FrictionMap, FrictionSpec
 
-__all__ = ["DEFAULT_TOLERANCES", "campaign"]
-
-DEFAULT_TOLERANCES: tuple[float, ...] = (3e-9, 5e-9, 10e-9, 20e-9, 50e-9, 100e-9)
-"""The paper's settling tolerances [m]: ±3 nm to ±100 nm."""
+__all__ = ["campaign"]
 
 
 @dataclass(frozen=True)
@@ -92,7 +90,7 @@ def _draw(
             )
         nan = np.full(shape, np.nan)
         return [[None] * shape[1] for _ in range(shape[0])], {"sigma": nan, "fc": nan}
-    rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
+    rng = np.random.default_rng(np.random.SeedSequence([seed, _DRAWS]))
     if isinstance(nominal, Dahl):
         sigma, fc = friction.draw(rng, targets.ravel(), nominal)
         sigma = np.asarray(sigma, dtype=np.float64).reshape(shape)
@@ -112,9 +110,9 @@ def _draw(
     return models, {"stiffness_scale": ks, "force_scale": kf}
 
 
-def _chain_seed(seed: int, pass_index: int) -> int:
-    """Noise seed of pass ``pass_index``: the same for every controller (paired noise)."""
-    return int(np.random.SeedSequence([seed, 1, pass_index]).generate_state(1, np.uint64)[0])
+_DRAWS, _NOISE = 0, 1
+"""Streams under a campaign's seed: ``[seed, 0]`` draws the friction, ``[seed, 1, pass]`` seeds
+pass ``pass``'s noise (the same for every controller: paired noise)."""
 
 
 def _check_positive(name: str, value: float, unit: str) -> float:
@@ -134,8 +132,6 @@ def _tolerances(tolerances: ArrayLike) -> np.ndarray:
         raise ParameterError(
             f"invalid tolerances = {tols.tolist()} m: each must be finite and > 0", "tolerances"
         )
-    from niasa.montecarlo.result import tolerance_label
-
     labels = [tolerance_label(t) for t in tols]
     dup = next((lab for lab in labels if labels.count(lab) > 1), None)
     if dup is not None:
@@ -155,7 +151,7 @@ def _controllers(controllers: Mapping[str, Pid | Niasa]) -> dict[str, Pid | Nias
         )
     out = {}
     for name, ctrl in controllers.items():
-        if not isinstance(ctrl, Pid | Niasa):
+        if not isinstance(ctrl, Pid | Niasa):  # named by its key, unlike _checks.controller
             raise ParameterError(
                 f"invalid controllers[{name!r}] = {type(ctrl).__name__}: must be a niasa.Pid "
                 "or niasa.Niasa",
@@ -169,26 +165,6 @@ def _controllers(controllers: Mapping[str, Pid | Niasa]) -> dict[str, Pid | Nias
             )
         out[str(name)] = ctrl
     return out
-
-
-def _executor(executor: Any, workers: int | None) -> tuple[cf.Executor, bool]:
-    """The executor to use and whether this call owns it (and shuts it down)."""
-    if executor is None:
-        n = workers if workers is not None else (os.cpu_count() or 1)
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-            raise ParameterError(
-                f"invalid workers = {workers!r}: must be an integer >= 1", "workers"
-            )
-        return cf.ThreadPoolExecutor(max_workers=int(n), thread_name_prefix="niasa"), True
-    if hasattr(executor, "get_executor") and not isinstance(executor, cf.Executor):
-        return executor.get_executor(), False  # a dask.distributed Client
-    if isinstance(executor, cf.Executor):
-        return executor, False
-    raise ParameterError(
-        f"invalid executor = {executor!r}: must be a concurrent.futures.Executor or a "
-        "dask.distributed Client",
-        "executor",
-    )
 
 
 def campaign(
@@ -264,8 +240,7 @@ def campaign(
     -------
     CampaignResult
     """
-    if not isinstance(stage, Stage):
-        raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
+    _checks.stage(stage)
     ctrls = _controllers(controllers)
     if not isinstance(move, PointToPoint) or move.distance == 0:
         raise ParameterError(
@@ -292,9 +267,7 @@ def campaign(
             f"({in_position_window} s), which must fit after the move",
             "record",
         )
-    if not (isinstance(seed, int | np.integer) and 0 <= seed < 2**63):
-        raise ParameterError(f"invalid seed = {seed!r}: must be an integer in [0, 2**63)", "seed")
-    seed = int(seed)
+    seed = _checks.seed(seed)
 
     # Geometry of every chain: warm-up start, then the pass's start and targets.
     d = float(move.distance)
@@ -338,7 +311,7 @@ def campaign(
                     tols,
                     in_position_tol,
                     in_position_window,
-                    _chain_seed(seed, p),
+                    derive_seed(seed, _NOISE, p),
                 )
             )
 
@@ -386,30 +359,23 @@ def _execute(
     progress: bool | None,
     total: int,
 ) -> None:
-    from tqdm.auto import tqdm
+    """Runs ``todo`` in batches, recording each finished chain in ``done`` (and ``store``)."""
 
-    pool, owned = _executor(executor, workers)
-    bar = tqdm(
-        total=total,
-        initial=total - len(todo),
-        unit="chain",
+    def finished(batch: list[_ChainTask], results: list[dict[str, np.ndarray]]) -> None:
+        for task, result in zip(batch, results, strict=True):
+            done[(task.name, task.pass_index)] = result
+            if store is not None:
+                store.write((task.name, task.pass_index), result)
+
+    run_parallel(
+        _run_batch,
+        [todo[k : k + _BATCH] for k in range(0, len(todo), _BATCH)],
+        workers=workers,
+        executor=executor,
+        progress=progress,
         desc="campaign",
-        disable=None if progress is None else not progress,
+        unit="chain",
+        size=len,
+        total=total,
+        on_result=finished,
     )
-    batches = [todo[k : k + _BATCH] for k in range(0, len(todo), _BATCH)]
-    futures = {pool.submit(_run_batch, b): b for b in batches}
-    try:
-        for fut in cf.as_completed(futures):
-            for task, result in zip(futures[fut], fut.result(), strict=True):
-                done[(task.name, task.pass_index)] = result
-                if store is not None:
-                    store.write((task.name, task.pass_index), result)
-                bar.update(1)
-    except BaseException:
-        for fut in futures:
-            fut.cancel()
-        raise
-    finally:
-        bar.close()
-        if owned:
-            pool.shutdown(wait=True, cancel_futures=True)

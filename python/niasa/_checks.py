@@ -1,0 +1,70 @@
+"""The checks every public entry point shares: stage, controller, seed, frequency grid.
+
+Each raises :class:`~niasa.errors.ParameterError` naming the argument; each exists here once.
+"""
+
+from __future__ import annotations
+
+import operator
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from niasa.control import Niasa, Pid
+from niasa.errors import ParameterError
+from niasa.stage import Stage
+
+__all__ = ["SEED_LIMIT", "controller", "frequencies", "seed", "stage"]
+
+SEED_LIMIT: int = 2**64
+"""Seeds are integers in ``[0, SEED_LIMIT)``: niasa-core takes them as 64-bit unsigned."""
+
+
+def stage(value: Any, name: str = "stage") -> Stage:
+    """``value`` if it is a :class:`~niasa.Stage`."""
+    if not isinstance(value, Stage):
+        raise ParameterError(f"invalid {name} = {value!r}: must be a niasa.Stage", name)
+    return value
+
+
+def controller(value: Any, name: str = "controller") -> Pid | Niasa:
+    """``value`` if it is a controller of the family: :class:`~niasa.Pid`, :class:`~niasa.Niasa`."""
+    if not isinstance(value, Pid | Niasa):
+        raise ParameterError(
+            f"invalid {name} = {value!r}: must be a niasa.Pid or niasa.Niasa", name
+        )
+    return value
+
+
+def seed(value: Any, name: str = "seed") -> int:
+    """``value`` as an ``int`` in ``[0, 2**64)``."""
+    try:
+        value = operator.index(value)
+    except TypeError:
+        raise ParameterError(f"invalid {name} = {value!r}: must be an integer", name) from None
+    if not 0 <= value < SEED_LIMIT:
+        raise ParameterError(f"invalid {name} = {value}: must be in [0, 2**64)", name)
+    return int(value)
+
+
+def frequencies(stage: Stage, freqs: ArrayLike) -> NDArray[np.float64]:
+    """``freqs`` [Hz] as a 1-D float array, strictly increasing, in ``[1e-9 f_s, f_s / 2)``."""
+    try:
+        f = np.atleast_1d(np.asarray(freqs, dtype=np.float64))
+    except (TypeError, ValueError, OverflowError):
+        f = np.empty((0, 0))
+    nyquist = 0.5 * stage.sample_rate
+    lowest = 1e-9 * stage.sample_rate  # below it z = exp(2πjf/fs) is 1 to double precision
+    if f.ndim != 1 or f.size == 0:
+        raise ParameterError("invalid freqs: must be a non-empty 1-D array of Hz", "freqs")
+    if np.any(~np.isfinite(f)) or np.any(f < lowest) or np.any(f >= nyquist):
+        bad = f[~(np.isfinite(f) & (f >= lowest) & (f < nyquist))][0]
+        raise ParameterError(
+            f"invalid freqs: {bad:g} Hz; every frequency must lie in [{lowest:g}, {nyquist:g}) Hz "
+            "(1e-9 of the sample rate up to the Nyquist frequency)",
+            "freqs",
+        )
+    if np.any(np.diff(f) <= 0):
+        raise ParameterError("invalid freqs: frequencies must be strictly increasing", "freqs")
+    return f

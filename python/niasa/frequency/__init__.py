@@ -1,0 +1,33 @@
+"""Loop transmissions: the analytic loop of the friction-free stage, and swept sine on the
+simulated (nonlinear) stage, both as a :class:`LoopTransmission`.
+
+* :mod:`~niasa.frequency.linear` — ``linear_loop`` and the plant, controller and loop responses
+  and closed-loop poles of niasa-core's discrete state space;
+* :mod:`~niasa.frequency.sweep` — ``loop_transmission``, measured like a servo analyser;
+* :mod:`~niasa.frequency.result` — ``LoopTransmission`` (crossovers, resonances, plots).
+"""
+
+from __future__ import annotations
+
+from niasa.crossover import Crossover
+from niasa.frequency.linear import (
+    closed_loop_poles,
+    controller_response,
+    linear_loop,
+    loop_response,
+    plant_response,
+)
+from niasa.frequency.result import LoopTransmission, Resonance
+from niasa.frequency.sweep import loop_transmission
+
+__all__ = [
+    "Crossover",
+    "LoopTransmission",
+    "Resonance",
+    "closed_loop_poles",
+    "controller_response",
+    "linear_loop",
+    "loop_response",
+    "loop_transmission",
+    "plant_response",
+]
