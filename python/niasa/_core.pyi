@@ -10,12 +10,17 @@ __all__ = [
     "MAX_ELEMENTS",
     "__version__",
     "als130h",
+    "closed_loop_poles",
+    "controller_response",
     "dahl_fit_costs",
     "dahl_slope",
     "decaying_sine_sample",
     "friction_force",
+    "loop_response",
     "maxwell_slip_matching",
     "panic",
+    "pid_terms",
+    "plant_response",
     "point_to_point_plan",
     "point_to_point_sample",
     "record_samples",
@@ -33,6 +38,7 @@ DEFAULT_SUBSTEPS: int
 MAX_ELEMENTS: int
 
 _F = NDArray[np.float64]
+_C = NDArray[np.complex128]
 
 def als130h() -> dict[str, Any]: ...
 def validate_friction(model: Any) -> None: ...
@@ -90,3 +96,8 @@ def run_chains(
     in_position_tol: float,
     in_position_window: float,
 ) -> list[dict[str, Any]]: ...
+def plant_response(stage: Any, freqs: _F) -> _C: ...
+def controller_response(stage: Any, controller: Any, freqs: _F) -> _C: ...
+def loop_response(stage: Any, controller: Any, freqs: _F) -> _C: ...
+def pid_terms(stage: Any, derivative_cutoff: float | None, freqs: _F) -> tuple[_C, _C]: ...
+def closed_loop_poles(stage: Any, controller: Any) -> _C: ...

@@ -17,7 +17,7 @@ import numpy as np
 
 from niasa.errors import ParameterError
 
-__all__ = ["derive_seed", "run_parallel", "worker_count"]
+__all__ = ["derive_seed", "generator", "run_parallel", "worker_count"]
 
 T = TypeVar("T")
 Item = TypeVar("Item")
@@ -27,6 +27,12 @@ def derive_seed(seed: int, *path: int) -> int:
     """The 64-bit seed of task ``path`` (e.g. a run index) under base ``seed``:
     ``SeedSequence([seed, *path])``'s first state word."""
     return int(np.random.SeedSequence([seed, *path]).generate_state(1, np.uint64)[0])
+
+
+def generator(seed: int, *path: int) -> np.random.Generator:
+    """The random generator of stream ``path`` under base ``seed``:
+    ``default_rng(SeedSequence([seed, *path]))``."""
+    return np.random.default_rng(np.random.SeedSequence([seed, *path]))
 
 
 def worker_count(workers: Any) -> int:

@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike
 from niasa import _checks, _core
 from niasa._args import floats, real
 from niasa._core import __version__
-from niasa._parallel import derive_seed, run_parallel
+from niasa._parallel import derive_seed, generator, run_parallel
 from niasa.campaigns.checkpoint import Checkpoint
 from niasa.campaigns.pattern import StepPattern
 from niasa.campaigns.result import CampaignResult
@@ -90,7 +90,7 @@ def _draw(
             )
         nan = np.full(shape, np.nan)
         return [[None] * shape[1] for _ in range(shape[0])], {"sigma": nan, "fc": nan}
-    rng = np.random.default_rng(np.random.SeedSequence([seed, _DRAWS]))
+    rng = generator(seed, _DRAWS)
     if isinstance(nominal, Dahl):
         sigma, fc = friction.draw(rng, targets.ravel(), nominal)
         sigma = np.asarray(sigma, dtype=np.float64).reshape(shape)
