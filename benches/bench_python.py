@@ -17,7 +17,7 @@ All three simulate the same thing: the ALS-130H stage with noise off
 computational delay, amplifier current limit, exact Dahl friction with velocity-Verlet substeps)
 under the factory PID with NIASA
 (``Niasa(pid, 0.01, 4e6, 0.6)``), following a 5 mm point-to-point move at 1 m/s². The peers
-follow niasa-core's arithmetic (sim.rs, plant.rs, controller.rs, friction.rs) operation by
+follow niasa-core's arithmetic (sim.rs, plant.rs, control/, friction/dahl.rs) operation by
 operation, so their position and measured-position records are checked against niasa's and the
 largest differences are printed; they should be zero, or at the rounding level. The peers' times
 include sampling the reference profile, as niasa's does; building the python-control system

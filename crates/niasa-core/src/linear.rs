@@ -347,7 +347,7 @@ pub struct ClosedLoop {
     pub b: DMatrix<f64>,
     /// Number of plant states (the integral term's index).
     plant_states: usize,
-    /// `g = kd (1 − α)/T` [N·s/m / s].
+    /// `g = kd (1 − α)/T` [N/m], the derivative gain per sample.
     derivative_gain: f64,
 }
 
