@@ -118,7 +118,6 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
 
 def test_the_import_graph_is_read() -> None:
     assert "niasa.control.pid" in GRAPH["niasa.control.niasa"]
-    assert "niasa.frequency" in GRAPH["niasa.control.tuning"] or True  # not needed by the tuner
     assert "niasa.control" in GRAPH["niasa._checks"]
     assert "niasa.campaigns.result" in GRAPH["niasa.campaigns.run"]
 
