@@ -7,8 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from niasa.controllers import Niasa, Pid
-from niasa.montecarlo import CampaignResult, StepPattern, campaign
+from niasa.campaigns import CampaignResult, StepPattern, campaign
+from niasa.control import Niasa, Pid
+from niasa.metrics import DEFAULT_TOLERANCES
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
 from niasa.reproduce.evidence import (
@@ -29,9 +30,6 @@ RECORD = 3.0
 ±3 nm in (almost) every step, so that the means are not censored. The paper does not state its
 record length."""
 
-TOLERANCES = np.array([3, 5, 10, 20, 50, 100]) * 1e-9
-"""The paper's settling tolerances [m]."""
-
 
 @dataclass(frozen=True)
 class Setup:
@@ -42,7 +40,7 @@ class Setup:
     pid: Pid
     move: PointToPoint
     passes: int
-    tolerances: tuple[float, ...] = tuple(TOLERANCES)
+    tolerances: tuple[float, ...] = DEFAULT_TOLERANCES
     stage: Stage | None = None
     """The plant, if not the context's default stage (e.g. another friction model)."""
 
@@ -457,7 +455,6 @@ def corner_range(ctx: Context) -> dict[str, object]:
     if "exp2.corners" in ctx.cache:
         return ctx.cache["exp2.corners"]
     from niasa.errors import ParameterError
-    from niasa.tuning import tune_pid
 
     setup = setup_exp2(ctx)
     default = float(setup.pid.derivative_cutoff or 0.0)
@@ -466,7 +463,7 @@ def corner_range(ctx: Context) -> dict[str, object]:
     for factor in CORNER_FACTORS:
         corner = min(factor * default, 0.45 * ctx.stage.sample_rate)
         try:
-            pid = tune_pid(
+            pid = Pid.tune(
                 ctx.stage,
                 315.0,
                 50.0,
