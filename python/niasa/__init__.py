@@ -16,8 +16,16 @@ from __future__ import annotations
 
 from niasa import metrics, profiles, tunings, units, variation
 from niasa._core import __version__
-from niasa.campaigns import CampaignResult, StepPattern, campaign
-from niasa.control import Niasa, Pid
+from niasa.campaigns import CampaignResult, ShootoutResult, StepPattern, campaign, shootout
+from niasa.control import (
+    DisturbanceObserver,
+    Dither,
+    FrictionFeedforward,
+    Niasa,
+    Pid,
+    ResetPid,
+    VariableGainIntegral,
+)
 from niasa.errors import (
     CheckpointError,
     DivergenceError,
@@ -36,7 +44,10 @@ __all__ = [
     "CampaignResult",
     "CheckpointError",
     "Dahl",
+    "DisturbanceObserver",
+    "Dither",
     "DivergenceError",
+    "FrictionFeedforward",
     "InternalError",
     "LoopTransmission",
     "LuGre",
@@ -45,11 +56,14 @@ __all__ = [
     "NiasaError",
     "ParameterError",
     "Pid",
+    "ResetPid",
     "ResultFileError",
+    "ShootoutResult",
     "Stage",
     "Start",
     "StepPattern",
     "Trace",
+    "VariableGainIntegral",
     "__version__",
     "campaign",
     "identify",
@@ -58,6 +72,7 @@ __all__ = [
     "loop_transmission",
     "metrics",
     "profiles",
+    "shootout",
     "simulate",
     "tunings",
     "units",

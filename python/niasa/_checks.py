@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa.control import Niasa, Pid
+from niasa.control import CONTROLLERS, Controller
 from niasa.errors import ParameterError
 from niasa.stage import Stage
 
@@ -28,11 +28,14 @@ def stage(value: Any, name: str = "stage") -> Stage:
     return value
 
 
-def controller(value: Any, name: str = "controller") -> Pid | Niasa:
-    """``value`` if it is a controller of the family: :class:`~niasa.Pid`, :class:`~niasa.Niasa`."""
-    if not isinstance(value, Pid | Niasa):
+def controller(value: Any, name: str = "controller", parameter: str | None = None) -> Controller:
+    """``value`` if it is a controller of the family (:data:`niasa.control.CONTROLLERS`); the
+    error names ``name`` (and reports ``parameter``, default ``name``)."""
+    if not isinstance(value, CONTROLLERS):
+        kinds = ", ".join(f"niasa.{c.__name__}" for c in CONTROLLERS)
+        shown = repr(value) if len(repr(value)) <= 60 else type(value).__name__
         raise ParameterError(
-            f"invalid {name} = {value!r}: must be a niasa.Pid or niasa.Niasa", name
+            f"invalid {name} = {shown}: must be a controller ({kinds})", parameter or name
         )
     return value
 

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 
 from niasa import _checks, _core
 from niasa._args import floats, real, reals
-from niasa.control import Niasa, Pid
+from niasa.control import Controller, base_pid
 from niasa.errors import ParameterError
 from niasa.profiles import DecayingSine, PointToPoint
 from niasa.stage import Stage
@@ -80,7 +80,7 @@ def _sampled_reference(
 
 def simulate(
     stage: Stage,
-    controller: Pid | Niasa,
+    controller: Controller,
     reference: Reference,
     duration: float,
     seed: int = 0,
@@ -139,7 +139,7 @@ def simulate(
         )
     if not noise:
         stage = stage.without_noise()
-    pid = controller.pid if isinstance(controller, Niasa) else controller
+    pid = base_pid(controller)
     lookahead = stage.delay_samples + 1 if pid.feedforward_timing == "interval" else 0
     p, v, a, move_end, ahead = _sampled_reference(reference, n, stage.sample_rate, lookahead)
     inj = None

@@ -11,6 +11,14 @@ from __future__ import annotations
 from niasa.campaigns.pattern import StepPattern
 from niasa.campaigns.result import CampaignResult
 from niasa.campaigns.run import campaign
+from niasa.campaigns.shootout import ShootoutResult, shootout
 from niasa.metrics import DEFAULT_TOLERANCES
 
-__all__ = ["DEFAULT_TOLERANCES", "CampaignResult", "StepPattern", "campaign"]
+__all__ = [
+    "DEFAULT_TOLERANCES",
+    "CampaignResult",
+    "ShootoutResult",
+    "StepPattern",
+    "campaign",
+    "shootout",
+]

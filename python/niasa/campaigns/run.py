@@ -18,7 +18,7 @@ from niasa._parallel import derive_seed, generator, run_parallel
 from niasa.campaigns.checkpoint import Checkpoint
 from niasa.campaigns.pattern import StepPattern
 from niasa.campaigns.result import CampaignResult
-from niasa.control import Niasa, Pid
+from niasa.control import Controller
 from niasa.errors import ParameterError
 from niasa.friction import Dahl, FrictionModel
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
@@ -36,7 +36,7 @@ class _ChainTask:
     name: str
     pass_index: int
     stage: Stage
-    controller: Pid | Niasa
+    controller: Controller
     start: float
     targets: np.ndarray
     friction: list[FrictionModel | None]
@@ -143,20 +143,15 @@ def _tolerances(tolerances: ArrayLike) -> np.ndarray:
     return tols
 
 
-def _controllers(controllers: Mapping[str, Pid | Niasa]) -> dict[str, Pid | Niasa]:
+def _controllers(controllers: Mapping[str, Controller]) -> dict[str, Controller]:
     if not isinstance(controllers, Mapping) or not controllers:
         raise ParameterError(
-            "invalid controllers: need a non-empty mapping name -> niasa.Pid | niasa.Niasa",
+            "invalid controllers: need a non-empty mapping name -> controller",
             "controllers",
         )
     out = {}
     for name, ctrl in controllers.items():
-        if not isinstance(ctrl, Pid | Niasa):  # named by its key, unlike _checks.controller
-            raise ParameterError(
-                f"invalid controllers[{name!r}] = {type(ctrl).__name__}: must be a niasa.Pid "
-                "or niasa.Niasa",
-                "controllers",
-            )
+        _checks.controller(ctrl, f"controllers[{name!r}]", "controllers")
         if str(name) in out:
             raise ParameterError(
                 f"invalid controllers: the names {name!r} and {str(name)!r} collide (results "
@@ -169,7 +164,7 @@ def _controllers(controllers: Mapping[str, Pid | Niasa]) -> dict[str, Pid | Nias
 
 def campaign(
     stage: Stage,
-    controllers: Mapping[str, Pid | Niasa],
+    controllers: Mapping[str, Controller],
     move: PointToPoint,
     pattern: StepPattern | None = None,
     friction: FrictionSpec | None = None,

@@ -30,6 +30,7 @@ from niasa.reproduce import (
     exp_plants,
     exp_sensitivity,
     exp_settling,
+    exp_shootout,
     exp_tau,
 )
 from niasa.reproduce.context import Context, Counts
@@ -55,6 +56,7 @@ EXPERIMENTS: list[tuple[str, str, Callable[[Context], Section]]] = [
     ("time-constant", "the effective time constant (section 8)", exp_tau.run),
     ("sensitivities", "sensitivities the paper leaves open", exp_sensitivity.run),
     ("plants", "when the plant is not Dahl: LuGre and Maxwell-slip", exp_plants.run),
+    ("shootout", "NIASA against the other friction compensators", exp_shootout.run),
 ]
 """The report's experiments as ``(slug, title, function)``, in the order they run; the slugs are
 what ``niasa reproduce --only`` takes (``niasa reproduce --list`` prints them with titles)."""

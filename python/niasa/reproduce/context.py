@@ -26,6 +26,8 @@ class Counts:
     sweep_frequencies: int
     sensitivity_passes: int
     example_traces: int = 3
+    shootout_passes: int = 25
+    """Passes of 10 steps per compensator and plant in the shoot-out (the paper's 250 steps)."""
 
     @classmethod
     def full(cls) -> Counts:
@@ -37,7 +39,7 @@ class Counts:
     def quick(cls) -> Counts:
         """Reduced counts for a run of a few minutes: the step campaigns keep the paper's sizes
         (they are cheap), the identification studies, small steps and sweeps are cut."""
-        return cls(25, 50, 10, 30, 50, 16, 2)
+        return cls(25, 50, 10, 30, 50, 16, 2, shootout_passes=5)
 
 
 @dataclass

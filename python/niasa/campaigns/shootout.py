@@ -1,0 +1,253 @@
+"""`shootout`: friction compensators against each other on paired campaigns, on several plants.
+
+Every compensator (a mapping name → controller) runs on every plant (a mapping name → friction
+model), paired: on one plant every compensator sees the same steps, the same friction draws and
+the same noise, because each plant's run is one :func:`~niasa.campaign` with all compensators.
+The machinery — executors, Dask, checkpoints, progress, determinism — is the campaign's.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from niasa.campaigns.result import CampaignResult
+from niasa.campaigns.run import campaign
+from niasa.errors import ParameterError
+from niasa.friction import MODELS, FrictionModel
+from niasa.metrics import DEFAULT_TOLERANCES
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from niasa.campaigns.pattern import StepPattern
+    from niasa.control import Controller
+    from niasa.profiles import PointToPoint
+    from niasa.stage import Stage
+    from niasa.variation import FrictionSpec
+
+__all__ = ["ShootoutResult", "shootout"]
+
+_PLANT = "plant"
+
+
+class ShootoutResult:
+    """The campaigns of a shoot-out, one per plant (:func:`shootout`).
+
+    Attributes
+    ----------
+    results : dict of str to CampaignResult
+        Per plant, its campaign (every compensator, paired).
+    """
+
+    def __init__(self, results: dict[str, CampaignResult]) -> None:
+        if not results:
+            raise ParameterError("invalid plants: at least one plant is needed", "plants")
+        self.results = dict(results)
+
+    @property
+    def plants(self) -> list[str]:
+        """Plant names, in order."""
+        return list(self.results)
+
+    @property
+    def compensators(self) -> list[str]:
+        """Compensator names, in order."""
+        return next(iter(self.results.values())).controllers
+
+    @property
+    def tolerances(self) -> np.ndarray:
+        """Settling tolerances [m]."""
+        return next(iter(self.results.values())).tolerances
+
+    @property
+    def steps(self) -> pd.DataFrame:
+        """One row per step, plant and compensator (the campaigns' tables with a ``plant``
+        column first)."""
+        import pandas as pd
+
+        frames = []
+        for name, res in self.results.items():
+            df = res.steps.copy()
+            df.insert(0, _PLANT, name)
+            frames.append(df)
+        return pd.concat(frames, ignore_index=True)
+
+    def table(self) -> pd.DataFrame:
+        """Plant × compensator × tolerance: mean, std, median and p95 settling time [s], the
+        unsettled count, in-position noise [m rms] and peak error during the move [m]."""
+        import pandas as pd
+
+        frames = []
+        for plant, res in self.results.items():
+            s = res.summary().reset_index()
+            peak = res.steps.groupby("controller")["peak_error"].mean()
+            s["peak_error"] = s["controller"].map(peak)
+            s.insert(0, _PLANT, plant)
+            frames.append(s)
+        out = pd.concat(frames, ignore_index=True).rename(columns={"controller": "compensator"})
+        cols = [
+            _PLANT,
+            "compensator",
+            "tolerance",
+            "mean",
+            "std",
+            "median",
+            "p95",
+            "not_settled",
+            "in_position_noise",
+            "peak_error",
+        ]
+        return out[cols].set_index([_PLANT, "compensator", "tolerance"])
+
+    def reduction(self, base: str = "PID", *, resamples: int = 2000) -> pd.DataFrame:
+        """Reduction of the mean settling time of every compensator against ``base`` [%], per
+        plant and tolerance, with paired bootstrap 95 % intervals (``ci_low``, ``ci_high``)."""
+        import pandas as pd
+
+        if base not in self.compensators:
+            raise ParameterError(f"invalid base = {base!r}: one of {self.compensators}", "base")
+        frames = []
+        for plant, res in self.results.items():
+            for other in self.compensators:
+                if other == base:
+                    continue
+                r = res.reduction(base, other, resamples=resamples).reset_index()
+                r.insert(0, "compensator", other)
+                r.insert(0, _PLANT, plant)
+                frames.append(r)
+        return pd.concat(frames, ignore_index=True).set_index([_PLANT, "compensator", "tolerance"])
+
+    def plot(self, *, title: str | None = None) -> Figure:
+        """One panel per plant: settling time against tolerance per compensator, with the 5–95 %
+        bands of :meth:`CampaignResult.plot`. Returns the figure."""
+        from niasa._plot import pyplot
+
+        plt = pyplot()
+        n = len(self.results)
+        fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 4.2), sharey=True, squeeze=False)
+        for ax, (plant, res) in zip(axes[0], self.results.items(), strict=True):
+            res.plot(ax=ax, title=plant, legend=None)
+        axes[0][-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+        if title:
+            fig.suptitle(title)
+        fig.tight_layout()
+        return fig
+
+    # -- storage ---------------------------------------------------------------------------
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write every plant's steps and settings to one Parquet file (with a content digest,
+        as :meth:`CampaignResult.save`)."""
+        first = next(iter(self.results.values()))
+        settings = {
+            "shootout": {
+                p: {"settings": r.settings, "columns": list(r.steps.columns)}
+                for p, r in self.results.items()
+            }
+        }
+        CampaignResult(self.steps, first.tolerances, first.controllers, settings).save(path)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> ShootoutResult:
+        """Read a result written by :meth:`save` (the digest is checked)."""
+        combined = CampaignResult.load(path)
+        per = combined.settings.get("shootout")
+        if not isinstance(per, dict) or _PLANT not in combined.steps.columns:
+            raise ParameterError(f"invalid path = {os.fspath(path)!r}: not a shoot-out", "path")
+        results = {}
+        for plant, saved in per.items():
+            df = combined.steps.loc[combined.steps[_PLANT] == plant, saved["columns"]]
+            results[plant] = CampaignResult(
+                df.reset_index(drop=True),
+                combined.tolerances,
+                combined.controllers,
+                saved["settings"],
+            )
+        return cls(results)
+
+    def __repr__(self) -> str:
+        return (
+            f"ShootoutResult({len(self.compensators)} compensators × {len(self.plants)} plants: "
+            f"{', '.join(self.plants)})"
+        )
+
+
+def shootout(
+    stage: Stage,
+    compensators: Mapping[str, Controller],
+    move: PointToPoint,
+    plants: Mapping[str, FrictionModel],
+    pattern: StepPattern | None = None,
+    friction: FrictionSpec | None = None,
+    tolerances: ArrayLike = DEFAULT_TOLERANCES,
+    seed: int = 0,
+    *,
+    record: float = 1.0,
+    in_position_tol: float = 3e-9,
+    in_position_window: float = 0.5,
+    executor: Any = None,
+    workers: int | None = None,
+    checkpoint: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
+) -> ShootoutResult:
+    """Run every compensator on every plant, paired, as campaigns.
+
+    Parameters
+    ----------
+    stage : Stage
+        The stage; each plant replaces its friction.
+    compensators : mapping of str to controller
+        The controllers compared (Pid, Niasa, FrictionFeedforward, DisturbanceObserver,
+        ResetPid, VariableGainIntegral, Dither, …), by name.
+    move : PointToPoint
+        The move of every step.
+    plants : mapping of str to friction model
+        The plants' friction (Dahl, LuGre, MaxwellSlip), by name.
+    pattern, friction, tolerances, seed, record, in_position_tol, in_position_window
+        As :func:`niasa.campaign` (the same seed on every plant: the same steps and noise).
+    executor, workers, progress
+        As :func:`niasa.campaign`.
+    checkpoint : path, optional
+        A checkpoint per plant: ``<stem>.<plant index><suffix>`` beside ``checkpoint``.
+
+    Returns
+    -------
+    ShootoutResult
+    """
+    if not isinstance(plants, Mapping) or not plants:
+        raise ParameterError("invalid plants: a non-empty mapping name → friction model", "plants")
+    for name, model in plants.items():
+        if not isinstance(model, MODELS):
+            raise ParameterError(
+                f"invalid plants[{name!r}] = {model!r}: must be a friction model", "plants"
+            )
+    results = {}
+    for k, (name, model) in enumerate(plants.items()):
+        cp = None
+        if checkpoint is not None:
+            p = Path(checkpoint)
+            cp = p.with_name(f"{p.stem}.{k}{p.suffix}")
+        results[str(name)] = campaign(
+            stage.replace(friction=model),
+            compensators,
+            move,
+            pattern,
+            friction,
+            tolerances,
+            seed,
+            record=record,
+            in_position_tol=in_position_tol,
+            in_position_window=in_position_window,
+            executor=executor,
+            workers=workers,
+            checkpoint=cp,
+            progress=progress,
+        )
+    return ShootoutResult(results)

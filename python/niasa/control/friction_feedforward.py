@@ -1,0 +1,60 @@
+"""Model-based friction feedforward: the PID's output plus an online friction model's force."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar, Literal
+
+from niasa.control._base import check_base, replaced
+from niasa.control.pid import Pid
+from niasa.errors import ParameterError
+from niasa.friction import MODELS, FrictionModel
+
+__all__ = ["FrictionFeedforward"]
+
+
+@dataclass(frozen=True)
+class FrictionFeedforward:
+    """PID + model-based friction feedforward: ``u = PID + F̂`` [N].
+
+    F̂ is the force of an online copy of ``model`` (any friction model of the family), advanced
+    once per sample by its drive: the measured position increments (``"measured"``) or the
+    reference increments (``"reference"``). The classic compensation the paper says "relies
+    heavily on model accuracy" (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30,
+    1994, §5.1). The trace's ``friction_model`` channel records F̂.
+
+    Parameters
+    ----------
+    pid : Pid
+        The base PID (feedforward included).
+    model : Dahl, LuGre or MaxwellSlip
+        The friction model compensated.
+    drive : {"measured", "reference"}, default "measured"
+        What advances the model.
+    """
+
+    kind: ClassVar[str] = "FrictionFeedforward"
+
+    pid: Pid
+    model: FrictionModel
+    drive: Literal["measured", "reference"] = "measured"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.model, MODELS):
+            raise ParameterError(
+                f"invalid model = {self.model!r}: must be a friction model", "model"
+            )
+        if self.drive not in ("measured", "reference"):
+            raise ParameterError(
+                f"invalid drive = {self.drive!r}: one of 'measured', 'reference'", "drive"
+            )
+        check_base(self)
+
+    @classmethod
+    def default(cls, pid: Pid, model: FrictionModel) -> FrictionFeedforward:
+        """The shoot-out's rule: the nominal (identified) model, driven by the measurement."""
+        return cls(pid, model, "measured")
+
+    def replace(self, **changes: Any) -> FrictionFeedforward:
+        """A copy with some parameters changed."""
+        return replaced(self, **changes)

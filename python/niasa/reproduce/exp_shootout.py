@@ -1,0 +1,170 @@
+"""Section 13: the shoot-out — NIASA against the other friction compensators, paired, on
+three plants, at each compensator's documented default rule."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from niasa.campaigns import ShootoutResult, StepPattern, shootout
+from niasa.control import (
+    DisturbanceObserver,
+    Dither,
+    FrictionFeedforward,
+    Pid,
+    ResetPid,
+    VariableGainIntegral,
+)
+from niasa.frequency import linear_loop
+from niasa.reproduce.context import Context
+from niasa.reproduce.exp_plants import plants
+from niasa.reproduce.exp_settling import RECORD, setup_exp1, setup_exp2
+from niasa.reproduce.figures import save
+from niasa.reproduce.report import Figure, Section, Table
+
+__all__ = ["compensators", "run"]
+
+SHOWN = (3e-9, 10e-9, 100e-9)
+"""Tolerances of the section's tables [m]."""
+
+
+def compensators(ctx: Context, pid: Pid) -> dict[str, object]:
+    """Every compensator at its documented default rule around base ``pid`` (see each class's
+    ``default``): the models they carry are the default stage's Dahl (what identification
+    gives), the crossover the base PID's on the discrete friction-free loop."""
+    dahl = ctx.stage.friction
+    crossover = linear_loop(ctx.stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
+    return {
+        "PID": pid,
+        "PID+NIASA": ctx.niasa(pid),
+        "friction FF": FrictionFeedforward.default(pid, dahl),
+        "DOB": DisturbanceObserver.default(pid, ctx.stage.mass, crossover),
+        "reset": ResetPid.default(pid, dahl),
+        "variable gain": VariableGainIntegral.default(pid, dahl),
+        "dither": Dither.default(pid, dahl),
+    }
+
+
+def _run(ctx: Context, key: str) -> ShootoutResult:
+    if f"shootout.{key}" not in ctx.cache:
+        setup = setup_exp1(ctx) if key == "exp1" else setup_exp2(ctx)
+        ctx.cache[f"shootout.{key}"] = shootout(
+            ctx.stage,
+            compensators(ctx, setup.pid),
+            setup.move,
+            {n: s.friction for n, s in plants(ctx).items()},
+            StepPattern(5, 5, ctx.counts.shootout_passes),
+            seed=ctx.seed,
+            record=RECORD,
+            workers=ctx.workers,
+            progress=ctx.progress,
+        )
+    return ctx.cache[f"shootout.{key}"]
+
+
+def run(ctx: Context) -> Section:
+    s = Section(13, "Shoot-out: NIASA against the other friction compensators")
+    exps = {
+        "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
+        "exp2": "experiment 2 (high-performance PID + AFF, 5 mm at 10 m/s²)",
+    }
+    verdict_data: dict[str, dict[tuple[str, str], dict[str, float]]] = {}
+    results = {}
+    for key, label in exps.items():
+        res = _run(ctx, key)
+        table = res.table()
+        red = res.reduction("PID", resamples=500)
+        rows = []
+        for plant in res.plants:
+            for comp in res.compensators:
+                cells = [plant, comp]
+                for tol in SHOWN:
+                    t = table.loc[(plant, comp, tol)]
+                    cells.append(f"{t['mean'] * 1e3:.0f} / {t['p95'] * 1e3:.0f}")
+                ip = table.loc[(plant, comp, SHOWN[0]), "in_position_noise"]
+                cells.append(f"{ip * 1e9:.2f}" if np.isfinite(ip) else "n/a")
+                for tol in SHOWN:
+                    if comp == "PID":
+                        cells.append("—")
+                    else:
+                        r = red.loc[(plant, comp, tol)]
+                        cells.append(
+                            f"{r['reduction']:.0f} [{r['ci_low']:.0f}, {r['ci_high']:.0f}]"
+                            if np.isfinite(r["reduction"])
+                            else "n/a (0 ms)"
+                        )
+                        pid_ip = table.loc[(plant, "PID", SHOWN[0]), "in_position_noise"]
+                        case = verdict_data.setdefault(comp, {}).setdefault((key, plant), {})
+                        case[{SHOWN[0]: "r3", SHOWN[1]: "r10", SHOWN[2]: "r100"}[tol]] = float(
+                            r["reduction"]
+                        )
+                        case["noise"] = float(ip / pid_ip) if pid_ip > 0 else float("nan")
+                rows.append(cells)
+        s.tables.append(
+            Table(
+                f"{label}: mean / p95 settling time [ms] at ±3, ±10, ±100 nm, in-position noise "
+                "[nm rms], and the reduction of the mean against PID [%] with paired 95 % "
+                "bootstrap intervals",
+                [
+                    "plant",
+                    "compensator",
+                    "±3 nm",
+                    "±10 nm",
+                    "±100 nm",
+                    "in-position noise",
+                    "red. ±3 nm",
+                    "red. ±10 nm",
+                    "red. ±100 nm",
+                ],
+                rows,
+            )
+        )
+        s.figures.append(_figure(ctx, res, key, label))
+        results[key] = {
+            "table": table.reset_index().to_dict(orient="list"),
+            "reduction": red.reset_index().to_dict(orient="list"),
+        }
+    s.text = [
+        "Every compensator wraps the same base PID (the factory tuning for experiment 1, the "
+        "high-performance tuning with acceleration feedforward for experiment 2) and runs on "
+        "the same paired steps, friction draws and noise on each plant (`niasa.shootout`). The "
+        "comparison is at each method's documented default rule — friction feedforward with "
+        "the nominal Dahl model driven by the measurement; a disturbance observer with the "
+        "nominal mass and Q at 0.2 × the crossover; a reset integrator and a variable-gain "
+        "integral (gain 1 + σ̂/kP, NIASA's peak) inside the pre-rolling length fc/σ; dither "
+        "of 0.1 fc at 1 kHz until 10 ms inside ±10 nm — not at each method's best: tuning them "
+        "all with one budget is later work.",
+        f"{ctx.counts.shootout_passes * 10} steps per compensator and plant, {RECORD:g} s of "
+        "record. The verdicts below are read off the tables.",
+        *_verdicts(verdict_data),
+    ]
+    s.results = results
+    return s
+
+
+def _verdicts(data: dict[str, dict[tuple[str, str], dict[str, float]]]) -> list[str]:
+    """One measured line per compensator: where it wins and loses most at ±3 nm, its range at
+    ±100 nm, and its in-position noise against the PID's."""
+    names = {"exp1": "experiment 1", "exp2": "experiment 2"}
+    lines = []
+    for comp, cases in data.items():
+        r3 = {k: v["r3"] for k, v in cases.items() if np.isfinite(v["r3"])}
+        r100 = [v["r100"] for v in cases.values() if np.isfinite(v["r100"])]
+        noise = [v["noise"] for v in cases.values() if np.isfinite(v["noise"])]
+        if not r3:
+            continue
+        best, worst = max(r3, key=r3.get), min(r3, key=r3.get)
+        text = (
+            f"**{comp}**: at ±3 nm it cuts the PID's mean most on {best[1]} in {names[best[0]]} "
+            f"({r3[best]:.0f} %) and least on {worst[1]} in {names[worst[0]]} ({r3[worst]:.0f} %)"
+        )
+        if r100:
+            text += f"; at ±100 nm {min(r100):.0f} … {max(r100):.0f} %"
+        if noise:
+            text += f"; in-position noise {min(noise):.2f} … {max(noise):.2f} × the PID's"
+        lines.append(text + ".")
+    return lines
+
+
+def _figure(ctx: Context, res: ShootoutResult, key: str, label: str) -> Figure:
+    fig = res.plot(title=f"Shoot-out, {label}")
+    return save(fig, ctx, f"fig_shootout_{key}.png", f"Shoot-out, {label}: mean and 5–95 % band")
