@@ -79,8 +79,28 @@ def _targets() -> dict[str, Any]:
         res = campaign(record=0.6)
         return res.reduction("PID", "PID", **kw)
 
+    def with_controller(ctrl: Any) -> Any:
+        return niasa.simulate(stage, ctrl, move, 0.02)
+
     return {
         "Dahl": niasa.Dahl,
+        "LuGre": niasa.LuGre,
+        "LuGre.force": lambda t, x, z0: niasa.LuGre(8.66e6, 100.0, 0.0, 0.64, 0.8, 1e-3).force(
+            t, x, z0
+        ),
+        "MaxwellSlip": niasa.MaxwellSlip,
+        "MaxwellSlip.matching": lambda elements: niasa.MaxwellSlip.matching(
+            stage.friction, elements
+        ),
+        "FrictionFeedforward": lambda model, drive: with_controller(
+            niasa.FrictionFeedforward(
+                pid, stage.friction if isinstance(model, str) and model == "dahl" else model, drive
+            )
+        ),
+        "DisturbanceObserver": lambda **kw: with_controller(niasa.DisturbanceObserver(pid, **kw)),
+        "ResetPid": lambda **kw: with_controller(niasa.ResetPid(pid, **kw)),
+        "VariableGainIntegral": lambda **kw: with_controller(niasa.VariableGainIntegral(pid, **kw)),
+        "Dither": lambda **kw: with_controller(niasa.Dither(pid, **kw)),
         "Dahl.force": lambda path, f0: niasa.Dahl(8.66e6, 0.64).force(path, f0),
         "Stage": lambda **kw: stage.replace(**kw),
         "Pid": niasa.Pid,

@@ -91,6 +91,33 @@ _F = np.tanh(_X / 1e-7) * 0.64
 
 TARGETS: dict[str, st.SearchStrategy[dict[str, Any]]] = {
     "Dahl": st.fixed_dictionaries({"sigma": arg(8.66e6), "fc": arg(0.64), "shape": arg(1.0)}),
+    "LuGre": st.fixed_dictionaries(
+        {
+            "sigma0": arg(8.66e6),
+            "sigma1": arg(1000.0),
+            "sigma2": arg(0.0),
+            "fc": arg(0.64),
+            "fs": arg(0.8),
+            "vs": arg(1e-3),
+        }
+    ),
+    "LuGre.force": st.fixed_dictionaries({"t": arg(_T), "x": arg(_X), "z0": arg(0.0)}),
+    "MaxwellSlip": st.fixed_dictionaries(
+        {"stiffness": arg([4e6, 4e6]), "slip_force": arg([0.3, 0.3])}
+    ),
+    "MaxwellSlip.matching": st.fixed_dictionaries({"elements": arg(8)}),
+    "FrictionFeedforward": st.fixed_dictionaries({"model": arg("dahl"), "drive": arg("measured")}),
+    "DisturbanceObserver": st.fixed_dictionaries({"mass": arg(1.8), "bandwidth_hz": arg(20.0)}),
+    "ResetPid": st.fixed_dictionaries({"band": arg(7e-8)}),
+    "VariableGainIntegral": st.fixed_dictionaries({"band": arg(7e-8), "gain": arg(10.0)}),
+    "Dither": st.fixed_dictionaries(
+        {
+            "amplitude": arg(0.064),
+            "frequency_hz": arg(1000.0),
+            "off_band": arg(1e-8),
+            "off_hold": arg(0.01),
+        }
+    ),
     "Dahl.force": st.fixed_dictionaries({"path": arg(_X), "f0": arg(0.0)}),
     "Stage": SOME_FIELDS,
     "simulate_stage": SOME_FIELDS,

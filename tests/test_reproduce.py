@@ -31,8 +31,8 @@ def _section(results: dict, number: int) -> dict:
 def test_report_structure(report):
     out, rep, results = report
     assert [s.number for s in rep.sections] == sorted(s.number for s in rep.sections)
-    assert {s.number for s in rep.sections} == set(range(1, 13))
-    assert len(EXPERIMENTS) == 12
+    assert {s.number for s in rep.sections} == set(range(1, 14))
+    assert len(EXPERIMENTS) == 13
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()
     assert "| quantity | paper | this simulation | difference | note |" in md
@@ -163,6 +163,26 @@ def test_plants_section_compares_three_friction_families(report):
     # The Dahl plant's numbers are sections 5 and 6's own campaigns.
     exp1 = _section(results, 5)["results"]["reduction_percent"]
     assert r["reduction_percent"]["exp1 Dahl"] == pytest.approx(list(exp1.values()))
+
+
+def test_shootout_section_compares_every_compensator_on_every_plant(report):
+    out, rep, results = report
+    r = _section(results, 13)["results"]
+    for key in ("exp1", "exp2"):
+        red = r[key]["reduction"]
+        assert set(red["plant"]) == {"Dahl", "LuGre", "Maxwell-slip"}
+        assert set(red["compensator"]) == {
+            "PID+NIASA",
+            "friction FF",
+            "DOB",
+            "reset",
+            "variable gain",
+            "dither",
+        }
+    md = (out / "report.md").read_text()
+    assert "not at each method's best" in md
+    section = next(s for s in rep.sections if s.number == 13)
+    assert sum("**" in line for line in section.text) == 6  # one verdict per compensator
 
 
 def test_identification_recovers_the_truth(report):

@@ -44,7 +44,7 @@ class FrictionFeedforward:
             raise ParameterError(
                 f"invalid model = {self.model!r}: must be a friction model", "model"
             )
-        if self.drive not in ("measured", "reference"):
+        if not (isinstance(self.drive, str) and self.drive in ("measured", "reference")):
             raise ParameterError(
                 f"invalid drive = {self.drive!r}: one of 'measured', 'reference'", "drive"
             )
