@@ -50,8 +50,9 @@ class _ChainTask:
 
 
 _BATCH = 4
-"""Chains per executor task: niasa-core runs a batch's chains in lock-step in one thread,
-interleaving their plant substeps (bit-for-bit the results of one chain at a time)."""
+"""Chains per executor task, all of one controller: niasa-core runs a batch's chains in lock-step
+in one thread, interleaving their plant substeps (bit-for-bit the results of one chain at a
+time)."""
 
 
 def _run_batch(batch: list[_ChainTask]) -> list[dict[str, np.ndarray]]:
@@ -362,9 +363,13 @@ def _execute(
             if store is not None:
                 store.write((task.name, task.pass_index), result)
 
+    # A batch holds chains of one controller: niasa-core runs each controller kind's chains in
+    # its own lock-step group, so mixing kinds in a batch would halve the lanes per group.
+    names = list(dict.fromkeys(t.name for t in todo))
+    ordered = sorted(todo, key=lambda t: names.index(t.name))
     run_parallel(
         _run_batch,
-        [todo[k : k + _BATCH] for k in range(0, len(todo), _BATCH)],
+        [ordered[k : k + _BATCH] for k in range(0, len(ordered), _BATCH)],
         workers=workers,
         executor=executor,
         progress=progress,
