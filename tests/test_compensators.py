@@ -75,6 +75,10 @@ def test_every_compensator_runs_everywhere_a_controller_runs() -> None:
         assert np.all(np.isfinite(tr.position)), name
         lin = niasa.linear_loop(STAGE, c, [10.0, 100.0])
         assert np.all(np.isfinite(lin.L)), name  # the base PID's friction-free loop
+        lt = niasa.loop_transmission(STAGE, c, 0.05, [200.0], workers=1)
+        assert np.all(np.isfinite(lt.L)), name
+    run = niasa.identify.identification_run(STAGE, ctrls["reset"], frequency=8.0)
+    assert run.fit.success and abs(run.errors["sigma"]) < 0.2
 
 
 def test_results_do_not_depend_on_the_number_of_workers() -> None:
