@@ -50,8 +50,9 @@ def test_default_rules_are_the_documented_ones() -> None:
         niasa.VariableGainIntegral(PID, 1e-6, 1.0),
         niasa.VariableGainIntegral(PID, 0.0, 3.0),
         niasa.Dither(PID, 0.0, 1000.0),
+        niasa.FrictionFeedforward(PID, niasa.Dahl(0.0, 0.64)),
     ],
-    ids=["reset band 0", "gain 1", "band 0", "dither amplitude 0"],
+    ids=["reset band 0", "gain 1", "band 0", "dither amplitude 0", "feedforward of a zero model"],
 )
 def test_degenerate_parameters_are_the_base_pid_bit_for_bit(degenerate: object) -> None:
     base = niasa.simulate(STAGE, PID, MOVE, 0.3, seed=4)

@@ -21,7 +21,9 @@ class FrictionFeedforward:
     once per sample by its drive: the measured position increments (``"measured"``) or the
     reference increments (``"reference"``). The classic compensation the paper says "relies
     heavily on model accuracy" (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30,
-    1994, §5.1). The trace's ``friction_model`` channel records F̂.
+    1994, §5.1). The trace's ``friction_model`` channel records F̂. A zero-stiffness model
+    (``Dahl(0.0, fc)``) gives F̂ = 0 and the base PID bit for bit; the disturbance observer has
+    no such exact limit (it tends to the base PID as its bandwidth goes to 0).
 
     Parameters
     ----------
