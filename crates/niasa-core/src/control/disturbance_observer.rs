@@ -110,6 +110,11 @@ impl DisturbanceObserverState {
 
 impl ControlState for DisturbanceObserverState {
     #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.core
+    }
+
+    #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         self.x = [measured, self.x[0], self.x[1]];
         // Q, strictly proper: this sample's filter states from last sample's input.
@@ -131,19 +136,9 @@ impl ControlState for DisturbanceObserverState {
         u
     }
 
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.core.feedforward(vff, aff)
-    }
-
     /// The disturbance estimate d̂ [N] (recorded in the model-friction channel).
     #[inline(always)]
     fn model_force(&self) -> f64 {
         self.q2
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core.integral
     }
 }

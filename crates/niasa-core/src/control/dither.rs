@@ -80,6 +80,11 @@ impl DitherState {
 
 impl ControlState for DitherState {
     #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.core
+    }
+
+    #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         if reference == self.refs[0] && self.refs[0] != self.refs[1] && !self.refs[1].is_nan() {
@@ -107,20 +112,5 @@ impl ControlState for DitherState {
         } else {
             u
         }
-    }
-
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.core.feedforward(vff, aff)
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        0.0
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core.integral
     }
 }

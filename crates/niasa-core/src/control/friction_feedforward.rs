@@ -74,6 +74,11 @@ pub struct FrictionFeedforwardState {
 
 impl ControlState for FrictionFeedforwardState {
     #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.core
+    }
+
+    #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let dx = match self.drive {
             Drive::Measured => measured - self.prev_measured,
@@ -88,17 +93,7 @@ impl ControlState for FrictionFeedforwardState {
     }
 
     #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.core.feedforward(vff, aff)
-    }
-
-    #[inline(always)]
     fn model_force(&self) -> f64 {
         self.model.force()
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core.integral
     }
 }

@@ -68,14 +68,27 @@ pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
     /// velocity `vff` [m/s] and acceleration `aff` [m/s²], measured position `measured` [m].
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64;
 
-    /// The feedforward force [N] for `vff` [m/s] and `aff` [m/s²] (to prime the delay line).
-    fn feedforward(&self, vff: f64, aff: f64) -> f64;
+    /// The base PID's arithmetic the law runs on.
+    fn core(&self) -> &PidCore;
 
-    /// The law's model friction F̂ [N] (0 for a law without a friction model).
-    fn model_force(&self) -> f64;
+    /// The feedforward force [N] for `vff` [m/s] and `aff` [m/s²] (to prime the delay line).
+    #[inline(always)]
+    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
+        self.core().feedforward(vff, aff)
+    }
+
+    /// The law's model friction F̂ [N] (0 for a law without a friction model), recorded in the
+    /// trace's model-friction channel.
+    #[inline(always)]
+    fn model_force(&self) -> f64 {
+        0.0
+    }
 
     /// The integral term [N].
-    fn integral(&self) -> f64;
+    #[inline(always)]
+    fn integral(&self) -> f64 {
+        self.core().integral
+    }
 }
 
 /// A controller of any family member.

@@ -106,6 +106,11 @@ pub struct NiasaState {
 
 impl ControlState for NiasaState {
     #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.core
+    }
+
+    #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         self.model.move_by(measured - self.prev_measured);
@@ -115,17 +120,7 @@ impl ControlState for NiasaState {
     }
 
     #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.core.feedforward(vff, aff)
-    }
-
-    #[inline(always)]
     fn model_force(&self) -> f64 {
         self.model.force()
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core.integral
     }
 }

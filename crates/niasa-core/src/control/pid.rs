@@ -172,23 +172,13 @@ impl ControlLaw for Pid {
 
 impl ControlState for PidState {
     #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.0
+    }
+
+    #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let gain_t = self.0.ki_t;
         self.0.step(reference - measured, gain_t, vff, aff)
-    }
-
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.0.feedforward(vff, aff)
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        0.0
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.0.integral
     }
 }

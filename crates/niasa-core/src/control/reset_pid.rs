@@ -48,6 +48,11 @@ pub struct ResetPidState {
 
 impl ControlState for ResetPidState {
     #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.core
+    }
+
+    #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         let crossed = e * self.core.prev_error < 0.0 && e.abs() < self.band;
@@ -58,20 +63,5 @@ impl ControlState for ResetPidState {
             let gain_t = self.core.ki_t;
             self.core.step(e, gain_t, vff, aff)
         }
-    }
-
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.core.feedforward(vff, aff)
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        0.0
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core.integral
     }
 }

@@ -62,6 +62,11 @@ pub struct VariableGainState {
 
 impl ControlState for VariableGainState {
     #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.core
+    }
+
+    #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         let gain_t = if e.abs() < self.band {
@@ -70,20 +75,5 @@ impl ControlState for VariableGainState {
             self.core.ki_t
         };
         self.core.step(e, gain_t, vff, aff)
-    }
-
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.core.feedforward(vff, aff)
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        0.0
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core.integral
     }
 }
