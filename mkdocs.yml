@@ -1,6 +1,5 @@
 site_name: niasa
 site_description: Ultra-precision point-to-point motion in simulation — servo loop, friction, NIASA.
-repo_url: https://github.com/niasa/niasa
 docs_dir: docs
 strict: true
 
@@ -18,8 +17,6 @@ markdown_extensions:
       permalink: true
   - pymdownx.highlight
   - pymdownx.superfences
-  - pymdownx.arithmatex:
-      generic: true
 
 plugins:
   - search
@@ -29,6 +26,8 @@ plugins:
         python:
           paths: [python]
           options:
+            extensions:
+              - scripts/griffe_sphinx_roles.py:SphinxRoles
             docstring_style: numpy
             show_source: false
             show_root_heading: true
