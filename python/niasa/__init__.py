@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from niasa import metrics, profiles, tunings, units, variation
 from niasa._core import __version__
+from niasa._plausible import set_unit_warnings, unit_warnings
 from niasa.campaigns import CampaignResult, ShootoutResult, StepPattern, campaign, shootout
 from niasa.control import (
     DisturbanceObserver,
@@ -33,6 +34,7 @@ from niasa.errors import (
     NiasaError,
     ParameterError,
     ResultFileError,
+    UnitWarning,
 )
 from niasa.frequency import LoopTransmission, linear_loop, loop_transmission
 from niasa.friction import Dahl, LuGre, MaxwellSlip
@@ -63,6 +65,7 @@ __all__ = [
     "Start",
     "StepPattern",
     "Trace",
+    "UnitWarning",
     "VariableGainIntegral",
     "__version__",
     "campaign",
@@ -72,9 +75,11 @@ __all__ = [
     "loop_transmission",
     "metrics",
     "profiles",
+    "set_unit_warnings",
     "shootout",
     "simulate",
     "tunings",
+    "unit_warnings",
     "units",
     "variation",
 ]

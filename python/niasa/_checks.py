@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from niasa._parallel import numpy_seed
 from niasa.control import CONTROLLERS, Controller
 from niasa.errors import ParameterError
 from niasa.stage import Stage
@@ -41,11 +42,32 @@ def controller(value: Any, name: str = "controller", parameter: str | None = Non
 
 
 def seed(value: Any, name: str = "seed") -> int:
-    """``value`` as an ``int`` in ``[0, 2**64)``."""
+    """``value`` as the ``int`` base seed in ``[0, 2**64)`` every random stream derives from.
+
+    Accepted, and how each maps to the streams:
+
+    * an ``int`` (or numpy integer) in ``[0, 2**64)``: the base seed itself;
+    * a :class:`numpy.random.SeedSequence` ``s``: ``s.generate_state(1, numpy.uint64)[0]``
+      (the sequence is not changed, so the same ``SeedSequence`` — or one built from the same
+      entropy and spawn key — always gives the same streams);
+    * a :class:`numpy.random.Generator` ``g``: one draw ``g.integers(2**64, dtype=uint64)``,
+      which advances ``g``: successive calls with one generator give different streams, and
+      the same sequence of calls from an equally seeded generator gives the same ones.
+
+    The runs' own streams then derive from ``(base seed, run index)`` as always
+    (:func:`niasa._parallel.derive_seed`), so results are identical for any worker count.
+    """
+    from_numpy = numpy_seed(value, SEED_LIMIT)
+    if from_numpy is not None:
+        return from_numpy
     try:
         value = operator.index(value)
     except TypeError:
-        raise ParameterError(f"invalid {name} = {value!r}: must be an integer", name) from None
+        raise ParameterError(
+            f"invalid {name} = {value!r}: must be an integer, a numpy SeedSequence or a "
+            "numpy Generator",
+            name,
+        ) from None
     if not 0 <= value < SEED_LIMIT:
         raise ParameterError(f"invalid {name} = {value}: must be in [0, 2**64)", name)
     return int(value)

@@ -17,7 +17,7 @@ import numpy as np
 
 from niasa.errors import ParameterError
 
-__all__ = ["derive_seed", "generator", "run_parallel", "worker_count"]
+__all__ = ["derive_seed", "generator", "numpy_seed", "run_parallel", "worker_count"]
 
 T = TypeVar("T")
 Item = TypeVar("Item")
@@ -27,6 +27,17 @@ def derive_seed(seed: int, *path: int) -> int:
     """The 64-bit seed of task ``path`` (e.g. a run index) under base ``seed``:
     ``SeedSequence([seed, *path])``'s first state word."""
     return int(np.random.SeedSequence([seed, *path]).generate_state(1, np.uint64)[0])
+
+
+def numpy_seed(value: Any, limit: int) -> int | None:
+    """The base seed [0, ``limit``) a numpy ``SeedSequence`` (its first 64-bit state word, the
+    sequence unchanged) or ``Generator`` (one draw, which advances it) stands for; ``None``
+    for anything else."""
+    if isinstance(value, np.random.SeedSequence):
+        return int(value.generate_state(1, np.uint64)[0])
+    if isinstance(value, np.random.Generator):
+        return int(value.integers(limit, dtype=np.uint64))
+    return None
 
 
 def generator(seed: int, *path: int) -> np.random.Generator:

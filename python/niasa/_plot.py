@@ -4,15 +4,11 @@ from __future__ import annotations
 
 from types import ModuleType
 
+from niasa._extras import require
+
 __all__ = ["pyplot"]
 
 
 def pyplot() -> ModuleType:
     """``matplotlib.pyplot``, or an ImportError saying how to install it."""
-    try:
-        import matplotlib.pyplot as plt
-    except ImportError as e:
-        raise ImportError(
-            "plotting needs matplotlib: pip install 'niasa[plot]'", name="matplotlib"
-        ) from e
-    return plt
+    return require("matplotlib.pyplot", "plot", "plotting")

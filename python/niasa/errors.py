@@ -13,6 +13,7 @@ __all__ = [
     "NiasaError",
     "ParameterError",
     "ResultFileError",
+    "UnitWarning",
 ]
 
 
@@ -82,3 +83,33 @@ class CheckpointError(NiasaError, ValueError):
     def __init__(self, message: str, path: str = "") -> None:
         super().__init__(message)
         self.path = path
+
+
+class UnitWarning(UserWarning):
+    """A value far outside the physical range of its quantity: most likely a unit slip.
+
+    A warning, never an error — the value is used as given — and only for nonzero values (zero
+    means "off" for many parameters). Checked on construction of a stage, friction model or
+    controller, on the tolerances of ``Trace.settling_time``/``entry_time``/``settled`` and of
+    a campaign, and on ``load_log``'s ``resolution``. The ranges, in SI units, are generous for
+    precision stages:
+
+    ==========================  =================  =========================================
+    quantity                    plausible range    the slip it catches
+    ==========================  =================  =========================================
+    stiffness [N/m]             1e3 … 1e10         ``Dahl(8.66, 0.64)``: N/µm typed as N/m;
+                                                   ``sigma_hat=4`` (``sigma``, ``sigma0``,
+                                                   ``sigma_hat``, Maxwell-slip elements)
+    Coulomb / slip force [N]    1e-4 … 1e3         mN typed as N (``fc``, ``fs``, ``fc_hat``)
+    mass [kg]                   1e-3 … 1e3         ``mass=1800``: grams typed as kg
+    sample rate [Hz]            10 … 1e7           ``sample_rate=8``: kHz typed as Hz
+    encoder resolution [m]      1e-13 … 1e-3       ``encoder_resolution=61``: pm typed as m
+    noise, band, tolerance [m]  1e-13 … 1e-2       ``settling_time(3)`` meaning 3 nm
+                                                   (``sensor_noise``, ``band``, ``off_band``)
+    travel [m]                  1e-4 … 10          mm typed as m
+    time constant [s]           1e-6 … 1           ``tau_d=10``: ms typed as s
+    ==========================  =================  =========================================
+
+    Switch the check off with ``niasa.set_unit_warnings(False)``, or for a block with
+    ``with niasa.unit_warnings(False): ...``; or filter the class with :mod:`warnings`.
+    """

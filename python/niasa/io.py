@@ -11,6 +11,7 @@ non-monotonic or irregular time, or values implausible in the declared unit rais
 from __future__ import annotations
 
 import csv
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -30,10 +31,11 @@ __all__ = ["UNITS", "Log", "LogError", "load_log", "save_log"]
 
 UNITS: dict[str, dict[str, float]] = {
     "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6},
-    "position": {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9},
+    "position": {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9, "counts": math.nan},
     "current": {"A": 1.0, "mA": 1e-3},
 }
-"""Accepted units per quantity, with their factor into SI."""
+"""Accepted units per quantity, with their factor into SI (``counts``: the ``resolution``
+passed to :func:`load_log`, in m/count)."""
 
 # Plausibility limits in SI, beyond which the declared unit is taken to be wrong.
 _LIMITS = {"time": ("step", 1e-2), "position": ("abs", 10.0), "current": ("abs", 1e3)}
@@ -118,6 +120,42 @@ def _unit(quantity: str, declared: str | None, header: str | None, column: str, 
             column,
         )
     return table[unit]
+
+
+def _counts(
+    raw: NDArray[np.float64],
+    unit: str,
+    resolution: float | None,
+    column: str,
+    path: str,
+    factor: float,
+) -> float:
+    """The factor into metres of a position column: ``resolution`` for counts (which must be
+    whole numbers), else ``factor``; a ``resolution`` for a column not in counts is refused."""
+    if unit != "counts":
+        if resolution is not None:
+            raise ParameterError(
+                f"invalid resolution = {resolution:g} m/count: column {column!r} is in {unit!r},"
+                " not counts (declare position_unit='counts' or a 'position [counts]' header)",
+                "resolution",
+            )
+        return factor
+    if resolution is None:
+        raise ParameterError(
+            f"{path}: column {column!r} is in encoder counts: pass resolution= [m/count]",
+            "resolution",
+        )
+    frac = np.flatnonzero(np.isfinite(raw) & (raw != np.round(raw)))
+    if frac.size:
+        k = int(frac[0])
+        raise LogError(
+            f"{path}: row {k + 1}, column {column!r}: {raw[k]:g} is not a whole number of "
+            "encoder counts; wrong position_unit?",
+            path,
+            column,
+            k + 1,
+        )
+    return resolution
 
 
 def _check(quantity: str, values: NDArray[np.float64], column: str, unit: str, path: str) -> None:
@@ -240,6 +278,10 @@ def load_log(
     current_unit: str | None = None,
     delimiter: str = ",",
     rel_tol: float = 1e-3,
+    time_column: str | None = None,
+    position_column: str | None = None,
+    current_column: str | None = None,
+    resolution: float | None = None,
 ) -> Log:
     """Read a motion log (CSV with a header row, or NPZ) into SI units.
 
@@ -254,7 +296,8 @@ def load_log(
         Unit of the time column: ``s`` (default), ``ms``, ``us``; the step must come out between
         1e-7 and 1e-2 s.
     position_unit : str, optional
-        Unit of the position column: ``m`` (default), ``mm``, ``um``, ``nm``; ``|position|`` must
+        Unit of the position column: ``m`` (default), ``mm``, ``um``, ``nm``, or ``counts``
+        (encoder counts, whole numbers, converted with ``resolution``); ``|position|`` must
         come out ≤ 10 m.
     current_unit : str, optional
         Unit of the current column: ``A`` (default), ``mA``; ``|current|`` must come out
@@ -263,6 +306,13 @@ def load_log(
         CSV field separator.
     rel_tol : float, default 1e-3
         Relative tolerance on the regularity of the sample step [-].
+    time_column, position_column, current_column : str, optional
+        The same as ``time``, ``position``, ``current`` (the clearer names); give one or the
+        other.
+    resolution : float, optional
+        Encoder resolution [m/count] for a position in ``counts`` (declared by
+        ``position_unit="counts"`` or a ``position [counts]`` header); required then, refused
+        otherwise. E.g. the ALS-130H's 4 µm / 65536 = 61.03515625e-12 m/count.
 
     Returns
     -------
@@ -276,6 +326,34 @@ def load_log(
         message names the row and column).
     """
     p = os.fspath(path)
+    for alias, base, default, value in (
+        ("time_column", "time", "t", time_column),
+        ("position_column", "position", "position", position_column),
+        ("current_column", "current", "current", current_column),
+    ):
+        if value is not None:
+            given = {"time": time, "position": position, "current": current}[base]
+            if given != default and given != value:
+                raise ParameterError(
+                    f"invalid {alias} = {value!r}: {base}={given!r} names another column; give "
+                    "one of the two",
+                    alias,
+                )
+            if base == "time":
+                time = value
+            elif base == "position":
+                position = value
+            else:
+                current = value
+    if resolution is not None:
+        resolution = finite_real("resolution", resolution, "m/count")
+        if not resolution > 0:
+            raise ParameterError(
+                f"invalid resolution = {resolution:g} m/count: must be > 0", "resolution"
+            )
+        from niasa._plausible import check_value
+
+        check_value("resolution", resolution, "resolution")
     if not Path(p).is_file():
         raise LogError(f"{p}: no such file", p)
     rel_tol = finite_real("rel_tol", rel_tol)
@@ -315,6 +393,8 @@ def load_log(
         raw = columns[column]
         factor = _unit(quantity, declared, header_units[column], column, p)
         unit = declared or header_units[column] or next(iter(UNITS[quantity]))
+        if quantity == "position":
+            factor = _counts(raw, unit, resolution, column, p, factor)
         values = raw * factor
         _check(quantity, values, column, unit, p)
         out[quantity] = (values, column, unit)

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
-from niasa import _core
+from niasa import _core, _plausible
 from niasa._args import real
+from niasa._model import Model
 from niasa.friction import MODELS, Dahl, FrictionModel
 
 __all__ = ["Stage"]
@@ -27,8 +28,8 @@ _UNITS = {
 }
 
 
-@dataclass(frozen=True, kw_only=True)
-class Stage:
+@dataclass(frozen=True, kw_only=True, repr=False)
+class Stage(Model):
     """A precision linear stage under digital servo control (SI units).
 
     Parameters
@@ -67,7 +68,13 @@ class Stage:
     --------
     >>> stage = Stage.als130h()
     >>> quiet = stage.replace(sensor_noise=0.0, force_noise=0.0)
+    >>> stage.save("my_stage.toml")  # doctest: +SKIP
+    >>> Stage.load("my_stage.toml") == stage  # doctest: +SKIP
+    True
     """
+
+    kind: ClassVar[str] = "Stage"
+    _units: ClassVar[dict[str, str]] = {**_UNITS, "substeps": "", "delay_samples": "samples"}
 
     mass: float
     friction: FrictionModel | None
@@ -108,6 +115,16 @@ class Stage:
             elif value is not None:
                 object.__setattr__(self, f.name, real(f.name, value, _UNITS[f.name]))
         _core.validate_stage(self)
+        _plausible.check(
+            self,
+            {
+                "mass": "mass",
+                "sample_rate": "sample_rate",
+                "encoder_resolution": "resolution",
+                "sensor_noise": "small_length",
+                "travel": "travel",
+            },
+        )
 
     @classmethod
     def als130h(cls, *, noise: bool = True, **overrides: Any) -> Stage:

@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core
+from niasa import _core, _plausible
+from niasa._display import eng, html_table
 from niasa._plot import pyplot
 from niasa.errors import ParameterError
 
@@ -48,7 +49,7 @@ _UNITS = {
 }
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Trace:
     """One simulated move.
 
@@ -100,11 +101,50 @@ class Trace:
     def __len__(self) -> int:
         return len(self.t)
 
+    def _summary(self) -> list[list[str]]:
+        n = len(self)
+        dur = float(self.t[-1] - self.t[0]) + (float(self.t[1] - self.t[0]) if n > 1 else 0.0)
+        rows = [
+            ["samples", f"{n}"],
+            ["duration", eng(dur, "s")],
+            ["move", eng(float(self.reference[-1] - self.reference[0]) if n else 0.0, "m")],
+            ["move end", eng(self.move_end, "s")],
+        ]
+        if n:
+            rows += [
+                ["final error", eng(float(self.error[-1]), "m")],
+                [
+                    "peak |error| after move",
+                    eng(float(np.max(np.abs(self.after_move_error()))), "m"),
+                ],
+            ]
+        return rows
+
+    def after_move_error(self) -> NDArray[np.float64]:
+        """``error`` from ``move_end`` on [m] (the whole record if the move never ends in it)."""
+        keep = self.t >= self.move_end
+        return self.error[keep] if np.any(keep) else self.error
+
+    def __repr__(self) -> str:
+        if not len(self):
+            return "Trace(0 samples)"
+        r = dict(self._summary())
+        return (
+            f"Trace({r['samples']} samples over {r['duration']}, move {r['move']} ending at "
+            f"{r['move end']}, final error {r['final error']})"
+        )
+
+    def _repr_html_(self) -> str:
+        rows = self._summary()
+        rows.append(["channels", ", ".join(f"{c} [{_UNITS[c]}]" for c in CHANNELS)])
+        return html_table("Trace", rows)
+
     def _metrics(
         self, tol: float | ArrayLike = 3e-9, ip_tol: float = 3e-9, window: float = 0.5
     ) -> dict[str, Any]:
         try:
             tols = np.atleast_1d(np.asarray(tol, dtype=np.float64)).ravel()
+            _plausible.check_value("tol", tols.tolist(), "small_length", stacklevel=4)
         except (TypeError, ValueError, OverflowError):
             raise ParameterError(
                 f"invalid tol = {tol!r}: must be real numbers [m]", "tol"
@@ -163,23 +203,41 @@ class Trace:
         return float(self._metrics()["peak_error"])
 
     def to_pandas(self) -> pd.DataFrame:
-        """The channels as a DataFrame indexed by time [s] (needs pandas)."""
+        """The channels as a DataFrame indexed by time ``t`` [s], one column per channel named
+        as the attribute (``position``, ``error``, …); the SI unit of each column and of the
+        index is in ``df.attrs["units"]`` (``{"t": "s", "position": "m", …}``), ``move_end`` [s]
+        in ``df.attrs["move_end"]``."""
         import pandas as pd
 
-        data = {f"{c} [{_UNITS[c]}]": getattr(self, c) for c in CHANNELS if c != "t"}
-        return pd.DataFrame(data, index=pd.Index(self.t, name="t [s]"))
+        data = {c: getattr(self, c) for c in CHANNELS if c != "t"}
+        df = pd.DataFrame(data, index=pd.Index(self.t, name="t"))
+        df.attrs["units"] = dict(_UNITS)
+        df.attrs["move_end"] = float(self.move_end)
+        return df
 
-    def plot(self, ax: Axes | None = None, *, after_move: bool = True, scale: float = 1e-9) -> Axes:
+    def plot(
+        self,
+        ax: Axes | None = None,
+        label: str | None = None,
+        *,
+        after_move: bool = True,
+        scale: float = 1e-9,
+        **kwargs: Any,
+    ) -> Axes:
         """Plot the position error against time from the end of the move.
 
         Parameters
         ----------
         ax : matplotlib Axes, optional
             Axes to draw on; a new figure otherwise.
+        label : str, optional
+            Legend text of the curve (a legend is drawn when given).
         after_move : bool, default True
             Time axis relative to ``move_end`` and starting there.
         scale : float, default 1e-9
             Unit of the error axis [m] (1e-9: nanometres).
+        **kwargs
+            Passed to matplotlib's ``plot`` (e.g. ``color``, ``lw``).
         """
         plt = pyplot()
         if ax is None:
@@ -187,7 +245,9 @@ class Trace:
         t = self.t - self.move_end if after_move else self.t
         keep = t >= 0 if after_move else slice(None)
         unit = {1e-9: "nm", 1e-6: "µm", 1e-3: "mm", 1.0: "m"}.get(scale, f"{scale:g} m")
-        ax.plot(t[keep], self.error[keep] / scale)
+        ax.plot(t[keep], self.error[keep] / scale, label=label, **kwargs)
+        if label is not None:
+            ax.legend(fontsize="small")
         ax.set_xlabel("time after move end [s]" if after_move else "time [s]")
         ax.set_ylabel(f"position error [{unit}]")
         ax.grid(True, alpha=0.3)

@@ -350,7 +350,14 @@ class CampaignResult:
     # -- storage ---------------------------------------------------------------------------
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the per-step table and settings to a Parquet file (needs pyarrow)."""
+        """Write the per-step table and settings to a Parquet file (needs pyarrow).
+
+        Raises
+        ------
+        ParameterError
+            ``path`` has a suffix other than ``.parquet``/``.pq`` (a ``.csv`` is not written).
+        """
+        check_suffix(path, (".parquet", ".pq"), "Parquet")
         pa, pq = _pyarrow()
         table = pa.Table.from_pandas(self.steps, preserve_index=False)
         meta: dict[str, Any] = {
@@ -409,10 +416,43 @@ class CampaignResult:
             )
         return result
 
+    def _repr_html_(self) -> str:
+        from niasa._display import eng, html_table
+
+        s = self.summary().reset_index()
+        rows = [
+            [
+                r.controller,
+                eng(r.tolerance, "m"),
+                f"{r.settled}/{r.n}",
+                eng(r.mean, "s"),
+                eng(r.median, "s"),
+                eng(r.p95, "s"),
+                eng(r.in_position_noise, "m"),
+            ]
+            for r in s.itertuples()
+        ]
+        return html_table(
+            f"CampaignResult: {len(self.steps)} steps",
+            rows,
+            ["controller", "tolerance", "settled", "mean", "median", "p95", "in-position rms"],
+        )
+
     def __repr__(self) -> str:
         return (
             f"CampaignResult({len(self.steps)} steps, controllers={self.controllers}, "
             f"tolerances={[tolerance_label(t) for t in self.tolerances]})"
+        )
+
+
+def check_suffix(path: str | os.PathLike[str], suffixes: tuple[str, ...], what: str) -> None:
+    """:class:`ParameterError` unless ``path`` ends in one of ``suffixes`` (case-insensitive)."""
+    name = os.fspath(path)
+    if not name.lower().endswith(suffixes):
+        raise ParameterError(
+            f"invalid path = {name!r}: this writes {what} ({', '.join(suffixes)}); "
+            "for a table in another format use .steps.to_csv(...) or similar",
+            "path",
         )
 
 
@@ -431,11 +471,7 @@ def _is_result(pq: Any, path: str) -> bool:
 
 
 def _pyarrow() -> tuple[Any, Any]:
-    try:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "saving and loading campaign results needs pyarrow: pip install 'niasa[parquet]'"
-        ) from e
-    return pa, pq
+    from niasa._extras import require
+
+    what = "saving and loading campaign results"
+    return require("pyarrow", "parquet", what), require("pyarrow.parquet", "parquet", what)

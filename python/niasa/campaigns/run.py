@@ -11,9 +11,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from niasa import _checks, _core
+from niasa import _checks, _core, _plausible
 from niasa._args import floats, real
 from niasa._core import __version__
+from niasa._display import exact_repr
 from niasa._parallel import derive_seed, generator, run_parallel
 from niasa.campaigns.checkpoint import Checkpoint
 from niasa.campaigns.pattern import StepPattern
@@ -133,6 +134,7 @@ def _tolerances(tolerances: ArrayLike) -> np.ndarray:
         raise ParameterError(
             f"invalid tolerances = {tols.tolist()} m: each must be finite and > 0", "tolerances"
         )
+    _plausible.check_value("tolerances", tols.tolist(), "small_length", stacklevel=4)
     labels = [tolerance_label(t) for t in tols]
     dup = next((lab for lab in labels if labels.count(lab) > 1), None)
     if dup is not None:
@@ -313,11 +315,11 @@ def campaign(
 
     settings = {
         "niasa_version": __version__,
-        "stage": repr(stage),
-        "controllers": {k: repr(v) for k, v in ctrls.items()},
+        "stage": exact_repr(stage),
+        "controllers": {k: exact_repr(v) for k, v in ctrls.items()},
         "move": repr(move),
         "pattern": repr(pattern),
-        "friction": repr(friction),
+        "friction": exact_repr(friction),
         "tolerances": tols.tolist(),
         "seed": seed,
         "record": record,

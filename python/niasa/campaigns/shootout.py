@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from niasa.campaigns.result import CampaignResult
+from niasa import _checks
+from niasa.campaigns.result import CampaignResult, check_suffix
 from niasa.campaigns.run import campaign
 from niasa.errors import ParameterError
 from niasa.friction import MODELS, FrictionModel
@@ -144,7 +145,8 @@ class ShootoutResult:
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write every plant's steps and settings to one Parquet file (with a content digest,
-        as :meth:`CampaignResult.save`)."""
+        as :meth:`CampaignResult.save`); the suffix must be ``.parquet`` or ``.pq``."""
+        check_suffix(path, (".parquet", ".pq"), "Parquet")
         first = next(iter(self.results.values()))
         settings = {
             "shootout": {
@@ -171,6 +173,25 @@ class ShootoutResult:
                 saved["settings"],
             )
         return cls(results)
+
+    def _repr_html_(self) -> str:
+        from niasa._display import eng, html_table
+
+        t = self.table().reset_index()
+        rows = [
+            [
+                r.plant,
+                r.compensator,
+                eng(r.tolerance, "m"),
+                eng(r.mean, "s"),
+                eng(r.p95, "s"),
+                str(r.not_settled),
+            ]
+            for r in t.itertuples()
+        ]
+        return html_table(
+            repr(self), rows, ["plant", "compensator", "tolerance", "mean", "p95", "not settled"]
+        )
 
     def __repr__(self) -> str:
         return (
@@ -221,6 +242,7 @@ def shootout(
     -------
     ShootoutResult
     """
+    seed = _checks.seed(seed)  # once: a Generator must give every plant the same steps
     if not isinstance(plants, Mapping) or not plants:
         raise ParameterError("invalid plants: a non-empty mapping name → friction model", "plants")
     for name, model in plants.items():

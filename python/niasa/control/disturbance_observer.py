@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from niasa import _plausible
 from niasa._args import reals
+from niasa._model import Model
 from niasa.control._base import check_base, replaced
 from niasa.control.pid import Pid
 
@@ -15,8 +17,8 @@ BANDWIDTH_FRACTION = 0.2
 """The shoot-out's rule: Q's corner as a fraction of the loop's crossover [-]."""
 
 
-@dataclass(frozen=True)
-class DisturbanceObserver:
+@dataclass(frozen=True, repr=False)
+class DisturbanceObserver(Model):
     """PID + disturbance observer: ``u = PID − d̂`` [N], ``d̂ = Q(z)(m a_meas − u_applied)``.
 
     ``a_meas`` is the second difference of the measured position (for piecewise-constant forces,
@@ -37,6 +39,7 @@ class DisturbanceObserver:
     """
 
     kind: ClassVar[str] = "DisturbanceObserver"
+    _units: ClassVar[dict[str, str]] = {"mass": "kg", "bandwidth_hz": "Hz"}
 
     pid: Pid
     mass: float
@@ -45,6 +48,7 @@ class DisturbanceObserver:
     def __post_init__(self) -> None:
         reals(self, {"mass": "kg", "bandwidth_hz": "Hz"})
         check_base(self)
+        _plausible.check(self, {"mass": "mass"})
 
     @classmethod
     def default(cls, pid: Pid, mass: float, crossover_hz: float) -> DisturbanceObserver:

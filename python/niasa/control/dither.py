@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from niasa import _plausible
 from niasa._args import reals
+from niasa._model import Model
 from niasa.control._base import check_base, replaced
 from niasa.control.pid import Pid
 from niasa.friction import Dahl
@@ -13,8 +15,8 @@ from niasa.friction import Dahl
 __all__ = ["Dither"]
 
 
-@dataclass(frozen=True)
-class Dither:
+@dataclass(frozen=True, repr=False)
+class Dither(Model):
     """PID + dither: ``u = PID + amplitude · sin(2π f (t − t_on))`` [N] while on.
 
     On at the end of each move (the first sample at which the reference stops changing), off
@@ -38,6 +40,12 @@ class Dither:
     """
 
     kind: ClassVar[str] = "Dither"
+    _units: ClassVar[dict[str, str]] = {
+        "amplitude": "N",
+        "frequency_hz": "Hz",
+        "off_band": "m",
+        "off_hold": "s",
+    }
 
     pid: Pid
     amplitude: float
@@ -48,6 +56,7 @@ class Dither:
     def __post_init__(self) -> None:
         reals(self, {"amplitude": "N", "frequency_hz": "Hz", "off_band": "m", "off_hold": "s"})
         check_base(self)
+        _plausible.check(self, {"off_band": "small_length"})
 
     @classmethod
     def default(cls, pid: Pid, model: Dahl) -> Dither:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
+from niasa._model import Model
 from niasa.control._base import check_base, replaced
 from niasa.control.pid import Pid
 from niasa.errors import ParameterError
@@ -13,8 +14,8 @@ from niasa.friction import MODELS, FrictionModel
 __all__ = ["FrictionFeedforward"]
 
 
-@dataclass(frozen=True)
-class FrictionFeedforward:
+@dataclass(frozen=True, repr=False)
+class FrictionFeedforward(Model):
     """PID + model-based friction feedforward: ``u = PID + F̂`` [N].
 
     F̂ is the force of an online copy of ``model`` (any friction model of the family), advanced
@@ -36,6 +37,7 @@ class FrictionFeedforward:
     """
 
     kind: ClassVar[str] = "FrictionFeedforward"
+    _units: ClassVar[dict[str, str]] = {}
 
     pid: Pid
     model: FrictionModel

@@ -11,16 +11,17 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _core
+from niasa import _core, _plausible
 from niasa._args import reals
+from niasa._model import Model
 from niasa.control.pid import Pid
 from niasa.errors import ParameterError
 
 __all__ = ["Niasa"]
 
 
-@dataclass(frozen=True)
-class Niasa:
+@dataclass(frozen=True, repr=False)
+class Niasa(Model):
     """PID + NIASA: integral rate ``(ki + (1/tau_d) dF̂/dx) e`` (paper eq. 4).
 
     Parameters
@@ -38,6 +39,12 @@ class Niasa:
     """
 
     kind: ClassVar[str] = "Niasa"
+    _units: ClassVar[dict[str, str]] = {
+        "tau_d": "s",
+        "sigma_hat": "N/m",
+        "fc_hat": "N",
+        "shape": "",
+    }
 
     pid: Pid
     tau_d: float
@@ -50,6 +57,9 @@ class Niasa:
             raise ParameterError(f"invalid pid = {self.pid!r}: must be a niasa.Pid", "pid")
         reals(self, {"tau_d": "s", "sigma_hat": "N/m", "fc_hat": "N", "shape": ""})
         _core.validate_controller(self)
+        _plausible.check(
+            self, {"tau_d": "time_constant", "sigma_hat": "stiffness", "fc_hat": "force"}
+        )
 
     def replace(self, **changes: Any) -> Niasa:
         """A copy with some parameters changed."""

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from niasa import _core
 from niasa._args import reals
+from niasa._model import Model
 from niasa.control.tuning import tune_pid
 
 if TYPE_CHECKING:
@@ -20,8 +21,8 @@ if TYPE_CHECKING:
 __all__ = ["Pid"]
 
 
-@dataclass(frozen=True)
-class Pid:
+@dataclass(frozen=True, repr=False)
+class Pid(Model):
     """Discrete PID with filtered derivative and feedforward (paper eq. 2).
 
     Parameters
@@ -50,6 +51,14 @@ class Pid:
     """
 
     kind: ClassVar[str] = "Pid"
+    _units: ClassVar[dict[str, str]] = {
+        "kp": "N/m",
+        "ki": "N/(m·s)",
+        "kd": "N·s/m",
+        "derivative_cutoff": "Hz",
+        "kvff": "N·s/m",
+        "kaff": "N·s²/m",
+    }
 
     kp: float
     ki: float
@@ -77,6 +86,33 @@ class Pid:
     def replace(self, **changes: Any) -> Pid:
         """A copy with some gains changed."""
         return dataclasses.replace(self, **changes)
+
+    def to_control(self, stage: Stage) -> Any:
+        """The discrete controller from error to force as a python-control ``TransferFunction``
+        with ``dt = stage.period`` (needs the ``control`` extra).
+
+        ``C(z) = kp + kI T z/(z-1) + kD (1-a)/T (z-1)/(z-a)``, ``a = exp(-2π f_d T)`` (0
+        unfiltered): niasa-core's law (backward-rectangular integral on the current error,
+        filtered backward-difference derivative). Feedforward, the integral's clamp and the
+        computational delay are not part of it (:func:`niasa.linear_loop` has the whole loop).
+        """
+        import math
+
+        from niasa._extras import require
+        from niasa.errors import ParameterError
+
+        if type(stage).__name__ != "Stage" or not hasattr(stage, "period"):
+            raise ParameterError(f"invalid stage = {stage!r}: must be a niasa.Stage", "stage")
+        control = require("control", "control", "Pid.to_control")
+        T = stage.period
+        a = (
+            0.0
+            if self.derivative_cutoff is None
+            else math.exp(-2 * math.pi * self.derivative_cutoff * T)
+        )
+        z = control.tf([1.0, 0.0], [1.0], T)
+        c = self.kp + self.ki * T * z / (z - 1) + self.kd * (1 - a) / T * (z - 1) / (z - a)
+        return control.minreal(c, verbose=False) if a == 0.0 else c
 
     @classmethod
     def tune(

@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from niasa import _plausible
 from niasa._args import reals
+from niasa._model import Model
 from niasa.control._base import check_base, replaced
 from niasa.control.pid import Pid
 from niasa.friction import Dahl
@@ -13,8 +15,8 @@ from niasa.friction import Dahl
 __all__ = ["ResetPid"]
 
 
-@dataclass(frozen=True)
-class ResetPid:
+@dataclass(frozen=True, repr=False)
+class ResetPid(Model):
     """PID whose integral is reset to 0 when the error changes sign while ``|e| < band``.
 
     At sample k, if ``e[k]`` and ``e[k-1]`` have opposite signs and ``|e[k]| < band``, then
@@ -30,6 +32,7 @@ class ResetPid:
     """
 
     kind: ClassVar[str] = "ResetPid"
+    _units: ClassVar[dict[str, str]] = {"band": "m"}
 
     pid: Pid
     band: float
@@ -37,6 +40,7 @@ class ResetPid:
     def __post_init__(self) -> None:
         reals(self, {"band": "m"})
         check_base(self)
+        _plausible.check(self, {"band": "small_length"})
 
     @classmethod
     def default(cls, pid: Pid, model: Dahl) -> ResetPid:

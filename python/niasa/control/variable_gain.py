@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from niasa import _plausible
 from niasa._args import reals
+from niasa._model import Model
 from niasa.control._base import check_base, replaced
 from niasa.control.pid import Pid
 from niasa.friction import Dahl
@@ -13,8 +15,8 @@ from niasa.friction import Dahl
 __all__ = ["VariableGainIntegral"]
 
 
-@dataclass(frozen=True)
-class VariableGainIntegral:
+@dataclass(frozen=True, repr=False)
+class VariableGainIntegral(Model):
     """PID whose integral gain is ``gain · kI`` while ``|e| < band`` and ``kI`` outside.
 
     ``I[k] = I[k-1] + T kI g e[k]``, ``g = gain`` inside the band, 1 outside. The switch changes
@@ -32,6 +34,7 @@ class VariableGainIntegral:
     """
 
     kind: ClassVar[str] = "VariableGainIntegral"
+    _units: ClassVar[dict[str, str]] = {"band": "m", "gain": ""}
 
     pid: Pid
     band: float
@@ -40,6 +43,7 @@ class VariableGainIntegral:
     def __post_init__(self) -> None:
         reals(self, {"band": "m", "gain": ""})
         check_base(self)
+        _plausible.check(self, {"band": "small_length"})
 
     @classmethod
     def default(cls, pid: Pid, model: Dahl, sigma_hat: float = 4e6) -> VariableGainIntegral:

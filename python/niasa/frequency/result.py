@@ -45,7 +45,7 @@ class Resonance:
     prominence_db: float
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class LoopTransmission:
     """A loop transmission ``L`` on a frequency grid.
 
@@ -94,6 +94,72 @@ class LoopTransmission:
 
     def __len__(self) -> int:
         return len(self.freqs)
+
+    def _summary(self) -> list[list[str]]:
+        from niasa._display import eng
+
+        n = len(self)
+        grid = f"{n} points, {eng(self.freqs[0], 'Hz')} … {eng(self.freqs[-1], 'Hz')}" if n else "0"
+        return [
+            ["grid", grid],
+            ["crossover", eng(self.crossover_hz, "Hz")],
+            ["phase margin", f"{self.phase_margin_deg:.3g} deg"],
+            ["gain margin", f"{self.gain_margin_db:.3g} dB"],
+            ["drive", "analytic" if self.drive is None else f"{100 * self.drive:.3g} % of max"],
+            ["min coherence", f"{float(np.min(self.coherence)):.3g}" if n else "-"],
+        ]
+
+    def __repr__(self) -> str:
+        r = dict(self._summary())
+        name = f"{self.label!r}, " if self.label else ""
+        return (
+            f"LoopTransmission({name}{r['grid']}; crossover {r['crossover']}, "
+            f"PM {r['phase margin']}, GM {r['gain margin']})"
+        )
+
+    def _repr_html_(self) -> str:
+        from niasa._display import html_table
+
+        return html_table(f"LoopTransmission {self.label}".strip(), self._summary())
+
+    @property
+    def gain_margin_db(self) -> float:
+        """Gain margin [dB]: ``-20 log10 |L|`` where ``∠L`` passes through -180° for the first
+        time above :attr:`crossover_hz` (linear interpolation in log-frequency between grid
+        points); NaN when there is no crossover or no such phase crossing in the grid.
+
+        The low-frequency phase crossings of a PID on a double integrator (conditional
+        stability: lowering the gain a lot destabilises it) are left out, as a servo engineer
+        reads the margin; ``control.margin(self.to_control())`` reports the smallest of all.
+        """
+        fc = self.crossover_hz
+        if not np.isfinite(fc):
+            return float("nan")
+        re, im = self.L.real, self.L.imag
+        for i in range(len(self) - 1):
+            if self.freqs[i + 1] <= fc or not (re[i] < 0 and re[i + 1] < 0):
+                continue
+            if im[i] == 0 or np.sign(im[i]) != np.sign(im[i + 1]):
+                w = 0.0 if im[i] == im[i + 1] else im[i] / (im[i] - im[i + 1])
+                mag = np.exp((1 - w) * np.log(abs(self.L[i])) + w * np.log(abs(self.L[i + 1])))
+                return float(-20.0 * np.log10(mag))
+        return float("nan")
+
+    def _derived(self, values: NDArray[np.complex128], label: str) -> LoopTransmission:
+        return LoopTransmission(
+            self.freqs, values, self.coherence, self.distortion, self.drive, self.sample_rate, label
+        )
+
+    def sensitivity(self) -> LoopTransmission:
+        """The sensitivity ``S = 1 / (1 + L)`` on the same grid (as a :class:`LoopTransmission`
+        whose ``L`` holds S, so that it plots and exports alike; crossover and margins of it
+        mean nothing)."""
+        return self._derived(1.0 / (1.0 + self.L), f"S {self.label}".strip())
+
+    def complementary(self) -> LoopTransmission:
+        """The complementary sensitivity ``T = L / (1 + L)`` (the closed loop from reference to
+        position) on the same grid, like :meth:`sensitivity`."""
+        return self._derived(self.L / (1.0 + self.L), f"T {self.label}".strip())
 
     @property
     def magnitude_db(self) -> NDArray[np.float64]:
@@ -225,11 +291,16 @@ class LoopTransmission:
     def to_control(self) -> control.FrequencyResponseData:
         """The data as a python-control ``FrequencyResponseData`` (needs the ``control`` extra).
 
-        Frequencies are converted to rad/s; ``dt`` is the loop's sample period [s].
+        Frequencies are converted to rad/s; ``dt`` is the loop's sample period [s]; the system
+        is named after :attr:`label` (``"L"`` without one), so that ``control.bode_plot`` and
+        ``control.margin`` take it.
         """
-        import control
+        from niasa._extras import require
 
-        return control.frd(self.L, 2.0 * np.pi * self.freqs, dt=1.0 / self.sample_rate)
+        control = require("control", "control", "LoopTransmission.to_control")
+        return control.frd(
+            self.L, 2.0 * np.pi * self.freqs, dt=1.0 / self.sample_rate, name=self.label or "L"
+        )
 
     def to_pandas(self) -> pd.DataFrame:
         """Magnitude, phase, coherence and distortion as a DataFrame indexed by frequency."""
@@ -248,8 +319,9 @@ class LoopTransmission:
     def plot(
         self,
         axes: tuple[Axes, Axes] | None = None,
-        *,
         label: str | None = None,
+        *,
+        ax: tuple[Axes, Axes] | None = None,
         mark_crossover: bool = True,
         phase_reference: LoopTransmission | None = None,
         legend: Literal["right", "best"] | None = "right",
@@ -264,6 +336,8 @@ class LoopTransmission:
         ----------
         axes : (Axes, Axes), optional
             Magnitude and phase axes to draw on; a new figure otherwise.
+        ax : (Axes, Axes), optional
+            The same as ``axes`` (the name the other results' ``plot`` use).
         label : str, optional
             Legend text; by default :attr:`label`, else the drive in % of max output.
         mark_crossover : bool, default True
@@ -284,6 +358,7 @@ class LoopTransmission:
             The magnitude and phase axes.
         """
         plt = pyplot()
+        axes = axes if axes is not None else ax
         if axes is None:
             _, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
             ax_m.set_title("loop transmission")

@@ -8,16 +8,17 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core
+from niasa import _core, _plausible
 from niasa._args import floats, real, reals
+from niasa._model import Model
 
 __all__ = ["Dahl"]
 
 _EMPTY = np.empty(0)
 
 
-@dataclass(frozen=True)
-class Dahl:
+@dataclass(frozen=True, repr=False)
+class Dahl(Model):
     """Dahl friction ``dF/dx = sigma * (1 - F/fc * sgn(dx))**shape``.
 
     Parameters
@@ -31,6 +32,7 @@ class Dahl:
     """
 
     kind: ClassVar[str] = "Dahl"
+    _units: ClassVar[dict[str, str]] = {"sigma": "N/m", "fc": "N", "shape": ""}
 
     sigma: float
     fc: float
@@ -39,6 +41,7 @@ class Dahl:
     def __post_init__(self) -> None:
         reals(self, {"sigma": "N/m", "fc": "N", "shape": ""})
         _core.validate_friction(self)
+        _plausible.check(self, {"sigma": "stiffness", "fc": "force"})
 
     @property
     def force_bound(self) -> float:

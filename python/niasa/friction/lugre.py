@@ -8,15 +8,16 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core
+from niasa import _core, _plausible
 from niasa._args import floats, real, reals
+from niasa._model import Model
 from niasa.errors import ParameterError
 
 __all__ = ["LuGre"]
 
 
-@dataclass(frozen=True)
-class LuGre:
+@dataclass(frozen=True, repr=False)
+class LuGre(Model):
     """LuGre friction: ``dz/dt = v - sigma0 |v| z / g(v)``, ``g(v) = fc + (fs - fc)
     exp(-(v/vs)²)``, ``F = sigma0 z + sigma1 dz/dt + sigma2 v``.
 
@@ -44,6 +45,14 @@ class LuGre:
     """
 
     kind: ClassVar[str] = "LuGre"
+    _units: ClassVar[dict[str, str]] = {
+        "sigma0": "N/m",
+        "sigma1": "N·s/m",
+        "sigma2": "N·s/m",
+        "fc": "N",
+        "fs": "N",
+        "vs": "m/s",
+    }
 
     sigma0: float
     sigma1: float
@@ -65,6 +74,7 @@ class LuGre:
             },
         )
         _core.validate_friction(self)
+        _plausible.check(self, {"sigma0": "stiffness", "fc": "force", "fs": "force"})
 
     @property
     def force_bound(self) -> float:

@@ -8,8 +8,9 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core
+from niasa import _core, _plausible
 from niasa._args import floats, real
+from niasa._model import Model
 from niasa.errors import ParameterError
 from niasa.friction.dahl import Dahl
 
@@ -18,8 +19,8 @@ __all__ = ["MaxwellSlip"]
 _EMPTY = np.empty(0)
 
 
-@dataclass(frozen=True)
-class MaxwellSlip:
+@dataclass(frozen=True, repr=False)
+class MaxwellSlip(Model):
     """Maxwell-slip friction: ``N`` elastic-slip elements in parallel.
 
     Element ``i`` deflects with the motion until its force ``k_i δ_i`` reaches its slip force
@@ -36,6 +37,7 @@ class MaxwellSlip:
     """
 
     kind: ClassVar[str] = "MaxwellSlip"
+    _units: ClassVar[dict[str, str]] = {"stiffness": "N/m", "slip_force": "N"}
 
     stiffness: tuple[float, ...]
     slip_force: tuple[float, ...]
@@ -45,6 +47,7 @@ class MaxwellSlip:
             values = floats(name, getattr(self, name), unit)
             object.__setattr__(self, name, tuple(float(v) for v in values))
         _core.validate_friction(self)
+        _plausible.check(self, {"stiffness": "stiffness", "slip_force": "force"})
 
     @classmethod
     def matching(cls, dahl: Dahl, elements: int = 8) -> MaxwellSlip:

@@ -17,6 +17,8 @@ from scipy.stats import norm
 
 from niasa import _core
 from niasa._args import real
+from niasa._display import eng, html_table
+from niasa._plausible import unit_warnings
 from niasa._plot import pyplot
 from niasa.errors import ParameterError
 from niasa.friction import Dahl
@@ -133,28 +135,52 @@ class DahlFit:
         )
         return out
 
+    def _names(self) -> list[str]:
+        return ["sigma", "fc", *(["shape"] if self.fit_shape else []), "f0", "bias"]
+
     def __repr__(self) -> str:
         def one(k: str) -> str:
-            v = getattr(self, k)
+            v, unit = getattr(self, k), _UNITS[k]
             if k not in self.ci:
-                return f"{k}={v:.4g}"
+                return f"{k}={eng(v, unit, 4)}"
             lo, hi = self.ci[k]
-            return f"{k}={v:.4g} [{lo:.4g}, {hi:.4g}]"
+            return f"{k}={eng(v, unit, 4)} [{eng(lo, unit)}, {eng(hi, unit)}]"
 
-        names = ["sigma", "fc", *(["shape"] if self.fit_shape else []), "f0", "bias"]
         status = "" if self.success else f", NOT IDENTIFIED: {self.reason or 'no convergence'}"
         return (
-            f"DahlFit({', '.join(one(k) for k in names)}, rms={self.rms:.3g} N, "
+            f"DahlFit({', '.join(one(k) for k in self._names())}, rms={eng(self.rms, 'N')}, "
             f"{self.level:.0%} {self.ci_method} intervals{status})"
         )
 
-    def plot(self, ax: Axes | None = None, *, scale: float = 1e-6) -> Axes:
+    def _repr_html_(self) -> str:
+        rows = []
+        for k in self._names():
+            lo, hi = self.ci.get(k, (float("nan"), float("nan")))
+            unit = _UNITS[k]
+            rows.append([k, eng(getattr(self, k), unit, 4), eng(lo, unit), eng(hi, unit)])
+        rows.append(["rms residual", eng(self.rms, "N"), "", ""])
+        status = "identified" if self.success else f"NOT IDENTIFIED: {self.reason}"
+        title = f"DahlFit ({self.level:.0%} {self.ci_method} intervals; {status})"
+        return html_table(title, rows, ["parameter", "estimate", "low", "high"])
+
+    def plot(
+        self,
+        ax: Axes | None = None,
+        label: str | None = None,
+        *,
+        scale: float = 1e-6,
+        **kwargs: Any,
+    ) -> Axes:
         """Measured and fitted force against displacement (the paper's Fig. 6).
 
         Parameters
         ----------
         ax : matplotlib Axes, optional
             Axes to draw on; a new figure otherwise.
+        label : str, optional
+            Legend text of the fitted curve; by default its σ and Fc.
+        **kwargs
+            Passed to matplotlib's ``plot`` for the fitted curve (e.g. ``color``).
         scale : float, default 1e-6
             Unit of the displacement axis [m] (1e-6: micrometres).
 
@@ -168,13 +194,10 @@ class DahlFit:
         unit = {1e-9: "nm", 1e-6: "µm", 1e-3: "mm", 1.0: "m"}.get(scale, f"{scale:g} m")
         x = (self.position - self.position[0]) / scale
         ax.plot(x, self.friction, color="0.6", lw=0.6, label="measured")
-        ax.plot(
-            x,
-            self.fitted,
-            color="C3",
-            lw=1.2,
-            label=f"Dahl fit: σ = {self.sigma / 1e6:.3g} N/µm, Fc = {self.fc:.3g} N",
-        )
+        style = {"color": "C3", "lw": 1.2, **kwargs}
+        if label is None:
+            label = f"Dahl fit: σ = {self.sigma / 1e6:.3g} N/µm, Fc = {self.fc:.3g} N"
+        ax.plot(x, self.fitted, label=label, **style)
         ax.set_xlabel(f"displacement [{unit}]")
         ax.set_ylabel("friction force [N]")
         ax.legend(loc="best")
@@ -440,7 +463,9 @@ def fit_dahl(
     def model(theta: NDArray[np.float64], target: NDArray[np.float64]) -> NDArray[np.float64]:
         s, fc, r0, b = theta[:4] * scale[:4]
         sh = theta[4] * scale[4] if fit_shape else shape
-        return Dahl(s, fc, sh).force(x, float(np.clip(r0, -1.0, 1.0)) * fc) + b - target
+        with unit_warnings(False):  # the search visits any stiffness
+            model = Dahl(s, fc, sh)
+        return model.force(x, float(np.clip(r0, -1.0, 1.0)) * fc) + b - target
 
     start = np.clip(theta0 / scale, lower + 1e-9, upper - 1e-9)
     ls = least_squares(model, start, args=(y,), bounds=(lower, upper), x_scale=1.0)

@@ -75,6 +75,19 @@ class IdentificationRun:
             f"errors: sigma {e['sigma']:+.2%}, fc {e['fc']:+.2%})"
         )
 
+    def _repr_html_(self) -> str:
+        from niasa._display import eng, html_table
+
+        e = self.errors
+        rows = [
+            ["profile", eng(self.profile.frequency, "Hz")],
+            ["samples", str(len(self.trace))],
+            ["sigma", f"{eng(self.fit.sigma, 'N/m', 4)} (error {e['sigma']:+.2%})"],
+            ["fc", f"{eng(self.fit.fc, 'N', 4)} (error {e['fc']:+.2%})"],
+            ["rms residual", eng(self.fit.rms, "N")],
+        ]
+        return html_table("IdentificationRun", rows)
+
 
 def _check_controller(stage: Any, controller: Any) -> None:
     _checks.stage(stage)
@@ -156,6 +169,7 @@ def identification_run(
     _check_controller(stage, controller)
     frequency = _check_frequency(stage, frequency, window)
     profile = decaying_sine(amplitude, frequency, decay, duration)
+    seed = _checks.seed(seed)
     trace = simulate(stage, controller, profile, duration, seed=seed, noise=noise)
     sep = friction_from_motion(trace.t, trace.measured, trace.current, stage, window=window)
     fit_options.setdefault("seed", seed)
@@ -234,6 +248,7 @@ def profile_study(
     spec = friction if friction is not None else FrictionDistribution()
     shape = stage.friction.shape if stage.friction is not None else 1.0
     n = runs * len(freqs)
+    seed = _checks.seed(seed)
     truth = spec.draw(np.random.default_rng(seed), np.zeros(n))
     group = np.repeat(freqs, runs)
 

@@ -88,6 +88,17 @@ class Separation:
             f"bias {self.bias:g} N)"
         )
 
+    def _repr_html_(self) -> str:
+        from niasa._display import eng, html_table
+
+        rows = [
+            ["samples", f"{len(self.t)} at {eng(self.sample_rate, 'Hz')}"],
+            ["window", f"{self.window} samples = {eng(self.window_time, 's')}"],
+            ["viscous", eng(self.viscous, "N·s/m")],
+            ["bias", eng(self.bias, "N")],
+        ]
+        return html_table("Separation", rows)
+
     def crop(self, start: float | None = None, stop: float | None = None) -> Separation:
         """The samples with ``start <= t <= stop`` [s] (``None``: no limit)."""
         keep = np.ones(len(self.t), dtype=bool)

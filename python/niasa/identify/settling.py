@@ -61,6 +61,11 @@ class SettlingIdentification:
     def __repr__(self) -> str:
         return f"SettlingIdentification([{self.start:.4g}, {self.stop:.4g}] s, {self.fit!r})"
 
+    def _repr_html_(self) -> str:
+        return self.fit._repr_html_().replace(
+            "DahlFit", f"SettlingIdentification [{self.start:.4g}, {self.stop:.4g}] s: DahlFit", 1
+        )
+
 
 def from_settling(
     trace: Trace | Log,
@@ -197,6 +202,7 @@ def settling_study(
         raise ParameterError(f"invalid settle = {settle} s: must be >= length", "settle")
     spec = friction if friction is not None else FrictionDistribution()
     shape = stage.friction.shape if stage.friction is not None else 1.0
+    seed = _checks.seed(seed)
     truth = spec.draw(np.random.default_rng(seed), np.zeros(runs))
 
     def one(j: int) -> DahlFit:

@@ -102,6 +102,11 @@ class StepTest:
             f"nm, pre-rolling feature at {self.feature * 1e9:.4g} nm)"
         )
 
+    def _repr_html_(self) -> str:
+        import html
+
+        return f"<div><strong>StepTest</strong><p>{html.escape(repr(self)[9:-1])}</p></div>"
+
     def plot(self, ax: Axes | None = None, *, scale: float = 1e-9) -> Axes:
         """Extrema of both responses: distance from the target against time.
 

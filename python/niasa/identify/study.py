@@ -125,6 +125,14 @@ class StudyResult:
     def __repr__(self) -> str:
         return f"StudyResult(kind={self.kind!r}, {len(self)} runs)\n{self.table()}"
 
+    def _repr_html_(self) -> str:
+        import html
+
+        return (
+            f"<div><strong>StudyResult ({html.escape(self.kind)}, {len(self)} runs)</strong>"
+            f"<pre>{html.escape(self.table())}</pre></div>"
+        )
+
     def to_pandas(self) -> pd.DataFrame:
         """One row per run (needs pandas)."""
         import pandas as pd

@@ -20,6 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from niasa._core import __version__
+from niasa._display import exact_repr
 from niasa.errors import ParameterError
 from niasa.reproduce import (
     exp_hysteresis,
@@ -235,9 +236,9 @@ def reproduce(
         "jobs": ctx.workers,
         "figures": f"{figure_format}, {dpi} dpi",
         "counts": ctx.counts.__dict__,
-        "stage": repr(ctx.stage),
-        "factory_pid": repr(ctx.factory),
-        "high_performance_pid": repr(ctx.high_performance),
+        "stage": exact_repr(ctx.stage),
+        "factory_pid": exact_repr(ctx.factory),
+        "high_performance_pid": exact_repr(ctx.high_performance),
     }
     intro = list(_INTRO)
     if quick:

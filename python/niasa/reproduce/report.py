@@ -141,7 +141,7 @@ def _fmt(x: float) -> str:
 _COMPARISON_COLUMNS = ["quantity", "paper", "this simulation", "difference", "note"]
 
 
-@dataclass
+@dataclass(repr=False)
 class Report:
     """The whole report."""
 
@@ -149,6 +149,36 @@ class Report:
     intro: list[str]
     settings: dict[str, Any]
     sections: list[Section] = field(default_factory=list)
+
+    def __repr__(self) -> str:
+        n = sum(len(s.comparisons) for s in self.sections)
+        figures = sum(len(s.figures) for s in self.sections)
+        return (
+            f"Report({self.title!r}: {len(self.sections)} sections, {n} comparisons with the "
+            f"paper, {figures} figures, mode={self.settings.get('mode', '')!r})"
+        )
+
+    def _repr_html_(self) -> str:
+        from niasa._display import html_table
+
+        parts = [
+            html_table(self.title, self.settings_rows(), ["setting", "value"]),
+            html_table(
+                "Headline numbers",
+                self.headlines(),
+                ["section", *_COMPARISON_COLUMNS],
+                max_rows=40,
+            ),
+            html_table(
+                "Sections",
+                [
+                    [s.number, s.title, len(s.comparisons), len(s.figures), f"{s.seconds:.1f} s"]
+                    for s in self.sections
+                ],
+                ["§", "title", "comparisons", "figures", "run time"],
+            ),
+        ]
+        return "".join(parts)
 
     def write(self, out: Path) -> dict[str, Path]:
         """Writes report.md, report.html and results.json into ``out``; returns their paths."""
