@@ -110,6 +110,12 @@ def test_campaign_and_shootout_display(tmp_path) -> None:
         STAGE, {"PID": PID, "NIASA": NIASA}, move, pattern, record=0.2, in_position_window=0.1
     )
     assert "<table" in res._repr_html_() and "NIASA" in res._repr_html_()
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ax = res.plot(label="run A", ls="--")
+    assert any(line.get_label() == "run A PID, mean" for line in ax.get_lines())
     with pytest.raises(niasa.ParameterError, match="Parquet"):
         res.save(tmp_path / "x.csv")
     assert not (tmp_path / "x.csv").exists()

@@ -255,12 +255,14 @@ class CampaignResult:
     def plot(
         self,
         ax: Axes | None = None,
+        label: str | None = None,
         *,
         title: str | None = None,
         center: Literal["mean", "median"] = "mean",
         band: bool = True,
         logy: bool = False,
         legend: Literal["right", "best"] | None = "right",
+        **kwargs: Any,
     ) -> Axes:
         """Settling time against tolerance per controller, with the spread of the steps
         (paper Figs. 10, 15–17).
@@ -287,6 +289,11 @@ class CampaignResult:
         legend : {"right", "best"} or None, default "right"
             ``"right"``: outside the axes, so that no curve or band is hidden; ``"best"``:
             matplotlib's choice inside the axes; None: none.
+        label : str, optional
+            Prefix of every legend entry (``"<label> PID, mean"``), to tell two campaigns
+            drawn on one axes apart.
+        **kwargs
+            Passed to matplotlib's ``plot`` for the centre lines (e.g. ``ls="--"``).
 
         Returns
         -------
@@ -303,12 +310,14 @@ class CampaignResult:
             _, ax = plt.subplots(figsize=(7.6, 4.2))
         s = self.summary()
         tol_nm = self.tolerances * 1e9
-        for k, name in enumerate(self.controllers):
-            rows = s.loc[name]
-            color = f"C{k}"
+        for k, cname in enumerate(self.controllers):
+            rows = s.loc[cname]
+            name = f"{label} {cname}" if label else cname
+            style = {"color": f"C{k}", "marker": "o", "ls": "-", **kwargs}
+            color = style["color"]
             y = rows[center].to_numpy() * 1e3
             censored = rows["censored"].to_numpy(dtype=bool)
-            ax.plot(tol_nm, y, "o-", color=color, label=f"{name}, {center}")
+            ax.plot(tol_nm, y, label=f"{name}, {center}", **style)
             if censored.any():
                 ax.plot(
                     tol_nm[censored],
