@@ -1,5 +1,10 @@
 """The ``niasa`` command.
 
+* ``niasa --version``;
+* ``niasa simulate``, ``niasa campaign``, ``niasa shootout``, ``niasa identify LOG``: the
+  workflow on your own stage (``--stage FILE``, the TOML of :meth:`niasa.Stage.save`) and
+  controllers (``--controller FILE``, the TOML of a controller's ``save``), writing tables as
+  CSV or Parquet and figures as PNG/SVG/PDF (exit code 2 and one line on a bad argument);
 * ``niasa reproduce [--quick] [--out DIR] [--seed N] [--jobs N]``: every experiment of the paper
   on the embedded default stage, written as a report (see :mod:`niasa.reproduce`).
 * ``niasa`` alone: a short demonstration — the paper's first experiment's move, 5 mm at 1 m/s²
@@ -13,11 +18,14 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
 
 import numpy as np
 
 from niasa import profiles, tunings
 from niasa._checks import SEED_LIMIT
+from niasa.friction import Dahl
 from niasa.metrics import DEFAULT_TOLERANCES
 from niasa.simulation import simulate
 from niasa.stage import Stage
@@ -27,8 +35,13 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="niasa",
         description="Settling of a 5 mm move of the default stage (ALS-130H model) under the "
-        "factory PID and PID + NIASA. `niasa reproduce --help`: the paper's whole evaluation.",
+        "factory PID and PID + NIASA. Commands: simulate, campaign, shootout, identify LOG "
+        "(each with --help and examples); `niasa reproduce --help`: the paper's whole "
+        "evaluation.",
     )
+    from niasa._core import __version__
+
+    p.add_argument("--version", action="version", version=f"niasa {__version__}")
     p.add_argument("--seed", type=int, default=0, help="first noise seed (default 0)")
     p.add_argument("--steps", type=int, default=10, help="moves per controller (default 10)")
     p.add_argument("--record", type=float, default=2.5, help="record after start [s] (default 2.5)")
@@ -119,6 +132,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "reproduce":
         return _reproduce(argv[1:])
+    if argv and argv[0] in COMMANDS:
+        return _command(argv[0], argv[1:])
     args = _parser().parse_args(argv)
     if args.steps < 1:
         print("niasa: --steps must be >= 1", file=sys.stderr)
@@ -172,6 +187,317 @@ def main(argv: Sequence[str] | None = None) -> int:
         "settling time counted from the end of the commanded move, mean ± std over the moves "
         "that settled within the record."
     )
+    return 0
+
+
+# -- the workflow commands ---------------------------------------------------------------
+
+
+class _Usage(Exception):
+    """A bad argument: one line on stderr, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line, no usage block
+        raise _Usage(f"{message} (see {self.prog} --help)")
+
+
+_EXAMPLES = {
+    "simulate": """examples:
+  niasa simulate                                 # 5 mm at 1 m/s², ALS-130H, factory PID
+  niasa simulate --controller niasa --out trace.csv --figure error.png
+  niasa simulate --stage my_stage.toml --controller my_pid.toml --distance 1e-3 \
+                 --out trace.parquet""",
+    "campaign": """examples:
+  niasa campaign --passes 2 --out steps.csv --summary summary.csv
+  niasa campaign --stage my_stage.toml --controller PID=pid --controller NIASA=niasa \
+                 --controller MINE=my_ctrl.toml --figure settling.png""",
+    "shootout": """examples:
+  niasa shootout --passes 1 --out shootout.parquet --table table.csv --figure shootout.png
+  niasa shootout --stage my_stage.toml --controller pid --controller niasa --out steps.csv
+
+Without --controller: every compensator at its default rule (the report's section 13).""",
+    "identify": """examples:
+  niasa identify log.csv                          # t, position, current columns in SI units
+  niasa identify log.csv --stage my_stage.toml --position-unit counts --resolution 61e-12 \
+                 --time-column time --out fit.csv --figure fit.png""",
+}
+
+_TABLES = (".csv", ".parquet", ".pq")
+_FIGURES = (".png", ".svg", ".pdf")
+
+COMMANDS = tuple(_EXAMPLES)
+"""The workflow commands."""
+
+
+def _command_parser(name: str) -> argparse.ArgumentParser:
+    helps = {
+        "simulate": "Simulate one point-to-point move and report its settling times.",
+        "campaign": "Run a Monte-Carlo step campaign of one or more controllers.",
+        "shootout": "Run every compensator of the shoot-out on the Dahl, LuGre and Maxwell-slip "
+        "plants.",
+        "identify": "Identify Dahl friction from a motion log (time, position, motor current).",
+    }
+    p = _Parser(
+        prog=f"niasa {name}",
+        description=helps[name] + " Units are SI (m, s, N, A).",
+        epilog=_EXAMPLES[name],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--stage", metavar="FILE", help="stage TOML (Stage.save); default: the ALS-130H model"
+    )
+    p.add_argument("--no-noise", action="store_true", help="zero the stage's noise")
+    if name == "identify":
+        p.add_argument("log", metavar="LOG", help="log file (.csv or .npz)")
+        p.add_argument("--time-column", default="t", help="time column (default t)")
+        p.add_argument("--position-column", default="position", help="position column")
+        p.add_argument("--current-column", default="current", help="current column")
+        p.add_argument("--time-unit", help="s, ms, us (default: header, else s)")
+        p.add_argument("--position-unit", help="m, mm, um, nm, counts (default: header, else m)")
+        p.add_argument("--current-unit", help="A, mA (default: header, else A)")
+        p.add_argument("--resolution", type=float, help="encoder resolution [m/count]")
+    else:
+        p.add_argument(
+            "--controller",
+            action="append",
+            metavar="[NAME=]SPEC",
+            help="pid (factory PID), niasa (PID + NIASA of the paper) or a controller TOML "
+            "file; repeatable in campaign and shootout (default: pid and niasa)",
+        )
+        p.add_argument("--distance", type=float, default=5e-3, help="move [m] (default 5e-3)")
+        p.add_argument("--accel", type=float, default=1.0, help="acceleration [m/s²] (default 1)")
+        p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    if name == "simulate":
+        p.add_argument("--duration", type=float, default=0.6, help="record [s] (default 0.6)")
+    if name in ("campaign", "shootout"):
+        p.add_argument("--passes", type=int, default=2, help="passes of the pattern (default 2)")
+        p.add_argument("--record", type=float, default=1.0, help="record per step [s]")
+        p.add_argument("--jobs", type=int, default=None, help="worker threads (default: all)")
+    p.add_argument("--out", metavar="FILE", help="table: .csv or .parquet")
+    if name in ("campaign", "shootout"):
+        p.add_argument(
+            "--table",
+            "--summary",
+            dest="summary",
+            metavar="FILE",
+            help="summary table: .csv or .parquet",
+        )
+    p.add_argument("--figure", metavar="FILE", help="figure: .png, .svg or .pdf")
+    return p
+
+
+def _stage(args: argparse.Namespace) -> Stage:
+    stage = Stage.load(args.stage) if args.stage else Stage.als130h()
+    return stage.without_noise() if args.no_noise else stage
+
+
+def _controllers(args: argparse.Namespace, stage: Stage, many: bool) -> dict[str, Any]:
+    from niasa._model import from_dict, load
+    from niasa.control import CONTROLLERS
+
+    pid = tunings.factory(stage)
+    builtin = {"pid": ("PID", pid), "niasa": ("PID+NIASA", tunings.niasa_for(pid))}
+    specs = args.controller or (["pid", "niasa"] if many else ["pid"])
+    if not many and len(specs) > 1:
+        raise _Usage("give one --controller")
+    out: dict[str, Any] = {}
+    for spec in specs:
+        name, _, what = spec.rpartition("=")
+        if what.lower() in builtin:
+            default_name, ctrl = builtin[what.lower()]
+        else:
+            ctrl = from_dict(load(what))
+            if not isinstance(ctrl, CONTROLLERS):
+                raise _Usage(f"--controller {what}: not a controller file (kind {ctrl.kind})")
+            default_name = Path(what).stem
+        out[name or default_name] = ctrl
+    return out
+
+
+def _table(df: Any, path: str | None, what: str) -> None:
+    if path is None:
+        return
+    low = path.lower()
+    if low.endswith(".csv"):
+        df.to_csv(path)
+    elif low.endswith((".parquet", ".pq")):
+        from niasa._extras import require
+
+        require("pyarrow", "parquet", f"writing {what} as Parquet")
+        df.to_parquet(path)
+    else:
+        raise _Usage(f"{path}: a table is written as .csv or .parquet")
+    print(f"{what} written to {path}")
+
+
+def _figure(draw: Any, path: str | None) -> None:
+    if path is None:
+        return
+    if not path.lower().endswith((".png", ".svg", ".pdf")):
+        raise _Usage(f"{path}: a figure is written as .png, .svg or .pdf")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    fig = draw()
+    fig = getattr(fig, "figure", fig)
+    fig.savefig(path, bbox_inches="tight")
+    print(f"figure written to {path}")
+
+
+def _move(args: argparse.Namespace) -> Any:
+    return profiles.point_to_point(args.distance, args.accel)
+
+
+def _simulate(args: argparse.Namespace) -> None:
+    stage = _stage(args)
+    ((name, ctrl),) = _controllers(args, stage, many=False).items()
+    trace = simulate(stage, ctrl, _move(args), args.duration, seed=args.seed)
+    print(f"{name}: {ctrl!r}")
+    print(repr(trace))
+    for tol, t in zip(
+        DEFAULT_TOLERANCES, trace.settling_time(np.array(DEFAULT_TOLERANCES)), strict=True
+    ):
+        shown = "not settled" if not np.isfinite(t) else f"{t * 1e3:.2f} ms"
+        print(f"  settling to ±{tol * 1e9:g} nm: {shown}")
+    _table(trace.to_pandas(), args.out, "trace")
+    _figure(lambda: trace.plot(label=name), args.figure)
+
+
+def _campaign(args: argparse.Namespace) -> None:
+    from niasa.campaigns import StepPattern, campaign
+
+    stage = _stage(args)
+    ctrls = _controllers(args, stage, many=True)
+    res = campaign(
+        stage,
+        ctrls,
+        _move(args),
+        StepPattern(passes=args.passes),
+        seed=args.seed,
+        record=args.record,
+        in_position_window=min(0.5, args.record),
+        workers=args.jobs,
+        progress=False,
+    )
+    print(repr(res))
+    print(res.summary()[["settled", "mean", "median", "p95"]].to_string())
+    _table(res.steps, args.out, "steps")
+    _table(res.summary(), args.summary, "summary")
+    _figure(lambda: res.plot(), args.figure)
+
+
+def _shootout(args: argparse.Namespace) -> None:
+    from niasa import control
+    from niasa.campaigns import StepPattern, shootout
+    from niasa.frequency import linear_loop
+    from niasa.friction import LuGre, MaxwellSlip
+    from niasa.reproduce.exp_plants import LUGRE_STICTION, LUGRE_STRIBECK, MAXWELL_ELEMENTS
+
+    stage = _stage(args)
+    dahl = stage.friction
+    if not isinstance(dahl, Dahl):
+        raise _Usage("the stage's friction must be a Dahl model (the nominal plant)")
+    if args.controller:
+        ctrls = _controllers(args, stage, many=True)
+    else:  # every compensator at its default rule, as section 13 of the report
+        pid = tunings.factory(stage)
+        crossover = linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
+        ctrls = {
+            "PID": pid,
+            "PID+NIASA": tunings.niasa_for(pid),
+            "friction FF": control.FrictionFeedforward.default(pid, dahl),
+            "DOB": control.DisturbanceObserver.default(pid, stage.mass, crossover),
+            "reset": control.ResetPid.default(pid, dahl),
+            "variable gain": control.VariableGainIntegral.default(pid, dahl),
+            "dither": control.Dither.default(pid, dahl),
+        }
+    lugre = LuGre(
+        dahl.sigma,
+        float(np.sqrt(dahl.sigma * stage.mass)),
+        0.0,
+        dahl.fc,
+        LUGRE_STICTION * dahl.fc,
+        LUGRE_STRIBECK,
+    )
+    plants = {
+        "Dahl": dahl,
+        "LuGre": lugre,
+        "Maxwell-slip": MaxwellSlip.matching(dahl, MAXWELL_ELEMENTS),
+    }
+    res = shootout(
+        stage,
+        ctrls,
+        _move(args),
+        plants,
+        StepPattern(passes=args.passes),
+        seed=args.seed,
+        record=args.record,
+        in_position_window=min(0.5, args.record),
+        workers=args.jobs,
+        progress=False,
+    )
+    print(repr(res))
+    print(res.table()[["mean", "p95", "not_settled"]].to_string())
+    if args.out is not None:
+        if not args.out.lower().endswith((".parquet", ".pq")):
+            _table(res.steps, args.out, "steps")
+        else:
+            res.save(args.out)
+            print(f"shoot-out written to {args.out}")
+    _table(res.table(), args.summary, "table")
+    _figure(lambda: res.plot(), args.figure)
+
+
+def _identify(args: argparse.Namespace) -> None:
+    import pandas as pd
+
+    from niasa.identify import friction_from_motion
+    from niasa.io import load_log
+
+    stage = _stage(args)
+    log = load_log(
+        args.log,
+        time_column=args.time_column,
+        position_column=args.position_column,
+        current_column=args.current_column,
+        time_unit=args.time_unit,
+        position_unit=args.position_unit,
+        current_unit=args.current_unit,
+        resolution=args.resolution,
+    )
+    sep = friction_from_motion(log.t, log.position, log.current, stage)
+    fit = sep.fit()
+    print(repr(log))
+    print(repr(fit))
+    _table(pd.DataFrame([fit.to_dict()]), args.out, "fit")
+    _figure(lambda: fit.plot(), args.figure)
+
+
+def _command(name: str, argv: Sequence[str]) -> int:
+    from niasa.errors import NiasaError
+
+    runners = {
+        "simulate": _simulate,
+        "campaign": _campaign,
+        "shootout": _shootout,
+        "identify": _identify,
+    }
+    try:
+        args = _command_parser(name).parse_args(argv)
+        for option in ("out", "summary"):  # refuse a format before the work, not after it
+            path = getattr(args, option, None)
+            if path is not None and not path.lower().endswith(_TABLES):
+                raise _Usage(f"--{option} {path}: a table is written as .csv or .parquet")
+        if args.figure is not None and not args.figure.lower().endswith(_FIGURES):
+            raise _Usage(f"--figure {args.figure}: a figure is written as .png, .svg or .pdf")
+        runners[name](args)
+    except _Usage as e:
+        print(f"niasa {name}: {e}", file=sys.stderr)
+        return 2
+    except (NiasaError, OSError, ImportError) as e:
+        print(f"niasa {name}: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
