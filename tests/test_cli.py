@@ -131,3 +131,26 @@ def test_stage_file_of_the_wrong_kind(tmp_path, capsys) -> None:
     niasa.tunings.factory(niasa.Stage.als130h()).save(tmp_path / "pid.toml")
     assert main(["simulate", "--stage", str(tmp_path / "pid.toml")]) == 2
     assert "not a Stage" in capsys.readouterr().err
+
+
+def test_shootout_on_the_three_plants(tmp_path, capsys) -> None:
+    pytest.importorskip("pyarrow")
+    code = main(
+        [
+            "shootout",
+            "--no-noise",
+            "--passes",
+            "1",
+            "--record",
+            "0.3",
+            "--controller",
+            "pid",
+            "--out",
+            str(tmp_path / "s.parquet"),
+            "--table",
+            str(tmp_path / "t.csv"),
+        ]
+    )
+    assert code == 0 and "ShootoutResult" in capsys.readouterr().out
+    res = niasa.ShootoutResult.load(tmp_path / "s.parquet")
+    assert res.plants == ["Dahl", "LuGre", "Maxwell-slip"] and res.compensators == ["PID"]

@@ -253,10 +253,17 @@ def test_unit_warnings_can_be_silenced_and_are_never_errors() -> None:
     assert not issubclass(niasa.UnitWarning, niasa.NiasaError)
 
 
-def test_warning_points_at_the_caller() -> None:
-    with pytest.warns(niasa.UnitWarning) as rec:
-        niasa.Dahl(8.66, 0.64)
-    assert rec[0].filename == __file__
+def test_warning_points_at_the_caller(trace: niasa.Trace) -> None:
+    for make in (
+        lambda: niasa.Dahl(8.66, 0.64),
+        lambda: STAGE.replace(mass=1800.0),
+        lambda: NIASA.replace(tau_d=10.0),
+        lambda: trace.settled(3.0),
+        lambda: niasa.Stage.from_dict({**STAGE.to_dict(), "mass": 1800.0}),
+    ):
+        with pytest.warns(niasa.UnitWarning) as rec:
+            make()
+        assert rec[0].filename == __file__
 
 
 def test_plausible_values_do_not_warn() -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import math
+import sys
 import warnings
 from collections.abc import Iterator
 from typing import Any
@@ -54,8 +55,24 @@ def unit_warnings(enabled: bool = False) -> Iterator[None]:
         _ON.reset(token)
 
 
-def check_value(name: str, value: Any, quantity: str, stacklevel: int = 3) -> None:
-    """Warn when nonzero finite ``value`` lies outside ``RANGES[quantity]``."""
+def _user_level() -> int:
+    """The ``stacklevel`` of the first frame outside niasa and dataclasses (the user's call,
+    however deep the package's own frames are: ``Stage.replace`` → ``dataclasses.replace`` →
+    ``__init__`` → ``__post_init__``), counted from :func:`check_value`'s caller."""
+    frame = sys._getframe(2)
+    level = 2
+    while frame is not None:
+        module = frame.f_globals.get("__name__", "")
+        if not (module == "niasa" or module.startswith("niasa.") or module == "dataclasses"):
+            break
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return level
+
+
+def check_value(name: str, value: Any, quantity: str, stacklevel: int | None = None) -> None:
+    """Warn when nonzero finite ``value`` lies outside ``RANGES[quantity]``; the warning
+    points at the user's line (or ``stacklevel``, when given)."""
     if not _ON.get():
         return
     try:
@@ -73,7 +90,7 @@ def check_value(name: str, value: Any, quantity: str, stacklevel: int = 3) -> No
                 "niasa.units converts (e.g. 8.66 * niasa.units.N_per_um); "
                 "niasa.set_unit_warnings(False) silences this",
                 UnitWarning,
-                stacklevel=stacklevel,
+                stacklevel=stacklevel or _user_level(),
             )
             return
 
@@ -84,4 +101,4 @@ def check(obj: Any, quantities: dict[str, str]) -> None:
     for name, quantity in quantities.items():
         value = getattr(obj, name)
         if value is not None:
-            check_value(f"{type(obj).__name__}.{name}", value, quantity, stacklevel=5)
+            check_value(f"{type(obj).__name__}.{name}", value, quantity)

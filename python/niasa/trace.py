@@ -144,7 +144,7 @@ class Trace:
     ) -> dict[str, Any]:
         try:
             tols = np.atleast_1d(np.asarray(tol, dtype=np.float64)).ravel()
-            _plausible.check_value("tol", tols.tolist(), "small_length", stacklevel=4)
+            _plausible.check_value("tol", tols.tolist(), "small_length")
         except (TypeError, ValueError, OverflowError):
             raise ParameterError(
                 f"invalid tol = {tol!r}: must be real numbers [m]", "tol"

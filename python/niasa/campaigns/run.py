@@ -134,7 +134,7 @@ def _tolerances(tolerances: ArrayLike) -> np.ndarray:
         raise ParameterError(
             f"invalid tolerances = {tols.tolist()} m: each must be finite and > 0", "tolerances"
         )
-    _plausible.check_value("tolerances", tols.tolist(), "small_length", stacklevel=4)
+    _plausible.check_value("tolerances", tols.tolist(), "small_length")
     labels = [tolerance_label(t) for t in tols]
     dup = next((lab for lab in labels if labels.count(lab) > 1), None)
     if dup is not None:
