@@ -70,6 +70,7 @@ ax.legend(list(traces))
 
 # %%
 tr = traces["PID+NIASA"]
-df = tr.to_pandas()  # indexed by time, units in the names
+df = tr.to_pandas()  # indexed by time, plain column names, units in df.attrs["units"]
 after = df[df.index >= tr.move_end]
-after[["friction [N]", "friction_model [N]"]].describe()
+print(df.attrs["units"]["friction"])
+after[["friction", "friction_model"]].describe()
