@@ -14,6 +14,8 @@ Cole and Ludwick. SI units everywhere; see :mod:`niasa.units` for nm, µm, N/µm
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from niasa import metrics, profiles, tunings, units, variation
 from niasa._core import __version__
 from niasa._plausible import set_unit_warnings, unit_warnings
@@ -75,6 +77,7 @@ __all__ = [
     "loop_transmission",
     "metrics",
     "profiles",
+    "reproduce",
     "set_unit_warnings",
     "shootout",
     "simulate",
@@ -83,6 +86,10 @@ __all__ = [
     "units",
     "variation",
 ]
+
+
+if TYPE_CHECKING:  # the lazy subpackages, typed for checkers (loaded on first use below)
+    from niasa import identify, io, reproduce
 
 
 def __getattr__(name: str) -> object:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -169,7 +169,11 @@ class Trace:
         """Direction of the commanded move: sign of ``reference[-1] - reference[0]`` (0 if none)."""
         return float(np.sign(self.reference[-1] - self.reference[0])) if len(self) else 0.0
 
-    def settling_time(self, tol: float | ArrayLike) -> Any:
+    @overload
+    def settling_time(self, tol: float) -> float: ...
+    @overload
+    def settling_time(self, tol: ArrayLike) -> float | NDArray[np.float64]: ...
+    def settling_time(self, tol: float | ArrayLike) -> float | NDArray[np.float64]:
         """Time [s] from ``move_end`` until ``|error|`` stays within ``tol`` [m] to the end.
 
         NaN where the error is still outside the band at the last sample (not settled within
