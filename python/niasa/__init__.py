@@ -19,7 +19,17 @@ from typing import TYPE_CHECKING
 from niasa import compensators, metrics, profiles, tunings, units, variation
 from niasa._core import __version__
 from niasa._plausible import set_unit_warnings, unit_warnings
-from niasa.campaigns import CampaignResult, ShootoutResult, StepPattern, campaign, shootout
+from niasa.campaigns import (
+    CampaignResult,
+    ShootoutResult,
+    StepPattern,
+    SweepResult,
+    TuningResult,
+    campaign,
+    shootout,
+    sweep,
+    tune,
+)
 from niasa.control import (
     DisturbanceObserver,
     Dither,
@@ -78,7 +88,9 @@ __all__ = [
     "Stage",
     "Start",
     "StepPattern",
+    "SweepResult",
     "Trace",
+    "TuningResult",
     "UnitWarning",
     "VariableGainIntegral",
     "__version__",
@@ -95,6 +107,8 @@ __all__ = [
     "set_unit_warnings",
     "shootout",
     "simulate",
+    "sweep",
+    "tune",
     "tunings",
     "unit_warnings",
     "units",

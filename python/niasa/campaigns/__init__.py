@@ -12,6 +12,8 @@ from niasa.campaigns.pattern import StepPattern
 from niasa.campaigns.result import CampaignResult
 from niasa.campaigns.run import campaign
 from niasa.campaigns.shootout import ShootoutResult, shootout
+from niasa.campaigns.sweep import SweepResult, sweep
+from niasa.campaigns.tune import TuningResult, tune
 from niasa.metrics import DEFAULT_TOLERANCES
 
 __all__ = [
@@ -19,6 +21,10 @@ __all__ = [
     "CampaignResult",
     "ShootoutResult",
     "StepPattern",
+    "SweepResult",
+    "TuningResult",
     "campaign",
     "shootout",
+    "sweep",
+    "tune",
 ]

@@ -39,6 +39,7 @@ from niasa.reproduce import (
     exp_movers,
     exp_noise,
     exp_plants,
+    exp_robustness,
     exp_sensitivity,
     exp_settling,
     exp_shootout,
@@ -69,6 +70,7 @@ EXPERIMENTS: list[tuple[str, str, Callable[[Context], Section]]] = [
     ("plants", "when the plant is not Dahl: LuGre and Maxwell-slip", exp_plants.run),
     ("shootout", "NIASA against the other friction compensators", exp_shootout.run),
     ("drift", "does the friction model hold its force? (drift after the move)", exp_drift.run),
+    ("robustness", "robustness maps and the fair, tuned shoot-out", exp_robustness.run),
 ]
 """The report's experiments as ``(slug, title, function)``, in the order they run; the slugs are
 what ``niasa reproduce --only`` takes (``niasa reproduce --list`` prints them with titles)."""

@@ -1,0 +1,112 @@
+"""Wall-clock benchmark of a robustness map (issue 24's performance target).
+
+What it measures
+----------------
+The wall-clock time (``time.perf_counter``) of one ``niasa.sweep`` of PID+NIASA on the default
+stage (factory PID, experiment 1's 5 mm move at 1 m/s², plant friction drawn from Table 2's
+spread): an ``N × N`` grid over σ̂/σ (0.1…4) × τ_d (2…50 ms), every point a paired campaign of
+``10 × passes`` steps with a 1 s record. The target (issue 24) is a 30 × 30 map of 100-step
+campaigns within 60 s on 2 cores. Printed: the grid, the control samples simulated, the time,
+the throughput (M samples/s in total and per worker), the time the outcome classification took
+(its re-simulations of unsettled steps) and the outcome counts.
+
+Also, with ``--tune``: the share of a tune's time spent outside the training campaigns
+(constraint checks, sampler, bookkeeping), which issue 24 wants below 5 %.
+
+How to run
+----------
+From the repository root, with niasa installed (``pip install -e '.[tune]'``)::
+
+    python benches/bench_map.py                 # the issue's 30 × 30 × 100 steps
+    python benches/bench_map.py --size 6 --passes 2 --tune
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import niasa
+import numpy as np
+from niasa.campaigns import outcome
+from niasa.campaigns.laws import tunable
+
+BUDGET_S = 60.0
+"""Issue 24's target for the 30 × 30 map of 100-step campaigns on 2 cores [s]."""
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--size", type=int, default=30, help="grid points per axis (default 30)")
+    p.add_argument("--passes", type=int, default=10, help="passes of 5+5 steps (default 10)")
+    p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    p.add_argument("--tune", action="store_true", help="also measure a tune's overhead")
+    args = p.parse_args()
+
+    stage = niasa.Stage.als130h()
+    pid = niasa.tunings.factory(stage)
+    move = niasa.profiles.point_to_point(5e-3, 1.0)
+    law = tunable(stage, pid)["PID+NIASA"]
+    fc = law.default["fc_ratio"]
+
+    def build(sigma_ratio: float, tau_d: float):
+        return stage, law.make(sigma_ratio=sigma_ratio, fc_ratio=fc, tau_d=tau_d)
+
+    grid = {
+        "sigma_ratio": np.geomspace(0.1, 4.0, args.size),
+        "tau_d": np.geomspace(2e-3, 50e-3, args.size),
+    }
+    spent = {"classify": 0.0}
+    real = outcome.classify
+
+    def timed(*a, **k):
+        t0 = time.perf_counter()
+        try:
+            return real(*a, **k)
+        finally:
+            spent["classify"] += time.perf_counter() - t0
+
+    import niasa.campaigns.sweep as sweep_module
+
+    sweep_module.classify = timed
+    pattern = niasa.StepPattern(5, 5, args.passes)
+    t0 = time.perf_counter()
+    res = niasa.sweep(build, grid, move, pattern, record=1.0, workers=args.workers, progress=False)
+    elapsed = time.perf_counter() - t0
+    workers = args.workers or os.cpu_count() or 1
+    steps = args.size**2 * (pattern.steps + pattern.passes)  # with one warm-up step per pass
+    samples = steps * round((move.duration + 1.0) * stage.sample_rate)
+    print(f"map {args.size} x {args.size}, {pattern.steps} steps per point, 1 s record")
+    print(f"  {samples / 1e9:.3f} G control samples in {elapsed:.1f} s on {workers} workers")
+    print(
+        f"  {samples / elapsed / 1e6:.1f} M samples/s ({samples / elapsed / 1e6 / workers:.1f} "
+        "per worker)"
+    )
+    print(f"  outcome classification: {spent['classify']:.1f} s")
+    print(f"  outcomes: {res.table['outcome'].value_counts().to_dict()}")
+    if args.size == 30 and args.passes == 10:
+        verdict = "within" if elapsed <= BUDGET_S else "over"
+        print(f"  {verdict} the {BUDGET_S:g} s target")
+    if args.tune:
+        t = niasa.tune(
+            lambda **q: (stage, law.make(**q)),
+            law.space,
+            move,
+            niasa.StepPattern(3, 3, 2),
+            budget=16,
+            validation_pattern=niasa.StepPattern(1, 1, 1),
+            workers=args.workers,
+            progress=False,
+        )
+        total = t.timing["seconds"]
+        other = total - t.timing["campaign_seconds"]
+        print(
+            f"tune, 16 trials: {total:.1f} s, of which constraints "
+            f"{t.timing['constraint_seconds']:.2f} s and all but the training campaigns "
+            f"{other:.2f} s ({100 * other / total:.1f} %)"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,165 @@
+"""niasa.sweep, its outcome classes and the limit-cycle detector (tiny campaigns)."""
+
+from __future__ import annotations
+
+import niasa
+import numpy as np
+import pytest
+from niasa.campaigns.outcome import detect_limit_cycle
+from niasa.campaigns.sweep import grid_points
+
+T = 1.0 / 8000.0
+TOL = 3e-9
+
+
+def _noise(n: int, seed: int = 0) -> np.ndarray:
+    return 0.4e-9 * np.random.default_rng(seed).standard_normal(n)
+
+
+def test_detector_finds_a_constructed_hunting_loop() -> None:
+    """Fails if a sustained 37 Hz, 12 nm oscillation in noise is not read as a limit cycle
+    with its period (the detector's periodicity or amplitude test broken)."""
+    t = np.arange(8000) * T
+    hunting = 12e-9 * np.sign(np.sin(2 * np.pi * 37.0 * t)) * np.abs(np.sin(2 * np.pi * 37 * t))
+    reading = detect_limit_cycle(hunting + _noise(t.size), T, TOL)
+    assert reading.kind == "limit_cycle"
+    assert reading.period == pytest.approx(1 / 37.0, rel=0.03)
+    assert reading.amplitude == pytest.approx(12e-9, rel=0.2)
+
+
+def test_detector_calls_a_slow_creep_slow() -> None:
+    """Fails if a monotone creep still outside the band at the end of the record (a loop that
+    settles, slowly) is called a limit cycle or divergence."""
+    t = np.arange(8000) * T
+    creep = 60e-9 * np.exp(-t / 0.5)
+    reading = detect_limit_cycle(creep + _noise(t.size), T, TOL)
+    assert reading.kind == "slow"
+
+
+def test_detector_calls_a_decaying_oscillation_slow() -> None:
+    """Fails if a lightly damped ring that is still decaying (it settles later) is called a
+    sustained limit cycle: the decay test is what separates them."""
+    t = np.arange(8000) * T
+    ring = 80e-9 * np.exp(-t / 0.15) * np.cos(2 * np.pi * 40 * t)
+    assert detect_limit_cycle(ring + _noise(t.size), T, TOL).kind == "slow"
+
+
+def test_detector_growth_and_band() -> None:
+    """Fails if a growing oscillation is not 'diverged', or noise inside the band is not
+    'settled'."""
+    t = np.arange(8000) * T
+    growing = 5e-9 * np.exp(t / 0.2) * np.sin(2 * np.pi * 30 * t)
+    assert detect_limit_cycle(growing, T, TOL).kind == "diverged"
+    assert detect_limit_cycle(_noise(t.size), T, TOL).kind == "settled"
+    with pytest.raises(niasa.ParameterError, match="tolerance"):
+        detect_limit_cycle(_noise(100), T, -1.0)
+
+
+def test_grid_points_product_and_list() -> None:
+    """Fails if the product order (first name slowest) or the list form changes."""
+    pts = grid_points({"a": [1, 2], "b": [10, 20, 30]})
+    assert len(pts) == 6 and pts[0] == {"a": 1, "b": 10} and pts[1] == {"a": 1, "b": 20}
+    assert grid_points([{"a": 1}, {"a": 3}]) == [{"a": 1}, {"a": 3}]
+    with pytest.raises(niasa.ParameterError, match="grid"):
+        grid_points([{"a": 1}, {"b": 2}])
+
+
+@pytest.fixture(scope="module")
+def tiny() -> tuple:
+    stage = niasa.Stage.als130h()
+    pid = niasa.tunings.factory(stage)
+    move = niasa.profiles.point_to_point(1e-4, 1.0)
+    return stage, pid, move
+
+
+def _build(stage, pid):
+    def build(sigma_ratio: float, tau_d: float):
+        return stage, niasa.Niasa.for_stage(pid, stage, sigma_ratio, tau_d=tau_d)
+
+    return build
+
+
+@pytest.fixture(scope="module")
+def small_sweep(tiny) -> niasa.SweepResult:
+    stage, pid, move = tiny
+    return niasa.sweep(
+        _build(stage, pid),
+        {"sigma_ratio": [0.46, 0.46, 1.0], "tau_d": [0.01, 0.02]},
+        move,
+        niasa.StepPattern(1, 1, 2),
+        tolerances=[3e-9, 10e-9],
+        record=0.3,
+        workers=1,
+        progress=False,
+    )
+
+
+def test_sweep_table_is_paired(small_sweep) -> None:
+    """Fails if two equal points of a map see different draws or noise (the map must be paired
+    across its points), or a column of the table is missing."""
+    t = small_sweep.table
+    assert len(t) == 6
+    for col in ("sigma_ratio", "tau_d", "mean_3nm", "p95_10nm", "unsettled_3nm", "outcome"):
+        assert col in t.columns
+    same = t[(t["sigma_ratio"] == 0.46)]
+    a, b = same[same["tau_d"] == 0.01], same[same["tau_d"] == 0.01]
+    assert a["mean_3nm"].iloc[0] == b["mean_3nm"].iloc[1]
+    assert set(t["outcome"]) <= {"settled", "slow", "limit_cycle", "diverged"}
+    assert (t["mean_3nm"] > 0).all() and (t["mean_3nm"] <= 0.3).all()
+
+
+def test_sweep_equals_its_campaign(small_sweep, tiny) -> None:
+    """Fails if a point's statistics differ from the campaign of that point alone (the
+    grouping of points into one campaign must not change a number)."""
+    stage, pid, move = tiny
+    ctrl = niasa.Niasa.for_stage(pid, stage, 1.0, tau_d=0.02)
+    res = niasa.campaign(
+        stage,
+        {"x": ctrl},
+        move,
+        niasa.StepPattern(1, 1, 2),
+        tolerances=[3e-9, 10e-9],
+        record=0.3,
+        in_position_window=0.3,
+        workers=1,
+        progress=False,
+    )
+    row = small_sweep.table.iloc[-1]
+    assert row["mean_10nm"] == res.summary().loc[("x", "10nm"), "mean"]
+
+
+def test_sweep_save_load_and_corruption(small_sweep, tmp_path) -> None:
+    """Fails if a saved map does not round-trip bit for bit, or a damaged file is read."""
+    path = tmp_path / "map.parquet"
+    small_sweep.save(path)
+    back = niasa.SweepResult.load(path)
+    assert back.table.equals(small_sweep.table)
+    assert back.settings == small_sweep.settings
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(path)
+    frame = table.to_pandas()
+    frame.loc[0, "mean_3nm"] = 1.0
+    import pyarrow as pa
+
+    bad = pa.Table.from_pandas(frame, preserve_index=False).replace_schema_metadata(
+        table.schema.metadata
+    )
+    pq.write_table(bad, tmp_path / "bad.parquet")
+    with pytest.raises(niasa.ResultFileError, match="corrupt"):
+        niasa.SweepResult.load(tmp_path / "bad.parquet")
+
+
+def test_sweep_plot_marks_the_boundary(small_sweep) -> None:
+    """Fails if the map cannot be drawn, or a coordinate that varies is silently averaged."""
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    sub = niasa.SweepResult(
+        small_sweep.table.drop_duplicates(["sigma_ratio", "tau_d"]), small_sweep.settings
+    )
+    fig = sub.plot("sigma_ratio", "tau_d", "mean_3nm")
+    assert fig.axes
+    with pytest.raises(niasa.ParameterError, match="unknown coordinate"):
+        sub.plot("sigma", "tau_d")

@@ -1,0 +1,190 @@
+"""niasa.tune: the sampler loop, its determinism and resumption, the constraints, validation."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import niasa
+import numpy as np
+import pytest
+from niasa.campaigns import constraints as cons
+from niasa.campaigns.laws import tunable
+from niasa.campaigns.sweep import exploring
+from niasa.campaigns.tune import minimize, score
+
+SPACE = {"a": (0.0, 1.0), "b": (0.01, 10.0, "log")}
+OPT = {"a": 0.3, "b": 2.0}
+
+
+def toy(cands: list[dict[str, float]]) -> list[dict[str, float]]:
+    """A bowl with its minimum 0 at a = 0.3, b = 2; infeasible where a > 0.9."""
+    return [
+        {
+            "value": (c["a"] - OPT["a"]) ** 2 + np.log(c["b"] / OPT["b"]) ** 2,
+            "violation": max(0.0, c["a"] - 0.9),
+        }
+        for c in cands
+    ]
+
+
+pytest.importorskip("optuna")
+
+
+@pytest.mark.parametrize("sampler", ["tpe", "de"])
+def test_toy_objective_reaches_its_optimum(sampler: str) -> None:
+    """Fails if the sampler loop (TPE or the DE fallback) does not find the known minimum of a
+    two-parameter bowl within its budget, or an infeasible trial is taken as best."""
+    h = minimize(toy, SPACE, 120, seed=3, sampler=sampler)
+    assert len(h) >= 100
+    best = h[h["feasible"]].loc[h[h["feasible"]]["value"].idxmin()]
+    assert best["a"] == pytest.approx(OPT["a"], abs=0.08)
+    assert best["b"] == pytest.approx(OPT["b"], rel=0.25)
+    assert not h.loc[h["a"] > 0.9, "feasible"].any()
+
+
+def test_same_seed_same_trials_and_resume_equals_uninterrupted(tmp_path) -> None:
+    """Fails if a seed does not fix the trials, or a study resumed from its journal and the
+    saved sampler state differs from one run straight through (optuna does not store the
+    sampler's state: it must be saved beside the journal)."""
+    straight = minimize(toy, SPACE, 24, seed=5)
+    again = minimize(toy, SPACE, 24, seed=5)
+    assert straight.equals(again)
+    other = minimize(toy, SPACE, 24, seed=6)
+    assert not np.allclose(straight["a"], other["a"])
+    store = tmp_path / "study.journal"
+    first = minimize(toy, SPACE, 12, seed=5, storage=store)
+    assert (tmp_path / "study.journal.sampler.pkl").exists()
+    resumed = minimize(toy, SPACE, 24, seed=5, storage=store)
+    assert first[["a", "b", "value"]].equals(resumed[["a", "b", "value"]].iloc[:12])
+    np.testing.assert_array_equal(resumed["a"], straight["a"])
+    np.testing.assert_array_equal(resumed["value"], straight["value"])
+
+
+def test_resume_without_sampler_state_is_refused(tmp_path) -> None:
+    """Fails if a journal whose sampler state is lost is resumed silently (the trials would
+    differ from an uninterrupted run)."""
+    store = tmp_path / "s.journal"
+    minimize(toy, SPACE, 4, seed=1, storage=store)
+    (tmp_path / "s.journal.sampler.pkl").unlink()
+    with pytest.raises(niasa.ParameterError, match="sampler state"):
+        minimize(toy, SPACE, 8, seed=1, storage=store)
+
+
+def test_score_counts_unsettled_steps() -> None:
+    """Fails if an objective drops unsettled steps instead of counting them at the record."""
+    t = np.array([0.1, 0.2, np.nan, 0.3])
+    assert score(t, 1.0, "mean") == pytest.approx(0.4)
+    assert score(t, 1.0, "p95") == 1.0
+    assert score(t, 1.0, "cvar") == 1.0
+
+
+@pytest.fixture(scope="module")
+def setup():
+    stage = niasa.Stage.als130h()
+    pid = niasa.tunings.factory(stage)
+    move = niasa.profiles.point_to_point(1e-4, 1.0)
+    return stage, pid, move
+
+
+def test_prerolling_loop_at_zero_stiffness_is_the_cores(setup) -> None:
+    """Fails if the pre-rolling linearisation's loop (the core's ZOH plant brought back to
+    continuous time, the spring added, the discrete PID closed around it) is not niasa-core's
+    friction-free closed loop at k = 0, or the continuous plant is not the rigid body."""
+    stage, pid, _ = setup
+    mine = np.sort_complex(cons.prerolling_poles(stage, pid, 0.0))
+    core = np.sort_complex(niasa.frequency.closed_loop_poles(stage, pid))
+    np.testing.assert_allclose(mine, core, atol=1e-7)
+    a_c, b_cmd, _, _, _ = cons._continuous(dataclasses.replace(stage, current_bandwidth=None))
+    np.testing.assert_allclose(a_c[0], [0.0, 1.0], atol=1e-6)
+    assert b_cmd[1] == pytest.approx(stage.force_constant * 0 + 1.0 / stage.mass, rel=1e-6)
+
+
+def test_constraints_reject_an_unstable_point_before_any_campaign(setup, monkeypatch) -> None:
+    """Fails if a candidate with no sliding phase margin (kp × 50) costs a campaign: the
+    constraints must be checked first, and a space with no feasible point is an error."""
+    stage, pid, move = setup
+    calls = []
+    import niasa.campaigns.run as run
+
+    real = run.campaign
+    monkeypatch.setattr(run, "campaign", lambda *a, **k: calls.append(1) or real(*a, **k))
+
+    def build(gain: float):
+        return stage, dataclasses.replace(pid, kp=pid.kp * gain)
+
+    verdict = cons.check(stage, build(50.0)[1])
+    assert not verdict.ok and "phase margin" in verdict.why
+    assert cons.check(stage, pid).ok
+    with pytest.raises(niasa.ParameterError, match="none of the"):
+        niasa.tune(build, {"gain": (40.0, 60.0)}, move, budget=4, progress=False)
+    assert calls == []
+
+
+def test_prerolling_constraint_reads_the_niasa_gain(setup) -> None:
+    """Fails if NIASA's pre-rolling integral gain ki + σ̂/τ_d is not what the pre-rolling check
+    linearises: a much larger σ̂/τ_d must raise the pole radius."""
+    stage, pid, _ = setup
+    soft = niasa.Niasa.for_stage(pid, stage, 0.46, tau_d=0.01)
+    hard = niasa.Niasa.for_stage(pid, stage, 4.0, tau_d=0.002)
+    assert cons.prerolling_radius(stage, hard) > cons.prerolling_radius(stage, soft)
+
+
+@pytest.fixture(scope="module")
+def tiny_tune(setup):
+    stage, pid, move = setup
+    law = tunable(stage, pid)["PID+NIASA"]
+
+    def build(**p):
+        return stage, law.make(**p)
+
+    kwargs = dict(
+        pattern=niasa.StepPattern(1, 1, 2),
+        budget=4,
+        record=0.25,
+        validation_pattern=niasa.StepPattern(1, 1, 3),
+        tolerance=10e-9,
+        progress=False,
+    )
+    return build, law, move, kwargs
+
+
+def test_tune_is_deterministic_over_workers_and_validates_out_of_sample(tiny_tune) -> None:
+    """Fails if the trials or the best depend on the worker count, or the validation reuses
+    the training draws (its friction must be drawn from validation_seed, disjoint)."""
+    build, law, move, kwargs = tiny_tune
+    one = niasa.tune(build, law.space, move, workers=1, baseline=law.default, **kwargs)
+    two = niasa.tune(build, law.space, move, workers=2, baseline=law.default, **kwargs)
+    cols = [*law.space, "value"]
+    assert one.history[cols].equals(two.history[cols])
+    assert one.best == two.best
+    val = one.validation.results["nominal"]
+    assert set(val.controllers) == {"tuned", "baseline"}
+    assert val.settings["seed"] == 1
+    with exploring():  # the tuned model may sit above the stage's (a ModelWarning)
+        train = niasa.campaign(
+            build(**one.best)[0],
+            {"x": build(**one.best)[1]},
+            move,
+            niasa.StepPattern(1, 1, 3),
+            tolerances=[10e-9],
+            record=0.25,
+            in_position_window=0.25,
+            seed=0,
+            progress=False,
+        )
+    assert not set(train.steps["sigma"]) & set(val.steps["sigma"])
+    with pytest.raises(niasa.ParameterError, match="validation_seed"):
+        niasa.tune(build, law.space, move, validation_seed=0, **kwargs)
+
+
+def test_equal_model_information_defaults_are_the_shootouts(setup) -> None:
+    """Fails if a law's tunable form at its default parameters is not the controller the
+    shoot-out runs (compensators.defaults): the tuned and the default laws would differ in
+    more than their parameters."""
+    stage, pid, _ = setup
+    laws = tunable(stage, pid)
+    ref = niasa.compensators.defaults(stage, pid)
+    for name, law in laws.items():
+        assert repr(law.make(**law.default)) == repr(ref[name]), name
+    for name in ("PID+NIASA", "friction FF", "friction observer"):
+        assert {"sigma_ratio", "fc_ratio"} <= set(laws[name].space), name
