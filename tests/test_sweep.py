@@ -163,3 +163,21 @@ def test_sweep_plot_marks_the_boundary(small_sweep) -> None:
     assert fig.axes
     with pytest.raises(niasa.ParameterError, match="unknown coordinate"):
         sub.plot("sigma", "tau_d")
+
+
+def test_detector_on_a_simulated_hunting_loop_and_a_slow_settling_one(tiny) -> None:
+    """Fails if NIASA at σ̂ = σ with τ_d = 2 ms (a loop that hunts at about 360 Hz, 20 nm, for
+    the whole record) is not a limit cycle, or NIASA at the paper's σ̂ with τ_d = 50 ms cut off
+    at 0.3 s (still creeping in, it settles at about 0.47 s) is not 'slow'."""
+    stage, pid, _ = tiny
+    move = niasa.profiles.point_to_point(5e-3, 1.0)
+    hunting = niasa.Niasa.for_stage(pid, stage, 1.0, tau_d=2e-3)
+    tr = niasa.simulate(stage, hunting, move, move.duration + 1.0, seed=1)
+    reading = detect_limit_cycle(tr.after_move_error(), stage.period, TOL)
+    assert reading.kind == "limit_cycle"
+    assert 1 / reading.period == pytest.approx(364.0, rel=0.1)
+    slow = niasa.Niasa.for_stage(pid, stage, 0.46, tau_d=0.05)
+    short = niasa.simulate(stage, slow, move, move.duration + 0.3, seed=1)
+    assert detect_limit_cycle(short.after_move_error(), stage.period, TOL).kind == "slow"
+    long = niasa.simulate(stage, slow, move, move.duration + 1.0, seed=1)
+    assert np.isfinite(long.settling_time(TOL))
