@@ -58,6 +58,7 @@ nav:
       - how-to/index.md
       - Identify your stage from a log: how-to/identify-from-log.md
       - Tune NIASA by hand with campaigns: how-to/tune-niasa.md
+      - Tune NIASA for my stage: how-to/tune-for-my-stage.md
       - Compare compensators: how-to/compare-compensators.md
       - Run a campaign on a Dask cluster: how-to/dask-cluster.md
       - Use the command line: how-to/command-line.md

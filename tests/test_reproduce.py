@@ -31,8 +31,8 @@ def _section(results: dict, number: int) -> dict:
 def test_report_structure(report):
     out, rep, results = report
     assert [s.number for s in rep.sections] == sorted(s.number for s in rep.sections)
-    assert {s.number for s in rep.sections} == set(range(1, 15))
-    assert len(EXPERIMENTS) == 14
+    assert {s.number for s in rep.sections} == set(range(1, 16))
+    assert len(EXPERIMENTS) == 15
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()
     assert "| quantity | paper | this simulation | difference | note |" in md

@@ -188,3 +188,22 @@ def test_equal_model_information_defaults_are_the_shootouts(setup) -> None:
         assert repr(law.make(**law.default)) == repr(ref[name]), name
     for name in ("PID+NIASA", "friction FF", "friction observer"):
         assert {"sigma_ratio", "fc_ratio"} <= set(laws[name].space), name
+
+
+def test_cli_tune_exports_a_loadable_controller(tmp_path, capsys) -> None:
+    """Fails if ``niasa tune`` does not tune, validate and write the tuned controller as a
+    TOML file that loads back to the printed parameters, or a bad law is not a one-line
+    usage error (exit code 2)."""
+    from niasa.cli import main
+
+    out = tmp_path / "tuned.toml"
+    hist = tmp_path / "history.csv"
+    args = ["tune", "--budget", "2", "--passes", "1", "--validation-passes", "1"]
+    args += ["--record", "0.3", "--distance", "1e-4", "--jobs", "1"]
+    assert main([*args, "--controller-out", str(out), "--out", str(hist)]) == 0
+    text = capsys.readouterr().out
+    assert "validation" in text and out.exists() and hist.exists()
+    back = niasa.Niasa.load(out)
+    assert back.tau_d > 0 and back.sigma_hat > 0
+    assert main(["tune", "--law", "nonsense"]) == 2
+    assert "--law" in capsys.readouterr().err

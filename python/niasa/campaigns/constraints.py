@@ -24,6 +24,7 @@ base PID alone, and any added integral gain pushes it out, while the simulated s
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -59,8 +60,18 @@ class Verdict:
 
 def _continuous(stage: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
     """niasa-core's ZOH plant brought back to continuous time: ``(A_c, b_cmd, b_force, delay,
-    T)``, the matrix logarithm of the augmented discrete system (exact for a ZOH)."""
+    T)``, the matrix logarithm of the augmented discrete system (exact for a ZOH); computed
+    once per stage (the plant matrices do not depend on the friction)."""
     a_d, b_c, b_f, delay, period = _core.plant_matrices(stage)
+    return _logarithm(a_d.tobytes(), a_d.shape[0], b_c.tobytes(), b_f.tobytes(), delay, period)
+
+
+@functools.lru_cache(maxsize=64)
+def _logarithm(
+    a_bytes: bytes, n: int, bc_bytes: bytes, bf_bytes: bytes, delay: int, period: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
+    a_d = np.frombuffer(a_bytes).reshape(n, n)
+    b_c, b_f = np.frombuffer(bc_bytes), np.frombuffer(bf_bytes)
     n = a_d.shape[0]
     # Scale the states: position [m] and force [N] differ by many orders of magnitude.
     aug = np.eye(n + 2)
@@ -68,11 +79,19 @@ def _continuous(stage: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, fl
     aug[:n, n] = b_c
     aug[:n, n + 1] = b_f
     cont = np.real(logm(aug)) / period
+    cont.setflags(write=False)
     return cont[:n, :n], cont[:n, n], cont[:n, n + 1], int(delay), float(period)
 
 
 def _discrete(a_c: np.ndarray, b: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
-    n = a_c.shape[0]
+    return _zoh(a_c.tobytes(), a_c.shape[0], b.tobytes(), float(period))
+
+
+@functools.lru_cache(maxsize=1024)
+def _zoh(a_bytes: bytes, n: int, b_bytes: bytes, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact ZOH discretisation (cached: a map asks for the same few stiffnesses again)."""
+    a_c = np.frombuffer(a_bytes).reshape(n, n)
+    b = np.frombuffer(b_bytes)
     aug = np.zeros((n + 1, n + 1))
     aug[:n, :n] = a_c
     aug[:n, n] = b

@@ -186,8 +186,22 @@ def sweep(
     }
     with exploring():
         results = run_points(built, move, args, checkpoint)
+        summaries: dict[int, Any] = {}
+        for r in results:
+            if r is not None and id(r) not in summaries:
+                summaries[id(r)] = r.summary()
         rows = [
-            point_row(res, f"p{i}", stage, ctrl, move, tols, otol, float(record))
+            point_row(
+                res,
+                None if res is None else summaries[id(res)],
+                f"p{i}",
+                stage,
+                ctrl,
+                move,
+                tols,
+                otol,
+                float(record),
+            )
             for i, (res, (stage, ctrl)) in enumerate(zip(results, built, strict=True))
         ]
     import pandas as pd
@@ -209,6 +223,7 @@ def sweep(
 
 def point_row(
     res: Any,
+    summary: Any,
     name: str,
     stage: Any,
     ctrl: Any,
@@ -217,8 +232,9 @@ def point_row(
     otol: float,
     record: float,
 ) -> dict[str, Any]:
-    """One row of a sweep's table: the statistics of controller ``name`` in ``res`` per
-    tolerance, its in-position noise and outcome class (``res`` None: diverged)."""
+    """One row of a sweep's table: the statistics of controller ``name`` in ``res`` (its
+    ``summary``, computed once per campaign) per tolerance, its in-position noise and outcome
+    class (``res`` None: diverged)."""
     row: dict[str, Any] = {}
     if res is None:
         for tol in tols:
@@ -231,7 +247,7 @@ def point_row(
             cycle_amplitude=np.inf,
         )
         return row
-    summary = res.summary().loc[name]
+    summary = summary.loc[name]
     for tol in tols:
         lab = tolerance_label(tol)
         s = summary.loc[lab]

@@ -357,6 +357,7 @@ def tune(
     validation_pattern: StepPattern | None = None,
     validation_tolerances: ArrayLike = DEFAULT_TOLERANCES,
     baseline: Mapping[str, float] | None = None,
+    validate: bool = True,
     record: float = 1.0,
     noise_weight: float = 0.0,
     sampler: str = "auto",
@@ -393,6 +394,9 @@ def tune(
         Tolerances [m] of the validation campaigns.
     baseline : mapping, optional
         Parameters of a reference setting, validated beside the best (``"baseline"``).
+    validate : bool, default True
+        Run the validation campaign (False: ``validation`` is None, e.g. when the caller
+        validates several tuned laws together on the same draws).
     record : float, default 1.0
         Record after each move [s].
     noise_weight : float, default 0
@@ -472,22 +476,24 @@ def tune(
         )
     best_row = feasible.loc[feasible["value"].idxmin()]
     best = {k: float(best_row[k]) for k in spec}
-    with exploring():
-        validation = _validate(
-            build,
-            best,
-            baseline,
-            move,
-            validation_pattern,
-            friction,
-            validation_tolerances,
-            validation_seed,
-            record,
-            plants,
-            executor,
-            workers,
-            progress,
-        )
+    validation = None
+    if validate:
+        with exploring():
+            validation = _validate(
+                build,
+                best,
+                baseline,
+                move,
+                validation_pattern,
+                friction,
+                validation_tolerances,
+                validation_seed,
+                record,
+                plants,
+                executor,
+                workers,
+                progress,
+            )
     timing = {
         "seconds": elapsed,
         "constraint_seconds": trials.check_seconds,
@@ -563,9 +569,9 @@ class TuningResult:
         One row per trial: the parameters, ``value`` [s] (the objective; the record for a
         rejected or diverged candidate), ``feasible``, ``violation``, ``why``,
         ``phase_margin`` [deg], ``prerolling_radius`` [-], ``value_<plant>`` [s].
-    validation : ShootoutResult
+    validation : ShootoutResult or None
         The best (``"tuned"``) and the baseline, if given, on the validation draws of every
-        plant (out of sample).
+        plant (out of sample); None when tuned with ``validate=False``.
     settings : dict
         What the tuning ran with.
     timing : dict
@@ -578,7 +584,7 @@ class TuningResult:
         best: dict[str, float],
         best_value: float,
         history: pd.DataFrame,
-        validation: ShootoutResult,
+        validation: ShootoutResult | None,
         settings: dict[str, Any],
         timing: dict[str, float],
     ) -> None:

@@ -14,6 +14,7 @@ from niasa.campaigns.censored import format_time
 from niasa.campaigns.constraints import prerolling_radius
 from niasa.campaigns.laws import tunable
 from niasa.campaigns.outcome import OUTCOMES, UNSTABLE
+from niasa.campaigns.sweep import exploring
 from niasa.control.niasa import _paper_fractions
 from niasa.metrics import tolerance_label
 from niasa.reproduce.context import Context
@@ -41,30 +42,46 @@ linearisation is reported, not imposed: see :mod:`niasa.campaigns.constraints`).
 SHOOTOUT_PLANTS = ("Dahl", "LuGre", "Maxwell-slip")
 """The default plants of the fair shoot-out (section 12's)."""
 
+PAPER_NIASA = "PID+NIASA (paper setting)"
+"""NIASA at the paper's σ̂ = 4 N/µm, fĉ = 0.6 N, τ_d = 10 ms, validated beside the tuned laws."""
+"""The default plants of the fair shoot-out (section 12's)."""
+
 
 @dataclass(frozen=True)
 class Sizes:
     """Sizes of the section: the map grid and steps, the tuning budget and campaigns."""
 
-    sigma_ratios: int
-    tau_values: int
+    grid: tuple[int, int]
+    """σ̂/σ × τ_d points of the Dahl map."""
+    other_grid: tuple[int, int]
+    """σ̂/σ × τ_d points of the maps on the other plants."""
     map_passes: int
     budget: int
     training: StepPattern
     validation: StepPattern
     stress: bool
-    flexible_plants: tuple[str, ...]
+    flexible: tuple[str, ...]
+    """The experiments run on the flexible stage (Dahl plant; all plants in the full run)."""
 
     @classmethod
     def of(cls, ctx: Context) -> Sizes:
         if ctx.quick:
-            return cls(7, 5, 1, 8, StepPattern(2, 2, 2), StepPattern(5, 5, 2), False, ("Dahl",))
+            return cls(
+                (7, 5), (4, 3), 1, 8, StepPattern(2, 2, 2), StepPattern(5, 5, 2), False, ("exp1",)
+            )
         return cls(
-            16, 12, 10, 40, StepPattern(5, 5, 2), StepPattern(5, 5, 25), True, SHOOTOUT_PLANTS
+            (16, 12),
+            (16, 12),
+            10,
+            40,
+            StepPattern(5, 5, 2),
+            StepPattern(5, 5, 25),
+            True,
+            ("exp1", "exp2"),
         )
 
 
-def _map(ctx: Context, sizes: Sizes, name: str, stage: Any, setup: Any) -> Any:
+def _map(ctx: Context, shape: tuple[int, int], passes: int, stage: Any, setup: Any) -> Any:
     """NIASA's σ̂/σ × τ_d map on ``stage`` (fĉ at the paper's fraction), plant σ drawn from
     Table 2's relative spread."""
     law = tunable(stage, setup.pid)["PID+NIASA"]
@@ -74,14 +91,14 @@ def _map(ctx: Context, sizes: Sizes, name: str, stage: Any, setup: Any) -> Any:
         return stage, law.make(sigma_ratio=sigma_ratio, fc_ratio=fc, tau_d=tau_d)
 
     grid = {
-        "sigma_ratio": np.round(np.geomspace(0.1, 4.0, sizes.sigma_ratios), 4),
-        "tau_d": np.round(np.geomspace(2e-3, 50e-3, sizes.tau_values), 5),
+        "sigma_ratio": np.round(np.geomspace(0.1, 4.0, shape[0]), 4),
+        "tau_d": np.round(np.geomspace(2e-3, 50e-3, shape[1]), 5),
     }
     res = sweep(
         build,
         grid,
         setup.move,
-        StepPattern(5, 5, sizes.map_passes),
+        StepPattern(5, 5, passes),
         tolerances=MAP_TOLERANCES,
         seed=ctx.seed,
         record=RECORD,
@@ -122,12 +139,13 @@ def _map_section(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]
     plants = all_plants(ctx)
     rows, claims = [], []
     for name, stage in plants.items():
-        res = _map(ctx, sizes, name, stage, setup)
+        shape = sizes.grid if name == "Dahl" else sizes.other_grid
+        res = _map(ctx, shape, sizes.map_passes, stage, setup)
         t = res.table
         counts = t["outcome"].value_counts().to_dict()
         measured, linear = _boundary(t), _linear_boundary(t)
         below = t[(t["sigma_ratio"] < 1.0) & t["outcome"].isin(sorted(UNSTABLE))]
-        claims.append((name, len(below), int((t["sigma_ratio"] < 1.0).sum())))
+        claims.append((name, len(below), int((t["sigma_ratio"] < 1.0).sum()), measured))
         best = t.loc[t["mean_3nm"].idxmin()]
         rows.append(
             [
@@ -146,7 +164,9 @@ def _map_section(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]
         Table(
             f"NIASA maps (experiment 1's factory PID and move, fĉ at the paper's fraction, plant "
             f"σ and fc drawn per step from Table 2's relative spread, {10 * sizes.map_passes} "
-            f"paired steps per point, {RECORD:g} s record): outcome classes at ±3 nm, the "
+            f"paired steps per point, {RECORD:g} s record; σ̂/σ × τ_d points: {sizes.grid[0]} × "
+            f"{sizes.grid[1]} on Dahl, {sizes.other_grid[0]} × {sizes.other_grid[1]} on the "
+            "others): outcome classes at ±3 nm, the "
             "measured stability boundary (smallest σ̂/σ with a limit cycle or divergence, per "
             "τ_d), the pre-rolling linearisation's boundary (smallest σ̂/σ with a pole outside "
             "the unit circle for contact stiffness in [0, 2σ]), and the best point's mean / "
@@ -156,15 +176,38 @@ def _map_section(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]
         )
     )
     lines = []
-    for name, n_bad, n_below in claims:
-        lines.append(
-            f"{name}: {n_bad} of the {n_below} map points with σ̂ < σ end in a limit cycle or "
-            "divergence"
-            + (" — a counterexample to the paper's claim." if n_bad else " (the claim holds).")
+    for name, n_bad, n_below, measured in claims:
+        near = min(measured, key=lambda tau: abs(tau - 0.01))
+        unstable_taus = sorted(tau for tau, r in measured.items() if np.isfinite(r) and r < 1.0)
+        text = (
+            f"{name}: {n_bad} of the {n_below} points with σ̂ < σ end in a limit cycle or "
+            f"divergence; at τ_d = {near * 1e3:.3g} ms (nearest the paper's 10 ms) the first "
+            f"unstable σ̂/σ is {_ratio(measured[near])}"
         )
+        if unstable_taus:
+            text += (
+                ", and the claim fails at τ_d = "
+                + ", ".join(f"{t * 1e3:.3g}" for t in unstable_taus)
+                + " ms"
+            )
+        lines.append(text + ".")
     s.text.append(
         "The paper's guidance: \"stability is assured when σ is taken to be less than the "
-        'identified value" (σ̂/σ < 1). Measured on the maps: ' + " ".join(lines)
+        'identified value" (σ̂/σ < 1), with no condition on τ_d. Measured on the maps: '
+        + " ".join(lines)
+    )
+    pid = setup.pid
+    law = tunable(ctx.stage, pid)["PID+NIASA"]
+    paper = prerolling_radius(ctx.stage, law.make(**law.default))
+    plain = prerolling_radius(ctx.stage, pid)
+    s.text.append(
+        "The pre-rolling linearisation (the friction as a spring k in [0, 2σ], NIASA's "
+        "integral gain ki + (k σ̂/σ)/τ_d, niasa-core's discrete loop) is no certificate: its "
+        f"largest pole radius is {plain:.5f} for the factory PID alone and {paper:.5f} at the "
+        "paper's setting, which the map shows settling — the contact resonance near k = 2σ has "
+        "no damping but the PID's, and the Dahl slope falls within nanometres of a reversal. "
+        "The tunings below therefore impose the sliding-loop phase margin only, and the linear "
+        "boundary column is printed beside the measured one for what it is."
     )
 
 
@@ -197,16 +240,17 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
     from niasa.stage import Stage
 
     flex = Stage.als130h_flexible()
+    full = len(sizes.flexible) == 2
     stages["flexible"] = {
-        k: flex.replace(friction=v.friction)
-        for k, v in plants.items()
-        if k in sizes.flexible_plants
+        k: flex.replace(friction=v.friction) for k, v in plants.items() if full or k == "Dahl"
     }
     rows, tuned_rows, paper_rows, stress_rows = [], [], [], []
     captured: dict[str, list[float]] = {}
     for exp, setup_of in (("exp1", setup_exp1), ("exp2", setup_exp2)):
         setup = setup_of(ctx)
         for kind, group in stages.items():
+            if kind == "flexible" and exp not in sizes.flexible:
+                continue
             base = setup.pid if kind == "rigid" else None
             for plant, stage in group.items():
                 pid = base if base is not None else _flexible_pid(stage, exp)
@@ -227,25 +271,13 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
                         constraints=CONSTRAINTS,
                         seed=ctx.seed,
                         validation_seed=ctx.seed + 1,
-                        validation_pattern=sizes.validation,
-                        validation_tolerances=SHOWN,
-                        baseline=law.default if name == "PID+NIASA" else None,
+                        validate=False,
                         record=RECORD,
                         workers=ctx.workers,
                         progress=False,
                     )
                     best[name] = res.best
                     ctrls[name] = law.make(**res.best)
-                    if name == "PID+NIASA":
-                        v = res.validation.results["nominal"].summary()
-                        paper_rows.append(
-                            [
-                                f"{exp}, {kind}, {plant}",
-                                ", ".join(f"{k} {x:.3g}" for k, x in res.best.items()),
-                                *[_cell(v, "tuned", tol) for tol in SHOWN],
-                                *[_cell(v, "baseline", tol) for tol in SHOWN],
-                            ]
-                        )
                     tuned_rows.append(
                         [
                             f"{exp}, {kind}, {plant}",
@@ -254,19 +286,21 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
                             str(int((~res.history["feasible"]).sum())),
                         ]
                     )
-                # Every law, tuned, on the same validation draws; and the bound.
-                val = campaign(
-                    stage,
-                    ctrls,
-                    setup.move,
-                    sizes.validation,
-                    tolerances=SHOWN,
-                    seed=ctx.seed + 1,
-                    record=RECORD,
-                    in_position_window=0.5,
-                    workers=ctx.workers,
-                    progress=False,
-                )
+                # Every law, tuned, on the same validation draws (with NIASA at the paper's
+                # setting beside them); and the bound.
+                paper = laws["PID+NIASA"]
+                with exploring():
+                    val = campaign(
+                        stage,
+                        {**ctrls, PAPER_NIASA: paper.make(**paper.default)},
+                        setup.move,
+                        sizes.validation,
+                        tolerances=SHOWN,
+                        seed=ctx.seed + 1,
+                        record=RECORD,
+                        workers=ctx.workers,
+                        progress=False,
+                    )
                 bound = campaign(
                     stage.replace(friction=None),
                     {"perfect compensation": pid},
@@ -280,6 +314,14 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
                     progress=False,
                 )
                 summ, bsum = val.summary(), bound.summary()
+                paper_rows.append(
+                    [
+                        f"{exp}, {kind}, {plant}",
+                        ", ".join(f"{k} {x:.3g}" for k, x in best["PID+NIASA"].items()),
+                        *[_cell(summ, "PID+NIASA", tol) for tol in SHOWN],
+                        *[_cell(summ, PAPER_NIASA, tol) for tol in SHOWN],
+                    ]
+                )
                 lab = tolerance_label(SHOWN[0])
                 b3 = float(bsum.loc[("perfect compensation", lab), "mean"])
                 p3 = float(summ.loc[("PID", lab), "mean"])
@@ -359,6 +401,15 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
                 _pivot(stress_rows),
             )
         )
+    over = sorted({n for n, v in captured.items() if np.nanmax(v, initial=-np.inf) > 1.0})
+    if over:
+        s.text.append(
+            "The friction-free loop with the base PID is not a bound for every law: "
+            + ", ".join(over)
+            + " settle faster than it in some cases (a share above 100 %) — they change the "
+            "loop's own gains (NIASA raises the integral gain in pre-rolling), which the "
+            "friction-free base loop does not have."
+        )
     s.text.append(
         "Each law's mean share of the achievable improvement at ±3 nm over the cases: "
         + "; ".join(
@@ -392,17 +443,18 @@ def _stress(ctx: Context, sizes: Sizes, stage: Any, ctrls: dict, setup: Any) -> 
     )
     rows = []
     for label, plant in cases.items():
-        res = campaign(
-            plant,
-            ctrls,
-            setup.move,
-            sizes.validation,
-            tolerances=SHOWN,
-            seed=ctx.seed + 1,
-            record=RECORD,
-            workers=ctx.workers,
-            progress=False,
-        )
+        with exploring():
+            res = campaign(
+                plant,
+                ctrls,
+                setup.move,
+                sizes.validation,
+                tolerances=SHOWN,
+                seed=ctx.seed + 1,
+                record=RECORD,
+                workers=ctx.workers,
+                progress=False,
+            )
         summ = res.summary()
         rows += [[label, name, _cell(summ, name, SHOWN[0])] for name in ctrls]
     return rows
@@ -431,13 +483,19 @@ def run(ctx: Context) -> Section:
         "error record's autocorrelation and amplitude) or diverged. The paper's setting is "
         f"σ̂/σ = {frac:.3g}, fĉ/fc = {fc_frac:.3g}, τ_d = 10 ms."
     )
+    import time
+
+    t0 = time.perf_counter()
     _map_section(ctx, sizes, s, results)
+    t1 = time.perf_counter()
     _shootout(ctx, sizes, s, results)
+    results["seconds"] = {"maps": t1 - t0, "shootout": time.perf_counter() - t1}
     if not sizes.stress:
         s.text.append(
-            "Quick mode: coarse maps, a small tuning budget, the flexible stage on the Dahl "
-            "plant only and no stress campaigns (model mismatch, sensor noise); the full run "
-            "has them."
+            f"Quick mode: coarse maps, a budget of {sizes.budget} trials (within TPE's random "
+            "start-up of 10: a seeded random search, the same candidates for every case), "
+            "the flexible stage on the Dahl plant in experiment 1 only and no stress campaigns "
+            "(model mismatch, sensor noise); the full run has them."
         )
     s.results = results
     return s
