@@ -5,7 +5,8 @@
   workflow on your own stage (``--stage FILE``, the TOML of :meth:`niasa.Stage.save`) and
   controllers (``--controller FILE``, the TOML of a controller's ``save``), writing tables as
   CSV or Parquet and figures as PNG/SVG/PDF (exit code 2 and one line on a bad argument);
-* ``niasa tune``: one law tuned on your stage, validated out of sample (:mod:`niasa._cli_tune`);
+* ``niasa tune``: one law tuned on your stage, validated out of sample
+  (:mod:`niasa.campaigns.tune_cli`);
 * ``niasa reproduce [--quick] [--out DIR] [--seed N] [--jobs N]``: every experiment of the paper
   on the embedded default stage, written as a report (see :mod:`niasa.reproduce`).
 * ``niasa`` alone: a short demonstration — the paper's first experiment's move, 5 mm at 1 m/s²
@@ -142,9 +143,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv and argv[0] == "reproduce":
         return _reproduce(argv[1:])
     if argv and argv[0] == "tune":
-        from niasa._cli_tune import main as tune
+        from niasa.campaigns.tune_cli import main as tune
 
-        return tune(argv[1:])
+        return tune(argv[1:], sys.modules[__name__])
     if argv and argv[0] in COMMANDS:
         return _command(argv[0], argv[1:])
     args = _parser().parse_args(argv)

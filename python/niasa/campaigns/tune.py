@@ -361,6 +361,7 @@ def tune(
     record: float = 1.0,
     noise_weight: float = 0.0,
     sampler: str = "auto",
+    batch: int = BATCH,
     storage: str | os.PathLike[str] | None = None,
     executor: Any = None,
     workers: int | None = None,
@@ -403,6 +404,10 @@ def tune(
         Penalty [s/m] per metre of in-position noise added to the objective.
     sampler : {"auto", "tpe", "de"}
         optuna TPE ("auto": when optuna is installed) or scipy's differential evolution.
+    batch : int, default 4
+        Candidates asked together and run in one training campaign (a fixed number: the
+        trials do not depend on the worker count; larger batches cost fewer campaigns, smaller
+        ones let TPE learn sooner).
     storage : path, optional
         optuna journal file (TPE only); the sampler's state goes to ``<storage>.sampler.pkl``.
         A rerun with the same storage resumes (and extends to a larger ``budget``).
@@ -506,6 +511,7 @@ def tune(
         "seed": seed,
         "validation_seed": validation_seed,
         "sampler": sampler,
+        "batch": int(batch),
         "constraints": list(constraints),
         "record": float(record),
         "space": {k: list(v) for k, v in spec.items()},

@@ -62,12 +62,22 @@ class Sizes:
     stress: bool
     flexible: tuple[str, ...]
     """The experiments run on the flexible stage (Dahl plant; all plants in the full run)."""
+    batch: int
+    """Candidates per training campaign (quick: the whole budget, TPE's random start-up)."""
 
     @classmethod
     def of(cls, ctx: Context) -> Sizes:
         if ctx.quick:
             return cls(
-                (7, 5), (4, 3), 1, 8, StepPattern(2, 2, 2), StepPattern(5, 5, 2), False, ("exp1",)
+                (7, 5),
+                (4, 3),
+                1,
+                8,
+                StepPattern(2, 2, 2),
+                StepPattern(5, 5, 2),
+                False,
+                ("exp1",),
+                8,
             )
         return cls(
             (16, 12),
@@ -78,6 +88,7 @@ class Sizes:
             StepPattern(5, 5, 25),
             True,
             ("exp1", "exp2"),
+            4,
         )
 
 
@@ -272,6 +283,7 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
                         seed=ctx.seed,
                         validation_seed=ctx.seed + 1,
                         validate=False,
+                        batch=sizes.batch,
                         record=RECORD,
                         workers=ctx.workers,
                         progress=False,

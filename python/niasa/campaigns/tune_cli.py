@@ -2,7 +2,9 @@
 
 The law's free parameters, search space and default rule are :func:`niasa.campaigns.laws.
 tunable`'s (the same model information for every model-based law); the tuning is
-:func:`niasa.tune`.
+:func:`niasa.tune`. :mod:`niasa.cli` calls :func:`main` with its own parser class, usage error
+and writers (``cli``), so that both commands treat arguments and files alike without this
+module importing the command line back.
 """
 
 from __future__ import annotations
@@ -22,10 +24,8 @@ _EPILOG = """examples:
 A rerun with the same --storage resumes the study (and extends it to a larger --budget)."""
 
 
-def _parser() -> argparse.ArgumentParser:
-    from niasa.cli import _Parser
-
-    p = _Parser(
+def _parser(cli: Any) -> argparse.ArgumentParser:
+    p = cli._Parser(
         prog="niasa tune",
         description="Tune one law (default PID+NIASA: σ̂/σ, fĉ/fc, τ_d) on a stage with the "
         "objective, budget and constraints every law gets; validate the best against the "
@@ -53,12 +53,13 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _run(args: argparse.Namespace) -> None:
+def _run(args: argparse.Namespace, cli: Any) -> None:
     from niasa.campaigns import StepPattern, tune
     from niasa.campaigns.censored import format_summary
     from niasa.campaigns.laws import tunable
-    from niasa.cli import _figure, _table, _Usage
     from niasa.stage import Stage
+
+    _Usage = cli._Usage
 
     stage = Stage.load(args.stage) if args.stage else Stage.als130h()
     if stage.friction is None:
@@ -97,22 +98,22 @@ def _run(args: argparse.Namespace) -> None:
     print("validation (fresh draws and noise; baseline: the law's default rule):")
     summary = res.validation.results["nominal"].summary()
     print(format_summary(summary)[["unsettled", "mean", "median", "p95"]].to_string())
-    _table(res.history, args.out, "history")
+    cli._table(res.history, args.out, "history")
     if args.controller_out is not None:
         law.make(**res.best).save(args.controller_out)
         print(f"tuned controller written to {args.controller_out}")
-    _figure(lambda: res.plot(), args.figure)
+    cli._figure(lambda: res.plot(), args.figure)
 
 
-def main(argv: Sequence[str]) -> int:
-    """``niasa tune ARGS``; exit code 2 and one line on a bad argument."""
-    from niasa.cli import _Usage
+def main(argv: Sequence[str], cli: Any) -> int:
+    """``niasa tune ARGS``; exit code 2 and one line on a bad argument. ``cli`` is the
+    :mod:`niasa.cli` module (its ``_Parser``, ``_Usage``, ``_table``, ``_figure``)."""
     from niasa.errors import NiasaError
 
     try:
-        args = _parser().parse_args(argv)
-        _run(args)
-    except _Usage as e:
+        args = _parser(cli).parse_args(argv)
+        _run(args, cli)
+    except cli._Usage as e:
         print(f"niasa tune: {e}", file=sys.stderr)
         return 2
     except (NiasaError, OSError, ImportError) as e:
