@@ -380,7 +380,8 @@ def tune(
     pattern : StepPattern, default StepPattern(3, 3, 4)
         The training steps of every trial (the same draws and noise for all).
     objective : {"mean", "p95", "cvar"}
-        Of settling at ``tolerance`` [m] [s], unsettled steps counted at the record; averaged
+        The restricted mean, Kaplan–Meier p95 or CVaR (worst 10 %) of settling [s] at
+        ``tolerance`` [m], unsettled steps counted at the record; averaged
         over the plants.
     budget : int, default 40
         Trials (candidates rejected by the constraints count: they cost no campaign).
