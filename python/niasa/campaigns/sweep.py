@@ -25,6 +25,7 @@ from niasa._display import exact_repr
 from niasa._files import atomic_path
 from niasa._plot import figure_and_axes
 from niasa.campaigns.outcome import OUTCOMES, UNSTABLE, classify
+from niasa.campaigns.pattern import StepPattern
 from niasa.campaigns.result import _content_digest, _pyarrow, check_suffix
 from niasa.errors import DivergenceError, ModelWarning, ParameterError, ResultFileError
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
@@ -201,6 +202,7 @@ def sweep(
                 tols,
                 otol,
                 float(record),
+                (StepPattern() if pattern is None else pattern).steps,
             )
             for i, (res, (stage, ctrl)) in enumerate(zip(results, built, strict=True))
         ]
@@ -231,10 +233,11 @@ def point_row(
     tols: np.ndarray,
     otol: float,
     record: float,
+    steps: int,
 ) -> dict[str, Any]:
     """One row of a sweep's table: the statistics of controller ``name`` in ``res`` (its
     ``summary``, computed once per campaign) per tolerance, its in-position noise and outcome
-    class (``res`` None: diverged)."""
+    class (``res`` None: diverged, all ``steps`` counted unsettled at the record)."""
     row: dict[str, Any] = {}
     if res is None:
         for tol in tols:
