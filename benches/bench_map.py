@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 
 import niasa
@@ -57,19 +58,21 @@ def main() -> None:
         "sigma_ratio": np.geomspace(0.1, 4.0, args.size),
         "tau_d": np.geomspace(2e-3, 50e-3, args.size),
     }
-    spent = {"classify": 0.0}
-    real = outcome.classify
+    sweep_module = sys.modules["niasa.campaigns.sweep"]  # the package's `sweep` is the function
+    spent = {"classify": 0.0, "campaigns": 0.0}
 
-    def timed(*a, **k):
-        t0 = time.perf_counter()
-        try:
-            return real(*a, **k)
-        finally:
-            spent["classify"] += time.perf_counter() - t0
+    def timed(key, real):
+        def wrapper(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return real(*a, **k)
+            finally:
+                spent[key] += time.perf_counter() - t0
 
-    import niasa.campaigns.sweep as sweep_module
+        return wrapper
 
-    sweep_module.classify = timed
+    sweep_module.classify = timed("classify", outcome.classify)
+    sweep_module.run_points = timed("campaigns", sweep_module.run_points)
     pattern = niasa.StepPattern(5, 5, args.passes)
     t0 = time.perf_counter()
     res = niasa.sweep(build, grid, move, pattern, record=1.0, workers=args.workers, progress=False)
@@ -83,7 +86,11 @@ def main() -> None:
         f"  {samples / elapsed / 1e6:.1f} M samples/s ({samples / elapsed / 1e6 / workers:.1f} "
         "per worker)"
     )
-    print(f"  outcome classification: {spent['classify']:.1f} s")
+    print(
+        f"  of which campaigns {spent['campaigns']:.1f} s, outcome classification (re-simulated "
+        f"unsettled steps) {spent['classify']:.1f} s, the rest (summaries, table) "
+        f"{elapsed - spent['campaigns'] - spent['classify']:.1f} s"
+    )
     print(f"  outcomes: {res.table['outcome'].value_counts().to_dict()}")
     if args.size == 30 and args.passes == 10:
         verdict = "within" if elapsed <= BUDGET_S else "over"
