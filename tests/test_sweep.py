@@ -181,3 +181,19 @@ def test_detector_on_a_simulated_hunting_loop_and_a_slow_settling_one(tiny) -> N
     assert detect_limit_cycle(short.after_move_error(), stage.period, TOL).kind == "slow"
     long = niasa.simulate(stage, slow, move, move.duration + 1.0, seed=1)
     assert np.isfinite(long.settling_time(TOL))
+
+
+def test_sweep_resumes_from_its_checkpoint(small_sweep, tiny, tmp_path) -> None:
+    """Fails if a map rerun on its checkpoint file differs from the map it resumes (the
+    checkpoint must hold the map's chains under the map's settings)."""
+    stage, pid, move = tiny
+    kwargs = dict(
+        tolerances=[3e-9, 10e-9], record=0.3, workers=1, progress=False, checkpoint=tmp_path / "c"
+    )
+    grid = {"sigma_ratio": [0.46, 0.46, 1.0], "tau_d": [0.01, 0.02]}
+    pattern = niasa.StepPattern(1, 1, 2)
+    first = niasa.sweep(_build(stage, pid), grid, move, pattern, **kwargs)
+    assert (tmp_path / "c").stat().st_size > 0
+    again = niasa.sweep(_build(stage, pid), grid, move, pattern, **kwargs)
+    assert again.table.equals(first.table)
+    assert first.table.equals(small_sweep.table)
