@@ -1,0 +1,54 @@
+//! The one error of the crate: a parameter out of its domain.
+
+/// A parameter out of its domain: its name (as the simulator spells it), unit and the rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct InvalidParameter {
+    /// The parameter's name.
+    pub name: &'static str,
+    /// Its unit.
+    pub unit: &'static str,
+    /// The rule it breaks.
+    pub reason: &'static str,
+}
+
+/// Result of a parameter check.
+pub type Result<T> = core::result::Result<T, InvalidParameter>;
+
+/// `value` if finite, else the error naming `name` [`unit`].
+pub fn finite(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(InvalidParameter {
+            name,
+            unit,
+            reason: "must be finite",
+        })
+    }
+}
+
+/// `value` if finite and > 0, else the error naming `name` [`unit`].
+pub fn positive(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(InvalidParameter {
+            name,
+            unit,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// `value` if finite and >= 0, else the error naming `name` [`unit`].
+pub fn non_negative(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(InvalidParameter {
+            name,
+            unit,
+            reason: "must be finite and >= 0",
+        })
+    }
+}

@@ -1,0 +1,116 @@
+//! # niasa-control
+//!
+//! The per-sample control laws of niasa — the PID of the paper's eq. 2 with velocity and
+//! acceleration feedforward, NIASA (eq. 4, with its Dahl model) and the compensators — as a
+//! drive runs them: `#![no_std]`, no allocation, generic over `f32` and `f64` ([`Real`]).
+//!
+//! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
+//! its `new`, or filled by a drive from `niasa export`) and a mutable state ([`Law::start`]
+//! makes a fresh one; starting again is the reset). Each sample, [`update`] takes the
+//! reference (metres or counts, [`Reference`]), the measured position in integer encoder
+//! counts and the feedforward's velocity and acceleration, and returns the force command [N].
+//! The f64 path with metre references repeats niasa-core's arithmetic operation for operation
+//! (see [`input`]).
+#![no_std]
+#![warn(missing_docs)]
+
+pub mod dahl;
+pub mod error;
+pub mod higs;
+pub mod input;
+pub mod move_end;
+pub mod niasa;
+pub mod npid;
+pub mod pid;
+pub mod real;
+pub mod reset_pid;
+pub mod variable_gain;
+
+pub use dahl::{DahlParams, DahlState};
+pub use error::{InvalidParameter, Result};
+pub use higs::{HigsParams, HigsState};
+pub use input::{Measurement, Reference, Sensor};
+pub use niasa::{NiasaParams, NiasaState};
+pub use npid::{NpidParams, NpidState};
+pub use pid::{Loop, PidCore, PidGains, PidParams, PidState};
+pub use real::Real;
+pub use reset_pid::{ResetMode, ResetPidParams, ResetPidState};
+pub use variable_gain::{VariableGainParams, VariableGainState};
+
+/// Where a law starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start<T> {
+    /// The reference at the first sample.
+    pub reference: Reference<T>,
+    /// The measured position before the first sample [counts] (the simulator's noise-free
+    /// reading of the start position).
+    pub counts: i64,
+    /// Integral term [N] (clamped to the force limit).
+    pub integral: T,
+    /// Model friction F̂ [N] of a law with a friction model (ignored by the others).
+    pub friction_model: T,
+}
+
+impl<T: Real> Start<T> {
+    /// A start at rest: reference and reading `counts`, no integral, no model friction.
+    pub fn at_rest(reference: Reference<T>, counts: i64) -> Self {
+        Self {
+            reference,
+            counts,
+            integral: T::ZERO,
+            friction_model: T::ZERO,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        let finite = |name, x: T, unit| {
+            if x - x == T::ZERO {
+                Ok(())
+            } else {
+                Err(InvalidParameter {
+                    name,
+                    unit,
+                    reason: "must be finite",
+                })
+            }
+        };
+        if let Reference::Meters(r) = self.reference {
+            finite("start.reference", r, "m")?;
+        }
+        finite("start.integrator", self.integral, "N")?;
+        finite("start.friction_model", self.friction_model, "N")
+    }
+}
+
+/// A control law: its parameters (`Self`) and its running state.
+pub trait Law<T: Real>: Copy {
+    /// The running state.
+    type State: Copy;
+
+    /// The base PID's coefficients.
+    fn base(&self) -> &PidParams<T>;
+
+    /// A fresh state at `start` (also the reset).
+    fn start(&self, start: &Start<T>) -> Result<Self::State>;
+
+    /// The state's encoder memory.
+    fn sensor(state: &mut Self::State) -> &mut Sensor<T>;
+
+    /// One sample on measurement `m`: the force command [N].
+    fn step(&self, state: &mut Self::State, m: &Measurement<T>, vff: T, aff: T) -> T;
+}
+
+/// One control sample of `law`: the force command [N] for reference `reference`, measured
+/// position `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²].
+#[inline(always)]
+pub fn update<T: Real, L: Law<T>>(
+    law: &L,
+    state: &mut L::State,
+    reference: Reference<T>,
+    counts: i64,
+    vff: T,
+    aff: T,
+) -> T {
+    let m = L::sensor(state).read(reference, counts, law.base().resolution);
+    law.step(state, &m, vff, aff)
+}

@@ -1,0 +1,171 @@
+//! The discrete PID of the paper's eq. 2 with velocity and acceleration feedforward (PID+AFF),
+//! the base of every law: niasa-core's `control/pid.rs`, operation for operation.
+//!
+//! At sample k with error `e[k]` [m]:
+//!
+//! * `I[k] = clamp(I[k-1] + g e[k], ±limit)`, `g = kI T` (a law may add to it);
+//! * `D[k] = a D[k-1] + kD (1-a)/T (e[k] - e[k-1])`, `a = exp(-2π f_d T)` (0: unfiltered);
+//! * `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k]` [N].
+
+use crate::error::{finite, non_negative, positive, Result};
+use crate::input::{Measurement, Sensor};
+use crate::real::exp64;
+use crate::{Law, Real, Start};
+
+/// PID gains in SI units (force command).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
+pub struct PidGains {
+    /// Proportional gain kP [N/m].
+    pub kp: f64,
+    /// Integral gain kI [N/(m·s)].
+    pub ki: f64,
+    /// Derivative gain kD [N·s/m].
+    pub kd: f64,
+    /// Corner of the derivative's first-order low-pass [Hz]; 0 is an unfiltered difference.
+    pub derivative_cutoff: f64,
+    /// Velocity feedforward [N·s/m].
+    pub kvff: f64,
+    /// Acceleration feedforward [N·s²/m].
+    pub kaff: f64,
+}
+
+/// The loop a law runs in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
+pub struct Loop {
+    /// Sample period T [s].
+    pub period: f64,
+    /// Amplifier force limit [N] (the integral's anti-windup clamp).
+    pub force_limit: f64,
+    /// Encoder resolution [m/count].
+    pub resolution: f64,
+}
+
+impl Loop {
+    /// Checks the loop's constants.
+    pub fn validate(&self) -> Result<()> {
+        positive("period", self.period, "s")?;
+        non_negative("force_limit", self.force_limit, "N")?;
+        positive("encoder_resolution", self.resolution, "m")?;
+        Ok(())
+    }
+}
+
+/// The PID's per-sample coefficients (immutable while running).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct PidParams<T> {
+    /// kP [N/m].
+    pub kp: T,
+    /// kI T [N/m].
+    pub ki_t: T,
+    /// kD (1-a)/T [N/m].
+    pub kd_gain: T,
+    /// Derivative filter pole a [-].
+    pub alpha: T,
+    /// Velocity feedforward [N·s/m].
+    pub kvff: T,
+    /// Acceleration feedforward [N·s²/m].
+    pub kaff: T,
+    /// Integral clamp [N].
+    pub limit: T,
+    /// Encoder resolution [m/count].
+    pub resolution: T,
+}
+
+/// The PID's running state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct PidCore<T> {
+    /// Integral term [N].
+    pub integral: T,
+    /// Filtered derivative term [N].
+    pub derivative: T,
+    /// Previous error [m].
+    pub prev_error: T,
+}
+
+impl<T: Real> PidParams<T> {
+    /// Coefficients of `gains` in loop `lp`, computed in f64 and rounded to `T`.
+    pub fn new(gains: &PidGains, lp: &Loop) -> Result<Self> {
+        non_negative("kp", gains.kp, "N/m")?;
+        non_negative("ki", gains.ki, "N/(m*s)")?;
+        non_negative("kd", gains.kd, "N*s/m")?;
+        non_negative("derivative_cutoff", gains.derivative_cutoff, "Hz")?;
+        finite("kvff", gains.kvff, "N*s/m")?;
+        finite("kaff", gains.kaff, "N*s^2/m")?;
+        lp.validate()?;
+        let period = lp.period;
+        let alpha = if gains.derivative_cutoff > 0.0 {
+            exp64(-2.0 * core::f64::consts::PI * gains.derivative_cutoff * period)
+        } else {
+            0.0
+        };
+        Ok(Self {
+            kp: T::from_f64(gains.kp),
+            ki_t: T::from_f64(gains.ki * period),
+            kd_gain: T::from_f64(gains.kd * (1.0 - alpha) / period),
+            alpha: T::from_f64(alpha),
+            kvff: T::from_f64(gains.kvff),
+            kaff: T::from_f64(gains.kaff),
+            limit: T::from_f64(lp.force_limit),
+            resolution: T::from_f64(lp.resolution),
+        })
+    }
+
+    /// A fresh state at `start`.
+    pub fn core(&self, start: &Start<T>) -> PidCore<T> {
+        PidCore {
+            integral: start.integral.clamp(-self.limit, self.limit),
+            derivative: T::ZERO,
+            prev_error: Sensor::error(start.reference, start.counts, self.resolution),
+        }
+    }
+
+    /// One sample with integral gain `gain_t` [N/m]: the command [N] for error `e` [m] and
+    /// feedforward inputs `vff` [m/s], `aff` [m/s²].
+    #[inline(always)]
+    pub fn step(&self, s: &mut PidCore<T>, e: T, gain_t: T, vff: T, aff: T) -> T {
+        s.integral = (s.integral + gain_t * e).clamp(-self.limit, self.limit);
+        s.derivative = self.alpha * s.derivative + self.kd_gain * (e - s.prev_error);
+        s.prev_error = e;
+        self.kp * e + s.integral + s.derivative + self.kvff * vff + self.kaff * aff
+    }
+}
+
+/// Running state of a plain PID.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct PidState<T> {
+    /// The encoder's memory.
+    pub sensor: Sensor<T>,
+    /// The PID's state.
+    pub pid: PidCore<T>,
+}
+
+impl<T: Real> Law<T> for PidParams<T> {
+    type State = PidState<T>;
+
+    fn base(&self) -> &PidParams<T> {
+        self
+    }
+
+    fn start(&self, start: &Start<T>) -> Result<PidState<T>> {
+        start.validate()?;
+        Ok(PidState {
+            sensor: Sensor::new(start.counts, self.resolution),
+            pid: self.core(start),
+        })
+    }
+
+    #[inline(always)]
+    fn sensor(state: &mut PidState<T>) -> &mut Sensor<T> {
+        &mut state.sensor
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+        self.step(&mut s.pid, m.error, self.ki_t, vff, aff)
+    }
+}
