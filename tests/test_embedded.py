@@ -1,0 +1,315 @@
+"""The embedded controller crate against the simulator: a C program linked to niasa-control's
+static library (``tests/c/replay.c``) replays the measured positions of a niasa simulation and
+gives its controller commands bit for bit (f64), for PID, PID+AFF, PID+NIASA and each ported
+compensator; the same replay built for a Cortex-M4F runs under QEMU (``tests/qemu``)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import niasa
+import numpy as np
+import pytest
+from niasa import profiles, tunings
+
+ROOT = Path(__file__).resolve().parents[1]
+HEADER_DIR = ROOT / "crates" / "niasa-control-ffi" / "include"
+# What a Rust static library with std needs from the system (rustc --print native-static-libs).
+NATIVE_LIBS = ["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"]
+RESET_MODES = {"every": 0, "dwell": 1, "once_per_move": 2}
+
+
+def _target_dir() -> Path:
+    meta = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return Path(json.loads(meta.stdout)["target_directory"])
+
+
+@pytest.fixture(scope="module")
+def replay(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """tests/c/replay.c compiled by the system C compiler against the release static library."""
+    cc = shutil.which("cc")
+    assert cc is not None, "the embedded test needs the system C compiler `cc`"
+    subprocess.run(
+        ["cargo", "build", "--release", "--quiet", "-p", "niasa-control-ffi"], cwd=ROOT, check=True
+    )
+    lib = _target_dir() / "release" / "libniasa_control_ffi.a"
+    exe = tmp_path_factory.mktemp("replay") / "replay"
+    flags = ["-std=gnu11", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{HEADER_DIR}"]
+    source = ROOT / "tests" / "c" / "replay.c"
+    subprocess.run([cc, *flags, str(source), str(lib), *NATIVE_LIBS, "-o", str(exe)], check=True)
+    return exe
+
+
+@dataclass(frozen=True)
+class Record:
+    """A simulated move as the controller saw it: references [m], readings [counts],
+    reference counts, feedforward inputs [m/s, m/s²], the start reading [counts] and the
+    simulator's commands [N]."""
+
+    reference: np.ndarray
+    counts: np.ndarray
+    reference_counts: np.ndarray
+    vff: np.ndarray
+    aff: np.ndarray
+    start_counts: int
+    control: np.ndarray
+
+
+STAGE = niasa.Stage.als130h()
+MOVE = profiles.point_to_point(1e-3, 1.0)
+DURATION = 0.15  # s
+
+
+def record(controller: Any) -> Record:
+    """Simulates MOVE under ``controller`` (with noise) and recovers the controller's inputs:
+    the readings from ``Trace.measured`` and the feedforward from the reference as niasa-core
+    forms it (the interval means d samples ahead, d the computational delay)."""
+    trace = niasa.simulate(STAGE, controller, MOVE, DURATION, seed=7)
+    res = STAGE.encoder_resolution
+    counts = np.rint(trace.measured / res).astype(np.int64)
+    assert np.array_equal(counts.astype(np.float64) * res, trace.measured)
+    n = len(trace.t)
+    period = 1.0 / STAGE.sample_rate
+    pid = controller if isinstance(controller, niasa.Pid) else controller.pid
+    if pid.feedforward_timing == "interval":
+        d = STAGE.delay_samples
+        t = np.arange(n + d + 1, dtype=np.float64) * (1.0 / STAGE.sample_rate)
+        p, v, _ = MOVE.sample(t)
+        vff = (p[d + 1 : n + d + 1] - p[d : n + d]) / period
+        aff = (v[d + 1 : n + d + 1] - v[d : n + d]) / period
+    else:
+        _, vff, aff = MOVE.sample(trace.t)
+    start = int(np.rint(trace.reference[0] * (1.0 / res)))
+    ref_counts = np.rint(trace.reference / res).astype(np.int64)
+    return Record(trace.reference, counts, ref_counts, vff, aff, start, trace.control)
+
+
+def law_and_args(c: Any) -> tuple[str, list[float]]:
+    """The C ABI's law name and its _init arguments after the gains and the loop."""
+    if isinstance(c, niasa.Pid):
+        return "pid", []
+    if isinstance(c, niasa.Niasa):
+        return "niasa", [c.tau_d, c.sigma_hat, c.fc_hat, c.shape]
+    if isinstance(c, niasa.VariableGainIntegral):
+        return "variable_gain", [c.band, c.gain]
+    if isinstance(c, niasa.Npid):
+        return "npid", [c.band, c.gain]
+    if isinstance(c, niasa.Higs):
+        return "higs", [c.omega_h, c.k_h, c.band]
+    if isinstance(c, niasa.ResetPid):
+        return "reset_pid", [c.band, float(RESET_MODES[c.mode]), c.dwell, c.fraction]
+    raise AssertionError(f"no C law for {c!r}")
+
+
+def _hex(x: float) -> str:
+    return format(int(np.float64(x).view(np.uint64)), "x")
+
+
+def write_input(path: Path, controller: Any, rec: Record) -> None:
+    """The replay's input file (format in tests/c/replay.c)."""
+    pid = controller if isinstance(controller, niasa.Pid) else controller.pid
+    law, args = law_and_args(controller)
+    gains = [pid.kp, pid.ki, pid.kd, pid.derivative_cutoff or 0.0, pid.kvff, pid.kaff]
+    lp = [1.0 / STAGE.sample_rate, STAGE.force_constant * STAGE.current_limit]
+    lp.append(STAGE.encoder_resolution)
+    lines = [law, " ".join(map(_hex, gains)), " ".join(map(_hex, lp))]
+    lines.append(" ".join([str(len(args)), *map(_hex, args)]))
+    r0, rc0 = rec.reference[0], int(rec.reference_counts[0])
+    lines.append(f"{_hex(r0)} {rec.start_counts} {rc0} {_hex(0.0)} {_hex(0.0)}")
+    lines.append(str(len(rec.counts)))
+    for r, c, rc, v, a in zip(
+        rec.reference, rec.counts, rec.reference_counts, rec.vff, rec.aff, strict=True
+    ):
+        lines.append(f"{_hex(r)} {c} {rc} {_hex(v)} {_hex(a)}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def read_output(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """The replay's commands: f64 bits (metre reference) and f32 bits (count reference)."""
+    rows = [line.split() for line in path.read_text().splitlines()]
+    u64 = np.array([int(a, 16) for a, _ in rows], dtype=np.uint64)
+    u32 = np.array([int(b, 16) for _, b in rows], dtype=np.uint32)
+    return u64, u32
+
+
+def _controllers() -> dict[str, Any]:
+    pid = tunings.factory(STAGE)
+    aff = tunings.high_performance(STAGE)
+    nm = 1e-9
+    return {
+        "pid": pid,
+        "pid_aff": aff,
+        "pid_niasa": niasa.Niasa(pid, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6),
+        "pid_aff_niasa_shape": niasa.Niasa(aff, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6, shape=1.5),
+        "variable_gain": niasa.VariableGainIntegral(pid, band=20 * nm, gain=4.0),
+        "npid": niasa.Npid(pid, band=20 * nm, gain=5.0),
+        "higs": niasa.Higs(pid, omega_h=pid.ki / (0.5 * pid.kp), k_h=0.5 * pid.kp, band=30 * nm),
+        "reset_once": niasa.ResetPid(pid, band=20 * nm, mode="once_per_move", fraction=0.8),
+        "reset_dwell": niasa.ResetPid(pid, band=20 * nm, mode="dwell", dwell=2e-3),
+    }
+
+
+CONTROLLERS = _controllers()
+
+
+@dataclass(frozen=True)
+class Replayed:
+    """A controller's record and the host C replay of it: commands as f64 and f32 bits and the
+    parameter structs `_init` filled (hex bytes, f64 then f32)."""
+
+    controller: Any
+    rec: Record
+    u64: np.ndarray
+    u32: np.ndarray
+    params: list[str]
+
+
+@pytest.fixture(scope="module")
+def replayed(replay: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Replayed]:
+    """Every controller simulated and replayed once by the C program."""
+    out: dict[str, Replayed] = {}
+    for name, controller in CONTROLLERS.items():
+        d = tmp_path_factory.mktemp(name)
+        rec = record(controller)
+        write_input(d / "in.txt", controller, rec)
+        args = [str(replay), str(d / "in.txt"), str(d / "out.txt"), str(d / "params.txt")]
+        subprocess.run(args, check=True)
+        u64, u32 = read_output(d / "out.txt")
+        params = (d / "params.txt").read_text().split()
+        out[name] = Replayed(controller, rec, u64, u32, params)
+    return out
+
+
+def _first_difference(got: np.ndarray, expected: np.ndarray) -> str:
+    differ = np.flatnonzero(got != expected)
+    if differ.size == 0:
+        return ""
+    k = differ[0]
+    return f"{differ.size} of {got.size} differ, first at sample {k}: {got[k]:x} vs {expected[k]:x}"
+
+
+@pytest.mark.parametrize("name", sorted(CONTROLLERS))
+def test_c_replay_gives_the_simulators_commands_bit_for_bit(
+    name: str, replayed: dict[str, Replayed]
+) -> None:
+    """Fails if the C ABI's f64 law differs from niasa-core's controller in any bit of any
+    command over a noisy simulated move (operation order, the count-to-metre conversion, the
+    feedforward, the exponential), or if its f32 build (error formed in counts) strays more
+    than 1 % of the peak command from it."""
+    r = replayed[name]
+    expected = r.rec.control.view(np.uint64)
+    assert not _first_difference(r.u64, expected), _first_difference(r.u64, expected)
+    f32 = r.u32.view(np.float32).astype(np.float64)
+    peak = np.max(np.abs(r.rec.control))
+    assert np.max(np.abs(f32 - r.rec.control)) <= 0.01 * peak
+    if not isinstance(r.controller, niasa.Pid):
+        # The record exercises the law: its commands are not its base PID's.
+        base = niasa.simulate(STAGE, r.controller.pid, MOVE, DURATION, seed=7).control
+        assert np.any(base != r.rec.control)
+
+
+TARGET = "thumbv7em-none-eabihf"
+QEMU_MACHINE = ["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none"]
+SEMIHOSTING = ["-semihosting-config", "enable=on,target=native"]
+QEMU_DIR = ROOT / "tests" / "qemu"
+
+
+def _qemu_input(path: Path, replayed: dict[str, Replayed]) -> list[str]:
+    """tests/qemu's input (format in tests/qemu/src/replay.rs): every case, in order."""
+    lines = []
+    for r in replayed.values():
+        rec = r.rec
+        lines += [law_and_args(r.controller)[0], *r.params]
+        r0, rc0 = rec.reference[0], int(rec.reference_counts[0])
+        lines.append(f"{_hex(r0)} {rec.start_counts} {rc0} {_hex(0.0)} {_hex(0.0)}")
+        lines.append(str(len(rec.counts)))
+        for x, c, rc, v, a in zip(
+            rec.reference, rec.counts, rec.reference_counts, rec.vff, rec.aff, strict=True
+        ):
+            lines.append(f"{_hex(x)} {c} {rc} {_hex(v)} {_hex(a)}")
+    path.write_text("\n".join(lines) + "\n")
+    return list(replayed)
+
+
+def _split(stdout: str, replayed: dict[str, Replayed]) -> dict[str, tuple[np.ndarray, ...]]:
+    rows = [line.split() for line in stdout.splitlines()]
+    out, k = {}, 0
+    for name, r in replayed.items():
+        n = len(r.rec.counts)
+        chunk = rows[k : k + n]
+        k += n
+        out[name] = (
+            np.array([int(a, 16) for a, _ in chunk], dtype=np.uint64),
+            np.array([int(b, 16) for _, b in chunk], dtype=np.uint32),
+        )
+    assert k == len(rows), f"{len(rows)} output lines for {k} samples"
+    return out
+
+
+def _host_triple() -> str:
+    vv = subprocess.run(["rustc", "-vV"], check=True, capture_output=True, text=True).stdout
+    return next(line.split()[1] for line in vv.splitlines() if line.startswith("host:"))
+
+
+def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
+    replayed: dict[str, Replayed], tmp_path: Path
+) -> None:
+    """Fails if the laws built for thumbv7em-none-eabihf (f32 on the M4's FPU, f64 in software)
+    and run under QEMU's mps2-an386 give any bit other than the same no_std code on the host,
+    or if the f32 commands differ from the host C ABI's, or if a law without a per-sample
+    transcendental (all but NIASA) differs in f64 from the simulator (the coefficients are the
+    host's, as a drive loads exported ones)."""
+    installed = subprocess.run(
+        ["rustup", "target", "list", "--installed"], capture_output=True, text=True
+    ).stdout.split()
+    if TARGET not in installed:
+        pytest.skip(f"the {TARGET} target is not installed (scripts/setup.sh test adds it)")
+    qemu = shutil.which("qemu-system-arm")
+    if qemu is None:
+        pytest.skip("qemu-system-arm is not installed (scripts/setup.sh test installs it)")
+    _qemu_input(tmp_path / "in.txt", replayed)
+    target_dir = _target_dir() / "qemu"
+    env = {**os.environ, "NIASA_REPLAY_INPUT": str(tmp_path / "in.txt")}
+    build = ["cargo", "build", "--release", "--quiet", "--target-dir", str(target_dir)]
+    subprocess.run([*build, "--target", TARGET], cwd=QEMU_DIR, env=env, check=True)
+    host = _host_triple()
+    subprocess.run([*build, "--target", host], cwd=QEMU_DIR, check=True)
+    elf = target_dir / TARGET / "release" / "niasa-control-qemu"
+    run = subprocess.run(
+        [qemu, *QEMU_MACHINE, *SEMIHOSTING, "-kernel", str(elf)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=True,
+    )
+    on_host = subprocess.run(
+        [str(target_dir / host / "release" / "niasa-control-qemu"), str(tmp_path / "in.txt")],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    m4, pc = _split(run.stdout, replayed), _split(on_host.stdout, replayed)
+    for name, r in replayed.items():
+        (m64, m32), (h64, h32) = m4[name], pc[name]
+        assert not _first_difference(m32, h32), f"{name} f32: " + _first_difference(m32, h32)
+        assert not _first_difference(m64, h64), f"{name} f64: " + _first_difference(m64, h64)
+        assert not _first_difference(m32, r.u32), f"{name} f32 vs C: " + _first_difference(
+            m32, r.u32
+        )
+        if not isinstance(r.controller, niasa.Niasa):
+            expected = r.rec.control.view(np.uint64)
+            assert not _first_difference(m64, expected), f"{name} f64 vs simulator: " + (
+                _first_difference(m64, expected)
+            )
