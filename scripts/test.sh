@@ -6,6 +6,14 @@ bash scripts/setup.sh test
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test
+# The controller crate builds with no std: the bare-metal target has none, so any use of std fails.
+if rustup target list --installed 2> /dev/null | grep -qx thumbv7em-none-eabihf; then
+  cargo build --quiet -p niasa-control -p niasa-control-ffi --no-default-features \
+    --target thumbv7em-none-eabihf
+else
+  echo "test.sh: the thumbv7em-none-eabihf target is not installed: the no_std build check skips" >&2
+fi
+cargo fmt --manifest-path tests/qemu/Cargo.toml -- --check
 .venv/bin/ruff check python tests benches examples
 .venv/bin/ruff format --check python tests benches examples
 # The hand-written stub of the extension matches the compiled module (names and signatures).

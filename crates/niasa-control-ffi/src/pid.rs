@@ -22,7 +22,7 @@ pub unsafe extern "C" fn niasa_pid_f64_init(
     gains: *const NiasaPidGains,
     lp: *const NiasaLoop,
 ) -> i32 {
-    init(out, gains, lp, |g, l| PidParams::new(g, l))
+    init(out, gains, lp, PidParams::new)
 }
 
 /// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
@@ -126,7 +126,7 @@ pub unsafe extern "C" fn niasa_pid_f32_init(
     gains: *const NiasaPidGains,
     lp: *const NiasaLoop,
 ) -> i32 {
-    init(out, gains, lp, |g, l| PidParams::new(g, l))
+    init(out, gains, lp, PidParams::new)
 }
 
 /// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral

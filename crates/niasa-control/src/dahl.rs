@@ -53,7 +53,7 @@ impl<T: Real> DahlParams<T> {
 
     /// A state holding force `f0` [N] (|f0| ≤ fc), its direction the sign of `f0`.
     pub fn state(&self, f0: T) -> Result<DahlState<T>> {
-        if !(f0 - f0 == T::ZERO && f0.abs() <= self.fc) {
+        if !(f0.is_finite() && f0.abs() <= self.fc) {
             return Err(InvalidParameter {
                 name: "start.friction_model",
                 unit: "N",

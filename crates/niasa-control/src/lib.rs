@@ -64,7 +64,7 @@ impl<T: Real> Start<T> {
 
     fn validate(&self) -> Result<()> {
         let finite = |name, x: T, unit| {
-            if x - x == T::ZERO {
+            if x.is_finite() {
                 Ok(())
             } else {
                 Err(InvalidParameter {

@@ -35,6 +35,8 @@ pub trait Real:
     fn from_i64(n: i64) -> Self;
     /// The nearest value to the integer `n` (`n as T`).
     fn from_u32(n: u32) -> Self;
+    /// Whether the value is neither infinite nor NaN.
+    fn is_finite(self) -> bool;
     /// Absolute value (the sign bit cleared).
     fn abs(self) -> Self;
     /// `core`'s `min` (NaN-ignoring).
@@ -82,6 +84,10 @@ impl Real for f32 {
         n as f32
     }
     #[inline(always)]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+    #[inline(always)]
     fn abs(self) -> Self {
         f32::from_bits(self.to_bits() & 0x7fff_ffff)
     }
@@ -126,6 +132,10 @@ impl Real for f64 {
     #[inline(always)]
     fn from_u32(n: u32) -> Self {
         n as f64
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {
