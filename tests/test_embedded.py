@@ -313,3 +313,71 @@ def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
             assert not _first_difference(m64, expected), f"{name} f64 vs simulator: " + (
                 _first_difference(m64, expected)
             )
+
+
+def _field_paths(fields: dict[str, Any], prefix: str = "") -> list[str]:
+    paths = []
+    for k, v in fields.items():
+        paths += _field_paths(v, f"{prefix}{k}.") if isinstance(v, dict) else [prefix + k]
+    return paths
+
+
+def _c_double(x: float) -> str:
+    return float(x).hex()
+
+
+def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path) -> None:
+    """Fails if a field of niasa.export's C initialiser differs in any bit from what the C
+    ABI's ``_init`` computes from the same gains (a coefficient formed in another order, a
+    field missing or out of order, a bad f32 rounding), for every law and both precisions; and
+    if the JSON form is not JSON."""
+    from niasa.export import c_header, export
+
+    cc = shutil.which("cc")
+    assert cc is not None
+    includes, body = [], []
+    for name, controller in CONTROLLERS.items():
+        law, args = law_and_args(controller)
+        pid = controller if isinstance(controller, niasa.Pid) else controller.pid
+        gains = [pid.kp, pid.ki, pid.kd, pid.derivative_cutoff or 0.0, pid.kvff, pid.kaff]
+        lp = [1.0 / STAGE.sample_rate, STAGE.force_constant * STAGE.current_limit]
+        lp.append(STAGE.encoder_resolution)
+        c_args = [_c_double(a) for a in args]
+        if law == "reset_pid":
+            c_args[1] = f"{int(args[1])}u"
+        for precision in ("f64", "f32"):
+            exported = export(controller, STAGE, precision=precision)
+            json.loads(json.dumps(exported))
+            var = f"exported_{name}_{precision}"
+            (tmp_path / f"{var}.h").write_text(c_header(exported, var))
+            includes.append(f'#include "{var}.h"')
+            checks = "\n".join(
+                f"    if (memcmp(&q.{f}, &{var}.{f}, sizeof q.{f}))"
+                f' {{ puts("{var}.{f}"); bad = 1; }}'
+                for f in _field_paths(exported["coefficients"])
+            )
+            init_args = "".join(", " + a for a in c_args)
+            body.append(
+                "  {\n"
+                f"    NiasaPidGains g = {{{', '.join(map(_c_double, gains))}}};\n"
+                f"    NiasaLoop lp = {{{', '.join(map(_c_double, lp))}}};\n"
+                f"    niasa_{law}_{precision}_params q;\n"
+                f"    memset(&q, 0, sizeof q);\n"
+                f"    if (niasa_{law}_{precision}_init(&q, &g, &lp{init_args})) return 2;\n"
+                f"{checks}\n"
+                "  }"
+            )
+    source = tmp_path / "check.c"
+    source.write_text(
+        "#include <stdio.h>\n#include <string.h>\n"
+        + "\n".join(includes)
+        + "\nint main(void) {\n  int bad = 0;\n"
+        + "\n".join(body)
+        + "\n  return bad;\n}\n"
+    )
+    lib = _target_dir() / "release" / "libniasa_control_ffi.a"
+    exe = tmp_path / "check"
+    flags = ["-std=gnu11", "-Wall", "-Werror", f"-I{HEADER_DIR}", f"-I{tmp_path}"]
+    subprocess.run([cc, *flags, str(source), str(lib), *NATIVE_LIBS, "-o", str(exe)], check=True)
+    run = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert run.returncode == 0, "fields differ from _init: " + run.stdout
