@@ -62,6 +62,7 @@ nav:
       - Run a campaign on a Dask cluster: how-to/dask-cluster.md
       - Use the command line: how-to/command-line.md
       - Stage and controller files: how-to/stage-files.md
+      - On a real drive: how-to/on-a-real-drive.md
   - The reproduction report: report.md
   - API reference:
       - reference/index.md
