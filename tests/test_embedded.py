@@ -381,3 +381,24 @@ def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path)
     subprocess.run([cc, *flags, str(source), str(lib), *NATIVE_LIBS, "-o", str(exe)], check=True)
     run = subprocess.run([str(exe)], capture_output=True, text=True)
     assert run.returncode == 0, "fields differ from _init: " + run.stdout
+
+
+def test_export_command_writes_the_header_and_the_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Fails if ``niasa export`` writes anything but niasa.export's header (C) or dict (JSON)
+    for the controller it is given, or accepts a law niasa-control does not hold."""
+    from niasa.cli import main
+    from niasa.export import c_header, export
+
+    pid = tunings.factory(STAGE)
+    assert main(["export", "--controller", "pid", "--out", str(tmp_path / "p.h")]) == 0
+    assert (tmp_path / "p.h").read_text() == c_header(export(pid, STAGE, "f32"), "niasa_params")
+    args = ["export", "--controller", "pid", "--precision", "f64", "--format", "json"]
+    capsys.readouterr()
+    assert main(args) == 0
+    assert json.loads(capsys.readouterr().out) == export(pid, STAGE, "f64")
+    dob = niasa.DisturbanceObserver(pid, mass=STAGE.mass, bandwidth_hz=200.0)
+    dob.save(tmp_path / "dob.toml")
+    assert main(["export", "--controller", str(tmp_path / "dob.toml")]) == 2
+    assert "controller" in capsys.readouterr().err

@@ -140,6 +140,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "reproduce":
         return _reproduce(argv[1:])
+    if argv and argv[0] == "export":
+        return _export(argv[1:])
     if argv and argv[0] in COMMANDS:
         return _command(argv[0], argv[1:])
     args = _parser().parse_args(argv)
@@ -593,6 +595,72 @@ def _command(name: str, argv: Sequence[str]) -> int:
     except KeyboardInterrupt:
         print(f"niasa {name}: interrupted", file=sys.stderr)
         return 130
+    return 0
+
+
+# -- niasa export ------------------------------------------------------------------------
+
+
+def _export_parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="niasa export",
+        description="Write a controller's per-sample coefficients for a drive running "
+        "niasa-control (crates/niasa-control-ffi/include/niasa_control.h): a C header with the "
+        "parameter-struct initialiser, or JSON (SI and per count). See niasa.export.",
+        epilog="""examples:
+  niasa export --controller niasa --format c --out niasa_params.h
+  niasa export --stage my_stage.toml --controller my_pid.toml --precision f64 --format json""",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--stage", metavar="FILE", help="stage TOML (Stage.save); default: the ALS-130H model"
+    )
+    p.add_argument(
+        "--controller",
+        action="append",
+        metavar="SPEC",
+        help="pid (factory PID), niasa (PID + NIASA from the stage's friction) or a controller "
+        "TOML file (default: pid)",
+    )
+    p.add_argument("--precision", choices=("f32", "f64"), default="f32", help="default f32")
+    p.add_argument("--format", choices=("c", "json"), default="c", help="default c")
+    p.add_argument("--name", default="niasa_params", help="C variable name (default niasa_params)")
+    p.add_argument("--out", metavar="FILE", help="output file (default: standard output)")
+    return p
+
+
+def _export(argv: Sequence[str]) -> int:
+    """``niasa export``: exit code 2 and one line on a bad argument."""
+    import json
+
+    from niasa._files import atomic_write
+    from niasa.errors import NiasaError
+    from niasa.export import c_header, export
+
+    try:
+        args = _export_parser().parse_args(argv)
+        inputs = {"--stage": args.stage}
+        for spec in args.controller or []:
+            inputs[f"--controller {spec}"] = _controller_file(spec)
+        if args.out is not None:
+            writable_parent(args.out, "--out")
+        distinct(inputs, {"--out": args.out})
+        stage = Stage.load(args.stage) if args.stage else Stage.als130h()
+        (controller,) = _controllers(args, stage, many=False).values()
+        exported = export(controller, stage, precision=args.precision)
+        if args.format == "c":
+            text = c_header(exported, args.name)
+        else:
+            text = json.dumps(exported, indent=2) + "\n"
+        if args.out is None:
+            sys.stdout.write(text)
+        else:
+            with atomic_write(args.out) as fh:
+                fh.write(text)
+            print(f"{exported['c_type']} coefficients written to {args.out}", file=sys.stderr)
+    except (_Usage, NiasaError, OSError) as e:
+        print(f"niasa export: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
