@@ -102,6 +102,9 @@ def law_and_args(c: Any) -> tuple[str, list[float]]:
         return "pid", []
     if isinstance(c, niasa.Niasa):
         return "niasa", [c.tau_d, c.sigma_hat, c.fc_hat, c.shape]
+    if isinstance(c, niasa.DisturbanceObserver):
+        args = [c.mass, c.bandwidth_hz, c.integral, float(c.q_order), float(c.proper)]
+        return "disturbance_observer", [*args, float(STAGE.delay_samples)]
     if isinstance(c, niasa.VariableGainIntegral):
         return "variable_gain", [c.band, c.gain]
     if isinstance(c, niasa.Npid):
@@ -153,6 +156,8 @@ def _controllers() -> dict[str, Any]:
         "pid_aff": aff,
         "pid_niasa": niasa.Niasa(pid, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6),
         "pid_aff_niasa_shape": niasa.Niasa(aff, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6, shape=1.5),
+        "dob_strict": niasa.DisturbanceObserver(pid, STAGE.mass, 150.0, "keep", proper=False),
+        "dob_proper": niasa.DisturbanceObserver(pid, STAGE.mass, 150.0, q_order=3),
         "variable_gain": niasa.VariableGainIntegral(pid, band=20 * nm, gain=4.0),
         "npid": niasa.Npid(pid, band=20 * nm, gain=5.0),
         "higs": niasa.Higs(pid, omega_h=pid.ki / (0.5 * pid.kp), k_h=0.5 * pid.kp, band=30 * nm),
@@ -345,6 +350,8 @@ def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path)
         c_args = [_c_double(a) for a in args]
         if law == "reset_pid":
             c_args[1] = f"{int(args[1])}u"
+        if law == "disturbance_observer":
+            c_args[3:] = [f"{int(args[3])}u", "true" if args[4] else "false", f"{int(args[5])}u"]
         for precision in ("f64", "f32"):
             exported = export(controller, STAGE, precision=precision)
             json.loads(json.dumps(exported))
@@ -398,7 +405,7 @@ def test_export_command_writes_the_header_and_the_json(
     capsys.readouterr()
     assert main(args) == 0
     assert json.loads(capsys.readouterr().out) == export(pid, STAGE, "f64")
-    dob = niasa.DisturbanceObserver(pid, mass=STAGE.mass, bandwidth_hz=200.0)
-    dob.save(tmp_path / "dob.toml")
-    assert main(["export", "--controller", str(tmp_path / "dob.toml")]) == 2
+    dither = niasa.Dither(pid, amplitude=0.05, frequency_hz=700.0)
+    dither.save(tmp_path / "dither.toml")
+    assert main(["export", "--controller", str(tmp_path / "dither.toml")]) == 2
     assert "controller" in capsys.readouterr().err

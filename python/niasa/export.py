@@ -23,7 +23,15 @@ from typing import Any, Literal
 
 import numpy as np
 
-from niasa.control import Higs, Niasa, Npid, Pid, ResetPid, VariableGainIntegral
+from niasa.control import (
+    DisturbanceObserver,
+    Higs,
+    Niasa,
+    Npid,
+    Pid,
+    ResetPid,
+    VariableGainIntegral,
+)
 from niasa.errors import ParameterError
 from niasa.stage import Stage
 
@@ -51,8 +59,9 @@ def _pid(pid: Pid, period: float, limit: float, resolution: float) -> dict[str, 
     }
 
 
-def _law(c: Any, pid: dict[str, float], period: float) -> tuple[str, dict[str, Any]]:
-    """The law's name in the C ABI and its coefficient struct (fields in the struct's order)."""
+def _law(c: Any, pid: dict[str, float], period: float, delay: int) -> tuple[str, dict[str, Any]]:
+    """The law's name in the C ABI and its coefficient struct (fields in the struct's order),
+    for a loop of ``delay`` samples of computational delay."""
     if isinstance(c, Pid):
         return "pid", pid
     if isinstance(c, Niasa):
@@ -64,6 +73,16 @@ def _law(c: Any, pid: dict[str, float], period: float) -> tuple[str, dict[str, A
             "unit_shape": c.shape == 1.0,
         }
         return "niasa", {"pid": pid, "slope_t": period / c.tau_d, "model": model}
+    if isinstance(c, DisturbanceObserver):
+        return "disturbance_observer", {
+            "pid": pid,
+            "a": math.exp(-2.0 * math.pi * c.bandwidth_hz * period),
+            "m_t2": c.mass / (period * period),
+            "ki_t": pid["ki_t"] * float(c.integral),
+            "delay": delay,
+            "order": c.q_order,
+            "proper": c.proper,
+        }
     if isinstance(c, VariableGainIntegral):
         return "variable_gain", {"pid": pid, "inside_t": pid["ki_t"] * c.gain, "band": c.band}
     if isinstance(c, Npid):
@@ -86,7 +105,7 @@ def _law(c: Any, pid: dict[str, float], period: float) -> tuple[str, dict[str, A
 def _unsupported(c: Any) -> ParameterError:
     return ParameterError(
         f"invalid controller = {type(c).__name__}: niasa-control has Pid, Niasa, "
-        "VariableGainIntegral, Npid, Higs and ResetPid",
+        "DisturbanceObserver, VariableGainIntegral, Npid, Higs and ResetPid",
         "controller",
     )
 
@@ -109,11 +128,12 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
 
     Parameters
     ----------
-    controller : Pid, Niasa, VariableGainIntegral, Npid, Higs or ResetPid
+    controller : Pid, Niasa, DisturbanceObserver, VariableGainIntegral, Npid, Higs or ResetPid
         The law (its gains in SI, at the stage's sample rate).
     stage : Stage
-        Gives the period [s], the force limit (force constant × current limit) [N] and the
-        encoder resolution [m/count] (must be > 0: the drive's inputs are counts).
+        Gives the period [s], the force limit (force constant × current limit) [N], the
+        encoder resolution [m/count] (must be > 0: the drive's inputs are counts) and the
+        computational delay [samples] (the disturbance observer's).
     precision : {"f64", "f32"}, default "f64"
         The float type of the drive's law; f32 values are the f64 ones rounded to nearest.
 
@@ -145,7 +165,7 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     pid_obj = controller if isinstance(controller, Pid) else getattr(controller, "pid", None)
     if not isinstance(pid_obj, Pid):
         raise _unsupported(controller)
-    law, fields = _law(controller, _pid(pid_obj, period, limit, res), period)
+    law, fields = _law(controller, _pid(pid_obj, period, limit, res), period, stage.delay_samples)
     coefficients = _rounded(fields, precision)
     base = coefficients.get("pid", coefficients)
     per_count = {name: base[name] * res for name in ("kp", "ki_t", "kd_gain") if name in base}

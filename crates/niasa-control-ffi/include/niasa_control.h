@@ -64,32 +64,44 @@ typedef struct PidParams_f64 {
 } PidParams_f64;
 
 /**
- * HIGS coefficients.
+ * Disturbance observer coefficients.
  */
-typedef struct HigsParams_f64 {
+typedef struct DisturbanceObserverParams_f64 {
   /**
-   * The base PID (its `ki_t` unused: the rate is `rate_t`).
+   * The base PID.
    */
   struct PidParams_f64 pid;
   /**
-   * `ω_h k_h T` [N/m].
+   * Q's pole `exp(-2π f T)` [-].
    */
-  double rate_t;
+  double a;
   /**
-   * Gain-mode gain k_h [N/m].
+   * Nominal mass over T² [kg/s²].
    */
-  double k_h;
+  double m_t2;
   /**
-   * Error band [m].
+   * `integral · kI T` [N/m].
    */
-  double band;
-} HigsParams_f64;
+  double ki_t;
+  /**
+   * The loop's computational delay [samples], at most [`MAX_DELAY`].
+   */
+  uint32_t delay;
+  /**
+   * Q's stages, 1 to [`MAX_Q_ORDER`].
+   */
+  uint32_t order;
+  /**
+   * Whether each stage is proper.
+   */
+  bool proper;
+} DisturbanceObserverParams_f64;
 
 /**
- * Per-sample coefficients of the HIGS-PID, f64 (fill with `niasa_higs_f64_init` or an exported
+ * Per-sample coefficients of the disturbance observer, f64 (fill with `niasa_disturbance_observer_f64_init` or an exported
  * initialiser).
  */
-typedef struct HigsParams_f64 niasa_higs_f64_params;
+typedef struct DisturbanceObserverParams_f64 niasa_disturbance_observer_f64_params;
 
 /**
  * PID gains in SI units (force command).
@@ -182,9 +194,9 @@ typedef struct PidCore_f64 {
 } PidCore_f64;
 
 /**
- * Running state of a plain PID.
+ * Disturbance observer state.
  */
-typedef struct PidState_f64 {
+typedef struct DisturbanceObserverState_f64 {
   /**
    * The encoder's memory.
    */
@@ -193,12 +205,40 @@ typedef struct PidState_f64 {
    * The PID's state.
    */
   struct PidCore_f64 pid;
-} PidState_f64;
+  /**
+   * Measured positions at k, k-1, k-2 [m].
+   */
+  double x[3];
+  /**
+   * The same [counts].
+   */
+  int64_t c[3];
+  /**
+   * Ring buffer of past outputs [N], newest at `head`.
+   */
+  double outputs[18];
+  /**
+   * Q's stage outputs [N].
+   */
+  double q[4];
+  /**
+   * Q's input [N].
+   */
+  double input;
+  /**
+   * Index of the newest output.
+   */
+  uint32_t head;
+  /**
+   * Samples run (saturating).
+   */
+  uint32_t samples;
+} DisturbanceObserverState_f64;
 
 /**
- * Running state of the HIGS-PID, f64 (caller-allocated; set with `niasa_higs_f64_reset`).
+ * Running state of the disturbance observer, f64 (caller-allocated; set with `niasa_disturbance_observer_f64_reset`).
  */
-typedef struct PidState_f64 niasa_higs_f64_state;
+typedef struct DisturbanceObserverState_f64 niasa_disturbance_observer_f64_state;
 
 /**
  * The PID's per-sample coefficients (immutable while running).
@@ -239,32 +279,44 @@ typedef struct PidParams_f32 {
 } PidParams_f32;
 
 /**
- * HIGS coefficients.
+ * Disturbance observer coefficients.
  */
-typedef struct HigsParams_f32 {
+typedef struct DisturbanceObserverParams_f32 {
   /**
-   * The base PID (its `ki_t` unused: the rate is `rate_t`).
+   * The base PID.
    */
   struct PidParams_f32 pid;
   /**
-   * `ω_h k_h T` [N/m].
+   * Q's pole `exp(-2π f T)` [-].
    */
-  float rate_t;
+  float a;
   /**
-   * Gain-mode gain k_h [N/m].
+   * Nominal mass over T² [kg/s²].
    */
-  float k_h;
+  float m_t2;
   /**
-   * Error band [m].
+   * `integral · kI T` [N/m].
    */
-  float band;
-} HigsParams_f32;
+  float ki_t;
+  /**
+   * The loop's computational delay [samples], at most [`MAX_DELAY`].
+   */
+  uint32_t delay;
+  /**
+   * Q's stages, 1 to [`MAX_Q_ORDER`].
+   */
+  uint32_t order;
+  /**
+   * Whether each stage is proper.
+   */
+  bool proper;
+} DisturbanceObserverParams_f32;
 
 /**
- * Per-sample coefficients of the HIGS-PID, f32 (fill with `niasa_higs_f32_init` or an exported
+ * Per-sample coefficients of the disturbance observer, f32 (fill with `niasa_disturbance_observer_f32_init` or an exported
  * initialiser).
  */
-typedef struct HigsParams_f32 niasa_higs_f32_params;
+typedef struct DisturbanceObserverParams_f32 niasa_disturbance_observer_f32_params;
 
 /**
  * The encoder's memory: the previous reading, in counts and in metres.
@@ -297,6 +349,128 @@ typedef struct PidCore_f32 {
    */
   float prev_error;
 } PidCore_f32;
+
+/**
+ * Disturbance observer state.
+ */
+typedef struct DisturbanceObserverState_f32 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f32 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f32 pid;
+  /**
+   * Measured positions at k, k-1, k-2 [m].
+   */
+  float x[3];
+  /**
+   * The same [counts].
+   */
+  int64_t c[3];
+  /**
+   * Ring buffer of past outputs [N], newest at `head`.
+   */
+  float outputs[18];
+  /**
+   * Q's stage outputs [N].
+   */
+  float q[4];
+  /**
+   * Q's input [N].
+   */
+  float input;
+  /**
+   * Index of the newest output.
+   */
+  uint32_t head;
+  /**
+   * Samples run (saturating).
+   */
+  uint32_t samples;
+} DisturbanceObserverState_f32;
+
+/**
+ * Running state of the disturbance observer, f32 (caller-allocated; set with `niasa_disturbance_observer_f32_reset`).
+ */
+typedef struct DisturbanceObserverState_f32 niasa_disturbance_observer_f32_state;
+
+/**
+ * HIGS coefficients.
+ */
+typedef struct HigsParams_f64 {
+  /**
+   * The base PID (its `ki_t` unused: the rate is `rate_t`).
+   */
+  struct PidParams_f64 pid;
+  /**
+   * `ω_h k_h T` [N/m].
+   */
+  double rate_t;
+  /**
+   * Gain-mode gain k_h [N/m].
+   */
+  double k_h;
+  /**
+   * Error band [m].
+   */
+  double band;
+} HigsParams_f64;
+
+/**
+ * Per-sample coefficients of the HIGS-PID, f64 (fill with `niasa_higs_f64_init` or an exported
+ * initialiser).
+ */
+typedef struct HigsParams_f64 niasa_higs_f64_params;
+
+/**
+ * Running state of a plain PID.
+ */
+typedef struct PidState_f64 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f64 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f64 pid;
+} PidState_f64;
+
+/**
+ * Running state of the HIGS-PID, f64 (caller-allocated; set with `niasa_higs_f64_reset`).
+ */
+typedef struct PidState_f64 niasa_higs_f64_state;
+
+/**
+ * HIGS coefficients.
+ */
+typedef struct HigsParams_f32 {
+  /**
+   * The base PID (its `ki_t` unused: the rate is `rate_t`).
+   */
+  struct PidParams_f32 pid;
+  /**
+   * `ω_h k_h T` [N/m].
+   */
+  float rate_t;
+  /**
+   * Gain-mode gain k_h [N/m].
+   */
+  float k_h;
+  /**
+   * Error band [m].
+   */
+  float band;
+} HigsParams_f32;
+
+/**
+ * Per-sample coefficients of the HIGS-PID, f32 (fill with `niasa_higs_f32_init` or an exported
+ * initialiser).
+ */
+typedef struct HigsParams_f32 niasa_higs_f32_params;
 
 /**
  * Running state of a plain PID.
@@ -783,6 +957,168 @@ extern "C" {
  * `"unknown"` otherwise), as a static NUL-terminated string.
  */
 const char *niasa_control_parameter_name(int32_t code);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `mass`: nominal moving mass [kg]
+ * * `bandwidth_hz`: corner of each of Q's first-order low-passes [Hz]
+ * * `integral`: factor on the base PID's integral gain [-]
+ * * `q_order`: Q's first-order stages, 1 to 4
+ * * `proper`: each stage proper (x[k] enters y[k]) or strictly proper (x[k-1])
+ * * `delay`: the loop's computational delay [samples], at most 16
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_disturbance_observer_f64_init(niasa_disturbance_observer_f64_params *out,
+                                            const NiasaPidGains *gains,
+                                            const NiasaLoop *lp,
+                                            double mass,
+                                            double bandwidth_hz,
+                                            double integral,
+                                            uint32_t q_order,
+                                            bool proper,
+                                            uint32_t delay);
+
+/**
+ * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+ * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_disturbance_observer_f64_reset(const niasa_disturbance_observer_f64_params *params,
+                                             niasa_disturbance_observer_f64_state *state,
+                                             double reference_m,
+                                             int64_t counts,
+                                             double integral,
+                                             double friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * `niasa_disturbance_observer_f64_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_disturbance_observer_f64_reset_counts(const niasa_disturbance_observer_f64_params *params,
+                                                    niasa_disturbance_observer_f64_state *state,
+                                                    int64_t reference_counts,
+                                                    int64_t counts,
+                                                    double integral,
+                                                    double friction_model);
+
+/**
+ * One sample: the force command [N] for reference `reference_m` [m], measured position
+ * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_disturbance_observer_f64_update(const niasa_disturbance_observer_f64_params *params,
+                                             niasa_disturbance_observer_f64_state *state,
+                                             double reference_m,
+                                             int64_t counts,
+                                             double vff,
+                                             double aff);
+
+/**
+ * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * counts (otherwise as `niasa_disturbance_observer_f64_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_disturbance_observer_f64_update_counts(const niasa_disturbance_observer_f64_params *params,
+                                                    niasa_disturbance_observer_f64_state *state,
+                                                    int64_t reference_counts,
+                                                    int64_t counts,
+                                                    double vff,
+                                                    double aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `mass`: nominal moving mass [kg]
+ * * `bandwidth_hz`: corner of each of Q's first-order low-passes [Hz]
+ * * `integral`: factor on the base PID's integral gain [-]
+ * * `q_order`: Q's first-order stages, 1 to 4
+ * * `proper`: each stage proper (x[k] enters y[k]) or strictly proper (x[k-1])
+ * * `delay`: the loop's computational delay [samples], at most 16
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_disturbance_observer_f32_init(niasa_disturbance_observer_f32_params *out,
+                                            const NiasaPidGains *gains,
+                                            const NiasaLoop *lp,
+                                            double mass,
+                                            double bandwidth_hz,
+                                            double integral,
+                                            uint32_t q_order,
+                                            bool proper,
+                                            uint32_t delay);
+
+/**
+ * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+ * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_disturbance_observer_f32_reset(const niasa_disturbance_observer_f32_params *params,
+                                             niasa_disturbance_observer_f32_state *state,
+                                             float reference_m,
+                                             int64_t counts,
+                                             float integral,
+                                             float friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * `niasa_disturbance_observer_f32_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_disturbance_observer_f32_reset_counts(const niasa_disturbance_observer_f32_params *params,
+                                                    niasa_disturbance_observer_f32_state *state,
+                                                    int64_t reference_counts,
+                                                    int64_t counts,
+                                                    float integral,
+                                                    float friction_model);
+
+/**
+ * One sample: the force command [N] for reference `reference_m` [m], measured position
+ * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_disturbance_observer_f32_update(const niasa_disturbance_observer_f32_params *params,
+                                            niasa_disturbance_observer_f32_state *state,
+                                            float reference_m,
+                                            int64_t counts,
+                                            float vff,
+                                            float aff);
+
+/**
+ * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * counts (otherwise as `niasa_disturbance_observer_f32_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_disturbance_observer_f32_update_counts(const niasa_disturbance_observer_f32_params *params,
+                                                   niasa_disturbance_observer_f32_state *state,
+                                                   int64_t reference_counts,
+                                                   int64_t counts,
+                                                   float vff,
+                                                   float aff);
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:

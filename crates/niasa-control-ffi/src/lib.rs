@@ -1,7 +1,7 @@
 //! # niasa-control-ffi
 //!
-//! The C ABI of [`niasa_control`]: for each law (`pid`, `niasa`, `variable_gain`, `npid`,
-//! `higs`, `reset_pid`) and precision (`f32`, `f64`), caller-allocated parameter and state
+//! The C ABI of [`niasa_control`]: for each law (`pid`, `niasa`, `disturbance_observer`,
+//! `variable_gain`, `npid`, `higs`, `reset_pid`) and precision (`f32`, `f64`), caller-allocated parameter and state
 //! structs and four functions:
 //!
 //! * `niasa_<law>_<t>_init(params, gains, loop, ...)`: the per-sample coefficients from SI
@@ -23,6 +23,7 @@ use core::ffi::{c_char, CStr};
 
 use niasa_control::{update, InvalidParameter, Law, Reference, ResetMode, Start};
 
+mod disturbance_observer;
 mod higs;
 mod niasa;
 mod npid;
@@ -30,6 +31,7 @@ mod pid;
 mod reset_pid;
 mod variable_gain;
 
+pub use disturbance_observer::*;
 pub use higs::*;
 pub use niasa::*;
 pub use npid::*;
@@ -49,7 +51,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 /// Every parameter name a status code can name (code = index + 1).
-const NAMES: [&CStr; 23] = [
+const NAMES: [&CStr; 28] = [
     c"kp",
     c"ki",
     c"kd",
@@ -70,6 +72,11 @@ const NAMES: [&CStr; 23] = [
     c"mode",
     c"dwell",
     c"fraction",
+    c"mass",
+    c"bandwidth_hz",
+    c"integral",
+    c"q_order",
+    c"delay_samples",
     c"start.reference",
     c"start.integrator",
     c"start.friction_model",

@@ -1,12 +1,12 @@
 //! The f64 laws of niasa-control against niasa-core's own controllers, bit for bit.
 
 use niasa_control::{
-    update, HigsParams, Law, Loop, NiasaParams, NpidParams, PidGains, PidParams, Reference,
-    ResetMode, ResetPidParams, Start, VariableGainParams,
+    update, DisturbanceObserverParams, HigsParams, Law, Loop, NiasaParams, NpidParams, PidGains,
+    PidParams, Reference, ResetMode, ResetPidParams, Start, VariableGainParams,
 };
 use niasa_core::control::{
-    ControlLaw, ControlStart, ControlState, FeedforwardTiming, Higs, Npid, ResetPid,
-    VariableGainIntegral,
+    ControlLaw, ControlStart, ControlState, DisturbanceObserver, FeedforwardTiming, Higs, Npid,
+    ResetPid, VariableGainIntegral,
 };
 use niasa_core::{Niasa, Pid};
 
@@ -162,6 +162,28 @@ fn compensators_match_core() {
         0.0,
         8,
     );
+    for (q_order, proper, integral) in [(2, false, 1.0), (3, true, 0.0), (1, true, 0.5)] {
+        let dob = DisturbanceObserver {
+            pid,
+            mass: 1.8,
+            bandwidth_hz: 150.0,
+            integral,
+            q_order,
+            proper,
+        };
+        let ours = DisturbanceObserverParams::new(
+            &g,
+            &LOOP,
+            1.8,
+            150.0,
+            integral,
+            q_order as u32,
+            proper,
+            1,
+        )
+        .unwrap();
+        same_bits(dob, ours, 0.0, 10 + q_order as u64);
+    }
     for (mode, ours) in [
         (niasa_core::control::ResetMode::Every, ResetMode::Every),
         (niasa_core::control::ResetMode::Dwell, ResetMode::Dwell),

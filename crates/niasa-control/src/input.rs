@@ -41,6 +41,13 @@ pub struct Measurement<T> {
     /// The reference as a value whose equality is the reference's own (end-of-move
     /// detection): metres or counts, widened to f64 (exact for both).
     pub reference_key: f64,
+    /// Measured position [m].
+    pub measured: T,
+    /// Measured position [counts].
+    pub counts: i64,
+    /// Whether the reference came in counts (a law forming differences of positions does so
+    /// in integers then).
+    pub in_counts: bool,
 }
 
 /// The measured position `counts · resolution` [m].
@@ -79,17 +86,24 @@ impl<T: Real> Sensor<T> {
                     error: r - measured,
                     step: measured - self.prev_measured,
                     reference_key: r.to_f64(),
+                    measured,
+                    counts,
+                    in_counts: false,
                 };
                 self.prev_measured = measured;
                 m
             }
             Reference::Counts(r) => {
+                let measured = position(counts, resolution);
                 let m = Measurement {
                     error: T::from_i64(r.wrapping_sub(counts)) * resolution,
                     step: T::from_i64(counts.wrapping_sub(self.prev_counts)) * resolution,
                     reference_key: r as f64,
+                    measured,
+                    counts,
+                    in_counts: true,
                 };
-                self.prev_measured = position(counts, resolution);
+                self.prev_measured = measured;
                 m
             }
         };

@@ -12,8 +12,8 @@ use core::fmt::Write;
 use core::mem::size_of;
 
 use niasa_control::{
-    update, HigsParams, Law, NiasaParams, NpidParams, PidParams, Real, Reference, ResetPidParams,
-    Start, VariableGainParams,
+    update, DisturbanceObserverParams, HigsParams, Law, NiasaParams, NpidParams, PidParams, Real,
+    Reference, ResetPidParams, Start, VariableGainParams,
 };
 
 /// A malformed input or a law's refusal.
@@ -107,6 +107,11 @@ pub fn run<W: Write>(input: &[u8], out: &mut W) -> Result<(), Error> {
         match law {
             b"pid" => case::<PidParams<f64>, PidParams<f32>, W>(&mut t, out)?,
             b"niasa" => case::<NiasaParams<f64>, NiasaParams<f32>, W>(&mut t, out)?,
+            b"disturbance_observer" => {
+                case::<DisturbanceObserverParams<f64>, DisturbanceObserverParams<f32>, W>(
+                    &mut t, out,
+                )?
+            }
             b"variable_gain" => {
                 case::<VariableGainParams<f64>, VariableGainParams<f32>, W>(&mut t, out)?
             }
