@@ -105,6 +105,8 @@ def law_and_args(c: Any) -> tuple[str, list[float]]:
     if isinstance(c, niasa.DisturbanceObserver):
         args = [c.mass, c.bandwidth_hz, c.integral, float(c.q_order), float(c.proper)]
         return "disturbance_observer", [*args, float(STAGE.delay_samples)]
+    if isinstance(c, niasa.Dither):
+        return "dither", [c.amplitude, c.frequency_hz, c.off_band, c.off_hold, c.fade]
     if isinstance(c, niasa.VariableGainIntegral):
         return "variable_gain", [c.band, c.gain]
     if isinstance(c, niasa.Npid):
@@ -158,6 +160,7 @@ def _controllers() -> dict[str, Any]:
         "pid_aff_niasa_shape": niasa.Niasa(aff, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6, shape=1.5),
         "dob_strict": niasa.DisturbanceObserver(pid, STAGE.mass, 150.0, "keep", proper=False),
         "dob_proper": niasa.DisturbanceObserver(pid, STAGE.mass, 150.0, q_order=3),
+        "dither": niasa.Dither(pid, 0.05, 700.0, off_band=20 * nm, off_hold=2e-3, fade=4e-3),
         "variable_gain": niasa.VariableGainIntegral(pid, band=20 * nm, gain=4.0),
         "npid": niasa.Npid(pid, band=20 * nm, gain=5.0),
         "higs": niasa.Higs(pid, omega_h=pid.ki / (0.5 * pid.kp), k_h=0.5 * pid.kp, band=30 * nm),
@@ -226,6 +229,9 @@ def test_c_replay_gives_the_simulators_commands_bit_for_bit(
 
 
 TARGET = "thumbv7em-none-eabihf"
+TRANSCENDENTAL = (niasa.Niasa, niasa.Dither)
+"""Laws with a per-sample exp, pow or sin: libm's on the target, the C library's in the
+simulator, so their f64 bits may differ from the simulator's in the last place."""
 QEMU_MACHINE = ["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none"]
 SEMIHOSTING = ["-semihosting-config", "enable=on,target=native"]
 QEMU_DIR = ROOT / "tests" / "qemu"
@@ -274,8 +280,8 @@ def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
     """Fails if the laws built for thumbv7em-none-eabihf (f32 on the M4's FPU, f64 in software)
     and run under QEMU's mps2-an386 give any bit other than the same no_std code on the host,
     or if the f32 commands differ from the host C ABI's, or if a law without a per-sample
-    transcendental (all but NIASA) differs in f64 from the simulator (the coefficients are the
-    host's, as a drive loads exported ones)."""
+    transcendental (all but NIASA and dither) differs in f64 from the simulator (the
+    coefficients are the host's, as a drive loads exported ones)."""
     installed = subprocess.run(
         ["rustup", "target", "list", "--installed"], capture_output=True, text=True
     ).stdout.split()
@@ -313,7 +319,7 @@ def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
         assert not _first_difference(m32, r.u32), f"{name} f32 vs C: " + _first_difference(
             m32, r.u32
         )
-        if not isinstance(r.controller, niasa.Niasa):
+        if not isinstance(r.controller, TRANSCENDENTAL):
             expected = r.rec.control.view(np.uint64)
             assert not _first_difference(m64, expected), f"{name} f64 vs simulator: " + (
                 _first_difference(m64, expected)
@@ -405,7 +411,7 @@ def test_export_command_writes_the_header_and_the_json(
     capsys.readouterr()
     assert main(args) == 0
     assert json.loads(capsys.readouterr().out) == export(pid, STAGE, "f64")
-    dither = niasa.Dither(pid, amplitude=0.05, frequency_hz=700.0)
-    dither.save(tmp_path / "dither.toml")
-    assert main(["export", "--controller", str(tmp_path / "dither.toml")]) == 2
+    observer = niasa.FrictionObserver(pid, niasa.MaxwellSlip.matching(STAGE.friction), gain=1.0)
+    observer.save(tmp_path / "observer.toml")
+    assert main(["export", "--controller", str(tmp_path / "observer.toml")]) == 2
     assert "controller" in capsys.readouterr().err

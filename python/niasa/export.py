@@ -25,6 +25,7 @@ import numpy as np
 
 from niasa.control import (
     DisturbanceObserver,
+    Dither,
     Higs,
     Niasa,
     Npid,
@@ -83,6 +84,15 @@ def _law(c: Any, pid: dict[str, float], period: float, delay: int) -> tuple[str,
             "order": c.q_order,
             "proper": c.proper,
         }
+    if isinstance(c, Dither):
+        return "dither", {
+            "pid": pid,
+            "amplitude": c.amplitude,
+            "omega_t": 2.0 * math.pi * c.frequency_hz * period,
+            "off_band": c.off_band,
+            "hold": math.ceil(c.off_hold / period),
+            "fade": _round_half_away(c.fade / period),
+        }
     if isinstance(c, VariableGainIntegral):
         return "variable_gain", {"pid": pid, "inside_t": pid["ki_t"] * c.gain, "band": c.band}
     if isinstance(c, Npid):
@@ -105,9 +115,15 @@ def _law(c: Any, pid: dict[str, float], period: float, delay: int) -> tuple[str,
 def _unsupported(c: Any) -> ParameterError:
     return ParameterError(
         f"invalid controller = {type(c).__name__}: niasa-control has Pid, Niasa, "
-        "DisturbanceObserver, VariableGainIntegral, Npid, Higs and ResetPid",
+        "DisturbanceObserver, Dither, VariableGainIntegral, Npid, Higs and ResetPid",
         "controller",
     )
+
+
+def _round_half_away(x: float) -> int:
+    """Rust's ``f64::round`` of ``x >= 0``: to nearest, halves away from zero."""
+    f = math.floor(x)
+    return f + 1 if x - f >= 0.5 else f
 
 
 def _rounded(fields: dict[str, Any], precision: Precision) -> dict[str, Any]:
@@ -128,7 +144,8 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
 
     Parameters
     ----------
-    controller : Pid, Niasa, DisturbanceObserver, VariableGainIntegral, Npid, Higs or ResetPid
+    controller : Pid, Niasa, DisturbanceObserver, Dither, VariableGainIntegral, Npid, Higs or
+        ResetPid
         The law (its gains in SI, at the stage's sample rate).
     stage : Stage
         Gives the period [s], the force limit (force constant × current limit) [N], the

@@ -2,8 +2,8 @@
  *
  * Usage: replay INPUT OUTPUT [PARAMS]. INPUT (written by tests/test_embedded.py), every double as the
  * hexadecimal bits of its IEEE-754 binary64 value:
- *   law                                   pid | niasa | disturbance_observer | variable_gain |
- *                                         npid | higs | reset_pid
+ *   law                                   pid | niasa | disturbance_observer | dither |
+ *                                         variable_gain | npid | higs | reset_pid
  *   kp ki kd derivative_cutoff kvff kaff  SI gains (cutoff 0: unfiltered)
  *   period force_limit resolution         the loop
  *   nargs arg...                          the law's own parameters, in the _init order
@@ -141,6 +141,8 @@ int main(int argc, char **argv) {
     BOTH(niasa, a[0], a[1], a[2], a[3]);
   else if (!strcmp(law, "disturbance_observer"))
     BOTH(disturbance_observer, a[0], a[1], a[2], (uint32_t)a[3], a[4] != 0.0, (uint32_t)a[5]);
+  else if (!strcmp(law, "dither"))
+    BOTH(dither, a[0], a[1], a[2], a[3], a[4]);
   else if (!strcmp(law, "variable_gain"))
     BOTH(variable_gain, a[0], a[1]);
   else if (!strcmp(law, "npid"))

@@ -398,6 +398,175 @@ typedef struct DisturbanceObserverState_f32 {
 typedef struct DisturbanceObserverState_f32 niasa_disturbance_observer_f32_state;
 
 /**
+ * Dither coefficients.
+ */
+typedef struct DitherParams_f64 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f64 pid;
+  /**
+   * Amplitude A [N].
+   */
+  double amplitude;
+  /**
+   * `2π f T` [rad/sample].
+   */
+  double omega_t;
+  /**
+   * In-position band that switches the dither off [m].
+   */
+  double off_band;
+  /**
+   * Samples the error must stay inside the band.
+   */
+  uint32_t hold;
+  /**
+   * Fade-out length [samples] (0: off at once).
+   */
+  uint32_t fade;
+} DitherParams_f64;
+
+/**
+ * Per-sample coefficients of the dithered PID, f64 (fill with `niasa_dither_f64_init` or an exported
+ * initialiser).
+ */
+typedef struct DitherParams_f64 niasa_dither_f64_params;
+
+/**
+ * The two previous references (NaN before the run has them), as
+ * [`Measurement::reference_key`](crate::Measurement::reference_key)s.
+ */
+typedef struct MoveEnd {
+  /**
+   * References of the two previous samples.
+   */
+  double refs[2];
+} MoveEnd;
+
+/**
+ * Dither state.
+ */
+typedef struct DitherState_f64 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f64 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f64 pid;
+  /**
+   * End-of-move detector.
+   */
+  struct MoveEnd move_end;
+  /**
+   * Samples since the dither switched on.
+   */
+  uint32_t phase;
+  /**
+   * Consecutive samples inside the band.
+   */
+  uint32_t inside;
+  /**
+   * Samples into the fade-out (meaningful while `fading`).
+   */
+  uint32_t fade_step;
+  /**
+   * Whether the dither is on.
+   */
+  bool on;
+  /**
+   * Whether the fade-out has begun.
+   */
+  bool fading;
+} DitherState_f64;
+
+/**
+ * Running state of the dithered PID, f64 (caller-allocated; set with `niasa_dither_f64_reset`).
+ */
+typedef struct DitherState_f64 niasa_dither_f64_state;
+
+/**
+ * Dither coefficients.
+ */
+typedef struct DitherParams_f32 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f32 pid;
+  /**
+   * Amplitude A [N].
+   */
+  float amplitude;
+  /**
+   * `2π f T` [rad/sample].
+   */
+  float omega_t;
+  /**
+   * In-position band that switches the dither off [m].
+   */
+  float off_band;
+  /**
+   * Samples the error must stay inside the band.
+   */
+  uint32_t hold;
+  /**
+   * Fade-out length [samples] (0: off at once).
+   */
+  uint32_t fade;
+} DitherParams_f32;
+
+/**
+ * Per-sample coefficients of the dithered PID, f32 (fill with `niasa_dither_f32_init` or an exported
+ * initialiser).
+ */
+typedef struct DitherParams_f32 niasa_dither_f32_params;
+
+/**
+ * Dither state.
+ */
+typedef struct DitherState_f32 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f32 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f32 pid;
+  /**
+   * End-of-move detector.
+   */
+  struct MoveEnd move_end;
+  /**
+   * Samples since the dither switched on.
+   */
+  uint32_t phase;
+  /**
+   * Consecutive samples inside the band.
+   */
+  uint32_t inside;
+  /**
+   * Samples into the fade-out (meaningful while `fading`).
+   */
+  uint32_t fade_step;
+  /**
+   * Whether the dither is on.
+   */
+  bool on;
+  /**
+   * Whether the fade-out has begun.
+   */
+  bool fading;
+} DitherState_f32;
+
+/**
+ * Running state of the dithered PID, f32 (caller-allocated; set with `niasa_dither_f32_reset`).
+ */
+typedef struct DitherState_f32 niasa_dither_f32_state;
+
+/**
  * HIGS coefficients.
  */
 typedef struct HigsParams_f64 {
@@ -778,17 +947,6 @@ typedef struct ResetPidParams_f64 {
 typedef struct ResetPidParams_f64 niasa_reset_pid_f64_params;
 
 /**
- * The two previous references (NaN before the run has them), as
- * [`Measurement::reference_key`](crate::Measurement::reference_key)s.
- */
-typedef struct MoveEnd {
-  /**
-   * References of the two previous samples.
-   */
-  double refs[2];
-} MoveEnd;
-
-/**
  * Reset PID state.
  */
 typedef struct ResetPidState_f64 {
@@ -1119,6 +1277,164 @@ float niasa_disturbance_observer_f32_update_counts(const niasa_disturbance_obser
                                                    int64_t counts,
                                                    float vff,
                                                    float aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `amplitude`: dither amplitude [N]
+ * * `frequency_hz`: dither frequency [Hz], below Nyquist
+ * * `off_band`: in-position band that switches the dither off [m]
+ * * `off_hold`: time the error must stay inside the band [s]
+ * * `fade`: duration of the linear fade-out [s] (0: off at once)
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_dither_f64_init(niasa_dither_f64_params *out,
+                              const NiasaPidGains *gains,
+                              const NiasaLoop *lp,
+                              double amplitude,
+                              double frequency_hz,
+                              double off_band,
+                              double off_hold,
+                              double fade);
+
+/**
+ * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+ * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_dither_f64_reset(const niasa_dither_f64_params *params,
+                               niasa_dither_f64_state *state,
+                               double reference_m,
+                               int64_t counts,
+                               double integral,
+                               double friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * `niasa_dither_f64_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_dither_f64_reset_counts(const niasa_dither_f64_params *params,
+                                      niasa_dither_f64_state *state,
+                                      int64_t reference_counts,
+                                      int64_t counts,
+                                      double integral,
+                                      double friction_model);
+
+/**
+ * One sample: the force command [N] for reference `reference_m` [m], measured position
+ * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_dither_f64_update(const niasa_dither_f64_params *params,
+                               niasa_dither_f64_state *state,
+                               double reference_m,
+                               int64_t counts,
+                               double vff,
+                               double aff);
+
+/**
+ * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * counts (otherwise as `niasa_dither_f64_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_dither_f64_update_counts(const niasa_dither_f64_params *params,
+                                      niasa_dither_f64_state *state,
+                                      int64_t reference_counts,
+                                      int64_t counts,
+                                      double vff,
+                                      double aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `amplitude`: dither amplitude [N]
+ * * `frequency_hz`: dither frequency [Hz], below Nyquist
+ * * `off_band`: in-position band that switches the dither off [m]
+ * * `off_hold`: time the error must stay inside the band [s]
+ * * `fade`: duration of the linear fade-out [s] (0: off at once)
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_dither_f32_init(niasa_dither_f32_params *out,
+                              const NiasaPidGains *gains,
+                              const NiasaLoop *lp,
+                              double amplitude,
+                              double frequency_hz,
+                              double off_band,
+                              double off_hold,
+                              double fade);
+
+/**
+ * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+ * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_dither_f32_reset(const niasa_dither_f32_params *params,
+                               niasa_dither_f32_state *state,
+                               float reference_m,
+                               int64_t counts,
+                               float integral,
+                               float friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * `niasa_dither_f32_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_dither_f32_reset_counts(const niasa_dither_f32_params *params,
+                                      niasa_dither_f32_state *state,
+                                      int64_t reference_counts,
+                                      int64_t counts,
+                                      float integral,
+                                      float friction_model);
+
+/**
+ * One sample: the force command [N] for reference `reference_m` [m], measured position
+ * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_dither_f32_update(const niasa_dither_f32_params *params,
+                              niasa_dither_f32_state *state,
+                              float reference_m,
+                              int64_t counts,
+                              float vff,
+                              float aff);
+
+/**
+ * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * counts (otherwise as `niasa_dither_f32_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_dither_f32_update_counts(const niasa_dither_f32_params *params,
+                                     niasa_dither_f32_state *state,
+                                     int64_t reference_counts,
+                                     int64_t counts,
+                                     float vff,
+                                     float aff);
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:

@@ -1,8 +1,8 @@
 //! # niasa-control-ffi
 //!
 //! The C ABI of [`niasa_control`]: for each law (`pid`, `niasa`, `disturbance_observer`,
-//! `variable_gain`, `npid`, `higs`, `reset_pid`) and precision (`f32`, `f64`), caller-allocated parameter and state
-//! structs and four functions:
+//! `dither`, `variable_gain`, `npid`, `higs`, `reset_pid`) and precision (`f32`, `f64`),
+//! caller-allocated parameter and state structs and four functions:
 //!
 //! * `niasa_<law>_<t>_init(params, gains, loop, ...)`: the per-sample coefficients from SI
 //!   gains; returns 0, or the code of the first invalid parameter
@@ -24,6 +24,7 @@ use core::ffi::{c_char, CStr};
 use niasa_control::{update, InvalidParameter, Law, Reference, ResetMode, Start};
 
 mod disturbance_observer;
+mod dither;
 mod higs;
 mod niasa;
 mod npid;
@@ -32,6 +33,7 @@ mod reset_pid;
 mod variable_gain;
 
 pub use disturbance_observer::*;
+pub use dither::*;
 pub use higs::*;
 pub use niasa::*;
 pub use npid::*;
@@ -51,7 +53,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 /// Every parameter name a status code can name (code = index + 1).
-const NAMES: [&CStr; 28] = [
+const NAMES: [&CStr; 33] = [
     c"kp",
     c"ki",
     c"kd",
@@ -77,6 +79,11 @@ const NAMES: [&CStr; 28] = [
     c"integral",
     c"q_order",
     c"delay_samples",
+    c"amplitude",
+    c"frequency_hz",
+    c"off_band",
+    c"off_hold",
+    c"fade",
     c"start.reference",
     c"start.integrator",
     c"start.friction_model",

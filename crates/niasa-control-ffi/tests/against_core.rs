@@ -1,12 +1,13 @@
 //! The f64 laws of niasa-control against niasa-core's own controllers, bit for bit.
 
 use niasa_control::{
-    update, DisturbanceObserverParams, HigsParams, Law, Loop, NiasaParams, NpidParams, PidGains,
-    PidParams, Reference, ResetMode, ResetPidParams, Start, VariableGainParams,
+    update, DisturbanceObserverParams, DitherParams, HigsParams, Law, Loop, NiasaParams,
+    NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
+    VariableGainParams,
 };
 use niasa_core::control::{
-    ControlLaw, ControlStart, ControlState, DisturbanceObserver, FeedforwardTiming, Higs, Npid,
-    ResetPid, VariableGainIntegral,
+    ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming, Higs,
+    Npid, ResetPid, VariableGainIntegral,
 };
 use niasa_core::{Niasa, Pid};
 
@@ -183,6 +184,19 @@ fn compensators_match_core() {
         )
         .unwrap();
         same_bits(dob, ours, 0.0, 10 + q_order as u64);
+    }
+    for fade in [0.0, 0.004] {
+        let band = 2e3 * RES;
+        let dither = Dither {
+            pid,
+            amplitude: 0.05,
+            frequency_hz: 700.0,
+            off_band: band,
+            off_hold: 0.002,
+            fade,
+        };
+        let ours = DitherParams::new(&g, &LOOP, 0.05, 700.0, band, 0.002, fade).unwrap();
+        same_bits(dither, ours, 0.0, 20);
     }
     for (mode, ours) in [
         (niasa_core::control::ResetMode::Every, ResetMode::Every),

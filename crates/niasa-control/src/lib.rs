@@ -2,7 +2,7 @@
 //!
 //! The per-sample control laws of niasa — the PID of the paper's eq. 2 with velocity and
 //! acceleration feedforward, NIASA (eq. 4, with its Dahl model) and the compensators
-//! (disturbance observer, variable-gain integral, NPID, HIGS, reset PID) — as a
+//! (disturbance observer, dither, variable-gain integral, NPID, HIGS, reset PID) — as a
 //! drive runs them: `#![no_std]`, no allocation, generic over `f32` and `f64` ([`Real`]).
 //!
 //! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
@@ -17,6 +17,7 @@
 
 pub mod dahl;
 pub mod disturbance_observer;
+pub mod dither;
 pub mod error;
 pub mod higs;
 pub mod input;
@@ -30,6 +31,7 @@ pub mod variable_gain;
 
 pub use dahl::{DahlParams, DahlState};
 pub use disturbance_observer::{DisturbanceObserverParams, DisturbanceObserverState};
+pub use dither::{DitherParams, DitherState};
 pub use error::{InvalidParameter, Result};
 pub use higs::{HigsParams, HigsState};
 pub use input::{Measurement, Reference, Sensor};

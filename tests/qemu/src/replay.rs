@@ -12,8 +12,8 @@ use core::fmt::Write;
 use core::mem::size_of;
 
 use niasa_control::{
-    update, DisturbanceObserverParams, HigsParams, Law, NiasaParams, NpidParams, PidParams, Real,
-    Reference, ResetPidParams, Start, VariableGainParams,
+    update, DisturbanceObserverParams, DitherParams, HigsParams, Law, NiasaParams, NpidParams,
+    PidParams, Real, Reference, ResetPidParams, Start, VariableGainParams,
 };
 
 /// A malformed input or a law's refusal.
@@ -112,6 +112,7 @@ pub fn run<W: Write>(input: &[u8], out: &mut W) -> Result<(), Error> {
                     &mut t, out,
                 )?
             }
+            b"dither" => case::<DitherParams<f64>, DitherParams<f32>, W>(&mut t, out)?,
             b"variable_gain" => {
                 case::<VariableGainParams<f64>, VariableGainParams<f32>, W>(&mut t, out)?
             }

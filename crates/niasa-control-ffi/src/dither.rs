@@ -1,0 +1,237 @@
+//! The C ABI of the dithered PID: f64 and f32.
+
+use niasa_control::{DitherParams, DitherState, Reference, Start};
+
+use crate::{init, reset, step, NiasaLoop, NiasaPidGains};
+
+/// Per-sample coefficients of the dithered PID, f64 (fill with `niasa_dither_f64_init` or an exported
+/// initialiser).
+pub type niasa_dither_f64_params = DitherParams<f64>;
+/// Running state of the dithered PID, f64 (caller-allocated; set with `niasa_dither_f64_reset`).
+pub type niasa_dither_f64_state = DitherState<f64>;
+
+/// The coefficients from SI gains `gains` and loop `lp`, and:
+/// * `amplitude`: dither amplitude [N]
+/// * `frequency_hz`: dither frequency [Hz], below Nyquist
+/// * `off_band`: in-position band that switches the dither off [m]
+/// * `off_hold`: time the error must stay inside the band [s]
+/// * `fade`: duration of the linear fade-out [s] (0: off at once)
+///
+/// Returns 0, or the status code of the first invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f64_init(
+    out: *mut niasa_dither_f64_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    amplitude: f64,
+    frequency_hz: f64,
+    off_band: f64,
+    off_hold: f64,
+    fade: f64,
+) -> i32 {
+    init(out, gains, lp, |g, l| {
+        DitherParams::new(g, l, amplitude, frequency_hz, off_band, off_hold, fade)
+    })
+}
+
+/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f64_reset(
+    params: *const niasa_dither_f64_params,
+    state: *mut niasa_dither_f64_state,
+    reference_m: f64,
+    counts: i64,
+    integral: f64,
+    friction_model: f64,
+) -> i32 {
+    let start = Start {
+        reference: Reference::Meters(reference_m),
+        counts,
+        integral,
+        friction_model,
+    };
+    reset(params, state, start)
+}
+
+/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// `niasa_dither_f64_reset`).
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f64_reset_counts(
+    params: *const niasa_dither_f64_params,
+    state: *mut niasa_dither_f64_state,
+    reference_counts: i64,
+    counts: i64,
+    integral: f64,
+    friction_model: f64,
+) -> i32 {
+    let start = Start {
+        reference: Reference::Counts(reference_counts),
+        counts,
+        integral,
+        friction_model,
+    };
+    reset(params, state, start)
+}
+
+/// One sample: the force command [N] for reference `reference_m` [m], measured position
+/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// for a null pointer).
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f64_update(
+    params: *const niasa_dither_f64_params,
+    state: *mut niasa_dither_f64_state,
+    reference_m: f64,
+    counts: i64,
+    vff: f64,
+    aff: f64,
+) -> f64 {
+    let reference = Reference::Meters(reference_m);
+    step(params, state, reference, counts, vff, aff, f64::NAN)
+}
+
+/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// counts (otherwise as `niasa_dither_f64_update`).
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f64_update_counts(
+    params: *const niasa_dither_f64_params,
+    state: *mut niasa_dither_f64_state,
+    reference_counts: i64,
+    counts: i64,
+    vff: f64,
+    aff: f64,
+) -> f64 {
+    let reference = Reference::Counts(reference_counts);
+    step(params, state, reference, counts, vff, aff, f64::NAN)
+}
+
+/// Per-sample coefficients of the dithered PID, f32 (fill with `niasa_dither_f32_init` or an exported
+/// initialiser).
+pub type niasa_dither_f32_params = DitherParams<f32>;
+/// Running state of the dithered PID, f32 (caller-allocated; set with `niasa_dither_f32_reset`).
+pub type niasa_dither_f32_state = DitherState<f32>;
+
+/// The coefficients from SI gains `gains` and loop `lp`, and:
+/// * `amplitude`: dither amplitude [N]
+/// * `frequency_hz`: dither frequency [Hz], below Nyquist
+/// * `off_band`: in-position band that switches the dither off [m]
+/// * `off_hold`: time the error must stay inside the band [s]
+/// * `fade`: duration of the linear fade-out [s] (0: off at once)
+///
+/// Returns 0, or the status code of the first invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f32_init(
+    out: *mut niasa_dither_f32_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    amplitude: f64,
+    frequency_hz: f64,
+    off_band: f64,
+    off_hold: f64,
+    fade: f64,
+) -> i32 {
+    init(out, gains, lp, |g, l| {
+        DitherParams::new(g, l, amplitude, frequency_hz, off_band, off_hold, fade)
+    })
+}
+
+/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f32_reset(
+    params: *const niasa_dither_f32_params,
+    state: *mut niasa_dither_f32_state,
+    reference_m: f32,
+    counts: i64,
+    integral: f32,
+    friction_model: f32,
+) -> i32 {
+    let start = Start {
+        reference: Reference::Meters(reference_m),
+        counts,
+        integral,
+        friction_model,
+    };
+    reset(params, state, start)
+}
+
+/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// `niasa_dither_f32_reset`).
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f32_reset_counts(
+    params: *const niasa_dither_f32_params,
+    state: *mut niasa_dither_f32_state,
+    reference_counts: i64,
+    counts: i64,
+    integral: f32,
+    friction_model: f32,
+) -> i32 {
+    let start = Start {
+        reference: Reference::Counts(reference_counts),
+        counts,
+        integral,
+        friction_model,
+    };
+    reset(params, state, start)
+}
+
+/// One sample: the force command [N] for reference `reference_m` [m], measured position
+/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// for a null pointer).
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f32_update(
+    params: *const niasa_dither_f32_params,
+    state: *mut niasa_dither_f32_state,
+    reference_m: f32,
+    counts: i64,
+    vff: f32,
+    aff: f32,
+) -> f32 {
+    let reference = Reference::Meters(reference_m);
+    step(params, state, reference, counts, vff, aff, f32::NAN)
+}
+
+/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// counts (otherwise as `niasa_dither_f32_update`).
+///
+/// # Safety
+/// `params` and `state` must be null or point to valid, aligned structs.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_dither_f32_update_counts(
+    params: *const niasa_dither_f32_params,
+    state: *mut niasa_dither_f32_state,
+    reference_counts: i64,
+    counts: i64,
+    vff: f32,
+    aff: f32,
+) -> f32 {
+    let reference = Reference::Counts(reference_counts);
+    step(params, state, reference, counts, vff, aff, f32::NAN)
+}
