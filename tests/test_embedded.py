@@ -107,6 +107,9 @@ def law_and_args(c: Any) -> tuple[str, list[float]]:
         return "disturbance_observer", [*args, float(STAGE.delay_samples)]
     if isinstance(c, niasa.Dither):
         return "dither", [c.amplitude, c.frequency_hz, c.off_band, c.off_hold, c.fade]
+    if isinstance(c, niasa.FrictionObserver):
+        k, f = c.model.stiffness, c.model.slip_force
+        return "friction_observer", [float(len(k)), *k, *f, c.gain]
     if isinstance(c, niasa.VariableGainIntegral):
         return "variable_gain", [c.band, c.gain]
     if isinstance(c, niasa.Npid):
@@ -161,6 +164,9 @@ def _controllers() -> dict[str, Any]:
         "dob_strict": niasa.DisturbanceObserver(pid, STAGE.mass, 150.0, "keep", proper=False),
         "dob_proper": niasa.DisturbanceObserver(pid, STAGE.mass, 150.0, q_order=3),
         "dither": niasa.Dither(pid, 0.05, 700.0, off_band=20 * nm, off_hold=2e-3, fade=4e-3),
+        "friction_observer": niasa.FrictionObserver(
+            pid, niasa.MaxwellSlip.matching(STAGE.friction), gain=100.0
+        ),
         "variable_gain": niasa.VariableGainIntegral(pid, band=20 * nm, gain=4.0),
         "npid": niasa.Npid(pid, band=20 * nm, gain=5.0),
         "higs": niasa.Higs(pid, omega_h=pid.ki / (0.5 * pid.kp), k_h=0.5 * pid.kp, band=30 * nm),
@@ -356,6 +362,11 @@ def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path)
         c_args = [_c_double(a) for a in args]
         if law == "reset_pid":
             c_args[1] = f"{int(args[1])}u"
+        if law == "friction_observer":
+            m = int(args[0])
+            k, f = c_args[1 : 1 + m], c_args[1 + m : 1 + 2 * m]
+            arrays = [f"(const double[]){{{', '.join(x)}}}" for x in (k, f)]
+            c_args = [*arrays, f"{m}u", c_args[1 + 2 * m]]
         if law == "disturbance_observer":
             c_args[3:] = [f"{int(args[3])}u", "true" if args[4] else "false", f"{int(args[5])}u"]
         for precision in ("f64", "f32"):
@@ -411,7 +422,7 @@ def test_export_command_writes_the_header_and_the_json(
     capsys.readouterr()
     assert main(args) == 0
     assert json.loads(capsys.readouterr().out) == export(pid, STAGE, "f64")
-    observer = niasa.FrictionObserver(pid, niasa.MaxwellSlip.matching(STAGE.friction), gain=1.0)
-    observer.save(tmp_path / "observer.toml")
-    assert main(["export", "--controller", str(tmp_path / "observer.toml")]) == 2
+    ff = niasa.FrictionFeedforward(pid, STAGE.friction)
+    ff.save(tmp_path / "ff.toml")
+    assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
     assert "controller" in capsys.readouterr().err

@@ -26,6 +26,7 @@ import numpy as np
 from niasa.control import (
     DisturbanceObserver,
     Dither,
+    FrictionObserver,
     Higs,
     Niasa,
     Npid,
@@ -40,6 +41,8 @@ __all__ = ["c_header", "export"]
 
 Precision = Literal["f32", "f64"]
 
+_MAX_ELEMENTS = 32
+"""The Maxwell-slip elements niasa-control's struct holds (its arrays' length)."""
 _RESET_MODES = {"every": 0, "dwell": 1, "once_per_move": 2}
 _RESET_MODE_NAMES = {0: "RESET_MODE_EVERY", 1: "RESET_MODE_DWELL", 2: "RESET_MODE_ONCE_PER_MOVE"}
 
@@ -93,6 +96,16 @@ def _law(c: Any, pid: dict[str, float], period: float, delay: int) -> tuple[str,
             "hold": math.ceil(c.off_hold / period),
             "fade": _round_half_away(c.fade / period),
         }
+    if isinstance(c, FrictionObserver):
+        k, f = list(c.model.stiffness), list(c.model.slip_force)
+        pad = [0.0] * (_MAX_ELEMENTS - len(k))
+        model = {
+            "stiffness": k + pad,
+            "slip_force": f + pad,
+            "w": [fi / ki for ki, fi in zip(k, f, strict=True)] + pad,
+            "len": len(k),
+        }
+        return "friction_observer", {"pid": pid, "gain_t": c.gain * period, "model": model}
     if isinstance(c, VariableGainIntegral):
         return "variable_gain", {"pid": pid, "inside_t": pid["ki_t"] * c.gain, "band": c.band}
     if isinstance(c, Npid):
@@ -115,7 +128,8 @@ def _law(c: Any, pid: dict[str, float], period: float, delay: int) -> tuple[str,
 def _unsupported(c: Any) -> ParameterError:
     return ParameterError(
         f"invalid controller = {type(c).__name__}: niasa-control has Pid, Niasa, "
-        "DisturbanceObserver, Dither, VariableGainIntegral, Npid, Higs and ResetPid",
+        "DisturbanceObserver, Dither, FrictionObserver, VariableGainIntegral, Npid, Higs and "
+        "ResetPid",
         "controller",
     )
 
@@ -132,6 +146,8 @@ def _rounded(fields: dict[str, Any], precision: Precision) -> dict[str, Any]:
     for k, v in fields.items():
         if isinstance(v, dict):
             out[k] = _rounded(v, precision)
+        elif isinstance(v, list):
+            out[k] = [float(np.float32(x)) if precision == "f32" else x for x in v]
         elif isinstance(v, float):
             out[k] = float(np.float32(v)) if precision == "f32" else v
         else:
@@ -144,8 +160,8 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
 
     Parameters
     ----------
-    controller : Pid, Niasa, DisturbanceObserver, Dither, VariableGainIntegral, Npid, Higs or
-        ResetPid
+    controller : Pid, Niasa, DisturbanceObserver, Dither, FrictionObserver,
+        VariableGainIntegral, Npid, Higs or ResetPid
         The law (its gains in SI, at the stage's sample rate).
     stage : Stage
         Gives the period [s], the force limit (force constant × current limit) [N], the
@@ -215,6 +231,9 @@ def _c_fields(fields: dict[str, Any], precision: Precision, indent: str) -> list
             lines.append(f"{indent}.{k} = {{")
             lines += _c_fields(v, precision, indent + "  ")
             lines.append(f"{indent}}},")
+        elif isinstance(v, list):
+            values = ", ".join(_c_value(x, precision, k) for x in v)
+            lines.append(f"{indent}.{k} = {{{values}}},")
         else:
             lines.append(f"{indent}.{k} = {_c_value(v, precision, k)},")
     return lines

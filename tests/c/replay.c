@@ -3,10 +3,13 @@
  * Usage: replay INPUT OUTPUT [PARAMS]. INPUT (written by tests/test_embedded.py), every double as the
  * hexadecimal bits of its IEEE-754 binary64 value:
  *   law                                   pid | niasa | disturbance_observer | dither |
- *                                         variable_gain | npid | higs | reset_pid
+ *                                         friction_observer | variable_gain | npid | higs |
+ *                                         reset_pid
  *   kp ki kd derivative_cutoff kvff kaff  SI gains (cutoff 0: unfiltered)
  *   period force_limit resolution         the loop
- *   nargs arg...                          the law's own parameters, in the _init order
+ *   nargs arg...                          the law's own parameters, in the _init order (the
+ *                                         friction observer's: n, n stiffnesses, n slip
+ *                                         forces, gain)
  *   reference_m counts integral friction_model   the start
  *   n
  *   n lines: reference_m counts reference_counts vff aff
@@ -113,8 +116,8 @@ int main(int argc, char **argv) {
   lp.force_limit = bits(in);
   lp.resolution = bits(in);
   int64_t nargs = integer(in);
-  double a[8] = {0};
-  if (nargs < 0 || nargs > 8) return 1;
+  double a[80] = {0};
+  if (nargs < 0 || nargs > 80) return 1;
   for (int64_t i = 0; i < nargs; i++) a[i] = bits(in);
   double r0 = bits(in);
   int64_t c0 = integer(in);
@@ -143,7 +146,10 @@ int main(int argc, char **argv) {
     BOTH(disturbance_observer, a[0], a[1], a[2], (uint32_t)a[3], a[4] != 0.0, (uint32_t)a[5]);
   else if (!strcmp(law, "dither"))
     BOTH(dither, a[0], a[1], a[2], a[3], a[4]);
-  else if (!strcmp(law, "variable_gain"))
+  else if (!strcmp(law, "friction_observer") && a[0] >= 1 && 2 * a[0] + 2 <= nargs) {
+    int m = (int)a[0];
+    BOTH(friction_observer, &a[1], &a[1 + m], (uint32_t)m, a[1 + 2 * m]);
+  } else if (!strcmp(law, "variable_gain"))
     BOTH(variable_gain, a[0], a[1]);
   else if (!strcmp(law, "npid"))
     BOTH(npid, a[0], a[1]);

@@ -567,6 +567,172 @@ typedef struct DitherState_f32 {
 typedef struct DitherState_f32 niasa_dither_f32_state;
 
 /**
+ * Maxwell-slip parameters.
+ */
+typedef struct MaxwellSlipParams_f64 {
+  /**
+   * Element stiffnesses k_i [N/m].
+   */
+  double stiffness[32];
+  /**
+   * Element slip forces f_i [N].
+   */
+  double slip_force[32];
+  /**
+   * Element deflection limits `f_i / k_i` [m].
+   */
+  double w[32];
+  /**
+   * Elements in use, 1 to 32.
+   */
+  uint32_t len;
+} MaxwellSlipParams_f64;
+
+/**
+ * Friction observer coefficients.
+ */
+typedef struct FrictionObserverParams_f64 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f64 pid;
+  /**
+   * `gain · T` [-].
+   */
+  double gain_t;
+  /**
+   * The observer's model.
+   */
+  struct MaxwellSlipParams_f64 model;
+} FrictionObserverParams_f64;
+
+/**
+ * Per-sample coefficients of the friction observer, f64 (fill with `niasa_friction_observer_f64_init` or an exported
+ * initialiser).
+ */
+typedef struct FrictionObserverParams_f64 niasa_friction_observer_f64_params;
+
+/**
+ * Maxwell-slip state.
+ */
+typedef struct MaxwellSlipState_f64 {
+  /**
+   * Element deflections δ_i [m].
+   */
+  double deflection[32];
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  double s;
+} MaxwellSlipState_f64;
+
+/**
+ * Friction observer state.
+ */
+typedef struct FrictionObserverState_f64 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f64 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f64 pid;
+  /**
+   * The model's state.
+   */
+  struct MaxwellSlipState_f64 model;
+} FrictionObserverState_f64;
+
+/**
+ * Running state of the friction observer, f64 (caller-allocated; set with `niasa_friction_observer_f64_reset`).
+ */
+typedef struct FrictionObserverState_f64 niasa_friction_observer_f64_state;
+
+/**
+ * Maxwell-slip parameters.
+ */
+typedef struct MaxwellSlipParams_f32 {
+  /**
+   * Element stiffnesses k_i [N/m].
+   */
+  float stiffness[32];
+  /**
+   * Element slip forces f_i [N].
+   */
+  float slip_force[32];
+  /**
+   * Element deflection limits `f_i / k_i` [m].
+   */
+  float w[32];
+  /**
+   * Elements in use, 1 to 32.
+   */
+  uint32_t len;
+} MaxwellSlipParams_f32;
+
+/**
+ * Friction observer coefficients.
+ */
+typedef struct FrictionObserverParams_f32 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f32 pid;
+  /**
+   * `gain · T` [-].
+   */
+  float gain_t;
+  /**
+   * The observer's model.
+   */
+  struct MaxwellSlipParams_f32 model;
+} FrictionObserverParams_f32;
+
+/**
+ * Per-sample coefficients of the friction observer, f32 (fill with `niasa_friction_observer_f32_init` or an exported
+ * initialiser).
+ */
+typedef struct FrictionObserverParams_f32 niasa_friction_observer_f32_params;
+
+/**
+ * Maxwell-slip state.
+ */
+typedef struct MaxwellSlipState_f32 {
+  /**
+   * Element deflections δ_i [m].
+   */
+  float deflection[32];
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  float s;
+} MaxwellSlipState_f32;
+
+/**
+ * Friction observer state.
+ */
+typedef struct FrictionObserverState_f32 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f32 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f32 pid;
+  /**
+   * The model's state.
+   */
+  struct MaxwellSlipState_f32 model;
+} FrictionObserverState_f32;
+
+/**
+ * Running state of the friction observer, f32 (caller-allocated; set with `niasa_friction_observer_f32_reset`).
+ */
+typedef struct FrictionObserverState_f32 niasa_friction_observer_f32_state;
+
+/**
  * HIGS coefficients.
  */
 typedef struct HigsParams_f64 {
@@ -1435,6 +1601,160 @@ float niasa_dither_f32_update_counts(const niasa_dither_f32_params *params,
                                      int64_t counts,
                                      float vff,
                                      float aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `stiffness`, `slip_force`: the Maxwell-slip elements' stiffnesses [N/m] and slip
+ *   forces [N], `elements` (1 to 32) of each
+ * * `gain`: correction gain [1/s]
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+ * `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_observer_f64_init(niasa_friction_observer_f64_params *out,
+                                         const NiasaPidGains *gains,
+                                         const NiasaLoop *lp,
+                                         const double *stiffness,
+                                         const double *slip_force,
+                                         uint32_t elements,
+                                         double gain);
+
+/**
+ * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+ * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_observer_f64_reset(const niasa_friction_observer_f64_params *params,
+                                          niasa_friction_observer_f64_state *state,
+                                          double reference_m,
+                                          int64_t counts,
+                                          double integral,
+                                          double friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * `niasa_friction_observer_f64_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_observer_f64_reset_counts(const niasa_friction_observer_f64_params *params,
+                                                 niasa_friction_observer_f64_state *state,
+                                                 int64_t reference_counts,
+                                                 int64_t counts,
+                                                 double integral,
+                                                 double friction_model);
+
+/**
+ * One sample: the force command [N] for reference `reference_m` [m], measured position
+ * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_friction_observer_f64_update(const niasa_friction_observer_f64_params *params,
+                                          niasa_friction_observer_f64_state *state,
+                                          double reference_m,
+                                          int64_t counts,
+                                          double vff,
+                                          double aff);
+
+/**
+ * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * counts (otherwise as `niasa_friction_observer_f64_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_friction_observer_f64_update_counts(const niasa_friction_observer_f64_params *params,
+                                                 niasa_friction_observer_f64_state *state,
+                                                 int64_t reference_counts,
+                                                 int64_t counts,
+                                                 double vff,
+                                                 double aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `stiffness`, `slip_force`: the Maxwell-slip elements' stiffnesses [N/m] and slip
+ *   forces [N], `elements` (1 to 32) of each
+ * * `gain`: correction gain [1/s]
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+ * `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_observer_f32_init(niasa_friction_observer_f32_params *out,
+                                         const NiasaPidGains *gains,
+                                         const NiasaLoop *lp,
+                                         const double *stiffness,
+                                         const double *slip_force,
+                                         uint32_t elements,
+                                         double gain);
+
+/**
+ * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
+ * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_observer_f32_reset(const niasa_friction_observer_f32_params *params,
+                                          niasa_friction_observer_f32_state *state,
+                                          float reference_m,
+                                          int64_t counts,
+                                          float integral,
+                                          float friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * `niasa_friction_observer_f32_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_observer_f32_reset_counts(const niasa_friction_observer_f32_params *params,
+                                                 niasa_friction_observer_f32_state *state,
+                                                 int64_t reference_counts,
+                                                 int64_t counts,
+                                                 float integral,
+                                                 float friction_model);
+
+/**
+ * One sample: the force command [N] for reference `reference_m` [m], measured position
+ * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_friction_observer_f32_update(const niasa_friction_observer_f32_params *params,
+                                         niasa_friction_observer_f32_state *state,
+                                         float reference_m,
+                                         int64_t counts,
+                                         float vff,
+                                         float aff);
+
+/**
+ * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * counts (otherwise as `niasa_friction_observer_f32_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_friction_observer_f32_update_counts(const niasa_friction_observer_f32_params *params,
+                                                niasa_friction_observer_f32_state *state,
+                                                int64_t reference_counts,
+                                                int64_t counts,
+                                                float vff,
+                                                float aff);
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:

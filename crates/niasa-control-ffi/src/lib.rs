@@ -1,8 +1,8 @@
 //! # niasa-control-ffi
 //!
 //! The C ABI of [`niasa_control`]: for each law (`pid`, `niasa`, `disturbance_observer`,
-//! `dither`, `variable_gain`, `npid`, `higs`, `reset_pid`) and precision (`f32`, `f64`),
-//! caller-allocated parameter and state structs and four functions:
+//! `dither`, `friction_observer`, `variable_gain`, `npid`, `higs`, `reset_pid`) and precision
+//! (`f32`, `f64`), caller-allocated parameter and state structs and four functions:
 //!
 //! * `niasa_<law>_<t>_init(params, gains, loop, ...)`: the per-sample coefficients from SI
 //!   gains; returns 0, or the code of the first invalid parameter
@@ -25,6 +25,7 @@ use niasa_control::{update, InvalidParameter, Law, Reference, ResetMode, Start};
 
 mod disturbance_observer;
 mod dither;
+mod friction_observer;
 mod higs;
 mod niasa;
 mod npid;
@@ -34,6 +35,7 @@ mod variable_gain;
 
 pub use disturbance_observer::*;
 pub use dither::*;
+pub use friction_observer::*;
 pub use higs::*;
 pub use niasa::*;
 pub use npid::*;
@@ -53,7 +55,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 /// Every parameter name a status code can name (code = index + 1).
-const NAMES: [&CStr; 33] = [
+const NAMES: [&CStr; 35] = [
     c"kp",
     c"ki",
     c"kd",
@@ -84,13 +86,15 @@ const NAMES: [&CStr; 33] = [
     c"off_band",
     c"off_hold",
     c"fade",
+    c"stiffness",
+    c"slip_force",
     c"start.reference",
     c"start.integrator",
     c"start.friction_model",
 ];
 
 /// A null pointer among the arguments.
-const NULL_POINTER: i32 = -1;
+pub(crate) const NULL_POINTER: i32 = -1;
 
 /// The status code of a result: 0, or 1 + the index of the parameter's name.
 fn status(r: Result<(), InvalidParameter>) -> i32 {

@@ -1,13 +1,13 @@
 //! The f64 laws of niasa-control against niasa-core's own controllers, bit for bit.
 
 use niasa_control::{
-    update, DisturbanceObserverParams, DitherParams, HigsParams, Law, Loop, NiasaParams,
-    NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
+    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams, Law, Loop,
+    NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
     VariableGainParams,
 };
 use niasa_core::control::{
-    ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming, Higs,
-    Npid, ResetPid, VariableGainIntegral,
+    ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming,
+    FrictionObserver, Higs, Npid, ResetPid, VariableGainIntegral,
 };
 use niasa_core::{Niasa, Pid};
 
@@ -184,6 +184,19 @@ fn compensators_match_core() {
         )
         .unwrap();
         same_bits(dob, ours, 0.0, 10 + q_order as u64);
+    }
+    let ms =
+        niasa_core::MaxwellSlip::matching(&niasa_core::Dahl::new(8.66e6, 0.64, 1.0).unwrap(), 8)
+            .unwrap();
+    for (gain, f0) in [(0.0, 0.0), (100.0, 0.3), (40.0, -0.64)] {
+        let ours =
+            FrictionObserverParams::new(&g, &LOOP, ms.stiffness(), ms.slip_force(), gain).unwrap();
+        let core = FrictionObserver {
+            pid,
+            model: ms,
+            gain,
+        };
+        same_bits(core, ours, f0, 30);
     }
     for fade in [0.0, 0.004] {
         let band = 2e3 * RES;

@@ -2,7 +2,8 @@
 //!
 //! The per-sample control laws of niasa — the PID of the paper's eq. 2 with velocity and
 //! acceleration feedforward, NIASA (eq. 4, with its Dahl model) and the compensators
-//! (disturbance observer, dither, variable-gain integral, NPID, HIGS, reset PID) — as a
+//! (disturbance observer, dither, friction observer, variable-gain integral, NPID, HIGS, reset
+//! PID) — as a
 //! drive runs them: `#![no_std]`, no allocation, generic over `f32` and `f64` ([`Real`]).
 //!
 //! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
@@ -19,8 +20,10 @@ pub mod dahl;
 pub mod disturbance_observer;
 pub mod dither;
 pub mod error;
+pub mod friction_observer;
 pub mod higs;
 pub mod input;
+pub mod maxwell_slip;
 pub mod move_end;
 pub mod niasa;
 pub mod npid;
@@ -33,8 +36,10 @@ pub use dahl::{DahlParams, DahlState};
 pub use disturbance_observer::{DisturbanceObserverParams, DisturbanceObserverState};
 pub use dither::{DitherParams, DitherState};
 pub use error::{InvalidParameter, Result};
+pub use friction_observer::{FrictionObserverParams, FrictionObserverState};
 pub use higs::{HigsParams, HigsState};
 pub use input::{Measurement, Reference, Sensor};
+pub use maxwell_slip::{MaxwellSlipParams, MaxwellSlipState};
 pub use niasa::{NiasaParams, NiasaState};
 pub use npid::{NpidParams, NpidState};
 pub use pid::{Loop, PidCore, PidGains, PidParams, PidState};

@@ -20,6 +20,7 @@ pub trait Real:
     + Mul<Output = Self>
     + core::ops::Div<Output = Self>
     + Neg<Output = Self>
+    + core::iter::Sum
 {
     /// 0.
     const ZERO: Self;

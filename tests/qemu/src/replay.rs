@@ -12,8 +12,8 @@ use core::fmt::Write;
 use core::mem::size_of;
 
 use niasa_control::{
-    update, DisturbanceObserverParams, DitherParams, HigsParams, Law, NiasaParams, NpidParams,
-    PidParams, Real, Reference, ResetPidParams, Start, VariableGainParams,
+    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams, Law,
+    NiasaParams, NpidParams, PidParams, Real, Reference, ResetPidParams, Start, VariableGainParams,
 };
 
 /// A malformed input or a law's refusal.
@@ -59,7 +59,7 @@ fn int(t: &mut Tokens<'_>) -> Result<i64, Error> {
 /// CPUs: little-endian, doubles aligned to 8).
 fn params<P: Copy>(t: &mut Tokens<'_>) -> Result<P, Error> {
     let hex = t.next().ok_or(Error)?;
-    let mut buf = [0u8; 256];
+    let mut buf = [0u8; 1024];
     let n = size_of::<P>();
     if hex.len() != 2 * n || n > buf.len() {
         return Err(Error);
@@ -113,6 +113,9 @@ pub fn run<W: Write>(input: &[u8], out: &mut W) -> Result<(), Error> {
                 )?
             }
             b"dither" => case::<DitherParams<f64>, DitherParams<f32>, W>(&mut t, out)?,
+            b"friction_observer" => {
+                case::<FrictionObserverParams<f64>, FrictionObserverParams<f32>, W>(&mut t, out)?
+            }
             b"variable_gain" => {
                 case::<VariableGainParams<f64>, VariableGainParams<f32>, W>(&mut t, out)?
             }
