@@ -75,4 +75,5 @@ nav:
       - Identification: reference/identify.md
       - Logs (io): reference/io.md
       - Reproduction: reference/reproduce.md
+      - Export to a drive: reference/export.md
       - Units and errors: reference/units-errors.md
