@@ -1,0 +1,97 @@
+//! The C ABI's refusals: status codes that name the parameter, null pointers, bad starts.
+
+use std::ffi::CStr;
+use std::ptr::{null, null_mut};
+
+use niasa_control_ffi::*;
+
+const GAINS: NiasaPidGains = NiasaPidGains {
+    kp: 3.2e5,
+    ki: 1.1e7,
+    kd: 540.0,
+    derivative_cutoff: 2100.0,
+    kvff: 0.0,
+    kaff: 0.0,
+};
+
+const LOOP: NiasaLoop = NiasaLoop {
+    period: 1.0 / 8000.0,
+    force_limit: 12.0,
+    resolution: 4e-6 / 65536.0,
+};
+
+fn name(code: i32) -> String {
+    // SAFETY: the function returns a static NUL-terminated string for any code.
+    unsafe { CStr::from_ptr(niasa_control_parameter_name(code)) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Fails if an invalid parameter is accepted, or its status code names another parameter.
+#[test]
+fn invalid_parameters_are_named() {
+    let mut p = niasa_niasa_f64_params::default();
+    let bad_kp = NiasaPidGains { kp: -1.0, ..GAINS };
+    let bad_period = NiasaLoop {
+        period: 0.0,
+        ..LOOP
+    };
+    // SAFETY: valid pointers to live values.
+    unsafe {
+        let ok = niasa_niasa_f64_init(&mut p, &GAINS, &LOOP, 0.01, 4e6, 0.6, 1.0);
+        assert_eq!(ok, 0);
+        let cases = [
+            (
+                niasa_niasa_f64_init(&mut p, &bad_kp, &LOOP, 0.01, 4e6, 0.6, 1.0),
+                "kp",
+            ),
+            (
+                niasa_niasa_f64_init(&mut p, &GAINS, &bad_period, 0.01, 4e6, 0.6, 1.0),
+                "period",
+            ),
+            (
+                niasa_niasa_f64_init(&mut p, &GAINS, &LOOP, 0.0, 4e6, 0.6, 1.0),
+                "tau_d",
+            ),
+            (
+                niasa_niasa_f64_init(&mut p, &GAINS, &LOOP, 0.01, 4e6, -0.6, 1.0),
+                "fc_hat",
+            ),
+            (
+                niasa_reset_pid_f32_init(null_mut(), &GAINS, &LOOP, 1e-8, 0, 0.0, 1.0),
+                "null pointer",
+            ),
+            (
+                niasa_reset_pid_f64_init(&mut Default::default(), &GAINS, &LOOP, 1e-8, 7, 0.0, 1.0),
+                "mode",
+            ),
+        ];
+        for (code, expected) in cases {
+            assert_ne!(code, 0, "{expected} accepted");
+            assert_eq!(name(code), expected);
+        }
+    }
+}
+
+/// Fails if a start outside the model's bound is accepted or a null pointer is dereferenced.
+#[test]
+fn bad_starts_and_null_pointers_are_refused() {
+    let mut p = niasa_niasa_f32_params::default();
+    let mut s = niasa_niasa_f32_state::default();
+    // SAFETY: valid pointers to live values, or null.
+    unsafe {
+        assert_eq!(
+            niasa_niasa_f32_init(&mut p, &GAINS, &LOOP, 0.01, 4e6, 0.6, 1.0),
+            0
+        );
+        let rc = niasa_niasa_f32_reset_counts(&p, &mut s, 0, 0, 0.0, 0.7);
+        assert_eq!(name(rc), "start.friction_model");
+        let rc = niasa_niasa_f32_reset_counts(&p, &mut s, 0, 0, f32::NAN, 0.0);
+        assert_eq!(name(rc), "start.integrator");
+        assert_eq!(niasa_niasa_f32_reset_counts(&p, &mut s, 0, 0, 0.0, 0.0), 0);
+        assert!(niasa_niasa_f32_update_counts(null(), &mut s, 5, 0, 0.0, 0.0).is_nan());
+        assert!(niasa_niasa_f32_update_counts(&p, null_mut(), 5, 0, 0.0, 0.0).is_nan());
+        let u = niasa_niasa_f32_update_counts(&p, &mut s, 5, 0, 0.0, 0.0);
+        assert!(u > 0.0, "5 counts of positive error push forward: {u}");
+    }
+}
