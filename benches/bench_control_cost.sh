@@ -22,3 +22,17 @@ for fn in niasa_pid_f64_update niasa_pid_f32_update_counts niasa_niasa_f64_updat
   ir=$(grep -E "[: ]${fn}( |$)" "$dir/annotated.txt" | head -1 | awk '{gsub(",", "", $1); print $1}')
   printf '  %-32s %6.1f\n' "$fn" "$(python3 -c "print(${ir:-0} / $n)")"
 done
+
+# The Cortex-M4F: instructions (not cycles) per update counted by QEMU (mps2-an386,
+# `-icount shift=0`: one virtual nanosecond per instruction, read with SysTick), in the
+# firmware of tests/qemu built with its `cost` feature (laws built without std: libm).
+if command -v qemu-system-arm > /dev/null && rustup target list --installed 2> /dev/null | grep -qx thumbv7em-none-eabihf; then
+  (cd tests/qemu && cargo build --quiet --release --features cost --target thumbv7em-none-eabihf \
+    --target-dir "$target/qemu-cost")
+  echo "instructions per update (Cortex-M4F under QEMU -icount, $((2000 / 64 * 64)) calls each):"
+  qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none \
+    -semihosting-config enable=on,target=native -icount shift=0 \
+    -kernel "$target/qemu-cost/thumbv7em-none-eabihf/release/niasa-control-qemu" | sed 's/^/  /'
+else
+  echo "(no qemu-system-arm or thumbv7em-none-eabihf target: the Cortex-M4F count is skipped)"
+fi

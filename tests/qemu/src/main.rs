@@ -1,8 +1,12 @@
 //! The embedded replay: firmware for QEMU's mps2-an386 (Cortex-M4F, semihosting) with the input
-//! built in (`NIASA_REPLAY_INPUT` at build time), or a host program reading it from a file.
+//! built in (`NIASA_REPLAY_INPUT` at build time), or a host program reading it from a file. With
+//! the `cost` feature the firmware counts instructions per update instead (src/cost.rs).
 #![cfg_attr(target_os = "none", no_std)]
 #![cfg_attr(target_os = "none", no_main)]
 
+#[cfg(all(target_os = "none", feature = "cost"))]
+mod cost;
+#[cfg(not(all(target_os = "none", feature = "cost")))]
 mod replay;
 
 #[cfg(target_os = "none")]
@@ -11,6 +15,7 @@ mod firmware {
     use cortex_m_rt::entry;
     use cortex_m_semihosting::{debug, hio};
 
+    #[cfg(not(feature = "cost"))]
     static INPUT: &[u8] = include_bytes!(env!("NIASA_REPLAY_INPUT"));
 
     /// Semihosting stdout in 4 KiB writes (one host call per write).
@@ -52,7 +57,11 @@ mod firmware {
                     buf: [0; 4096],
                     len: 0,
                 };
-                super::replay::run(INPUT, &mut w).is_ok() && w.flush().is_ok()
+                #[cfg(not(feature = "cost"))]
+                let ran = super::replay::run(INPUT, &mut w).is_ok();
+                #[cfg(feature = "cost")]
+                let ran = super::cost::run(&mut w).is_ok();
+                ran && w.flush().is_ok()
             }
             Err(()) => false,
         };
