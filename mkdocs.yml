@@ -63,6 +63,7 @@ nav:
       - Run a campaign on a Dask cluster: how-to/dask-cluster.md
       - Use the command line: how-to/command-line.md
       - Stage and controller files: how-to/stage-files.md
+      - On a real drive: how-to/on-a-real-drive.md
   - The reproduction report: report.md
   - API reference:
       - reference/index.md
@@ -75,4 +76,5 @@ nav:
       - Identification: reference/identify.md
       - Logs (io): reference/io.md
       - Reproduction: reference/reproduce.md
+      - Export to a drive: reference/export.md
       - Units and errors: reference/units-errors.md
