@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from niasa.errors import ParameterError
 
-__all__ = ["finite_real", "floats", "real", "reals"]
+__all__ = ["finite_real", "floats", "real"]
 
 
 def real(name: str, value: Any, unit: str = "") -> float:
@@ -49,12 +49,3 @@ def finite_real(name: str, value: Any, unit: str = "") -> float:
         where = f" {unit}" if unit else ""
         raise ParameterError(f"invalid {name} = {v}{where}: must be finite", name)
     return v
-
-
-def reals(obj: Any, units: dict[str, str], optional: tuple[str, ...] = ()) -> None:
-    """Converts the fields ``units`` names of frozen dataclass ``obj`` with :func:`real`
-    (``None`` stays ``None`` for the fields in ``optional``)."""
-    for name, unit in units.items():
-        value = getattr(obj, name)
-        if value is not None or name not in optional:
-            object.__setattr__(obj, name, real(name, value, unit))

@@ -29,6 +29,7 @@ from typing import Any, ClassVar, TypeVar
 
 import tomllib
 
+from niasa import _params, _plausible
 from niasa._display import params_html, params_repr
 from niasa._files import atomic_write
 from niasa.errors import ParameterError
@@ -41,21 +42,43 @@ _KINDS: dict[str, type] = {}
 
 
 class Model:
-    """Mixin of the parameter dataclasses: repr, ``_repr_html_``, ``to_dict``/``from_dict``,
-    ``save``/``load`` (TOML)."""
+    """Mixin of the parameter dataclasses, whose fields are declared with
+    :func:`niasa._params.param`: conversion and checks on construction (then :meth:`_check`,
+    then the unit warnings), repr, ``_repr_html_``, ``replace``, ``to_dict``/``from_dict``,
+    ``save``/``load`` (TOML with unit comments)."""
 
     kind: ClassVar[str]
-    _units: ClassVar[dict[str, str]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        _KINDS[cls.kind] = cls
+        if "kind" in cls.__dict__:  # a family's base class declares no kind
+            _KINDS[cls.kind] = cls
+
+    def __post_init__(self) -> None:
+        _params.converted(self)
+        self._check()
+        _plausible.check(self, _params.quantities(type(self)))
+
+    def _check(self) -> None:
+        """Checks across fields, after each field is converted (a family validates in
+        niasa-core here)."""
+
+    def replace(self: M, **changes: Any) -> M:
+        """A copy with some parameters changed (validated like a new object)."""
+        new: M = dataclasses.replace(self, **changes)  # type: ignore[type-var]
+        return new
 
     def __repr__(self) -> str:
-        return params_repr(self, self._units)
+        return params_repr(self, _params.units(type(self)))
 
     def _repr_html_(self) -> str:
-        return params_html(self, self._units)
+        return params_html(self, _params.units(type(self)))
+
+    @classmethod
+    def parameter_table(cls) -> str:
+        """The parameters as a Markdown table: name, SI unit, default, plausible range and
+        description (what the docs show)."""
+        return _params.table(cls)
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters as plain Python values, with a ``kind`` key (exact: floats are the
@@ -253,9 +276,9 @@ def _scalar(v: Any) -> str:
 def _units(obj: Model) -> dict[str, Any]:
     """The SI unit of each field of ``obj`` (nested objects as nested dicts), for comments."""
     out: dict[str, Any] = {}
-    for f in dataclasses.fields(obj):  # type: ignore[arg-type]
-        value = getattr(obj, f.name)
-        out[f.name] = _units(value) if isinstance(value, Model) else obj._units.get(f.name, "")
+    for name, unit in _params.units(type(obj)).items():
+        value = getattr(obj, name)
+        out[name] = _units(value) if isinstance(value, Model) else unit
     return out
 
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from niasa._args import reals
 from niasa._model import Model
+from niasa._params import param
 from niasa.errors import ParameterError
 
 __all__ = ["Mode"]
@@ -39,14 +39,12 @@ class Mode(Model):
     """
 
     kind: ClassVar[str] = "Mode"
-    _units: ClassVar[dict[str, str]] = {"frequency_hz": "Hz", "damping": "", "mass_ratio": ""}
 
-    frequency_hz: float
-    damping: float
-    mass_ratio: float
+    frequency_hz: float = param("Hz")
+    damping: float = param()
+    mass_ratio: float = param()
 
-    def __post_init__(self) -> None:
-        reals(self, {"frequency_hz": "Hz", "damping": "", "mass_ratio": ""})
+    def _check(self) -> None:
         if not self.frequency_hz > 0:
             raise ParameterError(
                 f"invalid frequency_hz = {self.frequency_hz} Hz: must be > 0", "frequency_hz"

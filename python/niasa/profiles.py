@@ -13,7 +13,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
-from niasa._args import finite_real, real, reals
+from niasa._args import finite_real, real
+from niasa._params import converted, param
 
 __all__ = ["DecayingSine", "PointToPoint", "decaying_sine", "point_to_point"]
 
@@ -47,22 +48,17 @@ class PointToPoint:
         Peak acceleration reached [m/s²].
     """
 
-    distance: float
-    accel: float
-    vmax: float | None = None
-    jerk: float | None = None
-    start: float = 0.0
+    distance: float = param("m")
+    accel: float = param("m/s^2")
+    vmax: float | None = param("m/s", default=None)
+    jerk: float | None = param("m/s^3", default=None)
+    start: float = param("m", default=0.0, convert=finite_real)
     duration: float = field(init=False)
     peak_velocity: float = field(init=False)
     peak_accel: float = field(init=False)
 
     def __post_init__(self) -> None:
-        reals(
-            self,
-            {"distance": "m", "accel": "m/s^2", "vmax": "m/s", "jerk": "m/s^3"},
-            optional=("vmax", "jerk"),
-        )
-        object.__setattr__(self, "start", finite_real("start", self.start, "m"))
+        converted(self)
         duration, vpeak, apeak = _core.point_to_point_plan(
             float(self.distance),
             float(self.accel),
@@ -141,15 +137,14 @@ class DecayingSine:
         Centre position [m].
     """
 
-    amplitude: float
-    frequency: float
-    decay: float
-    duration: float
-    start: float = 0.0
+    amplitude: float = param("m")
+    frequency: float = param("Hz")
+    decay: float = param("1/s")
+    duration: float = param("s")
+    start: float = param("m", default=0.0, convert=finite_real)
 
     def __post_init__(self) -> None:
-        reals(self, {"amplitude": "m", "frequency": "Hz", "decay": "1/s", "duration": "s"})
-        object.__setattr__(self, "start", finite_real("start", self.start, "m"))
+        converted(self)
         self.sample(np.zeros(1))  # validates through niasa-core
 
     def sample(self, t: ArrayLike) -> Sampled:

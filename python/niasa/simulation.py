@@ -9,7 +9,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from niasa import _checks, _core
-from niasa._args import floats, real, reals
+from niasa._args import floats, real
+from niasa._params import converted, param
 from niasa.control import Controller, base_pid
 from niasa.errors import ParameterError
 from niasa.profiles import DecayingSine, PointToPoint
@@ -42,24 +43,14 @@ class Start:
         Controller integral term [N] (also the output held during the initial delay).
     """
 
-    position: float | None = None
-    velocity: float = 0.0
-    friction: float = 0.0
-    friction_model: float = 0.0
-    integrator: float = 0.0
+    position: float | None = param("m", default=None)
+    velocity: float = param("m/s", default=0.0)
+    friction: float = param("N", default=0.0)
+    friction_model: float = param("N", default=0.0)
+    integrator: float = param("N", default=0.0)
 
     def __post_init__(self) -> None:
-        reals(
-            self,
-            {
-                "position": "m",
-                "velocity": "m/s",
-                "friction": "N",
-                "friction_model": "N",
-                "integrator": "N",
-            },
-            optional=("position",),
-        )
+        converted(self)
 
 
 def _sampled_reference(

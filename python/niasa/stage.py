@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _core, _plausible
-from niasa._args import real
+from niasa import _core
 from niasa._model import Model
-from niasa.friction import MODELS, Dahl, FrictionModel
+from niasa._params import instance_of, param
+from niasa.errors import ParameterError
+from niasa.friction import KINDS_TEXT, MODELS, Dahl, FrictionModel
 from niasa.mode import Mode
 
 __all__ = ["ALS130H_FLEXIBLE_MODE", "DEFAULT_SUBSTEPS", "Stage"]
@@ -26,19 +26,14 @@ manufacturer data available to the project give the ALS-130H's first mode: these
 issue 22 proposed as typical of a direct-drive stage of this size, an assumption rather than a
 calibration (the values are niasa-core's ``ALS130H_FLEXIBLE_MODE``, documented there)."""
 
-_UNITS = {
-    "mass": "kg",
-    "sample_rate": "Hz",
-    "force_constant": "N/A",
-    "current_limit": "A",
-    "encoder_resolution": "m",
-    "current_bandwidth": "Hz",
-    "sensor_noise": "m",
-    "force_noise": "N",
-    "bias_force": "N",
-    "viscous": "N·s/m",
-    "travel": "m",
-}
+
+def _count(name: str, value: Any, unit: str) -> int:
+    """A non-negative integer below 2**32 (so that niasa-core can take it and check its range)."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
+        raise ParameterError(
+            f"invalid {name} = {value!r}: must be a non-negative integer below 2**32", name
+        )
+    return value
 
 
 @dataclass(frozen=True, kw_only=True, repr=False)
@@ -90,66 +85,27 @@ class Stage(Model):
     """
 
     kind: ClassVar[str] = "Stage"
-    _units: ClassVar[dict[str, str]] = {**_UNITS, "substeps": "", "delay_samples": "samples"}
 
-    mass: float
-    friction: FrictionModel | None
-    sample_rate: float
-    force_constant: float
-    current_limit: float
-    encoder_resolution: float = 0.0
-    current_bandwidth: float | None = None
-    substeps: int = DEFAULT_SUBSTEPS
-    delay_samples: int = 1
-    sensor_noise: float = 0.0
-    force_noise: float = 0.0
-    bias_force: float = 0.0
-    viscous: float = 0.0
-    travel: float = 0.1
-    mode: Mode | None = None
+    mass: float = param("kg", quantity="mass")
+    friction: FrictionModel | None = param(
+        optional=True, convert=instance_of(MODELS, f"{KINDS_TEXT} or None")
+    )
+    sample_rate: float = param("Hz", quantity="sample_rate")
+    force_constant: float = param("N/A")
+    current_limit: float = param("A")
+    encoder_resolution: float = param("m", default=0.0, quantity="resolution")
+    current_bandwidth: float | None = param("Hz", default=None)
+    substeps: int = param(default=DEFAULT_SUBSTEPS, convert=_count)
+    delay_samples: int = param("samples", default=1, convert=_count)
+    sensor_noise: float = param("m", default=0.0, quantity="small_length")
+    force_noise: float = param("N", default=0.0)
+    bias_force: float = param("N", default=0.0)
+    viscous: float = param("N·s/m", default=0.0)
+    travel: float = param("m", default=0.1, quantity="travel")
+    mode: Mode | None = param(default=None, convert=instance_of(Mode, "a niasa.Mode or None"))
 
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if f.name in ("substeps", "delay_samples"):
-                # Below 2**32 so that niasa-core can take it (and check its range).
-                if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
-                    from niasa.errors import ParameterError
-
-                    raise ParameterError(
-                        f"invalid {f.name} = {value!r}: must be a non-negative integer below 2**32",
-                        f.name,
-                    )
-            elif f.name == "friction":
-                if value is not None and not isinstance(value, MODELS):
-                    from niasa.errors import ParameterError
-
-                    raise ParameterError(
-                        f"invalid friction = {value!r}: must be a friction model (niasa.Dahl, "
-                        "niasa.LuGre, niasa.MaxwellSlip, niasa.Elastoplastic, "
-                        "niasa.GeneralizedMaxwellSlip) or None",
-                        "friction",
-                    )
-            elif f.name == "mode":
-                if value is not None and not isinstance(value, Mode):
-                    from niasa.errors import ParameterError
-
-                    raise ParameterError(
-                        f"invalid mode = {value!r}: must be a niasa.Mode or None", "mode"
-                    )
-            elif value is not None:
-                object.__setattr__(self, f.name, real(f.name, value, _UNITS[f.name]))
+    def _check(self) -> None:
         _core.validate_stage(self)
-        _plausible.check(
-            self,
-            {
-                "mass": "mass",
-                "sample_rate": "sample_rate",
-                "encoder_resolution": "resolution",
-                "sensor_noise": "small_length",
-                "travel": "travel",
-            },
-        )
 
     @classmethod
     def als130h(cls, *, noise: bool = True, **overrides: Any) -> Stage:
@@ -193,10 +149,6 @@ class Stage(Model):
         from niasa._lti import plant_system
 
         return plant_system(self)
-
-    def replace(self, **changes: Any) -> Stage:
-        """A copy with some fields changed (validated like a new stage)."""
-        return dataclasses.replace(self, **changes)
 
     def without_noise(self) -> Stage:
         """A copy with sensor and force noise set to zero."""

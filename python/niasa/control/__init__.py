@@ -3,14 +3,16 @@ compensators NIASA is compared with (and NPID, its model-free rival), and PID lo
 
 Every controller works in force units (its output is a force command [N]; the amplifier divides
 by the force constant), wraps a base :class:`Pid` (its ``pid``; a :class:`Pid` is its own base)
-and declares its ``kind``, by which niasa-core dispatches it. A new law is one file here and one
-entry in :data:`CONTROLLERS`, plus its Rust file and arm.
+and declares its ``kind``, by which niasa-core dispatches it; signatures take the
+:class:`Controller` protocol. A new law is one file here (a
+:class:`~niasa.control._base.ControlLaw` dataclass whose fields declare their units, its base
+PID the field :func:`~niasa.control.pid.base`) and one entry in :data:`CONTROLLERS`, plus its
+Rust file and arm.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
+from niasa.control._base import Controller
 from niasa.control.disturbance_observer import DisturbanceObserver
 from niasa.control.dither import Dither
 from niasa.control.friction_feedforward import FrictionFeedforward
@@ -38,20 +40,6 @@ __all__ = [
     "base_pid",
 ]
 
-Controller = (
-    Pid
-    | Niasa
-    | FrictionFeedforward
-    | DisturbanceObserver
-    | ResetPid
-    | VariableGainIntegral
-    | Dither
-    | Npid
-    | Higs
-    | FrictionObserver
-)
-"""Any controller of the family."""
-
 CONTROLLERS: tuple[type, ...] = (
     Pid,
     Niasa,
@@ -64,9 +52,12 @@ CONTROLLERS: tuple[type, ...] = (
     Higs,
     FrictionObserver,
 )
-"""The family's classes."""
+"""The family's classes: the one registry (``isinstance`` checks and messages derive from it)."""
 
 
-def base_pid(controller: Any) -> Pid:
+def base_pid(controller: Controller) -> Pid:
     """The base :class:`Pid` of any controller of the family (its gains and feedforward)."""
-    return controller if isinstance(controller, Pid) else controller.pid
+    if isinstance(controller, Pid):
+        return controller
+    pid: Pid = controller.pid  # type: ignore[attr-defined]
+    return pid

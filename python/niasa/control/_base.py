@@ -1,25 +1,32 @@
-"""What every compensator of the control family shares: a base PID it wraps, validation in
-niasa-core, ``replace``."""
+"""What every controller shares: the :class:`Controller` protocol the rest of the package is
+typed against, and :class:`ControlLaw`, the base of the family's dataclasses (validation in
+niasa-core)."""
 
 from __future__ import annotations
 
-import dataclasses
-from typing import Any
+from typing import Any, ClassVar, Protocol
 
 from niasa import _core
-from niasa.control.pid import Pid
-from niasa.errors import ParameterError
+from niasa._model import Model
 
-__all__ = ["check_base", "replaced"]
-
-
-def check_base(obj: Any) -> None:
-    """Refuses a base that is not a :class:`Pid`, then validates ``obj`` in niasa-core."""
-    if not isinstance(obj.pid, Pid):
-        raise ParameterError(f"invalid pid = {obj.pid!r}: must be a niasa.Pid", "pid")
-    _core.validate_controller(obj)
+__all__ = ["ControlLaw", "Controller"]
 
 
-def replaced(obj: Any, **changes: Any) -> Any:
-    """A copy of ``obj`` with some parameters changed."""
-    return dataclasses.replace(obj, **changes)
+class Controller(Protocol):
+    """Any controller of the family (:data:`niasa.control.CONTROLLERS`): it declares its
+    ``kind`` and exports its parameters; its base PID is :func:`niasa.control.base_pid`."""
+
+    kind: ClassVar[str]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as plain Python values, with a ``kind`` key."""
+        ...
+
+
+class ControlLaw(Model):
+    """Base of the controller dataclasses: niasa-core validates the law once its fields are
+    converted (a compensator's base PID is a ``pid`` field declared by
+    :func:`niasa.control.pid.base`)."""
+
+    def _check(self) -> None:
+        _core.validate_controller(self)

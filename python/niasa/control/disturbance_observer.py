@@ -5,11 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
-from niasa import _plausible
-from niasa._args import real, reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
+from niasa._args import real
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
 
 __all__ = ["DisturbanceObserver"]
@@ -22,8 +21,39 @@ MAX_Q_ORDER = 4
 """Most first-order stages Q may have (niasa-core's ``MAX_Q_ORDER``)."""
 
 
+_NAMED = {"drop": 0.0, "keep": 1.0}
+"""The named factors on the base PID's integral gain."""
+
+
+def _integral(name: str, value: Any, unit: str) -> float:
+    """A factor on ki [-], or ``"drop"`` (0) / ``"keep"`` (1)."""
+    if isinstance(value, str):
+        if value not in _NAMED:
+            raise ParameterError(
+                f"invalid {name} = {value!r}: 'drop', 'keep' or a factor on ki", name
+            )
+        return _NAMED[value]
+    return real(name, value, unit)
+
+
+def _q_order(name: str, value: Any, unit: str) -> int:
+    """An integer from 1 to :data:`MAX_Q_ORDER`."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_Q_ORDER:
+        raise ParameterError(
+            f"invalid {name} = {value!r}: an integer from 1 to {MAX_Q_ORDER}", name
+        )
+    return value
+
+
+def _flag(name: str, value: Any, unit: str) -> bool:
+    """A bool."""
+    if not isinstance(value, bool):
+        raise ParameterError(f"invalid {name} = {value!r}: must be a bool", name)
+    return value
+
+
 @dataclass(frozen=True, repr=False)
-class DisturbanceObserver(Model):
+class DisturbanceObserver(ControlLaw):
     """PID + disturbance observer: ``u = PID − d̂`` [N], ``d̂ = Q(z)(m a_meas − u_applied)``.
 
     ``a_meas`` is the second difference of the measured position (for piecewise-constant forces,
@@ -59,36 +89,13 @@ class DisturbanceObserver(Model):
     """
 
     kind: ClassVar[str] = "DisturbanceObserver"
-    _units: ClassVar[dict[str, str]] = {"mass": "kg", "bandwidth_hz": "Hz", "integral": ""}
 
-    pid: Pid
-    mass: float
-    bandwidth_hz: float
-    integral: float | Literal["drop", "keep"] = "drop"
-    q_order: int = 2
-    proper: bool = True
-
-    def __post_init__(self) -> None:
-        reals(self, {"mass": "kg", "bandwidth_hz": "Hz"})
-        named = {"drop": 0.0, "keep": 1.0}
-        i = self.integral
-        factor = named[i] if isinstance(i, str) and i in named else None
-        if isinstance(i, str) and factor is None:
-            raise ParameterError(
-                f"invalid integral = {i!r}: 'drop', 'keep' or a factor on ki", "integral"
-            )
-        object.__setattr__(
-            self, "integral", factor if factor is not None else real("integral", i, "")
-        )
-        q = self.q_order
-        if isinstance(q, bool) or not isinstance(q, int) or not 1 <= q <= MAX_Q_ORDER:
-            raise ParameterError(
-                f"invalid q_order = {q!r}: an integer from 1 to {MAX_Q_ORDER}", "q_order"
-            )
-        if not isinstance(self.proper, bool):
-            raise ParameterError(f"invalid proper = {self.proper!r}: must be a bool", "proper")
-        check_base(self)
-        _plausible.check(self, {"mass": "mass"})
+    pid: Pid = base()
+    mass: float = param("kg", quantity="mass")
+    bandwidth_hz: float = param("Hz")
+    integral: float | Literal["drop", "keep"] = param(default="drop", convert=_integral)
+    q_order: int = param(default=2, convert=_q_order)
+    proper: bool = param(default=True, convert=_flag)
 
     @classmethod
     def default(
@@ -100,7 +107,3 @@ class DisturbanceObserver(Model):
         [Hz] is the base PID's on the friction-free loop. niasa 0.2's rule was 0.2 × the
         crossover with the integral kept and strictly proper stages."""
         return cls(pid, mass, fraction * crossover_hz, "drop", 2, True)
-
-    def replace(self, **changes: Any) -> DisturbanceObserver:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

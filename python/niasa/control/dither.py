@@ -5,11 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 
 __all__ = ["Dither"]
 
@@ -22,7 +20,7 @@ FADE = 0.01
 
 
 @dataclass(frozen=True, repr=False)
-class Dither(Model):
+class Dither(ControlLaw):
     """PID + dither: ``u = PID + w(t) · amplitude · sin(2π f (t − t_on))`` [N] while on.
 
     On at the end of each move (the first sample at which the reference stops changing), off
@@ -50,28 +48,13 @@ class Dither(Model):
     """
 
     kind: ClassVar[str] = "Dither"
-    _units: ClassVar[dict[str, str]] = {
-        "amplitude": "N",
-        "frequency_hz": "Hz",
-        "off_band": "m",
-        "off_hold": "s",
-        "fade": "s",
-    }
 
-    pid: Pid
-    amplitude: float
-    frequency_hz: float
-    off_band: float = 10e-9
-    off_hold: float = 0.01
-    fade: float = 0.0
-
-    def __post_init__(self) -> None:
-        reals(
-            self,
-            {"amplitude": "N", "frequency_hz": "Hz", "off_band": "m", "off_hold": "s", "fade": "s"},
-        )
-        check_base(self)
-        _plausible.check(self, {"off_band": "small_length"})
+    pid: Pid = base()
+    amplitude: float = param("N")
+    frequency_hz: float = param("Hz")
+    off_band: float = param("m", default=10e-9, quantity="small_length")
+    off_hold: float = param("s", default=0.01)
+    fade: float = param("s", default=0.0)
 
     @classmethod
     def default(
@@ -100,7 +83,3 @@ class Dither(Model):
         motion = finite_real("fraction", fraction) * length
         amplitude = motion * m * (2 * math.pi * f) ** 2
         return cls(pid, amplitude, f, off_band=10e-9 + motion, off_hold=0.01, fade=FADE)
-
-    def replace(self, **changes: Any) -> Dither:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

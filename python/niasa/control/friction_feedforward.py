@@ -3,19 +3,21 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal
+from typing import ClassVar, Literal
 
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
-from niasa.errors import ParameterError
-from niasa.friction import MODELS, FrictionModel
+from niasa._params import instance_of, one_of, param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
+from niasa.friction import KINDS_TEXT, MODELS, FrictionModel
 
-__all__ = ["FrictionFeedforward"]
+__all__ = ["DRIVES", "FrictionFeedforward"]
+
+DRIVES = ("measured", "reference")
+"""What may advance the model."""
 
 
 @dataclass(frozen=True, repr=False)
-class FrictionFeedforward(Model):
+class FrictionFeedforward(ControlLaw):
     """PID + model-based friction feedforward: ``u = PID + F̂`` [N].
 
     F̂ is the force of an online copy of ``model`` (any friction model of the family), advanced
@@ -37,22 +39,10 @@ class FrictionFeedforward(Model):
     """
 
     kind: ClassVar[str] = "FrictionFeedforward"
-    _units: ClassVar[dict[str, str]] = {}
 
-    pid: Pid
-    model: FrictionModel
-    drive: Literal["measured", "reference"] = "measured"
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.model, MODELS):
-            raise ParameterError(
-                f"invalid model = {self.model!r}: must be a friction model", "model"
-            )
-        if not (isinstance(self.drive, str) and self.drive in ("measured", "reference")):
-            raise ParameterError(
-                f"invalid drive = {self.drive!r}: one of 'measured', 'reference'", "drive"
-            )
-        check_base(self)
+    pid: Pid = base()
+    model: FrictionModel = param(convert=instance_of(MODELS, KINDS_TEXT))
+    drive: Literal["measured", "reference"] = param(default="measured", convert=one_of(DRIVES))
 
     @classmethod
     def default(
@@ -81,7 +71,3 @@ class FrictionFeedforward(Model):
 
         n = Niasa._from_model(pid, model, fraction, fc_fraction, TAU_D)
         return cls(pid, Dahl(n.sigma_hat, n.fc_hat, n.shape), drive)
-
-    def replace(self, **changes: Any) -> FrictionFeedforward:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

@@ -5,11 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
-from niasa.errors import ParameterError
+from niasa._params import instance_of, param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 from niasa.friction import MaxwellSlip
 
 __all__ = ["FrictionObserver"]
@@ -19,7 +17,7 @@ ELEMENTS = 8
 
 
 @dataclass(frozen=True, repr=False)
-class FrictionObserver(Model):
+class FrictionObserver(ControlLaw):
     """PID + friction observer: ``u = PID + F̂`` [N], F̂ a Maxwell-slip state advanced by
     ``Δx̂ = (x_m[k] − x_m[k−1]) + T · gain · e[k]``.
 
@@ -42,19 +40,10 @@ class FrictionObserver(Model):
     """
 
     kind: ClassVar[str] = "FrictionObserver"
-    _units: ClassVar[dict[str, str]] = {"gain": "1/s"}
 
-    pid: Pid
-    model: MaxwellSlip
-    gain: float
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.model, MaxwellSlip):
-            raise ParameterError(
-                f"invalid model = {self.model!r}: must be a niasa.MaxwellSlip", "model"
-            )
-        reals(self, {"gain": "1/s"})
-        check_base(self)
+    pid: Pid = base()
+    model: MaxwellSlip = param(convert=instance_of(MaxwellSlip))
+    gain: float = param("1/s")
 
     @classmethod
     def default(
@@ -75,7 +64,3 @@ class FrictionObserver(Model):
         n = Niasa._from_model(pid, model, fraction, fc_fraction, TAU_D)
         slip = MaxwellSlip.matching(Dahl(n.sigma_hat, n.fc_hat, n.shape), ELEMENTS)
         return cls(pid, slip, 1.0 / TAU_D)
-
-    def replace(self, **changes: Any) -> FrictionObserver:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

@@ -5,17 +5,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 
 __all__ = ["Higs"]
 
 
 @dataclass(frozen=True, repr=False)
-class Higs(Model):
+class Higs(ControlLaw):
     """PID whose integral term is a hybrid integrator-gain system inside ``±band``.
 
     Continuous time (Deenen, Heertjes, Heemels, Nijmeijer, ACC 2017; van den Eijnden et al.,
@@ -46,17 +44,11 @@ class Higs(Model):
     """
 
     kind: ClassVar[str] = "Higs"
-    _units: ClassVar[dict[str, str]] = {"omega_h": "rad/s", "k_h": "N/m", "band": "m"}
 
-    pid: Pid
-    omega_h: float
-    k_h: float
-    band: float
-
-    def __post_init__(self) -> None:
-        reals(self, {"omega_h": "rad/s", "k_h": "N/m", "band": "m"})
-        check_base(self)
-        _plausible.check(self, {"band": "small_length"})
+    pid: Pid = base()
+    omega_h: float = param("rad/s")
+    k_h: float = param("N/m")
+    band: float = param("m", quantity="small_length")
 
     @classmethod
     def default(cls, pid: Pid, model: Any) -> Higs:
@@ -66,7 +58,3 @@ class Higs(Model):
         ``fc/σ`` (``sliding_force / presliding_stiffness``) [m]. The sources give no rule for
         friction; this one is stated, not tuned."""
         return cls(pid, pid.ki / pid.kp, pid.kp, model.sliding_force / model.presliding_stiffness)
-
-    def replace(self, **changes: Any) -> Higs:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

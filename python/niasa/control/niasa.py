@@ -7,14 +7,13 @@ measurement does not change; the slope is taken after the update); see niasa-cor
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _core, _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control.pid import Pid
+from niasa import _core
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
 
 __all__ = ["PAPER_FC_HAT", "PAPER_SIGMA_HAT", "TAU_D", "Niasa"]
@@ -37,7 +36,7 @@ def _paper_fractions() -> tuple[float, float]:
 
 
 @dataclass(frozen=True, repr=False)
-class Niasa(Model):
+class Niasa(ControlLaw):
     """PID + NIASA: integral rate ``(ki + (1/tau_d) dF̂/dx) e`` (paper eq. 4).
 
     Parameters
@@ -55,27 +54,12 @@ class Niasa(Model):
     """
 
     kind: ClassVar[str] = "Niasa"
-    _units: ClassVar[dict[str, str]] = {
-        "tau_d": "s",
-        "sigma_hat": "N/m",
-        "fc_hat": "N",
-        "shape": "",
-    }
 
-    pid: Pid
-    tau_d: float
-    sigma_hat: float
-    fc_hat: float
-    shape: float = 1.0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.pid, Pid):
-            raise ParameterError(f"invalid pid = {self.pid!r}: must be a niasa.Pid", "pid")
-        reals(self, {"tau_d": "s", "sigma_hat": "N/m", "fc_hat": "N", "shape": ""})
-        _core.validate_controller(self)
-        _plausible.check(
-            self, {"tau_d": "time_constant", "sigma_hat": "stiffness", "fc_hat": "force"}
-        )
+    pid: Pid = base()
+    tau_d: float = param("s", quantity="time_constant")
+    sigma_hat: float = param("N/m", quantity="stiffness")
+    fc_hat: float = param("N", quantity="force")
+    shape: float = param(default=1.0)
 
     @classmethod
     def for_stage(
@@ -166,7 +150,3 @@ class Niasa(Model):
             )
         model = Dahl(fit.sigma, fit.fc, fit.shape)
         return cls._from_model(pid, model, fraction, fc_fraction, tau_d)
-
-    def replace(self, **changes: Any) -> Niasa:
-        """A copy with some parameters changed."""
-        return dataclasses.replace(self, **changes)

@@ -5,17 +5,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 
 __all__ = ["Npid"]
 
 
 @dataclass(frozen=True, repr=False)
-class Npid(Model):
+class Npid(ControlLaw):
     """Nonlinear PID: integral rate ``kI g(e) e``, ``g(e) = 1 + (gain − 1) max(0, 1 − |e|/band)``.
 
     The integral gain of the nonlinear PID of Armstrong, Neevel and Kusik (IEEE TCST 9(2), 2001)
@@ -36,16 +34,10 @@ class Npid(Model):
     """
 
     kind: ClassVar[str] = "Npid"
-    _units: ClassVar[dict[str, str]] = {"band": "m", "gain": ""}
 
-    pid: Pid
-    band: float
-    gain: float
-
-    def __post_init__(self) -> None:
-        reals(self, {"band": "m", "gain": ""})
-        check_base(self)
-        _plausible.check(self, {"band": "small_length"})
+    pid: Pid = base()
+    band: float = param("m", quantity="small_length")
+    gain: float = param()
 
     @classmethod
     def default(cls, pid: Pid, model: Any, sigma_hat: float | None = None) -> Npid:
@@ -58,7 +50,3 @@ class Npid(Model):
         if sigma_hat is None:
             sigma_hat = Niasa._from_model(pid, model, None, None, TAU_D).sigma_hat
         return cls(pid, model.sliding_force / model.presliding_stiffness, 1.0 + sigma_hat / pid.kp)
-
-    def replace(self, **changes: Any) -> Npid:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

@@ -6,23 +6,21 @@ integral on the current error, derivative of the error through a first-order low
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
-from niasa import _core
-from niasa._args import reals
-from niasa._model import Model
+from niasa._params import as_is, instance_of, param
+from niasa.control._base import ControlLaw
 from niasa.control.tuning import tune_pid
 
 if TYPE_CHECKING:
     from niasa.stage import Stage
 
-__all__ = ["Pid"]
+__all__ = ["Pid", "base"]
 
 
 @dataclass(frozen=True, repr=False)
-class Pid(Model):
+class Pid(ControlLaw):
     """Discrete PID with filtered derivative and feedforward (paper eq. 2).
 
     Parameters
@@ -51,41 +49,14 @@ class Pid(Model):
     """
 
     kind: ClassVar[str] = "Pid"
-    _units: ClassVar[dict[str, str]] = {
-        "kp": "N/m",
-        "ki": "N/(m·s)",
-        "kd": "N·s/m",
-        "derivative_cutoff": "Hz",
-        "kvff": "N·s/m",
-        "kaff": "N·s²/m",
-    }
 
-    kp: float
-    ki: float
-    kd: float
-    derivative_cutoff: float | None = None
-    kvff: float = 0.0
-    kaff: float = 0.0
-    feedforward_timing: Literal["interval", "sampled"] = "interval"
-
-    def __post_init__(self) -> None:
-        reals(
-            self,
-            {
-                "kp": "N/m",
-                "ki": "N/(m·s)",
-                "kd": "N·s/m",
-                "derivative_cutoff": "Hz",
-                "kvff": "N·s/m",
-                "kaff": "N·s²/m",
-            },
-            optional=("derivative_cutoff",),
-        )
-        _core.validate_controller(self)
-
-    def replace(self, **changes: Any) -> Pid:
-        """A copy with some gains changed."""
-        return dataclasses.replace(self, **changes)
+    kp: float = param("N/m")
+    ki: float = param("N/(m·s)")
+    kd: float = param("N·s/m")
+    derivative_cutoff: float | None = param("Hz", default=None)
+    kvff: float = param("N·s/m", default=0.0)
+    kaff: float = param("N·s²/m", default=0.0)
+    feedforward_timing: Literal["interval", "sampled"] = param(default="interval", convert=as_is)
 
     def to_control(self, stage: Stage) -> Any:
         """The discrete controller from error to force as a python-control ``TransferFunction``
@@ -166,3 +137,8 @@ class Pid(Model):
             kvff=kvff,
             kaff=kaff,
         )
+
+
+def base() -> Any:
+    """The ``pid`` field of a compensator: its base :class:`Pid`, declared once for all."""
+    return param(convert=instance_of(Pid))

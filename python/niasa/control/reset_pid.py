@@ -5,12 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
-from niasa import _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
-from niasa.errors import ParameterError
+from niasa._params import one_of, param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 
 __all__ = ["ResetPid"]
 
@@ -19,7 +16,7 @@ MODES = ("once_per_move", "dwell", "every")
 
 
 @dataclass(frozen=True, repr=False)
-class ResetPid(Model):
+class ResetPid(ControlLaw):
     """PID whose integral is reset when the error changes sign while ``|e| < band``.
 
     A *crossing* at sample k is ``e[k] e[k−1] < 0`` with ``|e[k]| < band``. At a crossing the
@@ -47,22 +44,14 @@ class ResetPid(Model):
     """
 
     kind: ClassVar[str] = "ResetPid"
-    _units: ClassVar[dict[str, str]] = {"band": "m", "dwell": "s", "fraction": ""}
 
-    pid: Pid
-    band: float
-    mode: Literal["once_per_move", "dwell", "every"] = "once_per_move"
-    dwell: float = 0.0
-    fraction: float = 1.0
-
-    def __post_init__(self) -> None:
-        reals(self, {"band": "m", "dwell": "s", "fraction": ""})
-        if not (isinstance(self.mode, str) and self.mode in MODES):
-            raise ParameterError(
-                f"invalid mode = {self.mode!r}: one of {', '.join(map(repr, MODES))}", "mode"
-            )
-        check_base(self)
-        _plausible.check(self, {"band": "small_length"})
+    pid: Pid = base()
+    band: float = param("m", quantity="small_length")
+    mode: Literal["once_per_move", "dwell", "every"] = param(
+        default="once_per_move", convert=one_of(MODES)
+    )
+    dwell: float = param("s", default=0.0)
+    fraction: float = param(default=1.0)
 
     @classmethod
     def default(cls, pid: Pid, model: Any) -> ResetPid:
@@ -72,7 +61,3 @@ class ResetPid(Model):
         throws away the integral that holds the friction, the stage springs back and the cycle
         repeats (niasa 0.2's rule, ``mode="every"``). Clegg (1958); Beker et al. (2004)."""
         return cls(pid, model.sliding_force / model.presliding_stiffness, "once_per_move")
-
-    def replace(self, **changes: Any) -> ResetPid:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

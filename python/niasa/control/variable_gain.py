@@ -5,11 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 
 __all__ = ["VariableGainIntegral"]
 
@@ -18,7 +16,7 @@ PHASE_MARGIN_DEG = 30.0
 
 
 @dataclass(frozen=True, repr=False)
-class VariableGainIntegral(Model):
+class VariableGainIntegral(ControlLaw):
     """PID whose integral gain is ``gain · kI`` while ``|e| < band`` and ``kI`` outside.
 
     ``I[k] = I[k-1] + T kI g e[k]``, ``g = gain`` inside the band, 1 outside. The switch changes
@@ -36,16 +34,10 @@ class VariableGainIntegral(Model):
     """
 
     kind: ClassVar[str] = "VariableGainIntegral"
-    _units: ClassVar[dict[str, str]] = {"band": "m", "gain": ""}
 
-    pid: Pid
-    band: float
-    gain: float
-
-    def __post_init__(self) -> None:
-        reals(self, {"band": "m", "gain": ""})
-        check_base(self)
-        _plausible.check(self, {"band": "small_length"})
+    pid: Pid = base()
+    band: float = param("m", quantity="small_length")
+    gain: float = param()
 
     @classmethod
     def default(
@@ -93,7 +85,3 @@ class VariableGainIntegral(Model):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if ok(mid) else (lo, mid)
         return cls(pid, band, lo)
-
-    def replace(self, **changes: Any) -> VariableGainIntegral:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

@@ -10,12 +10,15 @@
 Every model declares its ``kind`` (how niasa-core recognises it), has ``scaled(stiffness,
 force)`` (a friction draw as scales of a nominal model), ``force_bound`` [N], and the two
 numbers a Dahl-model compensator is set from, ``presliding_stiffness`` [N/m] (the virgin
-curve's slope at rest) and ``sliding_force`` [N], and goes into ``Stage(friction=...)``. A
-new model is one file here and one arm in each layer below.
+curve's slope at rest) and ``sliding_force`` [N] (the :class:`FrictionModel` protocol every
+signature of the package takes), and goes into ``Stage(friction=...)``. A new model is one file
+here (a :class:`~niasa.friction._base.Friction` dataclass whose fields declare their units) and
+one entry in :data:`MODELS` (plus its Rust file and arm).
 """
 
 from __future__ import annotations
 
+from niasa.friction._base import FrictionModel
 from niasa.friction.dahl import Dahl
 from niasa.friction.elastoplastic import Elastoplastic
 from niasa.friction.gms import GeneralizedMaxwellSlip
@@ -23,6 +26,7 @@ from niasa.friction.lugre import LuGre
 from niasa.friction.maxwell_slip import MaxwellSlip
 
 __all__ = [
+    "KINDS_TEXT",
     "MODELS",
     "Dahl",
     "Elastoplastic",
@@ -32,8 +36,8 @@ __all__ = [
     "MaxwellSlip",
 ]
 
-FrictionModel = Dahl | LuGre | MaxwellSlip | Elastoplastic | GeneralizedMaxwellSlip
-"""Any friction model of the family."""
-
 MODELS: tuple[type, ...] = (Dahl, LuGre, MaxwellSlip, Elastoplastic, GeneralizedMaxwellSlip)
-"""The family's classes."""
+"""The family's classes: the one registry (``isinstance`` checks and messages derive from it)."""
+
+KINDS_TEXT: str = "a friction model (" + ", ".join(f"niasa.{m.__name__}" for m in MODELS) + ")"
+"""What an error says a friction argument must be."""

@@ -8,9 +8,10 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core, _plausible
-from niasa._args import floats, real, reals
-from niasa._model import Model
+from niasa import _core
+from niasa._args import floats, real
+from niasa._params import param
+from niasa.friction._base import Friction
 
 __all__ = ["Dahl"]
 
@@ -18,7 +19,7 @@ _EMPTY = np.empty(0)
 
 
 @dataclass(frozen=True, repr=False)
-class Dahl(Model):
+class Dahl(Friction):
     """Dahl friction ``dF/dx = sigma * (1 - F/fc * sgn(dx))**shape``.
 
     Parameters
@@ -32,16 +33,10 @@ class Dahl(Model):
     """
 
     kind: ClassVar[str] = "Dahl"
-    _units: ClassVar[dict[str, str]] = {"sigma": "N/m", "fc": "N", "shape": ""}
 
-    sigma: float
-    fc: float
-    shape: float = 1.0
-
-    def __post_init__(self) -> None:
-        reals(self, {"sigma": "N/m", "fc": "N", "shape": ""})
-        _core.validate_friction(self)
-        _plausible.check(self, {"sigma": "stiffness", "fc": "force"})
+    sigma: float = param("N/m", quantity="stiffness")
+    fc: float = param("N", quantity="force")
+    shape: float = param(default=1.0)
 
     @property
     def force_bound(self) -> float:

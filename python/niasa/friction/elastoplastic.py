@@ -8,10 +8,11 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core, _plausible
-from niasa._args import floats, real, reals
-from niasa._model import Model
+from niasa import _core
+from niasa._args import floats, real
+from niasa._params import param, units
 from niasa.errors import ParameterError
+from niasa.friction._base import Friction
 from niasa.friction.dahl import Dahl
 
 __all__ = ["MATCH_BREAKAWAY", "MATCH_STIFFNESS", "Elastoplastic"]
@@ -30,7 +31,7 @@ short, so Dahl's curve is matched by a softer spring."""
 
 
 @dataclass(frozen=True, repr=False)
-class Elastoplastic(Model):
+class Elastoplastic(Friction):
     """Elastoplastic friction: ``dz/dt = v (1 - α(z, v) z / z_ss(v))``, ``z_ss(v) = sgn(v)
     g(v) / sigma0``, ``g(v) = fc + (fs - fc) exp(-(v/vs)²)``, ``F = sigma0 z + sigma1 dz/dt +
     sigma2 v``.
@@ -64,39 +65,14 @@ class Elastoplastic(Model):
     """
 
     kind: ClassVar[str] = "Elastoplastic"
-    _units: ClassVar[dict[str, str]] = {
-        "sigma0": "N/m",
-        "sigma1": "N·s/m",
-        "sigma2": "N·s/m",
-        "fc": "N",
-        "fs": "N",
-        "vs": "m/s",
-        "z_ba": "m",
-    }
 
-    sigma0: float
-    sigma1: float
-    sigma2: float
-    fc: float
-    fs: float
-    vs: float
-    z_ba: float
-
-    def __post_init__(self) -> None:
-        reals(
-            self,
-            {
-                "sigma0": "N/m",
-                "sigma1": "N*s/m",
-                "sigma2": "N*s/m",
-                "fc": "N",
-                "fs": "N",
-                "vs": "m/s",
-                "z_ba": "m",
-            },
-        )
-        _core.validate_friction(self)
-        _plausible.check(self, {"sigma0": "stiffness", "fc": "force", "fs": "force"})
+    sigma0: float = param("N/m", quantity="stiffness")
+    sigma1: float = param("N·s/m")
+    sigma2: float = param("N·s/m")
+    fc: float = param("N", quantity="force")
+    fs: float = param("N", quantity="force")
+    vs: float = param("m/s")
+    z_ba: float = param("m")
 
     @classmethod
     def matching(cls, dahl: Dahl, *, sigma1: float = 0.0) -> Elastoplastic:
@@ -110,7 +86,7 @@ class Elastoplastic(Model):
         sigma0 = MATCH_STIFFNESS * dahl.sigma
         return cls(
             sigma0,
-            real("sigma1", sigma1, "N*s/m"),
+            real("sigma1", sigma1, units(cls)["sigma1"]),
             0.0,
             dahl.fc,
             dahl.fc,

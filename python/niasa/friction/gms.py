@@ -9,10 +9,11 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core, _plausible
-from niasa._args import floats, real, reals
-from niasa._model import Model
+from niasa import _core
+from niasa._args import floats, real
+from niasa._params import param, real_tuple
 from niasa.errors import ParameterError
+from niasa.friction._base import Friction
 from niasa.friction.dahl import Dahl
 from niasa.friction.maxwell_slip import MaxwellSlip
 
@@ -20,7 +21,7 @@ __all__ = ["GeneralizedMaxwellSlip"]
 
 
 @dataclass(frozen=True, repr=False)
-class GeneralizedMaxwellSlip(Model):
+class GeneralizedMaxwellSlip(Friction):
     """Generalized Maxwell-slip (GMS) friction: Maxwell-slip elements whose slip level follows
     the Stribeck curve, with a rate law while they slide.
 
@@ -53,40 +54,14 @@ class GeneralizedMaxwellSlip(Model):
     """
 
     kind: ClassVar[str] = "GeneralizedMaxwellSlip"
-    _units: ClassVar[dict[str, str]] = {
-        "stiffness": "N/m",
-        "slip_force": "N",
-        "sigma1": "N·s/m",
-        "sigma2": "N·s/m",
-        "vs": "m/s",
-        "fs_ratio": "",
-        "attraction": "N/s",
-    }
 
-    stiffness: tuple[float, ...]
-    slip_force: tuple[float, ...]
-    sigma1: float
-    sigma2: float
-    vs: float
-    fs_ratio: float
-    attraction: float
-
-    def __post_init__(self) -> None:
-        for name, unit in (("stiffness", "N/m"), ("slip_force", "N")):
-            values = floats(name, getattr(self, name), unit)
-            object.__setattr__(self, name, tuple(float(v) for v in values))
-        reals(
-            self,
-            {
-                "sigma1": "N*s/m",
-                "sigma2": "N*s/m",
-                "vs": "m/s",
-                "fs_ratio": "",
-                "attraction": "N/s",
-            },
-        )
-        _core.validate_friction(self)
-        _plausible.check(self, {"stiffness": "stiffness", "slip_force": "force"})
+    stiffness: tuple[float, ...] = param("N/m", quantity="stiffness", convert=real_tuple)
+    slip_force: tuple[float, ...] = param("N", quantity="force", convert=real_tuple)
+    sigma1: float = param("N·s/m")
+    sigma2: float = param("N·s/m")
+    vs: float = param("m/s")
+    fs_ratio: float = param()
+    attraction: float = param("N/s")
 
     @classmethod
     def matching(

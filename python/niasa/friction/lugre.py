@@ -8,16 +8,17 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core, _plausible
-from niasa._args import floats, real, reals
-from niasa._model import Model
+from niasa import _core
+from niasa._args import floats, real
+from niasa._params import param
 from niasa.errors import ParameterError
+from niasa.friction._base import Friction
 
 __all__ = ["LuGre"]
 
 
 @dataclass(frozen=True, repr=False)
-class LuGre(Model):
+class LuGre(Friction):
     """LuGre friction: ``dz/dt = v - sigma0 |v| z / g(v)``, ``g(v) = fc + (fs - fc)
     exp(-(v/vs)²)``, ``F = sigma0 z + sigma1 dz/dt + sigma2 v``.
 
@@ -45,36 +46,13 @@ class LuGre(Model):
     """
 
     kind: ClassVar[str] = "LuGre"
-    _units: ClassVar[dict[str, str]] = {
-        "sigma0": "N/m",
-        "sigma1": "N·s/m",
-        "sigma2": "N·s/m",
-        "fc": "N",
-        "fs": "N",
-        "vs": "m/s",
-    }
 
-    sigma0: float
-    sigma1: float
-    sigma2: float
-    fc: float
-    fs: float
-    vs: float
-
-    def __post_init__(self) -> None:
-        reals(
-            self,
-            {
-                "sigma0": "N/m",
-                "sigma1": "N*s/m",
-                "sigma2": "N*s/m",
-                "fc": "N",
-                "fs": "N",
-                "vs": "m/s",
-            },
-        )
-        _core.validate_friction(self)
-        _plausible.check(self, {"sigma0": "stiffness", "fc": "force", "fs": "force"})
+    sigma0: float = param("N/m", quantity="stiffness")
+    sigma1: float = param("N·s/m")
+    sigma2: float = param("N·s/m")
+    fc: float = param("N", quantity="force")
+    fs: float = param("N", quantity="force")
+    vs: float = param("m/s")
 
     @property
     def force_bound(self) -> float:

@@ -8,10 +8,11 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core, _plausible
+from niasa import _core
 from niasa._args import floats, real
-from niasa._model import Model
+from niasa._params import param, real_tuple
 from niasa.errors import ParameterError
+from niasa.friction._base import Friction
 from niasa.friction.dahl import Dahl
 
 __all__ = ["MaxwellSlip"]
@@ -20,7 +21,7 @@ _EMPTY = np.empty(0)
 
 
 @dataclass(frozen=True, repr=False)
-class MaxwellSlip(Model):
+class MaxwellSlip(Friction):
     """Maxwell-slip friction: ``N`` elastic-slip elements in parallel.
 
     Element ``i`` deflects with the motion until its force ``k_i δ_i`` reaches its slip force
@@ -37,17 +38,9 @@ class MaxwellSlip(Model):
     """
 
     kind: ClassVar[str] = "MaxwellSlip"
-    _units: ClassVar[dict[str, str]] = {"stiffness": "N/m", "slip_force": "N"}
 
-    stiffness: tuple[float, ...]
-    slip_force: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        for name, unit in (("stiffness", "N/m"), ("slip_force", "N")):
-            values = floats(name, getattr(self, name), unit)
-            object.__setattr__(self, name, tuple(float(v) for v in values))
-        _core.validate_friction(self)
-        _plausible.check(self, {"stiffness": "stiffness", "slip_force": "force"})
+    stiffness: tuple[float, ...] = param("N/m", quantity="stiffness", convert=real_tuple)
+    slip_force: tuple[float, ...] = param("N", quantity="force", convert=real_tuple)
 
     @classmethod
     def matching(cls, dahl: Dahl, elements: int = 8) -> MaxwellSlip:

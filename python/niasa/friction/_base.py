@@ -1,0 +1,50 @@
+"""What every friction model shares: the :class:`FrictionModel` protocol the rest of the
+package is typed against, and :class:`Friction`, the base of the family's dataclasses
+(validation in niasa-core)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Protocol
+
+from niasa import _core
+from niasa._model import Model
+
+__all__ = ["Friction", "FrictionModel"]
+
+
+class FrictionModel(Protocol):
+    """Any friction model of the family (:data:`niasa.friction.MODELS`): what a stage, a
+    compensator and a campaign need of one."""
+
+    kind: ClassVar[str]
+
+    @property
+    def force_bound(self) -> float:
+        """Largest force magnitude the model holds at rest [N]."""
+        ...
+
+    @property
+    def presliding_stiffness(self) -> float:
+        """Slope of the virgin curve at rest [N/m]."""
+        ...
+
+    @property
+    def sliding_force(self) -> float:
+        """Friction while sliding [N]."""
+        ...
+
+    def scaled(self, stiffness: float, force: float) -> Any:
+        """The model with its stiffnesses × ``stiffness`` and its forces × ``force`` [-]."""
+        ...
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as plain Python values, with a ``kind`` key."""
+        ...
+
+
+class Friction(Model):
+    """Base of the friction dataclasses: niasa-core validates the model once its fields are
+    converted."""
+
+    def _check(self) -> None:
+        _core.validate_friction(self)
