@@ -6,9 +6,8 @@ from __future__ import annotations
 import dataclasses
 import re
 
-import pytest
-
 import niasa
+import pytest
 from niasa import _params
 from niasa._model import kinds
 from niasa.control import CONTROLLERS
