@@ -8,6 +8,8 @@ cargo clippy --workspace --all-targets -- -D warnings
 cargo test
 .venv/bin/ruff check python tests benches examples
 .venv/bin/ruff format --check python tests benches examples
+# The whole package type-checks clean (configured in pyproject's [tool.mypy]).
+.venv/bin/python -m mypy python/niasa
 # The hand-written stub of the extension matches the compiled module (names and signatures).
 .venv/bin/python -m mypy.stubtest niasa._core
 # pytest exits 5 when it collects nothing: set -e turns that into a failure too. It also runs

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import operator
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,7 +47,7 @@ def controller(value: Any, name: str = "controller", parameter: str | None = Non
         raise ParameterError(
             f"invalid {name} = {shown}: must be a controller ({kinds})", parameter or name
         )
-    return value
+    return cast(Controller, value)
 
 
 def model_against_stage(stage: Stage, controller: Controller, name: str = "controller") -> None:

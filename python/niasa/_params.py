@@ -16,7 +16,6 @@ the class docstring's ``Parameters`` entry, written once there).
 from __future__ import annotations
 
 import dataclasses
-import functools
 import re
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -104,24 +103,25 @@ def one_of(options: Sequence[str]) -> Convert:
     return convert
 
 
-@functools.cache
+_SPECS: dict[type, tuple[tuple[str, Spec], ...]] = {}
+""":func:`specs` by class, read once."""
+
+
 def specs(cls: type) -> tuple[tuple[str, Spec], ...]:
     """Every declared field of dataclass ``cls`` with its :class:`Spec`, in field order (a field
     without one is taken as it is)."""
-    out = []
-    for f in dataclasses.fields(cls):
-        spec = f.metadata.get("niasa", Spec(convert=as_is))
-        out.append((f.name, spec))
-    return tuple(out)
+    if cls not in _SPECS:
+        _SPECS[cls] = tuple(
+            (f.name, f.metadata.get("niasa", Spec(convert=as_is))) for f in dataclasses.fields(cls)
+        )
+    return _SPECS[cls]
 
 
-@functools.cache
 def units(cls: type) -> dict[str, str]:
     """The SI unit of each field of ``cls`` (``""`` where it has none)."""
     return {name: spec.unit for name, spec in specs(cls)}
 
 
-@functools.cache
 def quantities(cls: type) -> dict[str, str]:
     """The plausible-range quantity of each field of ``cls`` that has one."""
     return {name: spec.quantity for name, spec in specs(cls) if spec.quantity is not None}

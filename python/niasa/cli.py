@@ -484,36 +484,21 @@ def _campaign(args: argparse.Namespace) -> None:
 def _shootout(args: argparse.Namespace) -> None:
     from niasa.campaigns import StepPattern, shootout
     from niasa.compensators import defaults
-    from niasa.friction import LuGre, MaxwellSlip
-    from niasa.reproduce.exp_plants import LUGRE_STICTION, LUGRE_STRIBECK, MAXWELL_ELEMENTS
+    from niasa.reproduce.exp_plants import matched_models
 
     stage = _stage(args)
-    dahl = stage.friction
-    if not isinstance(dahl, Dahl):
+    if not isinstance(stage.friction, Dahl):
         raise _Usage("the stage's friction must be a Dahl model (the nominal plant)")
     if args.controller:
         ctrls = _controllers(args, stage, many=True)
     else:  # every compensator at its default rule, as section 13 of the report
         pid = tunings.factory(stage)
         ctrls = defaults(stage, pid, niasa=_niasa(pid, stage))
-    lugre = LuGre(
-        dahl.sigma,
-        float(np.sqrt(dahl.sigma * stage.mass)),
-        0.0,
-        dahl.fc,
-        LUGRE_STICTION * dahl.fc,
-        LUGRE_STRIBECK,
-    )
-    plants = {
-        "Dahl": dahl,
-        "LuGre": lugre,
-        "Maxwell-slip": MaxwellSlip.matching(dahl, MAXWELL_ELEMENTS),
-    }
     res = shootout(
         stage,
         ctrls,
         _move(args),
-        plants,
+        matched_models(stage),
         StepPattern(passes=args.passes),
         seed=args.seed,
         record=args.record,

@@ -416,7 +416,7 @@ def save_log(
     out = Path(path)
     if out.suffix.lower() == ".npz":
         with atomic_path(out) as tmp:
-            np.savez(tmp, **{"t [s]": tt, "position [m]": x, "current [A]": i})
+            np.savez(tmp, **{"t [s]": tt, "position [m]": x, "current [A]": i})  # type: ignore[arg-type]
     else:
         with atomic_write(out, newline="") as fh:
             w = csv.writer(fh)

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa.control import Niasa, Pid
+from niasa.control import Controller, Niasa, base_pid
+from niasa.friction import Dahl
 from niasa.stage import Stage
 from niasa.trace import Trace
 
@@ -39,27 +40,32 @@ friction's local slope σ′ for continued motion towards the target stays (medi
 fraction of σ; below it the contact slides (σ′ → 0 as |F| → fc) and the law does not apply."""
 
 
+def _dahl(stage: Stage) -> Dahl:
+    """The stage's Dahl friction (the law is stated for Dahl's slope)."""
+    if not isinstance(stage.friction, Dahl):
+        raise ValueError(f"the law needs a Dahl stage, not friction = {stage.friction!r}")
+    return stage.friction
+
+
 def tail_time_constant(
-    controller: Pid | Niasa, sigma_slope: ArrayLike, model_slope: ArrayLike = 0.0
+    controller: Controller, sigma_slope: ArrayLike, model_slope: ArrayLike = 0.0
 ) -> NDArray[np.float64]:
     """τ [s] of the inertia-free tail for local slopes ``sigma_slope`` (σ′, true friction)
     and ``model_slope`` (σ̂′, NIASA model) [N/m]; ``model_slope`` is ignored for a PID."""
-    pid = controller.pid if isinstance(controller, Niasa) else controller
+    pid = base_pid(controller)
     s = np.asarray(sigma_slope, dtype=np.float64)
-    gain = pid.ki
+    gain: float | NDArray[np.float64] = pid.ki
     if isinstance(controller, Niasa):
         gain = gain + np.asarray(model_slope, dtype=np.float64) / controller.tau_d
     return (s + pid.kp) / gain
 
 
 def local_slopes(
-    trace: Trace, stage: Stage, controller: Pid | Niasa, direction: float
+    trace: Trace, stage: Stage, controller: Controller, direction: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Local slopes σ′, σ̂′ [N/m] at each sample for continued motion in ``direction`` (±1),
     from the recorded true and model friction (the Dahl slope ``σ (1 − s F/fc)^i``)."""
-    fr = stage.friction
-    if fr is None:
-        raise ValueError("the stage has no friction")
+    fr = _dahl(stage)
     s = float(np.sign(direction))
     sig = fr.slope(trace.friction, s)
     if isinstance(controller, Niasa):
@@ -71,7 +77,7 @@ def local_slopes(
 
 
 def integrated_decay(
-    trace: Trace, stage: Stage, controller: Pid | Niasa, k0: int, k1: int
+    trace: Trace, stage: Stage, controller: Controller, k0: int, k1: int
 ) -> tuple[float, float]:
     """Measured ``ln(e[k0]/e[k1])`` of a monotone tail and the law's ``∫ dt/τ(t)`` over the
     same samples, τ(t) from the recorded friction (see :func:`local_slopes`)."""
@@ -107,9 +113,7 @@ def tail_regime(trace: Trace, stage: Stage, k0: int, k1: int) -> TailRegime:
     """The friction regime of samples ``k0 … k1 - 1`` of ``trace``: velocity reversals and the
     median local slope of the true friction for motion towards the target (the sign of the error
     at ``k0``), relative to σ."""
-    fr = stage.friction
-    if fr is None:
-        raise ValueError("the stage has no friction")
+    fr = _dahl(stage)
     k1 = max(k1, k0 + 1)
     v = trace.velocity[k0:k1]
     signs = np.sign(v[v != 0.0])

@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
 from niasa.errors import ParameterError
-from niasa.friction import Dahl
+from niasa.friction import Dahl, FrictionModel
 
 __all__ = [
     "DahlDistribution",
@@ -138,13 +138,14 @@ class FixedFriction:
     dahl: Dahl | None = None
 
     def draw(
-        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None
+        self, rng: np.random.Generator, targets: ArrayLike, default: FrictionModel | None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Per-step ``(sigma [N/m], fc [N])`` for steps ending at ``targets`` [m]."""
         n = np.size(targets)
         d = self.dahl or default
         if d is None:
             raise ParameterError("the stage has no friction to keep fixed", "friction")
+        d = _nominal(d)
         return np.full(n, d.sigma), np.full(n, d.fc)
 
     def scales(
@@ -187,7 +188,7 @@ def _relative(name: str) -> TruncatedNormal:
     return TruncatedNormal(1.0, std / mean, low / mean, high / mean)
 
 
-def _nominal(default: Dahl | None) -> Dahl:
+def _nominal(default: FrictionModel | None) -> Dahl:
     if not isinstance(default, Dahl):
         raise ParameterError(
             "invalid friction: a relative FrictionDistribution draws Dahl parameters around the "
@@ -244,7 +245,7 @@ class FrictionDistribution:
         return self.stiffness.sample(rng, n), self.force.sample(rng, n)
 
     def draw(
-        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None = None
+        self, rng: np.random.Generator, targets: ArrayLike, default: FrictionModel | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Per-step ``(sigma [N/m], fc [N])``: the scales times ``default``'s (the stage's
         Dahl model; required)."""
@@ -271,7 +272,7 @@ class DahlDistribution:
             raise ParameterError(f"invalid fc.low = {self.fc.low} N: must be > 0", "fc")
 
     def draw(
-        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None = None
+        self, rng: np.random.Generator, targets: ArrayLike, default: FrictionModel | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Per-step ``(sigma [N/m], fc [N])``: all sigmas are drawn first, then all fcs."""
         n = np.size(targets)
@@ -314,7 +315,7 @@ class FrictionMap:
             raise ParameterError("invalid fc: must be > 0 N", "fc")
 
     def draw(
-        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None = None
+        self, rng: np.random.Generator, targets: ArrayLike, default: FrictionModel | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Per-step ``(sigma [N/m], fc [N])`` at ``targets`` [m] (no randomness)."""
         x = np.asarray(targets, dtype=np.float64).reshape(-1)
@@ -398,7 +399,7 @@ class FrictionSequence:
                 if set(pair) <= set(columns):
                     values = {k: friction[k].to_numpy(dtype=np.float64) for k in pair}
                     if all(np.isfinite(v).all() for v in values.values()):
-                        return cls(**values)  # type: ignore[arg-type]
+                        return cls(**values)
             raise ParameterError(
                 f"invalid friction: a DataFrame of per-step friction needs finite columns sigma "
                 f"[N/m] and fc [N], or stiffness_scale and force_scale [-]; it has "
@@ -433,7 +434,7 @@ class FrictionSequence:
         return n
 
     def draw(
-        self, rng: np.random.Generator, targets: ArrayLike, default: Dahl | None = None
+        self, rng: np.random.Generator, targets: ArrayLike, default: FrictionModel | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Per-step ``(sigma [N/m], fc [N])``, as given (no randomness); a sequence of scales
         times ``default``'s (the stage's Dahl model)."""

@@ -368,7 +368,7 @@ class CampaignResult:
         out.attrs.update(tolerance=float(self.tolerances[j]), record=record)
         return out
 
-    def _tolerance_index(self, tolerance: float) -> int:
+    def _tolerance_index(self, tolerance: float | str) -> int:
         from niasa._args import real
 
         if isinstance(tolerance, str):

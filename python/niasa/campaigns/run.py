@@ -107,7 +107,7 @@ def _draw(
         sigma, fc = friction.draw(rng, targets.ravel(), nominal)
         sigma = np.asarray(sigma, dtype=np.float64).reshape(shape)
         fc = np.asarray(fc, dtype=np.float64).reshape(shape)
-        models = [
+        models: list[list[FrictionModel | None]] = [
             [Dahl(float(s), float(f), nominal.shape) for s, f in zip(rs, rf, strict=True)]
             for rs, rf in zip(sigma, fc, strict=True)
         ]

@@ -15,6 +15,7 @@ from niasa._params import param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
+from niasa.friction import shape_of
 
 __all__ = ["PAPER_FC_HAT", "PAPER_SIGMA_HAT", "TAU_D", "Niasa"]
 
@@ -122,7 +123,7 @@ class Niasa(ControlLaw):
             tau_d,
             frac * friction.presliding_stiffness,
             fc_frac * friction.sliding_force,
-            float(getattr(friction, "shape", 1.0)),
+            shape_of(friction),
         )
 
     @classmethod

@@ -14,6 +14,7 @@ no import of the controllers it builds: the controllers depend on it, not the re
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, Protocol, TypeVar
 
 import numpy as np
@@ -26,9 +27,12 @@ __all__ = ["tune_pid"]
 
 
 class _PidLike(Protocol):
-    kp: float
-    ki: float
-    kd: float
+    @property
+    def kp(self) -> float: ...
+    @property
+    def ki(self) -> float: ...
+    @property
+    def kd(self) -> float: ...
 
 
 P = TypeVar("P", bound=_PidLike)
@@ -46,7 +50,7 @@ def _solve(stage: Any, fc: float, pm: float, ti: float, cutoff: float | None) ->
 
 
 def tune_pid(
-    pid_type: type[P],
+    pid_type: Callable[..., P],
     stage: Any,
     crossover_hz: float,
     phase_margin_deg: float,

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _checks, _core
-from niasa.control import Niasa, Pid
+from niasa.control import Controller
 from niasa.frequency.result import LoopTransmission
 from niasa.stage import Stage
 
@@ -38,7 +38,7 @@ def plant_response(stage: Stage, freqs: ArrayLike) -> NDArray[np.complex128]:
 
 
 def controller_response(
-    stage: Stage, controller: Pid | Niasa, freqs: ArrayLike
+    stage: Stage, controller: Controller, freqs: ArrayLike
 ) -> NDArray[np.complex128]:
     """Discrete PID ``C`` [N/m] at ``freqs`` [Hz] (a NIASA controller's base PID)."""
     f = np.asarray(freqs, dtype=np.float64)
@@ -46,16 +46,14 @@ def controller_response(
     return _core.controller_response(_checks.stage(stage), ctrl, _grid(f)).reshape(f.shape)
 
 
-def loop_response(
-    stage: Stage, controller: Pid | Niasa, freqs: ArrayLike
-) -> NDArray[np.complex128]:
+def loop_response(stage: Stage, controller: Controller, freqs: ArrayLike) -> NDArray[np.complex128]:
     """Discrete loop transmission ``L = C P`` [-] of the friction-free loop at ``freqs`` [Hz]."""
     f = np.asarray(freqs, dtype=np.float64)
     ctrl = _checks.controller(controller)
     return _core.loop_response(_checks.stage(stage), ctrl, _grid(f)).reshape(f.shape)
 
 
-def closed_loop_poles(stage: Stage, controller: Pid | Niasa) -> NDArray[np.complex128]:
+def closed_loop_poles(stage: Stage, controller: Controller) -> NDArray[np.complex128]:
     """Poles (z-plane) of the discrete friction-free closed loop ``1 / (1 + C P)``.
 
     The eigenvalues of the closed loop's state matrix (ZOH plant, ``d`` samples of delay, the
@@ -65,7 +63,7 @@ def closed_loop_poles(stage: Stage, controller: Pid | Niasa) -> NDArray[np.compl
     return _core.closed_loop_poles(_checks.stage(stage), _checks.controller(controller))
 
 
-def linear_loop(stage: Stage, controller: Pid | Niasa, freqs: ArrayLike) -> LoopTransmission:
+def linear_loop(stage: Stage, controller: Controller, freqs: ArrayLike) -> LoopTransmission:
     """The analytic discrete loop transmission of the friction-free stage.
 
     ``L(e^{jωT}) = C(z) P(z)`` with the rigid-body plant under a zero-order hold (mass, viscous

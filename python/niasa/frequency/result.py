@@ -365,7 +365,7 @@ class LoopTransmission:
             fig, (ax_m, ax_p) = figure_and_axes(None, nrows=2, ncols=1, sharex=True, figsize=(7, 6))
             ax_m.set_title("loop transmission")
         else:
-            ax_m, ax_p = axes.axes[:2] if hasattr(axes, "savefig") else axes
+            ax_m, ax_p = axes.axes[:2] if hasattr(axes, "savefig") else axes  # type: ignore[union-attr]
             fig = ax_m.figure
         if ax_m.get_xscale() != "log":  # fresh axes, ours or the caller's: dress them once
             ax_m.axhline(0.0, color="0.5", lw=0.8)

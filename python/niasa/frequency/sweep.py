@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 
 from niasa import _checks, _core
 from niasa._parallel import derive_seed, run_parallel, worker_count
-from niasa.control import Niasa, Pid
+from niasa.control import Controller
 from niasa.errors import ParameterError
 from niasa.frequency.result import LoopTransmission
 from niasa.simulation import simulate
@@ -78,7 +78,7 @@ class _Point:
 
 
 def _measure(
-    stage: Stage, controller: Pid | Niasa, amp: float, plan: _Plan, seed: int, noise: bool
+    stage: Stage, controller: Controller, amp: float, plan: _Plan, seed: int, noise: bool
 ) -> _Point:
     fs = stage.sample_rate
     n = plan.n_settle + plan.n_meas
@@ -117,7 +117,7 @@ def _measure(
 
 def loop_transmission(
     stage: Stage,
-    controller: Pid | Niasa,
+    controller: Controller,
     drive: float,
     freqs: ArrayLike,
     seed: int = 0,

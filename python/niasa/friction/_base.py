@@ -9,7 +9,7 @@ from typing import Any, ClassVar, Protocol
 from niasa import _core
 from niasa._model import Model
 
-__all__ = ["Friction", "FrictionModel"]
+__all__ = ["Friction", "FrictionModel", "shape_of"]
 
 
 class FrictionModel(Protocol):
@@ -40,6 +40,12 @@ class FrictionModel(Protocol):
     def to_dict(self) -> dict[str, Any]:
         """The parameters as plain Python values, with a ``kind`` key."""
         ...
+
+
+def shape_of(model: FrictionModel | None) -> float:
+    """The Dahl shape factor of ``model`` [-]: a Dahl model's ``shape``, 1 for any other model
+    (or none), the shape a Dahl fit or a Dahl model set from it starts from."""
+    return float(getattr(model, "shape", 1.0))
 
 
 class Friction(Model):

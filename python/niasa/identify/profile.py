@@ -10,9 +10,9 @@ import numpy as np
 from niasa import _checks
 from niasa._args import real
 from niasa._parallel import derive_seed, run_parallel
-from niasa.control import Niasa, Pid
+from niasa.control import Controller
 from niasa.errors import ParameterError
-from niasa.friction import Dahl
+from niasa.friction import Dahl, shape_of
 from niasa.identify.dahl_fit import DahlFit
 from niasa.identify.separation import Separation, friction_from_motion
 from niasa.identify.study import StudyResult
@@ -44,7 +44,7 @@ class IdentificationRun:
     profile : DecayingSine
         The commanded profile.
     truth : Dahl or None
-        The friction the stage was simulated with.
+        The friction the stage was simulated with (``None``: not a Dahl model).
     """
 
     trace: Trace
@@ -120,7 +120,7 @@ def _check_frequency(stage: Stage, frequency: Any, window: int | None) -> float:
 
 def identification_run(
     stage: Stage,
-    controller: Pid | Niasa,
+    controller: Controller,
     frequency: float,
     amplitude: float = 1e-6,
     decay: float | None = None,
@@ -174,14 +174,15 @@ def identification_run(
     sep = friction_from_motion(trace.t, trace.measured, trace.current, stage, window=window)
     fit_options.setdefault("seed", seed)
     if stage.friction is not None:
-        fit_options.setdefault("shape", stage.friction.shape)
+        fit_options.setdefault("shape", shape_of(stage.friction))
     fit = sep.fit(**fit_options)
-    return IdentificationRun(trace, sep, fit, profile, stage.friction)
+    truth = stage.friction if isinstance(stage.friction, Dahl) else None
+    return IdentificationRun(trace, sep, fit, profile, truth)
 
 
 def profile_study(
     stage: Stage,
-    controller: Pid | Niasa,
+    controller: Controller,
     frequencies: tuple[float, ...] = (8.0, 16.0, 32.0),
     runs: int = 300,
     *,
@@ -246,7 +247,7 @@ def profile_study(
             f"invalid frequencies = {frequencies!r}: need values > 0 Hz", "frequencies"
         )
     spec = friction if friction is not None else FrictionDistribution()
-    shape = stage.friction.shape if stage.friction is not None else 1.0
+    shape = shape_of(stage.friction)
     n = runs * len(freqs)
     seed = _checks.seed(seed)
     truth = spec.draw(np.random.default_rng(seed), np.zeros(n), stage.friction)

@@ -10,7 +10,7 @@ import numpy as np
 from niasa import _checks
 from niasa._parallel import derive_seed, run_parallel
 from niasa.errors import ParameterError
-from niasa.friction import Dahl
+from niasa.friction import Dahl, shape_of
 from niasa.identify._series import motion_channels
 from niasa.identify.dahl_fit import DahlFit
 from niasa.identify.separation import Separation, friction_from_motion
@@ -21,7 +21,7 @@ from niasa.stage import Stage
 from niasa.trace import Trace
 
 if TYPE_CHECKING:
-    from niasa.control import Niasa, Pid
+    from niasa.control import Controller
     from niasa.io import Log
     from niasa.variation import DahlDistribution, FrictionDistribution
 
@@ -136,13 +136,13 @@ def from_settling(
     stop = min(start + length, float(t[-1]))
     part = sep.crop(start, stop)
     if stage.friction is not None:
-        fit_options.setdefault("shape", stage.friction.shape)
+        fit_options.setdefault("shape", shape_of(stage.friction))
     return SettlingIdentification(part, part.fit(**fit_options), start, stop)
 
 
 def settling_study(
     stage: Stage,
-    controller: Pid | Niasa,
+    controller: Controller,
     runs: int = 250,
     *,
     distance: float = 5e-3,
@@ -202,7 +202,7 @@ def settling_study(
     if not (np.isfinite(settle) and settle >= length):
         raise ParameterError(f"invalid settle = {settle} s: must be >= length", "settle")
     spec = friction if friction is not None else FrictionDistribution()
-    shape = stage.friction.shape if stage.friction is not None else 1.0
+    shape = shape_of(stage.friction)
     seed = _checks.seed(seed)
     truth = spec.draw(np.random.default_rng(seed), np.zeros(runs), stage.friction)
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -152,7 +152,7 @@ class StudyResult:
 
     @classmethod
     def _from_runs(
-        cls, kind: str, group: Sequence[float], truth: Any, fits: Sequence[Any]
+        cls, kind: str, group: ArrayLike, truth: Any, fits: Sequence[Any]
     ) -> StudyResult:
         def arr(values: Any) -> NDArray[np.float64]:
             return np.asarray(values, dtype=np.float64)

@@ -9,6 +9,7 @@ from typing import Any
 
 from niasa import tunings
 from niasa.control import Niasa, Pid
+from niasa.friction import Dahl
 from niasa.stage import Stage
 
 __all__ = ["Context", "Counts"]
@@ -68,6 +69,15 @@ class Context:
     @property
     def workers(self) -> int:
         return self.jobs or os.cpu_count() or 1
+
+    @property
+    def dahl(self) -> Dahl:
+        """The stage's friction: the paper's Dahl model (the reproduction's experiments are
+        about that model)."""
+        friction = self.stage.friction
+        if not isinstance(friction, Dahl):
+            raise TypeError(f"the reproduction needs a Dahl stage, not {friction!r}")
+        return friction
 
     @property
     def factory(self) -> Pid:

@@ -9,12 +9,13 @@ off what the explanation claims: the error at the end of the profile, and the fr
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from niasa.campaigns import CampaignResult
-from niasa.control import Niasa, Pid
+from niasa.control import Controller
 from niasa.friction import Dahl, FrictionModel
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
@@ -58,6 +59,8 @@ def pick_steps(
     steps = result.steps[result.steps.controller == name]
     picks = rng.choice(len(steps), size=min(count, len(steps)), replace=False)
     nominal = stage.friction
+    if nominal is None:
+        raise ValueError("the stage has no friction to draw from")
     if isinstance(nominal, Dahl):
         return [
             Dahl(float(steps.sigma.iloc[k]), float(steps.fc.iloc[k]), nominal.shape) for k in picks
@@ -73,7 +76,7 @@ def resimulate_steps(
     stage: Stage,
     move: PointToPoint,
     models: list[FrictionModel],
-    controller: Pid | Niasa,
+    controller: Controller,
     record: float,
 ) -> list[ExampleTrace]:
     """Steps of ``move`` on ``stage`` re-simulated in full, one per drawn friction model in
@@ -140,7 +143,7 @@ def step_evidence(
     move: PointToPoint,
     result: CampaignResult,
     name: str,
-    controller: Pid | Niasa,
+    controller: Controller,
     count: int,
     record: float = 1.0,
 ) -> StepEvidence:
@@ -181,12 +184,7 @@ def step_evidence(
         prerolling_at_settling=pre,
         tail_prerolling=float(np.mean(tails)) if tails else nan,
         sliding=float(
-            np.mean(
-                [
-                    np.max(np.abs(tr.friction)) >= SLIDING * st.friction.force_bound
-                    for st, tr in traces
-                ]
-            )
+            np.mean([np.max(np.abs(tr.friction)) >= SLIDING * _bound(st) for st, tr in traces])
         ),
         tail_stiffness=float(np.median(stiffness)) if stiffness else nan,
     )
@@ -206,7 +204,14 @@ def _at_end(tr: Trace) -> float:
     return float(tr.error[min(int(np.searchsorted(tr.t, tr.move_end)), tr.t.size - 1)])
 
 
-def _prerolling_at_settling(traces: list[tuple[Stage, Trace]], tol: float) -> float:
+def _bound(stage: Stage) -> float:
+    """The largest force [N] the stage's friction holds at rest."""
+    if stage.friction is None:
+        raise ValueError("the stage has no friction")
+    return stage.friction.force_bound
+
+
+def _prerolling_at_settling(traces: Sequence[tuple[Stage, Trace]], tol: float) -> float:
     flags = []
     for stage, tr in traces:
         w = max(1, round(WINDOW * stage.sample_rate))

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from niasa.friction import Elastoplastic, GeneralizedMaxwellSlip
+from niasa.friction import Elastoplastic, GeneralizedMaxwellSlip, LuGre
 from niasa.metrics import tolerance_label
 from niasa.reproduce.context import Context
 from niasa.reproduce.exp_plants import LUGRE_STICTION, MAXWELL_ELEMENTS
@@ -45,8 +45,9 @@ def plants(ctx: Context) -> dict[str, Stage]:
     velocity and micro-damping, 1 ms frictional lag: the LuGre plant's drift-free
     counterpart)."""
     base = mismatched_plants(ctx)
-    stage, dahl = ctx.stage, ctx.stage.friction
+    stage, dahl = ctx.stage, ctx.dahl
     lugre = base["LuGre"].friction
+    assert isinstance(lugre, LuGre)
     gms = GeneralizedMaxwellSlip.matching(
         dahl,
         MAXWELL_ELEMENTS,

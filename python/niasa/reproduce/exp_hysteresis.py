@@ -14,7 +14,7 @@ TITLE = "Dahl hysteresis along a decaying sinusoid (Fig. 1)"
 
 
 def run(ctx: Context) -> Section:
-    d = ctx.stage.friction
+    d = ctx.dahl
     assert d is not None
     t = np.linspace(0.0, 1.0, 20001)
     path = 1e-6 * np.sin(2 * np.pi * 4 * t) * np.exp(-2.0 * t)

@@ -157,7 +157,7 @@ def run(ctx: Context) -> Section:
             "Figs. 3–4: linear model vs friction stage",
         ),
         save(
-            _step_test_figure(test, linear, real, ctx.stage.friction.fc / pid.kp),
+            _step_test_figure(test, linear, real, ctx.dahl.fc / pid.kp),
             ctx,
             "fig_step_test.png",
             "Step response test (sec. 5.1): |distance from target| of both responses and their "
@@ -190,7 +190,7 @@ def run(ctx: Context) -> Section:
         )
     ]
     kp = pid.kp
-    fc = ctx.stage.friction.fc
+    fc = ctx.dahl.fc
     s.comparisons = [
         Comparison(
             "linear model: time between extrema",
@@ -223,7 +223,7 @@ def run(ctx: Context) -> Section:
         "the friction-free linear model and on the stage with friction and noise. The step "
         "response test (`niasa.identify.step_response_test`, deviation 0.5) compares the times "
         "between successive extrema.",
-        *_departure_text(test, fc, kp, fc / ctx.stage.friction.sigma),
+        *_departure_text(test, fc, kp, fc / ctx.dahl.sigma),
         f"The linear model of this tuning rings at about {1 / (2 * interval):.0f} Hz, so its "
         "extrema are closer together than the paper's 8 ms: the paper's linear model is its own "
         "fit of the rig, which is not given.",

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from niasa.control import Niasa, Pid
+from niasa.control import Controller, Niasa
 from niasa.frequency import LoopTransmission, linear_loop, loop_transmission
 from niasa.reproduce.context import Context
 from niasa.reproduce.figures import legend_right, new_figure, save
@@ -32,7 +32,7 @@ def _freqs(ctx: Context, low: float = 1.0) -> np.ndarray:
 
 
 def _sweep(
-    ctx: Context, ctrl: Pid | Niasa, drive: float, label: str, stage: Stage | None = None
+    ctx: Context, ctrl: Controller, drive: float, label: str, stage: Stage | None = None
 ) -> LoopTransmission:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # saturation warnings at the top drives
@@ -191,7 +191,7 @@ def run_family(ctx: Context) -> Section:
                 f"largest force reaching the plant (D/|1+L|, measured L): "
                 f"{plant.get(first_not, float('nan')):.2f} N here, "
                 f"{plant.get(last_rolling, float('nan')):.2f} N at {last_rolling * 100:.3g} %, "
-                f"against fc = {ctx.stage.friction.fc:g} N; see the Kf table"
+                f"against fc = {ctx.dahl.fc:g} N; see the Kf table"
             ),
             headline=True,
         ),
@@ -212,7 +212,7 @@ def run_family(ctx: Context) -> Section:
             kf_rows,
         )
     )
-    sigma = ctx.stage.friction.sigma
+    sigma = ctx.dahl.sigma
     s.text = [
         "Swept-sine loop transmissions of the nonlinear stage (`niasa.loop_transmission`): a sine "
         "of the given fraction of the amplifier's peak force injected at the controller output, "
@@ -230,8 +230,7 @@ def run_family(ctx: Context) -> Section:
         "amplitude): the plant input D/|1 + L| cannot fall below the Coulomb level while the "
         "stage still slides, so the loop gain the friction stage shows is capped — "
         + ", ".join(
-            f"{20 * np.log10(d * ctx.stage.force_limit / ctx.stage.friction.fc):.0f} dB"
-            for d in DRIVES[:3]
+            f"{20 * np.log10(d * ctx.stage.force_limit / ctx.dahl.fc):.0f} dB" for d in DRIVES[:3]
         )
         + " by this estimate for 10, 5 and 2.5 % — where the linear loop's integral action "
         "keeps rising.",
@@ -262,7 +261,7 @@ def run_niasa(ctx: Context) -> Section:
         name: float(np.max(LOWEST * ctx.stage.force_limit / np.abs(1.0 + curves[(name, LOWEST)].L)))
         for name in ctrls
     }
-    fc = ctx.stage.friction.fc
+    fc = ctx.dahl.fc
     ref = dataclasses.replace(
         linear_loop(ctx.stage, hp, np.geomspace(5.0, 3000.0, 400)),
         label="high-performance PID, linear",
@@ -332,7 +331,7 @@ def run_niasa(ctx: Context) -> Section:
             for n, k in low_keys.items()
         ]
         misfit[reading] = float(np.exp(np.mean(logs)))
-    fits = min(misfit, key=misfit.get)
+    fits = min(misfit, key=lambda r: misfit[r])
 
     # High drive: NIASA stays on PID's curve near crossover.
     base = curves[("PID", HIGH)]
@@ -350,7 +349,7 @@ def run_niasa(ctx: Context) -> Section:
     gain = float(np.mean(lo8.magnitude_db[k] - lo4.magnitude_db[k]))
 
     # Effective time constants: theory and the two readings of a crossover.
-    sigma = ctx.stage.friction.sigma
+    sigma = ctx.dahl.sigma
     theory = {
         n: c.tau_d * (sigma + hp.kp) / (hp.kp + c.sigma_hat)
         for n, c in ctrls.items()

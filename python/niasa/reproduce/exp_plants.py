@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from niasa.campaigns.censored import format_reduction
-from niasa.friction import LuGre, MaxwellSlip
+from niasa.errors import ParameterError
+from niasa.friction import Dahl, FrictionModel, LuGre, MaxwellSlip
 from niasa.metrics import tolerance_label
 from niasa.reproduce.context import Context
 from niasa.reproduce.exp_settling import (
@@ -24,7 +25,7 @@ from niasa.reproduce.figures import legend_right, new_figure, save
 from niasa.reproduce.report import Figure, Section, Table
 from niasa.stage import Stage
 
-__all__ = ["LUGRE_STICTION", "MAXWELL_ELEMENTS", "plants", "run"]
+__all__ = ["LUGRE_STICTION", "MAXWELL_ELEMENTS", "matched_models", "plants", "run"]
 
 LUGRE_STICTION = 1.5
 """fs / fc of the matched LuGre plant [-] (Canudas de Wit et al.'s example proportions)."""
@@ -36,14 +37,18 @@ MAXWELL_ELEMENTS = 8
 """Elements of the matched Maxwell-slip plant [-]."""
 
 
-def plants(ctx: Context) -> dict[str, Stage]:
-    """The default stage with its Dahl friction, and with LuGre and Maxwell-slip friction
-    matched to it: LuGre with sigma0 = sigma, the same fc, stiction fs = 1.5 fc, Stribeck
-    velocity 1 mm/s, micro-damping sqrt(sigma0 m) (bristle damping ratio 0.5) and no extra
-    viscous term; Maxwell-slip with 8 elements on the Dahl virgin curve (same initial
-    stiffness and saturation force)."""
-    stage = ctx.stage
+def matched_models(stage: Stage) -> dict[str, FrictionModel]:
+    """``stage``'s Dahl friction, and LuGre and Maxwell-slip friction matched to it: LuGre with
+    sigma0 = sigma, the same fc, stiction fs = 1.5 fc, Stribeck velocity 1 mm/s, micro-damping
+    sqrt(sigma0 m) (bristle damping ratio 0.5) and no extra viscous term; Maxwell-slip with 8
+    elements on the Dahl virgin curve (same initial stiffness and saturation force). The plants
+    of the report's section 12 and of ``niasa shootout``."""
     dahl = stage.friction
+    if not isinstance(dahl, Dahl):
+        raise ParameterError(
+            f"invalid stage: its friction must be a Dahl model (the nominal plant), not {dahl!r}",
+            "stage",
+        )
     lugre = LuGre(
         dahl.sigma,
         float(np.sqrt(dahl.sigma * stage.mass)),
@@ -53,12 +58,15 @@ def plants(ctx: Context) -> dict[str, Stage]:
         LUGRE_STRIBECK,
     )
     return {
-        "Dahl": stage,
-        "LuGre": stage.replace(friction=lugre),
-        "Maxwell-slip": stage.replace(
-            friction=MaxwellSlip.matching(dahl, elements=MAXWELL_ELEMENTS)
-        ),
+        "Dahl": dahl,
+        "LuGre": lugre,
+        "Maxwell-slip": MaxwellSlip.matching(dahl, elements=MAXWELL_ELEMENTS),
     }
+
+
+def plants(ctx: Context) -> dict[str, Stage]:
+    """The default stage with each of :func:`matched_models` as its friction."""
+    return {name: ctx.stage.replace(friction=m) for name, m in matched_models(ctx.stage).items()}
 
 
 def _campaigns(ctx: Context) -> dict[tuple[str, str], tuple[Setup, str]]:

@@ -108,6 +108,7 @@ def run(ctx: Context) -> Section:
     def corner_rows() -> list[list[str]]:
         rows = []
         default = ctx.high_performance.derivative_cutoff
+        assert default is not None  # the high-performance tuning filters its derivative
         for corner in (
             0.5 * default,
             0.75 * default,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -9,7 +10,7 @@ import numpy as np
 
 from niasa.campaigns import CampaignResult, StepPattern, campaign
 from niasa.campaigns.censored import format_reduction, format_time
-from niasa.control import Niasa, Pid
+from niasa.control import Controller, Pid
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
@@ -52,7 +53,7 @@ class Setup:
 def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
     """The campaign of ``setup`` (cached in the context under ``key``)."""
     if key not in ctx.cache:
-        ctrls: dict[str, Pid | Niasa] = {
+        ctrls: dict[str, Controller] = {
             setup.base: setup.pid,
             f"{setup.base}+NIASA": ctx.niasa(setup.pid),
         }
@@ -124,7 +125,7 @@ def example_traces(
     ctx: Context,
     setup: Setup,
     result: CampaignResult,
-    controller: Pid | Niasa,
+    controller: Controller,
     count: int | None = None,
     record: float = 1.0,
 ) -> list[ExampleTrace]:
@@ -177,7 +178,7 @@ def _step_label(k: int, tr: Trace) -> str:
 
 def plot_traces(
     ctx: Context,
-    traces: list[Trace],
+    traces: Sequence[Trace],
     name: str,
     title: str,
     tau: float | None = None,
@@ -196,7 +197,7 @@ def plot_traces(
 
 
 def trace_figure(
-    traces: list[Trace],
+    traces: Sequence[Trace],
     title: str,
     tau: float | None = None,
     span: float = 0.6,
@@ -238,7 +239,7 @@ def trace_figure(
     return fig
 
 
-def _zoom_on_bands(ax: Any, traces: list[Trace], bands: tuple[float, ...], span: float) -> None:
+def _zoom_on_bands(ax: Any, traces: Sequence[Trace], bands: tuple[float, ...], span: float) -> None:
     """An inset in the (settled, so free) upper right of ``ax``: ±2.5 × the widest band over
     the time after every trace has entered it, y ticked at the bands."""
     wide = 2.5 * max(bands) * 1e9
@@ -284,7 +285,7 @@ def move_comparisons(move: PointToPoint, key: str) -> list[Comparison]:
     ]
 
 
-def evidence(ctx: Context, setup: Setup, key: str, name: str, pid: Pid | Niasa) -> StepEvidence:
+def evidence(ctx: Context, setup: Setup, key: str, name: str, pid: Controller) -> StepEvidence:
     """The measured evidence (:mod:`niasa.reproduce.evidence`) for controller ``name`` of the
     campaign ``key`` (cached)."""
     cache = f"{key}.evidence.{name}"
@@ -346,7 +347,7 @@ def _step_section(
     other = f"{setup.base}+NIASA"
     ev_base = evidence(ctx, setup, key, setup.base, setup.pid)
     ev_niasa = evidence(ctx, setup, key, other, ctx.niasa(setup.pid))
-    law_tau = (ctx.stage.friction.sigma + setup.pid.kp) / setup.pid.ki
+    law_tau = (ctx.dahl.sigma + setup.pid.kp) / setup.pid.ki
     tols = result.tolerances
     lo, hi = int(np.nanargmin(reductions)), int(np.nanargmax(reductions))
     s.comparisons = [
@@ -469,7 +470,7 @@ def experiment_1(ctx: Context) -> Section:
     ]
     n = int(len(ctx.cache["exp1"].steps) // 2)
     ev = evidence(ctx, setup, "exp1", setup.base, setup.pid)
-    sigma = ctx.stage.friction.sigma
+    sigma = ctx.dahl.sigma
     law_pid = (sigma + setup.pid.kp) / setup.pid.ki
     law_niasa = 0.01 * (sigma + setup.pid.kp) / (setup.pid.kp + 4e6)
     pre = list(ev.prerolling_at_settling.values())  # by tolerance, 3 … 100 nm
@@ -694,7 +695,7 @@ def experiment_small(ctx: Context) -> Section:
                 f"Fig. {fig} — typical 50 nm step, {label}",
             )
         )
-    fr = ctx.stage.friction
+    fr = ctx.dahl
     s.text = [
         f"{passes * 10} steps per configuration (the paper: 500), 5 steps up and 5 back, "
         f"{RECORD:g} s of record. The pre-rolling length is x_c = fc/σ = "

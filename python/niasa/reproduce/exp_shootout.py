@@ -10,10 +10,10 @@ import numpy as np
 from niasa.campaigns import ShootoutResult, StepPattern, shootout
 from niasa.campaigns.censored import format_reduction, format_time
 from niasa.compensators import defaults
-from niasa.control import Pid
+from niasa.control import Controller, Pid
 from niasa.metrics import tolerance_label
 from niasa.reproduce.context import Context
-from niasa.reproduce.exp_plants import plants
+from niasa.reproduce.exp_plants import matched_models
 from niasa.reproduce.exp_settling import RECORD, setup_exp1, setup_exp2
 from niasa.reproduce.figures import save
 from niasa.reproduce.report import Figure, Section, Table
@@ -24,7 +24,7 @@ SHOWN = (3e-9, 10e-9, 100e-9)
 """Tolerances of the section's tables [m]."""
 
 
-def compensators(ctx: Context, pid: Pid) -> dict[str, object]:
+def compensators(ctx: Context, pid: Pid) -> dict[str, Controller]:
     """Every compensator at its default rule around base ``pid``
     (:func:`niasa.compensators.defaults`): the models they carry are the default stage's Dahl
     (what identification gives), the crossover the base PID's on the discrete friction-free
@@ -39,7 +39,7 @@ def _run(ctx: Context, key: str) -> ShootoutResult:
             ctx.stage,
             compensators(ctx, setup.pid),
             setup.move,
-            {n: s.friction for n, s in plants(ctx).items()},
+            matched_models(ctx.stage),
             StepPattern(5, 5, ctx.counts.shootout_passes),
             seed=ctx.seed,
             record=RECORD,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from niasa.control import Niasa, Pid
+from niasa.control import Controller, Niasa
 from niasa.friction import Dahl
 from niasa.profiles import point_to_point
 from niasa.reproduce.context import Context
@@ -26,11 +26,12 @@ OFFSET = 20e-9
 from it, so that closing the error is a reversal into pre-rolling [m]."""
 
 
-def _case(stage: Stage, ctrl: Pid | Niasa) -> tuple[Trace, int, int]:
+def _case(stage: Stage, ctrl: Controller) -> tuple[Trace, int, int]:
     if isinstance(ctrl, Niasa):
         tr = simulate(stage, ctrl, point_to_point(5e-3, 1.0), 0.6)
         k0, k1 = tail_window(tr, 30e-9, 3e-9)
         return tr, k0, k1
+    assert isinstance(stage.friction, Dahl)
     fc = stage.friction.fc
     start = Start(position=1e-3 + OFFSET, friction=0.9 * fc, integrator=0.9 * fc)
     tr = simulate(stage, ctrl, np.full(24000, 1e-3), 3.0, start=start)
@@ -44,7 +45,7 @@ def run(ctx: Context) -> Section:
     # The law itself: noise and quantisation off, so the tail is the deterministic creep.
     clean = ctx.stage.replace(sensor_noise=0.0, force_noise=0.0, encoder_resolution=0.0)
     pid = ctx.factory
-    ctrls: dict[str, Pid | Niasa] = {
+    ctrls: dict[str, Controller] = {
         "PID": pid,
         "PID+NIASA σ̂=4": ctx.niasa(pid, 4e6),
         "PID+NIASA σ̂=8": ctx.niasa(pid, 8e6),
@@ -52,7 +53,7 @@ def run(ctx: Context) -> Section:
     rows, sliding, results = [], [], []
     fig, ax = new_figure()
     for sigma in (4.5e6, 8.66e6, 13e6):
-        stage = clean.replace(friction=Dahl(sigma, ctx.stage.friction.fc))
+        stage = clean.replace(friction=Dahl(sigma, ctx.dahl.fc))
         for name, ctrl in ctrls.items():
             tr, k0, k1 = _case(stage, ctrl)
             regime = tail_regime(tr, stage, k0, k1)

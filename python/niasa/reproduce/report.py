@@ -59,7 +59,7 @@ class Comparison:
     @property
     def relative(self) -> float | None:
         d = self.difference
-        if d is None or self.paper == 0:
+        if d is None or self.paper is None or self.paper == 0:
             return None
         return 100.0 * d / abs(self.paper)
 
