@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -9,7 +10,7 @@ from numpy.typing import NDArray
 
 from niasa.errors import ParameterError
 
-__all__ = ["finite_real", "floats", "real"]
+__all__ = ["finite_real", "floats", "frequency_fault", "real", "time_fault"]
 
 
 def real(name: str, value: Any, unit: str = "") -> float:
@@ -49,3 +50,41 @@ def finite_real(name: str, value: Any, unit: str = "") -> float:
         where = f" {unit}" if unit else ""
         raise ParameterError(f"invalid {name} = {v}{where}: must be finite", name)
     return v
+
+
+def time_fault(t: NDArray[np.float64], rel_tol: float) -> tuple[str, int, float] | None:
+    """The time axis rule, stated once: at least 3 samples, strictly increasing, regular within
+    ``rel_tol`` of the median step. ``None`` when ``t`` [s] obeys it, else ``(fault, k, step)``:
+    ``"short"``, ``"order"`` (``t[k] <= t[k-1]``) or ``"irregular"`` (``t[k] - t[k-1]`` off
+    the median ``step`` [s])."""
+    if t.size < 3:
+        return "short", 0, math.nan
+    dt = np.diff(t)
+    bad = np.flatnonzero(dt <= 0)
+    if bad.size:
+        return "order", int(bad[0]) + 1, math.nan
+    step = float(np.median(dt))
+    irregular = np.flatnonzero(np.abs(dt - step) > rel_tol * step)
+    if irregular.size:
+        return "irregular", int(irregular[0]) + 1, step
+    return None
+
+
+def frequency_fault(f: NDArray[np.float64], sample_rate: float) -> str | None:
+    """The frequency grid rule, stated once: a non-empty 1-D grid [Hz], strictly increasing,
+    every frequency in ``[1e-9 f_s, f_s / 2)`` (below the lower bound ``z = exp(2πjf/f_s)`` is 1
+    to double precision; the discrete loop ends at Nyquist). ``None`` when ``f`` obeys it, else
+    what is wrong."""
+    nyquist = 0.5 * sample_rate
+    lowest = 1e-9 * sample_rate
+    if f.ndim != 1 or f.size == 0:
+        return "must be a non-empty 1-D array of Hz"
+    ok = np.isfinite(f) & (f >= lowest) & (f < nyquist)
+    if not np.all(ok):
+        return (
+            f"{f[~ok][0]:g} Hz; every frequency must lie in [{lowest:g}, {nyquist:g}) Hz "
+            "(1e-9 of the sample rate up to the Nyquist frequency)"
+        )
+    if np.any(np.diff(f) <= 0):
+        return "frequencies must be distinct and strictly increasing"
+    return None

@@ -12,6 +12,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from niasa._args import frequency_fault
 from niasa._parallel import numpy_seed
 from niasa.control import CONTROLLERS, Controller
 from niasa.errors import ParameterError
@@ -128,22 +129,13 @@ def seed(value: Any, name: str = "seed") -> int:
 
 
 def frequencies(stage: Stage, freqs: ArrayLike) -> NDArray[np.float64]:
-    """``freqs`` [Hz] as a 1-D float array, strictly increasing, in ``[1e-9 f_s, f_s / 2)``."""
+    """``freqs`` [Hz] as a 1-D float array obeying :func:`niasa._args.frequency_fault`'s rule
+    (strictly increasing, in ``[1e-9 f_s, f_s / 2)``)."""
     try:
         f = np.atleast_1d(np.asarray(freqs, dtype=np.float64))
     except (TypeError, ValueError, OverflowError):
         f = np.empty((0, 0))
-    nyquist = 0.5 * stage.sample_rate
-    lowest = 1e-9 * stage.sample_rate  # below it z = exp(2πjf/fs) is 1 to double precision
-    if f.ndim != 1 or f.size == 0:
-        raise ParameterError("invalid freqs: must be a non-empty 1-D array of Hz", "freqs")
-    if np.any(~np.isfinite(f)) or np.any(f < lowest) or np.any(f >= nyquist):
-        bad = f[~(np.isfinite(f) & (f >= lowest) & (f < nyquist))][0]
-        raise ParameterError(
-            f"invalid freqs: {bad:g} Hz; every frequency must lie in [{lowest:g}, {nyquist:g}) Hz "
-            "(1e-9 of the sample rate up to the Nyquist frequency)",
-            "freqs",
-        )
-    if np.any(np.diff(f) <= 0):
-        raise ParameterError("invalid freqs: frequencies must be strictly increasing", "freqs")
+    fault = frequency_fault(f, stage.sample_rate)
+    if fault is not None:
+        raise ParameterError(f"invalid freqs: {fault}", "freqs")
     return f

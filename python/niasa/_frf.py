@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from niasa._args import finite_real
+from niasa._args import finite_real, frequency_fault
 from niasa.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -64,7 +64,8 @@ def load_frequency_response(
     ------
     niasa.io.LogError
         Missing file or column, unknown unit, non-numeric or non-finite value, frequencies that
-        are not positive and distinct.
+        are not distinct or lie outside ``[1e-9 sample_rate, sample_rate / 2)`` (the frequency
+        grid rule of :func:`niasa.linear_loop` and the sweeps).
     """
     import pandas as pd
 
@@ -127,10 +128,9 @@ def load_frequency_response(
     f = column("frequency")
     order = np.argsort(f, kind="stable")
     f, big_l = f[order], big_l[order]
-    if f.size == 0 or f[0] <= 0 or np.any(np.diff(f) <= 0):
-        raise LogError(
-            f"{p}: frequencies must be positive and distinct", p, columns["frequency"][0]
-        )
+    fault = frequency_fault(f, rate)
+    if fault is not None:
+        raise LogError(f"{p}: column 'frequency': {fault}", p, columns["frequency"][0])
     coherence = column("coherence")[order] if "coherence" in columns else np.full(f.size, np.nan)
     return LoopTransmission(
         f,

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _log_csv
-from niasa._args import finite_real
+from niasa._args import finite_real, time_fault
 from niasa._files import atomic_path, atomic_write
 from niasa._frf import load_frequency_response
 from niasa._log_csv import HEADER
@@ -166,12 +166,13 @@ def _check(quantity: str, values: NDArray[np.float64], column: str, unit: str, p
 
 
 def _check_time(t: NDArray[np.float64], column: str, unit: str, path: str, rel_tol: float) -> None:
-    if t.size < 3:
+    """:func:`niasa._args.time_fault`'s rule, each fault named by file, row and column, and a
+    median step plausible for a servo log."""
+    fault = time_fault(t, rel_tol)
+    what, k, _ = fault if fault is not None else ("", 0, 0.0)
+    if what == "short":
         raise LogError(f"{path}: {t.size} data rows, need at least 3", path)
-    dt = np.diff(t)
-    bad = np.flatnonzero(dt <= 0)
-    if bad.size:
-        k = int(bad[0]) + 1
+    if what == "order":
         raise LogError(
             f"{path}: row {k + 1}, column {column!r}: time {t[k]:.9g} s does not increase "
             f"(previous row {t[k - 1]:.9g} s)",
@@ -179,6 +180,7 @@ def _check_time(t: NDArray[np.float64], column: str, unit: str, path: str, rel_t
             column,
             k + 1,
         )
+    dt = np.diff(t)
     step = float(np.median(dt))
     if not 1e-7 <= step <= 1e-2:
         raise LogError(
@@ -187,9 +189,7 @@ def _check_time(t: NDArray[np.float64], column: str, unit: str, path: str, rel_t
             path,
             column,
         )
-    irregular = np.flatnonzero(np.abs(dt - step) > rel_tol * step)
-    if irregular.size:
-        k = int(irregular[0]) + 1
+    if what == "irregular":
         raise LogError(
             f"{path}: row {k + 1}, column {column!r}: irregular sampling, step {dt[k - 1]:.6g} s "
             f"against a median of {step:.6g} s (tolerance {rel_tol:g} relative)",

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from niasa._args import time_fault
 from niasa.errors import ParameterError
 
 __all__ = ["as_series", "check_time", "motion_channels"]
@@ -33,26 +34,22 @@ def as_series(name: str, values: ArrayLike, unit: str, n: int | None = None) -> 
 
 def check_time(t: NDArray[np.float64], rel_tol: float = 1e-3) -> float:
     """Checks that ``t`` [s] is strictly increasing and regularly sampled; returns the rate [Hz]."""
-    if t.size < 3:
+    fault = time_fault(t, rel_tol)
+    if fault is None:
+        return 1.0 / float(np.median(np.diff(t)))
+    what, k, step = fault
+    if what == "short":
         raise ParameterError(f"invalid t: {t.size} samples, need at least 3", "t")
-    dt = np.diff(t)
-    bad = np.flatnonzero(dt <= 0)
-    if bad.size:
-        k = int(bad[0]) + 1
+    if what == "order":
         raise ParameterError(
             f"invalid t[{k}] = {t[k]} s: time must increase strictly (t[{k - 1}] = {t[k - 1]} s)",
             "t",
         )
-    step = float(np.median(dt))
-    irregular = np.flatnonzero(np.abs(dt - step) > rel_tol * step)
-    if irregular.size:
-        k = int(irregular[0]) + 1
-        raise ParameterError(
-            f"invalid t[{k}] = {t[k]} s: irregular sampling, step {dt[k - 1]} s against a "
-            f"median of {step} s (tolerance {rel_tol:g} relative); resample first",
-            "t",
-        )
-    return 1.0 / step
+    raise ParameterError(
+        f"invalid t[{k}] = {t[k]} s: irregular sampling, step {t[k] - t[k - 1]} s against a "
+        f"median of {step} s (tolerance {rel_tol:g} relative); resample first",
+        "t",
+    )
 
 
 def motion_channels(record: Any) -> tuple[NDArray[np.float64], ...]:
