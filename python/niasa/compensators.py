@@ -25,7 +25,6 @@ from niasa.control import (
     ResetPid,
     VariableGainIntegral,
 )
-from niasa.control.niasa import TAU_D
 from niasa.errors import ParameterError
 
 __all__ = ["defaults"]
@@ -67,7 +66,7 @@ def defaults(
             "invalid stage: it has no friction to set the compensators' models from", "stage"
         )
     if niasa is None:
-        niasa = Niasa._from_model(pid, model, None, None, TAU_D)
+        niasa = Niasa._from_model(pid, model)
     if crossover_hz is None:
         crossover_hz = linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
     return {

@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 from niasa._params import param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
+from niasa.friction import prerolling_length
 
 __all__ = ["Dither"]
 
@@ -79,7 +80,7 @@ class Dither(ControlLaw):
 
         m = finite_real("mass", mass, "kg")
         f = finite_real("frequency_hz", frequency_hz, "Hz")
-        length = model.sliding_force / model.presliding_stiffness
+        length = prerolling_length(model)
         motion = finite_real("fraction", fraction) * length
         amplitude = motion * m * (2 * math.pi * f) ** 2
         return cls(pid, amplitude, f, off_band=10e-9 + motion, off_hold=0.01, fade=FADE)

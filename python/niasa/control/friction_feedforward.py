@@ -66,8 +66,6 @@ class FrictionFeedforward(ControlLaw):
         settling (a constant reference) it adds a constant force: the PID's own settling (the
         paper's point). Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30(7), 1994,
         §5.1."""
-        from niasa.control.niasa import TAU_D, Niasa
-        from niasa.friction import Dahl
+        from niasa.control.niasa import Niasa
 
-        n = Niasa._from_model(pid, model, fraction, fc_fraction, TAU_D)
-        return cls(pid, Dahl(n.sigma_hat, n.fc_hat, n.shape), drive)
+        return cls(pid, Niasa._from_model(pid, model, fraction, fc_fraction).dahl_model, drive)

@@ -59,8 +59,6 @@ class FrictionObserver(ControlLaw):
         with its virgin curve (:meth:`MaxwellSlip.matching`), and NIASA's rate ``gain = 1/τ_d``
         = 100 1/s."""
         from niasa.control.niasa import TAU_D, Niasa
-        from niasa.friction import Dahl
 
-        n = Niasa._from_model(pid, model, fraction, fc_fraction, TAU_D)
-        slip = MaxwellSlip.matching(Dahl(n.sigma_hat, n.fc_hat, n.shape), ELEMENTS)
-        return cls(pid, slip, 1.0 / TAU_D)
+        n = Niasa._from_model(pid, model, fraction, fc_fraction)
+        return cls(pid, MaxwellSlip.matching(n.dahl_model, ELEMENTS), 1.0 / TAU_D)

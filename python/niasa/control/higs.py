@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 from niasa._params import param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
+from niasa.friction import prerolling_length
 
 __all__ = ["Higs"]
 
@@ -57,4 +58,4 @@ class Higs(ControlLaw):
         proportional action), and the sector holds inside ``model``'s pre-rolling length
         ``fc/σ`` (``sliding_force / presliding_stiffness``) [m]. The sources give no rule for
         friction; this one is stated, not tuned."""
-        return cls(pid, pid.ki / pid.kp, pid.kp, model.sliding_force / model.presliding_stiffness)
+        return cls(pid, pid.ki / pid.kp, pid.kp, prerolling_length(model))

@@ -15,7 +15,7 @@ from niasa._params import param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
-from niasa.friction import shape_of
+from niasa.friction import Dahl, shape_of
 
 __all__ = ["PAPER_FC_HAT", "PAPER_SIGMA_HAT", "TAU_D", "Niasa"]
 
@@ -105,11 +105,12 @@ class Niasa(ControlLaw):
         cls,
         pid: Pid,
         friction: Any,
-        fraction: float | None,
-        fc_fraction: float | None,
-        tau_d: float,
+        fraction: float | None = None,
+        fc_fraction: float | None = None,
+        tau_d: float = TAU_D,
     ) -> Niasa:
-        """:meth:`for_stage` on a friction model."""
+        """:meth:`for_stage` on a friction model: what the compensators' default rules are given
+        (the same model information and detuning NIASA gets)."""
         from niasa._args import finite_real
 
         frac, fc_frac = _paper_fractions()
@@ -126,6 +127,12 @@ class Niasa(ControlLaw):
             shape_of(friction),
         )
 
+    @property
+    def dahl_model(self) -> Dahl:
+        """NIASA's model as a Dahl friction model (``sigma_hat``, ``fc_hat``, ``shape``): what a
+        model-based compensator given NIASA's information carries."""
+        return Dahl(self.sigma_hat, self.fc_hat, self.shape)
+
     @classmethod
     def from_fit(
         cls,
@@ -139,8 +146,6 @@ class Niasa(ControlLaw):
         """NIASA set from an identified Dahl model (a successful :class:`~niasa.identify.DahlFit`):
         ``sigma_hat = fraction × fit.sigma``, ``fc_hat = fc_fraction × fit.fc``, the fit's
         shape; the fractions as :meth:`for_stage`. A fit that is not a success is refused."""
-        from niasa.friction import Dahl
-
         if not all(hasattr(fit, a) for a in ("sigma", "fc", "shape", "success")):
             raise ParameterError(f"invalid fit = {fit!r}: must be a DahlFit", "fit")
         if not fit.success:

@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 from niasa._params import param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
+from niasa.friction import prerolling_length
 
 __all__ = ["Npid"]
 
@@ -45,8 +46,8 @@ class Npid(ControlLaw):
         (``sigma_hat`` default NIASA's :meth:`~niasa.Niasa.for_stage` stiffness of ``model``),
         tapering to 1 at ``model``'s pre-rolling length ``fc/σ`` [m] — the same model
         information NIASA gets, used only to size the schedule."""
-        from niasa.control.niasa import TAU_D, Niasa
+        from niasa.control.niasa import Niasa
 
         if sigma_hat is None:
-            sigma_hat = Niasa._from_model(pid, model, None, None, TAU_D).sigma_hat
-        return cls(pid, model.sliding_force / model.presliding_stiffness, 1.0 + sigma_hat / pid.kp)
+            sigma_hat = Niasa._from_model(pid, model).sigma_hat
+        return cls(pid, prerolling_length(model), 1.0 + sigma_hat / pid.kp)

@@ -8,6 +8,7 @@ from typing import Any, ClassVar, Literal
 from niasa._params import one_of, param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
+from niasa.friction import prerolling_length
 
 __all__ = ["ResetPid"]
 
@@ -60,4 +61,4 @@ class ResetPid(ControlLaw):
         reset removes the integral the move wound up; resetting again at every noisy crossing
         throws away the integral that holds the friction, the stage springs back and the cycle
         repeats (niasa 0.2's rule, ``mode="every"``). Clegg (1958); Beker et al. (2004)."""
-        return cls(pid, model.sliding_force / model.presliding_stiffness, "once_per_move")
+        return cls(pid, prerolling_length(model), "once_per_move")

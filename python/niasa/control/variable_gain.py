@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 from niasa._params import param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
+from niasa.friction import prerolling_length
 
 __all__ = ["VariableGainIntegral"]
 
@@ -60,12 +61,12 @@ class VariableGainIntegral(ControlLaw):
         import numpy as np
 
         from niasa import _core
-        from niasa.control.niasa import TAU_D, Niasa
+        from niasa.control.niasa import Niasa
         from niasa.crossover import bandwidth, crossings
 
         if sigma_hat is None:
-            sigma_hat = Niasa._from_model(pid, model, None, None, TAU_D).sigma_hat
-        band = model.sliding_force / model.presliding_stiffness
+            sigma_hat = Niasa._from_model(pid, model).sigma_hat
+        band = prerolling_length(model)
         freqs = np.geomspace(1.0, 0.49 * stage.sample_rate, 600)
 
         def ok(g: float) -> bool:

@@ -18,7 +18,7 @@ one entry in :data:`MODELS` (plus its Rust file and arm).
 
 from __future__ import annotations
 
-from niasa.friction._base import FrictionModel, shape_of
+from niasa.friction._base import FrictionModel, prerolling_length, shape_of
 from niasa.friction.dahl import Dahl
 from niasa.friction.elastoplastic import Elastoplastic
 from niasa.friction.gms import GeneralizedMaxwellSlip
@@ -34,6 +34,7 @@ __all__ = [
     "GeneralizedMaxwellSlip",
     "LuGre",
     "MaxwellSlip",
+    "prerolling_length",
     "shape_of",
 ]
 

@@ -9,7 +9,7 @@ from typing import Any, ClassVar, Protocol
 from niasa import _core
 from niasa._model import Model
 
-__all__ = ["Friction", "FrictionModel", "shape_of"]
+__all__ = ["Friction", "FrictionModel", "prerolling_length", "shape_of"]
 
 
 class FrictionModel(Protocol):
@@ -40,6 +40,12 @@ class FrictionModel(Protocol):
     def to_dict(self) -> dict[str, Any]:
         """The parameters as plain Python values, with a ``kind`` key."""
         ...
+
+
+def prerolling_length(model: FrictionModel) -> float:
+    """The pre-rolling length of ``model`` [m]: ``sliding_force / presliding_stiffness`` (fc/σ
+    for a Dahl model), the scale every compensator's default rule sizes its band by."""
+    return model.sliding_force / model.presliding_stiffness
 
 
 def shape_of(model: FrictionModel | None) -> float:
