@@ -262,6 +262,18 @@ class Trace:
         out.attrs["units"] = units
         return out
 
+    def summary(self, tolerances: ArrayLike | None = None) -> pd.DataFrame:
+        """:meth:`info` as a one-row DataFrame (the results' shared vocabulary: ``summary()``
+        is a DataFrame); ``attrs["units"]`` gives each column's unit."""
+        info = self.info(tolerances)
+        out = info.to_frame().T.reset_index(drop=True)
+        out.attrs["units"] = info.attrs["units"]
+        return out
+
+    def __str__(self) -> str:
+        """The trace and its :meth:`info` as text."""
+        return f"{self!r}\n{self.info().to_string()}"
+
     def to_pandas(self) -> pd.DataFrame:
         """The channels as a DataFrame indexed by time ``t`` [s], one column per channel named
         as the attribute (``position``, ``error``, …); the SI unit of each column and of the

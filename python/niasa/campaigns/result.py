@@ -300,6 +300,11 @@ class CampaignResult:
         label = tolerance_label(self.tolerances[self._tolerance_index(tolerance)])
         return self.summary().xs(label, level="tolerance")
 
+    def to_pandas(self) -> pd.DataFrame:
+        """The per-step results as a DataFrame: :meth:`tidy` (the results' shared vocabulary:
+        ``to_pandas()`` is the data, ``summary()`` the statistics, ``plot()`` a figure)."""
+        return self.tidy()
+
     def tidy(self) -> pd.DataFrame:
         """The per-step settling results in long form: one row per step, controller and
         tolerance, columns ``controller``, ``pass``, ``step``, ``tolerance`` (label),

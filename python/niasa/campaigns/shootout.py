@@ -81,6 +81,22 @@ class ShootoutResult:
             frames.append(df)
         return pd.concat(frames, ignore_index=True)
 
+    def summary(self) -> pd.DataFrame:
+        """:meth:`table` (the results' shared vocabulary: ``summary()`` is a DataFrame)."""
+        return self.table()
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The per-step results of every plant in long form: each campaign's
+        :meth:`CampaignResult.tidy` with a ``plant`` column first."""
+        import pandas as pd
+
+        frames = []
+        for name, res in self.results.items():
+            df = res.tidy()
+            df.insert(0, _PLANT, name)
+            frames.append(df)
+        return pd.concat(frames, ignore_index=True)
+
     def table(self) -> pd.DataFrame:
         """Plant × compensator × tolerance: the censoring-aware statistics of
         :meth:`CampaignResult.summary` — restricted ``mean`` [s] with ``lower_bound``,

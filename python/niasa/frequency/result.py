@@ -110,6 +110,17 @@ class LoopTransmission:
             ["min coherence", f"{float(np.min(self.coherence)):.3g}" if n else "-"],
         ]
 
+    def summary(self) -> pd.DataFrame:
+        """The grid, crossover, margins, drive and coherence (what the repr shows) as a
+        two-column DataFrame, ``quantity`` and ``value``."""
+        import pandas as pd
+
+        return pd.DataFrame(self._summary(), columns=["quantity", "value"])
+
+    def __str__(self) -> str:
+        """The summary as text."""
+        return self.summary().to_string(index=False)
+
     def __repr__(self) -> str:
         r = dict(self._summary())
         name = f"{self.label!r}, " if self.label else ""

@@ -25,6 +25,7 @@ from niasa.friction import Dahl
 from niasa.identify._series import as_series
 
 if TYPE_CHECKING:
+    import pandas as pd
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -138,6 +139,23 @@ class DahlFit:
 
     def _names(self) -> list[str]:
         return ["sigma", "fc", *(["shape"] if self.fit_shape else []), "f0", "bias"]
+
+    def summary(self) -> pd.DataFrame:
+        """The estimates with their intervals, one row per parameter: ``parameter``,
+        ``estimate``, ``low``, ``high`` (SI units, ``unit``)."""
+        import pandas as pd
+
+        nan = (float("nan"), float("nan"))
+        return pd.DataFrame(
+            [[k, float(getattr(self, k)), *self.ci.get(k, nan), _UNITS[k]] for k in self._names()],
+            columns=["parameter", "estimate", "low", "high", "unit"],
+        )
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The fit as a one-row DataFrame (:meth:`to_dict`'s entries)."""
+        import pandas as pd
+
+        return pd.DataFrame([self.to_dict()])
 
     def __repr__(self) -> str:
         def one(k: str) -> str:
