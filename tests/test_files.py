@@ -457,7 +457,7 @@ def tiny_report(monkeypatch):
     def section(ctx):
         fig, ax = new_figure()
         ax.plot([0, 1], [0, 1])
-        return Section(1, "tiny", ["a tiny section"], figures=[save(fig, ctx, "tiny.png", "x")])
+        return Section("tiny", ["a tiny section"], figures=[save(fig, ctx, "tiny.png", "x")])
 
     monkeypatch.setattr(rp, "EXPERIMENTS", [("tiny", "a tiny section", section)])
     return rp

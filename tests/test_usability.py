@@ -129,7 +129,7 @@ def test_campaign_and_shootout_display(tmp_path) -> None:
 def test_report_repr_is_short() -> None:
     from niasa.reproduce.report import Comparison, Report, Section
 
-    rep = Report("t", ["intro"], {"mode": "quick", "seed": 0}, [Section(1, "one")])
+    rep = Report("t", ["intro"], {"mode": "quick", "seed": 0}, [Section("one")])
     assert len(repr(rep)) < 200 and "1 sections" in repr(rep)
     assert "<table" in rep._repr_html_()
     assert Comparison  # the report's row type is importable alongside

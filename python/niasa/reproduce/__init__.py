@@ -70,7 +70,8 @@ EXPERIMENTS: list[tuple[str, str, Callable[[Context], Section]]] = [
     ("shootout", "NIASA against the other friction compensators", exp_shootout.run),
     ("drift", "does the friction model hold its force? (drift after the move)", exp_drift.run),
 ]
-"""The report's experiments as ``(slug, title, function)``, in the order they run; the slugs are
+"""The report's experiments as ``(slug, title, function)``, in the order they run and are
+numbered (the first is section 1); the slugs are
 what ``niasa reproduce --only`` takes (``niasa reproduce --list`` prints them with titles)."""
 
 FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -364,18 +365,18 @@ def _experiments(ctx: Context, only: list[str] | None) -> Report:
         )
     report = Report("niasa — reproduction of the paper's evaluation", intro, settings)
     t_all = time.perf_counter()
-    for name, _, fn in EXPERIMENTS:
+    for number, (name, _, fn) in enumerate(EXPERIMENTS, 1):
         if only is not None and name not in only:
             continue
         t0 = time.perf_counter()
         print(f"niasa reproduce: {name} …", file=sys.stderr, flush=True)
         section = fn(ctx)
+        section.number = number
         section.seconds = time.perf_counter() - t0
         report.sections.append(section)
         print(
             f"niasa reproduce: {name} done in {section.seconds:.1f} s", file=sys.stderr, flush=True
         )
-    report.sections.sort(key=lambda s: s.number)
     report.settings["seconds"] = time.perf_counter() - t_all
     report.write(ctx.out)
     return report

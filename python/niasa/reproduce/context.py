@@ -5,12 +5,17 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from niasa import tunings
 from niasa.control import Niasa, Pid
 from niasa.friction import Dahl
 from niasa.stage import Stage
+
+if TYPE_CHECKING:
+    from niasa.campaigns import CampaignResult, ShootoutResult
+    from niasa.reproduce.evidence import StepEvidence
+    from niasa.reproduce.exp_movers import Mechanism
 
 __all__ = ["Context", "Counts"]
 
@@ -60,7 +65,17 @@ class Context:
     dpi: int = 100
     """Resolution of raster figures [dots per inch]."""
     stage: Stage = field(default_factory=Stage.als130h)
-    cache: dict[str, Any] = field(default_factory=dict)
+    # What one experiment computes and others read (each computed once per run):
+    campaigns: dict[str, CampaignResult] = field(default_factory=dict)
+    """Paired step campaigns by key (``"exp1"``, ``"exp2"``, ``"exp2.mech.…"``, …)."""
+    evidence: dict[tuple[str, str], StepEvidence] = field(default_factory=dict)
+    """Re-simulated step evidence by (campaign key, controller name)."""
+    shootouts: dict[str, ShootoutResult] = field(default_factory=dict)
+    """The shoot-outs by experiment (``"exp1"``, ``"exp2"``)."""
+    mechanisms: list[Mechanism] | None = None
+    """Section 6's "what moves Experiment 2" campaigns, once run."""
+    corners: dict[str, Any] | None = None
+    """Experiment 2 over the derivative corners, once run."""
 
     @property
     def counts(self) -> Counts:

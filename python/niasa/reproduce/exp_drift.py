@@ -94,7 +94,7 @@ def _cell(times: np.ndarray) -> str:
 
 
 def run(ctx: Context) -> Section:
-    s = Section(14, "Does the friction model hold its force? Drift after the move")
+    s = Section("Does the friction model hold its force? Drift after the move")
     every = plants(ctx)
     drift_rows, drift = [], {}
     for name, stage in every.items():

@@ -48,7 +48,7 @@ def run(ctx: Context) -> Section:
     legend_below(ax)
     fig1 = save(fig, ctx, "fig01_dahl_hysteresis.png", "Fig. 1: Dahl hysteresis, clockwise loops")
 
-    s = Section(1, TITLE)
+    s = Section(TITLE)
     s.text = [
         "The default stage's friction model (Table 2 means: sigma = 8.66 N/µm, fc = 0.64 N, "
         "shape 1) driven along a 1 µm, 4 Hz sinusoid decaying at 2 1/s. niasa-core integrates the "

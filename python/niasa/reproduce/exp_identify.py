@@ -61,7 +61,7 @@ _COLUMNS = ["group", "statistic", "σ [N/µm]", "Fc [N]", "true σ [N/µm]", "tr
 
 def run(ctx: Context) -> Section:
     s = Section(
-        4, "Friction identification: profile, Table 1, settling data and Table 2 (Figs. 6, 7, 9)"
+        "Friction identification: profile, Table 1, settling data and Table 2 (Figs. 6, 7, 9)"
     )
     pid = ctx.factory
     one = identification_run(ctx.stage, pid, 8.0, seed=ctx.seed)

@@ -178,9 +178,7 @@ def run(ctx: Context) -> Section:
         ]
         for k in range(min(test.times.size, 10))
     ]
-    s = Section(
-        2, "Linear model vs friction stage: 100 µm step and its last micrometre (Figs. 3–4)"
-    )
+    s = Section("Linear model vs friction stage: 100 µm step and its last micrometre (Figs. 3–4)")
     s.figures = figs
     s.tables = [
         Table(

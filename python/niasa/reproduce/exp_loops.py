@@ -101,7 +101,7 @@ def _bode(
 def run_family(ctx: Context) -> Section:
     """Section 3: the factory tuning's loop (Fig. 2), its family over drive (Fig. 5), and the
     high-performance tuning (Fig. 14)."""
-    s = Section(3, "Loop transmissions over drive amplitude (Figs. 2, 5, 14)")
+    s = Section("Loop transmissions over drive amplitude (Figs. 2, 5, 14)")
     f_lin = np.geomspace(5.0, 3000.0, 400)
     lin_f = linear_loop(ctx.stage, ctx.factory, f_lin)
     lin_f = dataclasses.replace(lin_f, label="factory PID, linear")
@@ -248,7 +248,7 @@ def run_family(ctx: Context) -> Section:
 
 def run_niasa(ctx: Context) -> Section:
     """Section 9: high-performance PID against PID+NIASA (σ̂ = 4, 8 N/µm), high and low drive."""
-    s = Section(9, "Loop transmissions with NIASA at high and low drive (Figs. 21–25)")
+    s = Section("Loop transmissions with NIASA at high and low drive (Figs. 21–25)")
     hp = ctx.high_performance
     ctrls = {"PID": hp, "NIASA σ̂=4": ctx.niasa(hp, 4e6), "NIASA σ̂=8": ctx.niasa(hp, 8e6)}
     curves = {

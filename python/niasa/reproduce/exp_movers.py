@@ -67,8 +67,8 @@ def _measure(result: CampaignResult, base: str) -> tuple[pd.DataFrame, float, in
 
 def mechanisms(ctx: Context) -> list[Mechanism]:
     """Every variant's paired campaign (cached in the context), the default first."""
-    if "exp2.mechanisms" in ctx.cache:
-        return ctx.cache["exp2.mechanisms"]
+    if ctx.mechanisms is not None:
+        return ctx.mechanisms
     setup = setup_exp2(ctx)
     passes = ctx.counts.mechanism_passes
     base = setup.base
@@ -118,7 +118,7 @@ def mechanisms(ctx: Context) -> list[Mechanism]:
     for corner in corners["reductions"]:
         if corner == corners["default"]:
             continue
-        result = ctx.cache[f"exp2.corner.{corner:.0f}"]  # run by corner_range
+        result = ctx.campaigns[f"exp2.corner.{corner:.0f}"]  # run by corner_range
         red, inside, steps = _measure(result, base)
         rows.append(
             Mechanism(
@@ -157,7 +157,7 @@ def mechanisms(ctx: Context) -> list[Mechanism]:
                 stage=ctx.stage.replace(current_bandwidth=bw),
             )
         )
-    ctx.cache["exp2.mechanisms"] = rows
+    ctx.mechanisms = rows
     return rows
 
 

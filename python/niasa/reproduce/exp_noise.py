@@ -24,14 +24,14 @@ _CONFIGS = (
 
 def run(ctx: Context) -> Section:
     """Reads the campaigns of experiments 1 and 2 (run here if they have not run yet)."""
-    s = Section(7, "In-position noise (Table 3)")
+    s = Section("In-position noise (Table 3)")
     setups = {"exp1": setup_exp1(ctx), "exp2": setup_exp2(ctx)}
     for key, setup in setups.items():
         run_campaign(ctx, setup, key)
     rows = []
     values = {}
     for key, name, label, _ in _CONFIGS:
-        steps = ctx.cache[key].steps
+        steps = ctx.campaigns[key].steps
         ip = steps.loc[steps.controller == name, "in_position_noise"].to_numpy()
         ok = ip[np.isfinite(ip)]
         mean = float(ok.mean()) if ok.size else float("nan")
@@ -49,7 +49,7 @@ def run(ctx: Context) -> Section:
     for key, name, label, _ in _CONFIGS:
         setup = setups[key]
         ctrl = setup.pid if name == setup.base else ctx.niasa(setup.pid)
-        traces = example_traces(ctx, setup, ctx.cache[key], ctrl, count=8, record=RECORD)
+        traces = example_traces(ctx, setup, ctx.campaigns[key], ctrl, count=8, record=RECORD)
         tail = int(0.5 * ctx.stage.sample_rate)
         floor[label] = float(np.mean([np.sqrt(np.mean(t.error[-tail:] ** 2)) for t in traces]))
     for row, label in zip(rows, floor, strict=True):

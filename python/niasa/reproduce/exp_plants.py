@@ -81,7 +81,7 @@ def _campaigns(ctx: Context) -> dict[tuple[str, str], tuple[Setup, str]]:
 
 
 def run(ctx: Context) -> Section:
-    s = Section(12, "When the plant is not Dahl: experiments 1 and 2 on LuGre and Maxwell-slip")
+    s = Section("When the plant is not Dahl: experiments 1 and 2 on LuGre and Maxwell-slip")
     names = list(plants(ctx))
     cases = _campaigns(ctx)
     red: dict[tuple[str, str], object] = {}

@@ -79,7 +79,7 @@ def _table(title: str, rows: list[list[str]], base: str) -> Table:
 
 
 def run(ctx: Context) -> Section:
-    s = Section(11, "Sensitivities the paper leaves open")
+    s = Section("Sensitivities the paper leaves open")
     stage = ctx.stage
     exp1 = point_to_point(5e-3, 1.0)
     exp2 = point_to_point(5e-3, 10.0)

@@ -51,13 +51,13 @@ class Setup:
 
 
 def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
-    """The campaign of ``setup`` (cached in the context under ``key``)."""
-    if key not in ctx.cache:
+    """The campaign of ``setup`` (kept in ``ctx.campaigns`` under ``key``)."""
+    if key not in ctx.campaigns:
         ctrls: dict[str, Controller] = {
             setup.base: setup.pid,
             f"{setup.base}+NIASA": ctx.niasa(setup.pid),
         }
-        ctx.cache[key] = campaign(
+        ctx.campaigns[key] = campaign(
             setup.stage or ctx.stage,
             ctrls,
             setup.move,
@@ -68,7 +68,7 @@ def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
             workers=ctx.workers,
             progress=ctx.progress,
         )
-    return ctx.cache[key]
+    return ctx.campaigns[key]
 
 
 def reduction_table(result: CampaignResult, base: str) -> tuple[Table, pd.DataFrame]:
@@ -288,14 +288,13 @@ def move_comparisons(move: PointToPoint, key: str) -> list[Comparison]:
 def evidence(ctx: Context, setup: Setup, key: str, name: str, pid: Controller) -> StepEvidence:
     """The measured evidence (:mod:`niasa.reproduce.evidence`) for controller ``name`` of the
     campaign ``key`` (cached)."""
-    cache = f"{key}.evidence.{name}"
-    if cache not in ctx.cache:
+    if (key, name) not in ctx.evidence:
         count = 20 if ctx.quick else 60
         result = run_campaign(ctx, setup, key)
-        ctx.cache[cache] = step_evidence(
+        ctx.evidence[key, name] = step_evidence(
             ctx, setup.stage or ctx.stage, setup.move, result, name, pid, count, record=RECORD
         )
-    return ctx.cache[cache]
+    return ctx.evidence[key, name]
 
 
 def _pct(x: float) -> str:
@@ -335,12 +334,12 @@ def reduction_note(
 
 
 def _step_section(
-    ctx: Context, number: int, title: str, setup: Setup, key: str, figs: dict[str, str]
+    ctx: Context, title: str, setup: Setup, key: str, figs: dict[str, str]
 ) -> Section:
     result = run_campaign(ctx, setup, key)
     table, red = reduction_table(result, setup.base)
     reductions = red["reduction"].to_numpy()
-    s = Section(number, title)
+    s = Section(title)
     fig_campaign = plot_campaign(ctx, result, figs["campaign"], figs["campaign_title"])
     s.figures.append(fig_campaign)
     s.tables.append(table)
@@ -435,7 +434,6 @@ def experiment_1(ctx: Context) -> Section:
     setup = setup_exp1(ctx)
     s = _step_section(
         ctx,
-        5,
         "Experiment 1: factory PID vs PID+NIASA, 5 mm at 1 m/s² (Figs. 10–13)",
         setup,
         "exp1",
@@ -444,8 +442,8 @@ def experiment_1(ctx: Context) -> Section:
             "campaign_title": "Fig. 10 — 5 mm steps, factory PID",
         },
     )
-    pid_traces = example_traces(ctx, setup, ctx.cache["exp1"], setup.pid, record=2.0)
-    niasa_traces = example_traces(ctx, setup, ctx.cache["exp1"], ctx.niasa(setup.pid))
+    pid_traces = example_traces(ctx, setup, ctx.campaigns["exp1"], setup.pid, record=2.0)
+    niasa_traces = example_traces(ctx, setup, ctx.campaigns["exp1"], ctx.niasa(setup.pid))
     s.figures += [
         plot_traces(
             ctx,
@@ -468,7 +466,7 @@ def experiment_1(ctx: Context) -> Section:
             ctx, niasa_traces, "fig13_niasa_traces.png", "Fig. 13 — settling under PID+NIASA"
         ),
     ]
-    n = int(len(ctx.cache["exp1"].steps) // 2)
+    n = int(len(ctx.campaigns["exp1"].steps) // 2)
     ev = evidence(ctx, setup, "exp1", setup.base, setup.pid)
     sigma = ctx.dahl.sigma
     law_pid = (sigma + setup.pid.kp) / setup.pid.ki
@@ -498,8 +496,8 @@ default (the paper gives none); capped at 0.45 of the sample rate."""
 def corner_range(ctx: Context) -> dict[str, Any]:
     """Experiment 2 retuned (315 Hz, 50°) at each plausible derivative corner: the corners that
     reach the target, those that do not, and the reduction per tolerance at each (cached)."""
-    if "exp2.corners" in ctx.cache:
-        return ctx.cache["exp2.corners"]
+    if ctx.corners is not None:
+        return ctx.corners
     from niasa.errors import ParameterError
 
     setup = setup_exp2(ctx)
@@ -525,7 +523,7 @@ def corner_range(ctx: Context) -> dict[str, Any]:
         res = run_campaign(ctx, variant, f"exp2.corner.{corner:.0f}")
         reached[corner] = res.reduction(setup.base, f"{setup.base}+NIASA")["reduction"].tolist()
     out = {"default": default, "reductions": reached, "unreachable": missed}
-    ctx.cache["exp2.corners"] = out
+    ctx.corners = out
     return out
 
 
@@ -534,7 +532,6 @@ def experiment_2(ctx: Context) -> Section:
     setup = setup_exp2(ctx)
     s = _step_section(
         ctx,
-        6,
         "Experiment 2: high-performance PID + acceleration feedforward vs + NIASA, "
         "5 mm at 10 m/s² (Fig. 15)",
         setup,
@@ -544,7 +541,7 @@ def experiment_2(ctx: Context) -> Section:
             "campaign_title": "Fig. 15 — 5 mm steps, high-performance PID + AFF",
         },
     )
-    result = ctx.cache["exp2"]
+    result = ctx.campaigns["exp2"]
     n = int(len(result.steps) // 2)
     ev = evidence(ctx, setup, "exp2", setup.base, setup.pid)
     late_pid = setup.pid.replace(feedforward_timing="sampled")
@@ -555,7 +552,7 @@ def experiment_2(ctx: Context) -> Section:
     tols = result.tolerances
     names = ", ".join(f"{c:.0f}" for c in corners["reductions"])
     for c in s.comparisons:
-        if c.key in ("exp2.reduction_min", "exp2.reduction_max"):
+        if c.key in ("exp2.reduction_min", "exp2.reduction_max") and c.tolerance is not None:
             j = int(np.argmin(np.abs(tols - c.tolerance)))
             at = [r[j] for r in corners["reductions"].values()]
             c.note += (
@@ -606,7 +603,7 @@ def experiment_2(ctx: Context) -> Section:
 def experiment_small(ctx: Context) -> Section:
     """5 µm at 0.1 m/s² and 50 nm at 1 mm/s², both PIDs with and without NIASA (Figs. 16-20)."""
     passes = ctx.counts.small_passes
-    s = Section(8, "Small steps: 5 µm and 50 nm (Figs. 16–20)")
+    s = Section("Small steps: 5 µm and 50 nm (Figs. 16–20)")
     tol_5um = np.array([3, 5, 10, 20, 50]) * 1e-9
     tol_50nm = np.array([3, 5, 10, 20]) * 1e-9
     rows = []

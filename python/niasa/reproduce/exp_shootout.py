@@ -33,9 +33,9 @@ def compensators(ctx: Context, pid: Pid) -> dict[str, Controller]:
 
 
 def _run(ctx: Context, key: str) -> ShootoutResult:
-    if f"shootout.{key}" not in ctx.cache:
+    if key not in ctx.shootouts:
         setup = setup_exp1(ctx) if key == "exp1" else setup_exp2(ctx)
-        ctx.cache[f"shootout.{key}"] = shootout(
+        ctx.shootouts[key] = shootout(
             ctx.stage,
             compensators(ctx, setup.pid),
             setup.move,
@@ -46,11 +46,11 @@ def _run(ctx: Context, key: str) -> ShootoutResult:
             workers=ctx.workers,
             progress=ctx.progress,
         )
-    return ctx.cache[f"shootout.{key}"]
+    return ctx.shootouts[key]
 
 
 def run(ctx: Context) -> Section:
-    s = Section(13, "Shoot-out: NIASA against the other friction compensators")
+    s = Section("Shoot-out: NIASA against the other friction compensators")
     exps = {
         "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
         "exp2": "experiment 2 (high-performance PID + AFF, 5 mm at 10 m/s²)",

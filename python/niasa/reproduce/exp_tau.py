@@ -41,7 +41,7 @@ def _case(stage: Stage, ctrl: Controller) -> tuple[Trace, int, int]:
 
 
 def run(ctx: Context) -> Section:
-    s = Section(10, "The effective time constant: theory against the simulated settling tails")
+    s = Section("The effective time constant: theory against the simulated settling tails")
     # The law itself: noise and quantisation off, so the tail is the deterministic creep.
     clean = ctx.stage.replace(sensor_noise=0.0, force_noise=0.0, encoder_resolution=0.0)
     pid = ctx.factory

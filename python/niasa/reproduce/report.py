@@ -123,7 +123,6 @@ class Figure:
 class Section:
     """One experiment of the report."""
 
-    number: int
     title: str
     text: list[str] = field(default_factory=list)
     figures: list[Figure] = field(default_factory=list)
@@ -131,6 +130,9 @@ class Section:
     comparisons: list[Comparison] = field(default_factory=list)
     results: dict[str, Any] = field(default_factory=dict)
     seconds: float = 0.0
+    number: int = 0
+    """Its place in :data:`niasa.reproduce.EXPERIMENTS` (from 1), set by the run: no section
+    numbers itself."""
 
 
 def _fmt(x: float) -> str:
