@@ -6,13 +6,11 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core
-from niasa._args import floats, real
+from niasa._args import real
 from niasa._params import param, units
 from niasa.errors import ParameterError
-from niasa.friction._base import Friction
+from niasa.friction._bristles import Bristles
 from niasa.friction.dahl import Dahl
 
 __all__ = ["MATCH_BREAKAWAY", "MATCH_STIFFNESS", "Elastoplastic"]
@@ -31,7 +29,7 @@ short, so Dahl's curve is matched by a softer spring."""
 
 
 @dataclass(frozen=True, repr=False)
-class Elastoplastic(Friction):
+class Elastoplastic(Bristles):
     """Elastoplastic friction: ``dz/dt = v (1 - α(z, v) z / z_ss(v))``, ``z_ss(v) = sgn(v)
     g(v) / sigma0``, ``g(v) = fc + (fs - fc) exp(-(v/vs)²)``, ``F = sigma0 z + sigma1 dz/dt +
     sigma2 v``.
@@ -66,12 +64,6 @@ class Elastoplastic(Friction):
 
     kind: ClassVar[str] = "Elastoplastic"
 
-    sigma0: float = param("N/m", quantity="stiffness")
-    sigma1: float = param("N·s/m")
-    sigma2: float = param("N·s/m")
-    fc: float = param("N", quantity="force")
-    fs: float = param("N", quantity="force")
-    vs: float = param("m/s")
     z_ba: float = param("m")
 
     @classmethod
@@ -94,27 +86,6 @@ class Elastoplastic(Friction):
             MATCH_BREAKAWAY * dahl.fc / sigma0,
         )
 
-    @property
-    def force_bound(self) -> float:
-        """Largest force the bristles hold at rest [N]: ``fs``."""
-        return self.fs
-
-    @property
-    def presliding_stiffness(self) -> float:
-        """Slope of the virgin curve at rest [N/m]: ``sigma0`` (purely elastic below
-        ``z_ba``)."""
-        return self.sigma0
-
-    @property
-    def sliding_force(self) -> float:
-        """Coulomb friction while sliding fast [N]: ``fc``."""
-        return self.fc
-
-    def g(self, v: ArrayLike) -> NDArray[np.float64]:
-        """Steady sliding friction ``g(v)`` [N] at velocity ``v`` [m/s] (the Stribeck curve)."""
-        v = np.asarray(v, dtype=np.float64)
-        return self.fc + (self.fs - self.fc) * np.exp(-((v / self.vs) ** 2))
-
     def scaled(self, stiffness: float, force: float) -> Elastoplastic:
         """``sigma0 × stiffness``, ``sigma1 × sqrt(stiffness)``, ``fc, fs × force`` and ``z_ba ×
         force / stiffness`` [-] (the breakaway's share of the sliding deflection is kept);
@@ -128,14 +99,3 @@ class Elastoplastic(Friction):
             self.vs,
             self.z_ba * force / stiffness,
         )
-
-    def force(self, t: ArrayLike, x: ArrayLike, z0: float = 0.0) -> NDArray[np.float64]:
-        """Friction force [N] along a sampled motion: positions ``x`` [m] at times ``t`` [s]
-        (increasing), from bristle deflection ``z0`` [m] at ``t[0]``, the velocity held over
-        each interval (``F[k]`` is the force over the interval ending at ``t[k]``). ``F[0]`` is
-        ``sigma0 z0``."""
-        tt, xx = floats("t", t, "s"), floats("x", x, "m")
-        if tt.size != xx.size:
-            raise ParameterError(f"invalid t: {tt.size} times for {xx.size} positions", "t")
-        f0 = self.sigma0 * real("z0", z0, "m")
-        return _core.friction_force(self, xx, tt, f0)

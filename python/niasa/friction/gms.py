@@ -11,9 +11,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
 from niasa._args import floats, real
-from niasa._params import param, real_tuple
+from niasa._params import param
 from niasa.errors import ParameterError
-from niasa.friction._base import Friction
+from niasa.friction._elements import Elements
 from niasa.friction.dahl import Dahl
 from niasa.friction.maxwell_slip import MaxwellSlip
 
@@ -21,7 +21,7 @@ __all__ = ["GeneralizedMaxwellSlip"]
 
 
 @dataclass(frozen=True, repr=False)
-class GeneralizedMaxwellSlip(Friction):
+class GeneralizedMaxwellSlip(Elements):
     """Generalized Maxwell-slip (GMS) friction: Maxwell-slip elements whose slip level follows
     the Stribeck curve, with a rate law while they slide.
 
@@ -55,8 +55,6 @@ class GeneralizedMaxwellSlip(Friction):
 
     kind: ClassVar[str] = "GeneralizedMaxwellSlip"
 
-    stiffness: tuple[float, ...] = param("N/m", quantity="stiffness", convert=real_tuple)
-    slip_force: tuple[float, ...] = param("N", quantity="force", convert=real_tuple)
     sigma1: float = param("N·s/m")
     sigma2: float = param("N·s/m")
     vs: float = param("m/s")
@@ -84,24 +82,9 @@ class GeneralizedMaxwellSlip(Friction):
         return cls(ms.stiffness, ms.slip_force, sigma1, sigma2, vs, fs_ratio, c)
 
     @property
-    def elements(self) -> int:
-        """Number of elements."""
-        return len(self.stiffness)
-
-    @property
     def force_bound(self) -> float:
         """Largest force held at rest [N]: ``fs_ratio`` × the sum of the slip forces."""
         return self.fs_ratio * float(sum(self.slip_force))
-
-    @property
-    def presliding_stiffness(self) -> float:
-        """Slope of the virgin curve at rest [N/m]: the sum of the stiffnesses."""
-        return float(sum(self.stiffness))
-
-    @property
-    def sliding_force(self) -> float:
-        """Coulomb friction while sliding fast [N]: the sum of the slip forces."""
-        return float(sum(self.slip_force))
 
     def stribeck(self, v: ArrayLike) -> NDArray[np.float64]:
         """Steady sliding friction ``s(v)`` [N] at velocity ``v`` [m/s] (the Stribeck curve)."""

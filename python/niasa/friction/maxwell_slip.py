@@ -10,9 +10,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
 from niasa._args import floats, real
-from niasa._params import param, real_tuple
 from niasa.errors import ParameterError
-from niasa.friction._base import Friction
+from niasa.friction._elements import Elements
 from niasa.friction.dahl import Dahl
 
 __all__ = ["MaxwellSlip"]
@@ -21,7 +20,7 @@ _EMPTY = np.empty(0)
 
 
 @dataclass(frozen=True, repr=False)
-class MaxwellSlip(Friction):
+class MaxwellSlip(Elements):
     """Maxwell-slip friction: ``N`` elastic-slip elements in parallel.
 
     Element ``i`` deflects with the motion until its force ``k_i δ_i`` reaches its slip force
@@ -38,9 +37,6 @@ class MaxwellSlip(Friction):
     """
 
     kind: ClassVar[str] = "MaxwellSlip"
-
-    stiffness: tuple[float, ...] = param("N/m", quantity="stiffness", convert=real_tuple)
-    slip_force: tuple[float, ...] = param("N", quantity="force", convert=real_tuple)
 
     @classmethod
     def matching(cls, dahl: Dahl, elements: int = 8) -> MaxwellSlip:
@@ -64,23 +60,8 @@ class MaxwellSlip(Friction):
         return cls(tuple(k), tuple(f))
 
     @property
-    def elements(self) -> int:
-        """Number of elements."""
-        return len(self.stiffness)
-
-    @property
     def force_bound(self) -> float:
         """Largest force magnitude [N]: the sum of the slip forces."""
-        return float(sum(self.slip_force))
-
-    @property
-    def presliding_stiffness(self) -> float:
-        """Slope of the virgin curve at rest [N/m]: the sum of the stiffnesses."""
-        return float(sum(self.stiffness))
-
-    @property
-    def sliding_force(self) -> float:
-        """Friction while sliding [N]: the sum of the slip forces."""
         return float(sum(self.slip_force))
 
     def scaled(self, stiffness: float, force: float) -> MaxwellSlip:
