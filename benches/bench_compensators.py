@@ -26,7 +26,7 @@ def main() -> None:
     args = ap.parse_args()
     stage = niasa.Stage.als130h()
     pid = niasa.tunings.high_performance(stage)
-    ctrls = niasa.compensators.defaults(stage, pid, niasa=niasa.tunings.niasa_for(pid))
+    ctrls = niasa.compensators.defaults(stage, pid)
     move = niasa.profiles.point_to_point(5e-3, 10.0)
     pattern = niasa.StepPattern(5, 5, 20)
     samples = pattern.steps * round((move.duration + 1.0) * stage.sample_rate) * 11 // 10

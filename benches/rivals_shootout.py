@@ -66,7 +66,7 @@ def main() -> None:
     for key, (pid, move) in exps.items():
         if args.exp not in (key, "both"):
             continue
-        ctrls = niasa.compensators.defaults(stage, pid, niasa=niasa.tunings.niasa_for(pid))
+        ctrls = niasa.compensators.defaults(stage, pid)
         if args.old:
             crossover = niasa.linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
             ctrls.update(_old_rules(stage, pid, crossover))

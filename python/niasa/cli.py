@@ -493,7 +493,7 @@ def _shootout(args: argparse.Namespace) -> None:
         ctrls = _controllers(args, stage, many=True)
     else:  # every compensator at its default rule, as section 13 of the report
         pid = tunings.factory(stage)
-        ctrls = defaults(stage, pid, niasa=_niasa(pid, stage))
+        ctrls = defaults(stage, pid)
     res = shootout(
         stage,
         ctrls,

@@ -44,9 +44,9 @@ class Stage(Model):
     ----------
     mass : float
         Moving mass [kg].
-    friction : Dahl, LuGre, MaxwellSlip, Elastoplastic, GeneralizedMaxwellSlip or None
-        Bearing friction (any model of :mod:`niasa.friction`); ``None`` is a friction-free
-        (linear) stage.
+    friction : FrictionModel or None
+        Bearing friction (any model of :data:`niasa.friction.MODELS`); ``None`` is a
+        friction-free (linear) stage.
     sample_rate : float
         Servo sample rate [Hz].
     force_constant : float

@@ -313,7 +313,7 @@ def shootout(
     move : PointToPoint
         The move of every step.
     plants : mapping of str to friction model
-        The plants' friction (Dahl, LuGre, MaxwellSlip), by name.
+        The plants' friction (any models of :data:`niasa.friction.MODELS`), by name.
     pattern, friction, tolerances, seed, record, in_position_tol, in_position_window
         As :func:`niasa.campaign` (the same seed on every plant: the same steps and noise).
     executor, workers, progress

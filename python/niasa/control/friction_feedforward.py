@@ -32,8 +32,8 @@ class FrictionFeedforward(ControlLaw):
     ----------
     pid : Pid
         The base PID (feedforward included).
-    model : Dahl, LuGre or MaxwellSlip
-        The friction model compensated.
+    model : FrictionModel
+        The friction model compensated (any of :data:`niasa.friction.MODELS`).
     drive : {"measured", "reference"}, default "measured"
         What advances the model.
     """

@@ -29,7 +29,7 @@ def compensators(ctx: Context, pid: Pid) -> dict[str, Controller]:
     (:func:`niasa.compensators.defaults`): the models they carry are the default stage's Dahl
     (what identification gives), the crossover the base PID's on the discrete friction-free
     loop."""
-    return defaults(ctx.stage, pid, niasa=ctx.niasa(pid))
+    return defaults(ctx.stage, pid)
 
 
 def _run(ctx: Context, key: str) -> ShootoutResult:
