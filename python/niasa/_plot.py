@@ -7,7 +7,7 @@ from typing import Any
 
 from niasa._extras import require
 
-__all__ = ["figure_and_axes", "pyplot"]
+__all__ = ["figure_and_axes", "place_legend", "pyplot"]
 
 
 def pyplot() -> ModuleType:
@@ -24,3 +24,12 @@ def figure_and_axes(ax: Any = None, **subplots: Any) -> tuple[Any, Any]:
         return ax.figure, ax
     fig, axes = pyplot().subplots(layout="constrained", **subplots)
     return fig, axes
+
+
+def place_legend(ax: Any, legend: str | None) -> None:
+    """The ``legend`` option every ``plot`` method takes: ``"right"`` outside the axes (upper
+    left corner against the axes' right edge), ``"best"`` inside, anything else none."""
+    if legend == "right":
+        ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    elif legend == "best":
+        ax.legend(fontsize="small", loc="best")

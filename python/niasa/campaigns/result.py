@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa._files import atomic_path
-from niasa._plot import figure_and_axes
+from niasa._plot import figure_and_axes, place_legend
 from niasa.errors import ParameterError, ResultFileError
 from niasa.metrics import tolerance_label
 
@@ -496,12 +496,7 @@ class CampaignResult:
         ax.set_ylabel("settling time [ms]")
         ax.set_title(title or f"{center.capitalize()} settling time vs tolerance")
         ax.grid(True, which="both", alpha=0.3)
-        if legend == "right":
-            ax.legend(
-                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0
-            )
-        elif legend == "best":
-            ax.legend(fontsize="small", loc="best")
+        place_legend(ax, legend)
         return fig
 
     def plot_survival(
@@ -582,12 +577,7 @@ class CampaignResult:
         ax.set_ylabel("moves in position [%]")
         ax.set_title("Share of moves in position by time after the move (Kaplan–Meier)")
         ax.grid(True, alpha=0.3)
-        if legend == "right":
-            ax.legend(
-                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0
-            )
-        elif legend == "best":
-            ax.legend(fontsize="small", loc="best")
+        place_legend(ax, legend)
         return fig
 
     # -- storage ---------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from niasa._plot import figure_and_axes
+from niasa._plot import figure_and_axes, place_legend
 from niasa.crossover import Crossover, bandwidth, crossings
 from niasa.errors import ParameterError
 
@@ -397,10 +397,5 @@ class LoopTransmission:
         fc = self.crossover_hz
         if mark_crossover and np.isfinite(fc):
             ax_m.plot([fc], [0.0], "o", color=line.get_color(), ms=4)
-        if legend == "right":
-            ax_m.legend(
-                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0
-            )
-        elif legend == "best":
-            ax_m.legend(fontsize="small", loc="best")
+        place_legend(ax_m, legend)
         return fig
