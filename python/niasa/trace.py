@@ -173,6 +173,8 @@ class Trace:
     @overload
     def settling_time(self, tol: float) -> float: ...
     @overload
+    def settling_time(self, tol: NDArray[np.float64]) -> NDArray[np.float64]: ...
+    @overload
     def settling_time(self, tol: ArrayLike) -> float | NDArray[np.float64]: ...
     def settling_time(self, tol: float | ArrayLike) -> float | NDArray[np.float64]:
         """Time [s] from ``move_end`` until ``|error|`` stays within ``tol`` [m] to the end.
@@ -259,6 +261,18 @@ class Trace:
         out = pd.Series(data, dtype=object, name="info")
         out.attrs["units"] = units
         return out
+
+    def summary(self, tolerances: ArrayLike | None = None) -> pd.DataFrame:
+        """:meth:`info` as a one-row DataFrame (the results' shared vocabulary: ``summary()``
+        is a DataFrame); ``attrs["units"]`` gives each column's unit."""
+        info = self.info(tolerances)
+        out = info.to_frame().T.reset_index(drop=True)
+        out.attrs["units"] = info.attrs["units"]
+        return out
+
+    def __str__(self) -> str:
+        """The trace and its :meth:`info` as text."""
+        return f"{self!r}\n{self.info().to_string()}"
 
     def to_pandas(self) -> pd.DataFrame:
         """The channels as a DataFrame indexed by time ``t`` [s], one column per channel named

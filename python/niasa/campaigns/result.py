@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa._files import atomic_path
-from niasa._plot import figure_and_axes
+from niasa._plot import figure_and_axes, place_legend
 from niasa.errors import ParameterError, ResultFileError
 from niasa.metrics import tolerance_label
 
@@ -300,6 +300,11 @@ class CampaignResult:
         label = tolerance_label(self.tolerances[self._tolerance_index(tolerance)])
         return self.summary().xs(label, level="tolerance")
 
+    def to_pandas(self) -> pd.DataFrame:
+        """The per-step results as a DataFrame: :meth:`tidy` (the results' shared vocabulary:
+        ``to_pandas()`` is the data, ``summary()`` the statistics, ``plot()`` a figure)."""
+        return self.tidy()
+
     def tidy(self) -> pd.DataFrame:
         """The per-step settling results in long form: one row per step, controller and
         tolerance, columns ``controller``, ``pass``, ``step``, ``tolerance`` (label),
@@ -368,7 +373,7 @@ class CampaignResult:
         out.attrs.update(tolerance=float(self.tolerances[j]), record=record)
         return out
 
-    def _tolerance_index(self, tolerance: float) -> int:
+    def _tolerance_index(self, tolerance: float | str) -> int:
         from niasa._args import real
 
         if isinstance(tolerance, str):
@@ -491,12 +496,7 @@ class CampaignResult:
         ax.set_ylabel("settling time [ms]")
         ax.set_title(title or f"{center.capitalize()} settling time vs tolerance")
         ax.grid(True, which="both", alpha=0.3)
-        if legend == "right":
-            ax.legend(
-                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0
-            )
-        elif legend == "best":
-            ax.legend(fontsize="small", loc="best")
+        place_legend(ax, legend)
         return fig
 
     def plot_survival(
@@ -577,12 +577,7 @@ class CampaignResult:
         ax.set_ylabel("moves in position [%]")
         ax.set_title("Share of moves in position by time after the move (Kaplan–Meier)")
         ax.grid(True, alpha=0.3)
-        if legend == "right":
-            ax.legend(
-                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0
-            )
-        elif legend == "best":
-            ax.legend(fontsize="small", loc="best")
+        place_legend(ax, legend)
         return fig
 
     # -- storage ---------------------------------------------------------------------------

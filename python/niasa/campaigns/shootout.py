@@ -81,6 +81,22 @@ class ShootoutResult:
             frames.append(df)
         return pd.concat(frames, ignore_index=True)
 
+    def summary(self) -> pd.DataFrame:
+        """:meth:`table` (the results' shared vocabulary: ``summary()`` is a DataFrame)."""
+        return self.table()
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The per-step results of every plant in long form: each campaign's
+        :meth:`CampaignResult.tidy` with a ``plant`` column first."""
+        import pandas as pd
+
+        frames = []
+        for name, res in self.results.items():
+            df = res.tidy()
+            df.insert(0, _PLANT, name)
+            frames.append(df)
+        return pd.concat(frames, ignore_index=True)
+
     def table(self) -> pd.DataFrame:
         """Plant × compensator × tolerance: the censoring-aware statistics of
         :meth:`CampaignResult.summary` — restricted ``mean`` [s] with ``lower_bound``,
@@ -297,7 +313,7 @@ def shootout(
     move : PointToPoint
         The move of every step.
     plants : mapping of str to friction model
-        The plants' friction (Dahl, LuGre, MaxwellSlip), by name.
+        The plants' friction (any models of :data:`niasa.friction.MODELS`), by name.
     pattern, friction, tolerances, seed, record, in_position_tol, in_position_window
         As :func:`niasa.campaign` (the same seed on every plant: the same steps and noise).
     executor, workers, progress

@@ -7,15 +7,15 @@ measurement does not change; the slope is taken after the update); see niasa-cor
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _core, _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control.pid import Pid
+from niasa import _core
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
+from niasa.friction import Dahl, shape_of
 
 __all__ = ["PAPER_FC_HAT", "PAPER_SIGMA_HAT", "TAU_D", "Niasa"]
 
@@ -37,7 +37,7 @@ def _paper_fractions() -> tuple[float, float]:
 
 
 @dataclass(frozen=True, repr=False)
-class Niasa(Model):
+class Niasa(ControlLaw):
     """PID + NIASA: integral rate ``(ki + (1/tau_d) dF̂/dx) e`` (paper eq. 4).
 
     Parameters
@@ -55,27 +55,12 @@ class Niasa(Model):
     """
 
     kind: ClassVar[str] = "Niasa"
-    _units: ClassVar[dict[str, str]] = {
-        "tau_d": "s",
-        "sigma_hat": "N/m",
-        "fc_hat": "N",
-        "shape": "",
-    }
 
-    pid: Pid
-    tau_d: float
-    sigma_hat: float
-    fc_hat: float
-    shape: float = 1.0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.pid, Pid):
-            raise ParameterError(f"invalid pid = {self.pid!r}: must be a niasa.Pid", "pid")
-        reals(self, {"tau_d": "s", "sigma_hat": "N/m", "fc_hat": "N", "shape": ""})
-        _core.validate_controller(self)
-        _plausible.check(
-            self, {"tau_d": "time_constant", "sigma_hat": "stiffness", "fc_hat": "force"}
-        )
+    pid: Pid = base()
+    tau_d: float = param("s", quantity="time_constant")
+    sigma_hat: float = param("N/m", quantity="stiffness")
+    fc_hat: float = param("N", quantity="force")
+    shape: float = param(default=1.0)
 
     @classmethod
     def for_stage(
@@ -120,11 +105,12 @@ class Niasa(Model):
         cls,
         pid: Pid,
         friction: Any,
-        fraction: float | None,
-        fc_fraction: float | None,
-        tau_d: float,
+        fraction: float | None = None,
+        fc_fraction: float | None = None,
+        tau_d: float = TAU_D,
     ) -> Niasa:
-        """:meth:`for_stage` on a friction model."""
+        """:meth:`for_stage` on a friction model: what the compensators' default rules are given
+        (the same model information and detuning NIASA gets)."""
         from niasa._args import finite_real
 
         frac, fc_frac = _paper_fractions()
@@ -138,8 +124,14 @@ class Niasa(Model):
             tau_d,
             frac * friction.presliding_stiffness,
             fc_frac * friction.sliding_force,
-            float(getattr(friction, "shape", 1.0)),
+            shape_of(friction),
         )
+
+    @property
+    def dahl_model(self) -> Dahl:
+        """NIASA's model as a Dahl friction model (``sigma_hat``, ``fc_hat``, ``shape``): what a
+        model-based compensator given NIASA's information carries."""
+        return Dahl(self.sigma_hat, self.fc_hat, self.shape)
 
     @classmethod
     def from_fit(
@@ -154,8 +146,6 @@ class Niasa(Model):
         """NIASA set from an identified Dahl model (a successful :class:`~niasa.identify.DahlFit`):
         ``sigma_hat = fraction × fit.sigma``, ``fc_hat = fc_fraction × fit.fc``, the fit's
         shape; the fractions as :meth:`for_stage`. A fit that is not a success is refused."""
-        from niasa.friction import Dahl
-
         if not all(hasattr(fit, a) for a in ("sigma", "fc", "shape", "success")):
             raise ParameterError(f"invalid fit = {fit!r}: must be a DahlFit", "fit")
         if not fit.success:
@@ -166,7 +156,3 @@ class Niasa(Model):
             )
         model = Dahl(fit.sigma, fit.fc, fit.shape)
         return cls._from_model(pid, model, fraction, fc_fraction, tau_d)
-
-    def replace(self, **changes: Any) -> Niasa:
-        """A copy with some parameters changed."""
-        return dataclasses.replace(self, **changes)

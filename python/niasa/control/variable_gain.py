@@ -5,11 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from niasa import _plausible
-from niasa._args import reals
-from niasa._model import Model
-from niasa.control._base import check_base, replaced
-from niasa.control.pid import Pid
+from niasa._params import param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid, base
+from niasa.friction import prerolling_length
 
 __all__ = ["VariableGainIntegral"]
 
@@ -18,7 +17,7 @@ PHASE_MARGIN_DEG = 30.0
 
 
 @dataclass(frozen=True, repr=False)
-class VariableGainIntegral(Model):
+class VariableGainIntegral(ControlLaw):
     """PID whose integral gain is ``gain · kI`` while ``|e| < band`` and ``kI`` outside.
 
     ``I[k] = I[k-1] + T kI g e[k]``, ``g = gain`` inside the band, 1 outside. The switch changes
@@ -36,16 +35,10 @@ class VariableGainIntegral(Model):
     """
 
     kind: ClassVar[str] = "VariableGainIntegral"
-    _units: ClassVar[dict[str, str]] = {"band": "m", "gain": ""}
 
-    pid: Pid
-    band: float
-    gain: float
-
-    def __post_init__(self) -> None:
-        reals(self, {"band": "m", "gain": ""})
-        check_base(self)
-        _plausible.check(self, {"band": "small_length"})
+    pid: Pid = base()
+    band: float = param("m", quantity="small_length")
+    gain: float = param()
 
     @classmethod
     def default(
@@ -68,12 +61,12 @@ class VariableGainIntegral(Model):
         import numpy as np
 
         from niasa import _core
-        from niasa.control.niasa import TAU_D, Niasa
+        from niasa.control.niasa import Niasa
         from niasa.crossover import bandwidth, crossings
 
         if sigma_hat is None:
-            sigma_hat = Niasa._from_model(pid, model, None, None, TAU_D).sigma_hat
-        band = model.sliding_force / model.presliding_stiffness
+            sigma_hat = Niasa._from_model(pid, model).sigma_hat
+        band = prerolling_length(model)
         freqs = np.geomspace(1.0, 0.49 * stage.sample_rate, 600)
 
         def ok(g: float) -> bool:
@@ -93,7 +86,3 @@ class VariableGainIntegral(Model):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if ok(mid) else (lo, mid)
         return cls(pid, band, lo)
-
-    def replace(self, **changes: Any) -> VariableGainIntegral:
-        """A copy with some parameters changed."""
-        return replaced(self, **changes)

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from niasa._plot import figure_and_axes
+from niasa._plot import figure_and_axes, place_legend
 from niasa.crossover import Crossover, bandwidth, crossings
 from niasa.errors import ParameterError
 
@@ -109,6 +109,17 @@ class LoopTransmission:
             ["drive", "analytic" if self.drive is None else f"{100 * self.drive:.3g} % of max"],
             ["min coherence", f"{float(np.min(self.coherence)):.3g}" if n else "-"],
         ]
+
+    def summary(self) -> pd.DataFrame:
+        """The grid, crossover, margins, drive and coherence (what the repr shows) as a
+        two-column DataFrame, ``quantity`` and ``value``."""
+        import pandas as pd
+
+        return pd.DataFrame(self._summary(), columns=["quantity", "value"])
+
+    def __str__(self) -> str:
+        """The summary as text."""
+        return self.summary().to_string(index=False)
 
     def __repr__(self) -> str:
         r = dict(self._summary())
@@ -365,7 +376,7 @@ class LoopTransmission:
             fig, (ax_m, ax_p) = figure_and_axes(None, nrows=2, ncols=1, sharex=True, figsize=(7, 6))
             ax_m.set_title("loop transmission")
         else:
-            ax_m, ax_p = axes.axes[:2] if hasattr(axes, "savefig") else axes
+            ax_m, ax_p = axes.axes[:2] if hasattr(axes, "savefig") else axes  # type: ignore[union-attr]
             fig = ax_m.figure
         if ax_m.get_xscale() != "log":  # fresh axes, ours or the caller's: dress them once
             ax_m.axhline(0.0, color="0.5", lw=0.8)
@@ -386,10 +397,5 @@ class LoopTransmission:
         fc = self.crossover_hz
         if mark_crossover and np.isfinite(fc):
             ax_m.plot([fc], [0.0], "o", color=line.get_color(), ms=4)
-        if legend == "right":
-            ax_m.legend(
-                fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0
-            )
-        elif legend == "best":
-            ax_m.legend(fontsize="small", loc="best")
+        place_legend(ax_m, legend)
         return fig

@@ -6,18 +6,14 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core, _plausible
-from niasa._args import floats, real, reals
-from niasa._model import Model
-from niasa.errors import ParameterError
+from niasa.friction._bristles import Bristles
 
 __all__ = ["LuGre"]
 
 
 @dataclass(frozen=True, repr=False)
-class LuGre(Model):
+class LuGre(Bristles):
     """LuGre friction: ``dz/dt = v - sigma0 |v| z / g(v)``, ``g(v) = fc + (fs - fc)
     exp(-(v/vs)²)``, ``F = sigma0 z + sigma1 dz/dt + sigma2 v``.
 
@@ -45,56 +41,6 @@ class LuGre(Model):
     """
 
     kind: ClassVar[str] = "LuGre"
-    _units: ClassVar[dict[str, str]] = {
-        "sigma0": "N/m",
-        "sigma1": "N·s/m",
-        "sigma2": "N·s/m",
-        "fc": "N",
-        "fs": "N",
-        "vs": "m/s",
-    }
-
-    sigma0: float
-    sigma1: float
-    sigma2: float
-    fc: float
-    fs: float
-    vs: float
-
-    def __post_init__(self) -> None:
-        reals(
-            self,
-            {
-                "sigma0": "N/m",
-                "sigma1": "N*s/m",
-                "sigma2": "N*s/m",
-                "fc": "N",
-                "fs": "N",
-                "vs": "m/s",
-            },
-        )
-        _core.validate_friction(self)
-        _plausible.check(self, {"sigma0": "stiffness", "fc": "force", "fs": "force"})
-
-    @property
-    def force_bound(self) -> float:
-        """Largest force the bristles hold at rest [N]: ``fs``."""
-        return self.fs
-
-    @property
-    def presliding_stiffness(self) -> float:
-        """Slope of the virgin curve at rest [N/m]: ``sigma0``."""
-        return self.sigma0
-
-    @property
-    def sliding_force(self) -> float:
-        """Coulomb friction while sliding fast [N]: ``fc``."""
-        return self.fc
-
-    def g(self, v: ArrayLike) -> NDArray[np.float64]:
-        """Steady sliding friction ``g(v)`` [N] at velocity ``v`` [m/s] (the Stribeck curve)."""
-        v = np.asarray(v, dtype=np.float64)
-        return self.fc + (self.fs - self.fc) * np.exp(-((v / self.vs) ** 2))
 
     def scaled(self, stiffness: float, force: float) -> LuGre:
         """``sigma0 × stiffness`` and ``sigma1 × sqrt(stiffness)`` (the bristles' damping ratio
@@ -107,13 +53,3 @@ class LuGre(Model):
             self.fs * force,
             self.vs,
         )
-
-    def force(self, t: ArrayLike, x: ArrayLike, z0: float = 0.0) -> NDArray[np.float64]:
-        """Friction force [N] along a sampled motion: positions ``x`` [m] at times ``t`` [s]
-        (increasing), from bristle deflection ``z0`` [m] at ``t[0]``, the velocity held over
-        each interval. ``F[0]`` is ``sigma0 z0``."""
-        tt, xx = floats("t", t, "s"), floats("x", x, "m")
-        if tt.size != xx.size:
-            raise ParameterError(f"invalid t: {tt.size} times for {xx.size} positions", "t")
-        f0 = self.sigma0 * real("z0", z0, "m")
-        return _core.friction_force(self, xx, tt, f0)

@@ -8,10 +8,10 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa import _core, _plausible
+from niasa import _core
 from niasa._args import floats, real
-from niasa._model import Model
 from niasa.errors import ParameterError
+from niasa.friction._elements import Elements
 from niasa.friction.dahl import Dahl
 
 __all__ = ["MaxwellSlip"]
@@ -20,7 +20,7 @@ _EMPTY = np.empty(0)
 
 
 @dataclass(frozen=True, repr=False)
-class MaxwellSlip(Model):
+class MaxwellSlip(Elements):
     """Maxwell-slip friction: ``N`` elastic-slip elements in parallel.
 
     Element ``i`` deflects with the motion until its force ``k_i δ_i`` reaches its slip force
@@ -37,17 +37,6 @@ class MaxwellSlip(Model):
     """
 
     kind: ClassVar[str] = "MaxwellSlip"
-    _units: ClassVar[dict[str, str]] = {"stiffness": "N/m", "slip_force": "N"}
-
-    stiffness: tuple[float, ...]
-    slip_force: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        for name, unit in (("stiffness", "N/m"), ("slip_force", "N")):
-            values = floats(name, getattr(self, name), unit)
-            object.__setattr__(self, name, tuple(float(v) for v in values))
-        _core.validate_friction(self)
-        _plausible.check(self, {"stiffness": "stiffness", "slip_force": "force"})
 
     @classmethod
     def matching(cls, dahl: Dahl, elements: int = 8) -> MaxwellSlip:
@@ -71,23 +60,8 @@ class MaxwellSlip(Model):
         return cls(tuple(k), tuple(f))
 
     @property
-    def elements(self) -> int:
-        """Number of elements."""
-        return len(self.stiffness)
-
-    @property
     def force_bound(self) -> float:
         """Largest force magnitude [N]: the sum of the slip forces."""
-        return float(sum(self.slip_force))
-
-    @property
-    def presliding_stiffness(self) -> float:
-        """Slope of the virgin curve at rest [N/m]: the sum of the stiffnesses."""
-        return float(sum(self.stiffness))
-
-    @property
-    def sliding_force(self) -> float:
-        """Friction while sliding [N]: the sum of the slip forces."""
         return float(sum(self.slip_force))
 
     def scaled(self, stiffness: float, force: float) -> MaxwellSlip:

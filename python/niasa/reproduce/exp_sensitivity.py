@@ -79,7 +79,7 @@ def _table(title: str, rows: list[list[str]], base: str) -> Table:
 
 
 def run(ctx: Context) -> Section:
-    s = Section(11, "Sensitivities the paper leaves open")
+    s = Section("Sensitivities the paper leaves open")
     stage = ctx.stage
     exp1 = point_to_point(5e-3, 1.0)
     exp2 = point_to_point(5e-3, 10.0)
@@ -108,6 +108,7 @@ def run(ctx: Context) -> Section:
     def corner_rows() -> list[list[str]]:
         rows = []
         default = ctx.high_performance.derivative_cutoff
+        assert default is not None  # the high-performance tuning filters its derivative
         for corner in (
             0.5 * default,
             0.75 * default,

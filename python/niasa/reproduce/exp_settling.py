@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -9,7 +10,7 @@ import numpy as np
 
 from niasa.campaigns import CampaignResult, StepPattern, campaign
 from niasa.campaigns.censored import format_reduction, format_time
-from niasa.control import Niasa, Pid
+from niasa.control import Controller, Pid
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 from niasa.profiles import PointToPoint, point_to_point
 from niasa.reproduce.context import Context
@@ -50,13 +51,13 @@ class Setup:
 
 
 def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
-    """The campaign of ``setup`` (cached in the context under ``key``)."""
-    if key not in ctx.cache:
-        ctrls: dict[str, Pid | Niasa] = {
+    """The campaign of ``setup`` (kept in ``ctx.campaigns`` under ``key``)."""
+    if key not in ctx.campaigns:
+        ctrls: dict[str, Controller] = {
             setup.base: setup.pid,
             f"{setup.base}+NIASA": ctx.niasa(setup.pid),
         }
-        ctx.cache[key] = campaign(
+        ctx.campaigns[key] = campaign(
             setup.stage or ctx.stage,
             ctrls,
             setup.move,
@@ -67,7 +68,7 @@ def run_campaign(ctx: Context, setup: Setup, key: str) -> CampaignResult:
             workers=ctx.workers,
             progress=ctx.progress,
         )
-    return ctx.cache[key]
+    return ctx.campaigns[key]
 
 
 def reduction_table(result: CampaignResult, base: str) -> tuple[Table, pd.DataFrame]:
@@ -124,7 +125,7 @@ def example_traces(
     ctx: Context,
     setup: Setup,
     result: CampaignResult,
-    controller: Pid | Niasa,
+    controller: Controller,
     count: int | None = None,
     record: float = 1.0,
 ) -> list[ExampleTrace]:
@@ -177,7 +178,7 @@ def _step_label(k: int, tr: Trace) -> str:
 
 def plot_traces(
     ctx: Context,
-    traces: list[Trace],
+    traces: Sequence[Trace],
     name: str,
     title: str,
     tau: float | None = None,
@@ -196,7 +197,7 @@ def plot_traces(
 
 
 def trace_figure(
-    traces: list[Trace],
+    traces: Sequence[Trace],
     title: str,
     tau: float | None = None,
     span: float = 0.6,
@@ -238,7 +239,7 @@ def trace_figure(
     return fig
 
 
-def _zoom_on_bands(ax: Any, traces: list[Trace], bands: tuple[float, ...], span: float) -> None:
+def _zoom_on_bands(ax: Any, traces: Sequence[Trace], bands: tuple[float, ...], span: float) -> None:
     """An inset in the (settled, so free) upper right of ``ax``: ±2.5 × the widest band over
     the time after every trace has entered it, y ticked at the bands."""
     wide = 2.5 * max(bands) * 1e9
@@ -284,17 +285,16 @@ def move_comparisons(move: PointToPoint, key: str) -> list[Comparison]:
     ]
 
 
-def evidence(ctx: Context, setup: Setup, key: str, name: str, pid: Pid | Niasa) -> StepEvidence:
+def evidence(ctx: Context, setup: Setup, key: str, name: str, pid: Controller) -> StepEvidence:
     """The measured evidence (:mod:`niasa.reproduce.evidence`) for controller ``name`` of the
     campaign ``key`` (cached)."""
-    cache = f"{key}.evidence.{name}"
-    if cache not in ctx.cache:
+    if (key, name) not in ctx.evidence:
         count = 20 if ctx.quick else 60
         result = run_campaign(ctx, setup, key)
-        ctx.cache[cache] = step_evidence(
+        ctx.evidence[key, name] = step_evidence(
             ctx, setup.stage or ctx.stage, setup.move, result, name, pid, count, record=RECORD
         )
-    return ctx.cache[cache]
+    return ctx.evidence[key, name]
 
 
 def _pct(x: float) -> str:
@@ -334,19 +334,19 @@ def reduction_note(
 
 
 def _step_section(
-    ctx: Context, number: int, title: str, setup: Setup, key: str, figs: dict[str, str]
+    ctx: Context, title: str, setup: Setup, key: str, figs: dict[str, str]
 ) -> Section:
     result = run_campaign(ctx, setup, key)
     table, red = reduction_table(result, setup.base)
     reductions = red["reduction"].to_numpy()
-    s = Section(number, title)
+    s = Section(title)
     fig_campaign = plot_campaign(ctx, result, figs["campaign"], figs["campaign_title"])
     s.figures.append(fig_campaign)
     s.tables.append(table)
     other = f"{setup.base}+NIASA"
     ev_base = evidence(ctx, setup, key, setup.base, setup.pid)
     ev_niasa = evidence(ctx, setup, key, other, ctx.niasa(setup.pid))
-    law_tau = (ctx.stage.friction.sigma + setup.pid.kp) / setup.pid.ki
+    law_tau = (ctx.dahl.sigma + setup.pid.kp) / setup.pid.ki
     tols = result.tolerances
     lo, hi = int(np.nanargmin(reductions)), int(np.nanargmax(reductions))
     s.comparisons = [
@@ -434,7 +434,6 @@ def experiment_1(ctx: Context) -> Section:
     setup = setup_exp1(ctx)
     s = _step_section(
         ctx,
-        5,
         "Experiment 1: factory PID vs PID+NIASA, 5 mm at 1 m/s² (Figs. 10–13)",
         setup,
         "exp1",
@@ -443,8 +442,8 @@ def experiment_1(ctx: Context) -> Section:
             "campaign_title": "Fig. 10 — 5 mm steps, factory PID",
         },
     )
-    pid_traces = example_traces(ctx, setup, ctx.cache["exp1"], setup.pid, record=2.0)
-    niasa_traces = example_traces(ctx, setup, ctx.cache["exp1"], ctx.niasa(setup.pid))
+    pid_traces = example_traces(ctx, setup, ctx.campaigns["exp1"], setup.pid, record=2.0)
+    niasa_traces = example_traces(ctx, setup, ctx.campaigns["exp1"], ctx.niasa(setup.pid))
     s.figures += [
         plot_traces(
             ctx,
@@ -467,9 +466,9 @@ def experiment_1(ctx: Context) -> Section:
             ctx, niasa_traces, "fig13_niasa_traces.png", "Fig. 13 — settling under PID+NIASA"
         ),
     ]
-    n = int(len(ctx.cache["exp1"].steps) // 2)
+    n = int(len(ctx.campaigns["exp1"].steps) // 2)
     ev = evidence(ctx, setup, "exp1", setup.base, setup.pid)
-    sigma = ctx.stage.friction.sigma
+    sigma = ctx.dahl.sigma
     law_pid = (sigma + setup.pid.kp) / setup.pid.ki
     law_niasa = 0.01 * (sigma + setup.pid.kp) / (setup.pid.kp + 4e6)
     pre = list(ev.prerolling_at_settling.values())  # by tolerance, 3 … 100 nm
@@ -497,8 +496,8 @@ default (the paper gives none); capped at 0.45 of the sample rate."""
 def corner_range(ctx: Context) -> dict[str, Any]:
     """Experiment 2 retuned (315 Hz, 50°) at each plausible derivative corner: the corners that
     reach the target, those that do not, and the reduction per tolerance at each (cached)."""
-    if "exp2.corners" in ctx.cache:
-        return ctx.cache["exp2.corners"]
+    if ctx.corners is not None:
+        return ctx.corners
     from niasa.errors import ParameterError
 
     setup = setup_exp2(ctx)
@@ -524,7 +523,7 @@ def corner_range(ctx: Context) -> dict[str, Any]:
         res = run_campaign(ctx, variant, f"exp2.corner.{corner:.0f}")
         reached[corner] = res.reduction(setup.base, f"{setup.base}+NIASA")["reduction"].tolist()
     out = {"default": default, "reductions": reached, "unreachable": missed}
-    ctx.cache["exp2.corners"] = out
+    ctx.corners = out
     return out
 
 
@@ -533,7 +532,6 @@ def experiment_2(ctx: Context) -> Section:
     setup = setup_exp2(ctx)
     s = _step_section(
         ctx,
-        6,
         "Experiment 2: high-performance PID + acceleration feedforward vs + NIASA, "
         "5 mm at 10 m/s² (Fig. 15)",
         setup,
@@ -543,7 +541,7 @@ def experiment_2(ctx: Context) -> Section:
             "campaign_title": "Fig. 15 — 5 mm steps, high-performance PID + AFF",
         },
     )
-    result = ctx.cache["exp2"]
+    result = ctx.campaigns["exp2"]
     n = int(len(result.steps) // 2)
     ev = evidence(ctx, setup, "exp2", setup.base, setup.pid)
     late_pid = setup.pid.replace(feedforward_timing="sampled")
@@ -554,7 +552,7 @@ def experiment_2(ctx: Context) -> Section:
     tols = result.tolerances
     names = ", ".join(f"{c:.0f}" for c in corners["reductions"])
     for c in s.comparisons:
-        if c.key in ("exp2.reduction_min", "exp2.reduction_max"):
+        if c.key in ("exp2.reduction_min", "exp2.reduction_max") and c.tolerance is not None:
             j = int(np.argmin(np.abs(tols - c.tolerance)))
             at = [r[j] for r in corners["reductions"].values()]
             c.note += (
@@ -605,7 +603,7 @@ def experiment_2(ctx: Context) -> Section:
 def experiment_small(ctx: Context) -> Section:
     """5 µm at 0.1 m/s² and 50 nm at 1 mm/s², both PIDs with and without NIASA (Figs. 16-20)."""
     passes = ctx.counts.small_passes
-    s = Section(8, "Small steps: 5 µm and 50 nm (Figs. 16–20)")
+    s = Section("Small steps: 5 µm and 50 nm (Figs. 16–20)")
     tol_5um = np.array([3, 5, 10, 20, 50]) * 1e-9
     tol_50nm = np.array([3, 5, 10, 20]) * 1e-9
     rows = []
@@ -694,7 +692,7 @@ def experiment_small(ctx: Context) -> Section:
                 f"Fig. {fig} — typical 50 nm step, {label}",
             )
         )
-    fr = ctx.stage.friction
+    fr = ctx.dahl
     s.text = [
         f"{passes * 10} steps per configuration (the paper: 500), 5 steps up and 5 back, "
         f"{RECORD:g} s of record. The pre-rolling length is x_c = fc/σ = "

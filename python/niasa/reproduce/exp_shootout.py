@@ -10,10 +10,10 @@ import numpy as np
 from niasa.campaigns import ShootoutResult, StepPattern, shootout
 from niasa.campaigns.censored import format_reduction, format_time
 from niasa.compensators import defaults
-from niasa.control import Pid
+from niasa.control import Controller, Pid
 from niasa.metrics import tolerance_label
 from niasa.reproduce.context import Context
-from niasa.reproduce.exp_plants import plants
+from niasa.reproduce.exp_plants import matched_models
 from niasa.reproduce.exp_settling import RECORD, setup_exp1, setup_exp2
 from niasa.reproduce.figures import save
 from niasa.reproduce.report import Figure, Section, Table
@@ -24,33 +24,33 @@ SHOWN = (3e-9, 10e-9, 100e-9)
 """Tolerances of the section's tables [m]."""
 
 
-def compensators(ctx: Context, pid: Pid) -> dict[str, object]:
+def compensators(ctx: Context, pid: Pid) -> dict[str, Controller]:
     """Every compensator at its default rule around base ``pid``
     (:func:`niasa.compensators.defaults`): the models they carry are the default stage's Dahl
     (what identification gives), the crossover the base PID's on the discrete friction-free
     loop."""
-    return defaults(ctx.stage, pid, niasa=ctx.niasa(pid))
+    return defaults(ctx.stage, pid)
 
 
 def _run(ctx: Context, key: str) -> ShootoutResult:
-    if f"shootout.{key}" not in ctx.cache:
+    if key not in ctx.shootouts:
         setup = setup_exp1(ctx) if key == "exp1" else setup_exp2(ctx)
-        ctx.cache[f"shootout.{key}"] = shootout(
+        ctx.shootouts[key] = shootout(
             ctx.stage,
             compensators(ctx, setup.pid),
             setup.move,
-            {n: s.friction for n, s in plants(ctx).items()},
+            matched_models(ctx.stage),
             StepPattern(5, 5, ctx.counts.shootout_passes),
             seed=ctx.seed,
             record=RECORD,
             workers=ctx.workers,
             progress=ctx.progress,
         )
-    return ctx.cache[f"shootout.{key}"]
+    return ctx.shootouts[key]
 
 
 def run(ctx: Context) -> Section:
-    s = Section(13, "Shoot-out: NIASA against the other friction compensators")
+    s = Section("Shoot-out: NIASA against the other friction compensators")
     exps = {
         "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
         "exp2": "experiment 2 (high-performance PID + AFF, 5 mm at 10 m/s²)",

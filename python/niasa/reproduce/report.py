@@ -59,7 +59,7 @@ class Comparison:
     @property
     def relative(self) -> float | None:
         d = self.difference
-        if d is None or self.paper == 0:
+        if d is None or self.paper is None or self.paper == 0:
             return None
         return 100.0 * d / abs(self.paper)
 
@@ -123,7 +123,6 @@ class Figure:
 class Section:
     """One experiment of the report."""
 
-    number: int
     title: str
     text: list[str] = field(default_factory=list)
     figures: list[Figure] = field(default_factory=list)
@@ -131,6 +130,9 @@ class Section:
     comparisons: list[Comparison] = field(default_factory=list)
     results: dict[str, Any] = field(default_factory=dict)
     seconds: float = 0.0
+    number: int = 0
+    """Its place in :data:`niasa.reproduce.EXPERIMENTS` (from 1), set by the run: no section
+    numbers itself."""
 
 
 def _fmt(x: float) -> str:
