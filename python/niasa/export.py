@@ -99,13 +99,13 @@ def _law(c: Any, pid: dict[str, float], period: float, delay: int) -> tuple[str,
     if isinstance(c, FrictionObserver):
         k, f = list(c.model.stiffness), list(c.model.slip_force)
         pad = [0.0] * (_MAX_ELEMENTS - len(k))
-        model = {
+        elements: dict[str, Any] = {
             "stiffness": k + pad,
             "slip_force": f + pad,
             "w": [fi / ki for ki, fi in zip(k, f, strict=True)] + pad,
             "len": len(k),
         }
-        return "friction_observer", {"pid": pid, "gain_t": c.gain * period, "model": model}
+        return "friction_observer", {"pid": pid, "gain_t": c.gain * period, "model": elements}
     if isinstance(c, VariableGainIntegral):
         return "variable_gain", {"pid": pid, "inside_t": pid["ki_t"] * c.gain, "band": c.band}
     if isinstance(c, Npid):

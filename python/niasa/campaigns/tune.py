@@ -231,11 +231,13 @@ def _run_tpe(
     batch: int,
 ) -> list[dict[str, Any]]:
     import optuna
-    from optuna.distributions import FloatDistribution
+    from optuna.distributions import BaseDistribution, FloatDistribution
     from optuna.trial import TrialState
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    dists = {k: FloatDistribution(lo, hi, log=log) for k, (lo, hi, log) in space.items()}
+    dists: dict[str, BaseDistribution] = {
+        k: FloatDistribution(lo, hi, log=log) for k, (lo, hi, log) in space.items()
+    }
     path = None if storage is None else os.fspath(storage)
     state = None if path is None else path + ".sampler.pkl"
     sampler = None
@@ -250,7 +252,7 @@ def _run_tpe(
         )
     modern = hasattr(optuna.trial.Trial, "set_constraint")  # optuna >= 5
     if sampler is None:
-        old = {} if modern else {"constraints_func": _constraint_of}
+        old: dict[str, Any] = {} if modern else {"constraints_func": _constraint_of}
         sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=min(10, budget), **old)
     study = optuna.create_study(
         study_name="niasa-tune",

@@ -96,6 +96,8 @@ def _run(args: argparse.Namespace, cli: Any) -> None:
     print(repr(res))
     print(f"{args.law}: " + ", ".join(f"{k} = {v:.4g}" for k, v in res.best.items()))
     print("validation (fresh draws and noise; baseline: the law's default rule):")
+    if res.validation is None:  # validate=True above: always run
+        raise AssertionError("niasa tune: the validation did not run")
     summary = res.validation.results["nominal"].summary()
     print(format_summary(summary)[["unsettled", "mean", "median", "p95"]].to_string())
     cli._table(res.history, args.out, "history")

@@ -482,7 +482,7 @@ def _pivot(rows: list[list[str]]) -> list[list[str]]:
 
 
 def run(ctx: Context) -> Section:
-    s = Section(15, "Robustness and tuning")
+    s = Section("Robustness and tuning")
     sizes = Sizes.of(ctx)
     results: dict[str, Any] = {}
     frac, fc_frac = _paper_fractions()
