@@ -11,9 +11,9 @@
 //! The noise stream is seeded once per chain, so every controller run on the same chain with the
 //! same seed sees the same noise and the same friction: comparisons are paired.
 
-use crate::control::{ControlLaw, Controller, FromController};
+use crate::control::{ControlLaw, Controller};
 use crate::error::{buffer, finite, positive, sample_count, NiasaError, Result};
-use crate::friction::{Friction, FrictionModel, FromFriction};
+use crate::friction::{Friction, FrictionModel};
 use crate::metrics::{MetricSettings, StepMetrics};
 use crate::plant::NO_FRICTION;
 use crate::profile::{PointToPoint, Reference};
@@ -111,9 +111,9 @@ pub fn run_chains(
     let friction = stage.friction.unwrap_or(Friction::Dahl(NO_FRICTION));
     let mut out: Vec<Vec<StepMetrics>> = vec![Vec::new(); lanes.len()];
     for group in groups {
-        let results = crate::with_friction!(friction, |model| crate::with_controller!(
-            lanes[group[0]].0,
-            |first| {
+        let results = crate::friction::with_friction!(
+            friction,
+            |model| crate::control::with_controller!(lanes[group[0]].0, |first| {
                 let typed = group
                     .iter()
                     .map(|&i| {
@@ -122,8 +122,8 @@ pub fn run_chains(
                     })
                     .collect::<Result<Vec<_>>>()?;
                 run_group(stage, &model, &typed)?
-            }
-        ));
+            })
+        );
         for (&i, r) in group.iter().zip(results) {
             out[i] = r;
         }
@@ -132,15 +132,15 @@ pub fn run_chains(
 }
 
 /// The law of `c`, of the same kind as `_like`.
-fn from_controller<L: FromController>(_like: L, c: &Controller) -> Result<L> {
-    L::from_controller(c).ok_or_else(|| NiasaError::Inconsistent {
+fn from_controller<L: ControlLaw>(_like: L, c: &Controller) -> Result<L> {
+    L::from_family(c).ok_or_else(|| NiasaError::Inconsistent {
         name: "controller",
         reason: "lanes of one group must have one controller kind".into(),
     })
 }
 
 /// [`run_chains`] for lanes of one control law `L` on a stage whose friction is `model`.
-fn run_group<M: FrictionModel + FromFriction, L: ControlLaw>(
+fn run_group<M: FrictionModel, L: ControlLaw>(
     stage: &Stage,
     model: &M,
     lanes: &[(L, &Chain, u64)],
@@ -221,7 +221,7 @@ struct Lane<'a, M: FrictionModel, L: ControlLaw> {
     lookahead: usize,
 }
 
-impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
+impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
     fn new(stage: &Stage, model: &M, law: &L, chain: &'a Chain, seed: u64) -> Result<Self> {
         let Chain {
             start,
@@ -250,7 +250,7 @@ impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
             .map(|(j, s)| {
                 finite("target", s.target, "m")?;
                 let m = match &s.friction {
-                    Some(f) => M::from_friction(f, "friction")?,
+                    Some(f) => f.model::<M>("friction")?,
                     None => *model,
                 };
                 m.validate().map_err(|e| NiasaError::Inconsistent {

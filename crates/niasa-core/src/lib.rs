@@ -17,6 +17,7 @@ pub mod chain;
 pub mod control;
 pub mod encoder;
 pub mod error;
+pub mod family;
 pub mod friction;
 pub mod linear;
 pub mod metrics;

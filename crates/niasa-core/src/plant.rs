@@ -4,8 +4,9 @@
 //! integrated with velocity Verlet (kick–drift–kick) on `substeps` equal substeps. Each drift
 //! advances the friction state over its displacement and duration by the model's own exact or
 //! stable update (see [`crate::friction`]), so the stiff friction never meets an explicit time
-//! step. The integration is generic over the friction state; shape-1 Dahl, the hot path, runs a
-//! fused arrangement of the same arithmetic. For a friction-free, undamped stage Verlet is exact
+//! step. The integration is generic over the friction state; a model may supply a fused
+//! arrangement of the same arithmetic ([`FrictionState::advance_fused`]: shape-1 Dahl, the hot
+//! path, in [`crate::friction`]'s Dahl file). For a friction-free, undamped stage Verlet is exact
 //! for the piecewise-constant force, which makes the linear limit a sharp test. The viscous term
 //! uses the half-step velocity; its error is of order `c·h/m` (≈ 1e-4 for c = 10 N·s/m).
 //!
@@ -46,14 +47,14 @@ pub(crate) const NO_FRICTION: Dahl = Dahl {
 /// Per-period constants of the plant integration.
 #[derive(Debug, Clone, Copy)]
 pub struct Plant {
-    inv_m: f64,
-    kf_m: f64,
-    c_m: f64,
-    bias_m: f64,
-    h: f64,
-    half_h: f64,
-    lag: f64,
-    substeps: usize,
+    pub(crate) inv_m: f64,
+    pub(crate) kf_m: f64,
+    pub(crate) c_m: f64,
+    pub(crate) bias_m: f64,
+    pub(crate) h: f64,
+    pub(crate) half_h: f64,
+    pub(crate) lag: f64,
+    pub(crate) substeps: usize,
     /// The structural mode's exact substep, if any.
     mode: Option<ModeDiscretisation>,
     /// Motor force per ampere [N/A] and bias force [N] (the mode's input is a force).
@@ -103,9 +104,7 @@ impl Plant {
     pub fn advance<S: FrictionState>(&self, st: &mut PlantState<S>, i_cmd: f64, f_noise: f64) {
         if let Some(mode) = &self.mode {
             self.advance_flexible(mode, st, i_cmd, f_noise);
-        } else if st.friction.fused_dahl().is_some() {
-            self.advance_unit_shape(st, i_cmd, f_noise);
-        } else {
+        } else if !S::advance_fused(self, st, i_cmd, f_noise) {
             self.advance_general(st, i_cmd, f_noise);
         }
     }
@@ -173,55 +172,10 @@ impl Plant {
         st.friction = fr;
     }
 
-    /// Shape 1, the hot path: the same scheme, arranged so that the chain from one velocity to
-    /// the next holds only the exponential and four multiply-adds. With `F = s·fc·(1-y)`,
-    /// `v += k·(a_lin - F/m - c·v/m)` is `v·(1 - k·c/m) + k·a_lin - k·s·fc/m + (k·s·fc/m)·y`.
-    #[inline(always)]
-    fn advance_unit_shape<S: FrictionState>(
-        &self,
-        st: &mut PlantState<S>,
-        i_cmd: f64,
-        f_noise: f64,
-    ) {
-        let a_ext = self.bias_m + f_noise * self.inv_m;
-        let (mut x, mut v, mut i) = (st.x, st.v, st.current);
-        let Some(fr) = st.friction.fused_dahl_mut() else {
-            return;
-        };
-        let (mut s, mut y) = (fr.s, fr.y);
-        let fc_m = fr.fc * self.inv_m;
-        let neg_rate_h = -fr.rate * self.h;
-        let kick_step = |v: f64, i: f64, s: f64, y: f64, k: f64| {
-            let ks = k * fc_m * s;
-            v * (1.0 - k * self.c_m) + k * (a_ext + self.kf_m * i) - ks + ks * y
-        };
-        v = kick_step(v, i, s, y, self.half_h);
-        for j in 0..self.substeps {
-            x += self.h * v;
-            // Reversal: same force, opposite direction (see `DahlState::advance`).
-            let flip = v * s < 0.0;
-            s = if flip { -s } else { s };
-            y = if flip { 2.0 - y } else { y };
-            y *= (neg_rate_h * v.abs()).exp();
-            i = i_cmd + (i - i_cmd) * self.lag;
-            let k = if j + 1 == self.substeps {
-                self.half_h
-            } else {
-                self.h
-            };
-            v = kick_step(v, i, s, y, k);
-        }
-        st.x = x;
-        st.v = v;
-        st.current = i;
-        fr.s = s;
-        fr.y = y;
-    }
-
     /// [`Plant::advance`] for `LANES` independent states at once, each with its own current
     /// command and force disturbance. Each lane does exactly the arithmetic of
-    /// [`Plant::advance`] (bit-for-bit the same result); on the shape-1 path the lanes'
-    /// substeps are interleaved so that their exponentials overlap in the processor.
+    /// [`Plant::advance`] (bit-for-bit the same result); a model's fused kernel
+    /// ([`FrictionState::advance_fused_lanes`]) may interleave the lanes' substeps.
     #[inline(always)]
     pub fn advance_lanes<S: FrictionState, const LANES: usize>(
         &self,
@@ -229,56 +183,11 @@ impl Plant {
         i_cmd: [f64; LANES],
         f_noise: [f64; LANES],
     ) {
-        if self.mode.is_some() || !st.iter().all(|s| s.friction.fused_dahl().is_some()) {
-            for (l, s) in st.into_iter().enumerate() {
-                self.advance(s, i_cmd[l], f_noise[l]);
-            }
+        if self.mode.is_none() && S::advance_fused_lanes(self, &mut st, i_cmd, f_noise) {
             return;
         }
-        let mut a_ext = [0.0; LANES];
-        let (mut x, mut v, mut i) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-        let (mut s, mut y) = ([0.0; LANES], [0.0; LANES]);
-        let (mut fc_m, mut neg_rate_h) = ([0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            a_ext[l] = self.bias_m + f_noise[l] * self.inv_m;
-            (x[l], v[l], i[l]) = (st[l].x, st[l].v, st[l].current);
-            if let Some(fr) = st[l].friction.fused_dahl() {
-                (s[l], y[l]) = (fr.s, fr.y);
-                fc_m[l] = fr.fc * self.inv_m;
-                neg_rate_h[l] = -fr.rate * self.h;
-            }
-        }
-        let kick_step = |l: usize, v: f64, i: f64, s: f64, y: f64, k: f64| {
-            let ks = k * fc_m[l] * s;
-            v * (1.0 - k * self.c_m) + k * (a_ext[l] + self.kf_m * i) - ks + ks * y
-        };
-        for l in 0..LANES {
-            v[l] = kick_step(l, v[l], i[l], s[l], y[l], self.half_h);
-        }
-        for j in 0..self.substeps {
-            let k = if j + 1 == self.substeps {
-                self.half_h
-            } else {
-                self.h
-            };
-            for l in 0..LANES {
-                x[l] += self.h * v[l];
-                let flip = v[l] * s[l] < 0.0;
-                s[l] = if flip { -s[l] } else { s[l] };
-                y[l] = if flip { 2.0 - y[l] } else { y[l] };
-                y[l] *= (neg_rate_h[l] * v[l].abs()).exp();
-                i[l] = i_cmd[l] + (i[l] - i_cmd[l]) * self.lag;
-                v[l] = kick_step(l, v[l], i[l], s[l], y[l], k);
-            }
-        }
-        for (l, st) in st.iter_mut().enumerate() {
-            st.x = x[l];
-            st.v = v[l];
-            st.current = i[l];
-            if let Some(fr) = st.friction.fused_dahl_mut() {
-                fr.s = s[l];
-                fr.y = y[l];
-            }
+        for (l, s) in st.into_iter().enumerate() {
+            self.advance(s, i_cmd[l], f_noise[l]);
         }
     }
 }

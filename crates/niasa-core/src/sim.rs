@@ -395,7 +395,7 @@ pub fn simulate(
         (None, None) => 0.0,
     };
     let friction = stage.friction.unwrap_or(Friction::Dahl(NO_FRICTION));
-    crate::with_friction!(friction, |model| crate::with_controller!(
+    crate::friction::with_friction!(friction, |model| crate::control::with_controller!(
         controller,
         |law| {
             let mut servo = ServoLoop::new(stage, &model, law, r0, seed, start)?;

@@ -63,9 +63,12 @@ fn chain_equals_one_long_simulation() {
 fn chain_with_interval_feedforward_equals_one_long_simulation() {
     // The commands issued in the last samples of a step carry the next step's first intervals'
     // feedforward, as they do in one simulation over the concatenated reference.
-    let mut ctrl = pid();
-    ctrl.base_mut().kaff = 1.8;
-    ctrl.base_mut().kvff = 3.0;
+    let Controller::Niasa(mut law) = pid() else {
+        unreachable!("pid() is PID + NIASA")
+    };
+    law.pid.kaff = 1.8;
+    law.pid.kvff = 3.0;
+    let ctrl = Controller::from(law);
     let stage = Stage {
         delay_samples: 2,
         ..Stage::als130h()

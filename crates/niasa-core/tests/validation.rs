@@ -35,11 +35,9 @@ fn laws(base: Pid) -> Vec<Controller> {
         Controller::Niasa(Niasa {
             pid: base,
             tau_d: 0.01,
-            model: Dahl {
-                sigma: 4e6,
-                fc: 0.6,
-                shape: 1.0,
-            },
+            sigma_hat: 4e6,
+            fc_hat: 0.6,
+            shape: 1.0,
         }),
         Controller::FrictionFeedforward(FrictionFeedforward {
             pid: base,
@@ -131,15 +129,13 @@ fn each_laws_own_parameters_are_refused_by_name() {
         "sigma",
     );
     refused(ff(Friction::Dahl(Dahl { fc: 0.0, ..dahl })), "fc");
-    let niasa = |tau_d, sigma, fc| {
+    let niasa = |tau_d, sigma_hat, fc_hat| {
         Controller::Niasa(Niasa {
             pid: base,
             tau_d,
-            model: Dahl {
-                sigma,
-                fc,
-                shape: 1.0,
-            },
+            sigma_hat,
+            fc_hat,
+            shape: 1.0,
         })
     };
     refused(niasa(0.0, 4e6, 0.6), "tau_d");

@@ -131,11 +131,9 @@ impl<'a, 'py> FromPyObject<'a, 'py> for PyController {
             "Niasa" => Controller::Niasa(Niasa {
                 pid: pid(&obj.getattr("pid")?)?,
                 tau_d: f(&obj, "tau_d")?,
-                model: Dahl {
-                    sigma: f(&obj, "sigma_hat")?,
-                    fc: f(&obj, "fc_hat")?,
-                    shape: f(&obj, "shape")?,
-                },
+                sigma_hat: f(&obj, "sigma_hat")?,
+                fc_hat: f(&obj, "fc_hat")?,
+                shape: f(&obj, "shape")?,
             }),
             "FrictionFeedforward" => {
                 let drive: String = obj.getattr("drive")?.extract()?;

@@ -4,16 +4,15 @@
 //! computes one force command per sample from the reference, the feedforward inputs (chosen by
 //! the loop's [`FeedforwardTiming`] rule) and the measured position. The servo loop is generic
 //! over the state, so it is compiled once per law and [`Controller`] is matched once per
-//! simulation or chain ([`with_controller!`](crate::with_controller)).
+//! simulation or chain (`with_controller!`, declared with the family: see [`crate::family`]).
 //!
 //! Members: [`Pid`] (paper eq. 2), [`Niasa`] (eq. 4, a PID whose integral gain follows a Dahl
 //! model), and the friction compensators NIASA is compared with: [`FrictionFeedforward`],
 //! [`DisturbanceObserver`], [`ResetPid`], [`VariableGainIntegral`], [`Dither`], and NIASA's
 //! model-free rival [`Npid`], [`Higs`] (a hybrid integrator-gain system) and a pre-sliding
 //! [`FrictionObserver`]. Every law is
-//! built on a base PID, whose gains and feedforward it exposes. A new law is one file here, one
-//! arm of [`Controller`] (and of [`with_controller!`](crate::with_controller)), and one
-//! `from_controller!` line.
+//! built on a base PID, whose gains and feedforward it exposes. A new law is one file here and one
+//! arm of the [`Controller`] declaration.
 
 mod disturbance_observer;
 mod dither;
@@ -42,6 +41,7 @@ pub use reset_pid::{ResetMode, ResetPid, ResetPidState};
 pub use variable_gain::{VariableGainIntegral, VariableGainState};
 
 use crate::error::Result;
+use crate::family::Member;
 
 /// Where a controller starts: its model friction and integral term.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -60,7 +60,9 @@ pub struct ControlStart {
 }
 
 /// Parameters of one control law of the family.
-pub trait ControlLaw: Copy + std::fmt::Debug + PartialEq + Send + Sync {
+pub trait ControlLaw:
+    Copy + std::fmt::Debug + PartialEq + Send + Sync + Member<Controller>
+{
     /// The law's running state.
     type State: ControlState;
 
@@ -103,84 +105,37 @@ pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
     }
 }
 
-/// A controller of any family member.
-///
-/// Kept inline (friction feedforward holds a friction model by value) so that a controller is
-/// `Copy` and allocation-free, as an embedded controller needs; it is copied once per run.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Controller {
-    /// A plain PID.
-    Pid(Pid),
-    /// PID + NIASA.
-    Niasa(Niasa),
-    /// PID + model-based friction feedforward.
-    FrictionFeedforward(FrictionFeedforward),
-    /// PID + disturbance observer.
-    DisturbanceObserver(DisturbanceObserver),
-    /// PID with a reset integrator.
-    ResetPid(ResetPid),
-    /// PID with a variable-gain integral.
-    VariableGainIntegral(VariableGainIntegral),
-    /// PID + dither after each move.
-    Dither(Dither),
-    /// NPID: the integral gain raised inside an error band.
-    Npid(Npid),
-    /// PID with a hybrid integrator-gain system for its integrator.
-    Higs(Higs),
-    /// PID + a Maxwell-slip friction observer.
-    FrictionObserver(FrictionObserver),
+crate::family::family! { $
+    /// A controller of any family member.
+    ///
+    /// Kept inline (friction feedforward holds a friction model by value) so that a controller
+    /// is `Copy` and allocation-free, as an embedded controller needs; it is copied once per run.
+    #[allow(clippy::large_enum_variant)]
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(tag = "kind"))]
+    pub enum Controller in control, dispatched by with_controller {
+        /// A plain PID.
+        Pid(Pid),
+        /// PID + NIASA.
+        Niasa(Niasa),
+        /// PID + model-based friction feedforward.
+        FrictionFeedforward(FrictionFeedforward),
+        /// PID + disturbance observer.
+        DisturbanceObserver(DisturbanceObserver),
+        /// PID with a reset integrator.
+        ResetPid(ResetPid),
+        /// PID with a variable-gain integral.
+        VariableGainIntegral(VariableGainIntegral),
+        /// PID + dither after each move.
+        Dither(Dither),
+        /// NPID: the integral gain raised inside an error band.
+        Npid(Npid),
+        /// PID with a hybrid integrator-gain system for its integrator.
+        Higs(Higs),
+        /// PID + a Maxwell-slip friction observer.
+        FrictionObserver(FrictionObserver),
+    }
 }
-
-/// Runs `$body` with `$c` bound to the concrete law inside a [`Controller`].
-#[macro_export]
-macro_rules! with_controller {
-    ($controller:expr, |$c:ident| $body:expr) => {
-        match $controller {
-            $crate::control::Controller::Pid($c) => $body,
-            $crate::control::Controller::Niasa($c) => $body,
-            $crate::control::Controller::FrictionFeedforward($c) => $body,
-            $crate::control::Controller::DisturbanceObserver($c) => $body,
-            $crate::control::Controller::ResetPid($c) => $body,
-            $crate::control::Controller::VariableGainIntegral($c) => $body,
-            $crate::control::Controller::Dither($c) => $body,
-            $crate::control::Controller::Npid($c) => $body,
-            $crate::control::Controller::Higs($c) => $body,
-            $crate::control::Controller::FrictionObserver($c) => $body,
-        }
-    };
-}
-
-/// The concrete law of type `Self` inside a [`Controller`], if it is of that kind.
-pub trait FromController: ControlLaw {
-    /// Extracts the law.
-    fn from_controller(c: &Controller) -> Option<Self>;
-}
-
-macro_rules! from_controller {
-    ($ty:ty, $arm:ident) => {
-        impl FromController for $ty {
-            fn from_controller(c: &Controller) -> Option<Self> {
-                match c {
-                    Controller::$arm(l) => Some(*l),
-                    #[allow(unreachable_patterns)]
-                    _ => None,
-                }
-            }
-        }
-    };
-}
-
-from_controller!(Pid, Pid);
-from_controller!(Niasa, Niasa);
-from_controller!(FrictionFeedforward, FrictionFeedforward);
-from_controller!(DisturbanceObserver, DisturbanceObserver);
-from_controller!(ResetPid, ResetPid);
-from_controller!(VariableGainIntegral, VariableGainIntegral);
-from_controller!(Dither, Dither);
-from_controller!(Npid, Npid);
-from_controller!(Higs, Higs);
-from_controller!(FrictionObserver, FrictionObserver);
 
 impl Controller {
     /// A plain PID.
@@ -204,21 +159,5 @@ impl Controller {
     /// The base PID.
     pub fn base(&self) -> &Pid {
         with_controller!(self, |c| c.pid())
-    }
-
-    /// The base PID, to change (e.g. its feedforward).
-    pub fn base_mut(&mut self) -> &mut Pid {
-        match self {
-            Controller::Pid(p) => p,
-            Controller::Niasa(c) => &mut c.pid,
-            Controller::FrictionFeedforward(c) => &mut c.pid,
-            Controller::DisturbanceObserver(c) => &mut c.pid,
-            Controller::ResetPid(c) => &mut c.pid,
-            Controller::VariableGainIntegral(c) => &mut c.pid,
-            Controller::Dither(c) => &mut c.pid,
-            Controller::Npid(c) => &mut c.pid,
-            Controller::Higs(c) => &mut c.pid,
-            Controller::FrictionObserver(c) => &mut c.pid,
-        }
     }
 }

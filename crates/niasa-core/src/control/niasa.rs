@@ -9,63 +9,48 @@
 //! `sigma_hat = 0` the law runs the base PID's arithmetic and reproduces it bit for bit.
 
 use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
-use crate::error::{positive, NiasaError, Result};
-use crate::friction::{Dahl, DahlState, FrictionModel};
+use crate::error::{positive, Result};
+use crate::friction::{Dahl, DahlState};
 
-/// PID + NIASA parameters.
+/// PID + NIASA parameters: the base PID, the design time constant and the model friction, a
+/// Dahl model (`sigma_hat`, `fc_hat`, `shape`), named as the public API names them.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Niasa {
     /// The base PID.
     pub pid: Pid,
-    /// Design time constant tau_d [s].
+    /// Design time constant tau_d (s).
     pub tau_d: f64,
-    /// Model friction (`sigma_hat` [N/m], `fc_hat` [N], `shape`).
-    pub model: Dahl,
+    /// Model pre-rolling stiffness `sigma_hat` (N/m); 0 runs the base PID.
+    pub sigma_hat: f64,
+    /// Model Coulomb level `fc_hat` (N).
+    pub fc_hat: f64,
+    /// Model shape factor (-).
+    pub shape: f64,
 }
 
 impl Niasa {
-    /// PID + NIASA with design time constant `tau_d` [s] and model `sigma_hat` [N/m],
-    /// `fc_hat` [N], `shape` [-].
+    /// PID + NIASA with design time constant `tau_d` (s) and model `sigma_hat` (N/m),
+    /// `fc_hat` (N), `shape` (-).
     pub fn new(pid: Pid, tau_d: f64, sigma_hat: f64, fc_hat: f64, shape: f64) -> Result<Self> {
         let n = Self {
             pid,
             tau_d,
-            model: Dahl {
-                sigma: sigma_hat,
-                fc: fc_hat,
-                shape,
-            },
+            sigma_hat,
+            fc_hat,
+            shape,
         };
         n.validate()?;
         Ok(n)
     }
-}
 
-/// The model's parameter names as the public API spells them (`sigma_hat`, `fc_hat`).
-fn model_name(name: &'static str) -> &'static str {
-    match name {
-        "sigma" => "sigma_hat",
-        "fc" => "fc_hat",
-        "f0" => "start.friction_model",
-        other => other,
-    }
-}
-
-/// The model's error with its parameter named as the public API spells it.
-fn renamed(e: NiasaError) -> NiasaError {
-    match e {
-        NiasaError::InvalidParameter {
-            name,
-            value,
-            unit,
-            reason,
-        } => NiasaError::InvalidParameter {
-            name: model_name(name),
-            value,
-            unit,
-            reason,
-        },
-        other => other,
+    /// The model friction.
+    pub fn model(&self) -> Dahl {
+        Dahl {
+            sigma: self.sigma_hat,
+            fc: self.fc_hat,
+            shape: self.shape,
+        }
     }
 }
 
@@ -75,9 +60,11 @@ impl ControlLaw for Niasa {
     fn validate(&self) -> Result<()> {
         self.pid.validate()?;
         positive("tau_d", self.tau_d, "s")?;
-        Dahl::new(self.model.sigma, self.model.fc, self.model.shape)
-            .map(|_| ())
-            .map_err(renamed)
+        Dahl::check(
+            ("sigma_hat", self.sigma_hat),
+            ("fc_hat", self.fc_hat),
+            self.shape,
+        )
     }
 
     fn pid(&self) -> &Pid {
@@ -90,7 +77,9 @@ impl ControlLaw for Niasa {
             core: PidCore::new(&self.pid, period, force_limit, start)?,
             slope_t: period / self.tau_d,
             prev_measured: start.measured,
-            model: self.model.state(start.friction_model).map_err(renamed)?,
+            model: self
+                .model()
+                .state_named("start.friction_model", start.friction_model)?,
         })
     }
 }

@@ -15,6 +15,7 @@
 
 use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
+use crate::plant::{Plant, PlantState};
 
 /// Parameters of the Dahl model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,11 +32,34 @@ impl Dahl {
     /// Builds and validates a Dahl model. `sigma` may be zero (no friction model, used by NIASA
     /// to fall back to its base PID); `fc` and `shape` must be positive.
     pub fn new(sigma: f64, fc: f64, shape: f64) -> Result<Self> {
-        Ok(Self {
-            sigma: non_negative("sigma", sigma, "N/m")?,
-            fc: positive("fc", fc, "N")?,
-            shape: positive("shape", shape, "")?,
-        })
+        Self::check(("sigma", sigma), ("fc", fc), shape)?;
+        Ok(Self { sigma, fc, shape })
+    }
+
+    /// The checks of [`Dahl::new`], with the stiffness and the Coulomb level named as the
+    /// caller's public API names them (NIASA's model calls them `sigma_hat`, `fc_hat`).
+    pub fn check(
+        (sigma_name, sigma): (&'static str, f64),
+        (fc_name, fc): (&'static str, f64),
+        shape: f64,
+    ) -> Result<()> {
+        non_negative(sigma_name, sigma, "N/m")?;
+        positive(fc_name, fc, "N")?;
+        positive("shape", shape, "")?;
+        Ok(())
+    }
+
+    /// [`FrictionModel::state`], with the initial force named `name` in its error.
+    pub fn state_named(&self, name: &'static str, f0: f64) -> Result<DahlState> {
+        if !(f0.is_finite() && f0.abs() <= self.fc) {
+            return Err(NiasaError::InvalidParameter {
+                name,
+                value: f0,
+                unit: "N",
+                reason: "initial friction must satisfy |f0| <= fc",
+            });
+        }
+        Ok(DahlState::from_force(*self, f0))
     }
 }
 
@@ -49,15 +73,7 @@ impl FrictionModel for Dahl {
     /// A state holding force `f0` [N]; its remembered direction is the sign of `f0`
     /// (the state reads as if `f0` had been reached by moving that way).
     fn state(&self, f0: f64) -> Result<DahlState> {
-        if !(f0.is_finite() && f0.abs() <= self.fc) {
-            return Err(NiasaError::InvalidParameter {
-                name: "f0",
-                value: f0,
-                unit: "N",
-                reason: "initial friction must satisfy |f0| <= fc",
-            });
-        }
-        Ok(DahlState::from_force(*self, f0))
+        self.state_named("f0", f0)
     }
 
     fn force_bound(&self) -> f64 {
@@ -242,18 +258,97 @@ impl FrictionState for DahlState {
         DahlState::reparametrised(self, *model)
     }
 
+    /// Shape 1, the hot path: the plant's scheme, arranged so that the chain from one velocity
+    /// to the next holds only the exponential and four multiply-adds. With `F = s·fc·(1-y)`,
+    /// `v += k·(a_lin - F/m - c·v/m)` is `v·(1 - k·c/m) + k·a_lin - k·s·fc/m + (k·s·fc/m)·y`.
     #[inline(always)]
-    fn fused_dahl(&self) -> Option<&DahlState> {
-        self.unit_shape.then_some(self)
+    fn advance_fused(plant: &Plant, st: &mut PlantState<Self>, i_cmd: f64, f_noise: f64) -> bool {
+        if !st.friction.unit_shape {
+            return false;
+        }
+        let p = plant;
+        let a_ext = p.bias_m + f_noise * p.inv_m;
+        let (mut x, mut v, mut i) = (st.x, st.v, st.current);
+        let fr = &mut st.friction;
+        let (mut s, mut y) = (fr.s, fr.y);
+        let fc_m = fr.fc * p.inv_m;
+        let neg_rate_h = -fr.rate * p.h;
+        let kick_step = |v: f64, i: f64, s: f64, y: f64, k: f64| {
+            let ks = k * fc_m * s;
+            v * (1.0 - k * p.c_m) + k * (a_ext + p.kf_m * i) - ks + ks * y
+        };
+        v = kick_step(v, i, s, y, p.half_h);
+        for j in 0..p.substeps {
+            x += p.h * v;
+            // Reversal: same force, opposite direction (see `DahlState::advance`).
+            let flip = v * s < 0.0;
+            s = if flip { -s } else { s };
+            y = if flip { 2.0 - y } else { y };
+            y *= (neg_rate_h * v.abs()).exp();
+            i = i_cmd + (i - i_cmd) * p.lag;
+            let k = if j + 1 == p.substeps { p.half_h } else { p.h };
+            v = kick_step(v, i, s, y, k);
+        }
+        fr.s = s;
+        fr.y = y;
+        st.x = x;
+        st.v = v;
+        st.current = i;
+        true
     }
 
+    /// The lanes' substeps interleaved, so that their exponentials overlap in the processor;
+    /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`].
     #[inline(always)]
-    fn fused_dahl_mut(&mut self) -> Option<&mut DahlState> {
-        if self.unit_shape {
-            Some(self)
-        } else {
-            None
+    fn advance_fused_lanes<const LANES: usize>(
+        plant: &Plant,
+        st: &mut [&mut PlantState<Self>; LANES],
+        i_cmd: [f64; LANES],
+        f_noise: [f64; LANES],
+    ) -> bool {
+        if !st.iter().all(|s| s.friction.unit_shape) {
+            return false;
         }
+        let p = plant;
+        let mut a_ext = [0.0; LANES];
+        let (mut x, mut v, mut i) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let (mut s, mut y) = ([0.0; LANES], [0.0; LANES]);
+        let (mut fc_m, mut neg_rate_h) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            a_ext[l] = p.bias_m + f_noise[l] * p.inv_m;
+            (x[l], v[l], i[l]) = (st[l].x, st[l].v, st[l].current);
+            let fr = &st[l].friction;
+            (s[l], y[l]) = (fr.s, fr.y);
+            fc_m[l] = fr.fc * p.inv_m;
+            neg_rate_h[l] = -fr.rate * p.h;
+        }
+        let kick_step = |l: usize, v: f64, i: f64, s: f64, y: f64, k: f64| {
+            let ks = k * fc_m[l] * s;
+            v * (1.0 - k * p.c_m) + k * (a_ext[l] + p.kf_m * i) - ks + ks * y
+        };
+        for l in 0..LANES {
+            v[l] = kick_step(l, v[l], i[l], s[l], y[l], p.half_h);
+        }
+        for j in 0..p.substeps {
+            let k = if j + 1 == p.substeps { p.half_h } else { p.h };
+            for l in 0..LANES {
+                x[l] += p.h * v[l];
+                let flip = v[l] * s[l] < 0.0;
+                s[l] = if flip { -s[l] } else { s[l] };
+                y[l] = if flip { 2.0 - y[l] } else { y[l] };
+                y[l] *= (neg_rate_h[l] * v[l].abs()).exp();
+                i[l] = i_cmd[l] + (i[l] - i_cmd[l]) * p.lag;
+                v[l] = kick_step(l, v[l], i[l], s[l], y[l], k);
+            }
+        }
+        for (l, st) in st.iter_mut().enumerate() {
+            st.x = x[l];
+            st.v = v[l];
+            st.current = i[l];
+            st.friction.s = s[l];
+            st.friction.y = y[l];
+        }
+        true
     }
 }
 

@@ -6,13 +6,14 @@
 //! stiffness: the friction states are stiff while sliding (rates ~1e6 1/s against substeps of
 //! ~30 µs), so none of them meets an explicit time step. The plant loop is generic over the
 //! state, so it is compiled once per model and [`Friction`] is matched once per simulation or
-//! chain, outside the substep loop ([`with_friction!`](crate::with_friction)).
+//! chain, outside the substep loop (`with_friction!`, declared with the family: see
+//! [`crate::family`]).
 //!
 //! Members: [`Dahl`] (paper eq. 3, exact over displacement), [`LuGre`] (exact in z for a held
 //! velocity, impulse-consistent micro-damping), [`MaxwellSlip`] (elastic-slip elements, exact
 //! over displacement), [`Elastoplastic`] (LuGre without pre-sliding drift; exact in its elastic
 //! and sliding pieces, backward Euler over the transition), [`GeneralizedMaxwellSlip`]
-//! (elements with Stribeck slip levels and a sliding rate law, exact). A new model is one file here and one arm of [`Friction`].
+//! (elements with Stribeck slip levels and a sliding rate law, exact). A new model is one file here and one arm of the `friction_family!` declaration below.
 
 mod dahl;
 mod elastoplastic;
@@ -27,16 +28,20 @@ pub use lugre::{LuGre, LuGreState};
 pub use maxwell_slip::{MaxwellSlip, MaxwellSlipState, MAX_ELEMENTS};
 
 use crate::error::{NiasaError, Result};
+use crate::family::Member;
+use crate::plant::{Plant, PlantState};
 
 /// Parameters of one friction model of the family.
-pub trait FrictionModel: Copy + std::fmt::Debug + PartialEq + Send + Sync {
+pub trait FrictionModel:
+    Copy + std::fmt::Debug + PartialEq + Send + Sync + Member<Friction>
+{
     /// The model's running state.
     type State: FrictionState<Model = Self>;
 
     /// Checks the parameters (the error names the parameter and its unit).
     fn validate(&self) -> Result<()>;
 
-    /// A state at rest holding force `f0` [N], as if reached by moving in the direction of its
+    /// A state at rest holding force `f0` (N), as if reached by moving in the direction of its
     /// sign from a state of no force; `|f0|` at most [`FrictionModel::force_bound`].
     fn state(&self, f0: f64) -> Result<Self::State>;
 
@@ -108,28 +113,67 @@ pub trait FrictionState: Copy + std::fmt::Debug + Send + Sync {
     /// parameters `model`. Unchanged parameters leave the state bit for bit as it is.
     fn reparametrised(&self, model: &Self::Model) -> Self;
 
-    /// Whether the plant may use its fused shape-1 Dahl kernel for this state (only
-    /// [`DahlState`] with shape 1 says yes).
+    /// Advances `st` over one control period by a fused kernel of this model, if it has one
+    /// for the state's parameters (the same arithmetic as [`Plant::advance`]'s general scheme,
+    /// arranged for speed); `false` leaves `st` untouched for the general scheme. Only called
+    /// for a stage without a structural mode.
     #[inline(always)]
-    fn fused_dahl(&self) -> Option<&DahlState> {
-        None
+    fn advance_fused(
+        _plant: &Plant,
+        _st: &mut PlantState<Self>,
+        _i_cmd: f64,
+        _f_noise: f64,
+    ) -> bool {
+        false
     }
 
-    /// Mutable access for the fused kernel (see [`FrictionState::fused_dahl`]).
+    /// [`FrictionState::advance_fused`] for `LANES` states at once, when every lane has the
+    /// fused kernel (`false` leaves every lane untouched).
     #[inline(always)]
-    fn fused_dahl_mut(&mut self) -> Option<&mut DahlState> {
-        None
+    fn advance_fused_lanes<const LANES: usize>(
+        _plant: &Plant,
+        _st: &mut [&mut PlantState<Self>; LANES],
+        _i_cmd: [f64; LANES],
+        _f_noise: [f64; LANES],
+    ) -> bool {
+        false
     }
 }
 
-/// A friction model of any family member.
-///
-/// Kept inline (Maxwell-slip's elements are a fixed array) so that a stage stays `Copy` and
-/// allocation-free, as a stage description and an embedded controller need; a stage is copied
-/// once per simulation or chain, never per sample.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Friction {
+/// Declares the friction family once: the model enum [`Friction`] and the state enum
+/// [`AnyFrictionState`], each with its dispatch macro (see [`crate::family`]).
+macro_rules! friction_family {
+    ($d:tt $( $(#[$doc:meta])* $variant:ident($model:ty) ),+ $(,)?) => {
+        crate::family::family! { $d
+            /// A friction model of any family member.
+            ///
+            /// Kept inline (Maxwell-slip's elements are a fixed array) so that a stage stays
+            /// `Copy` and allocation-free, as a stage description and an embedded controller
+            /// need; a stage is copied once per simulation or chain, never per sample.
+            #[allow(clippy::large_enum_variant)]
+            #[derive(Debug, Clone, Copy, PartialEq)]
+            #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(tag = "kind"))]
+            pub enum Friction in friction, dispatched by with_friction {
+                $( $(#[$doc])* $variant($model), )+
+            }
+        }
+        crate::family::family! { $d
+            /// The running state of any family member, dispatched per call: for a
+            /// controller's online copy of a friction model (one update per control sample),
+            /// not for the plant's substeps, which are generic.
+            #[allow(clippy::large_enum_variant)]
+            #[derive(Debug, Clone, Copy)]
+            pub enum AnyFrictionState in friction, dispatched by with_friction_state {
+                $(
+                    #[doc = concat!("A state of [`", stringify!($variant), "`].")]
+                    $variant(<$model as FrictionModel>::State),
+                )+
+            }
+        }
+    };
+}
+
+friction_family! { $
     /// Dahl (paper eq. 3).
     Dahl(Dahl),
     /// LuGre (Canudas de Wit et al., 1995).
@@ -140,21 +184,6 @@ pub enum Friction {
     Elastoplastic(Elastoplastic),
     /// Generalized Maxwell-slip (Lampaert et al., 2003; Al-Bender et al., 2005).
     GeneralizedMaxwellSlip(GeneralizedMaxwellSlip),
-}
-
-/// Runs `$body` with `$m` bound to the concrete model inside a [`Friction`] (one match, so
-/// that generic code over [`FrictionModel`] is compiled once per member).
-#[macro_export]
-macro_rules! with_friction {
-    ($friction:expr, |$m:ident| $body:expr) => {
-        match $friction {
-            $crate::friction::Friction::Dahl($m) => $body,
-            $crate::friction::Friction::LuGre($m) => $body,
-            $crate::friction::Friction::MaxwellSlip($m) => $body,
-            $crate::friction::Friction::Elastoplastic($m) => $body,
-            $crate::friction::Friction::GeneralizedMaxwellSlip($m) => $body,
-        }
-    };
 }
 
 impl Friction {
@@ -170,15 +199,7 @@ impl Friction {
 
     /// See [`FrictionModel::scaled`].
     pub fn scaled(&self, stiffness: f64, force: f64) -> Result<Self> {
-        Ok(match self {
-            Friction::Dahl(m) => Friction::Dahl(m.scaled(stiffness, force)?),
-            Friction::LuGre(m) => Friction::LuGre(m.scaled(stiffness, force)?),
-            Friction::MaxwellSlip(m) => Friction::MaxwellSlip(m.scaled(stiffness, force)?),
-            Friction::Elastoplastic(m) => Friction::Elastoplastic(m.scaled(stiffness, force)?),
-            Friction::GeneralizedMaxwellSlip(m) => {
-                Friction::GeneralizedMaxwellSlip(m.scaled(stiffness, force)?)
-            }
-        })
+        with_friction!(self, |m| m.scaled(stiffness, force).map(Friction::from))
     }
 
     /// See [`FrictionModel::force_along_path`].
@@ -186,104 +207,35 @@ impl Friction {
         with_friction!(self, |m| m.force_along_path(path, times, f0))
     }
 
-    /// A state of this model at rest holding `f0` [N] (see [`FrictionModel::state`]).
+    /// A state of this model at rest holding `f0` (N) (see [`FrictionModel::state`]).
     pub fn state(&self, f0: f64) -> Result<AnyFrictionState> {
-        Ok(match self {
-            Friction::Dahl(m) => AnyFrictionState::Dahl(m.state(f0)?),
-            Friction::LuGre(m) => AnyFrictionState::LuGre(m.state(f0)?),
-            Friction::MaxwellSlip(m) => AnyFrictionState::MaxwellSlip(m.state(f0)?),
-            Friction::Elastoplastic(m) => AnyFrictionState::Elastoplastic(m.state(f0)?),
-            Friction::GeneralizedMaxwellSlip(m) => {
-                AnyFrictionState::GeneralizedMaxwellSlip(m.state(f0)?)
-            }
+        with_friction!(self, |m| m.state(f0).map(AnyFrictionState::from))
+    }
+
+    /// The concrete model of type `M` inside, or an error naming `name` when it is another
+    /// member of the family.
+    pub fn model<M: FrictionModel>(&self, name: &'static str) -> Result<M> {
+        M::from_family(self).ok_or_else(|| NiasaError::Inconsistent {
+            name,
+            reason: format!(
+                "a {} model where the stage has {} friction",
+                self.kind(),
+                M::KIND
+            ),
         })
     }
-
-    /// The family member's name, as the Python layer spells it.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Friction::Dahl(_) => "Dahl",
-            Friction::LuGre(_) => "LuGre",
-            Friction::MaxwellSlip(_) => "MaxwellSlip",
-            Friction::Elastoplastic(_) => "Elastoplastic",
-            Friction::GeneralizedMaxwellSlip(_) => "GeneralizedMaxwellSlip",
-        }
-    }
-}
-
-/// The running state of any family member, dispatched per call: for a controller's online
-/// copy of a friction model (one update per control sample), not for the plant's substeps,
-/// which are generic.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy)]
-pub enum AnyFrictionState {
-    /// A Dahl state.
-    Dahl(DahlState),
-    /// A LuGre state.
-    LuGre(LuGreState),
-    /// A Maxwell-slip state.
-    MaxwellSlip(MaxwellSlipState),
-    /// An elastoplastic state.
-    Elastoplastic(ElastoplasticState),
-    /// A generalized Maxwell-slip state.
-    GeneralizedMaxwellSlip(GmsState),
 }
 
 impl AnyFrictionState {
     /// See [`FrictionState::advance`].
     #[inline]
     pub fn advance(&mut self, dx: f64, h: f64) {
-        match self {
-            AnyFrictionState::Dahl(s) => s.advance(dx, h),
-            AnyFrictionState::LuGre(s) => s.advance(dx, h),
-            AnyFrictionState::MaxwellSlip(s) => s.advance(dx, h),
-            AnyFrictionState::Elastoplastic(s) => s.advance(dx, h),
-            AnyFrictionState::GeneralizedMaxwellSlip(s) => s.advance(dx, h),
-        }
+        with_friction_state!(self, |s| s.advance(dx, h))
     }
 
     /// See [`FrictionState::force`].
     #[inline]
     pub fn force(&self) -> f64 {
-        match self {
-            AnyFrictionState::Dahl(s) => FrictionState::force(s),
-            AnyFrictionState::LuGre(s) => s.force(),
-            AnyFrictionState::MaxwellSlip(s) => s.force(),
-            AnyFrictionState::Elastoplastic(s) => s.force(),
-            AnyFrictionState::GeneralizedMaxwellSlip(s) => s.force(),
-        }
+        with_friction_state!(self, |s| FrictionState::force(s))
     }
 }
-
-/// The concrete model of type `M` inside `friction`, or an error naming `name` when it is
-/// another member of the family.
-pub trait FromFriction: Sized {
-    /// Extracts the model.
-    fn from_friction(friction: &Friction, name: &'static str) -> Result<Self>;
-}
-
-macro_rules! from_friction {
-    ($ty:ty, $arm:ident) => {
-        impl FromFriction for $ty {
-            fn from_friction(friction: &Friction, name: &'static str) -> Result<Self> {
-                match friction {
-                    Friction::$arm(m) => Ok(*m),
-                    other => Err(NiasaError::Inconsistent {
-                        name,
-                        reason: format!(
-                            "a {} model where the stage has {} friction",
-                            other.kind(),
-                            stringify!($arm)
-                        ),
-                    }),
-                }
-            }
-        }
-    };
-}
-
-from_friction!(Dahl, Dahl);
-from_friction!(LuGre, LuGre);
-from_friction!(MaxwellSlip, MaxwellSlip);
-from_friction!(Elastoplastic, Elastoplastic);
-from_friction!(GeneralizedMaxwellSlip, GeneralizedMaxwellSlip);
