@@ -6,6 +6,8 @@ bash scripts/setup.sh test
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 cargo test
+# Broken intra-doc links are errors (units are written \[N\], not read as links).
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 .venv/bin/ruff check python tests benches examples
 .venv/bin/ruff format --check python tests benches examples
 # The hand-written stub of the extension matches the compiled module (names and signatures).

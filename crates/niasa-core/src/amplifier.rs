@@ -1,4 +1,4 @@
-//! The amplifier: force command [N] to coil current [A] to motor force [N].
+//! The amplifier: force command \[N\] to coil current \[A\] to motor force \[N\].
 //!
 //! The controller works in force units so that its gains are those of eq. 2 (N/m, N/(m·s),
 //! N·s/m). The amplifier converts the command to a current with the force constant, clips it at
@@ -10,11 +10,11 @@ use crate::error::{positive, Result};
 /// Amplifier parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Amplifier {
-    /// Motor force constant [N/A].
+    /// Motor force constant \[N/A\].
     pub force_constant: f64,
-    /// Peak-current limit [A]; commands beyond it saturate.
+    /// Peak-current limit \[A\]; commands beyond it saturate.
     pub current_limit: f64,
-    /// Current-loop bandwidth [Hz]; `None` is an ideal (instantaneous) current loop.
+    /// Current-loop bandwidth \[Hz\]; `None` is an ideal (instantaneous) current loop.
     pub current_bandwidth: Option<f64>,
 }
 
@@ -29,12 +29,12 @@ impl Amplifier {
         Ok(())
     }
 
-    /// Largest force the amplifier can produce [N].
+    /// Largest force the amplifier can produce \[N\].
     pub fn force_limit(&self) -> f64 {
         self.force_constant * self.current_limit
     }
 
-    /// Saturated current command [A] for a force command [N].
+    /// Saturated current command \[A\] for a force command \[N\].
     #[inline(always)]
     pub fn current_command(&self, force: f64, inv_force_constant: f64) -> f64 {
         (force * inv_force_constant).clamp(-self.current_limit, self.current_limit)

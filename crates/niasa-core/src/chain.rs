@@ -37,20 +37,20 @@ fn ready(record: &mut ErrorRecord, n: usize) -> Result<()> {
 /// The move every step of a chain makes (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMove {
-    /// Acceleration limit [m/s²].
+    /// Acceleration limit \[m/s²\].
     pub accel: f64,
-    /// Velocity limit [m/s].
+    /// Velocity limit \[m/s\].
     pub vmax: Option<f64>,
-    /// Jerk limit [m/s³].
+    /// Jerk limit \[m/s³\].
     pub jerk: Option<f64>,
-    /// Record after the move ends [s].
+    /// Record after the move ends \[s\].
     pub record: f64,
 }
 
 /// One step: where it goes and the true friction while it runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainStep {
-    /// Target position [m].
+    /// Target position \[m\].
     pub target: f64,
     /// True friction during the step, a model of the stage's friction family; `None` keeps
     /// the stage's own.
@@ -62,13 +62,13 @@ pub struct ChainStep {
 /// A chain: where it starts, its steps, their move, and what is measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
-    /// Start position, at rest [m].
+    /// Start position, at rest \[m\].
     pub start: f64,
     /// The steps, in order.
     pub steps: Vec<ChainStep>,
     /// The move of every step.
     pub step_move: StepMove,
-    /// Settling tolerances [m].
+    /// Settling tolerances \[m\].
     pub tolerances: Vec<f64>,
     /// In-position window settings.
     pub metrics: MetricSettings,
@@ -294,7 +294,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         Ok(lane)
     }
 
-    /// Where step `j` starts [m].
+    /// Where step `j` starts \[m\].
     fn from(&self, j: usize) -> f64 {
         if j == 0 {
             self.chain.start
@@ -303,14 +303,14 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         }
     }
 
-    /// The profile of a step from `from` to `to` [m], `None` for a step of zero length.
+    /// The profile of a step from `from` to `to` \[m\], `None` for a step of zero length.
     fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
         let m = &self.chain.step_move;
         // Limits validated in `new`; a non-zero finite distance cannot fail.
         (to != from).then(|| PointToPoint::new(to - from, m.accel, m.vmax, m.jerk).ok())?
     }
 
-    /// Samples in a step from `from` to `to` [m] at `fs` [Hz].
+    /// Samples in a step from `from` to `to` \[m\] at `fs` \[Hz\].
     fn step_samples(&self, from: f64, to: f64, fs: f64) -> usize {
         // Every step was checked in `new`.
         self.checked_samples(from, to, fs).unwrap_or(usize::MAX)
@@ -422,7 +422,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
     }
 }
 
-/// A reference holding `position` [m] for `n` samples.
+/// A reference holding `position` \[m\] for `n` samples.
 fn hold(position: f64, n: usize) -> Reference {
     Reference {
         position: vec![position; n],

@@ -5,7 +5,7 @@ use crate::error::{non_negative, Result};
 /// Encoder parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Encoder {
-    /// Resolution [m]: scale period / interpolation (4 µm / 65536 ≈ 61 pm on the ALS-130H).
+    /// Resolution \[m\]: scale period / interpolation (4 µm / 65536 ≈ 61 pm on the ALS-130H).
     /// Zero disables quantisation.
     pub resolution: f64,
 }
@@ -38,7 +38,7 @@ pub struct Quantiser {
 }
 
 impl Quantiser {
-    /// The measured position [m] for a (noisy) position [m]: a whole multiple of the resolution
+    /// The measured position \[m\] for a (noisy) position \[m\]: a whole multiple of the resolution
     /// (nearest count, ties to even).
     #[inline(always)]
     pub fn measure(&self, x: f64) -> f64 {

@@ -32,15 +32,15 @@ pub enum NiasaError {
          velocity = {velocity} m/s, control = {control} N; {reason}"
     )]
     Diverged {
-        /// Simulated time at which divergence was detected [s].
+        /// Simulated time at which divergence was detected \[s\].
         time: f64,
         /// Control-sample index at which divergence was detected.
         sample: usize,
-        /// Stage position at that time [m].
+        /// Stage position at that time \[m\].
         position: f64,
-        /// Stage velocity at that time [m/s].
+        /// Stage velocity at that time \[m/s\].
         velocity: f64,
-        /// Controller output at that time [N].
+        /// Controller output at that time \[N\].
         control: f64,
         /// Why the state counts as diverged.
         reason: &'static str,
@@ -89,7 +89,7 @@ fn number_text(v: f64) -> String {
     }
 }
 
-/// `bytes` [B] in words: "1.2 GB".
+/// `bytes` \[B\] in words: "1.2 GB".
 fn bytes_text(bytes: f64) -> String {
     let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
     let mut v = bytes;
@@ -167,7 +167,7 @@ pub fn positive(name: &'static str, value: f64, unit: &'static str) -> Result<f6
     }
 }
 
-/// Checks that a frequency `hz` [Hz] lies below the Nyquist frequency of a loop sampled every
+/// Checks that a frequency `hz` \[Hz\] lies below the Nyquist frequency of a loop sampled every
 /// `period` seconds (a sampled law cannot act at or above it: it would alias).
 pub fn below_nyquist(name: &'static str, hz: f64, period: f64) -> Result<f64> {
     let nyquist = 0.5 / period;

@@ -6,7 +6,7 @@
 //! (NIASA, eq. 4) of Bucci, Vipperman, Cole and Ludwick, "Evaluation of a servo settling
 //! algorithm". Pure Rust, SI units everywhere (m, s, N, A, N/m).
 //!
-//! Data flows one way: [`profile`] (reference) → [`controller`] → [`amplifier`] → [`plant`]
+//! Data flows one way: [`profile`] (reference) → [`control`] → [`amplifier`] → [`plant`]
 //! (with [`friction`]) → [`encoder`] → controller, driven by [`sim`] and recorded in a
 //! [`trace`]; [`metrics`] read the trace. A [`chain`] runs many steps back to back in one loop
 //! and keeps only their metrics: the unit of a Monte-Carlo campaign.

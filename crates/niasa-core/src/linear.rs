@@ -5,7 +5,7 @@
 //! linear and time invariant at the sample rate. Its parts:
 //!
 //! * [`DiscretePlant`]: the exact zero-order-hold discretisation of the rigid body (mass, viscous
-//!   term) and of the optional first-order current loop, from force command [N] to position [m],
+//!   term) and of the optional first-order current loop, from force command \[N\] to position \[m\],
 //!   plus the computational delay of `d` samples;
 //! * [`pid_terms`]: the discrete PID's integral and filtered-derivative factors at `z`;
 //! * [`plant_response`], [`controller_response`], [`loop_response`]: `P`, `C` and the loop
@@ -114,20 +114,20 @@ pub(crate) fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
 ///
 /// State `p = [x [m], v [m/s]]`, with a current loop `[x, v, i [A]]`:
 /// `ẋ = v`, `m v̇ = -c v + K_f i + F` and `i̇ = ω_c (u / K_f - i)` (`ω_c = 2π·current_bandwidth`);
-/// without one the force command `u` [N] acts on the mass directly. `F` [N] is a force on the
+/// without one the force command `u` \[N\] acts on the mass directly. `F` \[N\] is a force on the
 /// mass itself (the bias). The matrices are the exact discretisation over one period `T`: the
 /// exponential of the augmented matrix `T [[A, B], [0, 0]]`.
 #[derive(Debug, Clone)]
 pub struct DiscretePlant {
     /// State matrix `A_d` (upper triangular).
     pub a: DMatrix<f64>,
-    /// Input column of the force command [N] (through the current loop, if any).
+    /// Input column of the force command \[N\] (through the current loop, if any).
     pub b_command: DVector<f64>,
-    /// Input column of a force on the mass [N] (the bias force).
+    /// Input column of a force on the mass \[N\] (the bias force).
     pub b_force: DVector<f64>,
-    /// Computational delay from measurement to applied command [samples].
+    /// Computational delay from measurement to applied command \[samples\].
     pub delay: usize,
-    /// Sample period [s].
+    /// Sample period \[s\].
     pub period: f64,
 }
 
@@ -209,7 +209,7 @@ impl DiscretePlant {
         self.a.nrows()
     }
 
-    /// `P(z)`: position [m] per force command [N] at `z`, delay included,
+    /// `P(z)`: position \[m\] per force command \[N\] at `z`, delay included,
     /// `x₀` of `(zI − A_d)⁻¹ b_command` times `z^{-d}`.
     pub fn response(&self, z: C64) -> C64 {
         if self.states() > 3 {
@@ -260,7 +260,7 @@ impl DiscretePlant {
     }
 }
 
-/// `z = e^{j2πf/f_s}` for each frequency `f` [Hz], which must be finite and in (0, Nyquist).
+/// `z = e^{j2πf/f_s}` for each frequency `f` \[Hz\], which must be finite and in (0, Nyquist).
 pub fn unit_circle(stage: &Stage, freqs: &[f64]) -> Result<Vec<C64>> {
     let fs = stage.sample_rate;
     let mut out = crate::error::buffer("freqs", freqs.len())?;
@@ -287,10 +287,10 @@ fn derivative_pole(cutoff: Option<f64>, period: f64) -> f64 {
     }
 }
 
-/// The discrete PID's factors at `z`: the integral `T z / (z − 1)` [s] and the filtered
-/// derivative `(1 − α)/T · (z − 1)/(z − α)` [1/s], so that `C = kp + ki·I + kd·D`
+/// The discrete PID's factors at `z`: the integral `T z / (z − 1)` \[s\] and the filtered
+/// derivative `(1 − α)/T · (z − 1)/(z − α)` \[1/s\], so that `C = kp + ki·I + kd·D`
 /// (backward-rectangular integral, derivative through a first-order low-pass of corner
-/// `cutoff` [Hz], `α = e^{-2π·cutoff·T}`; unfiltered when `None`).
+/// `cutoff` \[Hz\], `α = e^{-2π·cutoff·T}`; unfiltered when `None`).
 pub fn pid_terms(cutoff: Option<f64>, period: f64, z: C64) -> (C64, C64) {
     let alpha = derivative_pole(cutoff, period);
     let zm1 = C64::new(z.re - 1.0, z.im);
@@ -303,7 +303,7 @@ pub fn pid_terms(cutoff: Option<f64>, period: f64, z: C64) -> (C64, C64) {
     (integral, derivative)
 }
 
-/// `C(z)` [N/m] of `pid` at `z`.
+/// `C(z)` \[N/m\] of `pid` at `z`.
 fn pid_response(pid: &Pid, period: f64, z: C64) -> C64 {
     let (i, d) = pid_terms(pid.derivative_cutoff, period, z);
     C64::new(
@@ -312,7 +312,7 @@ fn pid_response(pid: &Pid, period: f64, z: C64) -> C64 {
     )
 }
 
-/// The plant `P` from force command [N] to measured position [m] at `freqs` [Hz].
+/// The plant `P` from force command \[N\] to measured position \[m\] at `freqs` \[Hz\].
 pub fn plant_response(stage: &Stage, freqs: &[f64]) -> Result<Vec<C64>> {
     let plant = DiscretePlant::new(stage);
     Ok(unit_circle(stage, freqs)?
@@ -321,7 +321,7 @@ pub fn plant_response(stage: &Stage, freqs: &[f64]) -> Result<Vec<C64>> {
         .collect())
 }
 
-/// The controller `C` [N/m] at `freqs` [Hz]: the base PID (a NIASA term is a nonlinear
+/// The controller `C` \[N/m\] at `freqs` \[Hz\]: the base PID (a NIASA term is a nonlinear
 /// function of the friction state and absent from the friction-free loop).
 pub fn controller_response(
     stage: &Stage,
@@ -335,7 +335,7 @@ pub fn controller_response(
         .collect())
 }
 
-/// The loop transmission `L = C P` [-] of the friction-free loop at `freqs` [Hz]; the closed
+/// The loop transmission `L = C P` \[-\] of the friction-free loop at `freqs` \[Hz\]; the closed
 /// loop is `1 / (1 + L)`.
 pub fn loop_response(stage: &Stage, controller: &Controller, freqs: &[f64]) -> Result<Vec<C64>> {
     let plant = DiscretePlant::new(stage);
@@ -392,22 +392,22 @@ fn balanced(m: &DMatrix<f64>) -> DMatrix<f64> {
 /// State-space matrices of the friction-free closed loop, `s[k+1] = A s[k] + B w[k]`.
 ///
 /// State `s = [p, I[k-1], ζ[k], q_1 … q_d]`: the plant's state `p` ([`DiscretePlant`]), the
-/// integral term [N], the derivative filter's state `ζ[k] = α D[k-1] − g e[k-1]` [N] (with
+/// integral term \[N\], the derivative filter's state `ζ[k] = α D[k-1] − g e[k-1]` \[N\] (with
 /// `g = kd (1 − α)/T`, so that `D[k] = ζ[k] + g e[k]`: a minimal realisation, two states for
-/// the PID's two poles 1 and α) and the `d` delayed commands [N], oldest first. Input
-/// `w = [r, v_ff, a_ff, F_bias]`: reference [m], the velocity [m/s] and acceleration [m/s²]
+/// the PID's two poles 1 and α) and the `d` delayed commands \[N\], oldest first. Input
+/// `w = [r, v_ff, a_ff, F_bias]`: reference \[m\], the velocity \[m/s\] and acceleration \[m/s²\]
 /// the feedforward multiplies at that sample (by the loop's [`crate::FeedforwardTiming`] rule)
-/// and the bias force [N]. The eigenvalues of `A` are the closed-loop poles.
+/// and the bias force \[N\]. The eigenvalues of `A` are the closed-loop poles.
 #[derive(Debug, Clone)]
 pub struct ClosedLoop {
     /// State matrix.
     pub a: DMatrix<f64>,
-    /// Input matrix (inputs: reference [m], reference velocity [m/s], reference acceleration
-    /// [m/s²], bias force [N]).
+    /// Input matrix (inputs: reference \[m\], reference velocity \[m/s\], reference acceleration
+    /// \[m/s²\], bias force \[N\]).
     pub b: DMatrix<f64>,
     /// Number of plant states (the integral term's index).
     plant_states: usize,
-    /// `g = kd (1 − α)/T` [N/m], the derivative gain per sample.
+    /// `g = kd (1 − α)/T` \[N/m\], the derivative gain per sample.
     derivative_gain: f64,
 }
 
@@ -489,9 +489,9 @@ impl ClosedLoop {
         }
     }
 
-    /// Positions [m] at each sample for inputs `w[k] = [r, v_ff, a_ff, F_bias]`, starting at rest
+    /// Positions \[m\] at each sample for inputs `w[k] = [r, v_ff, a_ff, F_bias]`, starting at rest
     /// at position `x0` with the previous error equal to the first one (as the simulation does)
-    /// and the delay line holding `held` [N] (oldest first; missing entries are 0).
+    /// and the delay line holding `held` \[N\] (oldest first; missing entries are 0).
     pub fn response(&self, x0: f64, held: &[f64], inputs: &[[f64; 4]]) -> Vec<f64> {
         let n = self.a.nrows();
         let iq = self.plant_states + 2;

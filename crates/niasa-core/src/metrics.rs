@@ -1,11 +1,11 @@
 //! Settling metrics on an error record.
 //!
-//! A record is an error sequence `e[k]` [m] at times `time(k)` [s] (the trace's `t`, or `k·T`
+//! A record is an error sequence `e[k]` \[m\] at times `time(k)` \[s\] (the trace's `t`, or `k·T`
 //! within one step of a chain — the same numbers) and the time `move_end` at which the commanded
 //! move ends. Every metric is computed by the functions here, for single traces (through the
 //! Python `Trace` methods) and for the steps of a campaign alike.
 
-/// Whether an error `e` [m] is inside the band ±`tol` [m] (NaN is not).
+/// Whether an error `e` \[m\] is inside the band ±`tol` \[m\] (NaN is not).
 #[inline]
 pub fn inside(e: f64, tol: f64) -> bool {
     e.abs() <= tol
@@ -35,7 +35,7 @@ fn settle_index(
     Some(k.min(error.len() - 1))
 }
 
-/// Time [s] from `move_end` until `|error|` stays within `tol` [m] for the rest of the record,
+/// Time \[s\] from `move_end` until `|error|` stays within `tol` \[m\] for the rest of the record,
 /// or `None` when the last sample is outside the band (not settled within the record).
 ///
 /// `t` and `error` are sampled together; a record already inside the band from `move_end`
@@ -44,7 +44,7 @@ pub fn settling_time(t: &[f64], error: &[f64], move_end: f64, tol: f64) -> Optio
     settling_time_at(|k| t[k], error, move_end, tol)
 }
 
-/// [`settling_time`] with sample times given by `time(k)` [s].
+/// [`settling_time`] with sample times given by `time(k)` \[s\].
 pub fn settling_time_at(
     time: impl Fn(usize) -> f64,
     error: &[f64],
@@ -57,7 +57,7 @@ pub fn settling_time_at(
     }
 }
 
-/// Time [s] from `move_end` until `|error|` first enters ±`tol` [m] (at or after `move_end`);
+/// Time \[s\] from `move_end` until `|error|` first enters ±`tol` \[m\] (at or after `move_end`);
 /// `None` if it never does.
 pub fn entry_time(
     time: impl Fn(usize) -> f64,
@@ -70,8 +70,8 @@ pub fn entry_time(
         .map(|k| time(k) - move_end)
 }
 
-/// RMS error [m] over `window` [s] (`round(window/period)` samples) starting where the error
-/// settles to ±`tol` [m] (the paper's Table 3 in-position noise: 0.5 s after settling to
+/// RMS error \[m\] over `window` \[s\] (`round(window/period)` samples) starting where the error
+/// settles to ±`tol` \[m\] (the paper's Table 3 in-position noise: 0.5 s after settling to
 /// ±3 nm). `None` when the record never settles or ends before the window does.
 pub fn in_position_noise(
     time: impl Fn(usize) -> f64,
@@ -87,7 +87,7 @@ pub fn in_position_noise(
     Some((w.iter().map(|e| e * e).sum::<f64>() / nw as f64).sqrt())
 }
 
-/// Largest excursion [m] past the target after `move_end` for a move in `direction` (±1; 0 gives
+/// Largest excursion \[m\] past the target after `move_end` for a move in `direction` (±1; 0 gives
 /// 0): `max(0, max(-direction·e))`, since `e = reference - measured`.
 pub fn overshoot(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64, direction: f64) -> f64 {
     let d = direction.signum() * (direction != 0.0) as u8 as f64;
@@ -97,7 +97,7 @@ pub fn overshoot(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64, dire
         .fold(0.0, f64::max)
 }
 
-/// Largest `|error|` [m] while the move runs (`time < move_end`); 0 for an empty move.
+/// Largest `|error|` \[m\] while the move runs (`time < move_end`); 0 for an empty move.
 pub fn peak_error(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64) -> f64 {
     (0..error.len())
         .take_while(|&k| time(k) < move_end)
@@ -108,9 +108,9 @@ pub fn peak_error(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64) -> 
 /// What a campaign measures on each step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MetricSettings {
-    /// Band of the in-position window's start [m] (paper: 3 nm).
+    /// Band of the in-position window's start \[m\] (paper: 3 nm).
     pub in_position_tol: f64,
-    /// Length of the in-position window [s] (paper: 0.5 s).
+    /// Length of the in-position window \[s\] (paper: 0.5 s).
     pub in_position_window: f64,
 }
 
@@ -118,20 +118,20 @@ pub struct MetricSettings {
 /// beyond the record).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepMetrics {
-    /// Settling time per tolerance [s].
+    /// Settling time per tolerance \[s\].
     pub settling: Vec<f64>,
-    /// First entry into the band per tolerance [s after the move's end].
+    /// First entry into the band per tolerance \[s after the move's end\].
     pub entry: Vec<f64>,
-    /// In-position noise [m rms].
+    /// In-position noise \[m rms\].
     pub in_position_noise: f64,
-    /// Overshoot past the target [m].
+    /// Overshoot past the target \[m\].
     pub overshoot: f64,
-    /// Peak error during the move [m].
+    /// Peak error during the move \[m\].
     pub peak_error: f64,
 }
 
 impl StepMetrics {
-    /// All metrics of an error record at times `time(k)` [s], sampled every `period` [s].
+    /// All metrics of an error record at times `time(k)` \[s\], sampled every `period` \[s\].
     pub fn of(
         time: impl Fn(usize) -> f64 + Copy,
         error: &[f64],

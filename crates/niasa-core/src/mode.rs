@@ -8,8 +8,8 @@
 //! the free-free mode has `ω_n² = k / μ` and `c = 2 ζ ω_n μ` with the reduced mass
 //! `μ = m_m m_l / M`. Below the mode the stage is the rigid stage of mass `M`.
 //!
-//! State (here and in the plant): load position `x` [m] and velocity `v` [m/s], deflection
-//! `q = x_m - x` [m] and its rate `w` [m/s]. The linear part (both masses, spring, damper,
+//! State (here and in the plant): load position `x` \[m\] and velocity `v` \[m/s\], deflection
+//! `q = x_m - x` \[m\] and its rate `w` \[m/s\]. The linear part (both masses, spring, damper,
 //! viscous term, motor force held over a substep) is discretised exactly per substep
 //! ([`ModeDiscretisation`]); the friction acts on the load as in the rigid plant (a half kick
 //! before and after each substep's exact flow), see [`crate::plant`].
@@ -21,11 +21,11 @@ use crate::error::{positive, NiasaError, Result};
 /// A structural mode between the motor and the load (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mode {
-    /// Free-free natural frequency `ω_n / 2π` [Hz].
+    /// Free-free natural frequency `ω_n / 2π` \[Hz\].
     pub frequency_hz: f64,
-    /// Damping ratio `ζ` [-] of the coupling.
+    /// Damping ratio `ζ` \[-\] of the coupling.
     pub damping: f64,
-    /// Load mass over the moving mass, `m_l / M` [-], in (0, 1).
+    /// Load mass over the moving mass, `m_l / M` \[-\], in (0, 1).
     pub mass_ratio: f64,
 }
 
@@ -54,7 +54,7 @@ impl Mode {
         Ok(())
     }
 
-    /// `(m_m [kg], m_l [kg], k [N/m], c [N·s/m])` for total moving mass `mass` [kg].
+    /// `(m_m [kg], m_l [kg], k [N/m], c [N·s/m])` for total moving mass `mass` \[kg\].
     pub fn parts(&self, mass: f64) -> (f64, f64, f64, f64) {
         let (ml, mm) = (self.mass_ratio * mass, (1.0 - self.mass_ratio) * mass);
         let mu = mm * ml / mass;
@@ -63,7 +63,7 @@ impl Mode {
     }
 
     /// The continuous-time matrix over `[x, v, q, w]` and the motor-force column `1/m_m`
-    /// (row `w`), for total mass `mass` [kg] and viscous coefficient `viscous` [N·s/m] on the
+    /// (row `w`), for total mass `mass` \[kg\] and viscous coefficient `viscous` \[N·s/m\] on the
     /// load.
     pub fn continuous(&self, mass: f64, viscous: f64) -> (DMatrix<f64>, f64) {
         let (mm, ml, k, c) = self.parts(mass);
@@ -81,20 +81,20 @@ impl Mode {
     }
 }
 
-/// The exact discretisation of the two-mass linear part over one substep of `h` [s]:
-/// `s' = phi s + gamma u` with `u` [N] the motor force held over the substep.
+/// The exact discretisation of the two-mass linear part over one substep of `h` \[s\]:
+/// `s' = phi s + gamma u` with `u` \[N\] the motor force held over the substep.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModeDiscretisation {
     /// State transition over `[x, v, q, w]`.
     pub phi: [[f64; 4]; 4],
-    /// Response to a held motor force [per N].
+    /// Response to a held motor force \[per N\].
     pub gamma: [f64; 4],
-    /// `1 / m_l` [1/kg]: the friction's kick on the load.
+    /// `1 / m_l` \[1/kg\]: the friction's kick on the load.
     pub inv_load: f64,
 }
 
 impl ModeDiscretisation {
-    /// For `mode` on total mass `mass` [kg] with viscous coefficient `viscous` [N·s/m].
+    /// For `mode` on total mass `mass` \[kg\] with viscous coefficient `viscous` \[N·s/m\].
     pub fn new(mode: &Mode, mass: f64, viscous: f64, h: f64) -> Self {
         let (a, b) = mode.continuous(mass, viscous);
         let mut aug = DMatrix::zeros(5, 5);

@@ -23,15 +23,15 @@ use crate::stage::Stage;
 /// State of the mechanics, with friction state `S`.
 #[derive(Debug, Clone, Copy)]
 pub struct PlantState<S = DahlState> {
-    /// Position [m] (of the load, where the encoder is, with a structural mode).
+    /// Position \[m\] (of the load, where the encoder is, with a structural mode).
     pub x: f64,
-    /// Velocity [m/s] (of the load, with a structural mode).
+    /// Velocity \[m/s\] (of the load, with a structural mode).
     pub v: f64,
-    /// Motor position minus load position [m] (0 without a structural mode).
+    /// Motor position minus load position \[m\] (0 without a structural mode).
     pub deflection: f64,
-    /// Rate of [`PlantState::deflection`] [m/s].
+    /// Rate of [`PlantState::deflection`] \[m/s\].
     pub deflection_rate: f64,
-    /// Coil current [A].
+    /// Coil current \[A\].
     pub current: f64,
     /// Friction state (a zero-stiffness Dahl state for a friction-free stage).
     pub friction: S,
@@ -57,7 +57,7 @@ pub struct Plant {
     pub(crate) substeps: usize,
     /// The structural mode's exact substep, if any.
     mode: Option<ModeDiscretisation>,
-    /// Motor force per ampere [N/A] and bias force [N] (the mode's input is a force).
+    /// Motor force per ampere \[N/A\] and bias force \[N\] (the mode's input is a force).
     kf: f64,
     bias: f64,
 }
@@ -98,8 +98,8 @@ impl Plant {
         }
     }
 
-    /// Advances `st` over one control period with current command `i_cmd` [A] and force
-    /// disturbance `f_noise` [N].
+    /// Advances `st` over one control period with current command `i_cmd` \[A\] and force
+    /// disturbance `f_noise` \[N\].
     #[inline(always)]
     pub fn advance<S: FrictionState>(&self, st: &mut PlantState<S>, i_cmd: f64, f_noise: f64) {
         if let Some(mode) = &self.mode {

@@ -4,8 +4,8 @@
 
 use crate::error::{buffer, finite, non_negative, positive, sample_count, NiasaError, Result};
 
-/// A piece of constant jerk [m/s³] lasting `duration` [s], entered with acceleration
-/// `accel` [m/s²] (acceleration may jump between pieces; position and velocity are continuous).
+/// A piece of constant jerk \[m/s³\] lasting `duration` \[s\], entered with acceleration
+/// `accel` \[m/s²\] (acceleration may jump between pieces; position and velocity are continuous).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Piece {
     duration: f64,
@@ -13,7 +13,7 @@ struct Piece {
     jerk: f64,
 }
 
-/// A rest-to-rest move of `distance` [m] with limited acceleration, optional velocity and jerk
+/// A rest-to-rest move of `distance` \[m\] with limited acceleration, optional velocity and jerk
 /// limits; it holds the target afterwards.
 ///
 /// Without a jerk limit the acceleration is a bang-bang profile: triangular velocity when the
@@ -22,17 +22,17 @@ struct Piece {
 /// lowered where the distance is too short to reach them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointToPoint {
-    /// Signed move distance [m].
+    /// Signed move distance \[m\].
     pub distance: f64,
-    /// Peak velocity actually reached [m/s] (≤ the velocity limit).
+    /// Peak velocity actually reached \[m/s\] (≤ the velocity limit).
     pub peak_velocity: f64,
-    /// Peak acceleration actually reached [m/s²] (≤ the acceleration limit).
+    /// Peak acceleration actually reached \[m/s²\] (≤ the acceleration limit).
     pub peak_accel: f64,
     pieces: Vec<Piece>,
 }
 
 impl PointToPoint {
-    /// Plans the move. `accel` [m/s²] > 0; `vmax` [m/s] and `jerk` [m/s³] > 0 when given.
+    /// Plans the move. `accel` \[m/s²\] > 0; `vmax` \[m/s\] and `jerk` \[m/s³\] > 0 when given.
     pub fn new(distance: f64, accel: f64, vmax: Option<f64>, jerk: Option<f64>) -> Result<Self> {
         finite("distance", distance, "m")?;
         positive("accel", accel, "m/s^2")?;
@@ -121,12 +121,12 @@ impl PointToPoint {
         Ok(plan)
     }
 
-    /// Duration of the move [s].
+    /// Duration of the move \[s\].
     pub fn duration(&self) -> f64 {
         self.pieces.iter().map(|p| p.duration).sum()
     }
 
-    /// Position [m], velocity [m/s] and acceleration [m/s²] at time `t` [s] (relative to the
+    /// Position \[m\], velocity \[m/s\] and acceleration \[m/s²\] at time `t` \[s\] (relative to the
     /// start, at position 0). Before the start and after the end the stage is at rest.
     pub fn sample(&self, t: f64) -> (f64, f64, f64) {
         let (mut p, mut v) = (0.0, 0.0);
@@ -157,13 +157,13 @@ impl PointToPoint {
 /// `[0, duration]`, then hold at the final value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecayingSine {
-    /// Start amplitude A [m].
+    /// Start amplitude A \[m\].
     pub amplitude: f64,
-    /// Base frequency f [Hz].
+    /// Base frequency f \[Hz\].
     pub frequency: f64,
-    /// Decay rate λ [1/s].
+    /// Decay rate λ \[1/s\].
     pub decay: f64,
-    /// Length of the profile [s].
+    /// Length of the profile \[s\].
     pub duration: f64,
 }
 
@@ -178,7 +178,7 @@ impl DecayingSine {
         })
     }
 
-    /// Position [m], velocity [m/s] and acceleration [m/s²] at time `t` [s].
+    /// Position \[m\], velocity \[m/s\] and acceleration \[m/s²\] at time `t` \[s\].
     pub fn sample(&self, t: f64) -> (f64, f64, f64) {
         let t = t.clamp(0.0, self.duration);
         let w = 2.0 * std::f64::consts::PI * self.frequency;
@@ -197,18 +197,18 @@ impl DecayingSine {
     }
 }
 
-/// A reference sampled at the control rate: position [m], velocity [m/s], acceleration [m/s²].
+/// A reference sampled at the control rate: position \[m\], velocity \[m/s\], acceleration \[m/s²\].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Reference {
-    /// Position [m].
+    /// Position \[m\].
     pub position: Vec<f64>,
-    /// Velocity [m/s] (for velocity feedforward).
+    /// Velocity \[m/s\] (for velocity feedforward).
     pub velocity: Vec<f64>,
-    /// Acceleration [m/s²] (for acceleration feedforward).
+    /// Acceleration \[m/s²\] (for acceleration feedforward).
     pub acceleration: Vec<f64>,
-    /// Time at which the commanded motion ends [s].
+    /// Time at which the commanded motion ends \[s\].
     pub move_end: f64,
-    /// Test force added to the controller output at each sample [N] (before the computational
+    /// Test force added to the controller output at each sample \[N\] (before the computational
     /// delay and the amplifier), e.g. the sinusoid of a loop-transmission measurement; empty for
     /// none. The trace's `control` channel records the controller's own output, without it.
     pub injection: Vec<f64>,
@@ -234,7 +234,7 @@ impl Reference {
         })
     }
 
-    /// Samples `f(t)` at `t = k/sample_rate`, k = 0..n, offset by `start` [m].
+    /// Samples `f(t)` at `t = k/sample_rate`, k = 0..n, offset by `start` \[m\].
     pub fn sample(
         f: impl Fn(f64) -> (f64, f64, f64),
         start: f64,
@@ -252,7 +252,7 @@ impl Reference {
         Ok(r)
     }
 
-    /// An arbitrary position array sampled at `sample_rate` [Hz], held at its last value up to
+    /// An arbitrary position array sampled at `sample_rate` \[Hz\], held at its last value up to
     /// `n` samples. Velocity and acceleration (for feedforward) are central differences; the move
     /// ends at the last sample where the position changes.
     pub fn from_positions(positions: &[f64], n: usize, sample_rate: f64) -> Result<Self> {
@@ -292,7 +292,7 @@ impl Reference {
         Ok(r)
     }
 
-    /// Position [m] and velocity [m/s] at sample `i` of the reference timeline: the reference's
+    /// Position \[m\] and velocity \[m/s\] at sample `i` of the reference timeline: the reference's
     /// own samples, then its [`Reference::lookahead`], then a hold of the last sample.
     #[inline]
     pub fn at(&self, i: usize) -> (f64, f64) {
@@ -311,8 +311,8 @@ impl Reference {
         })
     }
 
-    /// The mean velocity [m/s] and mean acceleration [m/s²] of the reference over the hold
-    /// interval `[iT, (i+1)T)` of period `period` [s]: `(r[i+1] - r[i])/T` and
+    /// The mean velocity \[m/s\] and mean acceleration \[m/s²\] of the reference over the hold
+    /// interval `[iT, (i+1)T)` of period `period` \[s\]: `(r[i+1] - r[i])/T` and
     /// `(v[i+1] - v[i])/T`.
     #[inline]
     pub fn interval_mean(&self, i: usize, period: f64) -> (f64, f64) {

@@ -6,7 +6,7 @@
 //! current by the amplifier; the mechanics advance over `[kT, (k+1)T)` under that current and a
 //! force disturbance that is constant over the period.
 //!
-//! Feedforward timing ([`FeedforwardTiming`]): with `d = delay_samples`, the command computed at
+//! Feedforward timing ([`FeedforwardTiming`](crate::control::FeedforwardTiming)): with `d = delay_samples`, the command computed at
 //! sample k acts over `[(k+d)T, (k+d+1)T)`. By default (`Interval`) its feedforward is that of
 //! this interval, `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`: the mass
 //! times the mean reference acceleration over the interval (exact for a zero-order hold on a
@@ -38,15 +38,15 @@ use crate::trace::{Recorder, Sample, Trace};
 /// anywhere.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Start {
-    /// Stage position [m]; `None` starts at the reference's first value.
+    /// Stage position \[m\]; `None` starts at the reference's first value.
     pub position: Option<f64>,
-    /// Stage velocity [m/s].
+    /// Stage velocity \[m/s\].
     pub velocity: f64,
-    /// True friction force [N] (at most the model's force bound, e.g. fc for Dahl).
+    /// True friction force \[N\] (at most the model's force bound, e.g. fc for Dahl).
     pub friction: f64,
-    /// NIASA model friction F̂ [N] (|F̂| ≤ fc_hat).
+    /// NIASA model friction F̂ \[N\] (|F̂| ≤ fc_hat).
     pub friction_model: f64,
-    /// Controller integral term [N]; also the output held during the initial delay.
+    /// Controller integral term \[N\]; also the output held during the initial delay.
     pub integrator: f64,
 }
 
@@ -140,7 +140,7 @@ pub(crate) struct ServoLoop<S: FrictionState, C: ControlState> {
 
 impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     /// A loop at `start` with true friction `model` (ignored on a friction-free stage) and
-    /// control law `law`, about to follow a reference whose first position is `r0` [m].
+    /// control law `law`, about to follow a reference whose first position is `r0` \[m\].
     pub(crate) fn new<M: FrictionModel<State = S>, L: ControlLaw<State = C>>(
         stage: &Stage,
         model: &M,
@@ -293,8 +293,8 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     }
 
     /// The first part of sample `j`: noise, measurement, controller, delay line, amplifier,
-    /// record. Returns the current command [A], the force disturbance [N] and the controller
-    /// output [N] for the plant step that follows.
+    /// record. Returns the current command \[A\], the force disturbance \[N\] and the controller
+    /// output \[N\] for the plant step that follows.
     #[inline(always)]
     fn control<R: Recorder>(
         &mut self,
@@ -355,7 +355,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     }
 
     /// The end of a sample, after the plant step: the clock, and the divergence check on the
-    /// new state and the controller output `u` [N].
+    /// new state and the controller output `u` \[N\].
     #[inline(always)]
     fn finish_sample(&mut self, u: f64) -> Result<()> {
         self.k += 1;

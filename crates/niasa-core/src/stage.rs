@@ -10,29 +10,29 @@ use crate::mode::Mode;
 /// Everything that describes a simulated stage and its drive (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stage {
-    /// Moving mass [kg].
+    /// Moving mass \[kg\].
     pub mass: f64,
     /// Bearing friction; `None` is a friction-free (linear) stage.
     pub friction: Option<Friction>,
-    /// Servo sample rate [Hz].
+    /// Servo sample rate \[Hz\].
     pub sample_rate: f64,
     /// Encoder (quantisation).
     pub encoder: Encoder,
     /// Amplifier (force constant, peak current, current loop).
     pub amplifier: Amplifier,
-    /// Plant integration substeps per control period [-].
+    /// Plant integration substeps per control period \[-\].
     pub substeps: usize,
-    /// Computational delay between measurement and applied output [control samples].
+    /// Computational delay between measurement and applied output \[control samples\].
     pub delay_samples: usize,
-    /// White sensor noise added before quantisation [m rms].
+    /// White sensor noise added before quantisation \[m rms\].
     pub sensor_noise: f64,
-    /// White force disturbance, constant over each control period [N rms].
+    /// White force disturbance, constant over each control period \[N rms\].
     pub force_noise: f64,
-    /// Constant force acting on the stage, e.g. amplifier offset [N].
+    /// Constant force acting on the stage, e.g. amplifier offset \[N\].
     pub bias_force: f64,
-    /// Viscous damping coefficient [N·s/m].
+    /// Viscous damping coefficient \[N·s/m\].
     pub viscous: f64,
-    /// Length of travel [m]; a position beyond ten travels counts as divergence.
+    /// Length of travel \[m\]; a position beyond ten travels counts as divergence.
     pub travel: f64,
     /// Structural mode between motor and load; `None` is the rigid stage.
     pub mode: Option<Mode>,
@@ -43,7 +43,7 @@ pub struct Stage {
 /// (see the substep-convergence test in `tests/test_convergence.py`).
 pub const DEFAULT_SUBSTEPS: usize = 4;
 
-/// ALS-130H force constant [N/A].
+/// ALS-130H force constant \[N/A\].
 ///
 /// The paper's Fig. 5 shows the loop transmission turning from the rolling regime (drive of
 /// 1.25 % of the 10 A peak output and above) to the pre-rolling regime (0.625 % and below). The
@@ -59,7 +59,7 @@ pub const DEFAULT_SUBSTEPS: usize = 4;
 /// report tabulates the transition against Kf. Kf enters nothing else but the current limit.
 pub const ALS130H_FORCE_CONSTANT: f64 = 7.24;
 
-/// ALS-130H sensor noise [m rms] (encoder interpolation noise), calibrated once together with
+/// ALS-130H sensor noise \[m rms\] (encoder interpolation noise), calibrated once together with
 /// [`ALS130H_FORCE_NOISE`] against the paper's in-position noise (Table 3: 0.48–0.50 nm rms,
 /// the RMS error over 0.5 s after settling to ±3 nm).
 ///
@@ -73,7 +73,7 @@ pub const ALS130H_FORCE_CONSTANT: f64 = 7.24;
 /// amplifier current noise (1.5 mN ≈ 0.2 mA rms), the real motion that makes micro-reversals.
 pub const ALS130H_SENSOR_NOISE: f64 = 0.35e-9;
 
-/// ALS-130H force noise [N rms per control sample]; see [`ALS130H_SENSOR_NOISE`].
+/// ALS-130H force noise \[N rms per control sample\]; see [`ALS130H_SENSOR_NOISE`].
 pub const ALS130H_FORCE_NOISE: f64 = 1.5e-3;
 
 /// The structural mode of the realistic variant of the default stage,
@@ -168,7 +168,7 @@ impl Stage {
         Ok(())
     }
 
-    /// Control period [s].
+    /// Control period \[s\].
     pub fn period(&self) -> f64 {
         1.0 / self.sample_rate
     }

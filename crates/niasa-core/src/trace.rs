@@ -5,29 +5,29 @@ use crate::error::{buffer, Result};
 /// Channels recorded at each control sample k (time `t[k] = k/sample_rate`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trace {
-    /// Time [s].
+    /// Time \[s\].
     pub t: Vec<f64>,
-    /// Reference position [m].
+    /// Reference position \[m\].
     pub reference: Vec<f64>,
-    /// True stage position at `t` [m].
+    /// True stage position at `t` \[m\].
     pub position: Vec<f64>,
-    /// True stage velocity at `t` [m/s].
+    /// True stage velocity at `t` \[m/s\].
     pub velocity: Vec<f64>,
-    /// Encoder reading at `t` (noise, then quantisation) [m].
+    /// Encoder reading at `t` (noise, then quantisation) \[m\].
     pub measured: Vec<f64>,
-    /// Position error `reference - measured` [m].
+    /// Position error `reference - measured` \[m\].
     pub error: Vec<f64>,
-    /// Coil current over the period starting at `t` [A] (after saturation).
+    /// Coil current over the period starting at `t` \[A\] (after saturation).
     pub current: Vec<f64>,
-    /// Controller force command computed at `t` [N] (applied after the delay).
+    /// Controller force command computed at `t` \[N\] (applied after the delay).
     pub control: Vec<f64>,
-    /// True friction force at `t` [N].
+    /// True friction force at `t` \[N\].
     pub friction: Vec<f64>,
-    /// NIASA model friction F̂ after the update at `t` [N] (0 for a plain PID).
+    /// NIASA model friction F̂ after the update at `t` \[N\] (0 for a plain PID).
     pub friction_model: Vec<f64>,
-    /// Controller integral term after the update at `t` [N].
+    /// Controller integral term after the update at `t` \[N\].
     pub integrator: Vec<f64>,
-    /// Time at which the commanded move ends [s].
+    /// Time at which the commanded move ends \[s\].
     pub move_end: f64,
 }
 
@@ -66,25 +66,25 @@ impl Trace {
 /// What the servo loop hands over at each control sample (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Reference position [m].
+    /// Reference position \[m\].
     pub reference: f64,
-    /// True position [m].
+    /// True position \[m\].
     pub position: f64,
-    /// True velocity [m/s].
+    /// True velocity \[m/s\].
     pub velocity: f64,
-    /// Coil current over the coming period [A].
+    /// Coil current over the coming period \[A\].
     pub current: f64,
-    /// True friction force [N].
+    /// True friction force \[N\].
     pub friction: f64,
-    /// Encoder reading [m].
+    /// Encoder reading \[m\].
     pub measured: f64,
-    /// Controller output [N].
+    /// Controller output \[N\].
     pub control: f64,
-    /// Controller model friction [N].
+    /// Controller model friction \[N\].
     pub friction_model: f64,
-    /// Controller integral term [N].
+    /// Controller integral term \[N\].
     pub integrator: f64,
 }
 
@@ -112,7 +112,7 @@ impl Recorder for Trace {
     }
 }
 
-/// Records only the position error `reference - measured` [m].
+/// Records only the position error `reference - measured` \[m\].
 #[derive(Debug, Clone, Default)]
 pub struct ErrorRecord(pub Vec<f64>);
 

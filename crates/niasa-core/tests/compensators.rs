@@ -208,7 +208,7 @@ fn disturbance_observer_removes_a_bias_with_qs_time_constant() {
     assert!((tr.error.last().unwrap() - offset).abs() < 1e-6 * offset.abs());
 }
 
-/// Settling times [s] of a trace's error after `move_end`, at 3, 10 and 100 nm.
+/// Settling times \[s\] of a trace's error after `move_end`, at 3, 10 and 100 nm.
 fn settling(tr: &Trace, period: f64) -> Vec<f64> {
     let m = niasa_core::StepMetrics::of(
         |k| tr.t[k],

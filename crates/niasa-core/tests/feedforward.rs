@@ -47,7 +47,7 @@ fn feedforward_only(mass: f64, timing: FeedforwardTiming) -> Controller {
     })
 }
 
-/// `(r - x)` at every sample of a `distance` move at 10 m/s² [m].
+/// `(r - x)` at every sample of a `distance` move at 10 m/s² \[m\].
 fn errors(distance: f64, st: &Stage, timing: FeedforwardTiming) -> Vec<f64> {
     let m = PointToPoint::new(distance, 10.0, None, None).unwrap();
     let n = ((m.duration() + 0.01) * st.sample_rate).round() as usize;
@@ -61,7 +61,7 @@ fn errors(distance: f64, st: &Stage, timing: FeedforwardTiming) -> Vec<f64> {
         .collect()
 }
 
-/// The switches of a triangular move of `distance` at 10 m/s²: (time [s], a before, a after).
+/// The switches of a triangular move of `distance` at 10 m/s²: (time \[s\], a before, a after).
 fn switches(distance: f64) -> Vec<(f64, f64, f64)> {
     let m = PointToPoint::new(distance, 10.0, None, None).unwrap();
     let te = m.duration();

@@ -168,7 +168,7 @@ fn controller_strategy() -> impl Strategy<Value = Controller> {
         )
 }
 
-/// A stage, a controller, a move of `frac` half-travels at `accel` [m/s²], a noise seed.
+/// A stage, a controller, a move of `frac` half-travels at `accel` \[m/s²\], a noise seed.
 fn simulation_strategy() -> impl Strategy<Value = (Stage, Controller, f64, f64, u64)> {
     (
         stage_strategy(),
@@ -179,7 +179,7 @@ fn simulation_strategy() -> impl Strategy<Value = (Stage, Controller, f64, f64, 
     )
 }
 
-/// `log10` of a record [s], of an acceleration [m/s²] and of a sample count: each range mixes
+/// `log10` of a record \[s\], of an acceleration \[m/s²\] and of a sample count: each range mixes
 /// runnable sizes with sizes far beyond the limit.
 fn size_strategy() -> impl Strategy<Value = (f64, f64, f64)> {
     (
@@ -334,7 +334,7 @@ proptest! {
         }
     }
 
-    /// Fails if a LuGre state's bristle force `sigma0 z` leaves [-fs, fs], or its force
+    /// Fails if a LuGre state's bristle force `sigma0 z` leaves \[-fs, fs\], or its force
     /// exceeds `fs + ((1 + fs/fc) sigma1 + sigma2) |v|` (|dz/dx| <= 1 + fs/fc while
     /// `|sigma0 z| <= fs` and `g(v) >= fc`), along any path and substep length.
     #[test]
@@ -375,7 +375,7 @@ enum Size {
     Skipped,
 }
 
-/// A chain step longer than this is admitted but not run (slow in a debug build) [samples].
+/// A chain step longer than this is admitted but not run (slow in a debug build) \[samples\].
 const RUN_LIMIT: f64 = 40_000.0;
 
 /// One case of `huge_sizes_are_errors_not_aborts`; returns the chain's branch.

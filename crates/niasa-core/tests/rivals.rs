@@ -27,7 +27,7 @@ fn factory() -> Pid {
 }
 
 /// A reference that moves, then holds, twice, and a measurement that follows it with a
-/// decaying, sign-changing error of a few tens of nm (samples `(r, x_m)` [m]).
+/// decaying, sign-changing error of a few tens of nm (samples `(r, x_m)` \[m\]).
 fn inputs() -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let mut r = 0.0;

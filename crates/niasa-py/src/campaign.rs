@@ -23,8 +23,8 @@ pub struct PyLane {
 
 /// Runs a batch of chains of steps (see `niasa_core::chain`) in lock-step in one thread with
 /// the interpreter released; returns, per chain, its recorded steps' metrics as a dict of
-/// arrays (`settling`, `entry`: steps × tolerances [s]; `in_position_noise`, `overshoot`,
-/// `peak_error`: per step [m]).
+/// arrays (`settling`, `entry`: steps × tolerances \[s\]; `in_position_noise`, `overshoot`,
+/// `peak_error`: per step \[m\]).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 pub fn run_chains<'py>(

@@ -15,8 +15,8 @@ pub fn validate_friction(model: PyFriction) -> PyResult<()> {
     guarded(|| model.0.validate())
 }
 
-/// Friction force [N] of `model` along positions `path` [m] at times `t` [s] (empty for a
-/// rate-independent model), from a state at rest holding `f0` [N] at `path[0]`.
+/// Friction force \[N\] of `model` along positions `path` \[m\] at times `t` \[s\] (empty for a
+/// rate-independent model), from a state at rest holding `f0` \[N\] at `path[0]`.
 #[pyfunction]
 pub fn friction_force<'py>(
     py: Python<'py>,
@@ -30,7 +30,7 @@ pub fn friction_force<'py>(
     Ok(out.into_pyarray(py))
 }
 
-/// Local slopes `dF/dx` [N/m] of a Dahl model at forces `force` [N] for motion in
+/// Local slopes `dF/dx` \[N/m\] of a Dahl model at forces `force` \[N\] for motion in
 /// `direction` (the sign of each entry; one entry applies to every force).
 #[pyfunction]
 pub fn dahl_slope<'py>(

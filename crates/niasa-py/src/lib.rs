@@ -1,8 +1,8 @@
 //! Python bindings of niasa-core: conversion, error mapping, releasing the interpreter.
 //!
-//! One file per concept: [`errors`] maps core errors (one `From`) and guards against panics,
-//! [`convert`] turns the Python layer's objects into core structs (family members dispatched
-//! on their declared `kind`), and [`friction`], [`profiles`], [`simulate`], [`campaign`] hold
+//! One file per concept: `errors` maps core errors (one `From`) and guards against panics,
+//! `convert` turns the Python layer's objects into core structs (family members dispatched
+//! on their declared `kind`), and `friction`, `profiles`, `simulate`, `campaign` hold
 //! the functions. Inputs are converted first, the core runs with the interpreter detached, and
 //! outputs are moved into numpy arrays without copying.
 

@@ -14,7 +14,7 @@ fn complex(py: Python<'_>, values: Vec<C64>) -> ComplexArray<'_> {
     values.into_pyarray(py)
 }
 
-/// The discrete plant `P` from force command [N] to measured position [m] at `freqs` [Hz].
+/// The discrete plant `P` from force command \[N\] to measured position \[m\] at `freqs` \[Hz\].
 #[pyfunction]
 pub fn plant_response<'py>(
     py: Python<'py>,
@@ -27,8 +27,8 @@ pub fn plant_response<'py>(
 }
 
 /// The plant's exact zero-order-hold matrices: `(A_d, b_command, b_force, delay, period)`, the
-/// state `[x [m], v [m/s](, i [A])]`, the command [N] and a force on the mass [N] as inputs;
-/// `delay` [samples] and `period` [s].
+/// state `[x [m], v [m/s](, i [A])]`, the command \[N\] and a force on the mass \[N\] as inputs;
+/// `delay` \[samples\] and `period` \[s\].
 #[pyfunction]
 pub fn plant_matrices<'py>(py: Python<'py>, stage: PyStage) -> PyResult<PlantMatrices<'py>> {
     let stage = niasa_core::Stage::from(&stage);
@@ -55,7 +55,7 @@ type PlantMatrices<'py> = (
     f64,
 );
 
-/// The discrete base PID `C` [N/m] of `controller` at `freqs` [Hz].
+/// The discrete base PID `C` \[N/m\] of `controller` at `freqs` \[Hz\].
 #[pyfunction]
 pub fn controller_response<'py>(
     py: Python<'py>,
@@ -68,7 +68,7 @@ pub fn controller_response<'py>(
     Ok(complex(py, out))
 }
 
-/// The loop transmission `L = C P` of the friction-free loop at `freqs` [Hz].
+/// The loop transmission `L = C P` of the friction-free loop at `freqs` \[Hz\].
 #[pyfunction]
 pub fn loop_response<'py>(
     py: Python<'py>,
@@ -81,8 +81,8 @@ pub fn loop_response<'py>(
     Ok(complex(py, out))
 }
 
-/// The PID's integral [s] and filtered-derivative [1/s] factors at `freqs` [Hz] for a
-/// derivative low-pass corner `derivative_cutoff` [Hz] (None: unfiltered).
+/// The PID's integral \[s\] and filtered-derivative \[1/s\] factors at `freqs` \[Hz\] for a
+/// derivative low-pass corner `derivative_cutoff` \[Hz\] (None: unfiltered).
 #[pyfunction]
 #[pyo3(signature = (stage, derivative_cutoff, freqs))]
 pub fn pid_terms<'py>(

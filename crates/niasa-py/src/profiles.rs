@@ -27,7 +27,7 @@ fn sampled<'py>(
 /// Position, velocity and acceleration samples.
 type Sampled<'py> = (Array<'py>, Array<'py>, Array<'py>);
 
-/// Plans a point-to-point move: returns (duration [s], peak velocity [m/s], peak accel [m/s²]).
+/// Plans a point-to-point move: returns (duration \[s\], peak velocity \[m/s\], peak accel \[m/s²\]).
 #[pyfunction]
 #[pyo3(signature = (distance, accel, vmax=None, jerk=None))]
 pub fn point_to_point_plan(
@@ -40,7 +40,7 @@ pub fn point_to_point_plan(
     Ok((m.duration(), m.peak_velocity, m.peak_accel))
 }
 
-/// Samples a point-to-point move at times t [s]: (position, velocity, acceleration).
+/// Samples a point-to-point move at times t \[s\]: (position, velocity, acceleration).
 #[pyfunction]
 #[pyo3(signature = (distance, accel, vmax, jerk, t))]
 pub fn point_to_point_sample<'py>(
@@ -55,7 +55,7 @@ pub fn point_to_point_sample<'py>(
     sampled(py, t.as_slice()?, |x| m.sample(x))
 }
 
-/// Samples the decaying-sinusoid profile at times t [s]: (position, velocity, acceleration).
+/// Samples the decaying-sinusoid profile at times t \[s\]: (position, velocity, acceleration).
 #[pyfunction]
 pub fn decaying_sine_sample<'py>(
     py: Python<'py>,
@@ -69,8 +69,8 @@ pub fn decaying_sine_sample<'py>(
     sampled(py, t.as_slice()?, |x| s.sample(x))
 }
 
-/// Velocity and acceleration (central differences) and move end [s] of a position array [m]
-/// sampled at `sample_rate` [Hz], held to `n` samples.
+/// Velocity and acceleration (central differences) and move end \[s\] of a position array \[m\]
+/// sampled at `sample_rate` \[Hz\], held to `n` samples.
 #[pyfunction]
 pub fn reference_from_positions<'py>(
     py: Python<'py>,
@@ -88,7 +88,7 @@ pub fn reference_from_positions<'py>(
     ))
 }
 
-/// Samples of a record of `duration` [s] at `sample_rate` [Hz], `round(duration *
+/// Samples of a record of `duration` \[s\] at `sample_rate` \[Hz\], `round(duration *
 /// sample_rate)` (ties to even, as Python's `round`), checked against the core's limit for
 /// `channels` buffers: raises ParameterError naming `duration` beyond it.
 #[pyfunction]

@@ -8,7 +8,7 @@ use pyo3::types::PyDict;
 use crate::convert::{copied, rows, PyController, PyStage, PyStart};
 use crate::errors::guarded;
 
-/// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` [s].
+/// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` \[s\].
 #[pyfunction]
 #[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None, lookahead=None))]
 #[allow(clippy::too_many_arguments)]
@@ -62,7 +62,7 @@ pub fn simulate<'py>(
 }
 
 /// Metrics of one error record (see `niasa_core::metrics`): a dict of `settling` and `entry`
-/// per tolerance [s], `in_position_noise` [m], `overshoot` [m], `peak_error` [m]; NaN where
+/// per tolerance \[s\], `in_position_noise` \[m\], `overshoot` \[m\], `peak_error` \[m\]; NaN where
 /// undefined.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]

@@ -14,7 +14,7 @@
 //!   no stage needs to wait), or strictly proper, `y[k] = a y[k-1] + (1-a) x[k-1]` (one sample
 //!   of lag per stage: the form before niasa 0.3).
 //!
-//! The base PID's integral gain is scaled by `integral` [-]: 1 keeps it (the form before niasa
+//! The base PID's integral gain is scaled by `integral` \[-\]: 1 keeps it (the form before niasa
 //! 0.3), 0 drops it. `Q/(1-Q)` already has a pole at z = 1, so the observer is an integral
 //! action of its own; with the PID's integral kept the loop has a double integrator (which is
 //! why a DOB is designed around a PD: Kempf & Kobayashi, IEEE TCST 7(5), 1999; Umeno & Hori,
@@ -28,7 +28,7 @@
 use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{below_nyquist, non_negative, positive, NiasaError, Result};
 
-/// Longest computational delay the observer's history holds [samples].
+/// Longest computational delay the observer's history holds \[samples\].
 pub const MAX_DELAY: usize = 16;
 
 /// Most first-order stages Q may have.
@@ -39,11 +39,11 @@ pub const MAX_Q_ORDER: usize = 4;
 pub struct DisturbanceObserver {
     /// The base PID.
     pub pid: Pid,
-    /// Nominal moving mass [kg].
+    /// Nominal moving mass \[kg\].
     pub mass: f64,
-    /// Corner of each of Q's first-order low-passes [Hz].
+    /// Corner of each of Q's first-order low-passes \[Hz\].
     pub bandwidth_hz: f64,
-    /// Factor on the base PID's integral gain [-] (1 keeps it, 0 drops it).
+    /// Factor on the base PID's integral gain \[-\] (1 keeps it, 0 drops it).
     pub integral: f64,
     /// Number of Q's first-order stages, 1 to [`MAX_Q_ORDER`].
     pub q_order: usize,
@@ -129,19 +129,19 @@ pub struct DisturbanceObserverState {
     core: PidCore,
     a: f64,
     m_t2: f64,
-    /// Measured positions at k, k-1, k-2 [m].
+    /// Measured positions at k, k-1, k-2 \[m\].
     x: [f64; 3],
-    /// Ring buffer of past outputs [N], newest at `head`.
+    /// Ring buffer of past outputs \[N\], newest at `head`.
     outputs: [f64; MAX_DELAY + 2],
     head: usize,
     delay: usize,
-    /// Q's stage outputs [N]; the last of the first `order` is d̂.
+    /// Q's stage outputs \[N\]; the last of the first `order` is d̂.
     q: [f64; MAX_Q_ORDER],
     order: usize,
     proper: bool,
-    /// Q's input [N]: the newest bracket formed.
+    /// Q's input \[N\]: the newest bracket formed.
     input: f64,
-    /// The scaled integral gain `integral · kI T` [N/m].
+    /// The scaled integral gain `integral · kI T` \[N/m\].
     ki_t: f64,
     samples: usize,
 }
@@ -173,7 +173,7 @@ impl DisturbanceObserverState {
         }
     }
 
-    /// The disturbance estimate d̂ [N]: Q's last stage.
+    /// The disturbance estimate d̂ \[N\]: Q's last stage.
     #[inline(always)]
     fn estimate(&self) -> f64 {
         self.q[self.order - 1]
@@ -212,7 +212,7 @@ impl ControlState for DisturbanceObserverState {
         u
     }
 
-    /// The disturbance estimate d̂ [N] (recorded in the model-friction channel).
+    /// The disturbance estimate d̂ \[N\] (recorded in the model-friction channel).
     #[inline(always)]
     fn model_force(&self) -> f64 {
         self.estimate()

@@ -2,7 +2,7 @@
 //!
 //! `u[k] = PID[k] + A sin(2π f (k - k_on) T)` while on. The dither switches on at the first
 //! sample at which the reference stops changing after it has moved (the end of a move: `r[k] ==
-//! r[k-1] != r[k-2]`), and off once the error has stayed inside `±off_band` for `off_hold`
+//! r\[k-1\] != r\[k-2\]`), and off once the error has stayed inside `±off_band` for `off_hold`
 //! consecutive seconds — then it fades out and stays off until the next move ends. Dither
 //! breaks the pre-rolling stiction by keeping the contact in micro-motion (Armstrong-Hélouvry et
 //! al., Automatica 30, 1994, section 5.3). With `amplitude = 0` it is the base PID bit for bit.
@@ -20,15 +20,15 @@ use crate::error::{below_nyquist, finite, non_negative, positive, Result};
 pub struct Dither {
     /// The base PID.
     pub pid: Pid,
-    /// Dither amplitude [N].
+    /// Dither amplitude \[N\].
     pub amplitude: f64,
-    /// Dither frequency [Hz].
+    /// Dither frequency \[Hz\].
     pub frequency_hz: f64,
-    /// In-position band that switches the dither off [m].
+    /// In-position band that switches the dither off \[m\].
     pub off_band: f64,
-    /// Time the error must stay inside the band [s].
+    /// Time the error must stay inside the band \[s\].
     pub off_hold: f64,
-    /// Duration of the linear fade-out once the off condition holds [s] (0: off at once).
+    /// Duration of the linear fade-out once the off condition holds \[s\] (0: off at once).
     pub fade: f64,
 }
 
@@ -75,7 +75,7 @@ pub struct DitherState {
     omega_t: f64,
     off_band: f64,
     hold: usize,
-    /// Fade-out length [samples].
+    /// Fade-out length \[samples\].
     fade: usize,
     move_end: MoveEnd,
     on: bool,

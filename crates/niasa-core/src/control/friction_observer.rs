@@ -8,7 +8,7 @@
 //! sample by
 //!
 //! ```text
-//! Δx̂[k] = (x_m[k] − x_m[k−1]) + T · gain · e[k]
+//! Δx̂\[k\] = (x_m\[k\] − x_m\[k−1\]) + T · gain · e\[k\]
 //! ```
 //!
 //! the measured increment (the model's pre-sliding memory follows the stage) plus the
@@ -28,7 +28,7 @@ pub struct FrictionObserver {
     pub pid: Pid,
     /// The observer's pre-sliding model.
     pub model: MaxwellSlip,
-    /// Correction gain [1/s]: the error's share of the model's drive per second.
+    /// Correction gain \[1/s\]: the error's share of the model's drive per second.
     pub gain: f64,
 }
 
@@ -68,7 +68,7 @@ impl ControlLaw for FrictionObserver {
 pub struct FrictionObserverState {
     core: PidCore,
     model: MaxwellSlipState,
-    /// `gain · T` [-].
+    /// `gain · T` \[-\].
     gain_t: f64,
     period: f64,
     prev_measured: f64,

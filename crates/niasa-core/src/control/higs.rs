@@ -10,9 +10,9 @@
 //! the forward step onto the sector, which keeps `0 ≤ e[k] I[k] ≤ k_h e[k]²` at every sample):
 //!
 //! ```text
-//! I⁺   = I[k-1] + T ω_h k_h e[k]                              (integrator mode)
-//! I[k] = clamp(I⁺, min(0, k_h e[k]), max(0, k_h e[k]))        when |e[k]| < band
-//! I[k] = I⁺                                                   otherwise (linear integrator)
+//! I⁺   = I\[k-1\] + T ω_h k_h e\[k\]                              (integrator mode)
+//! I\[k\] = clamp(I⁺, min(0, k_h e\[k\]), max(0, k_h e\[k\]))        when |e\[k\]| < band
+//! I\[k\] = I⁺                                                   otherwise (linear integrator)
 //! ```
 //!
 //! then clamped to the amplifier's force limit; the rest of the PID is unchanged. Outside the
@@ -27,11 +27,11 @@ use crate::error::{finite, non_negative, Result};
 pub struct Higs {
     /// The base PID (its `ki` is replaced by `omega_h k_h`).
     pub pid: Pid,
-    /// Integrator frequency ω_h [rad/s]: the integrator mode's rate is `ω_h k_h`.
+    /// Integrator frequency ω_h \[rad/s\]: the integrator mode's rate is `ω_h k_h`.
     pub omega_h: f64,
-    /// Gain k_h [N/m] of the gain mode and the sector's slope.
+    /// Gain k_h \[N/m\] of the gain mode and the sector's slope.
     pub k_h: f64,
-    /// Error band inside which the sector holds [m].
+    /// Error band inside which the sector holds \[m\].
     pub band: f64,
 }
 
@@ -66,7 +66,7 @@ impl ControlLaw for Higs {
 #[derive(Debug, Clone, Copy)]
 pub struct HigsState {
     core: PidCore,
-    /// `ω_h k_h T` [N/m].
+    /// `ω_h k_h T` \[N/m\].
     rate_t: f64,
     k_h: f64,
     band: f64,

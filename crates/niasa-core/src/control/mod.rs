@@ -46,15 +46,15 @@ use crate::family::Member;
 /// Where a controller starts: its model friction and integral term.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControlStart {
-    /// Measured position at the first sample [m].
+    /// Measured position at the first sample \[m\].
     pub measured: f64,
-    /// Error at the first sample [m] (the derivative's previous error).
+    /// Error at the first sample \[m\] (the derivative's previous error).
     pub error: f64,
-    /// Model friction F̂ [N] of a law with a friction model (ignored by the others).
+    /// Model friction F̂ \[N\] of a law with a friction model (ignored by the others).
     pub friction_model: f64,
-    /// Integral term [N], clamped to the force limit.
+    /// Integral term \[N\], clamped to the force limit.
     pub integral: f64,
-    /// Computational delay of the loop [control samples] (a law that models the applied force
+    /// Computational delay of the loop \[control samples\] (a law that models the applied force
     /// needs it).
     pub delay: usize,
 }
@@ -72,33 +72,33 @@ pub trait ControlLaw:
     /// The base PID: gains and feedforward.
     fn pid(&self) -> &Pid;
 
-    /// A fresh state at period `period` [s] with the amplifier's force limit `force_limit` [N].
+    /// A fresh state at period `period` \[s\] with the amplifier's force limit `force_limit` \[N\].
     fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self::State>;
 }
 
 /// The running state of a control law.
 pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
-    /// One control sample: the force command [N] for reference `reference` [m], feedforward
-    /// velocity `vff` [m/s] and acceleration `aff` [m/s²], measured position `measured` [m].
+    /// One control sample: the force command \[N\] for reference `reference` \[m\], feedforward
+    /// velocity `vff` \[m/s\] and acceleration `aff` \[m/s²\], measured position `measured` \[m\].
     fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64;
 
     /// The base PID's arithmetic the law runs on.
     fn core(&self) -> &PidCore;
 
-    /// The feedforward force [N] for `vff` [m/s] and `aff` [m/s²] (to prime the delay line).
+    /// The feedforward force \[N\] for `vff` \[m/s\] and `aff` \[m/s²\] (to prime the delay line).
     #[inline(always)]
     fn feedforward(&self, vff: f64, aff: f64) -> f64 {
         self.core().feedforward(vff, aff)
     }
 
-    /// The law's model friction F̂ [N] (0 for a law without a friction model), recorded in the
+    /// The law's model friction F̂ \[N\] (0 for a law without a friction model), recorded in the
     /// trace's model-friction channel.
     #[inline(always)]
     fn model_force(&self) -> f64 {
         0.0
     }
 
-    /// The integral term [N].
+    /// The integral term \[N\].
     #[inline(always)]
     fn integral(&self) -> f64 {
         self.core().integral
@@ -143,8 +143,8 @@ impl Controller {
         Controller::Pid(pid)
     }
 
-    /// PID + NIASA with design time constant `tau_d` [s] and model `sigma_hat` [N/m],
-    /// `fc_hat` [N], `shape` [-].
+    /// PID + NIASA with design time constant `tau_d` \[s\] and model `sigma_hat` \[N/m\],
+    /// `fc_hat` \[N\], `shape` \[-\].
     pub fn niasa(pid: Pid, tau_d: f64, sigma_hat: f64, fc_hat: f64, shape: f64) -> Result<Self> {
         let c = Controller::Niasa(Niasa::new(pid, tau_d, sigma_hat, fc_hat, shape)?);
         c.validate()?;

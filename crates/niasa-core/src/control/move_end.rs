@@ -7,7 +7,7 @@
 /// Remembers the two previous references and reports each end of a move.
 #[derive(Debug, Clone, Copy)]
 pub struct MoveEnd {
-    /// References of the two previous samples [m] (NaN before the run has them).
+    /// References of the two previous samples \[m\] (NaN before the run has them).
     refs: [f64; 2],
 }
 
@@ -20,7 +20,7 @@ impl Default for MoveEnd {
 }
 
 impl MoveEnd {
-    /// Whether a move ends at this sample's reference `reference` [m]; remembers it.
+    /// Whether a move ends at this sample's reference `reference` \[m\]; remembers it.
     #[inline(always)]
     pub fn update(&mut self, reference: f64) -> bool {
         let ended =

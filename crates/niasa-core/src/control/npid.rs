@@ -17,9 +17,9 @@ use crate::error::{non_negative, Result};
 pub struct Npid {
     /// The base PID.
     pub pid: Pid,
-    /// Error band of the raised integral gain [m].
+    /// Error band of the raised integral gain \[m\].
     pub band: f64,
-    /// Factor on kI at zero error [-].
+    /// Factor on kI at zero error \[-\].
     pub gain: f64,
 }
 
@@ -51,7 +51,7 @@ impl ControlLaw for Npid {
 #[derive(Debug, Clone, Copy)]
 pub struct NpidState {
     core: PidCore,
-    /// `(gain - 1) kI T` [N/m].
+    /// `(gain - 1) kI T` \[N/m\].
     extra_t: f64,
     band: f64,
 }

@@ -52,17 +52,17 @@ impl FeedforwardTiming {
 /// PID gains and feedforward (force units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pid {
-    /// Proportional gain kP [N/m].
+    /// Proportional gain kP \[N/m\].
     pub kp: f64,
-    /// Integral gain kI [N/(m·s)].
+    /// Integral gain kI \[N/(m·s)\].
     pub ki: f64,
-    /// Derivative gain kD [N·s/m].
+    /// Derivative gain kD \[N·s/m\].
     pub kd: f64,
-    /// Corner of the derivative low-pass [Hz]; `None` is an unfiltered backward difference.
+    /// Corner of the derivative low-pass \[Hz\]; `None` is an unfiltered backward difference.
     pub derivative_cutoff: Option<f64>,
-    /// Velocity feedforward [N·s/m].
+    /// Velocity feedforward \[N·s/m\].
     pub kvff: f64,
-    /// Acceleration feedforward [N·s²/m] (the moving mass, when tuned).
+    /// Acceleration feedforward \[N·s²/m\] (the moving mass, when tuned).
     pub kaff: f64,
     /// Which reference samples the feedforward uses.
     pub feedforward_timing: FeedforwardTiming,
@@ -96,22 +96,22 @@ pub struct PidCore {
     kp: f64,
     kd_gain: f64,
     alpha: f64,
-    /// `kI T` [N/m].
+    /// `kI T` \[N/m\].
     pub ki_t: f64,
     kvff: f64,
     kaff: f64,
     limit: f64,
-    /// Integral term [N].
+    /// Integral term \[N\].
     pub integral: f64,
-    /// Filtered derivative term [N].
+    /// Filtered derivative term \[N\].
     pub derivative: f64,
-    /// Previous error [m].
+    /// Previous error \[m\].
     pub prev_error: f64,
 }
 
 impl PidCore {
-    /// Fresh arithmetic for `pid` at period `period` [s], integral clamped to ±`force_limit`
-    /// [N].
+    /// Fresh arithmetic for `pid` at period `period` \[s\], integral clamped to ±`force_limit`
+    /// \[N\].
     pub fn new(pid: &Pid, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self> {
         pid.validate()?;
         finite("start.integrator", start.integral, "N")?;
@@ -133,8 +133,8 @@ impl PidCore {
         })
     }
 
-    /// One sample with integral gain `gain_t` (`kI T` plus whatever the law adds) [N/m]:
-    /// returns the force command [N] for error `e` [m] and feedforward inputs `vff`, `aff`.
+    /// One sample with integral gain `gain_t` (`kI T` plus whatever the law adds) \[N/m\]:
+    /// returns the force command \[N\] for error `e` \[m\] and feedforward inputs `vff`, `aff`.
     #[inline(always)]
     pub fn step(&mut self, e: f64, gain_t: f64, vff: f64, aff: f64) -> f64 {
         self.integral = (self.integral + gain_t * e).clamp(-self.limit, self.limit);
@@ -143,7 +143,7 @@ impl PidCore {
         self.kp * e + self.integral + self.derivative + self.kvff * vff + self.kaff * aff
     }
 
-    /// The feedforward force [N].
+    /// The feedforward force \[N\].
     #[inline(always)]
     pub fn feedforward(&self, vff: f64, aff: f64) -> f64 {
         self.kvff * vff + self.kaff * aff

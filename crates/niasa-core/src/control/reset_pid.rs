@@ -50,18 +50,18 @@ impl ResetMode {
 pub struct ResetPid {
     /// The base PID.
     pub pid: Pid,
-    /// Error band inside which a sign change resets the integral [m].
+    /// Error band inside which a sign change resets the integral \[m\].
     pub band: f64,
     /// Which crossings fire.
     pub mode: ResetMode,
-    /// Least time between two resets in [`ResetMode::Dwell`] [s].
+    /// Least time between two resets in [`ResetMode::Dwell`] \[s\].
     pub dwell: f64,
-    /// Share of the integral a reset removes [-], in [0, 1].
+    /// Share of the integral a reset removes \[-\], in \[0, 1\].
     pub fraction: f64,
 }
 
 impl ResetPid {
-    /// Clegg's law of niasa 0.2: a full reset at every crossing inside `band` [m].
+    /// Clegg's law of niasa 0.2: a full reset at every crossing inside `band` \[m\].
     pub fn every(pid: Pid, band: f64) -> Self {
         Self {
             pid,

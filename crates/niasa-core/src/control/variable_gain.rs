@@ -17,9 +17,9 @@ use crate::error::{non_negative, Result};
 pub struct VariableGainIntegral {
     /// The base PID.
     pub pid: Pid,
-    /// Error band inside which the integral gain is scaled [m].
+    /// Error band inside which the integral gain is scaled \[m\].
     pub band: f64,
-    /// Factor on kI inside the band [-].
+    /// Factor on kI inside the band \[-\].
     pub gain: f64,
 }
 

@@ -20,11 +20,11 @@ use crate::plant::{Plant, PlantState};
 /// Parameters of the Dahl model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dahl {
-    /// Initial contact (pre-rolling) stiffness `sigma` [N/m].
+    /// Initial contact (pre-rolling) stiffness `sigma` \[N/m\].
     pub sigma: f64,
-    /// Coulomb friction level `fc` [N].
+    /// Coulomb friction level `fc` \[N\].
     pub fc: f64,
-    /// Shape factor `i` [-] (1 is the classical Dahl model).
+    /// Shape factor `i` \[-\] (1 is the classical Dahl model).
     pub shape: f64,
 }
 
@@ -70,7 +70,7 @@ impl FrictionModel for Dahl {
         Dahl::new(self.sigma, self.fc, self.shape).map(|_| ())
     }
 
-    /// A state holding force `f0` [N]; its remembered direction is the sign of `f0`
+    /// A state holding force `f0` \[N\]; its remembered direction is the sign of `f0`
     /// (the state reads as if `f0` had been reached by moving that way).
     fn state(&self, f0: f64) -> Result<DahlState> {
         self.state_named("f0", f0)
@@ -90,8 +90,8 @@ impl FrictionModel for Dahl {
 /// sets at once (the population of a global search).
 ///
 /// Each row of `params` is `[sigma, fc, shape, r0]`: the model starts from force `r0 * fc` at
-/// `path[0]` (`|r0| <= 1`) and is driven along `path` [m]. With `F` the model force, the
-/// residual is `target - F - b` where the constant `b` (an amplifier bias, [N]) takes its
+/// `path[0]` (`|r0| <= 1`) and is driven along `path` \[m\]. With `F` the model force, the
+/// residual is `target - F - b` where the constant `b` (an amplifier bias, \[N\]) takes its
 /// least-squares value `mean(target - F)`. Returns `(sse [N²], b [N])` per row.
 pub fn fit_costs(path: &[f64], target: &[f64], params: &[[f64; 4]]) -> Result<Vec<(f64, f64)>> {
     if path.len() != target.len() || path.is_empty() {
@@ -145,7 +145,7 @@ pub struct DahlState {
     pub(crate) s: f64,
     /// `1 - s*F/fc`, in `[0, 2]`.
     pub(crate) y: f64,
-    /// `sigma / fc` [1/m].
+    /// `sigma / fc` \[1/m\].
     pub(crate) rate: f64,
     sigma: f64,
     pub(crate) fc: f64,
@@ -168,7 +168,7 @@ impl DahlState {
         }
     }
 
-    /// The state of force `force` [N] with remembered direction `direction` (its sign; 0 reads
+    /// The state of force `force` \[N\] with remembered direction `direction` (its sign; 0 reads
     /// as the slope at y = 1 − 0 = 1), as a slope lookup: `y = clamp(1 − s F/fc, 0, 2)`.
     pub fn at(p: Dahl, force: f64, direction: f64) -> Self {
         let s = if direction > 0.0 {
@@ -197,7 +197,7 @@ impl DahlState {
         st
     }
 
-    /// Moves the state along a displacement `dx` [m]. `dx == 0` keeps the remembered direction.
+    /// Moves the state along a displacement `dx` \[m\]. `dx == 0` keeps the remembered direction.
     #[inline(always)]
     pub fn move_by(&mut self, dx: f64) {
         if dx * self.s < 0.0 {
@@ -214,13 +214,13 @@ impl DahlState {
         }
     }
 
-    /// Friction force [N].
+    /// Friction force \[N\].
     #[inline(always)]
     pub fn force(&self) -> f64 {
         self.s * self.fc * (1.0 - self.y)
     }
 
-    /// Local slope `dF/dx` [N/m] for continued motion in the remembered direction.
+    /// Local slope `dF/dx` \[N/m\] for continued motion in the remembered direction.
     #[inline(always)]
     pub fn slope(&self) -> f64 {
         if self.unit_shape {

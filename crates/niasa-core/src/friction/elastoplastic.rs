@@ -1,6 +1,6 @@
 //! Elastoplastic friction (Dupont, Hayward, Armstrong and Altpeter, IEEE TAC 47(5), 2002).
 //!
-//! A LuGre-like bristle deflection `z` [m] whose plastic (drifting) part is switched off below
+//! A LuGre-like bristle deflection `z` \[m\] whose plastic (drifting) part is switched off below
 //! the breakaway deflection `z_ba`: `dz/dt = v (1 - α(z, v) z / z_ss(v))`, `z_ss(v) = sgn(v)
 //! g(v) / sigma0`, `g(v) = fc + (fs - fc) exp(-(v/vs)^2)` and `F = sigma0 z + sigma1 dz/dt +
 //! sigma2 v`. With `w = sgn(v) z` and `z_max = g(v) / sigma0`, the paper's α is 0 for
@@ -29,21 +29,21 @@
 use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
 
-/// Largest implicit sub-interval of the transition, in units of `z_max` [-].
+/// Largest implicit sub-interval of the transition, in units of `z_max` \[-\].
 pub const TRANSITION_STEP: f64 = 0.1;
 
 /// Travel up to which the transition takes one trapezoidal step instead of the extrapolated
-/// backward Euler, in units of `z_max` [-]: there `δ |f'| <= 0.1` (`|f'| < 5` for a breakaway
+/// backward Euler, in units of `z_max` \[-\]: there `δ |f'| <= 0.1` (`|f'| < 5` for a breakaway
 /// share up to 0.5), far inside the trapezoidal rule's non-oscillating range `δ |f'| < 2`,
 /// and one implicit solve replaces three (the settling regime: nanometre substeps).
 const TRAPEZOIDAL_TRAVEL: f64 = 0.02;
 
-/// Within this of the sliding value, `1 - u <= NEAR_SLIDING` [-], the transition is the
+/// Within this of the sliding value, `1 - u <= NEAR_SLIDING` \[-\], the transition is the
 /// exponential approach `1 - u ← (1 - u) e^{-δ}` (exact to a relative `~10 (1 - u)` in the
 /// rate, as `α = 1 - O((1 - u)²)` there): steady sliding costs one exponential per substep.
 const NEAR_SLIDING: f64 = 1e-6;
 
-/// Most extrapolated sub-intervals per substep [-]: beyond `TRANSITION_STEP × this` of
+/// Most extrapolated sub-intervals per substep \[-\]: beyond `TRANSITION_STEP × this` of
 /// travel the state is within rounding of the sliding value anyway, and the remaining distance
 /// is taken as one backward-Euler (L-stable) interval.
 const TRANSITION_INTERVALS: usize = 20;
@@ -51,19 +51,19 @@ const TRANSITION_INTERVALS: usize = 20;
 /// Parameters of the elastoplastic model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Elastoplastic {
-    /// Bristle stiffness `sigma0` [N/m].
+    /// Bristle stiffness `sigma0` \[N/m\].
     pub sigma0: f64,
-    /// Micro-damping `sigma1` [N·s/m].
+    /// Micro-damping `sigma1` \[N·s/m\].
     pub sigma1: f64,
-    /// Viscous friction `sigma2` [N·s/m].
+    /// Viscous friction `sigma2` \[N·s/m\].
     pub sigma2: f64,
-    /// Coulomb level `fc` [N].
+    /// Coulomb level `fc` \[N\].
     pub fc: f64,
-    /// Stiction level `fs` [N], `fs >= fc`.
+    /// Stiction level `fs` \[N\], `fs >= fc`.
     pub fs: f64,
-    /// Stribeck velocity `vs` [m/s].
+    /// Stribeck velocity `vs` \[m/s\].
     pub vs: f64,
-    /// Breakaway deflection `z_ba` [m], `0 <= z_ba < fc / sigma0`.
+    /// Breakaway deflection `z_ba` \[m\], `0 <= z_ba < fc / sigma0`.
     pub z_ba: f64,
 }
 
@@ -91,7 +91,7 @@ impl Elastoplastic {
         Ok(m)
     }
 
-    /// `g(v)` [N]: the steady sliding friction at velocity `v` [m/s] (Stribeck curve).
+    /// `g(v)` \[N\]: the steady sliding friction at velocity `v` \[m/s\] (Stribeck curve).
     #[inline(always)]
     pub fn g(&self, v: f64) -> f64 {
         let r = v / self.vs;
@@ -184,8 +184,8 @@ fn trapezoidal(u0: f64, delta: f64, beta: f64) -> f64 {
     u
 }
 
-/// The deflection in the direction of motion after travelling `d` [m] from `w` [m] with sliding
-/// deflection `z_max` [m] and breakaway deflection `z_ba` [m] (see the module's scheme).
+/// The deflection in the direction of motion after travelling `d` \[m\] from `w` \[m\] with sliding
+/// deflection `z_max` \[m\] and breakaway deflection `z_ba` \[m\] (see the module's scheme).
 #[inline(always)]
 fn travel(mut w: f64, mut d: f64, z_max: f64, z_ba: f64) -> f64 {
     if w < z_ba {
@@ -296,16 +296,16 @@ impl FrictionModel for Elastoplastic {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElastoplasticState {
     model: Elastoplastic,
-    /// Bristle deflection z [m].
+    /// Bristle deflection z \[m\].
     z: f64,
-    /// Friction force over the last substep [N].
+    /// Friction force over the last substep \[N\].
     force: f64,
     /// Remembered direction of motion, ±1.
     s: f64,
 }
 
 impl ElastoplasticState {
-    /// Bristle deflection z [m].
+    /// Bristle deflection z \[m\].
     pub fn z(&self) -> f64 {
         self.z
     }

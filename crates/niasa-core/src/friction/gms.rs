@@ -1,12 +1,12 @@
 //! Generalized Maxwell-slip friction (Lampaert, Al-Bender and Swevers, IEEE TAC 48(10), 2003;
 //! Al-Bender, Lampaert and Swevers, IEEE TAC 50(11), 2005).
 //!
-//! `N` elements in parallel, element `i` with stiffness `k_i` [N/m] and Coulomb slip force
-//! `f_i` [N]. Its slip level follows the Stribeck curve, `s_i(v) = f_i (1 + (fs_ratio - 1)
+//! `N` elements in parallel, element `i` with stiffness `k_i` \[N/m\] and Coulomb slip force
+//! `f_i` \[N\]. Its slip level follows the Stribeck curve, `s_i(v) = f_i (1 + (fs_ratio - 1)
 //! exp(-(v/vs)^2))`. An element **sticks** (`dF_i/dt = k_i v`) until its force reaches
 //! `s_i(v)`, then **slips** under the rate law `dF_i/dt = sgn(v) C_i (1 - sgn(v) F_i / s_i(v))`
 //! until the velocity reverses, when every element sticks again. `C_i = C f_i / Σ f` shares the
-//! attraction `C` [N/s] so that every element relaxes with the time constant `s(v) / C`
+//! attraction `C` \[N/s\] so that every element relaxes with the time constant `s(v) / C`
 //! (`s(v) = Σ s_i(v)`). The force is `F = Σ F_i + sigma1 ΔF_el / (K h) + sigma2 v` with
 //! `K = Σ k_i` and `ΔF_el` the substep's change of `Σ F_i`: the micro-damping acts on the
 //! stiffness-weighted mean deflection rate (`sigma1 v` while every element sticks).
@@ -25,22 +25,22 @@ use crate::error::{non_negative, positive, NiasaError, Result};
 /// Parameters of a generalized Maxwell-slip model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GeneralizedMaxwellSlip {
-    /// The elements (stiffnesses [N/m] and Coulomb slip forces [N]).
+    /// The elements (stiffnesses \[N/m\] and Coulomb slip forces \[N\]).
     pub elements: MaxwellSlip,
-    /// Micro-damping `sigma1` [N·s/m].
+    /// Micro-damping `sigma1` \[N·s/m\].
     pub sigma1: f64,
-    /// Viscous friction `sigma2` [N·s/m].
+    /// Viscous friction `sigma2` \[N·s/m\].
     pub sigma2: f64,
-    /// Stribeck velocity `vs` [m/s].
+    /// Stribeck velocity `vs` \[m/s\].
     pub vs: f64,
-    /// Stiction over Coulomb slip force `fs_ratio` [-], `>= 1`.
+    /// Stiction over Coulomb slip force `fs_ratio` \[-\], `>= 1`.
     pub fs_ratio: f64,
-    /// Attraction parameter `C` of the sliding rate law [N/s].
+    /// Attraction parameter `C` of the sliding rate law \[N/s\].
     pub attraction: f64,
 }
 
 impl GeneralizedMaxwellSlip {
-    /// Builds and validates a model from element stiffnesses [N/m], Coulomb slip forces [N] and
+    /// Builds and validates a model from element stiffnesses \[N/m\], Coulomb slip forces \[N\] and
     /// the rate-law parameters.
     pub fn new(
         stiffness: &[f64],
@@ -86,7 +86,7 @@ impl GeneralizedMaxwellSlip {
         )
     }
 
-    /// The Stribeck factor `s(v) / Σ f` [-] at velocity `v` [m/s].
+    /// The Stribeck factor `s(v) / Σ f` \[-\] at velocity `v` \[m/s\].
     #[inline(always)]
     pub fn stribeck(&self, v: f64) -> f64 {
         let r = v / self.vs;
@@ -115,7 +115,7 @@ impl FrictionModel for GeneralizedMaxwellSlip {
         Ok(())
     }
 
-    /// The quasi-static virgin-curve state holding `f0` [N], every element sticking: that of
+    /// The quasi-static virgin-curve state holding `f0` \[N\], every element sticking: that of
     /// Maxwell-slip with the static slip forces `fs_ratio f_i`, so `|f0| <= fs_ratio Σ f_i`.
     fn state(&self, f0: f64) -> Result<GmsState> {
         self.validate()?;
@@ -137,7 +137,7 @@ impl FrictionModel for GeneralizedMaxwellSlip {
         })
     }
 
-    /// The static level `fs_ratio Σ f_i` [N].
+    /// The static level `fs_ratio Σ f_i` \[N\].
     fn force_bound(&self) -> f64 {
         self.fs_ratio * self.elements.force_bound()
     }
@@ -162,22 +162,22 @@ impl FrictionModel for GeneralizedMaxwellSlip {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GmsState {
     model: GeneralizedMaxwellSlip,
-    /// Element forces `F_i` [N].
+    /// Element forces `F_i` \[N\].
     element_force: [f64; MAX_ELEMENTS],
     /// Bit `i` set: element `i` slips.
     slipping: u32,
     /// Remembered direction of motion, ±1.
     s: f64,
-    /// Friction force over the last substep [N].
+    /// Friction force over the last substep \[N\].
     force: f64,
-    /// `1 / Σ k_i` [m/N].
+    /// `1 / Σ k_i` \[m/N\].
     inv_k: f64,
-    /// `C / Σ f` [1/s]: `C_i / f_i`.
+    /// `C / Σ f` \[1/s\]: `C_i / f_i`.
     rate: f64,
 }
 
 impl GmsState {
-    /// Sum of the element forces [N] (the force without the damping terms).
+    /// Sum of the element forces \[N\] (the force without the damping terms).
     pub fn elastic_force(&self) -> f64 {
         let n = self.model.elements.stiffness().len();
         self.element_force[..n].iter().sum()

@@ -22,17 +22,17 @@ use crate::error::{non_negative, positive, NiasaError, Result};
 /// Parameters of the LuGre model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LuGre {
-    /// Bristle stiffness `sigma0` [N/m] (the pre-rolling stiffness, like Dahl's sigma).
+    /// Bristle stiffness `sigma0` \[N/m\] (the pre-rolling stiffness, like Dahl's sigma).
     pub sigma0: f64,
-    /// Micro-damping `sigma1` [N·s/m].
+    /// Micro-damping `sigma1` \[N·s/m\].
     pub sigma1: f64,
-    /// Viscous friction `sigma2` [N·s/m].
+    /// Viscous friction `sigma2` \[N·s/m\].
     pub sigma2: f64,
-    /// Coulomb level `fc` [N].
+    /// Coulomb level `fc` \[N\].
     pub fc: f64,
-    /// Stiction (breakaway) level `fs` [N], `fs >= fc`.
+    /// Stiction (breakaway) level `fs` \[N\], `fs >= fc`.
     pub fs: f64,
-    /// Stribeck velocity `vs` [m/s].
+    /// Stribeck velocity `vs` \[m/s\].
     pub vs: f64,
 }
 
@@ -51,7 +51,7 @@ impl LuGre {
         Ok(m)
     }
 
-    /// `g(v)` [N]: the steady sliding friction at velocity `v` [m/s], Stribeck curve.
+    /// `g(v)` \[N\]: the steady sliding friction at velocity `v` \[m/s\], Stribeck curve.
     #[inline(always)]
     pub fn g(&self, v: f64) -> f64 {
         let r = v / self.vs;
@@ -122,16 +122,16 @@ impl FrictionModel for LuGre {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LuGreState {
     model: LuGre,
-    /// Bristle deflection z [m].
+    /// Bristle deflection z \[m\].
     z: f64,
-    /// Friction force over the last substep [N].
+    /// Friction force over the last substep \[N\].
     force: f64,
     /// Remembered direction of motion, ±1.
     s: f64,
 }
 
 impl LuGreState {
-    /// Bristle deflection z [m].
+    /// Bristle deflection z \[m\].
     pub fn z(&self) -> f64 {
         self.z
     }

@@ -13,10 +13,10 @@
 use super::{Dahl, FrictionModel, FrictionState};
 use crate::error::{positive, NiasaError, Result};
 
-/// Capacity of a [`MaxwellSlip`] model [elements].
+/// Capacity of a [`MaxwellSlip`] model \[elements\].
 pub const MAX_ELEMENTS: usize = 32;
 
-/// Parameters of a Maxwell-slip model: element stiffnesses [N/m] and slip forces [N].
+/// Parameters of a Maxwell-slip model: element stiffnesses \[N/m\] and slip forces \[N\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MaxwellSlip {
     stiffness: [f64; MAX_ELEMENTS],
@@ -25,7 +25,7 @@ pub struct MaxwellSlip {
 }
 
 impl MaxwellSlip {
-    /// Builds and validates a model from element stiffnesses [N/m] and slip forces [N] (one
+    /// Builds and validates a model from element stiffnesses \[N/m\] and slip forces \[N\] (one
     /// each per element, between 1 and [`MAX_ELEMENTS`] elements, all positive).
     pub fn new(stiffness: &[f64], slip_force: &[f64]) -> Result<Self> {
         if stiffness.len() != slip_force.len() || stiffness.is_empty() {
@@ -55,12 +55,12 @@ impl MaxwellSlip {
         Ok(m)
     }
 
-    /// Element stiffnesses [N/m].
+    /// Element stiffnesses \[N/m\].
     pub fn stiffness(&self) -> &[f64] {
         &self.stiffness[..self.len]
     }
 
-    /// Element slip forces [N].
+    /// Element slip forces \[N\].
     pub fn slip_force(&self) -> &[f64] {
         &self.slip_force[..self.len]
     }
@@ -120,7 +120,7 @@ impl FrictionModel for MaxwellSlip {
         Ok(())
     }
 
-    /// The virgin-curve state holding `f0` [N]: from no deflection, moved in the direction of
+    /// The virgin-curve state holding `f0` \[N\]: from no deflection, moved in the direction of
     /// `f0`'s sign until the elements hold `f0` (the stiffest-to-slip elements saturate first).
     fn state(&self, f0: f64) -> Result<MaxwellSlipState> {
         self.validate()?;
@@ -190,7 +190,7 @@ pub struct MaxwellSlipState {
 }
 
 impl MaxwellSlipState {
-    /// Deflection of element `i` [m].
+    /// Deflection of element `i` \[m\].
     pub fn deflection(&self, i: usize) -> f64 {
         self.deflection[i]
     }

@@ -45,16 +45,16 @@ pub trait FrictionModel:
     /// sign from a state of no force; `|f0|` at most [`FrictionModel::force_bound`].
     fn state(&self, f0: f64) -> Result<Self::State>;
 
-    /// The largest force magnitude the model holds at rest [N] (Coulomb or breakaway level).
+    /// The largest force magnitude the model holds at rest \[N\] (Coulomb or breakaway level).
     fn force_bound(&self) -> f64;
 
     /// The model with its stiffnesses multiplied by `stiffness` and its force levels by
-    /// `force` [-] (a friction draw expressed as scales of a nominal model).
+    /// `force` \[-\] (a friction draw expressed as scales of a nominal model).
     fn scaled(&self, stiffness: f64, force: f64) -> Result<Self>;
 
-    /// Friction force [N] at each sample of a motion: positions `path` [m] at times `times`
-    /// [s] (increasing; empty for a rate-independent model, which then takes unit steps), from
-    /// a state at rest holding `f0` [N] at `path[0]`.
+    /// Friction force \[N\] at each sample of a motion: positions `path` \[m\] at times `times`
+    /// \[s\] (increasing; empty for a rate-independent model, which then takes unit steps), from
+    /// a state at rest holding `f0` \[N\] at `path[0]`.
     fn force_along_path(&self, path: &[f64], times: &[f64], f0: f64) -> Result<Vec<f64>> {
         if !(times.is_empty() || times.len() == path.len()) {
             return Err(NiasaError::Inconsistent {
@@ -99,14 +99,14 @@ pub trait FrictionState: Copy + std::fmt::Debug + Send + Sync {
     /// The model this state belongs to.
     type Model: FrictionModel<State = Self>;
 
-    /// Advances over a substep of duration `h` [s] > 0 with displacement `dx` [m] (velocity
+    /// Advances over a substep of duration `h` \[s\] > 0 with displacement `dx` \[m\] (velocity
     /// `dx/h` held over it). `dx == 0` keeps the remembered direction of motion.
     fn advance(&mut self, dx: f64, h: f64);
 
-    /// Friction force [N] opposing positive motion (after the last substep).
+    /// Friction force \[N\] opposing positive motion (after the last substep).
     fn force(&self) -> f64;
 
-    /// Local slope `dF/dx` [N/m] for continued slow motion in the remembered direction.
+    /// Local slope `dF/dx` \[N/m\] for continued slow motion in the remembered direction.
     fn slope(&self) -> f64;
 
     /// The same force (clipped to the new bound) and remembered direction under new
