@@ -9,6 +9,7 @@ use crate::error::{positive, Result};
 
 /// Amplifier parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Amplifier {
     /// Motor force constant \[N/A\].
     pub force_constant: f64,

@@ -14,6 +14,7 @@
 
 pub mod amplifier;
 pub mod chain;
+mod choice;
 pub mod control;
 pub mod encoder;
 pub mod error;

@@ -20,6 +20,7 @@ use crate::error::{positive, NiasaError, Result};
 
 /// A structural mode between the motor and the load (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Mode {
     /// Free-free natural frequency `ω_n / 2π` \[Hz\].
     pub frequency_hz: f64,

@@ -37,6 +37,7 @@ use crate::trace::{Recorder, Sample, Trace};
 /// Where a simulation starts (SI units). The default is at rest at position 0 with no force
 /// anywhere.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Start {
     /// Stage position \[m\]; `None` starts at the reference's first value.
     pub position: Option<f64>,

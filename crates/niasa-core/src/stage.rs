@@ -9,6 +9,7 @@ use crate::mode::Mode;
 
 /// Everything that describes a simulated stage and its drive (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Stage {
     /// Moving mass \[kg\].
     pub mass: f64,
@@ -17,8 +18,10 @@ pub struct Stage {
     /// Servo sample rate \[Hz\].
     pub sample_rate: f64,
     /// Encoder (quantisation).
+    #[cfg_attr(feature = "serde", serde(flatten))]
     pub encoder: Encoder,
     /// Amplifier (force constant, peak current, current loop).
+    #[cfg_attr(feature = "serde", serde(flatten))]
     pub amplifier: Amplifier,
     /// Plant integration substeps per control period \[-\].
     pub substeps: usize,

@@ -39,7 +39,7 @@ pub fn run_chains<'py>(
     in_position_tol: f64,
     in_position_window: f64,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let stage = niasa_core::Stage::from(&stage);
+    let stage = stage.0;
     let tolerances = tolerances.as_slice()?.to_vec();
     let mut chains = Vec::with_capacity(lanes.len());
     for lane in &lanes {

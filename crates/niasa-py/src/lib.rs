@@ -49,7 +49,7 @@ fn als130h(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// Validates a stage; raises ParameterError.
 #[pyfunction]
 fn validate_stage(stage: PyStage) -> PyResult<()> {
-    guarded(|| niasa_core::Stage::from(&stage).validate())
+    guarded(|| stage.0.validate())
 }
 
 /// Validates a controller of any kind; raises ParameterError.

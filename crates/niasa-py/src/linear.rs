@@ -21,7 +21,7 @@ pub fn plant_response<'py>(
     stage: PyStage,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let out = guarded(|| linear::plant_response(&stage, freqs))?;
     Ok(complex(py, out))
 }
@@ -31,7 +31,7 @@ pub fn plant_response<'py>(
 /// `delay` \[samples\] and `period` \[s\].
 #[pyfunction]
 pub fn plant_matrices<'py>(py: Python<'py>, stage: PyStage) -> PyResult<PlantMatrices<'py>> {
-    let stage = niasa_core::Stage::from(&stage);
+    let stage = stage.0;
     let plant = guarded(|| Ok(linear::DiscretePlant::new(&stage)))?;
     let n = plant.states();
     let rows: Vec<Vec<f64>> = (0..n)
@@ -63,7 +63,7 @@ pub fn controller_response<'py>(
     controller: PyController,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let out = guarded(|| linear::controller_response(&stage, &controller.0, freqs))?;
     Ok(complex(py, out))
 }
@@ -76,7 +76,7 @@ pub fn loop_response<'py>(
     controller: PyController,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let out = guarded(|| linear::loop_response(&stage, &controller.0, freqs))?;
     Ok(complex(py, out))
 }
@@ -91,7 +91,7 @@ pub fn pid_terms<'py>(
     derivative_cutoff: Option<f64>,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<(ComplexArray<'py>, ComplexArray<'py>)> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let (i, d): (Vec<C64>, Vec<C64>) = guarded(|| {
         let t = stage.period();
         Ok(linear::unit_circle(&stage, freqs)?
@@ -109,7 +109,7 @@ pub fn closed_loop_poles<'py>(
     stage: PyStage,
     controller: PyController,
 ) -> PyResult<ComplexArray<'py>> {
-    let stage = niasa_core::Stage::from(&stage);
+    let stage = stage.0;
     let poles = py.detach(|| guarded(|| Ok(ClosedLoop::new(&stage, &controller.0).poles())))?;
     Ok(complex(py, poles))
 }

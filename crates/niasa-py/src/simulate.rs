@@ -25,7 +25,7 @@ pub fn simulate<'py>(
     injection: Option<PyReadonlyArray1<'py, f64>>,
     lookahead: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let stage = niasa_core::Stage::from(&stage);
+    let stage = stage.0;
     let controller = controller.0;
     let reference = Reference {
         position: copied("reference", position.as_slice()?)?,
@@ -41,7 +41,7 @@ pub fn simulate<'py>(
             None => Vec::new(),
         },
     };
-    let start = niasa_core::Start::from(&start);
+    let start = start.0;
     let trace = py.detach(|| {
         guarded(|| niasa_core::simulate(&stage, &controller, &reference, seed, &start))
     })?;

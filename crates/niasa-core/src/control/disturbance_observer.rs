@@ -36,6 +36,7 @@ pub const MAX_Q_ORDER: usize = 4;
 
 /// Disturbance observer parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct DisturbanceObserver {
     /// The base PID.
     pub pid: Pid,

@@ -17,6 +17,7 @@ use crate::error::{below_nyquist, finite, non_negative, positive, Result};
 
 /// Dither parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Dither {
     /// The base PID.
     pub pid: Pid,

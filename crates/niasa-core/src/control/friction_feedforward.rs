@@ -11,17 +11,20 @@ use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
 use crate::error::Result;
 use crate::friction::{AnyFrictionState, Friction};
 
-/// What drives the online friction model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Drive {
-    /// The measured position increments.
-    Measured,
-    /// The reference increments.
-    Reference,
+crate::choice::choice! {
+    /// What drives the online friction model.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Drive for "drive" {
+        /// The measured position increments.
+        Measured = "measured",
+        /// The reference increments.
+        Reference = "reference",
+    }
 }
 
 /// Friction feedforward parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct FrictionFeedforward {
     /// The base PID.
     pub pid: Pid,

@@ -23,6 +23,7 @@ use crate::friction::{FrictionModel, FrictionState, MaxwellSlip, MaxwellSlipStat
 
 /// Friction observer parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct FrictionObserver {
     /// The base PID.
     pub pid: Pid,

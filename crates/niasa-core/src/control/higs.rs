@@ -24,6 +24,7 @@ use crate::error::{finite, non_negative, Result};
 
 /// HIGS parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Higs {
     /// The base PID (its `ki` is replaced by `omega_h k_h`).
     pub pid: Pid,

@@ -14,6 +14,7 @@ use crate::error::{non_negative, Result};
 
 /// NPID parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Npid {
     /// The base PID.
     pub pid: Pid,

@@ -15,42 +15,32 @@
 //!   will act (see [`crate::sim`] for the rule and its delay).
 
 use super::{ControlLaw, ControlStart, ControlState};
-use crate::error::{finite, non_negative, positive, NiasaError, Result};
+use crate::error::{finite, non_negative, positive, Result};
 
-/// Which reference samples the velocity and acceleration feedforward use.
-///
-/// With `d` samples of computational delay and period `T`, the command computed at sample `k`
-/// acts over the hold interval `[(k+d)T, (k+d+1)T)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FeedforwardTiming {
-    /// The mean reference velocity and acceleration over the interval in which the command
-    /// acts: `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`. A zero-order
-    /// hold of this force moves a mass `kaff` along the reference's velocity samples exactly.
-    /// The default: a trajectory generator knows the reference ahead and a drive with a known
-    /// delay applies its feedforward for the interval it acts in.
-    #[default]
-    Interval,
-    /// The reference's own samples at `k`: `kvff v_ref[k] + kaff a_ref[k]`, delayed like the
-    /// feedback (the form before niasa 0.2; it acts `d` samples late plus half an interval).
-    Sampled,
-}
-
-impl FeedforwardTiming {
-    /// The rule named `name`: `"interval"` or `"sampled"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "interval" => Ok(Self::Interval),
-            "sampled" => Ok(Self::Sampled),
-            other => Err(NiasaError::Inconsistent {
-                name: "feedforward_timing",
-                reason: format!("{other:?} is not one of \"interval\", \"sampled\""),
-            }),
-        }
+crate::choice::choice! {
+    /// Which reference samples the velocity and acceleration feedforward use.
+    ///
+    /// With `d` samples of computational delay and period `T`, the command computed at sample
+    /// `k` acts over the hold interval `[(k+d)T, (k+d+1)T)`.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum FeedforwardTiming for "feedforward_timing" {
+        /// The mean reference velocity and acceleration over the interval in which the
+        /// command acts: `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`. A
+        /// zero-order hold of this force moves a mass `kaff` along the reference's velocity
+        /// samples exactly. The default: a trajectory generator knows the reference ahead and a
+        /// drive with a known delay applies its feedforward for the interval it acts in.
+        #[default]
+        Interval = "interval",
+        /// The reference's own samples at `k`: `kvff v_ref[k] + kaff a_ref[k]`, delayed like
+        /// the feedback (the form before niasa 0.2; it acts `d` samples late plus half an
+        /// interval).
+        Sampled = "sampled",
     }
 }
 
 /// PID gains and feedforward (force units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Pid {
     /// Proportional gain kP \[N/m\].
     pub kp: f64,

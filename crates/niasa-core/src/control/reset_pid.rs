@@ -19,34 +19,22 @@
 use super::{ControlLaw, ControlStart, ControlState, MoveEnd, Pid, PidCore};
 use crate::error::{non_negative, NiasaError, Result};
 
-/// When a crossing resets the integral.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ResetMode {
-    /// At every crossing.
-    Every,
-    /// At a crossing at least `dwell` seconds after the last reset.
-    Dwell,
-    /// At the first crossing after each move ends.
-    OncePerMove,
-}
-
-impl ResetMode {
-    /// The mode named `name`: `"every"`, `"dwell"` or `"once_per_move"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "every" => Ok(Self::Every),
-            "dwell" => Ok(Self::Dwell),
-            "once_per_move" => Ok(Self::OncePerMove),
-            other => Err(NiasaError::Inconsistent {
-                name: "mode",
-                reason: format!("{other:?} is not one of \"once_per_move\", \"dwell\", \"every\""),
-            }),
-        }
+crate::choice::choice! {
+    /// When a crossing resets the integral.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ResetMode for "mode" {
+        /// At the first crossing after each move ends.
+        OncePerMove = "once_per_move",
+        /// At a crossing at least `dwell` seconds after the last reset.
+        Dwell = "dwell",
+        /// At every crossing.
+        Every = "every",
     }
 }
 
 /// Reset PID parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct ResetPid {
     /// The base PID.
     pub pid: Pid,

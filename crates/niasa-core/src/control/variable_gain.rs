@@ -14,6 +14,7 @@ use crate::error::{non_negative, Result};
 
 /// Variable-gain integral parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct VariableGainIntegral {
     /// The base PID.
     pub pid: Pid,

@@ -50,6 +50,7 @@ const TRANSITION_INTERVALS: usize = 20;
 
 /// Parameters of the elastoplastic model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Elastoplastic {
     /// Bristle stiffness `sigma0` \[N/m\].
     pub sigma0: f64,

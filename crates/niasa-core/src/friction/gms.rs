@@ -24,8 +24,10 @@ use crate::error::{non_negative, positive, NiasaError, Result};
 
 /// Parameters of a generalized Maxwell-slip model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct GeneralizedMaxwellSlip {
     /// The elements (stiffnesses \[N/m\] and Coulomb slip forces \[N\]).
+    #[cfg_attr(feature = "serde", serde(flatten))]
     pub elements: MaxwellSlip,
     /// Micro-damping `sigma1` \[N·s/m\].
     pub sigma1: f64,

@@ -21,6 +21,7 @@ use crate::error::{non_negative, positive, NiasaError, Result};
 
 /// Parameters of the LuGre model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct LuGre {
     /// Bristle stiffness `sigma0` \[N/m\] (the pre-rolling stiffness, like Dahl's sigma).
     pub sigma0: f64,

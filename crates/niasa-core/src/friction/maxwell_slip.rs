@@ -18,6 +18,11 @@ pub const MAX_ELEMENTS: usize = 32;
 
 /// Parameters of a Maxwell-slip model: element stiffnesses \[N/m\] and slip forces \[N\].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(try_from = "Elements")
+)]
 pub struct MaxwellSlip {
     stiffness: [f64; MAX_ELEMENTS],
     slip_force: [f64; MAX_ELEMENTS],
@@ -321,5 +326,22 @@ mod tests {
         assert!(m.state(0.7).is_err());
         assert!(MaxwellSlip::new(&[1.0], &[1.0, 2.0]).is_err());
         assert!(MaxwellSlip::new(&[1.0, -1.0], &[1.0, 2.0]).is_err());
+    }
+}
+
+/// The elements as the Python layer lists them, for deserialisation through [`MaxwellSlip::new`].
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct Elements {
+    stiffness: Vec<f64>,
+    slip_force: Vec<f64>,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<Elements> for MaxwellSlip {
+    type Error = NiasaError;
+
+    fn try_from(e: Elements) -> Result<Self> {
+        MaxwellSlip::new(&e.stiffness, &e.slip_force)
     }
 }
