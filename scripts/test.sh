@@ -14,6 +14,8 @@ else
   echo "test.sh: the thumbv7em-none-eabihf target is not installed: the no_std build check skips" >&2
 fi
 cargo fmt --manifest-path tests/qemu/Cargo.toml -- --check
+# Broken intra-doc links are errors (units are written \[N\], not read as links).
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 .venv/bin/ruff check python tests benches examples
 .venv/bin/ruff format --check python tests benches examples
 # The whole package type-checks clean (configured in pyproject's [tool.mypy]).

@@ -11,9 +11,9 @@
 //! The noise stream is seeded once per chain, so every controller run on the same chain with the
 //! same seed sees the same noise and the same friction: comparisons are paired.
 
-use crate::control::{ControlLaw, Controller, FromController};
+use crate::control::{ControlLaw, Controller};
 use crate::error::{buffer, finite, positive, sample_count, NiasaError, Result};
-use crate::friction::{Friction, FrictionModel, FromFriction};
+use crate::friction::{Friction, FrictionModel};
 use crate::metrics::{MetricSettings, StepMetrics};
 use crate::plant::NO_FRICTION;
 use crate::profile::{PointToPoint, Reference};
@@ -37,20 +37,20 @@ fn ready(record: &mut ErrorRecord, n: usize) -> Result<()> {
 /// The move every step of a chain makes (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMove {
-    /// Acceleration limit [m/s²].
+    /// Acceleration limit \[m/s²\].
     pub accel: f64,
-    /// Velocity limit [m/s].
+    /// Velocity limit \[m/s\].
     pub vmax: Option<f64>,
-    /// Jerk limit [m/s³].
+    /// Jerk limit \[m/s³\].
     pub jerk: Option<f64>,
-    /// Record after the move ends [s].
+    /// Record after the move ends \[s\].
     pub record: f64,
 }
 
 /// One step: where it goes and the true friction while it runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainStep {
-    /// Target position [m].
+    /// Target position \[m\].
     pub target: f64,
     /// True friction during the step, a model of the stage's friction family; `None` keeps
     /// the stage's own.
@@ -62,13 +62,13 @@ pub struct ChainStep {
 /// A chain: where it starts, its steps, their move, and what is measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
-    /// Start position, at rest [m].
+    /// Start position, at rest \[m\].
     pub start: f64,
     /// The steps, in order.
     pub steps: Vec<ChainStep>,
     /// The move of every step.
     pub step_move: StepMove,
-    /// Settling tolerances [m].
+    /// Settling tolerances \[m\].
     pub tolerances: Vec<f64>,
     /// In-position window settings.
     pub metrics: MetricSettings,
@@ -111,9 +111,9 @@ pub fn run_chains(
     let friction = stage.friction.unwrap_or(Friction::Dahl(NO_FRICTION));
     let mut out: Vec<Vec<StepMetrics>> = vec![Vec::new(); lanes.len()];
     for group in groups {
-        let results = crate::with_friction!(friction, |model| crate::with_controller!(
-            lanes[group[0]].0,
-            |first| {
+        let results = crate::friction::with_friction!(
+            friction,
+            |model| crate::control::with_controller!(lanes[group[0]].0, |first| {
                 let typed = group
                     .iter()
                     .map(|&i| {
@@ -122,8 +122,8 @@ pub fn run_chains(
                     })
                     .collect::<Result<Vec<_>>>()?;
                 run_group(stage, &model, &typed)?
-            }
-        ));
+            })
+        );
         for (&i, r) in group.iter().zip(results) {
             out[i] = r;
         }
@@ -132,15 +132,15 @@ pub fn run_chains(
 }
 
 /// The law of `c`, of the same kind as `_like`.
-fn from_controller<L: FromController>(_like: L, c: &Controller) -> Result<L> {
-    L::from_controller(c).ok_or_else(|| NiasaError::Inconsistent {
+fn from_controller<L: ControlLaw>(_like: L, c: &Controller) -> Result<L> {
+    L::from_family(c).ok_or_else(|| NiasaError::Inconsistent {
         name: "controller",
         reason: "lanes of one group must have one controller kind".into(),
     })
 }
 
 /// [`run_chains`] for lanes of one control law `L` on a stage whose friction is `model`.
-fn run_group<M: FrictionModel + FromFriction, L: ControlLaw>(
+fn run_group<M: FrictionModel, L: ControlLaw>(
     stage: &Stage,
     model: &M,
     lanes: &[(L, &Chain, u64)],
@@ -221,7 +221,7 @@ struct Lane<'a, M: FrictionModel, L: ControlLaw> {
     lookahead: usize,
 }
 
-impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
+impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
     fn new(stage: &Stage, model: &M, law: &L, chain: &'a Chain, seed: u64) -> Result<Self> {
         let Chain {
             start,
@@ -250,7 +250,7 @@ impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
             .map(|(j, s)| {
                 finite("target", s.target, "m")?;
                 let m = match &s.friction {
-                    Some(f) => M::from_friction(f, "friction")?,
+                    Some(f) => f.model::<M>("friction")?,
                     None => *model,
                 };
                 m.validate().map_err(|e| NiasaError::Inconsistent {
@@ -294,7 +294,7 @@ impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
         Ok(lane)
     }
 
-    /// Where step `j` starts [m].
+    /// Where step `j` starts \[m\].
     fn from(&self, j: usize) -> f64 {
         if j == 0 {
             self.chain.start
@@ -303,14 +303,14 @@ impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
         }
     }
 
-    /// The profile of a step from `from` to `to` [m], `None` for a step of zero length.
+    /// The profile of a step from `from` to `to` \[m\], `None` for a step of zero length.
     fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
         let m = &self.chain.step_move;
         // Limits validated in `new`; a non-zero finite distance cannot fail.
         (to != from).then(|| PointToPoint::new(to - from, m.accel, m.vmax, m.jerk).ok())?
     }
 
-    /// Samples in a step from `from` to `to` [m] at `fs` [Hz].
+    /// Samples in a step from `from` to `to` \[m\] at `fs` \[Hz\].
     fn step_samples(&self, from: f64, to: f64, fs: f64) -> usize {
         // Every step was checked in `new`.
         self.checked_samples(from, to, fs).unwrap_or(usize::MAX)
@@ -422,7 +422,7 @@ impl<'a, M: FrictionModel + FromFriction, L: ControlLaw> Lane<'a, M, L> {
     }
 }
 
-/// A reference holding `position` [m] for `n` samples.
+/// A reference holding `position` \[m\] for `n` samples.
 fn hold(position: f64, n: usize) -> Reference {
     Reference {
         position: vec![position; n],

@@ -6,7 +6,7 @@
 //! (NIASA, eq. 4) of Bucci, Vipperman, Cole and Ludwick, "Evaluation of a servo settling
 //! algorithm". Pure Rust, SI units everywhere (m, s, N, A, N/m).
 //!
-//! Data flows one way: [`profile`] (reference) → [`controller`] → [`amplifier`] → [`plant`]
+//! Data flows one way: [`profile`] (reference) → [`control`] → [`amplifier`] → [`plant`]
 //! (with [`friction`]) → [`encoder`] → controller, driven by [`sim`] and recorded in a
 //! [`trace`]; [`metrics`] read the trace. A [`chain`] runs many steps back to back in one loop
 //! and keeps only their metrics: the unit of a Monte-Carlo campaign.
@@ -14,9 +14,11 @@
 
 pub mod amplifier;
 pub mod chain;
+mod choice;
 pub mod control;
 pub mod encoder;
 pub mod error;
+pub mod family;
 pub mod friction;
 pub mod linear;
 pub mod metrics;

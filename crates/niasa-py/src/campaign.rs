@@ -23,8 +23,8 @@ pub struct PyLane {
 
 /// Runs a batch of chains of steps (see `niasa_core::chain`) in lock-step in one thread with
 /// the interpreter released; returns, per chain, its recorded steps' metrics as a dict of
-/// arrays (`settling`, `entry`: steps × tolerances [s]; `in_position_noise`, `overshoot`,
-/// `peak_error`: per step [m]).
+/// arrays (`settling`, `entry`: steps × tolerances \[s\]; `in_position_noise`, `overshoot`,
+/// `peak_error`: per step \[m\]).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 pub fn run_chains<'py>(
@@ -39,7 +39,7 @@ pub fn run_chains<'py>(
     in_position_tol: f64,
     in_position_window: f64,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let stage = niasa_core::Stage::from(&stage);
+    let stage = stage.0;
     let tolerances = tolerances.as_slice()?.to_vec();
     let mut chains = Vec::with_capacity(lanes.len());
     for lane in &lanes {

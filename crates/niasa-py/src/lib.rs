@@ -1,8 +1,8 @@
 //! Python bindings of niasa-core: conversion, error mapping, releasing the interpreter.
 //!
-//! One file per concept: [`errors`] maps core errors (one `From`) and guards against panics,
-//! [`convert`] turns the Python layer's objects into core structs (family members dispatched
-//! on their declared `kind`), and [`friction`], [`profiles`], [`simulate`], [`campaign`] hold
+//! One file per concept: `errors` maps core errors (one `From`) and guards against panics,
+//! `convert` turns the Python layer's objects into core structs (family members dispatched
+//! on their declared `kind`), and `friction`, `profiles`, `simulate`, `campaign` hold
 //! the functions. Inputs are converted first, the core runs with the interpreter detached, and
 //! outputs are moved into numpy arrays without copying.
 
@@ -49,7 +49,7 @@ fn als130h(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// Validates a stage; raises ParameterError.
 #[pyfunction]
 fn validate_stage(stage: PyStage) -> PyResult<()> {
-    guarded(|| niasa_core::Stage::from(&stage).validate())
+    guarded(|| stage.0.validate())
 }
 
 /// Validates a controller of any kind; raises ParameterError.

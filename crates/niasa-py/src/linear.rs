@@ -14,24 +14,24 @@ fn complex(py: Python<'_>, values: Vec<C64>) -> ComplexArray<'_> {
     values.into_pyarray(py)
 }
 
-/// The discrete plant `P` from force command [N] to measured position [m] at `freqs` [Hz].
+/// The discrete plant `P` from force command \[N\] to measured position \[m\] at `freqs` \[Hz\].
 #[pyfunction]
 pub fn plant_response<'py>(
     py: Python<'py>,
     stage: PyStage,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let out = guarded(|| linear::plant_response(&stage, freqs))?;
     Ok(complex(py, out))
 }
 
 /// The plant's exact zero-order-hold matrices: `(A_d, b_command, b_force, delay, period)`, the
-/// state `[x [m], v [m/s](, i [A])]`, the command [N] and a force on the mass [N] as inputs;
-/// `delay` [samples] and `period` [s].
+/// state `[x [m], v [m/s](, i [A])]`, the command \[N\] and a force on the mass \[N\] as inputs;
+/// `delay` \[samples\] and `period` \[s\].
 #[pyfunction]
 pub fn plant_matrices<'py>(py: Python<'py>, stage: PyStage) -> PyResult<PlantMatrices<'py>> {
-    let stage = niasa_core::Stage::from(&stage);
+    let stage = stage.0;
     let plant = guarded(|| Ok(linear::DiscretePlant::new(&stage)))?;
     let n = plant.states();
     let rows: Vec<Vec<f64>> = (0..n)
@@ -55,7 +55,7 @@ type PlantMatrices<'py> = (
     f64,
 );
 
-/// The discrete base PID `C` [N/m] of `controller` at `freqs` [Hz].
+/// The discrete base PID `C` \[N/m\] of `controller` at `freqs` \[Hz\].
 #[pyfunction]
 pub fn controller_response<'py>(
     py: Python<'py>,
@@ -63,12 +63,12 @@ pub fn controller_response<'py>(
     controller: PyController,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let out = guarded(|| linear::controller_response(&stage, &controller.0, freqs))?;
     Ok(complex(py, out))
 }
 
-/// The loop transmission `L = C P` of the friction-free loop at `freqs` [Hz].
+/// The loop transmission `L = C P` of the friction-free loop at `freqs` \[Hz\].
 #[pyfunction]
 pub fn loop_response<'py>(
     py: Python<'py>,
@@ -76,13 +76,13 @@ pub fn loop_response<'py>(
     controller: PyController,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let out = guarded(|| linear::loop_response(&stage, &controller.0, freqs))?;
     Ok(complex(py, out))
 }
 
-/// The PID's integral [s] and filtered-derivative [1/s] factors at `freqs` [Hz] for a
-/// derivative low-pass corner `derivative_cutoff` [Hz] (None: unfiltered).
+/// The PID's integral \[s\] and filtered-derivative \[1/s\] factors at `freqs` \[Hz\] for a
+/// derivative low-pass corner `derivative_cutoff` \[Hz\] (None: unfiltered).
 #[pyfunction]
 #[pyo3(signature = (stage, derivative_cutoff, freqs))]
 pub fn pid_terms<'py>(
@@ -91,7 +91,7 @@ pub fn pid_terms<'py>(
     derivative_cutoff: Option<f64>,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<(ComplexArray<'py>, ComplexArray<'py>)> {
-    let (stage, freqs) = (niasa_core::Stage::from(&stage), freqs.as_slice()?);
+    let (stage, freqs) = (stage.0, freqs.as_slice()?);
     let (i, d): (Vec<C64>, Vec<C64>) = guarded(|| {
         let t = stage.period();
         Ok(linear::unit_circle(&stage, freqs)?
@@ -109,7 +109,7 @@ pub fn closed_loop_poles<'py>(
     stage: PyStage,
     controller: PyController,
 ) -> PyResult<ComplexArray<'py>> {
-    let stage = niasa_core::Stage::from(&stage);
+    let stage = stage.0;
     let poles = py.detach(|| guarded(|| Ok(ClosedLoop::new(&stage, &controller.0).poles())))?;
     Ok(complex(py, poles))
 }

@@ -14,12 +14,13 @@ use crate::error::{non_negative, Result};
 
 /// NPID parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Npid {
     /// The base PID.
     pub pid: Pid,
-    /// Error band of the raised integral gain [m].
+    /// Error band of the raised integral gain \[m\].
     pub band: f64,
-    /// Factor on kI at zero error [-].
+    /// Factor on kI at zero error \[-\].
     pub gain: f64,
 }
 
@@ -51,7 +52,7 @@ impl ControlLaw for Npid {
 #[derive(Debug, Clone, Copy)]
 pub struct NpidState {
     core: PidCore,
-    /// `(gain - 1) kI T` [N/m].
+    /// `(gain - 1) kI T` \[N/m\].
     extra_t: f64,
     band: f64,
 }

@@ -19,49 +19,37 @@
 use super::{ControlLaw, ControlStart, ControlState, MoveEnd, Pid, PidCore};
 use crate::error::{non_negative, NiasaError, Result};
 
-/// When a crossing resets the integral.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ResetMode {
-    /// At every crossing.
-    Every,
-    /// At a crossing at least `dwell` seconds after the last reset.
-    Dwell,
-    /// At the first crossing after each move ends.
-    OncePerMove,
-}
-
-impl ResetMode {
-    /// The mode named `name`: `"every"`, `"dwell"` or `"once_per_move"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "every" => Ok(Self::Every),
-            "dwell" => Ok(Self::Dwell),
-            "once_per_move" => Ok(Self::OncePerMove),
-            other => Err(NiasaError::Inconsistent {
-                name: "mode",
-                reason: format!("{other:?} is not one of \"once_per_move\", \"dwell\", \"every\""),
-            }),
-        }
+crate::choice::choice! {
+    /// When a crossing resets the integral.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ResetMode for "mode" {
+        /// At the first crossing after each move ends.
+        OncePerMove = "once_per_move",
+        /// At a crossing at least `dwell` seconds after the last reset.
+        Dwell = "dwell",
+        /// At every crossing.
+        Every = "every",
     }
 }
 
 /// Reset PID parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct ResetPid {
     /// The base PID.
     pub pid: Pid,
-    /// Error band inside which a sign change resets the integral [m].
+    /// Error band inside which a sign change resets the integral \[m\].
     pub band: f64,
     /// Which crossings fire.
     pub mode: ResetMode,
-    /// Least time between two resets in [`ResetMode::Dwell`] [s].
+    /// Least time between two resets in [`ResetMode::Dwell`] \[s\].
     pub dwell: f64,
-    /// Share of the integral a reset removes [-], in [0, 1].
+    /// Share of the integral a reset removes \[-\], in \[0, 1\].
     pub fraction: f64,
 }
 
 impl ResetPid {
-    /// Clegg's law of niasa 0.2: a full reset at every crossing inside `band` [m].
+    /// Clegg's law of niasa 0.2: a full reset at every crossing inside `band` \[m\].
     pub fn every(pid: Pid, band: f64) -> Self {
         Self {
             pid,

@@ -14,12 +14,13 @@ use crate::error::{non_negative, Result};
 
 /// Variable-gain integral parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct VariableGainIntegral {
     /// The base PID.
     pub pid: Pid,
-    /// Error band inside which the integral gain is scaled [m].
+    /// Error band inside which the integral gain is scaled \[m\].
     pub band: f64,
-    /// Factor on kI inside the band [-].
+    /// Factor on kI inside the band \[-\].
     pub gain: f64,
 }
 
