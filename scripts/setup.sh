@@ -26,25 +26,32 @@ if [[ ",${extras}," == *",test,"* ]] && ! command -v chromium > /dev/null 2>&1; 
 fi
 
 # The test set-up of the embedded controller crate (tests/test_embedded.py, benches/
-# bench_control_cost.sh): the Cortex-M4F target, QEMU to run it, valgrind to count instructions.
-# Where one cannot be installed the test that needs it says so and skips.
+# bench_control_cost.sh): the Cortex-M4F target, QEMU to run it, valgrind to count instructions;
+# and of the cross-CPU check (tests/test_cross_cpu.py): the aarch64 Linux target, its linker and C
+# library, and qemu-user. Where one cannot be installed the test that needs it says so and skips.
 if [[ ",${extras}," == *",test,"* ]]; then
   if command -v rustup > /dev/null 2>&1; then
     rustup target add thumbv7em-none-eabihf > /dev/null 2>&1 \
       || echo "setup.sh: cannot add the thumbv7em-none-eabihf target; the no_std and QEMU checks skip" >&2
+    rustup target add aarch64-unknown-linux-gnu > /dev/null 2>&1 \
+      || echo "setup.sh: cannot add the aarch64-unknown-linux-gnu target; the cross-CPU check skips" >&2
   else
     echo "setup.sh: no rustup; the no_std and QEMU checks skip" >&2
   fi
   missing=()
   command -v qemu-system-arm > /dev/null 2>&1 || missing+=(qemu-system-arm)
   command -v valgrind > /dev/null 2>&1 || missing+=(valgrind)
+  command -v qemu-aarch64 > /dev/null 2>&1 || missing+=(qemu-user)
+  command -v aarch64-linux-gnu-gcc > /dev/null 2>&1 || missing+=(gcc-aarch64-linux-gnu)
+  [ -d /usr/aarch64-linux-gnu/lib ] || missing+=(libc6-dev-arm64-cross)
   if [ "${#missing[@]}" -gt 0 ]; then
-    if [ "$(id -u)" -eq 0 ]; then
-      apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" > /dev/null
-    elif command -v sudo > /dev/null 2>&1; then
-      sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" > /dev/null
-    else
-      echo "setup.sh: cannot install ${missing[*]} (not root, no sudo); the QEMU test skips" >&2
+    sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    if [ "${#sudo[@]}" -gt 0 ] && ! command -v sudo > /dev/null 2>&1; then
+      echo "setup.sh: cannot install ${missing[*]} (not root, no sudo); the tests that need them skip" >&2
+    elif ! { "${sudo[@]}" apt-get update -qq \
+      && "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" > /dev/null; }; then
+      echo "setup.sh: apt-get could not install ${missing[*]}; the tests that need them skip" >&2
     fi
   fi
 fi

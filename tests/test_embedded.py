@@ -235,9 +235,6 @@ def test_c_replay_gives_the_simulators_commands_bit_for_bit(
 
 
 TARGET = "thumbv7em-none-eabihf"
-TRANSCENDENTAL = (niasa.Niasa, niasa.Dither)
-"""Laws with a per-sample exp, pow or sin: libm's on the target, the C library's in the
-simulator, so their f64 bits may differ from the simulator's in the last place."""
 QEMU_MACHINE = ["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none"]
 SEMIHOSTING = ["-semihosting-config", "enable=on,target=native"]
 QEMU_DIR = ROOT / "tests" / "qemu"
@@ -285,9 +282,10 @@ def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
 ) -> None:
     """Fails if the laws built for thumbv7em-none-eabihf (f32 on the M4's FPU, f64 in software)
     and run under QEMU's mps2-an386 give any bit other than the same no_std code on the host,
-    or if the f32 commands differ from the host C ABI's, or if a law without a per-sample
-    transcendental (all but NIASA and dither) differs in f64 from the simulator (the
-    coefficients are the host's, as a drive loads exported ones)."""
+    or if the f32 commands differ from the host C ABI's, or if any law differs in f64 from the
+    simulator (the coefficients are the host's, as a drive loads exported ones; the simulator
+    and the firmware share the project's exponential and libm's sin and pow, so NIASA and the
+    dither are no exception)."""
     installed = subprocess.run(
         ["rustup", "target", "list", "--installed"], capture_output=True, text=True
     ).stdout.split()
@@ -325,11 +323,10 @@ def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
         assert not _first_difference(m32, r.u32), f"{name} f32 vs C: " + _first_difference(
             m32, r.u32
         )
-        if not isinstance(r.controller, TRANSCENDENTAL):
-            expected = r.rec.control.view(np.uint64)
-            assert not _first_difference(m64, expected), f"{name} f64 vs simulator: " + (
-                _first_difference(m64, expected)
-            )
+        expected = r.rec.control.view(np.uint64)
+        assert not _first_difference(m64, expected), f"{name} f64 vs simulator: " + (
+            _first_difference(m64, expected)
+        )
 
 
 def _field_paths(fields: dict[str, Any], prefix: str = "") -> list[str]:

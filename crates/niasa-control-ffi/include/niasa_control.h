@@ -54,7 +54,7 @@ typedef struct PidParams_f64 {
    */
   double kaff;
   /**
-   * Integral clamp [N].
+   * Integral clamp (N).
    */
   double limit;
   /**
@@ -84,7 +84,7 @@ typedef struct DisturbanceObserverParams_f64 {
    */
   double ki_t;
   /**
-   * The loop's computational delay [samples], at most [`MAX_DELAY`].
+   * The loop's computational delay (samples), at most [`MAX_DELAY`].
    */
   uint32_t delay;
   /**
@@ -120,7 +120,7 @@ typedef struct PidGains {
    */
   double kd;
   /**
-   * Corner of the derivative's first-order low-pass [Hz]; 0 is an unfiltered difference.
+   * Corner of the derivative's first-order low-pass (Hz); 0 is an unfiltered difference.
    */
   double derivative_cutoff;
   /**
@@ -143,11 +143,11 @@ typedef struct PidGains NiasaPidGains;
  */
 typedef struct Loop {
   /**
-   * Sample period T [s].
+   * Sample period T (s).
    */
   double period;
   /**
-   * Amplifier force limit [N] (the integral's anti-windup clamp).
+   * Amplifier force limit (N) (the integral's anti-windup clamp).
    */
   double force_limit;
   /**
@@ -166,11 +166,11 @@ typedef struct Loop NiasaLoop;
  */
 typedef struct Sensor_f64 {
   /**
-   * Previous measured position [counts].
+   * Previous measured position (counts).
    */
   int64_t prev_counts;
   /**
-   * Previous measured position [m].
+   * Previous measured position (m).
    */
   double prev_measured;
 } Sensor_f64;
@@ -180,15 +180,15 @@ typedef struct Sensor_f64 {
  */
 typedef struct PidCore_f64 {
   /**
-   * Integral term [N].
+   * Integral term (N).
    */
   double integral;
   /**
-   * Filtered derivative term [N].
+   * Filtered derivative term (N).
    */
   double derivative;
   /**
-   * Previous error [m].
+   * Previous error (m).
    */
   double prev_error;
 } PidCore_f64;
@@ -206,23 +206,23 @@ typedef struct DisturbanceObserverState_f64 {
    */
   struct PidCore_f64 pid;
   /**
-   * Measured positions at k, k-1, k-2 [m].
+   * Measured positions at k, k-1, k-2 (m).
    */
   double x[3];
   /**
-   * The same [counts].
+   * The same (counts).
    */
   int64_t c[3];
   /**
-   * Ring buffer of past outputs [N], newest at `head`.
+   * Ring buffer of past outputs (N), newest at `head`.
    */
   double outputs[18];
   /**
-   * Q's stage outputs [N].
+   * Q's stage outputs (N).
    */
   double q[4];
   /**
-   * Q's input [N].
+   * Q's input (N).
    */
   double input;
   /**
@@ -269,7 +269,7 @@ typedef struct PidParams_f32 {
    */
   float kaff;
   /**
-   * Integral clamp [N].
+   * Integral clamp (N).
    */
   float limit;
   /**
@@ -299,7 +299,7 @@ typedef struct DisturbanceObserverParams_f32 {
    */
   float ki_t;
   /**
-   * The loop's computational delay [samples], at most [`MAX_DELAY`].
+   * The loop's computational delay (samples), at most [`MAX_DELAY`].
    */
   uint32_t delay;
   /**
@@ -323,11 +323,11 @@ typedef struct DisturbanceObserverParams_f32 niasa_disturbance_observer_f32_para
  */
 typedef struct Sensor_f32 {
   /**
-   * Previous measured position [counts].
+   * Previous measured position (counts).
    */
   int64_t prev_counts;
   /**
-   * Previous measured position [m].
+   * Previous measured position (m).
    */
   float prev_measured;
 } Sensor_f32;
@@ -337,15 +337,15 @@ typedef struct Sensor_f32 {
  */
 typedef struct PidCore_f32 {
   /**
-   * Integral term [N].
+   * Integral term (N).
    */
   float integral;
   /**
-   * Filtered derivative term [N].
+   * Filtered derivative term (N).
    */
   float derivative;
   /**
-   * Previous error [m].
+   * Previous error (m).
    */
   float prev_error;
 } PidCore_f32;
@@ -363,23 +363,23 @@ typedef struct DisturbanceObserverState_f32 {
    */
   struct PidCore_f32 pid;
   /**
-   * Measured positions at k, k-1, k-2 [m].
+   * Measured positions at k, k-1, k-2 (m).
    */
   float x[3];
   /**
-   * The same [counts].
+   * The same (counts).
    */
   int64_t c[3];
   /**
-   * Ring buffer of past outputs [N], newest at `head`.
+   * Ring buffer of past outputs (N), newest at `head`.
    */
   float outputs[18];
   /**
-   * Q's stage outputs [N].
+   * Q's stage outputs (N).
    */
   float q[4];
   /**
-   * Q's input [N].
+   * Q's input (N).
    */
   float input;
   /**
@@ -406,7 +406,7 @@ typedef struct DitherParams_f64 {
    */
   struct PidParams_f64 pid;
   /**
-   * Amplitude A [N].
+   * Amplitude A (N).
    */
   double amplitude;
   /**
@@ -414,7 +414,7 @@ typedef struct DitherParams_f64 {
    */
   double omega_t;
   /**
-   * In-position band that switches the dither off [m].
+   * In-position band that switches the dither off (m).
    */
   double off_band;
   /**
@@ -422,7 +422,7 @@ typedef struct DitherParams_f64 {
    */
   uint32_t hold;
   /**
-   * Fade-out length [samples] (0: off at once).
+   * Fade-out length (samples) (0: off at once).
    */
   uint32_t fade;
 } DitherParams_f64;
@@ -496,7 +496,7 @@ typedef struct DitherParams_f32 {
    */
   struct PidParams_f32 pid;
   /**
-   * Amplitude A [N].
+   * Amplitude A (N).
    */
   float amplitude;
   /**
@@ -504,7 +504,7 @@ typedef struct DitherParams_f32 {
    */
   float omega_t;
   /**
-   * In-position band that switches the dither off [m].
+   * In-position band that switches the dither off (m).
    */
   float off_band;
   /**
@@ -512,7 +512,7 @@ typedef struct DitherParams_f32 {
    */
   uint32_t hold;
   /**
-   * Fade-out length [samples] (0: off at once).
+   * Fade-out length (samples) (0: off at once).
    */
   uint32_t fade;
 } DitherParams_f32;
@@ -575,11 +575,11 @@ typedef struct MaxwellSlipParams_f64 {
    */
   double stiffness[32];
   /**
-   * Element slip forces f_i [N].
+   * Element slip forces f_i (N).
    */
   double slip_force[32];
   /**
-   * Element deflection limits `f_i / k_i` [m].
+   * Element deflection limits `f_i / k_i` (m).
    */
   double w[32];
   /**
@@ -617,7 +617,7 @@ typedef struct FrictionObserverParams_f64 niasa_friction_observer_f64_params;
  */
 typedef struct MaxwellSlipState_f64 {
   /**
-   * Element deflections δ_i [m].
+   * Element deflections δ_i (m).
    */
   double deflection[32];
   /**
@@ -658,11 +658,11 @@ typedef struct MaxwellSlipParams_f32 {
    */
   float stiffness[32];
   /**
-   * Element slip forces f_i [N].
+   * Element slip forces f_i (N).
    */
   float slip_force[32];
   /**
-   * Element deflection limits `f_i / k_i` [m].
+   * Element deflection limits `f_i / k_i` (m).
    */
   float w[32];
   /**
@@ -700,7 +700,7 @@ typedef struct FrictionObserverParams_f32 niasa_friction_observer_f32_params;
  */
 typedef struct MaxwellSlipState_f32 {
   /**
-   * Element deflections δ_i [m].
+   * Element deflections δ_i (m).
    */
   float deflection[32];
   /**
@@ -749,7 +749,7 @@ typedef struct HigsParams_f64 {
    */
   double k_h;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   double band;
 } HigsParams_f64;
@@ -796,7 +796,7 @@ typedef struct HigsParams_f32 {
    */
   float k_h;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   float band;
 } HigsParams_f32;
@@ -835,7 +835,7 @@ typedef struct DahlParams_f64 {
    */
   double sigma;
   /**
-   * Coulomb level fc [N].
+   * Coulomb level fc (N).
    */
   double fc;
   /**
@@ -922,7 +922,7 @@ typedef struct DahlParams_f32 {
    */
   float sigma;
   /**
-   * Coulomb level fc [N].
+   * Coulomb level fc (N).
    */
   float fc;
   /**
@@ -1013,7 +1013,7 @@ typedef struct NpidParams_f64 {
    */
   double extra_t;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   double band;
 } NpidParams_f64;
@@ -1042,7 +1042,7 @@ typedef struct NpidParams_f32 {
    */
   float extra_t;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   float band;
 } NpidParams_f32;
@@ -1089,7 +1089,7 @@ typedef struct ResetPidParams_f64 {
    */
   struct PidParams_f64 pid;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   double band;
   /**
@@ -1156,7 +1156,7 @@ typedef struct ResetPidParams_f32 {
    */
   struct PidParams_f32 pid;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   float band;
   /**
@@ -1227,7 +1227,7 @@ typedef struct VariableGainParams_f64 {
    */
   double inside_t;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   double band;
 } VariableGainParams_f64;
@@ -1256,7 +1256,7 @@ typedef struct VariableGainParams_f32 {
    */
   float inside_t;
   /**
-   * Error band [m].
+   * Error band (m).
    */
   float band;
 } VariableGainParams_f32;
@@ -1284,12 +1284,12 @@ const char *niasa_control_parameter_name(int32_t code);
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `mass`: nominal moving mass [kg]
- * * `bandwidth_hz`: corner of each of Q's first-order low-passes [Hz]
+ * * `mass`: nominal moving mass (kg)
+ * * `bandwidth_hz`: corner of each of Q's first-order low-passes (Hz)
  * * `integral`: factor on the base PID's integral gain [-]
  * * `q_order`: Q's first-order stages, 1 to 4
- * * `proper`: each stage proper (x[k] enters y[k]) or strictly proper (x[k-1])
- * * `delay`: the loop's computational delay [samples], at most 16
+ * * `proper`: each stage proper (x(k) enters y(k)) or strictly proper (x[k-1])
+ * * `delay`: the loop's computational delay (samples), at most 16
  *
  * Returns 0, or the status code of the first invalid parameter.
  *
@@ -1307,8 +1307,8 @@ int32_t niasa_disturbance_observer_f64_init(niasa_disturbance_observer_f64_param
                                             uint32_t delay);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1321,7 +1321,7 @@ int32_t niasa_disturbance_observer_f64_reset(const niasa_disturbance_observer_f6
                                              double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_disturbance_observer_f64_reset`).
  *
  * # Safety
@@ -1335,8 +1335,8 @@ int32_t niasa_disturbance_observer_f64_reset_counts(const niasa_disturbance_obse
                                                     double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1350,7 +1350,7 @@ double niasa_disturbance_observer_f64_update(const niasa_disturbance_observer_f6
                                              double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_disturbance_observer_f64_update`).
  *
  * # Safety
@@ -1365,12 +1365,12 @@ double niasa_disturbance_observer_f64_update_counts(const niasa_disturbance_obse
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `mass`: nominal moving mass [kg]
- * * `bandwidth_hz`: corner of each of Q's first-order low-passes [Hz]
+ * * `mass`: nominal moving mass (kg)
+ * * `bandwidth_hz`: corner of each of Q's first-order low-passes (Hz)
  * * `integral`: factor on the base PID's integral gain [-]
  * * `q_order`: Q's first-order stages, 1 to 4
- * * `proper`: each stage proper (x[k] enters y[k]) or strictly proper (x[k-1])
- * * `delay`: the loop's computational delay [samples], at most 16
+ * * `proper`: each stage proper (x(k) enters y(k)) or strictly proper (x[k-1])
+ * * `delay`: the loop's computational delay (samples), at most 16
  *
  * Returns 0, or the status code of the first invalid parameter.
  *
@@ -1388,8 +1388,8 @@ int32_t niasa_disturbance_observer_f32_init(niasa_disturbance_observer_f32_param
                                             uint32_t delay);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1402,7 +1402,7 @@ int32_t niasa_disturbance_observer_f32_reset(const niasa_disturbance_observer_f3
                                              float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_disturbance_observer_f32_reset`).
  *
  * # Safety
@@ -1416,8 +1416,8 @@ int32_t niasa_disturbance_observer_f32_reset_counts(const niasa_disturbance_obse
                                                     float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1431,7 +1431,7 @@ float niasa_disturbance_observer_f32_update(const niasa_disturbance_observer_f32
                                             float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_disturbance_observer_f32_update`).
  *
  * # Safety
@@ -1446,11 +1446,11 @@ float niasa_disturbance_observer_f32_update_counts(const niasa_disturbance_obser
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `amplitude`: dither amplitude [N]
- * * `frequency_hz`: dither frequency [Hz], below Nyquist
- * * `off_band`: in-position band that switches the dither off [m]
- * * `off_hold`: time the error must stay inside the band [s]
- * * `fade`: duration of the linear fade-out [s] (0: off at once)
+ * * `amplitude`: dither amplitude (N)
+ * * `frequency_hz`: dither frequency (Hz), below Nyquist
+ * * `off_band`: in-position band that switches the dither off (m)
+ * * `off_hold`: time the error must stay inside the band (s)
+ * * `fade`: duration of the linear fade-out (s) (0: off at once)
  *
  * Returns 0, or the status code of the first invalid parameter.
  *
@@ -1467,8 +1467,8 @@ int32_t niasa_dither_f64_init(niasa_dither_f64_params *out,
                               double fade);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1481,7 +1481,7 @@ int32_t niasa_dither_f64_reset(const niasa_dither_f64_params *params,
                                double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_dither_f64_reset`).
  *
  * # Safety
@@ -1495,8 +1495,8 @@ int32_t niasa_dither_f64_reset_counts(const niasa_dither_f64_params *params,
                                       double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1510,7 +1510,7 @@ double niasa_dither_f64_update(const niasa_dither_f64_params *params,
                                double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_dither_f64_update`).
  *
  * # Safety
@@ -1525,11 +1525,11 @@ double niasa_dither_f64_update_counts(const niasa_dither_f64_params *params,
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `amplitude`: dither amplitude [N]
- * * `frequency_hz`: dither frequency [Hz], below Nyquist
- * * `off_band`: in-position band that switches the dither off [m]
- * * `off_hold`: time the error must stay inside the band [s]
- * * `fade`: duration of the linear fade-out [s] (0: off at once)
+ * * `amplitude`: dither amplitude (N)
+ * * `frequency_hz`: dither frequency (Hz), below Nyquist
+ * * `off_band`: in-position band that switches the dither off (m)
+ * * `off_hold`: time the error must stay inside the band (s)
+ * * `fade`: duration of the linear fade-out (s) (0: off at once)
  *
  * Returns 0, or the status code of the first invalid parameter.
  *
@@ -1546,8 +1546,8 @@ int32_t niasa_dither_f32_init(niasa_dither_f32_params *out,
                               double fade);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1560,7 +1560,7 @@ int32_t niasa_dither_f32_reset(const niasa_dither_f32_params *params,
                                float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_dither_f32_reset`).
  *
  * # Safety
@@ -1574,8 +1574,8 @@ int32_t niasa_dither_f32_reset_counts(const niasa_dither_f32_params *params,
                                       float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1589,7 +1589,7 @@ float niasa_dither_f32_update(const niasa_dither_f32_params *params,
                               float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_dither_f32_update`).
  *
  * # Safety
@@ -1605,7 +1605,7 @@ float niasa_dither_f32_update_counts(const niasa_dither_f32_params *params,
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
  * * `stiffness`, `slip_force`: the Maxwell-slip elements' stiffnesses [N/m] and slip
- *   forces [N], `elements` (1 to 32) of each
+ *   forces (N), `elements` (1 to 32) of each
  * * `gain`: correction gain [1/s]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -1623,8 +1623,8 @@ int32_t niasa_friction_observer_f64_init(niasa_friction_observer_f64_params *out
                                          double gain);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1637,7 +1637,7 @@ int32_t niasa_friction_observer_f64_reset(const niasa_friction_observer_f64_para
                                           double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_friction_observer_f64_reset`).
  *
  * # Safety
@@ -1651,8 +1651,8 @@ int32_t niasa_friction_observer_f64_reset_counts(const niasa_friction_observer_f
                                                  double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1666,7 +1666,7 @@ double niasa_friction_observer_f64_update(const niasa_friction_observer_f64_para
                                           double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_friction_observer_f64_update`).
  *
  * # Safety
@@ -1682,7 +1682,7 @@ double niasa_friction_observer_f64_update_counts(const niasa_friction_observer_f
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
  * * `stiffness`, `slip_force`: the Maxwell-slip elements' stiffnesses [N/m] and slip
- *   forces [N], `elements` (1 to 32) of each
+ *   forces (N), `elements` (1 to 32) of each
  * * `gain`: correction gain [1/s]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -1700,8 +1700,8 @@ int32_t niasa_friction_observer_f32_init(niasa_friction_observer_f32_params *out
                                          double gain);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1714,7 +1714,7 @@ int32_t niasa_friction_observer_f32_reset(const niasa_friction_observer_f32_para
                                           float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_friction_observer_f32_reset`).
  *
  * # Safety
@@ -1728,8 +1728,8 @@ int32_t niasa_friction_observer_f32_reset_counts(const niasa_friction_observer_f
                                                  float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1743,7 +1743,7 @@ float niasa_friction_observer_f32_update(const niasa_friction_observer_f32_param
                                          float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_friction_observer_f32_update`).
  *
  * # Safety
@@ -1760,7 +1760,7 @@ float niasa_friction_observer_f32_update_counts(const niasa_friction_observer_f3
  * The coefficients from SI gains `gains` and loop `lp`, and:
  * * `omega_h`: integrator frequency [rad/s]
  * * `k_h`: gain-mode gain [N/m]
- * * `band`: error band [m]
+ * * `band`: error band (m)
  *
  * Returns 0, or the status code of the first invalid parameter.
  *
@@ -1775,8 +1775,8 @@ int32_t niasa_higs_f64_init(niasa_higs_f64_params *out,
                             double band);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1789,7 +1789,7 @@ int32_t niasa_higs_f64_reset(const niasa_higs_f64_params *params,
                              double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_higs_f64_reset`).
  *
  * # Safety
@@ -1803,8 +1803,8 @@ int32_t niasa_higs_f64_reset_counts(const niasa_higs_f64_params *params,
                                     double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1818,7 +1818,7 @@ double niasa_higs_f64_update(const niasa_higs_f64_params *params,
                              double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_higs_f64_update`).
  *
  * # Safety
@@ -1835,7 +1835,7 @@ double niasa_higs_f64_update_counts(const niasa_higs_f64_params *params,
  * The coefficients from SI gains `gains` and loop `lp`, and:
  * * `omega_h`: integrator frequency [rad/s]
  * * `k_h`: gain-mode gain [N/m]
- * * `band`: error band [m]
+ * * `band`: error band (m)
  *
  * Returns 0, or the status code of the first invalid parameter.
  *
@@ -1850,8 +1850,8 @@ int32_t niasa_higs_f32_init(niasa_higs_f32_params *out,
                             double band);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1864,7 +1864,7 @@ int32_t niasa_higs_f32_reset(const niasa_higs_f32_params *params,
                              float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_higs_f32_reset`).
  *
  * # Safety
@@ -1878,8 +1878,8 @@ int32_t niasa_higs_f32_reset_counts(const niasa_higs_f32_params *params,
                                     float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1893,7 +1893,7 @@ float niasa_higs_f32_update(const niasa_higs_f32_params *params,
                             float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_higs_f32_update`).
  *
  * # Safety
@@ -1908,9 +1908,9 @@ float niasa_higs_f32_update_counts(const niasa_higs_f32_params *params,
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `tau_d`: design time constant [s]
+ * * `tau_d`: design time constant (s)
  * * `sigma_hat`: model stiffness [N/m]
- * * `fc_hat`: model Coulomb level [N]
+ * * `fc_hat`: model Coulomb level (N)
  * * `shape`: model shape [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -1927,8 +1927,8 @@ int32_t niasa_niasa_f64_init(niasa_niasa_f64_params *out,
                              double shape);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -1941,7 +1941,7 @@ int32_t niasa_niasa_f64_reset(const niasa_niasa_f64_params *params,
                               double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_niasa_f64_reset`).
  *
  * # Safety
@@ -1955,8 +1955,8 @@ int32_t niasa_niasa_f64_reset_counts(const niasa_niasa_f64_params *params,
                                      double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -1970,7 +1970,7 @@ double niasa_niasa_f64_update(const niasa_niasa_f64_params *params,
                               double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_niasa_f64_update`).
  *
  * # Safety
@@ -1985,9 +1985,9 @@ double niasa_niasa_f64_update_counts(const niasa_niasa_f64_params *params,
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `tau_d`: design time constant [s]
+ * * `tau_d`: design time constant (s)
  * * `sigma_hat`: model stiffness [N/m]
- * * `fc_hat`: model Coulomb level [N]
+ * * `fc_hat`: model Coulomb level (N)
  * * `shape`: model shape [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -2004,8 +2004,8 @@ int32_t niasa_niasa_f32_init(niasa_niasa_f32_params *out,
                              double shape);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2018,7 +2018,7 @@ int32_t niasa_niasa_f32_reset(const niasa_niasa_f32_params *params,
                               float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_niasa_f32_reset`).
  *
  * # Safety
@@ -2032,8 +2032,8 @@ int32_t niasa_niasa_f32_reset_counts(const niasa_niasa_f32_params *params,
                                      float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2047,7 +2047,7 @@ float niasa_niasa_f32_update(const niasa_niasa_f32_params *params,
                              float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_niasa_f32_update`).
  *
  * # Safety
@@ -2062,7 +2062,7 @@ float niasa_niasa_f32_update_counts(const niasa_niasa_f32_params *params,
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `band`: error band [m]
+ * * `band`: error band (m)
  * * `gain`: factor on kI at zero error [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -2077,8 +2077,8 @@ int32_t niasa_npid_f64_init(niasa_npid_f64_params *out,
                             double gain);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2091,7 +2091,7 @@ int32_t niasa_npid_f64_reset(const niasa_npid_f64_params *params,
                              double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_npid_f64_reset`).
  *
  * # Safety
@@ -2105,8 +2105,8 @@ int32_t niasa_npid_f64_reset_counts(const niasa_npid_f64_params *params,
                                     double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2120,7 +2120,7 @@ double niasa_npid_f64_update(const niasa_npid_f64_params *params,
                              double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_npid_f64_update`).
  *
  * # Safety
@@ -2135,7 +2135,7 @@ double niasa_npid_f64_update_counts(const niasa_npid_f64_params *params,
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `band`: error band [m]
+ * * `band`: error band (m)
  * * `gain`: factor on kI at zero error [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -2150,8 +2150,8 @@ int32_t niasa_npid_f32_init(niasa_npid_f32_params *out,
                             double gain);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2164,7 +2164,7 @@ int32_t niasa_npid_f32_reset(const niasa_npid_f32_params *params,
                              float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_npid_f32_reset`).
  *
  * # Safety
@@ -2178,8 +2178,8 @@ int32_t niasa_npid_f32_reset_counts(const niasa_npid_f32_params *params,
                                     float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2193,7 +2193,7 @@ float niasa_npid_f32_update(const niasa_npid_f32_params *params,
                             float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_npid_f32_update`).
  *
  * # Safety
@@ -2219,8 +2219,8 @@ int32_t niasa_pid_f64_init(niasa_pid_f64_params *out,
                            const NiasaLoop *lp);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2233,7 +2233,7 @@ int32_t niasa_pid_f64_reset(const niasa_pid_f64_params *params,
                             double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_pid_f64_reset`).
  *
  * # Safety
@@ -2247,8 +2247,8 @@ int32_t niasa_pid_f64_reset_counts(const niasa_pid_f64_params *params,
                                    double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2262,7 +2262,7 @@ double niasa_pid_f64_update(const niasa_pid_f64_params *params,
                             double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_pid_f64_update`).
  *
  * # Safety
@@ -2288,8 +2288,8 @@ int32_t niasa_pid_f32_init(niasa_pid_f32_params *out,
                            const NiasaLoop *lp);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2302,7 +2302,7 @@ int32_t niasa_pid_f32_reset(const niasa_pid_f32_params *params,
                             float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_pid_f32_reset`).
  *
  * # Safety
@@ -2316,8 +2316,8 @@ int32_t niasa_pid_f32_reset_counts(const niasa_pid_f32_params *params,
                                    float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2331,7 +2331,7 @@ float niasa_pid_f32_update(const niasa_pid_f32_params *params,
                            float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_pid_f32_update`).
  *
  * # Safety
@@ -2346,9 +2346,9 @@ float niasa_pid_f32_update_counts(const niasa_pid_f32_params *params,
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `band`: error band [m]
+ * * `band`: error band (m)
  * * `mode`: 0 every crossing, 1 dwell, 2 once per move
- * * `dwell`: least time between resets [s]
+ * * `dwell`: least time between resets (s)
  * * `fraction`: share of the integral a reset removes [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -2365,8 +2365,8 @@ int32_t niasa_reset_pid_f64_init(niasa_reset_pid_f64_params *out,
                                  double fraction);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2379,7 +2379,7 @@ int32_t niasa_reset_pid_f64_reset(const niasa_reset_pid_f64_params *params,
                                   double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_reset_pid_f64_reset`).
  *
  * # Safety
@@ -2393,8 +2393,8 @@ int32_t niasa_reset_pid_f64_reset_counts(const niasa_reset_pid_f64_params *param
                                          double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2408,7 +2408,7 @@ double niasa_reset_pid_f64_update(const niasa_reset_pid_f64_params *params,
                                   double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_reset_pid_f64_update`).
  *
  * # Safety
@@ -2423,9 +2423,9 @@ double niasa_reset_pid_f64_update_counts(const niasa_reset_pid_f64_params *param
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `band`: error band [m]
+ * * `band`: error band (m)
  * * `mode`: 0 every crossing, 1 dwell, 2 once per move
- * * `dwell`: least time between resets [s]
+ * * `dwell`: least time between resets (s)
  * * `fraction`: share of the integral a reset removes [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -2442,8 +2442,8 @@ int32_t niasa_reset_pid_f32_init(niasa_reset_pid_f32_params *out,
                                  double fraction);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2456,7 +2456,7 @@ int32_t niasa_reset_pid_f32_reset(const niasa_reset_pid_f32_params *params,
                                   float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_reset_pid_f32_reset`).
  *
  * # Safety
@@ -2470,8 +2470,8 @@ int32_t niasa_reset_pid_f32_reset_counts(const niasa_reset_pid_f32_params *param
                                          float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2485,7 +2485,7 @@ float niasa_reset_pid_f32_update(const niasa_reset_pid_f32_params *params,
                                  float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_reset_pid_f32_update`).
  *
  * # Safety
@@ -2500,7 +2500,7 @@ float niasa_reset_pid_f32_update_counts(const niasa_reset_pid_f32_params *params
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `band`: error band [m]
+ * * `band`: error band (m)
  * * `gain`: factor on kI inside the band [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -2515,8 +2515,8 @@ int32_t niasa_variable_gain_f64_init(niasa_variable_gain_f64_params *out,
                                      double gain);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2529,7 +2529,7 @@ int32_t niasa_variable_gain_f64_reset(const niasa_variable_gain_f64_params *para
                                       double friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_variable_gain_f64_reset`).
  *
  * # Safety
@@ -2543,8 +2543,8 @@ int32_t niasa_variable_gain_f64_reset_counts(const niasa_variable_gain_f64_param
                                              double friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2558,7 +2558,7 @@ double niasa_variable_gain_f64_update(const niasa_variable_gain_f64_params *para
                                       double aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_variable_gain_f64_update`).
  *
  * # Safety
@@ -2573,7 +2573,7 @@ double niasa_variable_gain_f64_update_counts(const niasa_variable_gain_f64_param
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `band`: error band [m]
+ * * `band`: error band (m)
  * * `gain`: factor on kI inside the band [-]
  *
  * Returns 0, or the status code of the first invalid parameter.
@@ -2588,8 +2588,8 @@ int32_t niasa_variable_gain_f32_init(niasa_variable_gain_f32_params *out,
                                      double gain);
 
 /**
- * A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
- * `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
  * # Safety
  * `params` and `state` must be null or point to valid, aligned structs.
@@ -2602,7 +2602,7 @@ int32_t niasa_variable_gain_f32_reset(const niasa_variable_gain_f32_params *para
                                       float friction_model);
 
 /**
- * A fresh state with the reference `reference_counts` [counts] (otherwise as
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
  * `niasa_variable_gain_f32_reset`).
  *
  * # Safety
@@ -2616,8 +2616,8 @@ int32_t niasa_variable_gain_f32_reset_counts(const niasa_variable_gain_f32_param
                                              float friction_model);
 
 /**
- * One sample: the force command [N] for reference `reference_m` [m], measured position
- * `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
  * for a null pointer).
  *
  * # Safety
@@ -2631,7 +2631,7 @@ float niasa_variable_gain_f32_update(const niasa_variable_gain_f32_params *param
                                      float aff);
 
 /**
- * One sample with the reference `reference_counts` [counts]: the error formed in integer
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
  * counts (otherwise as `niasa_variable_gain_f32_update`).
  *
  * # Safety

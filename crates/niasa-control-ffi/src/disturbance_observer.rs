@@ -11,12 +11,12 @@ pub type niasa_disturbance_observer_f64_params = DisturbanceObserverParams<f64>;
 pub type niasa_disturbance_observer_f64_state = DisturbanceObserverState<f64>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `mass`: nominal moving mass [kg]
-/// * `bandwidth_hz`: corner of each of Q's first-order low-passes [Hz]
+/// * `mass`: nominal moving mass (kg)
+/// * `bandwidth_hz`: corner of each of Q's first-order low-passes (Hz)
 /// * `integral`: factor on the base PID's integral gain [-]
 /// * `q_order`: Q's first-order stages, 1 to 4
-/// * `proper`: each stage proper (x[k] enters y[k]) or strictly proper (x[k-1])
-/// * `delay`: the loop's computational delay [samples], at most 16
+/// * `proper`: each stage proper (x(k) enters y(k)) or strictly proper (x[k-1])
+/// * `delay`: the loop's computational delay (samples), at most 16
 ///
 /// Returns 0, or the status code of the first invalid parameter.
 ///
@@ -39,8 +39,8 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f64_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -62,7 +62,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f64_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_disturbance_observer_f64_reset`).
 ///
 /// # Safety
@@ -85,8 +85,8 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f64_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -104,7 +104,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f64_update(
     step(params, state, reference, counts, vff, aff, f64::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_disturbance_observer_f64_update`).
 ///
 /// # Safety
@@ -129,12 +129,12 @@ pub type niasa_disturbance_observer_f32_params = DisturbanceObserverParams<f32>;
 pub type niasa_disturbance_observer_f32_state = DisturbanceObserverState<f32>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `mass`: nominal moving mass [kg]
-/// * `bandwidth_hz`: corner of each of Q's first-order low-passes [Hz]
+/// * `mass`: nominal moving mass (kg)
+/// * `bandwidth_hz`: corner of each of Q's first-order low-passes (Hz)
 /// * `integral`: factor on the base PID's integral gain [-]
 /// * `q_order`: Q's first-order stages, 1 to 4
-/// * `proper`: each stage proper (x[k] enters y[k]) or strictly proper (x[k-1])
-/// * `delay`: the loop's computational delay [samples], at most 16
+/// * `proper`: each stage proper (x(k) enters y(k)) or strictly proper (x[k-1])
+/// * `delay`: the loop's computational delay (samples), at most 16
 ///
 /// Returns 0, or the status code of the first invalid parameter.
 ///
@@ -157,8 +157,8 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f32_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -180,7 +180,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f32_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_disturbance_observer_f32_reset`).
 ///
 /// # Safety
@@ -203,8 +203,8 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f32_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -222,7 +222,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f32_update(
     step(params, state, reference, counts, vff, aff, f32::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_disturbance_observer_f32_update`).
 ///
 /// # Safety

@@ -11,11 +11,11 @@ pub type niasa_dither_f64_params = DitherParams<f64>;
 pub type niasa_dither_f64_state = DitherState<f64>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `amplitude`: dither amplitude [N]
-/// * `frequency_hz`: dither frequency [Hz], below Nyquist
-/// * `off_band`: in-position band that switches the dither off [m]
-/// * `off_hold`: time the error must stay inside the band [s]
-/// * `fade`: duration of the linear fade-out [s] (0: off at once)
+/// * `amplitude`: dither amplitude (N)
+/// * `frequency_hz`: dither frequency (Hz), below Nyquist
+/// * `off_band`: in-position band that switches the dither off (m)
+/// * `off_hold`: time the error must stay inside the band (s)
+/// * `fade`: duration of the linear fade-out (s) (0: off at once)
 ///
 /// Returns 0, or the status code of the first invalid parameter.
 ///
@@ -37,8 +37,8 @@ pub unsafe extern "C" fn niasa_dither_f64_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -60,7 +60,7 @@ pub unsafe extern "C" fn niasa_dither_f64_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_dither_f64_reset`).
 ///
 /// # Safety
@@ -83,8 +83,8 @@ pub unsafe extern "C" fn niasa_dither_f64_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -102,7 +102,7 @@ pub unsafe extern "C" fn niasa_dither_f64_update(
     step(params, state, reference, counts, vff, aff, f64::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_dither_f64_update`).
 ///
 /// # Safety
@@ -127,11 +127,11 @@ pub type niasa_dither_f32_params = DitherParams<f32>;
 pub type niasa_dither_f32_state = DitherState<f32>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `amplitude`: dither amplitude [N]
-/// * `frequency_hz`: dither frequency [Hz], below Nyquist
-/// * `off_band`: in-position band that switches the dither off [m]
-/// * `off_hold`: time the error must stay inside the band [s]
-/// * `fade`: duration of the linear fade-out [s] (0: off at once)
+/// * `amplitude`: dither amplitude (N)
+/// * `frequency_hz`: dither frequency (Hz), below Nyquist
+/// * `off_band`: in-position band that switches the dither off (m)
+/// * `off_hold`: time the error must stay inside the band (s)
+/// * `fade`: duration of the linear fade-out (s) (0: off at once)
 ///
 /// Returns 0, or the status code of the first invalid parameter.
 ///
@@ -153,8 +153,8 @@ pub unsafe extern "C" fn niasa_dither_f32_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -176,7 +176,7 @@ pub unsafe extern "C" fn niasa_dither_f32_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_dither_f32_reset`).
 ///
 /// # Safety
@@ -199,8 +199,8 @@ pub unsafe extern "C" fn niasa_dither_f32_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -218,7 +218,7 @@ pub unsafe extern "C" fn niasa_dither_f32_update(
     step(params, state, reference, counts, vff, aff, f32::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_dither_f32_update`).
 ///
 /// # Safety

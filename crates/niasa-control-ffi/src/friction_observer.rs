@@ -32,7 +32,7 @@ pub type niasa_friction_observer_f64_state = FrictionObserverState<f64>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
 /// * `stiffness`, `slip_force`: the Maxwell-slip elements' stiffnesses [N/m] and slip
-///   forces [N], `elements` (1 to 32) of each
+///   forces (N), `elements` (1 to 32) of each
 /// * `gain`: correction gain [1/s]
 ///
 /// Returns 0, or the status code of the first invalid parameter.
@@ -58,8 +58,8 @@ pub unsafe extern "C" fn niasa_friction_observer_f64_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -81,7 +81,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f64_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_friction_observer_f64_reset`).
 ///
 /// # Safety
@@ -104,8 +104,8 @@ pub unsafe extern "C" fn niasa_friction_observer_f64_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -123,7 +123,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f64_update(
     step(params, state, reference, counts, vff, aff, f64::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_friction_observer_f64_update`).
 ///
 /// # Safety
@@ -149,7 +149,7 @@ pub type niasa_friction_observer_f32_state = FrictionObserverState<f32>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
 /// * `stiffness`, `slip_force`: the Maxwell-slip elements' stiffnesses [N/m] and slip
-///   forces [N], `elements` (1 to 32) of each
+///   forces (N), `elements` (1 to 32) of each
 /// * `gain`: correction gain [1/s]
 ///
 /// Returns 0, or the status code of the first invalid parameter.
@@ -175,8 +175,8 @@ pub unsafe extern "C" fn niasa_friction_observer_f32_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -198,7 +198,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f32_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_friction_observer_f32_reset`).
 ///
 /// # Safety
@@ -221,8 +221,8 @@ pub unsafe extern "C" fn niasa_friction_observer_f32_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -240,7 +240,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f32_update(
     step(params, state, reference, counts, vff, aff, f32::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_friction_observer_f32_update`).
 ///
 /// # Safety

@@ -13,7 +13,7 @@ pub type niasa_higs_f64_state = PidState<f64>;
 /// The coefficients from SI gains `gains` and loop `lp`, and:
 /// * `omega_h`: integrator frequency [rad/s]
 /// * `k_h`: gain-mode gain [N/m]
-/// * `band`: error band [m]
+/// * `band`: error band (m)
 ///
 /// Returns 0, or the status code of the first invalid parameter.
 ///
@@ -33,8 +33,8 @@ pub unsafe extern "C" fn niasa_higs_f64_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -56,7 +56,7 @@ pub unsafe extern "C" fn niasa_higs_f64_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_higs_f64_reset`).
 ///
 /// # Safety
@@ -79,8 +79,8 @@ pub unsafe extern "C" fn niasa_higs_f64_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -98,7 +98,7 @@ pub unsafe extern "C" fn niasa_higs_f64_update(
     step(params, state, reference, counts, vff, aff, f64::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_higs_f64_update`).
 ///
 /// # Safety
@@ -125,7 +125,7 @@ pub type niasa_higs_f32_state = PidState<f32>;
 /// The coefficients from SI gains `gains` and loop `lp`, and:
 /// * `omega_h`: integrator frequency [rad/s]
 /// * `k_h`: gain-mode gain [N/m]
-/// * `band`: error band [m]
+/// * `band`: error band (m)
 ///
 /// Returns 0, or the status code of the first invalid parameter.
 ///
@@ -145,8 +145,8 @@ pub unsafe extern "C" fn niasa_higs_f32_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -168,7 +168,7 @@ pub unsafe extern "C" fn niasa_higs_f32_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_higs_f32_reset`).
 ///
 /// # Safety
@@ -191,8 +191,8 @@ pub unsafe extern "C" fn niasa_higs_f32_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -210,7 +210,7 @@ pub unsafe extern "C" fn niasa_higs_f32_update(
     step(params, state, reference, counts, vff, aff, f32::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_higs_f32_update`).
 ///
 /// # Safety

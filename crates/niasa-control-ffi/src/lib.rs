@@ -10,7 +10,7 @@
 //! * `niasa_<law>_<t>_reset(params, state, reference_m, counts, integral, friction_model)` and
 //!   `..._reset_counts(..., reference_counts, ...)`: a fresh state; same return codes;
 //! * `niasa_<law>_<t>_update(params, state, reference_m, counts, vff, aff)` and
-//!   `..._update_counts(..., reference_counts, ...)`: one sample, the force command [N] (NaN
+//!   `..._update_counts(..., reference_counts, ...)`: one sample, the force command (N) (NaN
 //!   for a null pointer).
 //!
 //! The reference is in metres (the simulator's arithmetic, bit for bit in f64) or in whole

@@ -11,7 +11,7 @@ pub type niasa_npid_f64_params = NpidParams<f64>;
 pub type niasa_npid_f64_state = PidState<f64>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `band`: error band [m]
+/// * `band`: error band (m)
 /// * `gain`: factor on kI at zero error [-]
 ///
 /// Returns 0, or the status code of the first invalid parameter.
@@ -29,8 +29,8 @@ pub unsafe extern "C" fn niasa_npid_f64_init(
     init(out, gains, lp, |g, l| NpidParams::new(g, l, band, gain))
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -52,7 +52,7 @@ pub unsafe extern "C" fn niasa_npid_f64_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_npid_f64_reset`).
 ///
 /// # Safety
@@ -75,8 +75,8 @@ pub unsafe extern "C" fn niasa_npid_f64_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -94,7 +94,7 @@ pub unsafe extern "C" fn niasa_npid_f64_update(
     step(params, state, reference, counts, vff, aff, f64::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_npid_f64_update`).
 ///
 /// # Safety
@@ -119,7 +119,7 @@ pub type niasa_npid_f32_params = NpidParams<f32>;
 pub type niasa_npid_f32_state = PidState<f32>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `band`: error band [m]
+/// * `band`: error band (m)
 /// * `gain`: factor on kI at zero error [-]
 ///
 /// Returns 0, or the status code of the first invalid parameter.
@@ -137,8 +137,8 @@ pub unsafe extern "C" fn niasa_npid_f32_init(
     init(out, gains, lp, |g, l| NpidParams::new(g, l, band, gain))
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -160,7 +160,7 @@ pub unsafe extern "C" fn niasa_npid_f32_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_npid_f32_reset`).
 ///
 /// # Safety
@@ -183,8 +183,8 @@ pub unsafe extern "C" fn niasa_npid_f32_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -202,7 +202,7 @@ pub unsafe extern "C" fn niasa_npid_f32_update(
     step(params, state, reference, counts, vff, aff, f32::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_npid_f32_update`).
 ///
 /// # Safety

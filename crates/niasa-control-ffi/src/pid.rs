@@ -25,8 +25,8 @@ pub unsafe extern "C" fn niasa_pid_f64_init(
     init(out, gains, lp, PidParams::new)
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -48,7 +48,7 @@ pub unsafe extern "C" fn niasa_pid_f64_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_pid_f64_reset`).
 ///
 /// # Safety
@@ -71,8 +71,8 @@ pub unsafe extern "C" fn niasa_pid_f64_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -90,7 +90,7 @@ pub unsafe extern "C" fn niasa_pid_f64_update(
     step(params, state, reference, counts, vff, aff, f64::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_pid_f64_update`).
 ///
 /// # Safety
@@ -129,8 +129,8 @@ pub unsafe extern "C" fn niasa_pid_f32_init(
     init(out, gains, lp, PidParams::new)
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -152,7 +152,7 @@ pub unsafe extern "C" fn niasa_pid_f32_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_pid_f32_reset`).
 ///
 /// # Safety
@@ -175,8 +175,8 @@ pub unsafe extern "C" fn niasa_pid_f32_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -194,7 +194,7 @@ pub unsafe extern "C" fn niasa_pid_f32_update(
     step(params, state, reference, counts, vff, aff, f32::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_pid_f32_update`).
 ///
 /// # Safety

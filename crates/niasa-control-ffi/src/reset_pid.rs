@@ -11,9 +11,9 @@ pub type niasa_reset_pid_f64_params = ResetPidParams<f64>;
 pub type niasa_reset_pid_f64_state = ResetPidState<f64>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `band`: error band [m]
+/// * `band`: error band (m)
 /// * `mode`: 0 every crossing, 1 dwell, 2 once per move
-/// * `dwell`: least time between resets [s]
+/// * `dwell`: least time between resets (s)
 /// * `fraction`: share of the integral a reset removes [-]
 ///
 /// Returns 0, or the status code of the first invalid parameter.
@@ -35,8 +35,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -58,7 +58,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_reset_pid_f64_reset`).
 ///
 /// # Safety
@@ -81,8 +81,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -100,7 +100,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_update(
     step(params, state, reference, counts, vff, aff, f64::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_reset_pid_f64_update`).
 ///
 /// # Safety
@@ -125,9 +125,9 @@ pub type niasa_reset_pid_f32_params = ResetPidParams<f32>;
 pub type niasa_reset_pid_f32_state = ResetPidState<f32>;
 
 /// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `band`: error band [m]
+/// * `band`: error band (m)
 /// * `mode`: 0 every crossing, 1 dwell, 2 once per move
-/// * `dwell`: least time between resets [s]
+/// * `dwell`: least time between resets (s)
 /// * `fraction`: share of the integral a reset removes [-]
 ///
 /// Returns 0, or the status code of the first invalid parameter.
@@ -149,8 +149,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_init(
     })
 }
 
-/// A fresh state: reference `reference_m` [m], reading `counts` [counts], integral
-/// `integral` [N], model friction `friction_model` [N]. Returns 0 or a status code.
+/// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+/// `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
 ///
 /// # Safety
 /// `params` and `state` must be null or point to valid, aligned structs.
@@ -172,7 +172,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_reset(
     reset(params, state, start)
 }
 
-/// A fresh state with the reference `reference_counts` [counts] (otherwise as
+/// A fresh state with the reference `reference_counts` (counts) (otherwise as
 /// `niasa_reset_pid_f32_reset`).
 ///
 /// # Safety
@@ -195,8 +195,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_reset_counts(
     reset(params, state, start)
 }
 
-/// One sample: the force command [N] for reference `reference_m` [m], measured position
-/// `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+/// One sample: the force command (N) for reference `reference_m` (m), measured position
+/// `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
 /// for a null pointer).
 ///
 /// # Safety
@@ -214,7 +214,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_update(
     step(params, state, reference, counts, vff, aff, f32::NAN)
 }
 
-/// One sample with the reference `reference_counts` [counts]: the error formed in integer
+/// One sample with the reference `reference_counts` (counts): the error formed in integer
 /// counts (otherwise as `niasa_reset_pid_f32_update`).
 ///
 /// # Safety

@@ -15,7 +15,7 @@ use crate::Real;
 pub struct DahlParams<T> {
     /// Pre-rolling stiffness sigma [N/m].
     pub sigma: T,
-    /// Coulomb level fc [N].
+    /// Coulomb level fc (N).
     pub fc: T,
     /// Shape factor i [-].
     pub shape: T,
@@ -36,7 +36,7 @@ pub struct DahlState<T> {
 }
 
 impl<T: Real> DahlParams<T> {
-    /// The model `sigma` [N/m] (0: no model), `fc` [N] > 0, `shape` [-] > 0, computed in f64
+    /// The model `sigma` [N/m] (0: no model), `fc` (N) > 0, `shape` [-] > 0, computed in f64
     /// and rounded to `T`. Names as NIASA spells them (`sigma_hat`, `fc_hat`).
     pub fn new(sigma: f64, fc: f64, shape: f64) -> Result<Self> {
         non_negative("sigma_hat", sigma, "N/m")?;
@@ -51,7 +51,7 @@ impl<T: Real> DahlParams<T> {
         })
     }
 
-    /// A state holding force `f0` [N] (|f0| ≤ fc), its direction the sign of `f0`.
+    /// A state holding force `f0` (N) (|f0| ≤ fc), its direction the sign of `f0`.
     pub fn state(&self, f0: T) -> Result<DahlState<T>> {
         if !(f0.is_finite() && f0.abs() <= self.fc) {
             return Err(InvalidParameter {
@@ -67,7 +67,7 @@ impl<T: Real> DahlParams<T> {
         })
     }
 
-    /// Moves `st` along displacement `dx` [m]; `dx == 0` keeps the remembered direction.
+    /// Moves `st` along displacement `dx` (m); `dx == 0` keeps the remembered direction.
     #[inline(always)]
     pub fn move_by(&self, st: &mut DahlState<T>, dx: T) {
         if dx * st.s < T::ZERO {
@@ -95,7 +95,7 @@ impl<T: Real> DahlParams<T> {
         }
     }
 
-    /// Friction force [N].
+    /// Friction force (N).
     #[inline(always)]
     pub fn force(&self, st: &DahlState<T>) -> T {
         st.s * self.fc * (T::ONE - st.y)

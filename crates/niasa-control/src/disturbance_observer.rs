@@ -12,7 +12,7 @@ use crate::pid::{Loop, PidCore, PidGains, PidParams};
 use crate::real::exp64;
 use crate::{Law, Real, Start};
 
-/// Longest computational delay the observer's history holds [samples].
+/// Longest computational delay the observer's history holds (samples).
 pub const MAX_DELAY: usize = 16;
 
 /// Most first-order stages Q may have.
@@ -36,7 +36,7 @@ pub struct DisturbanceObserverParams<T> {
     pub m_t2: T,
     /// `integral · kI T` [N/m].
     pub ki_t: T,
-    /// The loop's computational delay [samples], at most [`MAX_DELAY`].
+    /// The loop's computational delay (samples), at most [`MAX_DELAY`].
     pub delay: u32,
     /// Q's stages, 1 to [`MAX_Q_ORDER`].
     pub order: u32,
@@ -52,15 +52,15 @@ pub struct DisturbanceObserverState<T> {
     pub sensor: Sensor<T>,
     /// The PID's state.
     pub pid: PidCore<T>,
-    /// Measured positions at k, k-1, k-2 [m].
+    /// Measured positions at k, k-1, k-2 (m).
     pub x: [T; 3],
-    /// The same [counts].
+    /// The same (counts).
     pub c: [i64; 3],
-    /// Ring buffer of past outputs [N], newest at `head`.
+    /// Ring buffer of past outputs (N), newest at `head`.
     pub outputs: [T; 18],
-    /// Q's stage outputs [N].
+    /// Q's stage outputs (N).
     pub q: [T; 4],
-    /// Q's input [N].
+    /// Q's input (N).
     pub input: T,
     /// Index of the newest output.
     pub head: u32,
@@ -69,7 +69,7 @@ pub struct DisturbanceObserverState<T> {
 }
 
 impl<T: Real> DisturbanceObserverParams<T> {
-    /// Nominal `mass` [kg], Q's corner `bandwidth_hz` [Hz] (below Nyquist), factor
+    /// Nominal `mass` (kg), Q's corner `bandwidth_hz` (Hz) (below Nyquist), factor
     /// `integral` [-] on kI, `q_order` stages, `proper` or strictly proper, for a loop of
     /// `delay` samples.
     #[allow(clippy::too_many_arguments)]
@@ -145,7 +145,7 @@ impl<T: Real> DisturbanceObserverParams<T> {
         }
     }
 
-    /// The disturbance estimate d̂ [N] of `state`.
+    /// The disturbance estimate d̂ (N) of `state`.
     #[inline(always)]
     pub fn estimate(&self, s: &DisturbanceObserverState<T>) -> T {
         s.q[(self.order as usize).clamp(1, MAX_Q_ORDER) - 1]

@@ -14,15 +14,15 @@ use crate::{Law, Real, Start};
 pub struct DitherParams<T> {
     /// The base PID.
     pub pid: PidParams<T>,
-    /// Amplitude A [N].
+    /// Amplitude A (N).
     pub amplitude: T,
     /// `2π f T` [rad/sample].
     pub omega_t: T,
-    /// In-position band that switches the dither off [m].
+    /// In-position band that switches the dither off (m).
     pub off_band: T,
     /// Samples the error must stay inside the band.
     pub hold: u32,
-    /// Fade-out length [samples] (0: off at once).
+    /// Fade-out length (samples) (0: off at once).
     pub fade: u32,
 }
 
@@ -61,8 +61,8 @@ fn samples(name: &'static str, x: f64) -> Result<u32> {
 }
 
 impl<T: Real> DitherParams<T> {
-    /// Amplitude `amplitude` [N] at `frequency_hz` [Hz] (below Nyquist), off after the error
-    /// stays inside `off_band` [m] for `off_hold` [s], faded over `fade` [s].
+    /// Amplitude `amplitude` (N) at `frequency_hz` (Hz) (below Nyquist), off after the error
+    /// stays inside `off_band` (m) for `off_hold` (s), faded over `fade` (s).
     pub fn new(
         gains: &PidGains,
         lp: &Loop,

@@ -33,7 +33,7 @@ pub struct FrictionObserverState<T> {
 }
 
 impl<T: Real> FrictionObserverParams<T> {
-    /// Model elements `stiffness` [N/m], `slip_force` [N] and correction gain `gain` [1/s].
+    /// Model elements `stiffness` [N/m], `slip_force` (N) and correction gain `gain` [1/s].
     pub fn new(
         gains: &PidGains,
         lp: &Loop,
@@ -52,7 +52,7 @@ impl<T: Real> FrictionObserverParams<T> {
         })
     }
 
-    /// The model friction F̂ [N] of `state`.
+    /// The model friction F̂ (N) of `state`.
     pub fn model_force(&self, state: &FrictionObserverState<T>) -> T {
         self.model.force(&state.model)
     }

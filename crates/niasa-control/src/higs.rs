@@ -17,7 +17,7 @@ pub struct HigsParams<T> {
     pub rate_t: T,
     /// Gain-mode gain k_h [N/m].
     pub k_h: T,
-    /// Error band [m].
+    /// Error band (m).
     pub band: T,
 }
 
@@ -25,7 +25,7 @@ pub struct HigsParams<T> {
 pub type HigsState<T> = PidState<T>;
 
 impl<T: Real> HigsParams<T> {
-    /// Integrator frequency `omega_h` [rad/s], gain `k_h` [N/m], band `band` [m].
+    /// Integrator frequency `omega_h` [rad/s], gain `k_h` [N/m], band `band` (m).
     pub fn new(gains: &PidGains, lp: &Loop, omega_h: f64, k_h: f64, band: f64) -> Result<Self> {
         let pid = PidParams::new(gains, lp)?;
         non_negative("omega_h", omega_h, "rad/s")?;

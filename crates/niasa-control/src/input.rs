@@ -3,8 +3,8 @@
 //! Two forms, one per kind of reference:
 //!
 //! * [`Reference::Meters`]: the simulator's. The measured position is `counts · resolution`
-//!   [m] (exactly niasa-core's quantised reading, `round(x / resolution) · resolution`), the
-//!   error `reference - measured` [m] and the measured increment `measured - previous` [m], in
+//!   (m) (exactly niasa-core's quantised reading, `round(x / resolution) · resolution`), the
+//!   error `reference - measured` (m) and the measured increment `measured - previous` (m), in
 //!   that order: the f64 path reproduces niasa-core's arithmetic bit for bit.
 //! * [`Reference::Counts`]: a drive's. The error `(reference - measured) · resolution` and the
 //!   increment `(measured - previous) · resolution` are formed in integer counts before any
@@ -25,39 +25,39 @@ pub enum Reference<T> {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct Sensor<T> {
-    /// Previous measured position [counts].
+    /// Previous measured position (counts).
     pub prev_counts: i64,
-    /// Previous measured position [m].
+    /// Previous measured position (m).
     pub prev_measured: T,
 }
 
 /// One sample's input to a law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement<T> {
-    /// Position error `reference - measured` [m].
+    /// Position error `reference - measured` (m).
     pub error: T,
-    /// Measured increment since the previous sample [m].
+    /// Measured increment since the previous sample (m).
     pub step: T,
     /// The reference as a value whose equality is the reference's own (end-of-move
     /// detection): metres or counts, widened to f64 (exact for both).
     pub reference_key: f64,
-    /// Measured position [m].
+    /// Measured position (m).
     pub measured: T,
-    /// Measured position [counts].
+    /// Measured position (counts).
     pub counts: i64,
     /// Whether the reference came in counts (a law forming differences of positions does so
     /// in integers then).
     pub in_counts: bool,
 }
 
-/// The measured position `counts · resolution` [m].
+/// The measured position `counts · resolution` (m).
 #[inline(always)]
 pub fn position<T: Real>(counts: i64, resolution: T) -> T {
     T::from_i64(counts) * resolution
 }
 
 impl<T: Real> Sensor<T> {
-    /// A sensor whose previous reading is `counts` at `resolution` [m].
+    /// A sensor whose previous reading is `counts` at `resolution` (m).
     #[inline(always)]
     pub fn new(counts: i64, resolution: T) -> Self {
         Self {
@@ -66,7 +66,7 @@ impl<T: Real> Sensor<T> {
         }
     }
 
-    /// The error [m] at a first reading `counts` (no increment).
+    /// The error (m) at a first reading `counts` (no increment).
     #[inline(always)]
     pub fn error(reference: Reference<T>, counts: i64, resolution: T) -> T {
         match reference {

@@ -10,7 +10,7 @@
 //! its `new`, or filled by a drive from `niasa export`) and a mutable state ([`Law::start`]
 //! makes a fresh one; starting again is the reset). Each sample, [`update`] takes the
 //! reference (metres or counts, [`Reference`]), the measured position in integer encoder
-//! counts and the feedforward's velocity and acceleration, and returns the force command [N].
+//! counts and the feedforward's velocity and acceleration, and returns the force command (N).
 //! The f64 path with metre references repeats niasa-core's arithmetic operation for operation
 //! (see [`input`]).
 #![no_std]
@@ -20,6 +20,7 @@ pub mod dahl;
 pub mod disturbance_observer;
 pub mod dither;
 pub mod error;
+pub mod exp;
 pub mod friction_observer;
 pub mod higs;
 pub mod input;
@@ -52,12 +53,12 @@ pub use variable_gain::{VariableGainParams, VariableGainState};
 pub struct Start<T> {
     /// The reference at the first sample.
     pub reference: Reference<T>,
-    /// The measured position before the first sample [counts] (the simulator's noise-free
+    /// The measured position before the first sample (counts) (the simulator's noise-free
     /// reading of the start position).
     pub counts: i64,
-    /// Integral term [N] (clamped to the force limit).
+    /// Integral term (N) (clamped to the force limit).
     pub integral: T,
-    /// Model friction F̂ [N] of a law with a friction model (ignored by the others).
+    /// Model friction F̂ (N) of a law with a friction model (ignored by the others).
     pub friction_model: T,
 }
 
@@ -106,12 +107,12 @@ pub trait Law<T: Real>: Copy {
     /// The state's encoder memory.
     fn sensor(state: &mut Self::State) -> &mut Sensor<T>;
 
-    /// One sample on measurement `m`: the force command [N].
+    /// One sample on measurement `m`: the force command (N).
     fn step(&self, state: &mut Self::State, m: &Measurement<T>, vff: T, aff: T) -> T;
 }
 
-/// One control sample of `law`: the force command [N] for reference `reference`, measured
-/// position `counts` [counts], feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²].
+/// One control sample of `law`: the force command (N) for reference `reference`, measured
+/// position `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²].
 #[inline(always)]
 pub fn update<T: Real, L: Law<T>>(
     law: &L,

@@ -19,9 +19,9 @@ const _: () = assert!(MAX_ELEMENTS == 32);
 pub struct MaxwellSlipParams<T> {
     /// Element stiffnesses k_i [N/m].
     pub stiffness: [T; 32],
-    /// Element slip forces f_i [N].
+    /// Element slip forces f_i (N).
     pub slip_force: [T; 32],
-    /// Element deflection limits `f_i / k_i` [m].
+    /// Element deflection limits `f_i / k_i` (m).
     pub w: [T; 32],
     /// Elements in use, 1 to 32.
     pub len: u32,
@@ -42,7 +42,7 @@ impl<T: Real> Default for MaxwellSlipParams<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct MaxwellSlipState<T> {
-    /// Element deflections δ_i [m].
+    /// Element deflections δ_i (m).
     pub deflection: [T; 32],
     /// Remembered direction of motion, ±1.
     pub s: T,
@@ -58,7 +58,7 @@ impl<T: Real> Default for MaxwellSlipState<T> {
 }
 
 impl<T: Real> MaxwellSlipParams<T> {
-    /// The model of elements `stiffness` [N/m] and `slip_force` [N] (one each, 1 to 32, all
+    /// The model of elements `stiffness` [N/m] and `slip_force` (N) (one each, 1 to 32, all
     /// > 0), computed in f64 and rounded to `T`.
     pub fn new(stiffness: &[f64], slip_force: &[f64]) -> Result<Self> {
         let n = stiffness.len();
@@ -87,7 +87,7 @@ impl<T: Real> MaxwellSlipParams<T> {
         (self.len as usize).min(MAX_ELEMENTS)
     }
 
-    /// A state at rest holding `f0` [N] (|f0| ≤ Σ f_i), reached along the virgin curve in the
+    /// A state at rest holding `f0` (N) (|f0| ≤ Σ f_i), reached along the virgin curve in the
     /// direction of its sign.
     pub fn state(&self, f0: T) -> Result<MaxwellSlipState<T>> {
         let n = self.n();
@@ -141,7 +141,7 @@ impl<T: Real> MaxwellSlipParams<T> {
         Ok(st)
     }
 
-    /// Moves `st` along `dx` [m].
+    /// Moves `st` along `dx` (m).
     #[inline(always)]
     pub fn advance(&self, st: &mut MaxwellSlipState<T>, dx: T) {
         if dx != T::ZERO {
@@ -153,7 +153,7 @@ impl<T: Real> MaxwellSlipParams<T> {
         }
     }
 
-    /// Friction force [N].
+    /// Friction force (N).
     #[inline(always)]
     pub fn force(&self, st: &MaxwellSlipState<T>) -> T {
         (0..self.n())

@@ -32,8 +32,8 @@ pub struct NiasaState<T> {
 }
 
 impl<T: Real> NiasaParams<T> {
-    /// PID + NIASA with design time constant `tau_d` [s] and model `sigma_hat` [N/m], `fc_hat`
-    /// [N], `shape` [-].
+    /// PID + NIASA with design time constant `tau_d` (s) and model `sigma_hat` [N/m], `fc_hat`
+    /// (N), `shape` [-].
     pub fn new(
         gains: &PidGains,
         lp: &Loop,
@@ -51,7 +51,7 @@ impl<T: Real> NiasaParams<T> {
         })
     }
 
-    /// The model friction F̂ [N] of `state`.
+    /// The model friction F̂ (N) of `state`.
     pub fn model_force(&self, state: &NiasaState<T>) -> T {
         self.model.force(&state.model)
     }

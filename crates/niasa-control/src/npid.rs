@@ -14,7 +14,7 @@ pub struct NpidParams<T> {
     pub pid: PidParams<T>,
     /// `(gain - 1) kI T` [N/m].
     pub extra_t: T,
-    /// Error band [m].
+    /// Error band (m).
     pub band: T,
 }
 
@@ -22,7 +22,7 @@ pub struct NpidParams<T> {
 pub type NpidState<T> = PidState<T>;
 
 impl<T: Real> NpidParams<T> {
-    /// Factor `gain` [-] on kI at zero error, falling to 1 at `|e| = band` [m].
+    /// Factor `gain` [-] on kI at zero error, falling to 1 at `|e| = band` (m).
     pub fn new(gains: &PidGains, lp: &Loop, band: f64, gain: f64) -> Result<Self> {
         let pid = PidParams::<f64>::new(gains, lp)?;
         non_negative("band", band, "m")?;

@@ -1,11 +1,11 @@
 //! The discrete PID of the paper's eq. 2 with velocity and acceleration feedforward (PID+AFF),
 //! the base of every law: niasa-core's `control/pid.rs`, operation for operation.
 //!
-//! At sample k with error `e[k]` [m]:
+//! At sample k with error `e[k]` (m):
 //!
 //! * `I[k] = clamp(I[k-1] + g e[k], ±limit)`, `g = kI T` (a law may add to it);
 //! * `D[k] = a D[k-1] + kD (1-a)/T (e[k] - e[k-1])`, `a = exp(-2π f_d T)` (0: unfiltered);
-//! * `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k]` [N].
+//! * `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k]` (N).
 
 use crate::error::{finite, non_negative, positive, Result};
 use crate::input::{Measurement, Sensor};
@@ -22,7 +22,7 @@ pub struct PidGains {
     pub ki: f64,
     /// Derivative gain kD [N·s/m].
     pub kd: f64,
-    /// Corner of the derivative's first-order low-pass [Hz]; 0 is an unfiltered difference.
+    /// Corner of the derivative's first-order low-pass (Hz); 0 is an unfiltered difference.
     pub derivative_cutoff: f64,
     /// Velocity feedforward [N·s/m].
     pub kvff: f64,
@@ -34,9 +34,9 @@ pub struct PidGains {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct Loop {
-    /// Sample period T [s].
+    /// Sample period T (s).
     pub period: f64,
-    /// Amplifier force limit [N] (the integral's anti-windup clamp).
+    /// Amplifier force limit (N) (the integral's anti-windup clamp).
     pub force_limit: f64,
     /// Encoder resolution [m/count].
     pub resolution: f64,
@@ -68,7 +68,7 @@ pub struct PidParams<T> {
     pub kvff: T,
     /// Acceleration feedforward [N·s²/m].
     pub kaff: T,
-    /// Integral clamp [N].
+    /// Integral clamp (N).
     pub limit: T,
     /// Encoder resolution [m/count].
     pub resolution: T,
@@ -78,11 +78,11 @@ pub struct PidParams<T> {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct PidCore<T> {
-    /// Integral term [N].
+    /// Integral term (N).
     pub integral: T,
-    /// Filtered derivative term [N].
+    /// Filtered derivative term (N).
     pub derivative: T,
-    /// Previous error [m].
+    /// Previous error (m).
     pub prev_error: T,
 }
 
@@ -123,7 +123,7 @@ impl<T: Real> PidParams<T> {
         }
     }
 
-    /// One sample with integral gain `gain_t` [N/m]: the command [N] for error `e` [m] and
+    /// One sample with integral gain `gain_t` [N/m]: the command (N) for error `e` (m) and
     /// feedforward inputs `vff` [m/s], `aff` [m/s²].
     #[inline(always)]
     pub fn step(&self, s: &mut PidCore<T>, e: T, gain_t: T, vff: T, aff: T) -> T {

@@ -2,8 +2,9 @@
 //!
 //! Only the operations the laws use. `abs`, `min`, `max` and `clamp` follow `core`'s `f64`
 //! semantics exactly (so the f64 path keeps niasa-core's bits); `exp`, `sin` and `powf` are
-//! libm's, except for f64 with the `std` feature, where they are the platform's (those the
-//! simulator calls).
+//! the same functions the simulator calls, written so that they give the same bits on every CPU:
+//! for f64 the project's exponential ([`crate::exp`]) and libm's `sin` and `pow` (pure Rust,
+//! no platform library); for f32 libm's `expf`, `sinf` and `powf`.
 
 use core::fmt::Debug;
 use core::ops::{Add, Mul, Neg, Sub};
@@ -58,7 +59,7 @@ pub trait Real:
     }
     /// e^self.
     fn exp(self) -> Self;
-    /// sin(self) [rad].
+    /// sin(self) (rad).
     fn sin(self) -> Self;
     /// self^y.
     fn powf(self, y: Self) -> Self;
@@ -164,56 +165,18 @@ impl Real for f64 {
     }
 }
 
-/// The f64 exponential: the platform's with `std`, libm's without.
+/// The f64 exponential: the project's one ([`crate::exp::exp`]), the simulator's too.
 #[inline(always)]
 pub fn exp64(x: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        std_math::exp(x)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::exp(x)
-    }
+    crate::exp::exp(x)
 }
 
 #[inline(always)]
 fn sin64(x: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        std_math::sin(x)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::sin(x)
-    }
+    libm::sin(x)
 }
 
 #[inline(always)]
 fn pow64(x: f64, y: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        std_math::powf(x, y)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::pow(x, y)
-    }
-}
-
-#[cfg(feature = "std")]
-mod std_math {
-    extern crate std;
-    #[inline(always)]
-    pub fn exp(x: f64) -> f64 {
-        x.exp()
-    }
-    #[inline(always)]
-    pub fn sin(x: f64) -> f64 {
-        x.sin()
-    }
-    #[inline(always)]
-    pub fn powf(x: f64, y: f64) -> f64 {
-        x.powf(y)
-    }
+    libm::pow(x, y)
 }

@@ -26,7 +26,7 @@ pub enum ResetMode {
 pub struct ResetPidParams<T> {
     /// The base PID.
     pub pid: PidParams<T>,
-    /// Error band [m].
+    /// Error band (m).
     pub band: T,
     /// Share of the integral a reset removes [-].
     pub fraction: T,
@@ -55,7 +55,7 @@ pub struct ResetPidState<T> {
 }
 
 impl<T: Real> ResetPidParams<T> {
-    /// Band `band` [m], mode, least time `dwell` [s] between resets, `fraction` [-] in [0, 1].
+    /// Band `band` (m), mode, least time `dwell` (s) between resets, `fraction` [-] in [0, 1].
     pub fn new(
         gains: &PidGains,
         lp: &Loop,

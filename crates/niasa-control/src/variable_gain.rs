@@ -14,7 +14,7 @@ pub struct VariableGainParams<T> {
     pub pid: PidParams<T>,
     /// `kI T gain` [N/m], the integral gain inside the band.
     pub inside_t: T,
-    /// Error band [m].
+    /// Error band (m).
     pub band: T,
 }
 
@@ -22,7 +22,7 @@ pub struct VariableGainParams<T> {
 pub type VariableGainState<T> = PidState<T>;
 
 impl<T: Real> VariableGainParams<T> {
-    /// Integral gain `gain` [-] × kI inside the error band `band` [m].
+    /// Integral gain `gain` [-] × kI inside the error band `band` (m).
     pub fn new(gains: &PidGains, lp: &Loop, band: f64, gain: f64) -> Result<Self> {
         let pid = PidParams::<f64>::new(gains, lp)?;
         non_negative("band", band, "m")?;

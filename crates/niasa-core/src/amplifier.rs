@@ -6,6 +6,7 @@
 //! loop of bandwidth `current_bandwidth`.
 
 use crate::error::{positive, Result};
+use crate::exp::exp;
 
 /// Amplifier parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,7 +46,7 @@ impl Amplifier {
     /// (0 for an ideal current loop).
     pub fn lag_factor(&self, h: f64) -> f64 {
         match self.current_bandwidth {
-            Some(b) => (-2.0 * std::f64::consts::PI * b * h).exp(),
+            Some(b) => exp(-2.0 * std::f64::consts::PI * b * h),
             None => 0.0,
         }
     }

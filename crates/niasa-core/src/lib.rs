@@ -18,6 +18,7 @@ mod choice;
 pub mod control;
 pub mod encoder;
 pub mod error;
+pub use niasa_control::exp;
 pub mod family;
 pub mod friction;
 pub mod linear;

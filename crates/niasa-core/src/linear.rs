@@ -19,6 +19,7 @@
 //! fused multiply-adds, Smith's complex division), so that a PID tuned on the default stage is
 //! bit for bit the one of earlier versions, and so is every result computed with it.
 
+use crate::exp::exp;
 use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::control::{Controller, Pid};
@@ -90,7 +91,7 @@ pub(crate) fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
         .map(|j| m.column(j).iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max);
     let squarings = if norm > 0.5 {
-        (norm / 0.5).log2().ceil() as i32
+        libm::log2(norm / 0.5).ceil() as i32
     } else {
         0
     };
@@ -274,7 +275,7 @@ pub fn unit_circle(stage: &Stage, freqs: &[f64]) -> Result<Vec<C64>> {
             });
         }
         let theta = 2.0 * std::f64::consts::PI * f * (1.0 / fs);
-        out.push(C64::new(theta.cos(), theta.sin()));
+        out.push(C64::new(libm::cos(theta), libm::sin(theta)));
     }
     Ok(out)
 }
@@ -282,7 +283,7 @@ pub fn unit_circle(stage: &Stage, freqs: &[f64]) -> Result<Vec<C64>> {
 /// Pole `α = e^{-2π f_d T}` of the derivative's low-pass (0 when unfiltered).
 fn derivative_pole(cutoff: Option<f64>, period: f64) -> f64 {
     match cutoff {
-        Some(f) => (-2.0 * std::f64::consts::PI * f * period).exp(),
+        Some(f) => exp(-2.0 * std::f64::consts::PI * f * period),
         None => 0.0,
     }
 }

@@ -3,6 +3,7 @@
 //! acceleration for the controller and its feedforward.
 
 use crate::error::{buffer, finite, non_negative, positive, sample_count, NiasaError, Result};
+use crate::exp::exp;
 
 /// A piece of constant jerk \[m/s³\] lasting `duration` \[s\], entered with acceleration
 /// `accel` \[m/s²\] (acceleration may jump between pieces; position and velocity are continuous).
@@ -66,11 +67,11 @@ impl PointToPoint {
             let t = ramp(a);
             // hypot: t² overflows for a jerk far below the acceleration (then v → 0 and the
             // triangular branch below takes over); with t = 0 it is sqrt(4d/a) exactly.
-            v = 0.5 * a * (-t + t.hypot((4.0 * d / a).sqrt()));
+            v = 0.5 * a * (-t + libm::hypot(t, (4.0 * d / a).sqrt()));
             if let Some(j) = jerk {
                 if v < a * a / j {
                     // Triangular acceleration: d = 2 v^(3/2) / sqrt(j).
-                    v = (0.5 * d * j.sqrt()).powf(2.0 / 3.0);
+                    v = libm::pow(0.5 * d * j.sqrt(), 2.0 / 3.0);
                     a = (v * j).sqrt();
                 }
             }
@@ -183,7 +184,7 @@ impl DecayingSine {
         let t = t.clamp(0.0, self.duration);
         let w = 2.0 * std::f64::consts::PI * self.frequency;
         let (s, c) = (w * t).sin_cos();
-        let g = self.amplitude * (-self.decay * t).exp();
+        let g = self.amplitude * exp(-self.decay * t);
         let l = self.decay;
         let x = g * s;
         if t >= self.duration {

@@ -165,7 +165,7 @@ fn dither_without_fade_is_niasa_0_2s_dither_bit_for_bit() {
             }
             let mut u = old.step(&pid, e, pid.ki * T);
             if on {
-                u += amp * (2.0 * std::f64::consts::PI * freq * T * phase as f64).sin();
+                u += amp * libm::sin(2.0 * std::f64::consts::PI * freq * T * phase as f64);
                 phase += 1;
             }
             u.to_bits()

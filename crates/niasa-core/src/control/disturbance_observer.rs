@@ -27,6 +27,7 @@
 
 use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{below_nyquist, non_negative, positive, NiasaError, Result};
+use crate::exp::exp;
 
 /// Longest computational delay the observer's history holds \[samples\].
 pub const MAX_DELAY: usize = 16;
@@ -107,7 +108,7 @@ impl ControlLaw for DisturbanceObserver {
         }
         let core = PidCore::new(&self.pid, period, force_limit, start)?;
         Ok(DisturbanceObserverState {
-            a: (-2.0 * std::f64::consts::PI * self.bandwidth_hz * period).exp(),
+            a: exp(-2.0 * std::f64::consts::PI * self.bandwidth_hz * period),
             m_t2: self.mass / (period * period),
             x: [start.measured; 3],
             outputs: [core.integral; MAX_DELAY + 2],

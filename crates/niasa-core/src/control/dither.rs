@@ -133,7 +133,7 @@ impl ControlState for DitherState {
         let gain_t = self.core.ki_t;
         let u = self.core.step(e, gain_t, vff, aff);
         if self.on {
-            let d = envelope * self.amplitude * (self.omega_t * self.phase as f64).sin();
+            let d = envelope * self.amplitude * libm::sin(self.omega_t * self.phase as f64);
             self.phase += 1;
             u + d
         } else {

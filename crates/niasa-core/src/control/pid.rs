@@ -16,6 +16,7 @@
 
 use super::{ControlLaw, ControlStart, ControlState};
 use crate::error::{finite, non_negative, positive, Result};
+use crate::exp::exp;
 
 crate::choice::choice! {
     /// Which reference samples the velocity and acceleration feedforward use.
@@ -106,7 +107,7 @@ impl PidCore {
         pid.validate()?;
         finite("start.integrator", start.integral, "N")?;
         let alpha = match pid.derivative_cutoff {
-            Some(f) => (-2.0 * std::f64::consts::PI * f * period).exp(),
+            Some(f) => exp(-2.0 * std::f64::consts::PI * f * period),
             None => 0.0,
         };
         Ok(Self {

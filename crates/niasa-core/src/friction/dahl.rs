@@ -15,6 +15,7 @@
 
 use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
+use crate::exp::exp;
 use crate::plant::{Plant, PlantState};
 
 /// Parameters of the Dahl model.
@@ -209,7 +210,7 @@ impl DahlState {
         if self.rate == 0.0 {
             // A zero-stiffness state (a plain PID's model): exp(-0·d) = 1, nothing moves.
         } else if self.unit_shape {
-            self.y *= (-self.rate * d).exp();
+            self.y *= exp(-self.rate * d);
         } else {
             self.y = shaped_relax(self.y, self.shape, self.rate * d);
         }
@@ -227,7 +228,7 @@ impl DahlState {
         if self.unit_shape {
             self.sigma * self.y
         } else {
-            self.sigma * self.y.powf(self.shape)
+            self.sigma * libm::pow(self.y, self.shape)
         }
     }
 
@@ -285,7 +286,7 @@ impl FrictionState for DahlState {
             let flip = v * s < 0.0;
             s = if flip { -s } else { s };
             y = if flip { 2.0 - y } else { y };
-            y *= (neg_rate_h * v.abs()).exp();
+            y *= exp(neg_rate_h * v.abs());
             i = i_cmd + (i - i_cmd) * p.lag;
             let k = if j + 1 == p.substeps { p.half_h } else { p.h };
             v = kick_step(v, i, s, y, k);
@@ -337,7 +338,7 @@ impl FrictionState for DahlState {
                 let flip = v[l] * s[l] < 0.0;
                 s[l] = if flip { -s[l] } else { s[l] };
                 y[l] = if flip { 2.0 - y[l] } else { y[l] };
-                y[l] *= (neg_rate_h[l] * v[l].abs()).exp();
+                y[l] *= exp(neg_rate_h[l] * v[l].abs());
                 i[l] = i_cmd[l] + (i[l] - i_cmd[l]) * p.lag;
                 v[l] = kick_step(l, v[l], i[l], s[l], y[l], k);
             }
@@ -356,11 +357,11 @@ impl FrictionState for DahlState {
 /// Exact solution of `dy/du = -y^i` over `u >= 0` for `i != 1`.
 fn shaped_relax(y: f64, shape: f64, u: f64) -> f64 {
     let e = 1.0 - shape;
-    let base = y.powf(e) - e * u;
+    let base = libm::pow(y, e) - e * u;
     if shape < 1.0 && base <= 0.0 {
         0.0
     } else {
-        base.powf(1.0 / e)
+        libm::pow(base, 1.0 / e)
     }
 }
 

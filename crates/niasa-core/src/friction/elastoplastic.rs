@@ -28,6 +28,7 @@
 
 use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
+use crate::exp::exp;
 
 /// Largest implicit sub-interval of the transition, in units of `z_max` \[-\].
 pub const TRANSITION_STEP: f64 = 0.1;
@@ -96,7 +97,7 @@ impl Elastoplastic {
     #[inline(always)]
     pub fn g(&self, v: f64) -> f64 {
         let r = v / self.vs;
-        self.fc + (self.fs - self.fc) * (-r * r).exp()
+        self.fc + (self.fs - self.fc) * exp(-r * r)
     }
 }
 
@@ -198,7 +199,7 @@ fn travel(mut w: f64, mut d: f64, z_max: f64, z_ba: f64) -> f64 {
         }
     }
     if w >= z_max {
-        return z_max + (w - z_max) * (-d / z_max).exp();
+        return z_max + (w - z_max) * exp(-d / z_max);
     }
     let (beta, mut u, delta) = (z_ba / z_max, w / z_max, d / z_max);
     let n = ((delta / TRANSITION_STEP).ceil() as usize).clamp(1, TRANSITION_INTERVALS);
@@ -209,7 +210,7 @@ fn travel(mut w: f64, mut d: f64, z_max: f64, z_ba: f64) -> f64 {
     }
     for _ in 0..n {
         if 1.0 - u <= NEAR_SLIDING {
-            return z_max * (1.0 - (1.0 - u) * (-left).exp());
+            return z_max * (1.0 - (1.0 - u) * exp(-left));
         }
         let half = backward_euler(backward_euler(u, 0.5 * step, beta), 0.5 * step, beta);
         u = (2.0 * half - backward_euler(u, step, beta)).clamp(u, 1.0);
@@ -217,7 +218,7 @@ fn travel(mut w: f64, mut d: f64, z_max: f64, z_ba: f64) -> f64 {
     }
     if left > 0.0 {
         if 1.0 - u <= NEAR_SLIDING {
-            return z_max * (1.0 - (1.0 - u) * (-left).exp());
+            return z_max * (1.0 - (1.0 - u) * exp(-left));
         }
         u = backward_euler(u, left, beta);
     }

@@ -21,6 +21,7 @@
 
 use super::{Dahl, FrictionModel, FrictionState, MaxwellSlip, MAX_ELEMENTS};
 use crate::error::{non_negative, positive, NiasaError, Result};
+use crate::exp::exp;
 
 /// Parameters of a generalized Maxwell-slip model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,7 +93,7 @@ impl GeneralizedMaxwellSlip {
     #[inline(always)]
     pub fn stribeck(&self, v: f64) -> f64 {
         let r = v / self.vs;
-        1.0 + (self.fs_ratio - 1.0) * (-r * r).exp()
+        1.0 + (self.fs_ratio - 1.0) * exp(-r * r)
     }
 }
 
@@ -206,7 +207,7 @@ impl FrictionState for GmsState {
         let v = dx / h;
         let factor = m.stribeck(v);
         // exp(-C_i h / s_i) with C_i / s_i = (C / Σf) / factor, the same for every element.
-        let decay = (-self.rate * h / factor).exp();
+        let decay = exp(-self.rate * h / factor);
         for i in 0..k.len() {
             let level = s * f[i] * factor;
             let fi = &mut self.element_force[i];

@@ -18,6 +18,7 @@
 
 use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
+use crate::exp::exp;
 
 /// Parameters of the LuGre model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,7 +57,7 @@ impl LuGre {
     #[inline(always)]
     pub fn g(&self, v: f64) -> f64 {
         let r = v / self.vs;
-        self.fc + (self.fs - self.fc) * (-r * r).exp()
+        self.fc + (self.fs - self.fc) * exp(-r * r)
     }
 }
 
@@ -153,7 +154,7 @@ impl FrictionState for LuGreState {
         let g = m.g(v);
         let z_ss = self.s * g / m.sigma0;
         let z0 = self.z;
-        self.z = z_ss + (z0 - z_ss) * (-m.sigma0 * dx.abs() / g).exp();
+        self.z = z_ss + (z0 - z_ss) * exp(-m.sigma0 * dx.abs() / g);
         self.force = m.sigma0 * self.z + m.sigma1 * (self.z - z0) / h + m.sigma2 * v;
     }
 
