@@ -423,15 +423,3 @@ def test_export_command_writes_the_header_and_the_json(
     ff.save(tmp_path / "ff.toml")
     assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
     assert "controller" in capsys.readouterr().err
-
-
-def test_a_law_exports_itself() -> None:
-    """Fails if ``controller.export(stage, precision)`` is missing from a law or is not
-    niasa.export's result for it (e.g. the precision dropped on the way)."""
-    from niasa.export import export
-
-    law = niasa.Niasa(tunings.factory(STAGE), tau_d=0.01, sigma_hat=4e6, fc_hat=0.6)
-    for precision in ("f32", "f64"):
-        assert law.export(STAGE, precision) == export(law, STAGE, precision)
-    assert law.export(STAGE, "f32")["c_type"].endswith("_f32_params")
-    assert tunings.factory(STAGE).export(STAGE) == export(tunings.factory(STAGE), STAGE)

@@ -4,13 +4,10 @@ niasa-core)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
+from typing import Any, ClassVar, Protocol
 
 from niasa import _core
 from niasa._model import Model
-
-if TYPE_CHECKING:
-    from niasa.stage import Stage
 
 __all__ = ["ControlLaw", "Controller"]
 
@@ -33,12 +30,3 @@ class ControlLaw(Model):
 
     def _check(self) -> None:
         _core.validate_controller(self)
-
-    def export(self, stage: Stage, precision: Literal["f64", "f32"] = "f64") -> dict[str, Any]:
-        """The law's per-sample coefficients for the drive library niasa-control on ``stage``
-        (period [s], force limit [N], encoder resolution [m/count]), in SI and per count,
-        JSON-able; ``precision`` is the drive's float type. See :func:`niasa.export.export`
-        (and :func:`niasa.export.c_header` for a C initialiser)."""
-        from niasa.export import export
-
-        return export(self, stage, precision=precision)
