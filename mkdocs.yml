@@ -64,6 +64,7 @@ nav:
       - Use the command line: how-to/command-line.md
       - Stage and controller files: how-to/stage-files.md
       - On a real drive: how-to/on-a-real-drive.md
+      - Bring your own controller: how-to/bring-your-own-controller.md
   - The reproduction report: report.md
   - API reference:
       - reference/index.md

@@ -33,6 +33,7 @@ from niasa.campaigns import (
 from niasa.control import (
     DisturbanceObserver,
     Dither,
+    ExternalController,
     FrictionFeedforward,
     FrictionObserver,
     Higs,
@@ -67,6 +68,7 @@ __all__ = [
     "Dither",
     "DivergenceError",
     "Elastoplastic",
+    "ExternalController",
     "FrictionFeedforward",
     "FrictionObserver",
     "GeneralizedMaxwellSlip",

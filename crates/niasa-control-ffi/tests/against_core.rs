@@ -76,7 +76,9 @@ fn same_bits<C: ControlLaw, L: Law<f64>>(core: C, ours: L, friction_model: f64, 
     let (r0, c0) = (rec[0].0, rec[0].1 + 3);
     let m0 = c0 as f64 * RES;
     let start = ControlStart {
+        reference: r0,
         measured: m0,
+        resolution: RES,
         error: r0 - m0,
         friction_model,
         integral: 0.4,

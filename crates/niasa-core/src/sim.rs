@@ -180,7 +180,9 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             period,
             amp.force_limit(),
             &ControlStart {
+                reference: r0,
                 measured: first_measure,
+                resolution: stage.encoder.resolution,
                 error: r0 - first_measure,
                 friction_model: start.friction_model,
                 integral: start.integrator,
@@ -368,7 +370,9 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
                 position: ps.x,
                 velocity: ps.v,
                 control: u,
-                reason: if ps.x.is_finite() && ps.v.is_finite() {
+                reason: if !u.is_finite() {
+                    "the controller's command is not finite"
+                } else if ps.x.is_finite() && ps.v.is_finite() {
                     "position beyond ten travels of the stage"
                 } else {
                     "non-finite state"

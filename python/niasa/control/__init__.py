@@ -15,6 +15,7 @@ from __future__ import annotations
 from niasa.control._base import Controller
 from niasa.control.disturbance_observer import DisturbanceObserver
 from niasa.control.dither import Dither
+from niasa.control.external import ExternalController
 from niasa.control.friction_feedforward import FrictionFeedforward
 from niasa.control.friction_observer import FrictionObserver
 from niasa.control.higs import Higs
@@ -29,6 +30,7 @@ __all__ = [
     "Controller",
     "DisturbanceObserver",
     "Dither",
+    "ExternalController",
     "FrictionFeedforward",
     "FrictionObserver",
     "Higs",
@@ -51,6 +53,7 @@ CONTROLLERS: tuple[type, ...] = (
     Npid,
     Higs,
     FrictionObserver,
+    ExternalController,
 )
 """The family's classes: the one registry (``isinstance`` checks and messages derive from it)."""
 

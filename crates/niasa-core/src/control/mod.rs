@@ -10,12 +10,14 @@
 //! model), and the friction compensators NIASA is compared with: [`FrictionFeedforward`],
 //! [`DisturbanceObserver`], [`ResetPid`], [`VariableGainIntegral`], [`Dither`], and NIASA's
 //! model-free rival [`Npid`], [`Higs`] (a hybrid integrator-gain system) and a pre-sliding
-//! [`FrictionObserver`]. Every law is
+//! [`FrictionObserver`], and [`ExternalController`], a law outside niasa called through
+//! niasa-control-ffi's C ABI. Every law is
 //! built on a base PID, whose gains and feedforward it exposes. A new law is one file here and one
 //! arm of the [`Controller`] declaration.
 
 mod disturbance_observer;
 mod dither;
+mod external;
 mod friction_feedforward;
 mod friction_observer;
 mod higs;
@@ -30,6 +32,7 @@ pub use disturbance_observer::{
     DisturbanceObserver, DisturbanceObserverState, MAX_DELAY, MAX_Q_ORDER,
 };
 pub use dither::{Dither, DitherState};
+pub use external::{ExternalController, ExternalState, MAX_STATE_SIZE};
 pub use friction_feedforward::{Drive, FrictionFeedforward, FrictionFeedforwardState};
 pub use friction_observer::{FrictionObserver, FrictionObserverState};
 pub use higs::{Higs, HigsState};
@@ -46,8 +49,12 @@ use crate::family::Member;
 /// Where a controller starts: its model friction and integral term.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControlStart {
+    /// Reference at the first sample \[m\].
+    pub reference: f64,
     /// Measured position at the first sample \[m\].
     pub measured: f64,
+    /// Encoder resolution \[m/count\] (0: no quantisation); a law that reads counts needs it.
+    pub resolution: f64,
     /// Error at the first sample \[m\] (the derivative's previous error).
     pub error: f64,
     /// Model friction F̂ \[N\] of a law with a friction model (ignored by the others).
@@ -134,6 +141,8 @@ crate::family::family! { $
         Higs(Higs),
         /// PID + a Maxwell-slip friction observer.
         FrictionObserver(FrictionObserver),
+        /// A law from a shared library or a compiled callback, through the C ABI.
+        ExternalController(ExternalController),
     }
 }
 

@@ -1,0 +1,202 @@
+//! A control law outside niasa, called through niasa-control-ffi's C ABI: a user's firmware
+//! controller compiled for the host (a shared library), or a callback compiled at run time
+//! (numba's `cfunc`).
+//!
+//! The law is two C functions with the signatures of `niasa_<law>_f64_reset` and
+//! `niasa_<law>_f64_update` (`crates/niasa-control-ffi/include/niasa_control.h`):
+//!
+//! ```c
+//! int32_t reset(const P *params, S *state, double reference_m, int64_t counts,
+//!               double integral, double friction_model);   /* 0: ready */
+//! double update(const P *params, S *state, double reference_m, int64_t counts,
+//!               double vff, double aff);                  /* force command (N) */
+//! ```
+//!
+//! The simulator calls `reset` once at the start of a run (a chain: once, its steps carry the
+//! state) and `update` every sample, with the reference \[m\], the encoder reading in whole counts
+//! (`measured / resolution`, exact: the reading is a whole number of counts), and the
+//! feedforward velocity \[m/s\] and acceleration \[m/s²\] by the base PID's
+//! [`FeedforwardTiming`](super::FeedforwardTiming) rule — the inputs niasa-control's metre path
+//! takes, so the project's own library reproduces the built-in law bit for bit. Each run (each
+//! lane of a campaign) owns its state buffer, [`MAX_STATE_SIZE`] bytes at most, zeroed before
+//! `reset`; the parameter struct is shared read-only.
+//!
+//! # Safety
+//!
+//! This file holds the crate's only `unsafe` code. An [`ExternalController`] carries raw
+//! addresses: its two functions and its parameter struct. Whoever builds one (the Python
+//! layer's `niasa.ExternalController`, the only producer) promises that, for as long as the
+//! value is used, `update` (and `reset`, if non-zero) are C functions of the signatures above,
+//! `params` points to `params_size` readable bytes aligned for the law's struct (or is 0 when
+//! the law takes none), and the law reads and writes at most `state_size` bytes of its state.
+//! The Python object keeps its library loaded and its parameter buffer alive, and a simulation
+//! holds that object for the whole call. What niasa can check it checks: non-zero addresses,
+//! the state size, `reset`'s status and, in the loop, a finite command.
+
+use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use crate::error::{NiasaError, Result};
+
+/// The largest state buffer an external law may use (bytes).
+pub const MAX_STATE_SIZE: usize = 4096;
+
+/// Words of the state buffer (8-byte aligned, as a C struct of doubles and int64s needs).
+const WORDS: usize = MAX_STATE_SIZE / 8;
+
+/// `<prefix>_reset`: a fresh state; 0, or a status code.
+type ResetFn = unsafe extern "C" fn(*const u8, *mut u8, f64, i64, f64, f64) -> i32;
+/// `<prefix>_update`: one sample's force command \[N\].
+type UpdateFn = unsafe extern "C" fn(*const u8, *mut u8, f64, i64, f64, f64) -> f64;
+
+/// A law outside niasa, by the addresses of its C functions and parameter struct (see the
+/// module documentation for the contract these addresses carry).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+pub struct ExternalController {
+    /// The base PID: its feedforward gains and timing set which feedforward inputs the loop
+    /// hands the law (and prime the delay line); linear analysis reads it.
+    pub pid: Pid,
+    /// Address of `<prefix>_update`.
+    pub update: usize,
+    /// Address of `<prefix>_reset`, or 0: the state starts zeroed.
+    pub reset: usize,
+    /// Address of the parameter struct (0 for none).
+    pub params: usize,
+    /// Size of the parameter struct \[bytes\].
+    pub params_size: usize,
+    /// Size of the state struct \[bytes\], at most [`MAX_STATE_SIZE`].
+    pub state_size: usize,
+}
+
+impl ExternalController {
+    /// Checks the addresses and sizes (not what they point to: see the module documentation).
+    pub fn validate(&self) -> Result<()> {
+        self.pid.validate()?;
+        let refused = |name: &'static str, reason: &'static str, value: usize| {
+            Err(NiasaError::InvalidParameter {
+                name,
+                value: value as f64,
+                unit: "",
+                reason,
+            })
+        };
+        if self.update == 0 {
+            return refused("update", "the update function's address is null", 0);
+        }
+        if self.state_size == 0 || self.state_size > MAX_STATE_SIZE {
+            return refused("state_size", "must be 1 to 4096 bytes", self.state_size);
+        }
+        if (self.params == 0) != (self.params_size == 0) {
+            return refused(
+                "params",
+                "an empty parameter struct has no address, a non-empty one needs one",
+                self.params_size,
+            );
+        }
+        if self.params % 8 != 0 {
+            return refused("params", "the parameter struct must be 8-byte aligned", 0);
+        }
+        Ok(())
+    }
+}
+
+/// The running state of an external law: its buffer and what the loop reads of it.
+#[derive(Debug, Clone, Copy)]
+pub struct ExternalState {
+    update: UpdateFn,
+    params: *const u8,
+    /// The law's own state (its C struct), zeroed, then set by `reset`.
+    buffer: [u64; WORDS],
+    /// The base PID, for the feedforward that primes the delay line.
+    core: PidCore,
+    /// Encoder resolution \[m/count\].
+    resolution: f64,
+}
+
+// SAFETY: the parameter struct is read-only while laws run, and each state owns its buffer; the
+// contract of the module documentation makes the pointer valid on any thread.
+unsafe impl Send for ExternalState {}
+// SAFETY: as for Send: shared references never write through `params`.
+unsafe impl Sync for ExternalState {}
+
+impl ControlLaw for ExternalController {
+    type State = ExternalState;
+
+    fn validate(&self) -> Result<()> {
+        ExternalController::validate(self)
+    }
+
+    fn pid(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<ExternalState> {
+        self.validate()?;
+        if start.resolution.is_nan() || start.resolution <= 0.0 {
+            return Err(NiasaError::InvalidParameter {
+                name: "encoder_resolution",
+                value: start.resolution,
+                unit: "m",
+                reason: "an external law reads counts: the stage needs an encoder (> 0)",
+            });
+        }
+        let core = PidCore::new(&self.pid, period, force_limit, start)?;
+        // SAFETY: `update` is non-zero (validated) and, by the module's contract, a C function
+        // of type UpdateFn; a function address and a fn pointer have the same representation.
+        let update = unsafe { std::mem::transmute::<usize, UpdateFn>(self.update) };
+        let mut state = ExternalState {
+            update,
+            params: self.params as *const u8,
+            buffer: [0; WORDS],
+            core,
+            resolution: start.resolution,
+        };
+        if self.reset != 0 {
+            // SAFETY: as for `update`, with ResetFn.
+            let reset = unsafe { std::mem::transmute::<usize, ResetFn>(self.reset) };
+            let counts = (start.measured / start.resolution).round() as i64;
+            // SAFETY: by the contract, `params` is the law's struct and the law writes at most
+            // `state_size` <= MAX_STATE_SIZE bytes of the buffer, which is 8-byte aligned.
+            let status = unsafe {
+                reset(
+                    state.params,
+                    state.buffer.as_mut_ptr().cast(),
+                    start.reference,
+                    counts,
+                    core.integral,
+                    start.friction_model,
+                )
+            };
+            if status != 0 {
+                return Err(NiasaError::Inconsistent {
+                    name: "reset",
+                    reason: format!("the external law's reset returned status {status} (not 0)"),
+                });
+            }
+        }
+        Ok(state)
+    }
+}
+
+impl ControlState for ExternalState {
+    #[inline(always)]
+    fn core(&self) -> &PidCore {
+        &self.core
+    }
+
+    #[inline(always)]
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+        // The reading is a whole number of counts (the loop checked the resolution at start).
+        let counts = (measured / self.resolution).round() as i64;
+        // SAFETY: as in `start`: `update` and `params` by the contract, the buffer ours.
+        unsafe {
+            (self.update)(
+                self.params,
+                self.buffer.as_mut_ptr().cast(),
+                reference,
+                counts,
+                vff,
+                aff,
+            )
+        }
+    }
+}

@@ -1,0 +1,250 @@
+"""A control law outside niasa in niasa's loop: a shared library exposing niasa-control-ffi's
+C ABI for one law (a drive's firmware controller compiled for the host), or a law written in
+Python and compiled with numba's ``cfunc``.
+
+The law is two C functions, those of ``crates/niasa-control-ffi/include/niasa_control.h``::
+
+    int32_t <prefix>_reset(const P *params, S *state, double reference_m, int64_t counts,
+                           double integral, double friction_model);    /* 0: ready */
+    double  <prefix>_update(const P *params, S *state, double reference_m, int64_t counts,
+                            double vff, double aff);                   /* force [N] */
+
+niasa-core calls ``reset`` once at the start of a run and ``update`` every sample with the
+reference [m], the encoder reading [counts], and the feedforward velocity [m/s] and
+acceleration [m/s²] of the base PID's timing rule (``controller.pid``); see
+``crates/niasa-core/src/control/external.rs`` for the contract. The object keeps the library
+loaded and the parameter struct (copied into an 8-byte-aligned buffer) alive: the addresses
+its :meth:`~ExternalController.to_dict` hands niasa-core are valid while it lives, and only in
+this process (so it cannot be saved to a file).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from niasa._params import as_is, instance_of, param
+from niasa.control._base import ControlLaw
+from niasa.control.pid import Pid
+from niasa.errors import ParameterError
+
+__all__ = ["MAX_STATE_SIZE", "ExternalController"]
+
+MAX_STATE_SIZE = 4096
+"""The largest state struct an external law may use [bytes] (niasa-core's buffer)."""
+
+_RESET = ctypes.CFUNCTYPE(
+    ctypes.c_int32,
+    ctypes.c_void_p,
+    ctypes.c_void_p,
+    ctypes.c_double,
+    ctypes.c_int64,
+    ctypes.c_double,
+    ctypes.c_double,
+)
+_UPDATE = ctypes.CFUNCTYPE(
+    ctypes.c_double,
+    ctypes.c_void_p,
+    ctypes.c_void_p,
+    ctypes.c_double,
+    ctypes.c_int64,
+    ctypes.c_double,
+    ctypes.c_double,
+)
+
+
+def _state_size(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(
+            f"invalid state_size = {value!r}: the size of the law's state struct [bytes], an int",
+            "state_size",
+        )
+    if not 1 <= value <= MAX_STATE_SIZE:
+        raise ParameterError(
+            f"invalid state_size = {value} bytes: must be 1 to {MAX_STATE_SIZE} bytes",
+            "state_size",
+        )
+    return value
+
+
+def _address(name: str, fn: Any) -> int:
+    """The address of a compiled function: an int, or an object with ``.address`` (a numba
+    ``cfunc``), or a ctypes function pointer."""
+    if isinstance(fn, ctypes._CFuncPtr):  # type: ignore[attr-defined]
+        address = ctypes.cast(fn, ctypes.c_void_p).value
+    else:
+        address = getattr(fn, "address", fn)
+    if isinstance(address, bool) or not isinstance(address, int) or address <= 0:
+        raise ParameterError(
+            f"invalid {name} = {fn!r}: a compiled C function (a numba cfunc, a ctypes function "
+            "or its address)",
+            name,
+        )
+    return address
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class ExternalController(ControlLaw):
+    """A law of niasa-control-ffi's C ABI from a shared library, run in niasa's loop.
+
+    Parameters
+    ----------
+    library : str or None
+        Path of the shared library (``.so``, ``.dylib``, ``.dll``) holding the law; ``None``
+        for a law made by :meth:`from_cfunc`.
+    prefix : str or None
+        The law's symbol prefix: the library exports ``<prefix>_reset`` and
+        ``<prefix>_update`` (e.g. ``niasa_pid_f64``), and optionally
+        ``size_t <prefix>_state_size(void)``.
+    params : bytes
+        The law's parameter struct as bytes (e.g. filled by the library's ``_init``), passed
+        as ``params`` to every call; ``b""`` passes a null pointer.
+    state_size : int or None, default None
+        Size of the law's state struct [bytes], 1 to 4096; ``None`` asks the library's
+        ``<prefix>_state_size``.
+    pid : Pid or None, default None
+        The base PID: its feedforward gains and ``feedforward_timing`` choose the ``vff`` and
+        ``aff`` the loop hands the law (and prime the delay line at rest); linear analysis
+        reads its gains. ``None``: no feedforward gains (the reference's own velocity and
+        acceleration samples are passed), zero gains.
+    name : str or None, default None
+        A label for reports.
+    """
+
+    kind: ClassVar[str] = "ExternalController"
+
+    library: str | None = param(convert=as_is)
+    prefix: str | None = param(convert=as_is)
+    params: bytes = param(convert=as_is)
+    state_size: int | None = param(default=None, convert=as_is)
+    pid: Pid | None = param(default=None, convert=instance_of(Pid))
+    name: str | None = param(default=None, convert=as_is)
+
+    def __post_init__(self) -> None:
+        if self.pid is None:
+            object.__setattr__(self, "pid", Pid(0.0, 0.0, 0.0))
+        if not isinstance(self.params, bytes | bytearray | memoryview):
+            raise ParameterError(
+                f"invalid params = {self.params!r}: the parameter struct as bytes", "params"
+            )
+        object.__setattr__(self, "params", bytes(self.params))
+        functions = self.__dict__.get("_functions")
+        if functions is None:
+            update, reset, size = self._load()
+        else:
+            update, reset = functions
+            size = self.state_size
+        object.__setattr__(self, "state_size", _state_size(size))
+        object.__setattr__(self, "_update", update)
+        object.__setattr__(self, "_reset", reset)
+        n = len(self.params)
+        buffer = (ctypes.c_uint64 * max(1, (n + 7) // 8))()
+        ctypes.memmove(buffer, self.params, n)
+        object.__setattr__(self, "_buffer", buffer)
+        super().__post_init__()
+
+    def _load(self) -> tuple[int, int, Any]:
+        """Loads the library; the addresses of update and reset and the state size."""
+        if not isinstance(self.library, str | os.PathLike):
+            raise ParameterError(
+                f"invalid library = {self.library!r}: the path of a shared library", "library"
+            )
+        if not (isinstance(self.prefix, str) and self.prefix.isidentifier()):
+            raise ParameterError(
+                f"invalid prefix = {self.prefix!r}: the C symbol prefix of the law", "prefix"
+            )
+        path = os.fspath(self.library)
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError as e:
+            raise ParameterError(f"invalid library = {path!r}: {e}", "library") from None
+        object.__setattr__(self, "_cdll", lib)  # keeps the library loaded
+
+        def symbol(suffix: str) -> Any:
+            try:
+                return getattr(lib, f"{self.prefix}_{suffix}")
+            except AttributeError:
+                return None
+
+        found = {s: symbol(s) for s in ("update", "reset")}
+        missing = [f"{self.prefix}_{s}" for s, f in found.items() if f is None]
+        if missing:
+            raise ParameterError(
+                f"invalid prefix = {self.prefix!r}: {path!r} has no symbol {' or '.join(missing)}",
+                "prefix",
+            )
+        size = self.state_size
+        if size is None:
+            query = symbol("state_size")
+            if query is None:
+                raise ParameterError(
+                    f"invalid state_size = None: {path!r} has no {self.prefix}_state_size; "
+                    "give the size of the law's state struct [bytes]",
+                    "state_size",
+                )
+            query.restype = ctypes.c_size_t
+            query.argtypes = []
+            size = int(query())
+        return _address("update", found["update"]), _address("reset", found["reset"]), size
+
+    @classmethod
+    def from_cfunc(
+        cls,
+        update: Any,
+        reset: Any = None,
+        params: bytes = b"",
+        state_size: int = 64,
+        *,
+        pid: Pid | None = None,
+        name: str | None = None,
+    ) -> ExternalController:
+        """A law compiled at run time, e.g. by numba's ``cfunc`` with the C ABI's signatures
+        (``float64(voidptr, voidptr, float64, int64, float64, float64)`` for ``update``,
+        ``int32(...)`` the same for ``reset``); each argument is the function object (its
+        ``.address`` is read) or its address.
+
+        ``reset=None`` starts the state zeroed; ``state_size`` is the state's size [bytes]
+        (1 to 4096), the other parameters as in the class. The function objects are kept
+        alive on the result.
+        """
+        obj = object.__new__(cls)
+        fields = {
+            "library": None,
+            "prefix": None,
+            "params": params,
+            "state_size": state_size,
+            "pid": pid,
+            "name": name,
+        }
+        for k, v in fields.items():
+            object.__setattr__(obj, k, v)
+        addresses = (_address("update", update), 0 if reset is None else _address("reset", reset))
+        object.__setattr__(obj, "_functions", addresses)
+        object.__setattr__(obj, "_callbacks", (update, reset))  # keeps them alive
+        obj.__post_init__()
+        return obj
+
+    def to_dict(self) -> dict[str, Any]:
+        """What niasa-core reads: the base PID, the functions' and the parameter struct's
+        addresses (valid in this process while this object lives) and the sizes [bytes]."""
+        buffer = self.__dict__["_buffer"]
+        n = len(self.params)
+        return {
+            "kind": self.kind,
+            "pid": self.pid.to_dict() if self.pid is not None else None,
+            "update": self.__dict__["_update"],
+            "reset": self.__dict__["_reset"],
+            "params": ctypes.addressof(buffer) if n else 0,
+            "params_size": n,
+            "state_size": self.state_size,
+        }
+
+    def save(self, path: Any) -> Any:
+        """Refused: an external law lives in this process (its library and addresses)."""
+        raise ParameterError(
+            "invalid path: an ExternalController cannot be saved (it holds a loaded library "
+            "and addresses in this process); save its library path, prefix and params instead",
+            "path",
+        )

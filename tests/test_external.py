@@ -1,0 +1,212 @@
+"""niasa.ExternalController: a law from a shared library (niasa-control-ffi's C ABI) or a numba
+``cfunc`` in niasa's loop. The project's own cdylib, loaded as an external law, reproduces the
+built-in Pid and Niasa bit for bit (simulate and a paired campaign); a numba PID written in
+pid.rs's operation order reproduces the built-in Pid bit for bit."""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import niasa
+import numpy as np
+import pytest
+from niasa import profiles, tunings
+
+ROOT = Path(__file__).resolve().parents[1]
+STAGE = niasa.Stage.als130h()
+MOVE = profiles.point_to_point(1e-3, 1.0)
+DURATION = 0.12  # s
+STATE_SIZE = 1024  # bytes: more than any niasa-control f64 state struct
+
+
+class _Gains(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in ("kp", "ki", "kd", "cutoff", "kvff", "kaff")]
+
+
+class _Loop(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in ("period", "force_limit", "resolution")]
+
+
+@pytest.fixture(scope="module")
+def library() -> Path:
+    """The release cdylib of niasa-control-ffi."""
+    subprocess.run(
+        ["cargo", "build", "--release", "--quiet", "-p", "niasa-control-ffi"], cwd=ROOT, check=True
+    )
+    meta = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    path = Path(json.loads(meta.stdout)["target_directory"]) / "release" / "libniasa_control_ffi.so"
+    assert path.is_file(), f"no {path}"
+    return path
+
+
+def ffi_params(library: Path, law: str, pid: niasa.Pid, *extra: float) -> bytes:
+    """The parameter struct the ffi's own ``niasa_<law>_f64_init`` fills on STAGE."""
+    lib = ctypes.CDLL(str(library))
+    init = getattr(lib, f"niasa_{law}_f64_init")
+    init.restype = ctypes.c_int32
+    init.argtypes = [ctypes.c_void_p, ctypes.POINTER(_Gains), ctypes.POINTER(_Loop)]
+    init.argtypes += [ctypes.c_double] * len(extra)
+    gains = _Gains(pid.kp, pid.ki, pid.kd, pid.derivative_cutoff or 0.0, pid.kvff, pid.kaff)
+    lp = _Loop(1.0 / STAGE.sample_rate, STAGE.force_constant * STAGE.current_limit)
+    lp.resolution = STAGE.encoder_resolution
+    out = (ctypes.c_uint64 * 512)()
+    assert init(out, gains, lp, *extra) == 0
+    return bytes(out)
+
+
+def external(library: Path, law: str, controller: Any, *extra: float) -> niasa.ExternalController:
+    pid = controller if isinstance(controller, niasa.Pid) else controller.pid
+    return niasa.ExternalController(
+        str(library),
+        f"niasa_{law}_f64",
+        ffi_params(library, law, pid, *extra),
+        state_size=STATE_SIZE,
+        pid=pid,
+    )
+
+
+def _laws() -> dict[str, tuple[str, Any, tuple[float, ...]]]:
+    pid = tunings.factory(STAGE)
+    aff = tunings.high_performance(STAGE)
+    nm = niasa.Niasa(aff, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6, shape=1.5)
+    return {
+        "pid": ("pid", pid, ()),
+        "pid_aff": ("pid", aff, ()),
+        "pid_niasa": ("niasa", nm, (nm.tau_d, nm.sigma_hat, nm.fc_hat, nm.shape)),
+    }
+
+
+LAWS = _laws()
+
+
+def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    return bool(np.array_equal(a.view(np.uint64), b.view(np.uint64)))
+
+
+@pytest.mark.parametrize("name", list(LAWS))
+def test_own_library_reproduces_the_builtin_law(library: Path, name: str) -> None:
+    """Fails if the external path feeds the law other inputs than the built-in one (reference,
+    counts, feedforward timing, start state) or loses a bit on the way."""
+    law, builtin, extra = LAWS[name]
+    ours = external(library, law, builtin, *extra)
+    a = niasa.simulate(STAGE, builtin, MOVE, DURATION, seed=3)
+    b = niasa.simulate(STAGE, ours, MOVE, DURATION, seed=3)
+    assert np.any(a.control != 0.0)
+    assert same_bits(a.control, b.control)
+    assert same_bits(a.position, b.position)
+
+
+def test_own_library_in_a_paired_campaign(library: Path) -> None:
+    """Fails if a campaign's lanes share one external state buffer or an external law's chain
+    differs from the built-in one's (every step's metrics equal, exactly)."""
+    law, builtin, extra = LAWS["pid_niasa"]
+    controllers = {"builtin": builtin, "external": external(library, law, builtin, *extra)}
+    res = niasa.campaign(
+        STAGE,
+        controllers,
+        MOVE,
+        niasa.StepPattern(1, 1, 4),
+        tolerances=[10e-9, 3e-9],
+        record=0.6,
+        progress=False,
+        workers=1,
+    )
+    steps = res.steps
+    cols = [c for c in steps.columns if c != "controller"]
+    a = steps[steps.controller == "builtin"][cols].reset_index(drop=True)
+    b = steps[steps.controller == "external"][cols].reset_index(drop=True)
+    assert len(a) == 8
+    assert np.isfinite(res.settling("builtin")).any()
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_missing_symbol_is_a_parameter_error(library: Path) -> None:
+    """Fails if an unknown prefix reaches ctypes' AttributeError (or a crash) instead of a
+    ParameterError naming ``prefix``."""
+    with pytest.raises(niasa.ParameterError) as e:
+        niasa.ExternalController(str(library), "niasa_nothing_f64", b"", state_size=64)
+    assert e.value.parameter == "prefix"
+    assert "niasa_nothing_f64_update" in str(e.value)
+    with pytest.raises(niasa.ParameterError) as e:
+        niasa.ExternalController(str(library), "niasa_pid_f64", b"", state_size=None)
+    assert e.value.parameter == "state_size"
+
+
+def test_failed_reset_and_non_finite_command_are_errors(library: Path) -> None:
+    """Fails if a reset's non-zero status or a NaN command (here from a plain-Python ctypes
+    callback) runs on silently or crashes instead of raising an error that says so."""
+    no_params = niasa.ExternalController(str(library), "niasa_pid_f64", b"", state_size=64)
+    with pytest.raises(niasa.ParameterError) as e:
+        niasa.simulate(STAGE, no_params, MOVE, 0.01)
+    assert e.value.parameter == "reset"
+    assert "status -1" in str(e.value)
+    nan = ctypes.CFUNCTYPE(
+        ctypes.c_double,
+        ctypes.c_void_p,
+        ctypes.c_void_p,
+        ctypes.c_double,
+        ctypes.c_int64,
+        ctypes.c_double,
+        ctypes.c_double,
+    )(lambda *args: float("nan"))
+    ours = niasa.ExternalController.from_cfunc(nan, state_size=8)
+    with pytest.raises(niasa.DivergenceError) as d:
+        niasa.simulate(STAGE, ours, MOVE, 0.01)
+    assert "command is not finite" in str(d.value)
+
+
+def test_numba_cfunc_pid_reproduces_the_builtin_pid() -> None:
+    """Fails if the cfunc path (addresses, argument order, state buffer, reset) differs from
+    the built-in Pid's arithmetic by a bit."""
+    numba = pytest.importorskip("numba", reason="numba is not installed (the `numba` extra)")
+    from numba import carray, types
+
+    pid = tunings.factory(STAGE)
+    # pid.rs's per-sample constants, as the drive gets them (niasa-core's exp for the pole).
+    c = pid.export(STAGE)["coefficients"]
+    names = ("kp", "ki_t", "kd_gain", "alpha", "kvff", "kaff", "limit")
+    coefficients = np.array([c[n] for n in names], dtype=np.float64)
+    res = STAGE.encoder_resolution
+    sig_u = types.float64(
+        types.voidptr, types.voidptr, types.float64, types.int64, types.float64, types.float64
+    )
+    sig_r = types.int32(
+        types.voidptr, types.voidptr, types.float64, types.int64, types.float64, types.float64
+    )
+
+    @numba.cfunc(sig_u, nopython=True)
+    def update(params, state, reference, counts, vff, aff):  # type: ignore[no-untyped-def]
+        p = carray(params, 7, dtype=np.float64)
+        s = carray(state, 3, dtype=np.float64)  # integral, derivative, previous error
+        e = reference - counts * res
+        s[0] = min(max(s[0] + p[1] * e, -p[6]), p[6])
+        s[1] = p[3] * s[1] + p[2] * (e - s[2])
+        s[2] = e
+        return p[0] * e + s[0] + s[1] + p[4] * vff + p[5] * aff
+
+    @numba.cfunc(sig_r, nopython=True)
+    def reset(params, state, reference, counts, integral, friction_model):  # type: ignore[no-untyped-def]
+        p = carray(params, 7, dtype=np.float64)
+        s = carray(state, 3, dtype=np.float64)
+        s[0] = min(max(integral, -p[6]), p[6])
+        s[1] = 0.0
+        s[2] = reference - counts * res
+        return 0
+
+    ours = niasa.ExternalController.from_cfunc(update, reset, coefficients.tobytes(), state_size=24)
+    a = niasa.simulate(STAGE, pid, MOVE, DURATION, seed=5)
+    b = niasa.simulate(STAGE, ours, MOVE, DURATION, seed=5)
+    assert same_bits(a.control, b.control)
+    assert same_bits(a.position, b.position)
