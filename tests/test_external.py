@@ -13,6 +13,7 @@ from typing import Any
 
 import niasa
 import numpy as np
+import pandas as pd
 import pytest
 from niasa import profiles, tunings
 
@@ -31,9 +32,8 @@ class _Loop(ctypes.Structure):
     _fields_ = [(n, ctypes.c_double) for n in ("period", "force_limit", "resolution")]
 
 
-@pytest.fixture(scope="module")
-def library() -> Path:
-    """The release cdylib of niasa-control-ffi."""
+def ffi_library() -> Path:
+    """The release cdylib of niasa-control-ffi (built by cargo if stale)."""
     subprocess.run(
         ["cargo", "build", "--release", "--quiet", "-p", "niasa-control-ffi"], cwd=ROOT, check=True
     )
@@ -47,6 +47,11 @@ def library() -> Path:
     path = Path(json.loads(meta.stdout)["target_directory"]) / "release" / "libniasa_control_ffi.so"
     assert path.is_file(), f"no {path}"
     return path
+
+
+@pytest.fixture(scope="module")
+def library() -> Path:
+    return ffi_library()
 
 
 def ffi_params(library: Path, law: str, pid: niasa.Pid, *extra: float) -> bytes:
@@ -127,7 +132,6 @@ def test_own_library_in_a_paired_campaign(library: Path) -> None:
     b = steps[steps.controller == "external"][cols].reset_index(drop=True)
     assert len(a) == 8
     assert np.isfinite(res.settling("builtin")).any()
-    import pandas as pd
 
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
@@ -167,26 +171,19 @@ def test_failed_reset_and_non_finite_command_are_errors(library: Path) -> None:
     assert "command is not finite" in str(d.value)
 
 
-def test_numba_cfunc_pid_reproduces_the_builtin_pid() -> None:
-    """Fails if the cfunc path (addresses, argument order, state buffer, reset) differs from
-    the built-in Pid's arithmetic by a bit."""
-    numba = pytest.importorskip("numba", reason="numba is not installed (the `numba` extra)")
+def numba_pid(stage: niasa.Stage, pid: niasa.Pid) -> niasa.ExternalController:
+    """``pid`` as a numba cfunc law, in pid.rs's operation order (needs numba)."""
+    import numba
     from numba import carray, types
 
-    pid = tunings.factory(STAGE)
     # pid.rs's per-sample constants, as the drive gets them (niasa-core's exp for the pole).
-    c = pid.export(STAGE)["coefficients"]
+    c = pid.export(stage)["coefficients"]
     names = ("kp", "ki_t", "kd_gain", "alpha", "kvff", "kaff", "limit")
     coefficients = np.array([c[n] for n in names], dtype=np.float64)
-    res = STAGE.encoder_resolution
-    sig_u = types.float64(
-        types.voidptr, types.voidptr, types.float64, types.int64, types.float64, types.float64
-    )
-    sig_r = types.int32(
-        types.voidptr, types.voidptr, types.float64, types.int64, types.float64, types.float64
-    )
+    res = stage.encoder_resolution
+    args = (types.voidptr, types.voidptr, types.float64, types.int64, types.float64, types.float64)
 
-    @numba.cfunc(sig_u, nopython=True)
+    @numba.cfunc(types.float64(*args), nopython=True)
     def update(params, state, reference, counts, vff, aff):  # type: ignore[no-untyped-def]
         p = carray(params, 7, dtype=np.float64)
         s = carray(state, 3, dtype=np.float64)  # integral, derivative, previous error
@@ -196,7 +193,7 @@ def test_numba_cfunc_pid_reproduces_the_builtin_pid() -> None:
         s[2] = e
         return p[0] * e + s[0] + s[1] + p[4] * vff + p[5] * aff
 
-    @numba.cfunc(sig_r, nopython=True)
+    @numba.cfunc(types.int32(*args), nopython=True)
     def reset(params, state, reference, counts, integral, friction_model):  # type: ignore[no-untyped-def]
         p = carray(params, 7, dtype=np.float64)
         s = carray(state, 3, dtype=np.float64)
@@ -205,8 +202,64 @@ def test_numba_cfunc_pid_reproduces_the_builtin_pid() -> None:
         s[2] = reference - counts * res
         return 0
 
-    ours = niasa.ExternalController.from_cfunc(update, reset, coefficients.tobytes(), state_size=24)
+    return niasa.ExternalController.from_cfunc(
+        update, reset, coefficients.tobytes(), state_size=24, pid=pid
+    )
+
+
+def test_numba_cfunc_pid_reproduces_the_builtin_pid() -> None:
+    """Fails if the cfunc path (addresses, argument order, state buffer, reset) differs from
+    the built-in Pid's arithmetic by a bit."""
+    pytest.importorskip("numba", reason="numba is not installed (the `numba` extra)")
+    pid = tunings.factory(STAGE)
+    ours = numba_pid(STAGE, pid)
     a = niasa.simulate(STAGE, pid, MOVE, DURATION, seed=5)
     b = niasa.simulate(STAGE, ours, MOVE, DURATION, seed=5)
+    assert np.any(a.control != 0.0)
     assert same_bits(a.control, b.control)
     assert same_bits(a.position, b.position)
+
+
+def test_own_library_in_a_shootout_and_a_tuning(library: Path) -> None:
+    """Fails if the shoot-out (every plant) or the tuner cannot run an external law like a
+    built-in one: the shoot-out's steps equal the built-in law's exactly, and the tuner's
+    history holds a finite score per trial."""
+    law, builtin, extra = LAWS["pid_niasa"]
+    plants = {"dahl": STAGE.friction, "slip": niasa.MaxwellSlip.matching(STAGE.friction)}
+    res = niasa.shootout(
+        STAGE,
+        {"builtin": builtin, "external": external(library, law, builtin, *extra)},
+        MOVE,
+        plants,
+        niasa.StepPattern(1, 1, 2),
+        tolerances=[10e-9],
+        record=0.6,
+        progress=False,
+        workers=1,
+    )
+    for plant in plants:
+        steps = res.results[plant].steps
+        cols = [c for c in steps.columns if c != "controller"]
+        a = steps[steps.controller == "builtin"][cols].reset_index(drop=True)
+        b = steps[steps.controller == "external"][cols].reset_index(drop=True)
+        assert len(a) == 4
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+    def build(gain: float) -> tuple[niasa.Stage, niasa.ExternalController]:
+        pid = builtin.pid.replace(kp=gain * builtin.pid.kp)
+        return STAGE, external(library, "pid", pid)
+
+    tuned = niasa.tune(
+        build,
+        {"gain": (0.8, 1.2)},
+        MOVE,
+        niasa.StepPattern(1, 1, 2),
+        budget=2,
+        constraints=(),
+        validate=False,
+        record=0.6,
+        progress=False,
+        workers=1,
+    )
+    assert len(tuned.history) == 2
+    assert np.isfinite(tuned.history["value"]).all()
