@@ -146,6 +146,10 @@ def test_missing_symbol_is_a_parameter_error(library: Path) -> None:
     with pytest.raises(niasa.ParameterError) as e:
         niasa.ExternalController(str(library), "niasa_pid_f64", b"", state_size=None)
     assert e.value.parameter == "state_size"
+    with pytest.raises(niasa.ParameterError) as e:
+        niasa.ExternalController(str(library), "niasa_pid_f64", b"", state_size=4097)
+    assert e.value.parameter == "state_size"
+    assert "1 to 4096 bytes" in str(e.value)
 
 
 def test_failed_reset_and_non_finite_command_are_errors(library: Path) -> None:

@@ -30,10 +30,7 @@ from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid
 from niasa.errors import ParameterError
 
-__all__ = ["MAX_STATE_SIZE", "ExternalController"]
-
-MAX_STATE_SIZE = 4096
-"""The largest state struct an external law may use [bytes] (niasa-core's buffer)."""
+__all__ = ["ExternalController"]
 
 _RESET = ctypes.CFUNCTYPE(
     ctypes.c_int32,
@@ -56,14 +53,10 @@ _UPDATE = ctypes.CFUNCTYPE(
 
 
 def _state_size(value: Any) -> int:
+    """``value`` if it is an int (niasa-core checks its range: 1 to 4096 bytes)."""
     if isinstance(value, bool) or not isinstance(value, int):
         raise ParameterError(
             f"invalid state_size = {value!r}: the size of the law's state struct [bytes], an int",
-            "state_size",
-        )
-    if not 1 <= value <= MAX_STATE_SIZE:
-        raise ParameterError(
-            f"invalid state_size = {value} bytes: must be 1 to {MAX_STATE_SIZE} bytes",
             "state_size",
         )
     return value

@@ -71,29 +71,32 @@ impl ExternalController {
     /// Checks the addresses and sizes (not what they point to: see the module documentation).
     pub fn validate(&self) -> Result<()> {
         self.pid.validate()?;
-        let refused = |name: &'static str, reason: &'static str, value: usize| {
-            Err(NiasaError::InvalidParameter {
+        let refused = |name: &'static str, reason: &str| {
+            Err(NiasaError::Inconsistent {
                 name,
-                value: value as f64,
-                unit: "",
-                reason,
+                reason: reason.into(),
             })
         };
         if self.update == 0 {
-            return refused("update", "the update function's address is null", 0);
+            return refused("update", "the update function's address is null");
         }
         if self.state_size == 0 || self.state_size > MAX_STATE_SIZE {
-            return refused("state_size", "must be 1 to 4096 bytes", self.state_size);
+            return refused(
+                "state_size",
+                &format!(
+                    "{} bytes; the law's state struct must be 1 to {MAX_STATE_SIZE} bytes",
+                    self.state_size
+                ),
+            );
         }
         if (self.params == 0) != (self.params_size == 0) {
             return refused(
                 "params",
                 "an empty parameter struct has no address, a non-empty one needs one",
-                self.params_size,
             );
         }
         if self.params % 8 != 0 {
-            return refused("params", "the parameter struct must be 8-byte aligned", 0);
+            return refused("params", "the parameter struct must be 8-byte aligned");
         }
         Ok(())
     }
@@ -198,5 +201,104 @@ impl ControlState for ExternalState {
                 aff,
             )
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A P law on `params[0]` \[N/m\] at 1 nm per count, counting its samples in the state.
+    extern "C" fn update(p: *const u8, s: *mut u8, r: f64, counts: i64, _: f64, _: f64) -> f64 {
+        // SAFETY: the tests pass an f64 parameter and a state of at least 8 bytes.
+        unsafe {
+            *s.cast::<f64>() += 1.0;
+            *p.cast::<f64>() * (r - counts as f64 * 1e-9)
+        }
+    }
+
+    extern "C" fn refuse(_: *const u8, _: *mut u8, _: f64, _: i64, _: f64, _: f64) -> i32 {
+        7
+    }
+
+    fn law(params: &f64) -> ExternalController {
+        ExternalController {
+            pid: Pid {
+                kp: 0.0,
+                ki: 0.0,
+                kd: 0.0,
+                derivative_cutoff: None,
+                kvff: 0.0,
+                kaff: 0.0,
+                feedforward_timing: Default::default(),
+            },
+            update: update as *const () as usize,
+            reset: 0,
+            params: params as *const f64 as usize,
+            params_size: 8,
+            state_size: 8,
+        }
+    }
+
+    fn start() -> ControlStart {
+        ControlStart {
+            resolution: 1e-9,
+            ..ControlStart::default()
+        }
+    }
+
+    #[test]
+    fn calls_the_law_with_counts_and_its_own_state() {
+        let gain = 2.0e6;
+        let l = law(&gain);
+        let mut a = l.start(1e-4, 10.0, &start()).unwrap();
+        let b = l.start(1e-4, 10.0, &start()).unwrap();
+        assert_eq!(a.step(5e-9, 0.0, 0.0, 3e-9), gain * (5e-9 - 3.0 * 1e-9));
+        assert_eq!(a.step(0.0, 0.0, 0.0, 0.0), 0.0);
+        assert_eq!(a.buffer[0], 2.0f64.to_bits());
+        assert_eq!(b.buffer[0], 0, "a second run has its own zeroed state");
+    }
+
+    #[test]
+    fn refuses_what_it_can_check() {
+        let gain = 1.0;
+        let name = |l: ExternalController| match l.start(1e-4, 10.0, &start()) {
+            Err(NiasaError::Inconsistent { name, .. }) => name,
+            other => panic!("not refused: {other:?}"),
+        };
+        assert_eq!(
+            name(ExternalController {
+                update: 0,
+                ..law(&gain)
+            }),
+            "update"
+        );
+        for size in [0, MAX_STATE_SIZE + 1] {
+            let l = ExternalController {
+                state_size: size,
+                ..law(&gain)
+            };
+            assert_eq!(name(l), "state_size");
+        }
+        assert_eq!(
+            name(ExternalController {
+                params: 0,
+                ..law(&gain)
+            }),
+            "params"
+        );
+        let l = ExternalController {
+            reset: refuse as *const () as usize,
+            ..law(&gain)
+        };
+        assert_eq!(name(l), "reset");
+        let no_encoder = law(&gain).start(1e-4, 10.0, &ControlStart::default());
+        assert!(matches!(
+            no_encoder,
+            Err(NiasaError::InvalidParameter {
+                name: "encoder_resolution",
+                ..
+            })
+        ));
     }
 }
