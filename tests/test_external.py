@@ -222,6 +222,10 @@ def test_numba_cfunc_pid_reproduces_the_builtin_pid() -> None:
     assert np.any(a.control != 0.0)
     assert same_bits(a.control, b.control)
     assert same_bits(a.position, b.position)
+    relabelled = ours.replace(name="numba PID")
+    assert relabelled.name == "numba PID"
+    c = niasa.simulate(STAGE, relabelled, MOVE, DURATION, seed=5)
+    assert same_bits(a.control, c.control)
 
 
 def test_own_library_in_a_shootout_and_a_tuning(library: Path) -> None:

@@ -219,6 +219,24 @@ class ExternalController(ControlLaw):
         obj.__post_init__()
         return obj
 
+    def replace(self, **changes: Any) -> ExternalController:
+        """A copy with some parameters changed (a law from :meth:`from_cfunc` keeps its
+        functions; only ``params``, ``state_size``, ``pid`` and ``name`` change)."""
+        if self.__dict__.get("_functions") is None:
+            new: ExternalController = super().replace(**changes)
+            return new
+        fixed = sorted(set(changes) - {"params", "state_size", "pid", "name"})
+        if fixed:
+            raise ParameterError(
+                f"invalid {fixed[0]}: a law from ExternalController.from_cfunc has no library "
+                "or prefix to change (make a new one)",
+                fixed[0],
+            )
+        kept = {"params": self.params, "state_size": self.state_size, "pid": self.pid}
+        update, reset = self.__dict__["_callbacks"]
+        merged = {**kept, "name": self.name, **changes}
+        return type(self).from_cfunc(update, reset, **merged)
+
     def to_dict(self) -> dict[str, Any]:
         """What niasa-core reads: the base PID, the functions' and the parameter struct's
         addresses (valid in this process while this object lives) and the sizes [bytes]."""
