@@ -178,10 +178,11 @@ def test_failed_reset_and_non_finite_command_are_errors(library: Path) -> None:
 def numba_pid(stage: niasa.Stage, pid: niasa.Pid) -> niasa.ExternalController:
     """``pid`` as a numba cfunc law, in pid.rs's operation order (needs numba)."""
     import numba
+    from niasa.export import export
     from numba import carray, types
 
     # pid.rs's per-sample constants, as the drive gets them (niasa-core's exp for the pole).
-    c = pid.export(stage)["coefficients"]
+    c = export(pid, stage)["coefficients"]
     names = ("kp", "ki_t", "kd_gain", "alpha", "kvff", "kaff", "limit")
     coefficients = np.array([c[n] for n in names], dtype=np.float64)
     res = stage.encoder_resolution
