@@ -30,7 +30,6 @@ import time
 
 import niasa
 import numpy as np
-from niasa.campaigns import outcome
 from niasa.campaigns.laws import tunable
 
 BUDGET_S = 60.0
@@ -71,7 +70,7 @@ def main() -> None:
 
         return wrapper
 
-    sweep_module.classify = timed("classify", outcome.classify)
+    sweep_module.classify_points = timed("classify", sweep_module.classify_points)
     sweep_module.run_points = timed("campaigns", sweep_module.run_points)
     pattern = niasa.StepPattern(5, 5, args.passes)
     t0 = time.perf_counter()

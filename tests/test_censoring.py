@@ -159,3 +159,31 @@ def test_plot_survival_labels_the_reading() -> None:
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "PID ±3 nm: 95 % after 474 ms" in labels
     assert "law ±3 nm: 95 % after > record" in labels
+
+
+def test_km_quantile_closed_form_equals_scipys_kaplan_meier() -> None:
+    """Fails if the closed-form Kaplan–Meier quantile (share settled i/n, every step censored
+    at the record) differs from scipy.stats.ecdf's estimate on CensoredData, with ties,
+    settling times equal to the record, all and none settled, at shares on and off a step."""
+    from scipy.stats import CensoredData, ecdf
+
+    def scipy_quantile(t: np.ndarray, share: float) -> float:
+        ok = np.isfinite(t)
+        if not ok.any():
+            return math.inf
+        res = ecdf(CensoredData(uncensored=t[ok], right=np.full(int((~ok).sum()), RECORD)))
+        q, p = res.cdf.quantiles, res.cdf.probabilities
+        hit = np.flatnonzero((p >= share - 1e-12) & np.isin(q, t[ok]))
+        return float(q[hit[0]]) if hit.size else math.inf
+
+    rng = np.random.default_rng(3)
+    checked = 0
+    for n in (1, 2, 5, 10, 20, 37, 100):
+        for unsettled in (0.0, 0.05, 0.5, 1.0):
+            t = np.round(rng.uniform(0.0, RECORD, n), 2)  # rounded: ties
+            t[rng.random(n) < unsettled] = math.nan
+            t[: n // 7] = np.where(np.isfinite(t[: n // 7]), RECORD, math.nan)
+            for share in (0.05, 0.1, 0.5, 0.9, 0.95, 1.0):
+                assert km_quantile(t, RECORD, share) == scipy_quantile(t, share), (n, share)
+                checked += 1
+    assert checked == 7 * 4 * 6

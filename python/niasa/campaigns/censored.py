@@ -7,9 +7,11 @@ time is longer than the record. Settling times are therefore right-censored at t
 - the **restricted mean** counts each unsettled step at the record, ``mean(min(T, record))``
   (the area under the Kaplan–Meier survival curve up to the record); where any step is
   unsettled it is a lower bound of the true mean (``lower_bound``);
-- the **median and percentiles** are read off the Kaplan–Meier estimate (``scipy.stats.ecdf``
-  on :class:`scipy.stats.CensoredData`): the smallest time by which that share of the steps
-  has settled, ``inf`` (printed "> record") when the share is not reached within the record;
+- the **median and percentiles** are read off the Kaplan–Meier estimate: the smallest time by
+  which that share of the steps has settled, ``inf`` (printed "> record") when the share is not
+  reached within the record (every step is censored at the record, after every settling time,
+  so the estimate is the share settled, i/n, in closed form; its curve and confidence band come
+  from ``scipy.stats.ecdf`` on :class:`scipy.stats.CensoredData`);
 - a **reduction** compares two arms paired over all steps (the same steps, friction and noise):
   the restricted means, a bootstrap that resamples step indices for both arms together, and a
   Wilcoxon signed-rank test on the restricted values (``scipy.stats.wilcoxon``).
@@ -41,8 +43,8 @@ __all__ = [
 ]
 
 _EPS = 1e-12
-"""Slack on a Kaplan–Meier probability compared with a share (the estimate is a product of
-ratios, so 5 of 10 steps can read 0.4999999999999999)."""
+"""Slack on a Kaplan–Meier probability compared with a share (a share computed as a product of
+ratios, as scipy does, can read 0.4999999999999999 for 5 of 10 steps)."""
 
 
 def _times(times: ArrayLike, record: float) -> tuple[NDArray[np.float64], float]:
@@ -86,12 +88,14 @@ def km_quantile(times: ArrayLike, record: float, share: float) -> float:
         raise ParameterError(f"invalid share = {share}: must be in (0, 1]", "share")
     if t.size == 0:
         return math.nan
-    res = _ecdf(t, record)
-    if res is None:
-        return math.inf
-    q, p = res.cdf.quantiles, res.cdf.probabilities
-    hit = np.flatnonzero((p >= share - _EPS) & np.isin(q, t[np.isfinite(t)]))
-    return float(q[hit[0]]) if hit.size else math.inf
+    # Every unsettled step is censored at the record, at or after every settled time: none
+    # leaves the risk set before a settling time, so the Kaplan–Meier share settled at the
+    # i-th settled time is exactly i/n (scipy.stats.ecdf's product of ratios, without
+    # building it: tests/test_censoring.py checks the two agree).
+    settled = np.sort(t[np.isfinite(t)])
+    share_by = np.arange(1, settled.size + 1) / t.size
+    i = int(np.searchsorted(share_by, share - _EPS, side="left"))
+    return float(settled[i]) if i < settled.size else math.inf
 
 
 def kaplan_meier(

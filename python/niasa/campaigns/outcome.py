@@ -30,7 +30,14 @@ from numpy.typing import ArrayLike
 
 from niasa.errors import ParameterError
 
-__all__ = ["OUTCOMES", "LimitCycle", "classify", "detect_limit_cycle"]
+__all__ = [
+    "OUTCOMES",
+    "LimitCycle",
+    "classification_job",
+    "classify",
+    "classify_step",
+    "detect_limit_cycle",
+]
 
 Outcome = Literal["settled", "slow", "limit_cycle", "diverged"]
 
@@ -173,6 +180,55 @@ def _step_friction(stage: Any, row: Any) -> Any:
     return nominal.scaled(float(row["stiffness_scale"]), float(row["force_scale"]))
 
 
+def classification_job(
+    result: Any,
+    name: str,
+    stage: Any,
+    controller: Any,
+    move: Any,
+    tolerance: float,
+) -> tuple[Any, ...] | None:
+    """What :func:`classify` re-simulates for controller ``name`` of campaign ``result`` at
+    ``tolerance`` [m]: ``(plant, controller, move, duration, seed, tolerance)`` of its first
+    unsettled step (plain data, it pickles to any executor), or None when every step settled."""
+    from niasa._parallel import derive_seed
+    from niasa.campaigns.run import _NOISE
+    from niasa.metrics import tolerance_label
+
+    at = result.rows_of(name)
+    settled = result.steps[f"settled_{tolerance_label(tolerance)}"].to_numpy(dtype=bool)[at]
+    unsettled = np.flatnonzero(~settled)
+    if unsettled.size == 0:
+        return None
+    row = result.steps.iloc[int(at[unsettled[0]])]
+    start, target = float(row["start"]), float(row["target"])
+    one = dataclasses.replace(move, distance=target - start, start=start)
+    record = float(result.settings["record"])
+    seed = derive_seed(int(result.settings["seed"]), _NOISE, int(row["pass"]))
+    plant = dataclasses.replace(stage, friction=_step_friction(stage, row))
+    return plant, controller, one, float(one.duration) + record, seed, float(tolerance)
+
+
+def classify_step(job: tuple[Any, ...] | None) -> tuple[str, LimitCycle | None]:
+    """The outcome class of a :func:`classification_job` (None: settled) and the
+    detector's reading: the step re-simulated alone, its error record read by
+    :func:`detect_limit_cycle`."""
+    from niasa.errors import DivergenceError
+    from niasa.simulation import simulate
+
+    if job is None:
+        return "settled", None
+    plant, controller, one, duration, seed, tolerance = job
+    try:
+        trace = simulate(plant, controller, one, duration, seed)
+    except DivergenceError:
+        return "diverged", LimitCycle("diverged", np.nan, np.inf, np.nan, np.inf)
+    reading = detect_limit_cycle(trace.after_move_error(), plant.period, tolerance)
+    # The step did not settle in the campaign: a tail in the band alone is still "slow".
+    kind = "slow" if reading.kind == "settled" else reading.kind
+    return kind, dataclasses.replace(reading, kind=kind)
+
+
 def classify(
     result: Any,
     name: str,
@@ -187,28 +243,4 @@ def classify(
     with its drawn friction over the campaign's record, and :func:`detect_limit_cycle` reads
     its error record. Returns the class and the detector's reading (None when settled).
     """
-    from niasa._parallel import derive_seed
-    from niasa.campaigns.run import _NOISE
-    from niasa.errors import DivergenceError
-    from niasa.metrics import tolerance_label
-    from niasa.simulation import simulate
-
-    steps = result.steps[result.steps["controller"] == name]
-    col = f"settled_{tolerance_label(tolerance)}"
-    unsettled = steps[~steps[col].to_numpy(dtype=bool)]
-    if unsettled.empty:
-        return "settled", None
-    row = unsettled.iloc[0]
-    start, target = float(row["start"]), float(row["target"])
-    one = dataclasses.replace(move, distance=target - start, start=start)
-    record = float(result.settings["record"])
-    seed = derive_seed(int(result.settings["seed"]), _NOISE, int(row["pass"]))
-    plant = dataclasses.replace(stage, friction=_step_friction(stage, row))
-    try:
-        trace = simulate(plant, controller, one, float(one.duration) + record, seed)
-    except DivergenceError:
-        return "diverged", LimitCycle("diverged", np.nan, np.inf, np.nan, np.inf)
-    reading = detect_limit_cycle(trace.after_move_error(), plant.period, tolerance)
-    # The step did not settle in the campaign: a tail in the band alone is still "slow".
-    kind = "slow" if reading.kind == "settled" else reading.kind
-    return kind, dataclasses.replace(reading, kind=kind)
+    return classify_step(classification_job(result, name, stage, controller, move, tolerance))

@@ -104,6 +104,7 @@ class CampaignResult:
         self.tolerances = np.asarray(tolerances, dtype=np.float64)
         self.controllers = list(controllers)
         self.settings = settings
+        self._grouped: tuple[Any, dict[str, NDArray[np.intp]]] | None = None
 
     @classmethod
     def _assemble(
@@ -121,28 +122,27 @@ class CampaignResult:
         import pandas as pd
 
         per = pattern.steps_per_pass
-        frames = []
-        for name in names:
-            res = [chains[(name, p)] for p in range(pattern.passes)]
-            settling = np.concatenate([r["settling"] for r in res]).reshape(-1, tolerances.size)
-            entry = np.concatenate([r["entry"] for r in res]).reshape(-1, tolerances.size)
-            cols: dict[str, Any] = {
-                "controller": np.full(pattern.steps, name, dtype=object),
-                "pass": np.repeat(np.arange(pattern.passes), per),
-                "step": np.tile(np.arange(per), pattern.passes),
-                "start": starts.ravel(),
-                "target": targets.ravel(),
-                **{k: v.ravel() for k, v in drawn.items()},
-            }
-            for j, tol in enumerate(tolerances):
-                lab = tolerance_label(tol)
-                cols[f"settling_{lab}"] = settling[:, j]
-                cols[f"settled_{lab}"] = np.isfinite(settling[:, j])
-                cols[f"entry_{lab}"] = entry[:, j]
-            for key in ("in_position_noise", "overshoot", "peak_error"):
-                cols[key] = np.concatenate([r[key] for r in res])
-            frames.append(pd.DataFrame(cols))
-        steps = pd.concat(frames, ignore_index=True)
+        k = len(names)
+        res = [chains[(name, p)] for name in names for p in range(pattern.passes)]
+        settling = np.concatenate([r["settling"] for r in res]).reshape(-1, tolerances.size)
+        entry = np.concatenate([r["entry"] for r in res]).reshape(-1, tolerances.size)
+        # Controller by controller, each pass by pass (the table's row order).
+        cols: dict[str, Any] = {
+            "controller": np.repeat(np.array(names, dtype=object), pattern.steps),
+            "pass": np.tile(np.repeat(np.arange(pattern.passes), per), k),
+            "step": np.tile(np.arange(per), pattern.passes * k),
+            "start": np.tile(starts.ravel(), k),
+            "target": np.tile(targets.ravel(), k),
+            **{key: np.tile(v.ravel(), k) for key, v in drawn.items()},
+        }
+        for j, tol in enumerate(tolerances):
+            lab = tolerance_label(tol)
+            cols[f"settling_{lab}"] = settling[:, j]
+            cols[f"settled_{lab}"] = np.isfinite(settling[:, j])
+            cols[f"entry_{lab}"] = entry[:, j]
+        for key in ("in_position_noise", "overshoot", "peak_error"):
+            cols[key] = np.concatenate([r[key] for r in res])
+        steps = pd.DataFrame(cols)
         steps["controller"] = steps["controller"].astype(str)
         return cls(steps, tolerances, names, settings)
 
@@ -154,12 +154,19 @@ class CampaignResult:
                 f"unknown controller {name!r}: the campaign ran {self.controllers}", "controller"
             )
 
+    def rows_of(self, controller: str) -> NDArray[np.intp]:
+        """Positions in :attr:`steps` of ``controller``'s rows, in step order (the table is
+        grouped once and the grouping kept while :attr:`steps` is the same table)."""
+        self._check(controller)
+        if self._grouped is None or self._grouped[0] is not self.steps:
+            groups = self.steps.groupby("controller", sort=False).indices
+            self._grouped = (self.steps, {str(k): np.asarray(v) for k, v in groups.items()})
+        return self._grouped[1].get(controller, np.zeros(0, dtype=np.intp))
+
     def settling(self, controller: str) -> NDArray[np.float64]:
         """Settling times [s] of ``controller``, steps × tolerances (NaN: not settled)."""
-        self._check(controller)
-        rows = self.steps[self.steps["controller"] == controller]
         cols = [f"settling_{tolerance_label(t)}" for t in self.tolerances]
-        return rows[cols].to_numpy(dtype=np.float64)
+        return self.steps.iloc[self.rows_of(controller)][cols].to_numpy(dtype=np.float64)
 
     @property
     def record(self) -> float | None:
@@ -198,9 +205,12 @@ class CampaignResult:
         from niasa.campaigns.censored import statistics
 
         rows = []
+        cols = [f"settling_{tolerance_label(t)}" for t in self.tolerances]
+        every = self.steps[cols].to_numpy(dtype=np.float64)
+        noise = self.steps["in_position_noise"].to_numpy(dtype=np.float64)
         for name in self.controllers:
-            ts = self.settling(name)
-            ip = self.steps.loc[self.steps["controller"] == name, "in_position_noise"].to_numpy()
+            at = self.rows_of(name)
+            ts, ip = every[at], noise[at]
             ip_mean = float(np.nanmean(ip)) if np.isfinite(ip).any() else np.nan
             for j, tol in enumerate(self.tolerances):
                 rows.append(

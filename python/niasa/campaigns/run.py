@@ -391,8 +391,8 @@ def _execute(
 
     # A batch holds chains of one controller: niasa-core runs each controller kind's chains in
     # its own lock-step group, so mixing kinds in a batch would halve the lanes per group.
-    names = list(dict.fromkeys(t.name for t in todo))
-    ordered = sorted(todo, key=lambda t: names.index(t.name))
+    rank = {name: k for k, name in enumerate(dict.fromkeys(t.name for t in todo))}
+    ordered = sorted(todo, key=lambda t: rank[t.name])
     run_parallel(
         _run_batch,
         [ordered[k : k + _BATCH] for k in range(0, len(ordered), _BATCH)],

@@ -24,7 +24,7 @@ from niasa import _checks
 from niasa._display import exact_repr
 from niasa._files import atomic_path
 from niasa._plot import figure_and_axes
-from niasa.campaigns.outcome import OUTCOMES, UNSTABLE, classify
+from niasa.campaigns.outcome import OUTCOMES, UNSTABLE, classification_job, classify_step
 from niasa.campaigns.pattern import StepPattern
 from niasa.campaigns.result import _content_digest, _pyarrow, check_suffix
 from niasa.errors import DivergenceError, ModelWarning, ParameterError, ResultFileError
@@ -187,25 +187,18 @@ def sweep(
     }
     with exploring():
         results = run_points(built, move, args, checkpoint)
-        summaries: dict[int, Any] = {}
-        for r in results:
-            if r is not None and id(r) not in summaries:
-                summaries[id(r)] = r.summary()
-        rows = [
-            point_row(
-                res,
-                None if res is None else summaries[id(res)],
-                f"p{i}",
-                stage,
-                ctrl,
-                move,
-                tols,
-                otol,
-                float(record),
-                (StepPattern() if pattern is None else pattern).steps,
-            )
-            for i, (res, (stage, ctrl)) in enumerate(zip(results, built, strict=True))
-        ]
+        outcomes = classify_points(results, built, move, otol, executor, workers)
+    steps = (StepPattern() if pattern is None else pattern).steps
+    summaries: dict[int, dict[Any, dict[str, Any]]] = {}
+    for r in results:
+        if r is not None and id(r) not in summaries:
+            summaries[id(r)] = r.summary().to_dict("index")
+    rows = [
+        point_row(
+            None if res is None else summaries[id(res)], f"p{i}", tols, float(record), out, steps
+        )
+        for i, (res, out) in enumerate(zip(results, outcomes, strict=True))
+    ]
     import pandas as pd
 
     names = list(points[0])
@@ -223,26 +216,51 @@ def sweep(
     return SweepResult(table, settings)
 
 
-def point_row(
-    res: Any,
-    summary: Any,
-    name: str,
-    stage: Any,
-    ctrl: Any,
+def classify_points(
+    results: list[Any],
+    built: list[tuple[Any, Any]],
     move: Any,
+    tolerance: float,
+    executor: Any,
+    workers: int | None,
+) -> list[tuple[str, Any]]:
+    """The outcome class and detector reading of every point (:mod:`niasa.campaigns.outcome`)
+    at ``tolerance`` [m]: the first unsettled step of each point re-simulated, in parallel on
+    the sweep's pool (``results[i]`` None: the point diverged)."""
+    from niasa._parallel import run_parallel
+
+    jobs = [
+        None if res is None else classification_job(res, f"p{i}", stage, ctrl, move, tolerance)
+        for i, (res, (stage, ctrl)) in enumerate(zip(results, built, strict=True))
+    ]
+    todo = [j for j, job in enumerate(jobs) if job is not None]
+    read = run_parallel(classify_step, [jobs[j] for j in todo], workers=workers, executor=executor)
+    out: list[tuple[str, Any]] = [
+        ("diverged", None) if res is None else ("settled", None) for res in results
+    ]
+    for j, reading in zip(todo, read, strict=True):
+        out[j] = reading
+    return out
+
+
+def point_row(
+    summary: dict[Any, dict[str, Any]] | None,
+    name: str,
     tols: np.ndarray,
-    otol: float,
     record: float,
+    outcome: tuple[str, Any],
     steps: int,
 ) -> dict[str, Any]:
-    """One row of a sweep's table: the statistics of controller ``name`` in ``res`` (its
-    ``summary``, computed once per campaign) per tolerance, its in-position noise and outcome
-    class (``res`` None: diverged, all ``steps`` counted unsettled at the record)."""
+    """One row of a sweep's table: the statistics of controller ``name`` in its campaign's
+    ``summary`` (:meth:`~niasa.CampaignResult.summary` as a dict by ``(controller,
+    tolerance)``) per tolerance, its in-position noise and ``outcome`` (class, detector
+    reading); ``summary`` None: diverged, all ``steps`` counted unsettled at the ``record``
+    [s]."""
     row: dict[str, Any] = {}
-    if res is None:
+    if summary is None:
         for tol in tols:
             lab = tolerance_label(tol)
-            row.update({f"mean_{lab}": record, f"p95_{lab}": np.inf, f"unsettled_{lab}": np.nan})
+            row.update({f"mean_{lab}": record, f"p95_{lab}": np.inf, f"unsettled_{lab}": steps})
         row.update(
             in_position_noise=np.nan,
             outcome="diverged",
@@ -250,15 +268,14 @@ def point_row(
             cycle_amplitude=np.inf,
         )
         return row
-    summary = summary.loc[name]
     for tol in tols:
         lab = tolerance_label(tol)
-        s = summary.loc[lab]
+        s = summary[(name, lab)]
         row[f"mean_{lab}"] = float(s["mean"])
         row[f"p95_{lab}"] = float(s["p95"])
         row[f"unsettled_{lab}"] = int(s["unsettled"])
-    row["in_position_noise"] = float(summary["in_position_noise"].iloc[0])
-    kind, reading = classify(res, name, stage, ctrl, move, otol)
+    row["in_position_noise"] = float(summary[(name, tolerance_label(tols[0]))]["in_position_noise"])
+    kind, reading = outcome
     row["outcome"] = kind
     row["cycle_period"] = np.nan if reading is None else reading.period
     row["cycle_amplitude"] = np.nan if reading is None else reading.amplitude

@@ -157,7 +157,7 @@ class _Trials:
                         rows[i]["outcome"] = "diverged"
                         continue
                     name = f"p{n}"
-                    steps = res.steps[res.steps["controller"] == name]
+                    steps = res.steps.iloc[res.rows_of(name)]
                     values[n, j] = score(
                         steps[f"settling_{lab}"].to_numpy(), self.record, self.objective
                     )
