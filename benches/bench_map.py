@@ -10,21 +10,26 @@ campaigns within 60 s on 2 cores. Printed: the grid, the control samples simulat
 the throughput (M samples/s in total and per worker), the time the outcome classification took
 (its re-simulations of unsettled steps) and the outcome counts.
 
-Also, with ``--tune``: the share of a tune's time spent outside the training campaigns
-(constraint checks, sampler, bookkeeping), which issue 24 wants below 5 %.
+Also printed: the process's CPU time (user + system, all threads) and the load average, as
+the machine is shared. With ``--compare``: a plain ``niasa.campaign`` of the same number of
+steps (the paper's PID+NIASA, one controller, ``size² × passes`` passes), which shows what the
+sweep adds to the campaign machinery. With ``--tune``: the share of a tune's time spent outside
+the training campaigns (constraint checks, sampler, bookkeeping), which issue 24 wants below
+5 %.
 
 How to run
 ----------
 From the repository root, with niasa installed (``pip install -e '.[tune]'``)::
 
     python benches/bench_map.py                 # the issue's 30 × 30 × 100 steps
-    python benches/bench_map.py --size 6 --passes 2 --tune
+    python benches/bench_map.py --size 10 --passes 10 --compare --tune
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import time
 
@@ -36,12 +41,21 @@ BUDGET_S = 60.0
 """Issue 24's target for the 30 × 30 map of 100-step campaigns on 2 cores [s]."""
 
 
+def cpu_seconds() -> float:
+    """CPU time of this process so far, user + system, every thread [s]."""
+    use = resource.getrusage(resource.RUSAGE_SELF)
+    return use.ru_utime + use.ru_stime
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--size", type=int, default=30, help="grid points per axis (default 30)")
     p.add_argument("--passes", type=int, default=10, help="passes of 5+5 steps (default 10)")
     p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--tune", action="store_true", help="also measure a tune's overhead")
+    p.add_argument(
+        "--compare", action="store_true", help="also run a plain campaign of as many steps"
+    )
     args = p.parse_args()
 
     stage = niasa.Stage.als130h()
@@ -73,9 +87,10 @@ def main() -> None:
     sweep_module.classify_points = timed("classify", sweep_module.classify_points)
     sweep_module.run_points = timed("campaigns", sweep_module.run_points)
     pattern = niasa.StepPattern(5, 5, args.passes)
-    t0 = time.perf_counter()
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    c0, t0 = cpu_seconds(), time.perf_counter()
     res = niasa.sweep(build, grid, move, pattern, record=1.0, workers=args.workers, progress=False)
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, cpu_seconds() - c0
     workers = args.workers or os.cpu_count() or 1
     steps = args.size**2 * (pattern.steps + pattern.passes)  # with one warm-up step per pass
     samples = steps * round((move.duration + 1.0) * stage.sample_rate)
@@ -90,10 +105,31 @@ def main() -> None:
         f"unsettled steps) {spent['classify']:.1f} s, the rest (summaries, table) "
         f"{elapsed - spent['campaigns'] - spent['classify']:.1f} s"
     )
+    print(f"  CPU time {cpu:.1f} s ({samples / cpu / 1e6:.1f} M samples per CPU-second)")
     print(f"  outcomes: {res.table['outcome'].value_counts().to_dict()}")
     if args.size == 30 and args.passes == 10:
         verdict = "within" if elapsed <= BUDGET_S else "over"
         print(f"  {verdict} the {BUDGET_S:g} s target")
+    if args.compare:
+        plain = niasa.StepPattern(5, 5, pattern.passes * args.size**2)
+        ctrl = law.make(**law.default)
+        c0, t0 = cpu_seconds(), time.perf_counter()
+        niasa.campaign(
+            stage,
+            {"PID+NIASA": ctrl},
+            move,
+            plain,
+            record=1.0,
+            workers=args.workers,
+            progress=False,
+        )
+        wall, cpu = time.perf_counter() - t0, cpu_seconds() - c0
+        print(
+            f"plain campaign, {plain.steps} steps of one controller: {wall:.1f} s "
+            f"({samples / wall / 1e6:.1f} M samples/s), CPU {cpu:.1f} s "
+            f"({samples / cpu / 1e6:.1f} M samples per CPU-second)"
+        )
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     if args.tune:
         t = niasa.tune(
             lambda **q: (stage, law.make(**q)),
