@@ -135,18 +135,20 @@ def main() -> None:
             lambda **q: (stage, law.make(**q)),
             law.space,
             move,
-            niasa.StepPattern(3, 3, 2),
-            budget=16,
+            budget=40,
             validation_pattern=niasa.StepPattern(1, 1, 1),
             workers=args.workers,
             progress=False,
         )
         total = t.timing["seconds"]
         other = total - t.timing["campaign_seconds"]
+        own = other - t.timing["sampler_seconds"]
         print(
-            f"tune, 16 trials: {total:.1f} s, of which constraints "
-            f"{t.timing['constraint_seconds']:.2f} s and all but the training campaigns "
-            f"{other:.2f} s ({100 * other / total:.1f} %)"
+            f"tune, 40 trials of the default training pattern: {total:.1f} s; outside the "
+            f"training campaigns {other:.2f} s ({100 * other / total:.1f} %): the sampler "
+            f"{t.timing['sampler_seconds']:.2f} s, the constraints "
+            f"{t.timing['constraint_seconds']:.3f} s and niasa's own bookkeeping "
+            f"{own:.3f} s ({100 * own / total:.1f} %)"
         )
 
 

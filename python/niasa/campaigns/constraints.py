@@ -173,10 +173,18 @@ def prerolling_radius(stage: Any, controller: Any) -> float:
 def phase_margin(stage: Any, controller: Any) -> float:
     """Phase margin [deg] of the sliding (friction-free) loop of ``controller``'s base PID."""
     from niasa.control import base_pid
+
+    return _sliding_margin(stage, base_pid(controller))
+
+
+@functools.lru_cache(maxsize=256)
+def _sliding_margin(stage: Any, pid: Any) -> float:
+    """:func:`phase_margin` of ``pid`` on ``stage`` (cached: the laws of a tuning share their
+    base PID, so a tuning computes it once)."""
     from niasa.frequency import linear_loop
 
     freqs = np.geomspace(1.0, 0.45 * stage.sample_rate, 600)
-    pm = float(linear_loop(stage, base_pid(controller), freqs).phase_margin_deg)
+    pm = float(linear_loop(stage, pid, freqs).phase_margin_deg)
     return pm if np.isfinite(pm) else -np.inf
 
 

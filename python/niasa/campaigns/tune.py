@@ -120,8 +120,16 @@ class _Trials:
         self.args = args
         self.check_seconds = 0.0
         self.campaign_seconds = 0.0
+        self.run_seconds = 0.0
 
     def run(self, cands: list[dict[str, float]]) -> list[dict[str, Any]]:
+        t0 = time.perf_counter()
+        try:
+            return self._run(cands)
+        finally:
+            self.run_seconds += time.perf_counter() - t0
+
+    def _run(self, cands: list[dict[str, float]]) -> list[dict[str, Any]]:
         t0 = time.perf_counter()
         built = [_built(self.build, p) for p in cands]
         verdicts = [check(s, c, self.constraints) for s, c in built]
@@ -506,6 +514,7 @@ def tune(
         "seconds": elapsed,
         "constraint_seconds": trials.check_seconds,
         "campaign_seconds": trials.campaign_seconds,
+        "sampler_seconds": elapsed - trials.run_seconds,
     }
     settings = {
         "objective": objective,
@@ -584,8 +593,9 @@ class TuningResult:
     settings : dict
         What the tuning ran with.
     timing : dict
-        ``seconds`` of the whole tuning, of the constraint checks (``constraint_seconds``)
-        and of the training campaigns (``campaign_seconds``).
+        ``seconds`` of the whole tuning (without the validation), of the constraint checks
+        (``constraint_seconds``), of the training campaigns (``campaign_seconds``) and of the
+        sampler (``sampler_seconds``: asking, telling, saving its state).
     """
 
     def __init__(
