@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import niasa
 import numpy as np
 import pytest
@@ -197,3 +199,71 @@ def test_sweep_resumes_from_its_checkpoint(small_sweep, tiny, tmp_path) -> None:
     again = niasa.sweep(_build(stage, pid), grid, move, pattern, **kwargs)
     assert again.table.equals(first.table)
     assert first.table.equals(small_sweep.table)
+
+
+def test_a_diverging_point_is_a_diverged_row_and_leaves_the_others(tiny) -> None:
+    """Fails if a point whose loop diverges (a disturbance observer whose nominal mass is a
+    sixth of the stage's, Q at 800 Hz: the position runs past ten travels within the record)
+    does not read 'diverged' with every step counted unsettled at the record, or if the
+    point-by-point rerun of its group changes the stable point's numbers."""
+    stage, pid, move = tiny
+    from niasa.campaigns.laws import tunable
+
+    dob = tunable(stage, pid)["DOB"].make(fraction=0.5)
+
+    def build(mass: float):
+        return stage, dataclasses.replace(dob, bandwidth_hz=800.0, mass=mass)
+
+    kwargs = dict(tolerances=[3e-9, 10e-9], record=1.0, workers=1, progress=False)
+    pattern = niasa.StepPattern(1, 1, 1)
+    res = niasa.sweep(build, {"mass": [1.8, 0.3]}, move, pattern, **kwargs)
+    bad = res.table.iloc[1]
+    assert bad["outcome"] == "diverged"
+    assert bad["mean_3nm"] == 1.0 and bad["p95_10nm"] == np.inf
+    assert bad["unsettled_3nm"] == pattern.steps
+    assert not res.stable()[1] and res.stable()[0]
+    alone = niasa.campaign(
+        stage, {"x": build(1.8)[1]}, move, pattern, in_position_window=0.5, **kwargs
+    )
+    assert res.table.iloc[0]["mean_10nm"] == alone.summary().loc[("x", "10nm"), "mean"]
+
+
+def test_sweep_on_a_dask_client_equals_the_thread_pool(small_sweep, tiny, monkeypatch) -> None:
+    """Fails if a map run on a dask.distributed client (the `dask` extra; skipped without it)
+    differs from the same map on the default thread pool, or if its chains or outcome
+    re-simulations run anywhere but on the client's workers."""
+    distributed = pytest.importorskip("dask.distributed")
+    import threading
+
+    import niasa.simulation
+    from niasa import _core
+
+    stage, pid, move = tiny
+    where: dict[str, set[str]] = {"chains": set(), "resimulated": set()}
+
+    def spy(key, real):
+        def call(*a, **k):
+            where[key].add(threading.current_thread().name)
+            return real(*a, **k)
+
+        return call
+
+    monkeypatch.setattr(_core, "run_chains", spy("chains", _core.run_chains))
+    monkeypatch.setattr(niasa.simulation, "simulate", spy("resimulated", niasa.simulation.simulate))
+    with distributed.Client(
+        processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None
+    ) as client:
+        res = niasa.sweep(
+            _build(stage, pid),
+            {"sigma_ratio": [0.46, 0.46, 1.0], "tau_d": [0.01, 0.02]},
+            move,
+            niasa.StepPattern(1, 1, 2),
+            tolerances=[3e-9, 10e-9],
+            record=0.3,
+            executor=client,
+            progress=False,
+        )
+    assert res.table.equals(small_sweep.table)
+    assert (small_sweep.table["outcome"] != "settled").any()  # there were re-simulations
+    for key, names in where.items():
+        assert names and all("Dask" in n for n in names), (key, names)

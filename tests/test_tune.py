@@ -129,6 +129,93 @@ def test_prerolling_constraint_reads_the_niasa_gain(setup) -> None:
     assert cons.prerolling_radius(stage, hard) > cons.prerolling_radius(stage, soft)
 
 
+def test_prerolling_constraint_accepts_the_paper_and_rejects_a_hunting_loop(
+    setup, monkeypatch
+) -> None:
+    """Fails if the pre-rolling check rejects the factory PID or the paper's setting (which
+    the maps show settling), passes σ̂ = σ with τ_d = 2 ms (which hunts: 364 Hz, 20 nm, in
+    tests/test_sweep.py), puts that loop's unstable pair away from the simulated hunting, or
+    lets a tune spend a campaign on it. The two-sided spring at k = 2σ (the check before) read
+    the paper's setting unstable."""
+    stage, pid, move = setup
+    paper = niasa.Niasa.for_stage(pid, stage)
+    hunting = niasa.Niasa.for_stage(pid, stage, 1.0, tau_d=2e-3)
+    assert cons.prerolling_radius(stage, pid) < 1.0
+    assert cons.prerolling_radius(stage, paper) < 1.0
+    assert cons.prerolling_radius(stage, hunting) > 1.0
+    sigma = stage.friction.presliding_stiffness
+    gain = pid.ki + hunting.sigma_hat / hunting.tau_d
+    poles = cons.prerolling_poles(stage, hunting, sigma, gain)
+    worst = poles[np.argmax(np.abs(poles))]
+    assert abs(worst) > 1.0
+    assert abs(np.angle(worst)) * stage.sample_rate / (2 * np.pi) == pytest.approx(364.0, rel=0.1)
+    old = cons.prerolling_poles(stage, paper, 2 * sigma, pid.ki + 2 * paper.sigma_hat / 0.01)
+    assert np.max(np.abs(old)) > 1.0  # why the two-sided 2σ spring was no certificate
+    verdict = cons.check(stage, hunting, ("sliding_margin", "prerolling"))
+    assert not verdict.ok and "pre-rolling" in verdict.why
+    import niasa.campaigns.run as run
+
+    calls = []
+    real = run.campaign
+    monkeypatch.setattr(run, "campaign", lambda *a, **k: calls.append(1) or real(*a, **k))
+    with pytest.raises(niasa.ParameterError, match="none of the"):
+        niasa.tune(
+            lambda tau_d: (stage, niasa.Niasa.for_stage(pid, stage, 1.0, tau_d=tau_d)),
+            {"tau_d": (2e-3, 2.2e-3)},
+            move,
+            budget=4,
+            constraints=("prerolling",),
+            progress=False,
+        )
+    assert calls == []
+
+
+def test_dahl_hysteresis_loss_is_the_closed_form_of_the_docs() -> None:
+    """Fails if the steady Dahl loop's energy loss per cycle, integrated numerically from
+    dF/dx = σ (1 − F sgn(ẋ)/fc), is not 4 fc ℓ (a/ℓ − tanh(a/ℓ)) (ℓ = fc/σ), or its amplitude
+    not fc tanh(a/ℓ): the damping the pre-rolling check's docstring says it leaves out."""
+    from scipy.integrate import solve_ivp
+
+    sigma, fc = 8.66e6, 0.64
+    ell = fc / sigma
+    for a in (0.05 * ell, 0.5 * ell, 3.0 * ell):
+        f_hi = fc * np.tanh(a / ell)
+        up = solve_ivp(
+            lambda x, f: sigma * (1 - f / fc),
+            (-a, a),
+            [-f_hi],
+            rtol=1e-11,
+            atol=1e-16,
+            dense_output=True,
+        )
+        assert up.y[0, -1] == pytest.approx(f_hi, rel=1e-8)
+        x = np.linspace(-a, a, 20001)
+        f_up = up.sol(x)[0]
+        f_down = -f_up[::-1]  # the down-stroke mirrors the up-stroke
+        loss = np.trapezoid(f_up - f_down, x)
+        assert loss == pytest.approx(4 * fc * ell * (a / ell - np.tanh(a / ell)), rel=1e-6)
+
+
+def test_prerolling_check_holds_the_disturbance_observers_dynamics(setup) -> None:
+    """Fails if the pre-rolling check leaves out a disturbance observer's own dynamics: an
+    observer whose nominal mass is a sixth of the stage's, Q at 800 Hz, reads unstable (its base
+    PID alone reads stable) and the simulated friction-free stage runs away; the matched mass
+    reads stable and settles."""
+    stage, pid, _ = setup
+    dob = tunable(stage, pid)["DOB"].make(fraction=0.5)
+    wrong = dataclasses.replace(dob, bandwidth_hz=800.0, mass=0.3)
+    right = dataclasses.replace(dob, bandwidth_hz=800.0)
+    assert cons.prerolling_radius(stage, wrong) > 1.0
+    assert cons.prerolling_radius(stage, niasa.control.base_pid(wrong)) < 1.0
+    assert cons.prerolling_radius(stage, right) < 1.0
+    free = dataclasses.replace(stage, friction=None, sensor_noise=0.0, force_noise=0.0)
+    move = niasa.profiles.point_to_point(1e-6, 1.0)
+    with pytest.raises(niasa.DivergenceError):
+        niasa.simulate(free, wrong, move, move.duration + 1.0, seed=0)
+    settled = niasa.simulate(free, right, move, move.duration + 0.3, seed=0)
+    assert np.isfinite(settled.settling_time(3e-9))
+
+
 @pytest.fixture(scope="module")
 def tiny_tune(setup):
     stage, pid, move = setup

@@ -2,24 +2,50 @@
 
 - ``"sliding_margin"``: the phase margin of the sliding (friction-free) loop, from niasa-core's
   discrete loop (:func:`niasa.linear_loop`), at least ``min_phase_margin`` [deg] (30°).
-- ``"prerolling"``: the pre-rolling linearisation is stable for every contact stiffness ``k``
-  in ``[0, 2σ]`` (σ the nominal friction's presliding stiffness; a Dahl model reversing from
-  full sliding starts at slope 2σ and ends at 0): the friction acts as a spring ``-k x`` on the
-  measured mass, and a NIASA controller's integral gain is ``ki + ŝ/τ_d`` (paper eq. 4) with the
-  model's slope at the same point of its own curve, ``ŝ = k σ̂/σ``. The loop
-  is niasa-core's exact ZOH plant (:func:`niasa._core.plant_matrices`) with the spring added
-  to its continuous dynamics, closed by the discrete PID of niasa-core's ``linear.rs``
-  (backward-rectangular integral, first-order filtered derivative, the stage's delay). At
-  ``k = 0`` its poles are niasa-core's ``closed_loop_poles`` (tested).
+- ``"prerolling"``: the pre-rolling linearisation is stable (:func:`prerolling_radius` < 1).
 
-Laws other than PID and NIASA enter with their base PID (their nonlinear terms are not
-linearised; a disturbance observer's own linear dynamics are not in the check either).
+The pre-rolling linearisation
+-----------------------------
+In pre-rolling the friction acts on the mass as a spring, ``dF = k dx``, and a NIASA
+controller's integral gain is ``ki + ŝ/τ_d`` (paper eq. 4) with its model's slope ``ŝ``. The
+loop is niasa-core's exact ZOH plant (:func:`niasa._core.plant_matrices`) with the spring added
+to its continuous dynamics, closed by the discrete PID of niasa-core's ``linear.rs``
+(backward-rectangular integral, first-order filtered derivative, the stage's delay) and, for a
+disturbance observer, the observer's own linear dynamics (its acceleration estimate, the
+delayed applied force and Q's low-passes, as ``disturbance_observer.rs`` computes them). At
+``k = 0`` its poles are niasa-core's ``closed_loop_poles`` (tested).
 
-The pre-rolling linearisation has no damping but the PID's: near ``k = 2σ`` its contact
-resonance (about 500 Hz on the default stage) sits on the edge of the unit circle with the
-base PID alone, and any added integral gain pushes it out, while the simulated stage settles
-(the Dahl slope falls within nanometres). The check is therefore off by default in
-:func:`niasa.tune` (``constraints=("sliding_margin",)``); the report prints what it says.
+Which ``k``: a rate-independent model's slope depends on the direction of motion. For Dahl
+(shape ``i``), at a friction state ``u = F/fc`` the slope is ``k+ = σ (1 − u)^i`` moving on and
+``k− = σ (1 + u)^i`` moving back; right after a reversal from sliding (``|u| = 1``) it is
+``2^i σ`` one way and 0 the other. So
+
+- a **non-oscillating** motion (one direction) sees ``k+`` anywhere in ``[0, 2σ]`` (shape 1),
+  with NIASA's own slope at the same point of its curve, ``ŝ = k σ̂/σ``: the loop's *real*
+  poles must stay inside the unit circle for every such ``k``;
+- an **oscillation** of small amplitude ``a`` about any state sees the up-stroke at ``k+`` and
+  the down-stroke at ``k−``: its first harmonic (the describing function of the direction-
+  dependent slope over a cycle ``x = a sin θ``) has the stiffness ``(k+ + k−)/2``, which for
+  shape 1 is exactly ``σ`` at every state; NIASA's switched gain likewise averages to
+  ``ki + σ̂/τ_d`` (its switching part, ``∝ sgn(cos θ) sin θ``, has no first harmonic). The 2σ
+  slope after a reversal is one-sided and never acts on an oscillation. A finite amplitude
+  lowers the stiffness (the secant ``σ tanh(a/ℓ)/(a/ℓ)``, ``ℓ = fc/σ``, towards 0 in sliding)
+  and adds the hysteresis loss ``W = 4 fc ℓ (a/ℓ − tanh(a/ℓ))`` per cycle (the area of the
+  steady Dahl loop, closed form: a damping, zero to first order at small ``a``). The check
+  credits no damping and takes *every* pole for ``k`` in ``[0, σ]`` (shape ``i``: up to
+  ``max(1, 2^(i−1)) σ``, the largest ``(k+ + k−)/2``), NIASA's slope ``k σ̂/σ``.
+
+Checked against the simulator (``tests/test_tune.py``): the factory PID reads 0.99971 (its slow
+real creep pole) and the paper's setting (σ̂ = 4 N/µm, τ_d = 10 ms) 0.99404, both stable, while
+σ̂ = σ with τ_d = 2 ms reads 1.01877 with its unstable pair at 377 Hz, where the simulated stage
+hunts at 364 Hz. The two-sided spring at ``k = 2σ`` (the check before) put the factory PID at
+0.99997 and the paper's setting at 1.00231 (unstable at about 525 Hz, a frequency the simulated
+stage never shows). The check is linear: necessary, not sufficient — the maps find hunting
+(quantised, one-sided nonlinearity) at points it passes, e.g. σ̂/σ = 0.1 with τ_d = 2 ms
+(0.99421).
+
+Laws other than PID, NIASA and the disturbance observer enter with their base PID (their
+nonlinear terms are not linearised).
 """
 
 from __future__ import annotations
@@ -43,7 +69,7 @@ MIN_PHASE_MARGIN: float = 30.0
 """Least phase margin of the sliding loop [deg]."""
 
 _STIFFNESS_POINTS = 9
-"""Contact stiffnesses checked in ``[0, 2σ]`` (evenly spaced, both ends included)."""
+"""Contact stiffnesses checked in each range (evenly spaced, both ends included)."""
 
 
 @dataclass(frozen=True)
@@ -99,74 +125,106 @@ def _zoh(a_bytes: bytes, n: int, b_bytes: bytes, period: float) -> tuple[np.ndar
     return e[:n, :n], e[:n, n]
 
 
-def prerolling_poles(stage: Any, pid: Any, stiffness: float, ki: float | None = None) -> np.ndarray:
-    """Closed-loop poles (z-plane) of ``pid`` (its ``ki`` replaced by ``ki`` [N/(m·s)] when
-    given) on ``stage`` with friction linearised as a spring of ``stiffness`` [N/m]."""
+def prerolling_poles(
+    stage: Any, controller: Any, stiffness: float, ki: float | None = None
+) -> np.ndarray:
+    """Closed-loop poles (z-plane) of ``controller`` on ``stage`` with friction linearised as a
+    spring of ``stiffness`` [N/m]: its base PID (integral gain ``ki`` [N/(m·s)] when given,
+    else the PID's) and, for a :class:`~niasa.DisturbanceObserver`, the observer's own linear
+    dynamics (saturation and quantisation left out)."""
+    from scipy.linalg import matrix_balance
+
+    from niasa.control import DisturbanceObserver, base_pid
+
     a_c, b_cmd, b_force, d, t = _continuous(stage)
     a_k = a_c.copy()
     a_k[:, 0] -= stiffness * b_force  # friction force -k x on the mass
     a_p, b_p = _discrete(a_k, b_cmd, t)
+    pid = base_pid(controller)
+    dob = controller if isinstance(controller, DisturbanceObserver) else None
     np_ = a_p.shape[0]
     kp, kd = float(pid.kp), float(pid.kd)
-    ki = float(pid.ki) if ki is None else float(ki)
+    ki = float(pid.ki) * (1.0 if dob is None else float(dob.integral)) if ki is None else ki
     cutoff = pid.derivative_cutoff
     alpha = 0.0 if cutoff is None else float(np.exp(-2.0 * np.pi * cutoff * t))
     g = kd * (1.0 - alpha) / t
+    # States: the plant's, the PID's integral and derivative filter, the delay line (q_0 the
+    # command applied now, computed d samples ago), then the observer's: the two commands
+    # before the delay line (u[k-d-1], u[k-d-2]), the two previous measured positions, Q's
+    # stages, and (strictly proper Q) the bracket formed last sample.
     ii, iz, iq = np_, np_ + 1, np_ + 2
-    n = np_ + 2 + d
-    e = np.zeros(n)
-    e[0] = -1.0  # e = r - x, r = 0
-    i_s = e * (ki * t)
-    i_s[ii] += 1.0
-    d_s = e * g
-    d_s[iz] += 1.0
-    z_s = e * (alpha * g - g)
-    z_s[iz] += alpha
+    order = 0 if dob is None else int(dob.q_order)
+    strict = dob is not None and not bool(dob.proper)
+    ih = iq + d
+    ix = ih + 2
+    iy = ix + 2
+    n = iq + d + (0 if dob is None else 4 + order + int(strict))
+    unit = np.eye(n)
+    e = -unit[0]  # e = r - x, r = 0
+    i_s = e * (ki * t) + unit[ii]
+    d_s = e * g + unit[iz]
+    z_s = e * (alpha * g - g) + alpha * unit[iz]
     u_s = e * kp + i_s + d_s
-    if d == 0:
-        f_s = u_s
-    else:
-        f_s = np.zeros(n)
-        f_s[iq] = 1.0
-    a = np.zeros((n, n))
-    a[:np_, :] = np.outer(b_p, f_s)
-    a[:np_, :np_] += a_p
-    a[ii] = i_s
-    a[iz] = z_s
+    rows: dict[int, np.ndarray] = {ii: i_s, iz: z_s}
+    if dob is not None:
+        # The bracket m a_meas - u_applied (disturbance_observer.rs), then Q.
+        bracket = (float(dob.mass) / t**2) * (unit[0] - 2.0 * unit[ix] + unit[ix + 1]) - 0.5 * (
+            unit[ih] + unit[ih + 1]
+        )
+        a = float(np.exp(-2.0 * np.pi * float(dob.bandwidth_hz) * t))
+        into = unit[iy + order] if strict else bracket
+        for k in range(order):
+            rows[iy + k] = a * unit[iy + k] + (1.0 - a) * into
+            into = unit[iy + k] if strict else rows[iy + k]
+        if strict:
+            rows[iy + order] = bracket
+        u_s = u_s - rows[iy + order - 1]
+        rows[ih] = u_s if d == 0 else unit[iq]
+        rows[ih + 1] = unit[ih]
+        rows[ix] = unit[0]
+        rows[ix + 1] = unit[ix]
+    f_s = u_s if d == 0 else unit[iq]
+    a_cl = np.zeros((n, n))
+    a_cl[:np_, :] = np.outer(b_p, f_s)
+    a_cl[:np_, :np_] += a_p
     for j in range(d):
-        if j + 1 < d:
-            a[iq + j, iq + j + 1] = 1.0
-        else:
-            a[iq + j] = u_s
+        rows[iq + j] = unit[iq + j + 1] if j + 1 < d else u_s
+    for r, row in rows.items():
+        a_cl[r] = row
+    if ki == 0:  # no integral action: its state is a constant nothing drives (not a pole)
+        keep = np.flatnonzero(np.arange(n) != ii)
+        a_cl = a_cl[np.ix_(keep, keep)]
     # Balance (positions in m against forces in N) before the eigenvalues.
-    from scipy.linalg import matrix_balance
-
-    return np.linalg.eigvals(matrix_balance(a, permute=False)[0])
-
-
-def _integral_gain(controller: Any, k: float, sigma: float) -> float:
-    """The integral gain [N/(m·s)] of ``controller``'s pre-rolling linearisation where the
-    plant's slope is ``k`` [N/m] (NIASA: ``ki + (k σ̂/σ)/τ_d``; others: ``ki``)."""
-    from niasa.control import Niasa, base_pid
-
-    ki = float(base_pid(controller).ki)
-    if isinstance(controller, Niasa) and sigma > 0:
-        return ki + k * (controller.sigma_hat / sigma) / controller.tau_d
-    return ki
+    return np.linalg.eigvals(matrix_balance(a_cl, permute=False)[0])
 
 
 def prerolling_radius(stage: Any, controller: Any) -> float:
-    """Largest closed-loop pole radius of the pre-rolling linearisation over contact stiffness
-    ``k`` in ``[0, 2σ]`` (NIASA's slope at the same point of its curve); < 1: stable."""
-    from niasa.control import base_pid
+    """Largest closed-loop pole radius of the pre-rolling linearisation (< 1: stable), as the
+    module's docstring derives: every pole at an oscillation's stiffness ``k`` in ``[0, σ]``
+    (a shape-``i`` Dahl model: ``[0, max(1, 2^(i−1)) σ]``), and the real poles at a one-sided
+    stiffness ``k`` in ``[0, 2σ]`` (shape ``i``: ``[0, 2^i σ]``); NIASA's model slope at the
+    same point of its curve, ``k σ̂/σ``."""
+    from niasa.control import Niasa, base_pid
+    from niasa.friction import Dahl
 
     model = stage.friction
     sigma = 0.0 if model is None else float(model.presliding_stiffness)
-    pid = base_pid(controller)
+    niasa = controller if isinstance(controller, Niasa) else None
+    ratio = 0.0 if niasa is None or sigma <= 0 else float(niasa.sigma_hat) / sigma
+    shape = float(model.shape) if isinstance(model, Dahl) else 1.0
+
+    def poles(k: float) -> np.ndarray:
+        ki = None if niasa is None else float(base_pid(niasa).ki) + k * ratio / niasa.tau_d
+        return prerolling_poles(stage, controller, k, ki)
+
     worst = 0.0
-    for k in np.linspace(0.0, 2.0 * sigma, _STIFFNESS_POINTS if sigma > 0 else 1):
-        ki = _integral_gain(controller, float(k), sigma)
-        worst = max(worst, float(np.max(np.abs(prerolling_poles(stage, pid, float(k), ki)))))
+    for k in np.linspace(0.0, max(1.0, 2.0 ** (shape - 1.0)) * sigma, _STIFFNESS_POINTS):
+        worst = max(worst, float(np.max(np.abs(poles(float(k))))))  # an oscillation
+    for k in np.linspace(0.0, 2.0**shape * sigma, _STIFFNESS_POINTS):  # one direction
+        p = poles(float(k))
+        real = p.real[np.abs(p.imag) <= 1e-9 * np.maximum(np.abs(p), 1e-300)]
+        if real.size:
+            worst = max(worst, float(np.max(np.abs(real))))
     return worst
 
 

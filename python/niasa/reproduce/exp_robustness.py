@@ -35,16 +35,15 @@ SHOWN = (3e-9, 10e-9, 100e-9)
 MAP_TOLERANCES = (3e-9, 10e-9)
 """Tolerances of the maps [m]; the outcome classes are read at the first."""
 
-CONSTRAINTS = ("sliding_margin",)
-"""What every tuned candidate must meet before a campaign is spent on it (the pre-rolling
-linearisation is reported, not imposed: see :mod:`niasa.campaigns.constraints`)."""
+CONSTRAINTS = ("sliding_margin", "prerolling")
+"""What every tuned candidate must meet before a campaign is spent on it (see
+:mod:`niasa.campaigns.constraints`)."""
 
 SHOOTOUT_PLANTS = ("Dahl", "LuGre", "Maxwell-slip")
 """The default plants of the fair shoot-out (section 12's)."""
 
 PAPER_NIASA = "PID+NIASA (paper setting)"
 """NIASA at the paper's σ̂ = 4 N/µm, fĉ = 0.6 N, τ_d = 10 ms, validated beside the tuned laws."""
-"""The default plants of the fair shoot-out (section 12's)."""
 
 
 @dataclass(frozen=True)
@@ -180,7 +179,8 @@ def _map_section(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]
             "others): outcome classes at ±3 nm, the "
             "measured stability boundary (smallest σ̂/σ with a limit cycle or divergence, per "
             "τ_d), the pre-rolling linearisation's boundary (smallest σ̂/σ with a pole outside "
-            "the unit circle for contact stiffness in [0, 2σ]), and the best point's mean / "
+            "the unit circle: every pole for an oscillation's contact stiffness in [0, σ], the "
+            "real ones for a one-sided stiffness in [0, 2σ]), and the best point's mean / "
             "p95 at ±3 nm [ms]",
             ["plant", "outcomes", "measured boundary σ̂/σ", "linear boundary σ̂/σ", "best point"],
             rows,
@@ -212,13 +212,16 @@ def _map_section(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]
     paper = prerolling_radius(ctx.stage, law.make(**law.default))
     plain = prerolling_radius(ctx.stage, pid)
     s.text.append(
-        "The pre-rolling linearisation (the friction as a spring k in [0, 2σ], NIASA's "
-        "integral gain ki + (k σ̂/σ)/τ_d, niasa-core's discrete loop) is no certificate: its "
-        f"largest pole radius is {plain:.5f} for the factory PID alone and {paper:.5f} at the "
-        "paper's setting, which the map shows settling — the contact resonance near k = 2σ has "
-        "no damping but the PID's, and the Dahl slope falls within nanometres of a reversal. "
-        "The tunings below therefore impose the sliding-loop phase margin only, and the linear "
-        "boundary column is printed beside the measured one for what it is."
+        "The pre-rolling linearisation (niasa-core's discrete loop, the friction as a spring, "
+        "NIASA's integral gain ki + ŝ/τ_d): an oscillation about any friction state sees the "
+        "mean of the slopes moving on and back, exactly σ for the Dahl model (its describing "
+        "function), so every pole is checked for k in [0, σ]; the one-sided slope up to 2σ "
+        "right after a reversal acts only on a motion in one direction, so only the real poles "
+        f"are checked there. Largest pole radius: {plain:.5f} for the factory PID alone and "
+        f"{paper:.5f} at the paper's setting (both stable); a two-sided spring at 2σ would "
+        "have put the paper's setting outside the unit circle. The tunings below impose it "
+        "beside the sliding-loop phase margin. It is a linear, necessary condition: the "
+        "measured boundary column shows where the simulated stage hunts although it holds."
     )
 
 
