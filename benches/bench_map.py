@@ -8,7 +8,7 @@ spread): an ``N × N`` grid over σ̂/σ (0.1…4) × τ_d (2…50 ms), every po
 ``10 × passes`` steps with a 1 s record. The target (issue 24) is a 30 × 30 map of 100-step
 campaigns within 60 s on 2 cores. Printed: the grid, the control samples simulated, the time,
 the throughput (M samples/s in total and per worker), the time the outcome classification took
-(its re-simulations of unsettled steps) and the outcome counts.
+(its re-simulations of unsettled steps, on the same pool) and the outcome counts.
 
 Also printed: the process's CPU time (user + system, all threads) and the load average, as
 the machine is shared. With ``--compare``: a plain ``niasa.campaign`` of the same number of
@@ -146,8 +146,8 @@ def main() -> None:
         print(
             f"tune, 40 trials of the default training pattern: {total:.1f} s; outside the "
             f"training campaigns {other:.2f} s ({100 * other / total:.1f} %): the sampler "
-            f"{t.timing['sampler_seconds']:.2f} s, the constraints "
-            f"{t.timing['constraint_seconds']:.3f} s and niasa's own bookkeeping "
+            f"(asking, telling) {t.timing['sampler_seconds']:.2f} s, the constraint checks "
+            f"{t.timing['constraint_seconds']:.3f} s, and with niasa's other bookkeeping "
             f"{own:.3f} s ({100 * own / total:.1f} %)"
         )
 
