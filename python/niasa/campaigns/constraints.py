@@ -132,11 +132,34 @@ def prerolling_poles(
     spring of ``stiffness`` [N/m]: its base PID (integral gain ``ki`` [N/(m·s)] when given,
     else the PID's) and, for a :class:`~niasa.DisturbanceObserver`, the observer's own linear
     dynamics (saturation and quantisation left out)."""
+    return _poles([_loop(_continuous(stage), controller, stiffness, ki)])[0]
+
+
+def _poles(loops: list[np.ndarray]) -> list[np.ndarray]:
+    """The eigenvalues of each closed-loop matrix, computed together per size after one
+    balancing (positions in m against forces in N) found on the first of that size."""
     from scipy.linalg import matrix_balance
 
+    out: list[np.ndarray] = [np.zeros(0)] * len(loops)
+    for n in {a.shape[0] for a in loops}:
+        at = [i for i, a in enumerate(loops) if a.shape[0] == n]
+        scale = matrix_balance(loops[at[0]], permute=False, separate=True)[1][0]
+        stack = np.stack([loops[i] for i in at]) * (scale[None, None, :] / scale[None, :, None])
+        for i, ev in zip(at, np.linalg.eigvals(stack), strict=True):
+            out[i] = ev
+    return out
+
+
+def _loop(
+    plant: tuple[np.ndarray, np.ndarray, np.ndarray, int, float],
+    controller: Any,
+    stiffness: float,
+    ki: float | None,
+) -> np.ndarray:
+    """The closed-loop matrix of :func:`prerolling_poles` on ``plant`` (:func:`_continuous`)."""
     from niasa.control import DisturbanceObserver, base_pid
 
-    a_c, b_cmd, b_force, d, t = _continuous(stage)
+    a_c, b_cmd, b_force, d, t = plant
     a_k = a_c.copy()
     a_k[:, 0] -= stiffness * b_force  # friction force -k x on the mass
     a_p, b_p = _discrete(a_k, b_cmd, t)
@@ -194,8 +217,7 @@ def prerolling_poles(
     if ki == 0:  # no integral action: its state is a constant nothing drives (not a pole)
         keep = np.flatnonzero(np.arange(n) != ii)
         a_cl = a_cl[np.ix_(keep, keep)]
-    # Balance (positions in m against forces in N) before the eigenvalues.
-    return np.linalg.eigvals(matrix_balance(a_cl, permute=False)[0])
+    return a_cl
 
 
 def prerolling_radius(stage: Any, controller: Any) -> float:
@@ -213,18 +235,26 @@ def prerolling_radius(stage: Any, controller: Any) -> float:
     ratio = 0.0 if niasa is None or sigma <= 0 else float(niasa.sigma_hat) / sigma
     shape = float(model.shape) if isinstance(model, Dahl) else 1.0
 
-    def poles(k: float) -> np.ndarray:
-        ki = None if niasa is None else float(base_pid(niasa).ki) + k * ratio / niasa.tau_d
-        return prerolling_poles(stage, controller, k, ki)
-
+    # k = j/8 of each range's top (the same floats where the ranges share a point).
+    steps = np.arange(_STIFFNESS_POINTS) / (_STIFFNESS_POINTS - 1)
+    reads: dict[float, set[str]] = {}
+    for k in max(1.0, 2.0 ** (shape - 1.0)) * sigma * steps:
+        reads.setdefault(float(k), set()).add("every")  # an oscillation: every pole
+    for k in 2.0**shape * sigma * steps:
+        reads.setdefault(float(k), set()).add("real")  # one direction: the real ones
+    plant = _continuous(stage)
+    base = float(base_pid(controller).ki)
+    loops = [
+        _loop(plant, controller, k, None if niasa is None else base + k * ratio / niasa.tau_d)
+        for k in reads
+    ]
     worst = 0.0
-    for k in np.linspace(0.0, max(1.0, 2.0 ** (shape - 1.0)) * sigma, _STIFFNESS_POINTS):
-        worst = max(worst, float(np.max(np.abs(poles(float(k))))))  # an oscillation
-    for k in np.linspace(0.0, 2.0**shape * sigma, _STIFFNESS_POINTS):  # one direction
-        p = poles(float(k))
-        real = p.real[np.abs(p.imag) <= 1e-9 * np.maximum(np.abs(p), 1e-300)]
-        if real.size:
-            worst = max(worst, float(np.max(np.abs(real))))
+    for what, p in zip(reads.values(), _poles(loops), strict=True):
+        mod = np.abs(p)
+        if "every" not in what:
+            mod = mod[np.abs(p.imag) <= 1e-9 * np.maximum(mod, 1e-300)]
+        if mod.size:
+            worst = max(worst, float(np.max(mod)))
     return worst
 
 
