@@ -1,7 +1,9 @@
 """Linear constraints of a tuning, checked before any campaign is spent on a candidate.
 
-- ``"sliding_margin"``: the phase margin of the sliding (friction-free) loop, from niasa-core's
-  discrete loop (:func:`niasa.linear_loop`), at least ``min_phase_margin`` [deg] (30°).
+- ``"sliding_margin"``: the phase margin of the sliding (friction-free) loop of the candidate's
+  base PID, from niasa-core's discrete loop (:func:`niasa.linear_loop`), at least
+  ``min_phase_margin`` [deg] (30°); a disturbance observer's own dynamics enter the pole check
+  below, which at ``k = 0`` is the sliding loop's stability.
 - ``"prerolling"``: the pre-rolling linearisation is stable (:func:`prerolling_radius` < 1).
 
 The pre-rolling linearisation
