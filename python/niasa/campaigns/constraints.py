@@ -89,19 +89,14 @@ class Verdict:
 def _continuous(stage: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
     """niasa-core's ZOH plant brought back to continuous time: ``(A_c, b_cmd, b_force, delay,
     T)``, the matrix logarithm of the augmented discrete system (exact for a ZOH); computed
-    once per stage (the plant matrices do not depend on the friction)."""
-    a_d, b_c, b_f, delay, period = _core.plant_matrices(stage)
-    return _logarithm(a_d.tobytes(), a_d.shape[0], b_c.tobytes(), b_f.tobytes(), delay, period)
+    once per stage whatever its friction (the plant matrices do not depend on it)."""
+    return _plant(stage if stage.friction is None else stage.replace(friction=None))
 
 
 @functools.lru_cache(maxsize=64)
-def _logarithm(
-    a_bytes: bytes, n: int, bc_bytes: bytes, bf_bytes: bytes, delay: int, period: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
-    a_d = np.frombuffer(a_bytes).reshape(n, n)
-    b_c, b_f = np.frombuffer(bc_bytes), np.frombuffer(bf_bytes)
+def _plant(stage: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
+    a_d, b_c, b_f, delay, period = _core.plant_matrices(stage)
     n = a_d.shape[0]
-    # Scale the states: position [m] and force [N] differ by many orders of magnitude.
     aug = np.eye(n + 2)
     aug[:n, :n] = a_d
     aug[:n, n] = b_c
