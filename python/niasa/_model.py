@@ -84,10 +84,10 @@ class Model:
         """The parameters as plain Python values, with a ``kind`` key (exact: floats are the
         same doubles; ``None`` fields are left out)."""
         out: dict[str, Any] = {"kind": self.kind}
-        for f in dataclasses.fields(self):  # type: ignore[arg-type]
-            v = _plain(getattr(self, f.name))
+        for name, _ in _params.specs(type(self)):
+            v = getattr(self, name)
             if v is not None:
-                out[f.name] = v
+                out[name] = v if type(v) is float else _plain(v)
         return out
 
     @classmethod

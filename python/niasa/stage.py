@@ -6,10 +6,10 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from niasa import _core
-from niasa._model import Model
+from niasa._model import Model, from_dict
 from niasa._params import instance_of, param
 from niasa.errors import ParameterError
-from niasa.friction import KINDS_TEXT, MODELS, Dahl, FrictionModel
+from niasa.friction import KINDS_TEXT, MODELS, FrictionModel
 from niasa.mode import Mode
 
 __all__ = ["ALS130H_FLEXIBLE_MODE", "DEFAULT_SUBSTEPS", "Stage"]
@@ -124,13 +124,9 @@ class Stage(Model):
         **overrides
             Any :class:`Stage` field, e.g. ``substeps=16``.
         """
-        fields: dict[str, Any] = dict(_core.als130h())
-        sigma, fc, shape = fields["friction"]
-        fields["friction"] = Dahl(sigma, fc, shape)
-        if not noise:
-            fields.update(sensor_noise=0.0, force_noise=0.0)
-        fields.update(overrides)
-        return cls(**fields)
+        changes: dict[str, Any] = {"sensor_noise": 0.0, "force_noise": 0.0} if not noise else {}
+        stage: Stage = from_dict(_core.als130h())
+        return stage.replace(**{**changes, **overrides})
 
     @classmethod
     def als130h_flexible(cls, *, noise: bool = True, **overrides: Any) -> Stage:

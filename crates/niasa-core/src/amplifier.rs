@@ -10,7 +10,6 @@ use crate::exp::exp;
 
 /// Amplifier parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Amplifier {
     /// Motor force constant \[N/A\].
     pub force_constant: f64,

@@ -4,11 +4,9 @@ use crate::error::{non_negative, Result};
 
 /// Encoder parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 pub struct Encoder {
     /// Resolution \[m\]: scale period / interpolation (4 µm / 65536 ≈ 61 pm on the ALS-130H).
     /// Zero disables quantisation.
-    #[cfg_attr(feature = "serde", serde(rename = "encoder_resolution"))]
     pub resolution: f64,
 }
 

@@ -23,6 +23,63 @@ macro_rules! family {
     (
         $d:tt
         $(#[$meta:meta])*
+        pub enum $family:ident in $module:ident, dispatched by $with:ident, tagged by $tag:literal {
+            $( $(#[$variant_meta:meta])* $variant:ident($member:ty) ),+ $(,)?
+        }
+    ) => {
+        $crate::family::family! { $d
+            $(#[$meta])*
+            pub enum $family in $module, dispatched by $with {
+                $( $(#[$variant_meta])* $variant($member), )+
+            }
+        }
+
+        /// Read from a map whose first key is the tag naming the member, followed by the
+        /// member's fields: streamed into the member's own declaration, never buffered (serde's
+        /// internally tagged enums buffer every value to look for the tag, which costs time and
+        /// code for every member and every deserializer).
+        #[cfg(feature = "serde")]
+        impl<'de> serde::Deserialize<'de> for $family {
+            fn deserialize<D: serde::Deserializer<'de>>(
+                deserializer: D,
+            ) -> core::result::Result<Self, D::Error> {
+                struct Tagged;
+
+                impl<'de> serde::de::Visitor<'de> for Tagged {
+                    type Value = $family;
+
+                    fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                        f.write_str(concat!("a map whose first key is `", $tag, "`"))
+                    }
+
+                    fn visit_map<A: serde::de::MapAccess<'de>>(
+                        self,
+                        mut map: A,
+                    ) -> core::result::Result<$family, A::Error> {
+                        use serde::de::Error;
+                        const KINDS: &[&str] = &[$( stringify!($variant) ),+];
+                        match map.next_key::<std::borrow::Cow<'de, str>>()? {
+                            Some(key) if key == $tag => {}
+                            _ => return Err(A::Error::custom(concat!("the first key must be `", $tag, "`"))),
+                        }
+                        let kind = map.next_value::<std::borrow::Cow<'de, str>>()?;
+                        let fields = serde::de::value::MapAccessDeserializer::new(map);
+                        match &*kind {
+                            $( stringify!($variant) => {
+                                <$member as serde::Deserialize>::deserialize(fields).map($family::$variant)
+                            } )+
+                            other => Err(A::Error::unknown_variant(other, KINDS)),
+                        }
+                    }
+                }
+
+                deserializer.deserialize_map(Tagged)
+            }
+        }
+    };
+    (
+        $d:tt
+        $(#[$meta:meta])*
         pub enum $family:ident in $module:ident, dispatched by $with:ident {
             $( $(#[$variant_meta:meta])* $variant:ident($member:ty) ),+ $(,)?
         }

@@ -141,7 +141,7 @@ impl DiscretePlant {
         let t = stage.period();
         let m = stage.mass;
         let c = stage.viscous;
-        let n = if stage.amplifier.current_bandwidth.is_some() {
+        let n = if stage.current_bandwidth.is_some() {
             3
         } else {
             2
@@ -151,10 +151,10 @@ impl DiscretePlant {
         aug[(0, 1)] = 1.0;
         aug[(1, 1)] = -c / m;
         aug[(1, n + 1)] = 1.0 / m;
-        match stage.amplifier.current_bandwidth {
+        match stage.current_bandwidth {
             Some(bw) => {
                 let wc = 2.0 * std::f64::consts::PI * bw;
-                let kf = stage.amplifier.force_constant;
+                let kf = stage.force_constant;
                 aug[(1, 2)] = kf / m;
                 aug[(2, 2)] = -wc;
                 aug[(2, n)] = wc / kf;
@@ -177,7 +177,7 @@ impl DiscretePlant {
     fn flexible(stage: &Stage, mode: &crate::mode::Mode) -> Self {
         let t = stage.period();
         let (a4, b_motor) = mode.continuous(stage.mass, stage.viscous);
-        let n = if stage.amplifier.current_bandwidth.is_some() {
+        let n = if stage.current_bandwidth.is_some() {
             5
         } else {
             4
@@ -185,10 +185,10 @@ impl DiscretePlant {
         let mut aug = DMatrix::zeros(n + 2, n + 2);
         aug.view_mut((0, 0), (4, 4)).copy_from(&a4);
         aug[(3, n + 1)] = b_motor;
-        match stage.amplifier.current_bandwidth {
+        match stage.current_bandwidth {
             Some(bw) => {
                 let wc = 2.0 * std::f64::consts::PI * bw;
-                let kf = stage.amplifier.force_constant;
+                let kf = stage.force_constant;
                 aug[(3, 4)] = kf * b_motor;
                 aug[(4, 4)] = -wc;
                 aug[(4, n)] = wc / kf;
@@ -537,7 +537,7 @@ mod tests {
     fn rigid(viscous: f64, current_bandwidth: Option<f64>) -> Stage {
         let mut s = Stage::als130h();
         s.viscous = viscous;
-        s.amplifier.current_bandwidth = current_bandwidth;
+        s.current_bandwidth = current_bandwidth;
         s
     }
 

@@ -20,7 +20,11 @@ use crate::error::{positive, NiasaError, Result};
 
 /// A structural mode between the motor and the load (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize, serde::Serialize),
+    serde(tag = "kind")
+)]
 pub struct Mode {
     /// Free-free natural frequency `ω_n / 2π` \[Hz\].
     pub frequency_hz: f64,

@@ -69,17 +69,17 @@ impl Plant {
         let inv_m = 1.0 / stage.mass;
         Self {
             inv_m,
-            kf_m: stage.amplifier.force_constant * inv_m,
+            kf_m: stage.force_constant * inv_m,
             c_m: stage.viscous * inv_m,
             bias_m: stage.bias_force * inv_m,
             h,
             half_h: 0.5 * h,
-            lag: stage.amplifier.lag_factor(h),
+            lag: stage.amplifier().lag_factor(h),
             substeps: stage.substeps,
             mode: stage
                 .mode
                 .map(|m| ModeDiscretisation::new(&m, stage.mass, stage.viscous, h)),
-            kf: stage.amplifier.force_constant,
+            kf: stage.force_constant,
             bias: stage.bias_force,
         }
     }

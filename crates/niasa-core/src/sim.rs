@@ -160,8 +160,8 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         let has_friction = stage.friction.is_some();
         let fr0 = if has_friction { start.friction } else { 0.0 };
         let period = stage.period();
-        let amp = stage.amplifier;
-        let quantiser = stage.encoder.quantiser();
+        let amp = stage.amplifier();
+        let quantiser = stage.encoder().quantiser();
         let ps = PlantState {
             x: x0,
             v: start.velocity,
@@ -182,7 +182,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             &ControlStart {
                 reference: r0,
                 measured: first_measure,
-                resolution: stage.encoder.resolution,
+                resolution: stage.encoder_resolution,
                 error: r0 - first_measure,
                 friction_model: start.friction_model,
                 integral: start.integrator,

@@ -9,7 +9,11 @@ use crate::mode::Mode;
 
 /// Everything that describes a simulated stage and its drive (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize, serde::Serialize),
+    serde(tag = "kind")
+)]
 pub struct Stage {
     /// Moving mass \[kg\].
     pub mass: f64,
@@ -17,12 +21,14 @@ pub struct Stage {
     pub friction: Option<Friction>,
     /// Servo sample rate \[Hz\].
     pub sample_rate: f64,
-    /// Encoder (quantisation).
-    #[cfg_attr(feature = "serde", serde(flatten))]
-    pub encoder: Encoder,
-    /// Amplifier (force constant, peak current, current loop).
-    #[cfg_attr(feature = "serde", serde(flatten))]
-    pub amplifier: Amplifier,
+    /// Encoder resolution \[m\] (see [`Encoder`]); zero disables quantisation.
+    pub encoder_resolution: f64,
+    /// Motor force constant \[N/A\] (see [`Amplifier`]).
+    pub force_constant: f64,
+    /// Peak-current limit \[A\]; commands beyond it saturate.
+    pub current_limit: f64,
+    /// Current-loop bandwidth \[Hz\]; `None` is an ideal (instantaneous) current loop.
+    pub current_bandwidth: Option<f64>,
     /// Plant integration substeps per control period \[-\].
     pub substeps: usize,
     /// Computational delay between measurement and applied output \[control samples\].
@@ -108,14 +114,10 @@ impl Stage {
                 shape: 1.0,
             })),
             sample_rate: 8000.0,
-            encoder: Encoder {
-                resolution: 4e-6 / 65536.0,
-            },
-            amplifier: Amplifier {
-                force_constant: ALS130H_FORCE_CONSTANT,
-                current_limit: 10.0,
-                current_bandwidth: None,
-            },
+            encoder_resolution: 4e-6 / 65536.0,
+            force_constant: ALS130H_FORCE_CONSTANT,
+            current_limit: 10.0,
+            current_bandwidth: None,
             substeps: DEFAULT_SUBSTEPS,
             delay_samples: 1,
             sensor_noise: ALS130H_SENSOR_NOISE,
@@ -124,6 +126,22 @@ impl Stage {
             viscous: 0.0,
             travel: 0.1,
             mode: None,
+        }
+    }
+
+    /// The encoder its fields describe.
+    pub fn encoder(&self) -> Encoder {
+        Encoder {
+            resolution: self.encoder_resolution,
+        }
+    }
+
+    /// The amplifier its fields describe.
+    pub fn amplifier(&self) -> Amplifier {
+        Amplifier {
+            force_constant: self.force_constant,
+            current_limit: self.current_limit,
+            current_bandwidth: self.current_bandwidth,
         }
     }
 
@@ -142,8 +160,8 @@ impl Stage {
             f.validate()?;
         }
         positive("sample_rate", self.sample_rate, "Hz")?;
-        self.encoder.validate()?;
-        self.amplifier.validate()?;
+        self.encoder().validate()?;
+        self.amplifier().validate()?;
         if self.substeps == 0 || self.substeps > 4096 {
             return Err(NiasaError::InvalidParameter {
                 name: "substeps",
@@ -185,9 +203,9 @@ mod tests {
     fn default_stage_is_valid_and_matches_the_paper() {
         let s = Stage::als130h();
         s.validate().unwrap();
-        assert!((s.encoder.resolution - 61.035e-12).abs() < 1e-15);
+        assert!((s.encoder_resolution - 61.035e-12).abs() < 1e-15);
         // Coulomb friction between 0.625 % and 1.25 % of peak output (Fig. 5).
-        let ratio = 0.64 / s.amplifier.force_limit();
+        let ratio = 0.64 / s.amplifier().force_limit();
         assert!(ratio > 0.00625 && ratio < 0.0125);
     }
 

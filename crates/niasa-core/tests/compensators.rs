@@ -24,7 +24,7 @@ fn quiet(friction: Option<Friction>) -> Stage {
         friction,
         sensor_noise: 0.0,
         force_noise: 0.0,
-        encoder: niasa_core::encoder::Encoder { resolution: 0.0 },
+        encoder_resolution: 0.0,
         ..Stage::als130h()
     }
 }
@@ -120,7 +120,7 @@ fn variable_gain_integrates_at_gain_ki_inside_the_band_and_ki_outside() {
     let (mut inside, mut outside) = (0, 0);
     for k in 1..tr.len() {
         let e = tr.error[k];
-        let limit = stage.amplifier.force_limit();
+        let limit = stage.amplifier().force_limit();
         if tr.integrator[k].abs() >= limit {
             continue; // clamped
         }
@@ -259,7 +259,7 @@ fn friction_feedforward_with_the_plants_own_model_restores_the_linear_loop() {
     );
     // Driven by the quantised measurement (61 pm counts), the model sees a staircase.
     let quantised = Stage {
-        encoder: Stage::als130h().encoder,
+        encoder_resolution: Stage::als130h().encoder_resolution,
         ..with
     };
     let counts = settling(&run(&quantised, ff(Drive::Measured), 1e-3, 0.4), t);

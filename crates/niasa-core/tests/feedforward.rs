@@ -31,7 +31,7 @@ fn stage(delay: usize, substeps: usize) -> Stage {
         substeps,
         ..Stage::als130h()
     };
-    s.amplifier.current_bandwidth = None;
+    s.current_bandwidth = None;
     s
 }
 

@@ -16,7 +16,7 @@ fn check(timing: FeedforwardTiming) {
         viscous: 0.0,
         sensor_noise: 0.0,
         force_noise: 0.0,
-        encoder: niasa_core::encoder::Encoder { resolution: 0.0 },
+        encoder_resolution: 0.0,
         bias_force: 0.02,
         delay_samples: 2,
         ..Stage::als130h()

@@ -10,7 +10,7 @@ fn quiet(mode: Option<Mode>) -> Stage {
         friction: None,
         sensor_noise: 0.0,
         force_noise: 0.0,
-        encoder: niasa_core::encoder::Encoder { resolution: 0.0 },
+        encoder_resolution: 0.0,
         bias_force: 0.02,
         viscous: 3.0,
         mode,

@@ -26,7 +26,7 @@ fn niasa_integrates_at_ki_plus_model_slope_over_tau_d() {
     let r = Reference::sample(|t| m.sample(t), 0.0, n, stage.sample_rate, m.duration()).unwrap();
     let tr = simulate(&stage, &c, &r, 7, &Start::default()).unwrap();
     let t = stage.period();
-    let limit = stage.amplifier.force_limit();
+    let limit = stage.amplifier().force_limit();
     let (mut f, mut s) = (0.0f64, 1.0f64);
     let (mut checked, mut reversals) = (0, 0);
     for k in 0..tr.len() {

@@ -290,7 +290,7 @@ fn quiet_hold(bias: f64) -> (Stage, Reference) {
         sensor_noise: 0.0,
         force_noise: 0.0,
         bias_force: bias,
-        encoder: niasa_core::encoder::Encoder { resolution: 0.0 },
+        encoder_resolution: 0.0,
         ..Stage::als130h()
     };
     let hold = Reference {

@@ -14,36 +14,16 @@ mod linear;
 mod profiles;
 mod simulate;
 
-use niasa_core::{Controller, Friction};
+use niasa_core::Controller;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use convert::{PyController, PyStage};
 use errors::guarded;
 
-/// The embedded default stage (ALS-130H) as a dict of the Python `Stage` fields.
+/// The embedded default stage (ALS-130H) as the dict of its Python `Stage` (`to_dict()` form).
 #[pyfunction]
-fn als130h(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let s = niasa_core::Stage::als130h();
-    let d = PyDict::new(py);
-    d.set_item("mass", s.mass)?;
-    let Some(Friction::Dahl(f)) = s.friction else {
-        unreachable!("the default stage has Dahl friction")
-    };
-    d.set_item("friction", (f.sigma, f.fc, f.shape))?;
-    d.set_item("sample_rate", s.sample_rate)?;
-    d.set_item("encoder_resolution", s.encoder.resolution)?;
-    d.set_item("force_constant", s.amplifier.force_constant)?;
-    d.set_item("current_limit", s.amplifier.current_limit)?;
-    d.set_item("current_bandwidth", s.amplifier.current_bandwidth)?;
-    d.set_item("substeps", s.substeps)?;
-    d.set_item("delay_samples", s.delay_samples)?;
-    d.set_item("sensor_noise", s.sensor_noise)?;
-    d.set_item("force_noise", s.force_noise)?;
-    d.set_item("bias_force", s.bias_force)?;
-    d.set_item("viscous", s.viscous)?;
-    d.set_item("travel", s.travel)?;
-    Ok(d)
+fn als130h(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    Ok(pythonize::pythonize(py, &niasa_core::Stage::als130h())?)
 }
 
 /// Validates a stage; raises ParameterError.

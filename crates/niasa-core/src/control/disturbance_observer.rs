@@ -25,7 +25,7 @@
 //! `bandwidth_hz → 0` the estimate stays 0 and the law tends to the base PID with its integral
 //! gain scaled by `integral`.
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{below_nyquist, non_negative, positive, NiasaError, Result};
 use crate::exp::exp;
 
@@ -67,11 +67,14 @@ impl DisturbanceObserver {
     }
 }
 
-impl ControlLaw for DisturbanceObserver {
+impl Compensator for DisturbanceObserver {
     type State = DisturbanceObserverState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         positive("mass", self.mass, "kg")?;
         positive("bandwidth_hz", self.bandwidth_hz, "Hz")?;
         non_negative("integral", self.integral, "")?;
@@ -84,17 +87,12 @@ impl ControlLaw for DisturbanceObserver {
         Ok(())
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(
+    fn wrap(
         &self,
+        core: PidCore,
         period: f64,
-        force_limit: f64,
         start: &ControlStart,
     ) -> Result<DisturbanceObserverState> {
-        self.validate()?;
         below_nyquist("bandwidth_hz", self.bandwidth_hz, period)?;
         if start.delay > MAX_DELAY {
             return Err(NiasaError::Inconsistent {
@@ -106,7 +104,6 @@ impl ControlLaw for DisturbanceObserver {
                 ),
             });
         }
-        let core = PidCore::new(&self.pid, period, force_limit, start)?;
         Ok(DisturbanceObserverState {
             a: exp(-2.0 * std::f64::consts::PI * self.bandwidth_hz * period),
             m_t2: self.mass / (period * period),

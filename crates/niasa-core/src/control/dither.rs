@@ -12,7 +12,7 @@
 //! before niasa 0.3), then the dither is off. The envelope is continuous, so switching off adds
 //! no force step larger than `A/n`.
 
-use super::{ControlLaw, ControlStart, ControlState, MoveEnd, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, MoveEnd, Pid, PidCore};
 use crate::error::{below_nyquist, finite, non_negative, positive, Result};
 
 /// Dither parameters.
@@ -33,11 +33,14 @@ pub struct Dither {
     pub fade: f64,
 }
 
-impl ControlLaw for Dither {
+impl Compensator for Dither {
     type State = DitherState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         finite("amplitude", self.amplitude, "N")?;
         positive("frequency_hz", self.frequency_hz, "Hz")?;
         non_negative("off_band", self.off_band, "m")?;
@@ -45,15 +48,10 @@ impl ControlLaw for Dither {
         non_negative("fade", self.fade, "s").map(|_| ())
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<DitherState> {
-        self.validate()?;
+    fn wrap(&self, core: PidCore, period: f64, _start: &ControlStart) -> Result<DitherState> {
         below_nyquist("frequency_hz", self.frequency_hz, period)?;
         Ok(DitherState {
-            core: PidCore::new(&self.pid, period, force_limit, start)?,
+            core,
             amplitude: self.amplitude,
             omega_t: 2.0 * std::f64::consts::PI * self.frequency_hz * period,
             off_band: self.off_band,

@@ -7,7 +7,7 @@
 //! classic model-based compensation the paper argues "relies heavily on model accuracy"
 //! (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30, 1994, section 5.1).
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
 use crate::error::Result;
 use crate::friction::{AnyFrictionState, Friction};
 
@@ -34,27 +34,25 @@ pub struct FrictionFeedforward {
     pub drive: Drive,
 }
 
-impl ControlLaw for FrictionFeedforward {
+impl Compensator for FrictionFeedforward {
     type State = FrictionFeedforwardState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
-        self.model.validate()
-    }
-
-    fn pid(&self) -> &Pid {
+    fn base(&self) -> &Pid {
         &self.pid
     }
 
-    fn start(
+    fn check(&self) -> Result<()> {
+        self.model.validate()
+    }
+
+    fn wrap(
         &self,
+        core: PidCore,
         period: f64,
-        force_limit: f64,
         start: &ControlStart,
     ) -> Result<FrictionFeedforwardState> {
-        self.validate()?;
         Ok(FrictionFeedforwardState {
-            core: PidCore::new(&self.pid, period, force_limit, start)?,
+            core,
             model: self.model.state(start.friction_model)?,
             drive: self.drive,
             period,

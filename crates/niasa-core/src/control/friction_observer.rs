@@ -17,7 +17,7 @@
 //! `slope · gain`, the form NIASA's integral takes with `gain = 1/τ_d`). With `gain = 0` it is
 //! friction feedforward of the same model on the measured drive, bit for bit.
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{finite, non_negative, Result};
 use crate::friction::{FrictionModel, FrictionState, MaxwellSlip, MaxwellSlipState};
 
@@ -33,29 +33,27 @@ pub struct FrictionObserver {
     pub gain: f64,
 }
 
-impl ControlLaw for FrictionObserver {
+impl Compensator for FrictionObserver {
     type State = FrictionObserverState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         self.model.validate()?;
         non_negative("gain", self.gain, "1/s")?;
         finite("gain", self.gain, "1/s").map(|_| ())
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(
+    fn wrap(
         &self,
+        core: PidCore,
         period: f64,
-        force_limit: f64,
         start: &ControlStart,
     ) -> Result<FrictionObserverState> {
-        self.validate()?;
         Ok(FrictionObserverState {
-            core: PidCore::new(&self.pid, period, force_limit, start)?,
+            core,
             model: self.model.state(start.friction_model)?,
             gain_t: self.gain * period,
             period,

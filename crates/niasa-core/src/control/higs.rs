@@ -19,7 +19,7 @@
 //! band the integrator is linear (so a move's tracking error builds the integral as the PID's
 //! does). With `band = 0` and `ω_h k_h = kI` it is the base PID bit for bit.
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{finite, non_negative, Result};
 
 /// HIGS parameters.
@@ -36,24 +36,21 @@ pub struct Higs {
     pub band: f64,
 }
 
-impl ControlLaw for Higs {
+impl Compensator for Higs {
     type State = HigsState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         non_negative("omega_h", self.omega_h, "rad/s")?;
         non_negative("k_h", self.k_h, "N/m")?;
         finite("k_h", self.k_h, "N/m")?;
         non_negative("band", self.band, "m").map(|_| ())
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<HigsState> {
-        self.validate()?;
-        let core = PidCore::new(&self.pid, period, force_limit, start)?;
+    fn wrap(&self, core: PidCore, period: f64, _start: &ControlStart) -> Result<HigsState> {
         Ok(HigsState {
             core,
             rate_t: self.omega_h * self.k_h * period,

@@ -83,6 +83,45 @@ pub trait ControlLaw:
     fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self::State>;
 }
 
+/// A law built around a base PID (every member but the PID itself and the external law): its
+/// own parameters and checks, and its state around the PID's arithmetic. [`ControlLaw`]
+/// follows from it once for every such law: the base PID is checked first, then the law's own
+/// parameters, and the state starts from the base PID's fresh [`PidCore`].
+pub trait Compensator:
+    Copy + std::fmt::Debug + PartialEq + Send + Sync + Member<Controller>
+{
+    /// The law's running state.
+    type State: ControlState;
+
+    /// The base PID: gains and feedforward.
+    fn base(&self) -> &Pid;
+
+    /// Checks the law's own parameters (the error names the parameter and its unit).
+    fn check(&self) -> Result<()>;
+
+    /// The state around the base PID's fresh arithmetic `core`, at period `period` \[s\].
+    fn wrap(&self, core: PidCore, period: f64, start: &ControlStart) -> Result<Self::State>;
+}
+
+impl<L: Compensator> ControlLaw for L {
+    type State = L::State;
+
+    fn validate(&self) -> Result<()> {
+        self.base().validate()?;
+        self.check()
+    }
+
+    fn pid(&self) -> &Pid {
+        self.base()
+    }
+
+    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<L::State> {
+        self.validate()?;
+        let core = PidCore::new(self.base(), period, force_limit, start)?;
+        self.wrap(core, period, start)
+    }
+}
+
 /// The running state of a control law.
 pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
     /// One control sample: the force command \[N\] for reference `reference` \[m\], feedforward
@@ -119,8 +158,7 @@ crate::family::family! { $
     /// is `Copy` and allocation-free, as an embedded controller needs; it is copied once per run.
     #[allow(clippy::large_enum_variant)]
     #[derive(Debug, Clone, Copy, PartialEq)]
-    #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(tag = "kind"))]
-    pub enum Controller in control, dispatched by with_controller {
+    pub enum Controller in control, dispatched by with_controller, tagged by "kind" {
         /// A plain PID.
         Pid(Pid),
         /// PID + NIASA.

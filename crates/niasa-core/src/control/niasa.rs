@@ -8,7 +8,7 @@
 //! in the remembered direction: `dF̂/dx = sigma_hat * (1 - s F̂/fc_hat)^i`. With
 //! `sigma_hat = 0` the law runs the base PID's arithmetic and reproduces it bit for bit.
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use super::{Compensator, ControlLaw, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{positive, Result};
 use crate::friction::{Dahl, DahlState};
 
@@ -54,11 +54,14 @@ impl Niasa {
     }
 }
 
-impl ControlLaw for Niasa {
+impl Compensator for Niasa {
     type State = NiasaState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         positive("tau_d", self.tau_d, "s")?;
         Dahl::check(
             ("sigma_hat", self.sigma_hat),
@@ -67,14 +70,9 @@ impl ControlLaw for Niasa {
         )
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<NiasaState> {
-        self.validate()?;
+    fn wrap(&self, core: PidCore, period: f64, start: &ControlStart) -> Result<NiasaState> {
         Ok(NiasaState {
-            core: PidCore::new(&self.pid, period, force_limit, start)?,
+            core,
             slope_t: period / self.tau_d,
             prev_measured: start.measured,
             model: self

@@ -9,7 +9,7 @@
 //! it, the law needs no friction model and never changes the integral itself, only its rate.
 //! With `gain = 1` or `band = 0` it is the base PID bit for bit.
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{non_negative, Result};
 
 /// NPID parameters.
@@ -24,22 +24,19 @@ pub struct Npid {
     pub gain: f64,
 }
 
-impl ControlLaw for Npid {
+impl Compensator for Npid {
     type State = NpidState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         non_negative("band", self.band, "m")?;
         non_negative("gain", self.gain, "").map(|_| ())
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<NpidState> {
-        self.validate()?;
-        let core = PidCore::new(&self.pid, period, force_limit, start)?;
+    fn wrap(&self, core: PidCore, _period: f64, _start: &ControlStart) -> Result<NpidState> {
         Ok(NpidState {
             extra_t: core.ki_t * (self.gain - 1.0),
             band: self.band,

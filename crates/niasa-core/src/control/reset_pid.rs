@@ -16,7 +16,7 @@
 //!
 //! With `band = 0` it is the base PID bit for bit.
 
-use super::{ControlLaw, ControlStart, ControlState, MoveEnd, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, MoveEnd, Pid, PidCore};
 use crate::error::{non_negative, NiasaError, Result};
 
 crate::choice::choice! {
@@ -61,11 +61,14 @@ impl ResetPid {
     }
 }
 
-impl ControlLaw for ResetPid {
+impl Compensator for ResetPid {
     type State = ResetPidState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         non_negative("band", self.band, "m")?;
         non_negative("dwell", self.dwell, "s")?;
         non_negative("fraction", self.fraction, "")?;
@@ -80,14 +83,9 @@ impl ControlLaw for ResetPid {
         Ok(())
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<ResetPidState> {
-        self.validate()?;
+    fn wrap(&self, core: PidCore, period: f64, _start: &ControlStart) -> Result<ResetPidState> {
         Ok(ResetPidState {
-            core: PidCore::new(&self.pid, period, force_limit, start)?,
+            core,
             band: self.band,
             mode: self.mode,
             dwell: (self.dwell / period).ceil() as usize,

@@ -9,7 +9,7 @@
 //! of machines with friction", Automatica 30, 1994, section 5). With `gain = 1` or `band = 0`
 //! it is the base PID bit for bit.
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
 use crate::error::{non_negative, Result};
 
 /// Variable-gain integral parameters.
@@ -24,27 +24,24 @@ pub struct VariableGainIntegral {
     pub gain: f64,
 }
 
-impl ControlLaw for VariableGainIntegral {
+impl Compensator for VariableGainIntegral {
     type State = VariableGainState;
 
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+    fn base(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn check(&self) -> Result<()> {
         non_negative("band", self.band, "m")?;
         non_negative("gain", self.gain, "").map(|_| ())
     }
 
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(
+    fn wrap(
         &self,
-        period: f64,
-        force_limit: f64,
-        start: &ControlStart,
+        core: PidCore,
+        _period: f64,
+        _start: &ControlStart,
     ) -> Result<VariableGainState> {
-        self.validate()?;
-        let core = PidCore::new(&self.pid, period, force_limit, start)?;
         Ok(VariableGainState {
             inside_t: core.ki_t * self.gain,
             band: self.band,

@@ -20,7 +20,7 @@ use crate::plant::{Plant, PlantState};
 
 /// Parameters of the Dahl model.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize))]
 pub struct Dahl {
     /// Initial contact (pre-rolling) stiffness `sigma` \[N/m\].
     pub sigma: f64,

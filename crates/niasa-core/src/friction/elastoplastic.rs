@@ -51,7 +51,7 @@ const TRANSITION_INTERVALS: usize = 20;
 
 /// Parameters of the elastoplastic model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize))]
 pub struct Elastoplastic {
     /// Bristle stiffness `sigma0` \[N/m\].
     pub sigma0: f64,

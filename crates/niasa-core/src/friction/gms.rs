@@ -25,7 +25,7 @@ use crate::exp::exp;
 
 /// Parameters of a generalized Maxwell-slip model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize))]
 pub struct GeneralizedMaxwellSlip {
     /// The elements (stiffnesses \[N/m\] and Coulomb slip forces \[N\]).
     #[cfg_attr(feature = "serde", serde(flatten))]

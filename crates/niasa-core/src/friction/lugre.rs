@@ -22,7 +22,7 @@ use crate::exp::exp;
 
 /// Parameters of the LuGre model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize, serde::Serialize))]
 pub struct LuGre {
     /// Bristle stiffness `sigma0` \[N/m\] (the pre-rolling stiffness, like Dahl's sigma).
     pub sigma0: f64,

@@ -20,8 +20,8 @@ pub const MAX_ELEMENTS: usize = 32;
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(serde::Deserialize),
-    serde(try_from = "Elements")
+    derive(serde::Deserialize, serde::Serialize),
+    serde(try_from = "Elements", into = "Elements")
 )]
 pub struct MaxwellSlip {
     stiffness: [f64; MAX_ELEMENTS],
@@ -329,9 +329,10 @@ mod tests {
     }
 }
 
-/// The elements as the Python layer lists them, for deserialisation through [`MaxwellSlip::new`].
+/// The elements as the Python layer lists them, for (de)serialisation through
+/// [`MaxwellSlip::new`].
 #[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
+#[derive(serde::Deserialize, serde::Serialize)]
 struct Elements {
     stiffness: Vec<f64>,
     slip_force: Vec<f64>,
@@ -343,5 +344,15 @@ impl TryFrom<Elements> for MaxwellSlip {
 
     fn try_from(e: Elements) -> Result<Self> {
         MaxwellSlip::new(&e.stiffness, &e.slip_force)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<MaxwellSlip> for Elements {
+    fn from(m: MaxwellSlip) -> Self {
+        Elements {
+            stiffness: m.stiffness().to_vec(),
+            slip_force: m.slip_force().to_vec(),
+        }
     }
 }

@@ -152,8 +152,8 @@ macro_rules! friction_family {
             /// need; a stage is copied once per simulation or chain, never per sample.
             #[allow(clippy::large_enum_variant)]
             #[derive(Debug, Clone, Copy, PartialEq)]
-            #[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(tag = "kind"))]
-            pub enum Friction in friction, dispatched by with_friction {
+            #[cfg_attr(feature = "serde", derive(serde::Serialize), serde(tag = "kind"))]
+            pub enum Friction in friction, dispatched by with_friction, tagged by "kind" {
                 $( $(#[$doc])* $variant($model), )+
             }
         }
