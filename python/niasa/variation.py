@@ -170,7 +170,7 @@ _TABLE2_SPREAD = {"sigma": (1.84e6, 3.46e6, 15.47e6), "fc": (0.18, 0.39, 2.13)}
 
 def _table2(name: str) -> tuple[float, float, float, float]:
     """Table 2's ``(mean, std, min, max)`` of ``name`` ("sigma" [N/m] or "fc" [N])."""
-    mean = _core.als130h()["friction"][0 if name == "sigma" else 1]
+    mean = _core.als130h()["friction"][name]
     return (mean, *_TABLE2_SPREAD[name])
 
 

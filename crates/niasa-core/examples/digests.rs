@@ -11,9 +11,13 @@
 
 use niasa_core::control::Dither;
 use niasa_core::{
-    simulate, Controller, Dahl, Friction, LuGre, Niasa, Pid, PointToPoint, Reference, Stage, Start,
+    simulate, Controller, Dahl, Friction, LuGre, Niasa, PointToPoint, Reference, Stage, Start,
     Trace,
 };
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::factory;
 
 /// FNV-1a over the little-endian bytes of each value's bits.
 fn digest(trace: &Trace) -> u64 {
@@ -37,18 +41,6 @@ fn digest(trace: &Trace) -> u64 {
         }
     }
     h
-}
-
-fn factory() -> Pid {
-    Pid {
-        kp: 4.18e5,
-        ki: 4.18e7,
-        kd: 894.0,
-        derivative_cutoff: Some(500.0),
-        kvff: 0.0,
-        kaff: 0.0,
-        feedforward_timing: Default::default(),
-    }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

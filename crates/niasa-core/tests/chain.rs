@@ -3,27 +3,14 @@
 
 use niasa_core::metrics::{MetricSettings, StepMetrics};
 use niasa_core::{
-    run_chain, simulate, Chain, ChainStep, Controller, Dahl, Friction, Pid, PointToPoint,
-    Reference, Stage, Start,
+    run_chain, simulate, Chain, ChainStep, Controller, Dahl, Friction, PointToPoint, Reference,
+    Stage, Start,
 };
 
+mod common;
+
 fn pid() -> Controller {
-    Controller::niasa(
-        Pid {
-            kp: 4.18e5,
-            ki: 4.18e7,
-            kd: 894.0,
-            derivative_cutoff: Some(500.0),
-            kvff: 0.0,
-            kaff: 0.0,
-            feedforward_timing: Default::default(),
-        },
-        0.01,
-        4e6,
-        0.6,
-        1.0,
-    )
-    .unwrap()
+    Controller::niasa(common::factory(), 0.01, 4e6, 0.6, 1.0).unwrap()
 }
 
 fn chain(targets: &[f64], stage: &Stage) -> Chain {

@@ -7,27 +7,8 @@ use niasa_core::{
     simulate, Controller, Dahl, Friction, Pid, PointToPoint, Reference, Stage, Start, Trace,
 };
 
-fn factory() -> Pid {
-    Pid {
-        kp: 4.18e5,
-        ki: 4.18e7,
-        kd: 894.0,
-        derivative_cutoff: Some(500.0),
-        kvff: 0.0,
-        kaff: 0.0,
-        feedforward_timing: Default::default(),
-    }
-}
-
-fn quiet(friction: Option<Friction>) -> Stage {
-    Stage {
-        friction,
-        sensor_noise: 0.0,
-        force_noise: 0.0,
-        encoder_resolution: 0.0,
-        ..Stage::als130h()
-    }
-}
+mod common;
+use common::{factory, quiet};
 
 fn run(stage: &Stage, c: Controller, distance: f64, seconds: f64) -> Trace {
     let m = PointToPoint::new(distance, 1.0, None, None).unwrap();

@@ -5,20 +5,14 @@
 //! increments, if its force is not recorded, or if the slope enters as anything but σ̂'/τ_d
 //! (cargo-mutants: `period * tau_d` for `period / tau_d` passed every other core test).
 
-use niasa_core::{simulate, Controller, Pid, PointToPoint, Reference, Stage, Start};
+use niasa_core::{simulate, Controller, PointToPoint, Reference, Stage, Start};
+
+mod common;
 
 #[test]
 fn niasa_integrates_at_ki_plus_model_slope_over_tau_d() {
     let stage = Stage::als130h();
-    let pid = Pid {
-        kp: 4.18e5,
-        ki: 4.18e7,
-        kd: 894.0,
-        derivative_cutoff: Some(500.0),
-        kvff: 0.0,
-        kaff: 0.0,
-        feedforward_timing: Default::default(),
-    };
+    let pid = common::factory();
     let (tau_d, sigma_hat, fc_hat) = (0.01, 4e6, 0.6);
     let c = Controller::niasa(pid, tau_d, sigma_hat, fc_hat, 1.0).unwrap();
     let m = PointToPoint::new(1e-3, 1.0, None, None).unwrap();

@@ -11,20 +11,11 @@ use niasa_core::{
     simulate, Controller, Dahl, Friction, Pid, PointToPoint, Reference, Stage, Start, Trace,
 };
 
+mod common;
+use common::factory;
+
 const T: f64 = 1.0 / 8000.0;
 const LIMIT: f64 = 10.0;
-
-fn factory() -> Pid {
-    Pid {
-        kp: 4.18e5,
-        ki: 4.18e7,
-        kd: 894.0,
-        derivative_cutoff: Some(500.0),
-        kvff: 0.0,
-        kaff: 0.0,
-        feedforward_timing: Default::default(),
-    }
-}
 
 /// A reference that moves, then holds, twice, and a measurement that follows it with a
 /// decaying, sign-changing error of a few tens of nm (samples `(r, x_m)` \[m\]).

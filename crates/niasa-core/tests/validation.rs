@@ -7,17 +7,8 @@ use niasa_core::control::{
 };
 use niasa_core::{Controller, Dahl, Friction, Niasa, NiasaError, Pid};
 
-fn pid() -> Pid {
-    Pid {
-        kp: 4.18e5,
-        ki: 4.18e7,
-        kd: 894.0,
-        derivative_cutoff: Some(500.0),
-        kvff: 0.0,
-        kaff: 0.0,
-        feedforward_timing: Default::default(),
-    }
-}
+mod common;
+use common::factory as pid;
 
 fn refused(c: Controller, name: &str) {
     match c.validate() {

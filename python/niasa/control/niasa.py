@@ -32,7 +32,8 @@ PAPER_FC_HAT: float = 0.6
 
 def _paper_fractions() -> tuple[float, float]:
     """The paper's ``sigma_hat`` and ``fc_hat`` as fractions of the default stage's friction."""
-    sigma, fc = _core.als130h()["friction"][:2]
+    friction = _core.als130h()["friction"]
+    sigma, fc = friction["sigma"], friction["fc"]
     return PAPER_SIGMA_HAT / sigma, PAPER_FC_HAT / fc
 
 
