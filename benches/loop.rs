@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use niasa_core::friction::Friction;
 use niasa_core::metrics::MetricSettings;
 use niasa_core::{
-    run_chains, simulate, Chain, ChainStep, Controller, Dahl, Elastoplastic,
+    run_chains, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl, Elastoplastic,
     GeneralizedMaxwellSlip, LuGre, MaxwellSlip, PointToPoint, Reference, Stage, Start, StepMove,
 };
 
@@ -71,6 +71,8 @@ fn bench_lanes(c: &mut Criterion) {
                 recorded: true,
             })
             .collect(),
+    };
+    let settings = ChainSettings {
         step_move: StepMove {
             accel: 10.0,
             vmax: None,
@@ -100,7 +102,7 @@ fn bench_lanes(c: &mut Criterion) {
                 let batch: Vec<_> = (0..lanes)
                     .map(|k| (controller, &chain, seed * 16 + k as u64))
                     .collect();
-                run_chains(&stage, &batch).expect("runs")
+                run_chains(&stage, &settings, &batch).expect("runs")
             })
         });
     }

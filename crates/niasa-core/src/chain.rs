@@ -59,13 +59,19 @@ pub struct ChainStep {
     pub recorded: bool,
 }
 
-/// A chain: where it starts, its steps, their move, and what is measured.
+/// A chain: where it starts and its steps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
     /// Start position, at rest \[m\].
     pub start: f64,
     /// The steps, in order.
     pub steps: Vec<ChainStep>,
+}
+
+/// What every chain of a batch shares: the move of each step and what is measured (given once
+/// per batch, checked once).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainSettings {
     /// The move of every step.
     pub step_move: StepMove,
     /// Settling tolerances \[m\].
@@ -74,19 +80,47 @@ pub struct Chain {
     pub metrics: MetricSettings,
 }
 
-/// Runs `chain` under `controller` with noise seed `seed` and returns the metrics of each
-/// recorded step, in order.
+impl ChainSettings {
+    /// Checks every setting; the error names the parameter and its unit.
+    pub fn validate(&self) -> Result<()> {
+        let Self {
+            ref step_move,
+            ref tolerances,
+            metrics: ref settings,
+        } = *self;
+        positive("accel", step_move.accel, "m/s^2")?;
+        positive("record", step_move.record, "s")?;
+        positive("in_position_tol", settings.in_position_tol, "m")?;
+        positive("in_position_window", settings.in_position_window, "s")?;
+        if tolerances.is_empty() {
+            return Err(NiasaError::Inconsistent {
+                name: "tolerances",
+                reason: "at least one tolerance [m] is needed".into(),
+            });
+        }
+        for &tol in tolerances {
+            positive("tolerances", tol, "m")?;
+        }
+        // The profile limits.
+        PointToPoint::new(1.0, step_move.accel, step_move.vmax, step_move.jerk).map(|_| ())
+    }
+}
+
+/// Runs `chain` with `settings` under `controller` with noise seed `seed` and returns the
+/// metrics of each recorded step, in order.
 pub fn run_chain(
     stage: &Stage,
+    settings: &ChainSettings,
     controller: &Controller,
     chain: &Chain,
     seed: u64,
 ) -> Result<Vec<StepMetrics>> {
-    let mut lanes = run_chains(stage, &[(*controller, chain, seed)])?;
+    let mut lanes = run_chains(stage, settings, &[(*controller, chain, seed)])?;
     Ok(lanes.pop().unwrap_or_default())
 }
 
-/// Runs several chains — each `(controller, chain, seed)` — in lock-step in one thread and
+/// Runs several chains — each `(controller, chain, seed)`, all with `settings` — in lock-step in
+/// one thread and
 /// returns each chain's metrics, bit for bit what [`run_chain`] returns for it alone.
 ///
 /// Chains whose steps have the same sample counts (e.g. every pass of a campaign) advance
@@ -94,8 +128,10 @@ pub fn run_chain(
 /// dependency chains; the others run one after the other.
 pub fn run_chains(
     stage: &Stage,
+    settings: &ChainSettings,
     lanes: &[(Controller, &Chain, u64)],
 ) -> Result<Vec<Vec<StepMetrics>>> {
+    settings.validate()?;
     // One group per controller kind, in order of appearance; each group runs generic code.
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (i, (c, _, _)) in lanes.iter().enumerate() {
@@ -121,7 +157,7 @@ pub fn run_chains(
                         Ok((from_controller(first, c)?, *chain, *seed))
                     })
                     .collect::<Result<Vec<_>>>()?;
-                run_group(stage, &model, &typed)?
+                run_group(stage, settings, &model, &typed)?
             })
         );
         for (&i, r) in group.iter().zip(results) {
@@ -142,6 +178,7 @@ fn from_controller<L: ControlLaw>(_like: L, c: &Controller) -> Result<L> {
 /// [`run_chains`] for lanes of one control law `L` on a stage whose friction is `model`.
 fn run_group<M: FrictionModel, L: ControlLaw>(
     stage: &Stage,
+    settings: &ChainSettings,
     model: &M,
     lanes: &[(L, &Chain, u64)],
 ) -> Result<Vec<Vec<StepMetrics>>> {
@@ -149,7 +186,7 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
     let period = stage.period();
     let mut prepared = lanes
         .iter()
-        .map(|(law, chain, seed)| Lane::new(stage, model, law, chain, *seed))
+        .map(|(law, chain, seed)| Lane::new(stage, settings, model, law, chain, *seed))
         .collect::<Result<Vec<_>>>()?;
     let schedule = |l: &Lane<M, L>| -> Vec<usize> {
         l.chain
@@ -210,6 +247,7 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
 /// One chain being run: its loop, its validated friction per step, its results so far.
 struct Lane<'a, M: FrictionModel, L: ControlLaw> {
     chain: &'a Chain,
+    settings: &'a ChainSettings,
     servo: Option<ServoLoop<M::State, L::State>>,
     params: Vec<M>,
     out: Vec<StepMetrics>,
@@ -222,28 +260,17 @@ struct Lane<'a, M: FrictionModel, L: ControlLaw> {
 }
 
 impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
-    fn new(stage: &Stage, model: &M, law: &L, chain: &'a Chain, seed: u64) -> Result<Self> {
-        let Chain {
-            start,
-            ref steps,
-            ref step_move,
-            ref tolerances,
-            metrics: ref settings,
-        } = *chain;
+    /// A lane of `chain`; `settings` are checked by [`run_chains`].
+    fn new(
+        stage: &Stage,
+        settings: &'a ChainSettings,
+        model: &M,
+        law: &L,
+        chain: &'a Chain,
+        seed: u64,
+    ) -> Result<Self> {
+        let Chain { start, ref steps } = *chain;
         finite("start", start, "m")?;
-        positive("accel", step_move.accel, "m/s^2")?;
-        positive("record", step_move.record, "s")?;
-        positive("in_position_tol", settings.in_position_tol, "m")?;
-        positive("in_position_window", settings.in_position_window, "s")?;
-        if tolerances.is_empty() {
-            return Err(NiasaError::Inconsistent {
-                name: "tolerances",
-                reason: "at least one tolerance [m] is needed".into(),
-            });
-        }
-        for &tol in tolerances {
-            positive("tolerances", tol, "m")?;
-        }
         let params: Vec<M> = steps
             .iter()
             .enumerate()
@@ -260,8 +287,6 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                 Ok(m)
             })
             .collect::<Result<_>>()?;
-        // Validates the profile limits once.
-        PointToPoint::new(1.0, step_move.accel, step_move.vmax, step_move.jerk)?;
         let servo = ServoLoop::new(
             stage,
             model,
@@ -275,6 +300,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         )?;
         let lane = Self {
             chain,
+            settings,
             servo: Some(servo),
             params,
             out: Vec::with_capacity(steps.len()),
@@ -305,7 +331,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
 
     /// The profile of a step from `from` to `to` \[m\], `None` for a step of zero length.
     fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
-        let m = &self.chain.step_move;
+        let m = &self.settings.step_move;
         // Limits validated in `new`; a non-zero finite distance cannot fail.
         (to != from).then(|| PointToPoint::new(to - from, m.accel, m.vmax, m.jerk).ok())?
     }
@@ -320,7 +346,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
     /// the acceleration limit when the move itself is longer.
     fn checked_samples(&self, from: f64, to: f64, fs: f64) -> Result<usize> {
         let d = self.profile(from, to).map_or(0.0, |p| p.duration());
-        let m = &self.chain.step_move;
+        let m = &self.settings.step_move;
         let (name, value, unit) = if d > m.record {
             ("accel", m.accel, "m/s^2")
         } else {
@@ -401,8 +427,8 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                 period,
                 reference.move_end,
                 direction,
-                &self.chain.tolerances,
-                &self.chain.metrics,
+                &self.settings.tolerances,
+                &self.settings.metrics,
             ));
         }
     }

@@ -30,7 +30,7 @@ pub mod sim;
 pub mod stage;
 pub mod trace;
 
-pub use chain::{run_chain, run_chains, Chain, ChainStep, StepMove};
+pub use chain::{run_chain, run_chains, Chain, ChainSettings, ChainStep, StepMove};
 pub use control::{Controller, FeedforwardTiming, Niasa, Pid};
 pub use error::{NiasaError, Result};
 pub use friction::{Dahl, Elastoplastic, Friction, GeneralizedMaxwellSlip, LuGre, MaxwellSlip};

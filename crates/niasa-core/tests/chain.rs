@@ -3,8 +3,8 @@
 
 use niasa_core::metrics::{MetricSettings, StepMetrics};
 use niasa_core::{
-    run_chain, simulate, Chain, ChainStep, Controller, Dahl, Friction, PointToPoint, Reference,
-    Stage, Start,
+    run_chain, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl, Friction, PointToPoint,
+    Reference, Stage, Start,
 };
 
 mod common;
@@ -27,6 +27,12 @@ fn chain(targets: &[f64], stage: &Stage) -> Chain {
                 recorded: true,
             })
             .collect(),
+    }
+}
+
+/// The batch settings of every chain here: 1 m/s² moves, 0.3 s record, three tolerances.
+fn settings() -> ChainSettings {
+    ChainSettings {
         step_move: niasa_core::StepMove {
             accel: 1.0,
             vmax: None,
@@ -71,7 +77,7 @@ fn chain_equals_simulation_on(stage: &Stage, ctrl: Controller) {
     let stage = *stage;
     let targets = [1e-3, 2e-3, 1e-3];
     let c = chain(&targets, &stage);
-    let got = run_chain(&stage, &ctrl, &c, 7).unwrap();
+    let got = run_chain(&stage, &settings(), &ctrl, &c, 7).unwrap();
     assert_eq!(got.len(), 3);
 
     // The same three steps as one reference.
@@ -105,8 +111,8 @@ fn chain_equals_simulation_on(stage: &Stage, ctrl: Controller) {
             stage.period(),
             move_end,
             dir,
-            &c.tolerances,
-            &c.metrics,
+            &settings().tolerances,
+            &settings().metrics,
         );
         assert_eq!(format!("{:?}", got[j]), format!("{want:?}"), "step {j}");
     }
@@ -119,14 +125,14 @@ fn new_friction_per_step_changes_results_and_warmup_is_not_recorded() {
     let stage = Stage::als130h();
     let ctrl = pid();
     let mut c = chain(&[1e-3, 0.0], &stage);
-    let base = run_chain(&stage, &ctrl, &c, 3).unwrap();
+    let base = run_chain(&stage, &settings(), &ctrl, &c, 3).unwrap();
     c.steps[1].friction = Some(Friction::Dahl(Dahl::new(4e6, 1.2, 1.0).unwrap()));
-    let changed = run_chain(&stage, &ctrl, &c, 3).unwrap();
+    let changed = run_chain(&stage, &settings(), &ctrl, &c, 3).unwrap();
     let same = |a: &StepMetrics, b: &StepMetrics| format!("{a:?}") == format!("{b:?}");
     assert!(same(&base[0], &changed[0]));
     assert!(!same(&base[1], &changed[1]));
     c.steps[0].recorded = false;
-    let warm = run_chain(&stage, &ctrl, &c, 3).unwrap();
+    let warm = run_chain(&stage, &settings(), &ctrl, &c, 3).unwrap();
     assert_eq!(warm.len(), 1);
     assert!(same(&warm[0], &changed[1]));
 }
@@ -134,9 +140,12 @@ fn new_friction_per_step_changes_results_and_warmup_is_not_recorded() {
 #[test]
 fn bad_chains_are_refused_with_names() {
     let stage = Stage::als130h();
-    let mut c = chain(&[1e-3], &stage);
-    c.tolerances.clear();
-    let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
+    let c = chain(&[1e-3], &stage);
+    let mut bad = settings();
+    bad.tolerances.clear();
+    let e = run_chain(&stage, &bad, &pid(), &c, 0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("tolerances"), "{e}");
     let mut c = chain(&[1e-3], &stage);
     c.steps[0].friction = Some(Friction::Dahl(Dahl {
@@ -144,11 +153,15 @@ fn bad_chains_are_refused_with_names() {
         fc: -1.0,
         shape: 1.0,
     }));
-    let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
+    let e = run_chain(&stage, &settings(), &pid(), &c, 0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("step 0") && e.contains("fc"), "{e}");
-    let mut c = chain(&[1e-3], &stage);
-    c.step_move.record = 0.0;
-    let e = run_chain(&stage, &pid(), &c, 0).unwrap_err().to_string();
+    let mut bad = settings();
+    bad.step_move.record = 0.0;
+    let e = run_chain(&stage, &bad, &pid(), &c, 0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("record"), "{e}");
 }
 
@@ -167,9 +180,9 @@ fn lockstep_lanes_equal_single_chains_bit_for_bit() {
         (niasa, &b, 2),
         (plain, &b, 9),
     ];
-    let together = niasa_core::run_chains(&stage, &lanes).unwrap();
+    let together = niasa_core::run_chains(&stage, &settings(), &lanes).unwrap();
     for (k, (ctrl, c, seed)) in lanes.iter().enumerate() {
-        let alone = run_chain(&stage, ctrl, c, *seed).unwrap();
+        let alone = run_chain(&stage, &settings(), ctrl, c, *seed).unwrap();
         assert_eq!(
             format!("{alone:?}"),
             format!("{:?}", together[k]),
@@ -178,7 +191,8 @@ fn lockstep_lanes_equal_single_chains_bit_for_bit() {
     }
     // Different schedules (another move length) fall back to one after the other.
     let c = chain(&[3e-3], &stage);
-    let mixed = niasa_core::run_chains(&stage, &[(niasa, &a, 1), (niasa, &c, 1)]).unwrap();
+    let mixed =
+        niasa_core::run_chains(&stage, &settings(), &[(niasa, &a, 1), (niasa, &c, 1)]).unwrap();
     assert_eq!(format!("{:?}", mixed[0]), format!("{:?}", together[0]));
     assert_eq!(mixed[1].len(), 1);
 }

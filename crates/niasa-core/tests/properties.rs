@@ -12,8 +12,8 @@ use niasa_core::control::{
 use niasa_core::friction::{FrictionModel, FrictionState};
 use niasa_core::metrics::MetricSettings;
 use niasa_core::{
-    run_chain, run_chains, simulate, Chain, ChainStep, Controller, Dahl, Friction, LuGre,
-    MaxwellSlip, NiasaError, Pid, PointToPoint, Reference, Stage, Start, StepMove,
+    run_chain, run_chains, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl, Friction,
+    LuGre, MaxwellSlip, NiasaError, Pid, PointToPoint, Reference, Stage, Start, StepMove,
 };
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -283,12 +283,14 @@ proptest! {
                     recorded: true,
                 })
                 .collect(),
+        };
+        let settings = ChainSettings {
             step_move: StepMove { accel, vmax: None, jerk: None, record: 0.05 },
             tolerances: vec![3e-9, 1e-7],
             metrics: MetricSettings { in_position_tol: 3e-9, in_position_window: 0.01 },
         };
-        let alone = run_chain(&stage, &controller, &chain, seed);
-        let lanes = run_chains(&stage, &[(controller, &chain, seed); 5]);
+        let alone = run_chain(&stage, &settings, &controller, &chain, seed);
+        let lanes = run_chains(&stage, &settings, &[(controller, &chain, seed); 5]);
         match (alone, lanes) {
             (Ok(a), Ok(l)) => {
                 prop_assert_eq!(a.len(), steps.len());
@@ -388,6 +390,8 @@ fn size_case(exp_record: f64, exp_accel: f64, exp_n: f64) -> Result<Size, TestCa
             friction: None,
             recorded: true,
         }],
+    };
+    let settings = ChainSettings {
         step_move: StepMove {
             accel: 10f64.powf(exp_accel),
             vmax: None,
@@ -400,8 +404,8 @@ fn size_case(exp_record: f64, exp_accel: f64, exp_n: f64) -> Result<Size, TestCa
             in_position_window: 1e-3,
         },
     };
-    let samples =
-        (chain.step_move.record + 2.0 * (1e-3 / chain.step_move.accel).sqrt()) * stage.sample_rate;
+    let samples = (settings.step_move.record + 2.0 * (1e-3 / settings.step_move.accel).sqrt())
+        * stage.sample_rate;
     let pid = Pid {
         kp: 1e5,
         ki: 1e6,
@@ -412,11 +416,11 @@ fn size_case(exp_record: f64, exp_accel: f64, exp_n: f64) -> Result<Size, TestCa
         feedforward_timing: Default::default(),
     };
     let branch = if samples > niasa_core::error::MAX_SAMPLES as f64 {
-        let e = run_chain(&stage, &Controller::pid(pid), &chain, 0).unwrap_err();
+        let e = run_chain(&stage, &settings, &Controller::pid(pid), &chain, 0).unwrap_err();
         prop_assert!(matches!(e, NiasaError::TooLarge { .. }), "{e}");
         Size::Refused
     } else if samples <= RUN_LIMIT {
-        let m = run_chain(&stage, &Controller::pid(pid), &chain, 0);
+        let m = run_chain(&stage, &settings, &Controller::pid(pid), &chain, 0);
         prop_assert!(m.is_ok(), "{samples} samples refused: {m:?}");
         let m = m.unwrap();
         prop_assert_eq!(m.len(), 1);

@@ -1,6 +1,8 @@
 //! Campaigns: batches of chains of steps run in lock-step with the interpreter released.
 
-use niasa_core::{Chain, ChainStep, Controller, MetricSettings, NiasaError, StepMetrics, StepMove};
+use niasa_core::{
+    Chain, ChainSettings, ChainStep, Controller, MetricSettings, NiasaError, StepMetrics, StepMove,
+};
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -40,7 +42,19 @@ pub fn run_chains<'py>(
     in_position_window: f64,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let stage = stage.0;
-    let tolerances = tolerances.as_slice()?.to_vec();
+    let settings = ChainSettings {
+        step_move: StepMove {
+            accel,
+            vmax,
+            jerk,
+            record,
+        },
+        tolerances: tolerances.as_slice()?.to_vec(),
+        metrics: MetricSettings {
+            in_position_tol,
+            in_position_window,
+        },
+    };
     let mut chains = Vec::with_capacity(lanes.len());
     for lane in &lanes {
         let n = lane.targets.len();
@@ -59,17 +73,6 @@ pub fn run_chains<'py>(
                     recorded: lane.recorded[j],
                 })
                 .collect(),
-            step_move: StepMove {
-                accel,
-                vmax,
-                jerk,
-                record,
-            },
-            tolerances: tolerances.clone(),
-            metrics: MetricSettings {
-                in_position_tol,
-                in_position_window,
-            },
         });
     }
     let batch: Vec<(Controller, &Chain, u64)> = lanes
@@ -77,8 +80,8 @@ pub fn run_chains<'py>(
         .zip(&chains)
         .map(|(lane, chain)| (lane.controller.0, chain, lane.seed))
         .collect();
-    let results = py.detach(|| guarded(|| niasa_core::run_chains(&stage, &batch)))?;
-    let ntol = tolerances.len();
+    let results = py.detach(|| guarded(|| niasa_core::run_chains(&stage, &settings, &batch)))?;
+    let ntol = settings.tolerances.len();
     results
         .into_iter()
         .map(|steps| {
