@@ -188,21 +188,10 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
         .iter()
         .map(|(law, chain, seed)| Lane::new(stage, settings, model, law, chain, *seed))
         .collect::<Result<Vec<_>>>()?;
-    let schedule = |l: &Lane<M, L>| -> Vec<usize> {
-        l.chain
-            .steps
-            .iter()
-            .scan(l.chain.start, |from, s| {
-                let n = l.step_samples(*from, s.target, fs);
-                *from = s.target;
-                Some(n)
-            })
-            .collect()
-    };
     let together = match prepared.first() {
         Some(first) => {
-            let sched = schedule(first);
-            prepared.iter().all(|l| schedule(l) == sched)
+            let sched = first.plan.schedule(fs);
+            prepared.iter().all(|l| l.plan.schedule(fs) == sched)
         }
         None => true,
     };
@@ -212,7 +201,7 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
         }
         return Ok(prepared.into_iter().map(|l| l.out).collect());
     }
-    let steps = prepared.first().map_or(0, |l| l.chain.steps.len());
+    let steps = prepared.first().map_or(0, |l| l.plan.chain.steps.len());
     let mut records = vec![ErrorRecord::default(); prepared.len()];
     for j in 0..steps {
         let refs = prepared
@@ -244,19 +233,13 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
     Ok(prepared.into_iter().map(|l| l.out).collect())
 }
 
-/// One chain being run: its loop, its validated friction per step, its results so far.
+/// One chain being run: its plan (the part that does not depend on the friction model or the
+/// law, compiled once), its loop, its validated friction per step, its results so far.
 struct Lane<'a, M: FrictionModel, L: ControlLaw> {
-    chain: &'a Chain,
-    settings: &'a ChainSettings,
+    plan: Plan<'a>,
     servo: Option<ServoLoop<M::State, L::State>>,
     params: Vec<M>,
     out: Vec<StepMetrics>,
-    /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
-    /// back): each step only offsets one, the same `from + p` that sampling it would compute.
-    profiles: Vec<(f64, Reference)>,
-    /// Samples of the next step that the interval feedforward reads (`delay_samples + 1`, or 0
-    /// without interval feedforward).
-    lookahead: usize,
 }
 
 impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
@@ -298,26 +281,92 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                 ..Start::default()
             },
         )?;
-        let lane = Self {
-            chain,
-            settings,
+        let lookahead = if law.pid().interval_feedforward() {
+            stage.delay_samples + 1
+        } else {
+            0
+        };
+        Ok(Self {
+            plan: Plan::new(chain, settings, lookahead, stage.sample_rate)?,
             servo: Some(servo),
             params,
             out: Vec::with_capacity(steps.len()),
+        })
+    }
+
+    /// Sets the friction for step `j` and returns its reference and direction.
+    fn begin_step(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
+        let out = self.plan.reference(j, fs)?;
+        if let Some(servo) = self.servo.as_mut() {
+            servo.set_friction(&self.params[j]);
+        }
+        Ok(out)
+    }
+
+    /// Reduces step `j`'s record to its metrics (if the step is recorded).
+    fn end_step(
+        &mut self,
+        j: usize,
+        reference: &Reference,
+        direction: f64,
+        record: &ErrorRecord,
+        period: f64,
+    ) {
+        if let Some(m) = self.plan.metrics(j, reference, direction, record, period) {
+            self.out.push(m);
+        }
+    }
+
+    /// Runs every step alone.
+    fn run_all(&mut self, fs: f64, period: f64) -> Result<()> {
+        let mut record = ErrorRecord::default();
+        for j in 0..self.plan.chain.steps.len() {
+            let (reference, direction) = self.begin_step(j, fs)?;
+            ready(&mut record, reference.position.len())?;
+            if let Some(servo) = self.servo.as_mut() {
+                servo.run(&reference, &mut record)?;
+            }
+            self.end_step(j, &reference, direction, &record, period);
+        }
+        Ok(())
+    }
+}
+
+/// A chain's steps as references and metrics: everything about a lane that does not depend
+/// on the friction model or the law (so compiled once, not once per model and law).
+struct Plan<'a> {
+    chain: &'a Chain,
+    settings: &'a ChainSettings,
+    /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
+    /// back): each step only offsets one, the same `from + p` that sampling it would compute.
+    profiles: Vec<(f64, Reference)>,
+    /// Samples of the next step that the interval feedforward reads (`delay_samples + 1`, or 0
+    /// without interval feedforward).
+    lookahead: usize,
+}
+
+impl<'a> Plan<'a> {
+    /// The plan of `chain`, every step's length checked at `fs` \[Hz\] before any step
+    /// allocates.
+    #[inline(never)]
+    fn new(
+        chain: &'a Chain,
+        settings: &'a ChainSettings,
+        lookahead: usize,
+        fs: f64,
+    ) -> Result<Self> {
+        let plan = Self {
+            chain,
+            settings,
             profiles: Vec::new(),
-            lookahead: if law.pid().interval_feedforward() {
-                stage.delay_samples + 1
-            } else {
-                0
-            },
+            lookahead,
         };
-        // Every step's length, checked before any step allocates.
-        let mut from = start;
-        for s in steps {
-            lane.checked_samples(from, s.target, stage.sample_rate)?;
+        let mut from = chain.start;
+        for s in &chain.steps {
+            plan.checked_samples(from, s.target, fs)?;
             from = s.target;
         }
-        Ok(lane)
+        Ok(plan)
     }
 
     /// Where step `j` starts \[m\].
@@ -332,8 +381,16 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
     /// The profile of a step from `from` to `to` \[m\], `None` for a step of zero length.
     fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
         let m = &self.settings.step_move;
-        // Limits validated in `new`; a non-zero finite distance cannot fail.
+        // Limits validated by the settings; a non-zero finite distance cannot fail.
         (to != from).then(|| PointToPoint::new(to - from, m.accel, m.vmax, m.jerk).ok())?
+    }
+
+    /// The sample count of every step at `fs` \[Hz\], in order.
+    #[inline(never)]
+    fn schedule(&self, fs: f64) -> Vec<usize> {
+        (0..self.chain.steps.len())
+            .map(|j| self.step_samples(self.from(j), self.chain.steps[j].target, fs))
+            .collect()
     }
 
     /// Samples in a step from `from` to `to` \[m\] at `fs` \[Hz\].
@@ -342,7 +399,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         self.checked_samples(from, to, fs).unwrap_or(usize::MAX)
     }
 
-    /// [`Lane::step_samples`], or the error naming what makes a step too long: the record, or
+    /// [`Plan::step_samples`], or the error naming what makes a step too long: the record, or
     /// the acceleration limit when the move itself is longer.
     fn checked_samples(&self, from: f64, to: f64, fs: f64) -> Result<usize> {
         let d = self.profile(from, to).map_or(0.0, |p| p.duration());
@@ -356,12 +413,13 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         sample_count(name, value, unit, n, STEP_CHANNELS)
     }
 
-    /// Sets the friction for step `j` and returns its reference and direction.
-    fn begin_step(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
+    /// Step `j`'s reference and direction.
+    #[inline(never)]
+    fn reference(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
         let (from, to) = (self.from(j), self.chain.steps[j].target);
         let n = self.step_samples(from, to, fs);
         let distance = to - from;
-        let out = match self.profile(from, to) {
+        let mut out = match self.profile(from, to) {
             Some(p) => {
                 let k = match self.profiles.iter().position(|(d, _)| *d == distance) {
                     Some(k) => k,
@@ -384,11 +442,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
             }
             None => (hold(from, n), 0.0),
         };
-        let mut out = out;
         out.0.lookahead = self.lookahead(j + 1, fs);
-        if let Some(servo) = self.servo.as_mut() {
-            servo.set_friction(&self.params[j]);
-        }
         Ok(out)
     }
 
@@ -411,17 +465,18 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         }
     }
 
-    /// Reduces step `j`'s record to its metrics (if the step is recorded).
-    fn end_step(
-        &mut self,
+    /// Step `j`'s metrics from its record, `None` for a step that is not recorded.
+    #[inline(never)]
+    fn metrics(
+        &self,
         j: usize,
         reference: &Reference,
         direction: f64,
         record: &ErrorRecord,
         period: f64,
-    ) {
-        if self.chain.steps[j].recorded {
-            self.out.push(StepMetrics::of(
+    ) -> Option<StepMetrics> {
+        self.chain.steps[j].recorded.then(|| {
+            StepMetrics::of(
                 |k| k as f64 * period,
                 &record.0,
                 period,
@@ -429,22 +484,8 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                 direction,
                 &self.settings.tolerances,
                 &self.settings.metrics,
-            ));
-        }
-    }
-
-    /// Runs every step alone.
-    fn run_all(&mut self, fs: f64, period: f64) -> Result<()> {
-        let mut record = ErrorRecord::default();
-        for j in 0..self.chain.steps.len() {
-            let (reference, direction) = self.begin_step(j, fs)?;
-            ready(&mut record, reference.position.len())?;
-            if let Some(servo) = self.servo.as_mut() {
-                servo.run(&reference, &mut record)?;
-            }
-            self.end_step(j, &reference, direction, &record, period);
-        }
-        Ok(())
+            )
+        })
     }
 }
 
