@@ -59,13 +59,19 @@ pub struct ChainStep {
     pub recorded: bool,
 }
 
-/// A chain: where it starts, its steps, their move, and what is measured.
+/// A chain: where it starts and its steps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
     /// Start position, at rest \[m\].
     pub start: f64,
     /// The steps, in order.
     pub steps: Vec<ChainStep>,
+}
+
+/// What every chain of a batch shares: the move of each step and what is measured (given once
+/// per batch, checked once).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainSettings {
     /// The move of every step.
     pub step_move: StepMove,
     /// Settling tolerances \[m\].
@@ -74,19 +80,47 @@ pub struct Chain {
     pub metrics: MetricSettings,
 }
 
-/// Runs `chain` under `controller` with noise seed `seed` and returns the metrics of each
-/// recorded step, in order.
+impl ChainSettings {
+    /// Checks every setting; the error names the parameter and its unit.
+    pub fn validate(&self) -> Result<()> {
+        let Self {
+            ref step_move,
+            ref tolerances,
+            metrics: ref settings,
+        } = *self;
+        positive("accel", step_move.accel, "m/s^2")?;
+        positive("record", step_move.record, "s")?;
+        positive("in_position_tol", settings.in_position_tol, "m")?;
+        positive("in_position_window", settings.in_position_window, "s")?;
+        if tolerances.is_empty() {
+            return Err(NiasaError::Inconsistent {
+                name: "tolerances",
+                reason: "at least one tolerance [m] is needed".into(),
+            });
+        }
+        for &tol in tolerances {
+            positive("tolerances", tol, "m")?;
+        }
+        // The profile limits.
+        PointToPoint::new(1.0, step_move.accel, step_move.vmax, step_move.jerk).map(|_| ())
+    }
+}
+
+/// Runs `chain` with `settings` under `controller` with noise seed `seed` and returns the
+/// metrics of each recorded step, in order.
 pub fn run_chain(
     stage: &Stage,
+    settings: &ChainSettings,
     controller: &Controller,
     chain: &Chain,
     seed: u64,
 ) -> Result<Vec<StepMetrics>> {
-    let mut lanes = run_chains(stage, &[(*controller, chain, seed)])?;
+    let mut lanes = run_chains(stage, settings, &[(*controller, chain, seed)])?;
     Ok(lanes.pop().unwrap_or_default())
 }
 
-/// Runs several chains — each `(controller, chain, seed)` — in lock-step in one thread and
+/// Runs several chains — each `(controller, chain, seed)`, all with `settings` — in lock-step in
+/// one thread and
 /// returns each chain's metrics, bit for bit what [`run_chain`] returns for it alone.
 ///
 /// Chains whose steps have the same sample counts (e.g. every pass of a campaign) advance
@@ -94,8 +128,10 @@ pub fn run_chain(
 /// dependency chains; the others run one after the other.
 pub fn run_chains(
     stage: &Stage,
+    settings: &ChainSettings,
     lanes: &[(Controller, &Chain, u64)],
 ) -> Result<Vec<Vec<StepMetrics>>> {
+    settings.validate()?;
     // One group per controller kind, in order of appearance; each group runs generic code.
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (i, (c, _, _)) in lanes.iter().enumerate() {
@@ -121,7 +157,7 @@ pub fn run_chains(
                         Ok((from_controller(first, c)?, *chain, *seed))
                     })
                     .collect::<Result<Vec<_>>>()?;
-                run_group(stage, &model, &typed)?
+                run_group(stage, settings, &model, &typed)?
             })
         );
         for (&i, r) in group.iter().zip(results) {
@@ -142,6 +178,7 @@ fn from_controller<L: ControlLaw>(_like: L, c: &Controller) -> Result<L> {
 /// [`run_chains`] for lanes of one control law `L` on a stage whose friction is `model`.
 fn run_group<M: FrictionModel, L: ControlLaw>(
     stage: &Stage,
+    settings: &ChainSettings,
     model: &M,
     lanes: &[(L, &Chain, u64)],
 ) -> Result<Vec<Vec<StepMetrics>>> {
@@ -149,23 +186,12 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
     let period = stage.period();
     let mut prepared = lanes
         .iter()
-        .map(|(law, chain, seed)| Lane::new(stage, model, law, chain, *seed))
+        .map(|(law, chain, seed)| Lane::new(stage, settings, model, law, chain, *seed))
         .collect::<Result<Vec<_>>>()?;
-    let schedule = |l: &Lane<M, L>| -> Vec<usize> {
-        l.chain
-            .steps
-            .iter()
-            .scan(l.chain.start, |from, s| {
-                let n = l.step_samples(*from, s.target, fs);
-                *from = s.target;
-                Some(n)
-            })
-            .collect()
-    };
     let together = match prepared.first() {
         Some(first) => {
-            let sched = schedule(first);
-            prepared.iter().all(|l| schedule(l) == sched)
+            let sched = first.plan.schedule(fs);
+            prepared.iter().all(|l| l.plan.schedule(fs) == sched)
         }
         None => true,
     };
@@ -175,7 +201,7 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
         }
         return Ok(prepared.into_iter().map(|l| l.out).collect());
     }
-    let steps = prepared.first().map_or(0, |l| l.chain.steps.len());
+    let steps = prepared.first().map_or(0, |l| l.plan.chain.steps.len());
     let mut records = vec![ErrorRecord::default(); prepared.len()];
     for j in 0..steps {
         let refs = prepared
@@ -207,43 +233,27 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
     Ok(prepared.into_iter().map(|l| l.out).collect())
 }
 
-/// One chain being run: its loop, its validated friction per step, its results so far.
+/// One chain being run: its plan (the part that does not depend on the friction model or the
+/// law, compiled once), its loop, its validated friction per step, its results so far.
 struct Lane<'a, M: FrictionModel, L: ControlLaw> {
-    chain: &'a Chain,
+    plan: Plan<'a>,
     servo: Option<ServoLoop<M::State, L::State>>,
     params: Vec<M>,
     out: Vec<StepMetrics>,
-    /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
-    /// back): each step only offsets one, the same `from + p` that sampling it would compute.
-    profiles: Vec<(f64, Reference)>,
-    /// Samples of the next step that the interval feedforward reads (`delay_samples + 1`, or 0
-    /// without interval feedforward).
-    lookahead: usize,
 }
 
 impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
-    fn new(stage: &Stage, model: &M, law: &L, chain: &'a Chain, seed: u64) -> Result<Self> {
-        let Chain {
-            start,
-            ref steps,
-            ref step_move,
-            ref tolerances,
-            metrics: ref settings,
-        } = *chain;
+    /// A lane of `chain`; `settings` are checked by [`run_chains`].
+    fn new(
+        stage: &Stage,
+        settings: &'a ChainSettings,
+        model: &M,
+        law: &L,
+        chain: &'a Chain,
+        seed: u64,
+    ) -> Result<Self> {
+        let Chain { start, ref steps } = *chain;
         finite("start", start, "m")?;
-        positive("accel", step_move.accel, "m/s^2")?;
-        positive("record", step_move.record, "s")?;
-        positive("in_position_tol", settings.in_position_tol, "m")?;
-        positive("in_position_window", settings.in_position_window, "s")?;
-        if tolerances.is_empty() {
-            return Err(NiasaError::Inconsistent {
-                name: "tolerances",
-                reason: "at least one tolerance [m] is needed".into(),
-            });
-        }
-        for &tol in tolerances {
-            positive("tolerances", tol, "m")?;
-        }
         let params: Vec<M> = steps
             .iter()
             .enumerate()
@@ -260,8 +270,6 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                 Ok(m)
             })
             .collect::<Result<_>>()?;
-        // Validates the profile limits once.
-        PointToPoint::new(1.0, step_move.accel, step_move.vmax, step_move.jerk)?;
         let servo = ServoLoop::new(
             stage,
             model,
@@ -273,25 +281,92 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                 ..Start::default()
             },
         )?;
-        let lane = Self {
-            chain,
+        let lookahead = if law.pid().interval_feedforward() {
+            stage.delay_samples + 1
+        } else {
+            0
+        };
+        Ok(Self {
+            plan: Plan::new(chain, settings, lookahead, stage.sample_rate)?,
             servo: Some(servo),
             params,
             out: Vec::with_capacity(steps.len()),
+        })
+    }
+
+    /// Sets the friction for step `j` and returns its reference and direction.
+    fn begin_step(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
+        let out = self.plan.reference(j, fs)?;
+        if let Some(servo) = self.servo.as_mut() {
+            servo.set_friction(&self.params[j]);
+        }
+        Ok(out)
+    }
+
+    /// Reduces step `j`'s record to its metrics (if the step is recorded).
+    fn end_step(
+        &mut self,
+        j: usize,
+        reference: &Reference,
+        direction: f64,
+        record: &ErrorRecord,
+        period: f64,
+    ) {
+        if let Some(m) = self.plan.metrics(j, reference, direction, record, period) {
+            self.out.push(m);
+        }
+    }
+
+    /// Runs every step alone.
+    fn run_all(&mut self, fs: f64, period: f64) -> Result<()> {
+        let mut record = ErrorRecord::default();
+        for j in 0..self.plan.chain.steps.len() {
+            let (reference, direction) = self.begin_step(j, fs)?;
+            ready(&mut record, reference.position.len())?;
+            if let Some(servo) = self.servo.as_mut() {
+                servo.run(&reference, &mut record)?;
+            }
+            self.end_step(j, &reference, direction, &record, period);
+        }
+        Ok(())
+    }
+}
+
+/// A chain's steps as references and metrics: everything about a lane that does not depend
+/// on the friction model or the law (so compiled once, not once per model and law).
+struct Plan<'a> {
+    chain: &'a Chain,
+    settings: &'a ChainSettings,
+    /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
+    /// back): each step only offsets one, the same `from + p` that sampling it would compute.
+    profiles: Vec<(f64, Reference)>,
+    /// Samples of the next step that the interval feedforward reads (`delay_samples + 1`, or 0
+    /// without interval feedforward).
+    lookahead: usize,
+}
+
+impl<'a> Plan<'a> {
+    /// The plan of `chain`, every step's length checked at `fs` \[Hz\] before any step
+    /// allocates.
+    #[inline(never)]
+    fn new(
+        chain: &'a Chain,
+        settings: &'a ChainSettings,
+        lookahead: usize,
+        fs: f64,
+    ) -> Result<Self> {
+        let plan = Self {
+            chain,
+            settings,
             profiles: Vec::new(),
-            lookahead: if law.pid().interval_feedforward() {
-                stage.delay_samples + 1
-            } else {
-                0
-            },
+            lookahead,
         };
-        // Every step's length, checked before any step allocates.
-        let mut from = start;
-        for s in steps {
-            lane.checked_samples(from, s.target, stage.sample_rate)?;
+        let mut from = chain.start;
+        for s in &chain.steps {
+            plan.checked_samples(from, s.target, fs)?;
             from = s.target;
         }
-        Ok(lane)
+        Ok(plan)
     }
 
     /// Where step `j` starts \[m\].
@@ -305,9 +380,17 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
 
     /// The profile of a step from `from` to `to` \[m\], `None` for a step of zero length.
     fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
-        let m = &self.chain.step_move;
-        // Limits validated in `new`; a non-zero finite distance cannot fail.
+        let m = &self.settings.step_move;
+        // Limits validated by the settings; a non-zero finite distance cannot fail.
         (to != from).then(|| PointToPoint::new(to - from, m.accel, m.vmax, m.jerk).ok())?
+    }
+
+    /// The sample count of every step at `fs` \[Hz\], in order.
+    #[inline(never)]
+    fn schedule(&self, fs: f64) -> Vec<usize> {
+        (0..self.chain.steps.len())
+            .map(|j| self.step_samples(self.from(j), self.chain.steps[j].target, fs))
+            .collect()
     }
 
     /// Samples in a step from `from` to `to` \[m\] at `fs` \[Hz\].
@@ -316,11 +399,11 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         self.checked_samples(from, to, fs).unwrap_or(usize::MAX)
     }
 
-    /// [`Lane::step_samples`], or the error naming what makes a step too long: the record, or
+    /// [`Plan::step_samples`], or the error naming what makes a step too long: the record, or
     /// the acceleration limit when the move itself is longer.
     fn checked_samples(&self, from: f64, to: f64, fs: f64) -> Result<usize> {
         let d = self.profile(from, to).map_or(0.0, |p| p.duration());
-        let m = &self.chain.step_move;
+        let m = &self.settings.step_move;
         let (name, value, unit) = if d > m.record {
             ("accel", m.accel, "m/s^2")
         } else {
@@ -330,12 +413,13 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         sample_count(name, value, unit, n, STEP_CHANNELS)
     }
 
-    /// Sets the friction for step `j` and returns its reference and direction.
-    fn begin_step(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
+    /// Step `j`'s reference and direction.
+    #[inline(never)]
+    fn reference(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
         let (from, to) = (self.from(j), self.chain.steps[j].target);
         let n = self.step_samples(from, to, fs);
         let distance = to - from;
-        let out = match self.profile(from, to) {
+        let mut out = match self.profile(from, to) {
             Some(p) => {
                 let k = match self.profiles.iter().position(|(d, _)| *d == distance) {
                     Some(k) => k,
@@ -358,11 +442,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
             }
             None => (hold(from, n), 0.0),
         };
-        let mut out = out;
         out.0.lookahead = self.lookahead(j + 1, fs);
-        if let Some(servo) = self.servo.as_mut() {
-            servo.set_friction(&self.params[j]);
-        }
         Ok(out)
     }
 
@@ -385,40 +465,27 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         }
     }
 
-    /// Reduces step `j`'s record to its metrics (if the step is recorded).
-    fn end_step(
-        &mut self,
+    /// Step `j`'s metrics from its record, `None` for a step that is not recorded.
+    #[inline(never)]
+    fn metrics(
+        &self,
         j: usize,
         reference: &Reference,
         direction: f64,
         record: &ErrorRecord,
         period: f64,
-    ) {
-        if self.chain.steps[j].recorded {
-            self.out.push(StepMetrics::of(
+    ) -> Option<StepMetrics> {
+        self.chain.steps[j].recorded.then(|| {
+            StepMetrics::of(
                 |k| k as f64 * period,
                 &record.0,
                 period,
                 reference.move_end,
                 direction,
-                &self.chain.tolerances,
-                &self.chain.metrics,
-            ));
-        }
-    }
-
-    /// Runs every step alone.
-    fn run_all(&mut self, fs: f64, period: f64) -> Result<()> {
-        let mut record = ErrorRecord::default();
-        for j in 0..self.chain.steps.len() {
-            let (reference, direction) = self.begin_step(j, fs)?;
-            ready(&mut record, reference.position.len())?;
-            if let Some(servo) = self.servo.as_mut() {
-                servo.run(&reference, &mut record)?;
-            }
-            self.end_step(j, &reference, direction, &record, period);
-        }
-        Ok(())
+                &self.settings.tolerances,
+                &self.settings.metrics,
+            )
+        })
     }
 }
 

@@ -7,27 +7,8 @@ use niasa_core::{
     simulate, Controller, Dahl, Friction, Pid, PointToPoint, Reference, Stage, Start, Trace,
 };
 
-fn factory() -> Pid {
-    Pid {
-        kp: 4.18e5,
-        ki: 4.18e7,
-        kd: 894.0,
-        derivative_cutoff: Some(500.0),
-        kvff: 0.0,
-        kaff: 0.0,
-        feedforward_timing: Default::default(),
-    }
-}
-
-fn quiet(friction: Option<Friction>) -> Stage {
-    Stage {
-        friction,
-        sensor_noise: 0.0,
-        force_noise: 0.0,
-        encoder: niasa_core::encoder::Encoder { resolution: 0.0 },
-        ..Stage::als130h()
-    }
-}
+mod common;
+use common::{factory, quiet};
 
 fn run(stage: &Stage, c: Controller, distance: f64, seconds: f64) -> Trace {
     let m = PointToPoint::new(distance, 1.0, None, None).unwrap();
@@ -120,7 +101,7 @@ fn variable_gain_integrates_at_gain_ki_inside_the_band_and_ki_outside() {
     let (mut inside, mut outside) = (0, 0);
     for k in 1..tr.len() {
         let e = tr.error[k];
-        let limit = stage.amplifier.force_limit();
+        let limit = stage.amplifier().force_limit();
         if tr.integrator[k].abs() >= limit {
             continue; // clamped
         }
@@ -259,7 +240,7 @@ fn friction_feedforward_with_the_plants_own_model_restores_the_linear_loop() {
     );
     // Driven by the quantised measurement (61 pm counts), the model sees a staircase.
     let quantised = Stage {
-        encoder: Stage::als130h().encoder,
+        encoder_resolution: Stage::als130h().encoder_resolution,
         ..with
     };
     let counts = settling(&run(&quantised, ff(Drive::Measured), 1e-3, 0.4), t);
