@@ -194,11 +194,12 @@ def test_shootout_section_compares_every_compensator_on_every_plant(report):
             "NPID",
             "HIGS",
             "friction observer",
+            "impulsive",
         }
     md = (out / "report.md").read_text()
     assert "not at each method's best" in md
     section = next(s for s in rep.sections if s.number == 13)
-    assert sum("**" in line for line in section.text) == 9  # one verdict per compensator
+    assert sum("**" in line for line in section.text) == 10  # one verdict per compensator
 
 
 def test_identification_recovers_the_truth(report):

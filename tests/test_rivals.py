@@ -164,6 +164,7 @@ def test_the_default_set_is_declared_once_and_used_by_the_report(monkeypatch) ->
         "NPID",
         "HIGS",
         "friction observer",
+        "impulsive",
     ]
     assert all(isinstance(c, niasa.control.CONTROLLERS) for c in got.values())
     calls = []
@@ -214,3 +215,49 @@ def test_friction_observer_without_correction_is_measured_feedforward_bit_for_bi
     assert not np.array_equal(ff.control, some.control)
     with pytest.raises(niasa.ParameterError, match="model"):
         niasa.FrictionObserver(PID, DAHL, 1.0)  # type: ignore[arg-type]
+
+
+def test_impulsive_default_is_sized_to_niasas_prerolling_contact() -> None:
+    """Fails if the rule uses other model information than NIASA's, or another sizing: half the
+    contact period ``π √(m/σ̂)``, height ``σ̂/2`` per metre, band fc/σ, rest four widths."""
+    n = niasa.Niasa.for_stage(PID, STAGE)
+    law = niasa.ImpulsiveControl.default(PID, DAHL, STAGE.mass)
+    assert law.pulse_width == pytest.approx(np.pi * np.sqrt(STAGE.mass / n.sigma_hat))
+    assert law.stiffness == pytest.approx(n.sigma_hat / 2)
+    assert law.band == pytest.approx(DAHL.fc / DAHL.sigma)
+    assert law.rest == pytest.approx(4 * law.pulse_width)
+    # A step H on the mass held by the contact spring σ̂ stops at 2H/σ̂ = e after that width.
+    w = np.sqrt(n.sigma_hat / STAGE.mass)
+    e = 5e-9
+    h = law.stiffness * e
+    assert (h / n.sigma_hat) * (1 - np.cos(w * law.pulse_width)) == pytest.approx(e)
+
+
+def test_impulsive_first_pulse_reaches_the_core_where_documented() -> None:
+    """Fails if the binding loses a parameter, a pulse fires during the move, or its height is
+    not ``stiffness · e`` at its firing sample: the controls equal the PID's until the first
+    pulse, which fires after the move's end inside the band."""
+    law = niasa.ImpulsiveControl(PID, 50e-9, 1e-3, 1e6, rest=2e-3)
+    a = niasa.simulate(QUIET, law, MOVE, 0.2)
+    b = niasa.simulate(QUIET, PID, MOVE, 0.2)
+    k = int(np.argmax(a.control != b.control))
+    assert k > 0 and np.array_equal(a.control[:k], b.control[:k])
+    end = int(np.ceil(2 * np.sqrt(1e-3) * QUIET.sample_rate))  # the move's end sample
+    assert k >= end and abs(a.error[k]) < law.band
+    assert a.control[k] - b.control[k] == pytest.approx(law.stiffness * a.error[k], rel=1e-9)
+
+
+def test_impulsive_degenerate_is_the_base_pid_and_bad_input_is_named() -> None:
+    """Fails if a zero band or zero height changes the PID, or a bad parameter is not named with
+    its unit (a pulse shorter than a control sample included)."""
+    b = niasa.simulate(STAGE, PID, MOVE, 0.2, seed=4)
+    for band, k in ((0.0, 1e6), (1e-6, 0.0)):
+        a = niasa.simulate(STAGE, niasa.ImpulsiveControl(PID, band, 1e-3, k), MOVE, 0.2, seed=4)
+        assert np.array_equal(a.control, b.control)
+    with pytest.raises(niasa.ParameterError, match=r"band.* m"):
+        niasa.ImpulsiveControl(PID, -1e-9, 1e-3, 1e6)
+    with pytest.raises(niasa.ParameterError, match=r"stiffness.*N/m"):
+        niasa.ImpulsiveControl(PID, 1e-8, 1e-3, float("nan"))
+    short = niasa.ImpulsiveControl(PID, 1e-8, 1e-5, 1e6)
+    with pytest.raises(niasa.ParameterError, match=r"pulse_width.* s"):
+        niasa.simulate(STAGE, short, MOVE, 0.1)

@@ -19,6 +19,7 @@ from niasa.control import (
     FrictionFeedforward,
     FrictionObserver,
     Higs,
+    ImpulsiveControl,
     Niasa,
     Npid,
     Pid,
@@ -41,7 +42,7 @@ def defaults(
     """Every compensator at its default rule around base ``pid``, by name.
 
     ``{"PID", "PID+NIASA", "friction FF", "DOB", "reset", "variable gain", "dither", "NPID",
-    "HIGS", "friction observer"}``.
+    "HIGS", "friction observer", "impulsive"}``.
 
     Parameters
     ----------
@@ -52,7 +53,8 @@ def defaults(
         The base PID every compensator wraps.
     niasa : Niasa, optional
         PID + NIASA; default :meth:`Niasa.for_stage` (on the default stage the paper's
-        4 N/µm, 0.6 N). Its ``sigma_hat`` sizes the variable gain's and NPID's peak gain.
+        4 N/µm, 0.6 N). Its ``sigma_hat`` sizes the variable gain's and NPID's peak gain and
+        the impulsive pulses.
     model : friction model, optional
         The nominal friction model; default ``stage.friction``.
     crossover_hz : float, optional
@@ -80,4 +82,5 @@ def defaults(
         "NPID": Npid.default(pid, model, sigma_hat=niasa.sigma_hat),
         "HIGS": Higs.default(pid, model),
         "friction observer": FrictionObserver.default(pid, model),
+        "impulsive": ImpulsiveControl.default(pid, model, stage.mass, sigma_hat=niasa.sigma_hat),
     }

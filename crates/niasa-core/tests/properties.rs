@@ -6,8 +6,8 @@
 //! runnable sizes and refused ones.
 
 use niasa_core::control::{
-    DisturbanceObserver, Dither, Drive, FrictionFeedforward, FrictionObserver, Higs, Npid,
-    ResetMode, ResetPid, VariableGainIntegral,
+    DisturbanceObserver, Dither, Drive, FrictionFeedforward, FrictionObserver, Higs,
+    ImpulsiveControl, Npid, ResetMode, ResetPid, VariableGainIntegral,
 };
 use niasa_core::friction::{FrictionModel, FrictionState};
 use niasa_core::metrics::MetricSettings;
@@ -88,7 +88,7 @@ fn controller_strategy() -> impl Strategy<Value = Controller> {
         0.0f64..2e8,
         0.0f64..5e3,
         prop::option::of(50.0f64..3500.0),
-        0usize..12,
+        0usize..13,
         (1e-3f64..0.1, 0.0f64..2e7, 0.05f64..2.0),
         (0.0f64..1e-6, 0.0f64..20.0, 0.1f64..500.0, 0.0f64..1.0),
     )
@@ -150,6 +150,13 @@ fn controller_strategy() -> impl Strategy<Value = Controller> {
                         model: MaxwellSlip::matching(&Dahl::new(sh.max(1.0), fh, 1.0).unwrap(), 4)
                             .unwrap(),
                         gain: f,
+                    }),
+                    11 => Controller::ImpulsiveControl(ImpulsiveControl {
+                        pid,
+                        band,
+                        pulse_width: 1e-4 * (1.0 + gain),
+                        stiffness: sh * amp,
+                        rest: 1e-3 * amp,
                     }),
                     // Below the default stage's Nyquist frequency (4 kHz): a dither at or above
                     // it is refused, by design.

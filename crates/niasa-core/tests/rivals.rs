@@ -1,10 +1,10 @@
-//! Issue 23: the mended rules of the compensators and NPID, each on a case whose answer is
+//! Issue 23: the mended rules of the compensators and the new laws, each on a case whose answer is
 //! known. The laws' old forms are replayed against a transcription of niasa 0.2's arithmetic on
 //! the same inputs (open loop, so the check does not depend on the plant).
 
 use niasa_core::control::{
     ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, Drive,
-    FrictionFeedforward, FrictionObserver, Higs, Npid, ResetMode, ResetPid,
+    FrictionFeedforward, FrictionObserver, Higs, ImpulsiveControl, Npid, ResetMode, ResetPid,
 };
 use niasa_core::friction::{FrictionModel, FrictionState, MaxwellSlip};
 use niasa_core::{
@@ -496,5 +496,119 @@ fn friction_observer_correction_drives_the_model_by_gain_t_e() {
         m.advance((x - prev) + gain * T * (r - x), T);
         prev = x;
         assert_eq!(s.model_force().to_bits(), m.force().to_bits());
+    }
+}
+
+fn impulsive(band: f64, stiffness: f64) -> ImpulsiveControl {
+    ImpulsiveControl {
+        pid: factory(),
+        band,
+        pulse_width: 5.0 * T,
+        stiffness,
+        rest: 7.0 * T,
+    }
+}
+
+#[test]
+fn impulsive_with_zero_band_or_zero_height_is_the_base_pid_bit_for_bit() {
+    // Fails if the law adds anything (even a signed zero) when no pulse can fire.
+    let base: Vec<u64> = run(Controller::Pid(factory()))
+        .control
+        .iter()
+        .map(|v| v.to_bits())
+        .collect();
+    for (band, stiffness) in [(0.0, 4e6), (1e-6, 0.0)] {
+        let law = impulsive(band, stiffness);
+        let tr = run(Controller::ImpulsiveControl(law));
+        let got: Vec<u64> = tr.control.iter().map(|v| v.to_bits()).collect();
+        assert_eq!(got, base, "band {band}, stiffness {stiffness}");
+        assert_eq!(outputs(&law), outputs(&factory()));
+    }
+}
+
+#[test]
+fn impulsive_pulses_fire_exactly_where_and_for_as_long_as_documented() {
+    // Fails if a pulse fires during a move, lasts other than round(pulse_width/T) samples, rests
+    // other than round(rest/T) samples, has another height than stiffness·e at its firing
+    // sample, survives the next move's start, or changes the PID's own arithmetic.
+    let stiffness = 2e6;
+    let law = impulsive(1.0, stiffness); // a band every error is inside
+    let (n, rest) = (5, 7);
+    let mut s = law.start(T, LIMIT, &ControlStart::default()).unwrap();
+    let mut pid = factory().start(T, LIMIT, &ControlStart::default()).unwrap();
+    let inp = inputs();
+    // The moves end at samples 400 and 2400; the reference moves again from sample 2000.
+    let mut want = vec![0.0; inp.len()];
+    for (end, cut) in [(400usize, 2000usize), (2400, inp.len())] {
+        let mut k_f = end;
+        while k_f < cut {
+            let (r, x) = inp[k_f];
+            for w in want.iter_mut().take((k_f + n).min(cut)).skip(k_f) {
+                *w = stiffness * (r - x);
+            }
+            k_f += n + rest;
+        }
+    }
+    for (k, &(r, x)) in inp.iter().enumerate() {
+        let u = s.step(r, 0.0, 0.0, x);
+        let base = pid.step(r, 0.0, 0.0, x);
+        assert_eq!(s.pulse(), want[k], "sample {k}");
+        let expected = if want[k] != 0.0 { base + want[k] } else { base };
+        assert_eq!(u.to_bits(), expected.to_bits(), "sample {k}");
+    }
+    // 1600 samples of hold: 133 whole periods of 12 samples, then a pulse cut after 4 samples.
+    assert_eq!(
+        want[400..2000].iter().filter(|&&w| w != 0.0).count(),
+        133 * 5 + 4
+    );
+    assert!(want[..400].iter().all(|&w| w == 0.0) && want[2000..2400].iter().all(|&w| w == 0.0));
+}
+
+#[test]
+fn impulsive_refuses_a_pulse_shorter_than_a_sample_and_names_bad_parameters() {
+    // Fails if a sub-sample pulse silently never fires, or an error names the wrong parameter.
+    let start = ControlStart::default();
+    let short = ImpulsiveControl {
+        pulse_width: 0.4 * T,
+        ..impulsive(1e-7, 1e6)
+    };
+    let err = short.start(T, LIMIT, &start).unwrap_err().to_string();
+    assert!(err.contains("pulse_width") && err.contains(" s:"), "{err}");
+    for (law, name, unit) in [
+        (
+            ImpulsiveControl {
+                band: -1e-9,
+                ..impulsive(0.0, 1e6)
+            },
+            "band",
+            " m:",
+        ),
+        (
+            ImpulsiveControl {
+                stiffness: f64::NAN,
+                ..impulsive(1e-7, 0.0)
+            },
+            "stiffness",
+            "N/m",
+        ),
+        (
+            ImpulsiveControl {
+                rest: -1.0,
+                ..impulsive(1e-7, 1e6)
+            },
+            "rest",
+            " s:",
+        ),
+        (
+            ImpulsiveControl {
+                pulse_width: 0.0,
+                ..impulsive(1e-7, 1e6)
+            },
+            "pulse_width",
+            " s:",
+        ),
+    ] {
+        let err = law.validate().unwrap_err().to_string();
+        assert!(err.contains(name) && err.contains(unit), "{err}");
     }
 }

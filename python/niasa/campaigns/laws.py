@@ -3,10 +3,10 @@
 :func:`tunable` gives, per law of :func:`niasa.compensators.defaults`, the function that builds
 it from its free parameters, their search space and the default rule's values, so that every
 law is tuned by :func:`niasa.tune` with the same budget, objective and constraints. Every
-model-based law (NIASA, friction feedforward, the friction observer, NPID's peak gain) gets the
-same identified model (the stage's nominal friction) and the same freedom to detune it: the
-model stiffness ``sigma_ratio = σ̂/σ`` and Coulomb level ``fc_ratio = fĉ/fc`` are tuned
-parameters of each. The base PID is the same for all and is not tuned.
+model-based law (NIASA, friction feedforward, the friction observer, NPID's peak gain, the
+impulsive pulses) gets the same identified model (the stage's nominal friction) and the same
+freedom to detune it: the model stiffness ``sigma_ratio = σ̂/σ`` and Coulomb level
+``fc_ratio = fĉ/fc`` are tuned parameters of each. The base PID is the same for all and is not tuned.
 """
 
 from __future__ import annotations
@@ -35,6 +35,10 @@ BAND_RATIO: tuple[float, float, str] = (0.1, 10.0, "log")
 """Search range of a band over the model's pre-rolling length fc/σ [-]."""
 
 
+WIDTH_RATIO: tuple[float, float, str] = (0.25, 4.0, "log")
+"""Search range of the impulsive pulse width over the default rule's π √(m/σ̂) [-]."""
+
+
 @dataclass(frozen=True)
 class TunableLaw:
     """One law: ``make(**params) -> controller``, the search ``space`` of its parameters
@@ -54,6 +58,7 @@ def tunable(stage: Any, pid: Any, *, crossover_hz: float | None = None) -> dict[
         FrictionFeedforward,
         FrictionObserver,
         Higs,
+        ImpulsiveControl,
         Niasa,
         Npid,
         ResetPid,
@@ -95,6 +100,12 @@ def tunable(stage: Any, pid: Any, *, crossover_hz: float | None = None) -> dict[
     def higs(band_ratio: float) -> Any:
         return dataclasses.replace(Higs.default(pid, model), band=band_ratio * length)
 
+    def impulsive(band_ratio: float, sigma_ratio: float, width_ratio: float) -> Any:
+        sigma_hat = sigma_ratio * model.presliding_stiffness
+        law = ImpulsiveControl.default(pid, model, stage.mass, sigma_hat=sigma_hat)
+        width = width_ratio * law.pulse_width
+        return dataclasses.replace(law, band=band_ratio * length, pulse_width=width)
+
     paper = {"sigma_ratio": frac, "fc_ratio": fc_frac}
     laws = [
         TunableLaw("PID", lambda: pid, {}, {}),
@@ -124,6 +135,12 @@ def tunable(stage: Any, pid: Any, *, crossover_hz: float | None = None) -> dict[
             observer,
             {"sigma_ratio": SIGMA_RATIO, "fc_ratio": FC_RATIO, "tau_d": TAU_RANGE},
             {**paper, "tau_d": TAU_D},
+        ),
+        TunableLaw(
+            "impulsive",
+            impulsive,
+            {"band_ratio": BAND_RATIO, "sigma_ratio": SIGMA_RATIO, "width_ratio": WIDTH_RATIO},
+            {"band_ratio": 1.0, "sigma_ratio": frac, "width_ratio": 1.0},
         ),
     ]
     return {law.name: law for law in laws}

@@ -1,5 +1,5 @@
 """The controller family: the discrete PID (eq. 2), PID + NIASA (eq. 4), the friction
-compensators NIASA is compared with (and NPID, its model-free rival), and PID loop shaping.
+compensators NIASA is compared with (and NPID, its model-free rival, HIGS and impulsive control), and PID loop shaping.
 
 Every controller works in force units (its output is a force command [N]; the amplifier divides
 by the force constant), wraps a base :class:`Pid` (its ``pid``; a :class:`Pid` is its own base)
@@ -19,6 +19,7 @@ from niasa.control.external import ExternalController
 from niasa.control.friction_feedforward import FrictionFeedforward
 from niasa.control.friction_observer import FrictionObserver
 from niasa.control.higs import Higs
+from niasa.control.impulsive import ImpulsiveControl
 from niasa.control.niasa import Niasa
 from niasa.control.npid import Npid
 from niasa.control.pid import Pid
@@ -34,6 +35,7 @@ __all__ = [
     "FrictionFeedforward",
     "FrictionObserver",
     "Higs",
+    "ImpulsiveControl",
     "Niasa",
     "Npid",
     "Pid",
@@ -53,6 +55,7 @@ CONTROLLERS: tuple[type, ...] = (
     Npid,
     Higs,
     FrictionObserver,
+    ImpulsiveControl,
     ExternalController,
 )
 """The family's classes: the one registry (``isinstance`` checks and messages derive from it)."""

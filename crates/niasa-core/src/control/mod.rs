@@ -10,7 +10,7 @@
 //! model), and the friction compensators NIASA is compared with: [`FrictionFeedforward`],
 //! [`DisturbanceObserver`], [`ResetPid`], [`VariableGainIntegral`], [`Dither`], and NIASA's
 //! model-free rival [`Npid`], [`Higs`] (a hybrid integrator-gain system) and a pre-sliding
-//! [`FrictionObserver`], and [`ExternalController`], a law outside niasa called through
+//! [`FrictionObserver`], [`ImpulsiveControl`] (force pulses for the last nanometres), and [`ExternalController`], a law outside niasa called through
 //! niasa-control-ffi's C ABI. Every law is
 //! built on a base PID, whose gains and feedforward it exposes. A new law is one file here and one
 //! arm of the [`Controller`] declaration.
@@ -21,6 +21,7 @@ mod external;
 mod friction_feedforward;
 mod friction_observer;
 mod higs;
+mod impulsive;
 mod move_end;
 mod niasa;
 mod npid;
@@ -36,6 +37,7 @@ pub use external::{ExternalController, ExternalState, MAX_STATE_SIZE};
 pub use friction_feedforward::{Drive, FrictionFeedforward, FrictionFeedforwardState};
 pub use friction_observer::{FrictionObserver, FrictionObserverState};
 pub use higs::{Higs, HigsState};
+pub use impulsive::{ImpulsiveControl, ImpulsiveState};
 pub use move_end::MoveEnd;
 pub use niasa::{Niasa, NiasaState};
 pub use npid::{Npid, NpidState};
@@ -141,6 +143,8 @@ crate::family::family! { $
         Higs(Higs),
         /// PID + a Maxwell-slip friction observer.
         FrictionObserver(FrictionObserver),
+        /// PID + fixed-width force pulses inside an error band after each move.
+        ImpulsiveControl(ImpulsiveControl),
         /// A law from a shared library or a compiled callback, through the C ABI.
         ExternalController(ExternalController),
     }
