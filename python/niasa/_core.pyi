@@ -54,10 +54,19 @@ def maxwell_slip_matching(
 ) -> tuple[list[float], list[float]]: ...
 def dahl_fit_costs(path: _F, target: _F, params: NDArray[np.float64]) -> tuple[_F, _F]: ...
 def point_to_point_plan(
-    distance: float, accel: float, vmax: float | None = None, jerk: float | None = None
+    distance: float,
+    accel: float,
+    vmax: float | None = None,
+    jerk: float | None = None,
+    snap: float | None = None,
 ) -> tuple[float, float, float]: ...
 def point_to_point_sample(
-    distance: float, accel: float, vmax: float | None, jerk: float | None, t: _F
+    distance: float,
+    accel: float,
+    vmax: float | None,
+    jerk: float | None,
+    t: _F,
+    snap: float | None = None,
 ) -> tuple[_F, _F, _F]: ...
 def decaying_sine_sample(
     amplitude: float, frequency: float, decay: float, duration: float, t: _F

@@ -23,10 +23,16 @@ Sampled = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 
 @dataclass(frozen=True)
 class PointToPoint:
-    """A rest-to-rest move with limited acceleration (and optional velocity and jerk limits).
+    """A rest-to-rest move with limited acceleration (and optional velocity, jerk and snap
+    limits).
 
     Triangular velocity when no velocity limit binds, trapezoidal otherwise; a jerk limit turns
-    each acceleration step into a ramp (S-curve). Build it with :func:`point_to_point`.
+    each acceleration step into a ramp (S-curve). A snap limit averages the jerk-limited plan
+    over a moving window of ``w = 2 jerk / snap`` [s] (a moving-average FIR filter, Biagiotti &
+    Melchiorri, Control Eng. Practice 20(12), 2012): ``p_s(t) = (1/w) ∫_{t−w}^{t} p dτ``, each
+    derivative the window's difference of the next lower one, all sampled exactly; the snap is
+    then at most ``snap``, velocity, acceleration and jerk stay within their limits, the move
+    lasts ``w`` longer. Build it with :func:`point_to_point`.
 
     Attributes
     ----------
@@ -38,6 +44,8 @@ class PointToPoint:
         Velocity limit [m/s].
     jerk : float or None
         Jerk limit [m/s³].
+    snap : float or None
+        Snap limit [m/s⁴] (needs ``jerk``).
     start : float
         Start position [m].
     duration : float
@@ -53,6 +61,7 @@ class PointToPoint:
     vmax: float | None = param("m/s", default=None)
     jerk: float | None = param("m/s^3", default=None)
     start: float = param("m", default=0.0, convert=finite_real)
+    snap: float | None = param("m/s^4", default=None)
     duration: float = field(init=False)
     peak_velocity: float = field(init=False)
     peak_accel: float = field(init=False)
@@ -64,6 +73,7 @@ class PointToPoint:
             float(self.accel),
             None if self.vmax is None else float(self.vmax),
             None if self.jerk is None else float(self.jerk),
+            None if self.snap is None else float(self.snap),
         )
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "peak_velocity", vpeak)
@@ -78,7 +88,7 @@ class PointToPoint:
         """Position [m], velocity [m/s] and acceleration [m/s²] at times ``t`` [s]."""
         tt = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
         p, v, a = _core.point_to_point_sample(
-            float(self.distance), float(self.accel), self.vmax, self.jerk, tt
+            float(self.distance), float(self.accel), self.vmax, self.jerk, tt, self.snap
         )
         return p + self.start, v, a
 
@@ -89,6 +99,8 @@ def point_to_point(
     vmax: float | None = None,
     jerk: float | None = None,
     start: float = 0.0,
+    *,
+    snap: float | None = None,
 ) -> PointToPoint:
     """A point-to-point move of ``distance`` [m] at ``accel`` [m/s²].
 
@@ -104,6 +116,9 @@ def point_to_point(
         Jerk limit [m/s³]; without it the acceleration steps.
     start : float, default 0.0
         Start position [m].
+    snap : float, optional
+        Snap limit [m/s⁴] (needs ``jerk``): the jerk-limited move averaged over a window of
+        ``2 jerk / snap`` [s] (see :class:`PointToPoint`); without it the jerk steps.
 
     Examples
     --------
@@ -113,7 +128,7 @@ def point_to_point(
     >>> round(move.duration, 4), round(move.peak_velocity, 4)
     (0.1414, 0.0707)
     """
-    return PointToPoint(distance, accel, vmax, jerk, start)
+    return PointToPoint(distance, accel, vmax, jerk, start, snap)
 
 
 @dataclass(frozen=True)

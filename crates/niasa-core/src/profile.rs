@@ -21,6 +21,17 @@ struct Piece {
 /// velocity limit does not bind, trapezoidal otherwise. With a jerk limit every acceleration
 /// step becomes a ramp of slope `jerk` (an S-curve); the peak acceleration and velocity are
 /// lowered where the distance is too short to reach them.
+///
+/// A snap limit ([`PointToPoint::snap_limited`]) averages the jerk-limited plan over a moving
+/// window of `w = (j_max - j_min)/snap = 2·jerk/snap` \[s\] (a moving-average FIR filter on the
+/// plan, Biagiotti & Melchiorri, "FIR filters for online trajectory planning with time- and
+/// frequency-domain specifications", Control Eng. Practice 20(12), 2012): position
+/// `p_s(t) = (1/w) ∫_{t-w}^{t} p(τ) dτ`, and each derivative the window's difference of the
+/// next lower one, `v_s(t) = (p(t) - p(t-w))/w`, `a_s(t) = (v(t) - v(t-w))/w`,
+/// `j_s(t) = (a(t) - a(t-w))/w`, `s_s(t) = (j(t) - j(t-w))/w`, all exact (the plan is
+/// piecewise polynomial). So `|s_s| ≤ (j_max - j_min)/w = snap`, velocity, acceleration and
+/// jerk stay within their limits (a window mean), the distance is unchanged and the move lasts
+/// `w` longer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointToPoint {
     /// Signed move distance \[m\].
@@ -30,6 +41,8 @@ pub struct PointToPoint {
     /// Peak acceleration actually reached \[m/s²\] (≤ the acceleration limit).
     pub peak_accel: f64,
     pieces: Vec<Piece>,
+    /// Width of the snap-limiting window \[s\] (0: none).
+    window: f64,
 }
 
 impl PointToPoint {
@@ -47,6 +60,7 @@ impl PointToPoint {
                 peak_velocity: 0.0,
                 peak_accel: 0.0,
                 pieces: Vec::new(),
+                window: 0.0,
             });
         }
         // Time to ramp to acceleration a (0 without a jerk limit), and the plateau velocity v.
@@ -102,6 +116,7 @@ impl PointToPoint {
             peak_velocity: v,
             peak_accel: a,
             pieces,
+            window: 0.0,
         };
         // Limits many orders of magnitude apart (e.g. a jerk of 1e-250 m/s³) give a plan whose
         // durations overflow or whose peaks underflow: refused, never returned non-finite.
@@ -122,35 +137,103 @@ impl PointToPoint {
         Ok(plan)
     }
 
+    /// The plan limited to snap `snap` \[m/s⁴\] > 0 by a moving-average window (see the type's
+    /// documentation); it needs a jerk limit, and a snap limit is applied once.
+    pub fn snap_limited(self, snap: f64) -> Result<Self> {
+        positive("snap", snap, "m/s^4")?;
+        let jerks = self.pieces.iter().map(|p| p.jerk);
+        let (lo, hi) = jerks.fold((0.0f64, 0.0f64), |(lo, hi), j| (lo.min(j), hi.max(j)));
+        let refuse = |reason: &'static str| NiasaError::InvalidParameter {
+            name: "snap",
+            value: snap,
+            unit: "m/s^4",
+            reason,
+        };
+        if self.window > 0.0 {
+            return Err(refuse("the move is snap-limited already"));
+        }
+        if hi == lo && !self.pieces.is_empty() {
+            return Err(refuse(
+                "a snap limit needs a jerk limit (the acceleration would step)",
+            ));
+        }
+        let window = (hi - lo) / snap;
+        if !(window.is_finite() && (self.duration() + window).is_finite()) {
+            return Err(refuse(
+                "too far below the jerk limit: the move's duration is not representable",
+            ));
+        }
+        Ok(Self { window, ..self })
+    }
+
     /// Duration of the move \[s\].
     pub fn duration(&self) -> f64 {
-        self.pieces.iter().map(|p| p.duration).sum()
+        self.pieces.iter().map(|p| p.duration).sum::<f64>() + self.window
+    }
+
+    /// Width of the snap-limiting window \[s\] (0 without a snap limit).
+    pub fn window(&self) -> f64 {
+        self.window
     }
 
     /// Position \[m\], velocity \[m/s\] and acceleration \[m/s²\] at time `t` \[s\] (relative to the
     /// start, at position 0). Before the start and after the end the stage is at rest.
     pub fn sample(&self, t: f64) -> (f64, f64, f64) {
-        let (mut p, mut v) = (0.0, 0.0);
+        let [p, v, a, _] = self.sample_jerk(t);
+        (p, v, a)
+    }
+
+    /// `[position [m], velocity [m/s], acceleration [m/s²], jerk [m/s³]]` at time `t` \[s\].
+    pub fn sample_jerk(&self, t: f64) -> [f64; 4] {
+        if self.window == 0.0 {
+            let [_, p, v, a, j] = self.plan(t);
+            return [p, v, a, j];
+        }
+        if t >= self.duration() {
+            return [self.distance, 0.0, 0.0, 0.0];
+        }
+        let (now, before) = (self.plan(t), self.plan(t - self.window));
+        let w = self.window;
+        [
+            (now[0] - before[0]) / w,
+            (now[1] - before[1]) / w,
+            (now[2] - before[2]) / w,
+            (now[3] - before[3]) / w,
+        ]
+    }
+
+    /// The unfiltered plan at `t` \[s\]: `[∫p dt [m·s], p [m], v [m/s], a [m/s²], j [m/s³]]`.
+    fn plan(&self, t: f64) -> [f64; 5] {
+        let (mut i, mut p, mut v) = (0.0, 0.0, 0.0);
         let mut t0 = 0.0;
         if t <= 0.0 {
-            return (0.0, 0.0, 0.0);
+            return [0.0; 5];
         }
         for piece in &self.pieces {
             let dt = (t - t0).min(piece.duration);
             let (a0, j) = (piece.accel, piece.jerk);
             if t - t0 <= piece.duration {
-                return (
+                let area = i
+                    + p * dt
+                    + v * dt * dt / 2.0
+                    + a0 * dt * dt * dt / 6.0
+                    + j * dt * dt * dt * dt / 24.0;
+                return [
+                    area,
                     p + v * dt + a0 * dt * dt / 2.0 + j * dt * dt * dt / 6.0,
                     v + a0 * dt + j * dt * dt / 2.0,
                     a0 + j * dt,
-                );
+                    j,
+                ];
             }
+            i +=
+                p * dt + v * dt * dt / 2.0 + a0 * dt * dt * dt / 6.0 + j * dt * dt * dt * dt / 24.0;
             p += v * dt + a0 * dt * dt / 2.0 + j * dt * dt * dt / 6.0;
             v += a0 * dt + j * dt * dt / 2.0;
             t0 += piece.duration;
         }
         // Hold the target exactly (no accumulated rounding in the held position).
-        (self.distance, 0.0, 0.0)
+        [i + self.distance * (t - t0), self.distance, 0.0, 0.0, 0.0]
     }
 }
 
@@ -367,6 +450,89 @@ mod tests {
             assert!(v_end.abs() < 1e-6 * m.peak_velocity.max(1e-12));
             assert!(vpeak <= vm.unwrap_or(f64::INFINITY) * (1.0 + 1e-9));
             assert!(apeak <= a * (1.0 + 1e-9));
+        }
+    }
+
+    #[test]
+    fn snap_limited_moves_are_window_means_within_every_limit() {
+        // Fails if the window is not 2 jerk/snap, a limit is exceeded, the distance changes, the
+        // derivatives are not those of the position, or the position is not the window mean of
+        // the jerk-limited plan (checked by independent quadrature).
+        for &(d, a, vm, j, s) in &[
+            (5e-3, 10.0, None, 1000.0, 1e6),
+            (-5e-3, 10.0, Some(0.1), 2000.0, 5e5),
+            (50e-9, 1e-3, None, 1.0, 30.0),
+        ] {
+            let base = PointToPoint::new(d, a, vm, Some(j)).unwrap();
+            let m = base.clone().snap_limited(s).unwrap();
+            let w = 2.0 * j / s;
+            assert!((m.window() - w).abs() < 1e-12 * w, "{} {w}", m.window());
+            assert!((m.duration() - base.duration() - w).abs() < 1e-12);
+            let te = m.duration();
+            let n = 20_000;
+            let h = te / n as f64;
+            let mut prev = m.sample_jerk(0.0);
+            for k in 1..=n {
+                let t = k as f64 * h;
+                let now = m.sample_jerk(t);
+                for (i, lim) in [vm.unwrap_or(f64::INFINITY), a, j].iter().enumerate() {
+                    assert!(now[i + 1].abs() <= lim * (1.0 + 1e-9), "{d}: {i} at {t}");
+                }
+                // Snap: the jerk's slope never exceeds the limit.
+                assert!(
+                    (now[3] - prev[3]).abs() <= s * h * (1.0 + 1e-6),
+                    "{d}: snap at {t}"
+                );
+                // Each derivative is the slope of the one below (trapezoid over the step).
+                for i in 0..3 {
+                    let slope = (now[i] - prev[i]) / h;
+                    let mean = 0.5 * (now[i + 1] + prev[i + 1]);
+                    let scale = [d.abs() / te, a, j][i];
+                    assert!((slope - mean).abs() < 1e-3 * scale, "{d}: {i} at {t}");
+                }
+                prev = now;
+            }
+            assert_eq!(m.sample(te), (d, 0.0, 0.0));
+            // The window mean of the unfiltered plan, by Simpson quadrature.
+            for &t in &[0.3 * te, 0.5 * te, 0.9 * te] {
+                let q = 2000;
+                let dq = w / q as f64;
+                let mut sum = 0.0;
+                for i in 0..=q {
+                    let c = if i == 0 || i == q {
+                        1.0
+                    } else if i % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    };
+                    sum += c * base.sample(t - w + i as f64 * dq).0;
+                }
+                let mean = sum * dq / 3.0 / w;
+                assert!((m.sample(t).0 - mean).abs() < 1e-12 * d.abs(), "{d} at {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn snap_limit_refuses_what_it_cannot_shape() {
+        // Fails if a snap limit on a move without jerk limit, a second snap limit or a bad snap
+        // is accepted, or the error does not name `snap` with its unit.
+        let plain = PointToPoint::new(5e-3, 10.0, None, None).unwrap();
+        let jerk = PointToPoint::new(5e-3, 10.0, None, Some(1e3)).unwrap();
+        for err in [
+            plain.snap_limited(1e6).unwrap_err(),
+            jerk.clone()
+                .snap_limited(1e6)
+                .unwrap()
+                .snap_limited(1e6)
+                .unwrap_err(),
+            jerk.clone().snap_limited(0.0).unwrap_err(),
+            jerk.clone().snap_limited(f64::NAN).unwrap_err(),
+            jerk.snap_limited(1e-320).unwrap_err(),
+        ] {
+            let text = err.to_string();
+            assert!(text.contains("snap") && text.contains("m/s^4"), "{text}");
         }
     }
 

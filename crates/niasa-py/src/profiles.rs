@@ -27,22 +27,41 @@ fn sampled<'py>(
 /// Position, velocity and acceleration samples.
 type Sampled<'py> = (Array<'py>, Array<'py>, Array<'py>);
 
+/// The move of `distance` \[m\] at the limits `accel` \[m/s²\], `vmax` \[m/s\], `jerk` \[m/s³\],
+/// `snap` \[m/s⁴\] (the last three optional).
+fn planned(
+    distance: f64,
+    accel: f64,
+    vmax: Option<f64>,
+    jerk: Option<f64>,
+    snap: Option<f64>,
+) -> PyResult<PointToPoint> {
+    guarded(|| {
+        let m = PointToPoint::new(distance, accel, vmax, jerk)?;
+        match snap {
+            Some(s) => m.snap_limited(s),
+            None => Ok(m),
+        }
+    })
+}
+
 /// Plans a point-to-point move: returns (duration \[s\], peak velocity \[m/s\], peak accel \[m/s²\]).
 #[pyfunction]
-#[pyo3(signature = (distance, accel, vmax=None, jerk=None))]
+#[pyo3(signature = (distance, accel, vmax=None, jerk=None, snap=None))]
 pub fn point_to_point_plan(
     distance: f64,
     accel: f64,
     vmax: Option<f64>,
     jerk: Option<f64>,
+    snap: Option<f64>,
 ) -> PyResult<(f64, f64, f64)> {
-    let m = guarded(|| PointToPoint::new(distance, accel, vmax, jerk))?;
+    let m = planned(distance, accel, vmax, jerk, snap)?;
     Ok((m.duration(), m.peak_velocity, m.peak_accel))
 }
 
 /// Samples a point-to-point move at times t \[s\]: (position, velocity, acceleration).
 #[pyfunction]
-#[pyo3(signature = (distance, accel, vmax, jerk, t))]
+#[pyo3(signature = (distance, accel, vmax, jerk, t, snap=None))]
 pub fn point_to_point_sample<'py>(
     py: Python<'py>,
     distance: f64,
@@ -50,8 +69,9 @@ pub fn point_to_point_sample<'py>(
     vmax: Option<f64>,
     jerk: Option<f64>,
     t: PyReadonlyArray1<'py, f64>,
+    snap: Option<f64>,
 ) -> PyResult<Sampled<'py>> {
-    let m = guarded(|| PointToPoint::new(distance, accel, vmax, jerk))?;
+    let m = planned(distance, accel, vmax, jerk, snap)?;
     sampled(py, t.as_slice()?, |x| m.sample(x))
 }
 
