@@ -181,9 +181,9 @@ def test_plants_section_compares_three_friction_families(report):
 def test_shootout_section_compares_every_compensator_on_every_plant(report):
     out, rep, results = report
     r = _section(results, 13)["results"]
-    for key in ("exp1", "exp2"):
+    for key in ("exp1", "exp2", "exp1.flexible", "exp2.flexible"):
         red = r[key]["reduction"]
-        assert set(red["plant"]) == {"Dahl", "LuGre", "Maxwell-slip"}
+        assert set(red["plant"]) == {"Dahl", "LuGre", "Maxwell-slip", "Elastoplastic", "GMS"}
         assert set(red["compensator"]) == {
             "PID+NIASA",
             "friction FF",
@@ -196,6 +196,10 @@ def test_shootout_section_compares_every_compensator_on_every_plant(report):
             "friction observer",
             "impulsive",
         }
+    # Each verdict's driver is measured: the friction held and the law's integral [N].
+    assert set(r["drivers"]) >= {"PID", "HIGS", "impulsive"}
+    for exp in ("exp1", "exp2"):
+        assert r["drivers"]["PID"][exp]["held"] > 0.01 and r["drivers"]["HIGS"][exp]["tail"] >= 0
     md = (out / "report.md").read_text()
     assert "not at each method's best" in md
     section = next(s for s in rep.sections if s.number == 13)

@@ -6,7 +6,8 @@ law is tuned by :func:`niasa.tune` with the same budget, objective and constrain
 model-based law (NIASA, friction feedforward, the friction observer, NPID's peak gain, the
 impulsive pulses) gets the same identified model (the stage's nominal friction) and the same
 freedom to detune it: the model stiffness ``sigma_ratio = σ̂/σ`` and Coulomb level
-``fc_ratio = fĉ/fc`` are tuned parameters of each. The base PID is the same for all and is not tuned.
+``fc_ratio = fĉ/fc`` are tuned parameters of each. The base PID is the same for all and is not
+tuned.
 """
 
 from __future__ import annotations

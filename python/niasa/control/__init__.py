@@ -1,5 +1,6 @@
 """The controller family: the discrete PID (eq. 2), PID + NIASA (eq. 4), the friction
-compensators NIASA is compared with (and NPID, its model-free rival, HIGS and impulsive control), and PID loop shaping.
+compensators NIASA is compared with (and NPID, its model-free rival, HIGS and impulsive
+control), and PID loop shaping.
 
 Every controller works in force units (its output is a force command [N]; the amplifier divides
 by the force constant), wraps a base :class:`Pid` (its ``pid``; a :class:`Pid` is its own base)

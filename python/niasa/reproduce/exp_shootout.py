@@ -1,5 +1,6 @@
-"""Section 13: the shoot-out — NIASA against the other friction compensators, paired, on
-three plants, at each compensator's documented default rule."""
+"""Section 13: the shoot-out — NIASA against the other friction compensators and the laws a
+practitioner would bring, paired, on five plants (three that drift, two drift-free), on the
+rigid and the flexible stage, at each compensator's documented default rule."""
 
 from __future__ import annotations
 
@@ -10,37 +11,63 @@ import numpy as np
 from niasa.campaigns import ShootoutResult, StepPattern, shootout
 from niasa.campaigns.censored import format_reduction, format_time
 from niasa.compensators import defaults
-from niasa.control import Controller, Pid
+from niasa.control import Controller, Higs, ImpulsiveControl, Pid
 from niasa.metrics import tolerance_label
 from niasa.reproduce.context import Context
-from niasa.reproduce.exp_plants import matched_models
+from niasa.reproduce.exp_drift import plants as all_plants
 from niasa.reproduce.exp_settling import RECORD, setup_exp1, setup_exp2
 from niasa.reproduce.figures import save
 from niasa.reproduce.report import Figure, Section, Table
+from niasa.simulation import simulate
+from niasa.stage import ALS130H_FLEXIBLE_MODE, Stage
 
-__all__ = ["compensators", "run"]
+__all__ = ["compensators", "run", "stages"]
 
 SHOWN = (3e-9, 10e-9, 100e-9)
 """Tolerances of the section's tables [m]."""
 
+EXPERIMENTS = {
+    "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
+    "exp2": "experiment 2 (high-performance PID + AFF, 5 mm at 10 m/s²)",
+}
 
-def compensators(ctx: Context, pid: Pid) -> dict[str, Controller]:
+FLEXIBLE_PASSES = 2
+"""Quick mode's passes of 10 steps on the flexible stage (the full mode runs the rigid stage's
+count): the flexible stage's mode costs substeps, and the quick report stays quick."""
+
+
+def stages(ctx: Context) -> dict[str, Stage]:
+    """The rigid default stage and the same stage with the flexible stage's structural mode
+    (:data:`niasa.stage.ALS130H_FLEXIBLE_MODE`, as :meth:`Stage.als130h_flexible`)."""
+    return {"rigid": ctx.stage, "flexible": ctx.stage.replace(mode=ALS130H_FLEXIBLE_MODE)}
+
+
+def compensators(ctx: Context, pid: Pid, stage: Stage | None = None) -> dict[str, Controller]:
     """Every compensator at its default rule around base ``pid``
-    (:func:`niasa.compensators.defaults`): the models they carry are the default stage's Dahl
-    (what identification gives), the crossover the base PID's on the discrete friction-free
-    loop."""
-    return defaults(ctx.stage, pid)
+    (:func:`niasa.compensators.defaults`) on ``stage`` (default the context's): the models they
+    carry are the default stage's Dahl (what identification gives), the crossover the base
+    PID's on the discrete friction-free loop of ``stage``."""
+    return defaults(ctx.stage if stage is None else stage, pid)
 
 
-def _run(ctx: Context, key: str) -> ShootoutResult:
+def _key(exp: str, stage: str) -> str:
+    return exp if stage == "rigid" else f"{exp}.{stage}"
+
+
+def _run(ctx: Context, exp: str, stage_name: str) -> ShootoutResult:
+    key = _key(exp, stage_name)
     if key not in ctx.shootouts:
-        setup = setup_exp1(ctx) if key == "exp1" else setup_exp2(ctx)
+        setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
+        stage = stages(ctx)[stage_name]
+        passes = ctx.counts.shootout_passes
+        if stage_name != "rigid" and ctx.quick:
+            passes = min(passes, FLEXIBLE_PASSES)
         ctx.shootouts[key] = shootout(
-            ctx.stage,
-            compensators(ctx, setup.pid),
+            stage,
+            compensators(ctx, setup.pid, stage),
             setup.move,
-            matched_models(ctx.stage),
-            StepPattern(5, 5, ctx.counts.shootout_passes),
+            {name: st.friction for name, st in all_plants(ctx).items()},
+            StepPattern(5, 5, passes),
             seed=ctx.seed,
             record=RECORD,
             workers=ctx.workers,
@@ -49,75 +76,90 @@ def _run(ctx: Context, key: str) -> ShootoutResult:
     return ctx.shootouts[key]
 
 
+def _drivers(ctx: Context, exp: str, laws: dict[str, Controller]) -> dict[str, dict[str, Any]]:
+    """What drives each law's result, measured on one step per plant on the rigid stage (the
+    nominal friction, noise on, seed ``ctx.seed``): the friction force the plant holds at the
+    record's end [N], the law's integral term there [N], the error's sign changes after the
+    move, and the rms error over the record's last 0.5 s [m] — per law, the worst plant."""
+    setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
+    out: dict[str, dict[str, Any]] = {}
+    for plant, stage in all_plants(ctx).items():
+        for name, law in laws.items():
+            tr = simulate(stage, law, setup.move, RECORD, seed=ctx.seed)
+            after = tr.t >= tr.move_end
+            e = tr.error[after]
+            tail = tr.error[tr.t >= tr.t[-1] - 0.5]
+            case = {
+                "held": abs(float(tr.friction[-1])),
+                "integral": abs(float(tr.integrator[-1])),
+                "crossings": int(np.count_nonzero(np.diff(np.sign(e)) != 0)),
+                "tail": float(np.sqrt(np.mean(tail**2))),
+                "plant": plant,
+            }
+            best = out.get(name)
+            if best is None or case["tail"] > best["tail"]:
+                out[name] = case
+    return out
+
+
+def _driver_text(name: str, law: Controller, d: dict[str, Any]) -> str:
+    """One measured sentence on what drives law ``name``: its own capacity against the friction
+    it has to hold, where the law has one, then the common measurements."""
+    held = d["held"]
+    text = ""
+    if isinstance(law, Higs):
+        text = (
+            f"its sector caps the integral at k_h·|e| = {law.k_h * 3e-9 * 1e3:.1f} mN at 3 nm "
+            f"against the {held:.2f} N of friction held on {d['plant']}; "
+        )
+    elif isinstance(law, ImpulsiveControl):
+        text = (
+            f"a pulse at 3 nm is {law.stiffness * 3e-9 * 1e3:.1f} mN for "
+            f"{law.pulse_width * 1e3:.2f} ms, against the {held:.2f} N of friction held on "
+            f"{d['plant']}; "
+        )
+    return text + (
+        f"worst plant {d['plant']} (one step, rigid): friction held {held:.2f} N, integral "
+        f"{d['integral']:.2f} N, {d['crossings']} sign changes of the error after the move, "
+        f"rms error over the last 0.5 s {d['tail'] * 1e9:.1f} nm"
+    )
+
+
 def run(ctx: Context) -> Section:
     s = Section("Shoot-out: NIASA against the other friction compensators")
-    exps = {
-        "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
-        "exp2": "experiment 2 (high-performance PID + AFF, 5 mm at 10 m/s²)",
-    }
     verdict_data: dict[str, dict[tuple[str, str], dict[str, Any]]] = {}
     results = {}
-    for key, label in exps.items():
-        res = _run(ctx, key)
-        table = res.table()
-        red = res.reduction("PID", resamples=500)
-        rows = []
-        for plant in res.plants:
-            pid_ip = table.loc[(plant, "PID", tolerance_label(SHOWN[0])), "in_position_noise"]
-            for comp in res.compensators:
-                cells = [plant, comp]
-                for tol in SHOWN:
-                    t = table.loc[(plant, comp, tolerance_label(tol))]
-                    cells.append(
-                        f"{format_time(t['mean'], bound=t['lower_bound'])} / "
-                        f"{format_time(t['p95'])} / {int(t['unsettled'])}"
-                    )
-                ip = table.loc[(plant, comp, tolerance_label(SHOWN[0])), "in_position_noise"]
-                cells.append(f"{ip * 1e9:.2f}" if np.isfinite(ip) else "n/a")
-                for tol in SHOWN:
-                    if comp == "PID":
-                        cells.append("—")
-                        continue
-                    r = red.loc[(plant, comp, tolerance_label(tol))]
-                    cells.append(format_reduction(r))
-                    case = verdict_data.setdefault(comp, {}).setdefault((key, plant), {})
-                    case[{SHOWN[0]: "r3", SHOWN[1]: "r10", SHOWN[2]: "r100"}[tol]] = r
-                    case["noise"] = float(ip / pid_ip) if pid_ip > 0 else float("nan")
-                rows.append(cells)
-        s.tables.append(
-            Table(
-                f"{label}: mean / p95 settling time [ms] / unsettled steps (of "
-                f"{ctx.counts.shootout_passes * 10}) at ±3, ±10, ±100 nm — an unsettled step "
-                f"counts at the {RECORD:g} s record, so ≥ marks a mean that is a lower bound, "
-                "p95 is Kaplan–Meier (> record: not reached) —, in-position noise [nm rms], and "
-                "the reduction of the mean against PID [%] over all steps with paired 95 % "
-                "bootstrap intervals (≤: at most, the compensator has unsettled steps; ≥: at "
-                "least, the PID has; ~: both)",
-                [
-                    "plant",
-                    "compensator",
-                    "±3 nm: mean / p95 / unsettled",
-                    "±10 nm: mean / p95 / unsettled",
-                    "±100 nm: mean / p95 / unsettled",
-                    "in-position noise",
-                    "red. ±3 nm",
-                    "red. ±10 nm",
-                    "red. ±100 nm",
-                ],
-                rows,
-            )
-        )
-        s.figures.append(_figure(ctx, res, key, label))
-        results[key] = {
-            "table": table.reset_index().to_dict(orient="list"),
-            "reduction": red.reset_index().to_dict(orient="list"),
-        }
+    drivers: dict[str, dict[str, Any]] = {}
+    laws: dict[str, Controller] = {}
+    for exp, exp_label in EXPERIMENTS.items():
+        for stage_name in stages(ctx):
+            key = _key(exp, stage_name)
+            label = f"{exp_label}, {stage_name} stage"
+            res = _run(ctx, exp, stage_name)
+            table = res.table()
+            red = res.reduction("PID", resamples=500)
+            s.tables.append(_table(res, table, red, label, key, verdict_data))
+            s.figures.append(_figure(ctx, res, key, label))
+            results[key] = {
+                "table": table.reset_index().to_dict(orient="list"),
+                "reduction": red.reset_index().to_dict(orient="list"),
+            }
+        setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
+        laws = compensators(ctx, setup.pid)
+        for name, d in _drivers(ctx, exp, laws).items():
+            drivers.setdefault(name, {})[exp] = (laws[name], d)
+    results["drivers"] = {
+        name: {exp: d for exp, (_, d) in by_exp.items()} for name, by_exp in drivers.items()
+    }
     s.text = [
         "Every compensator wraps the same base PID (the factory tuning for experiment 1, the "
         "high-performance tuning with acceleration feedforward for experiment 2) and runs on "
-        "the same paired steps, friction draws and noise on each plant (`niasa.shootout`). The "
-        "comparison is at each method's documented default rule (`niasa.compensators."
-        "defaults`), each given the model information NIASA gets (the σ̂, fĉ of "
+        "the same paired steps, friction draws and noise on each plant (`niasa.shootout`): "
+        "Dahl, LuGre and Maxwell-slip (which drift under a held force), and the drift-free "
+        "elastoplastic model matched to Dahl and GMS matched to LuGre (section 12's plants), "
+        "on the rigid stage and on the stage with its 1.2 kHz structural mode (the encoder on "
+        "the load). The comparison is at each method's documented default rule (`niasa."
+        "compensators.defaults`), each given the model information NIASA gets (the σ̂, fĉ of "
         "`Niasa.for_stage`): friction feedforward with that Dahl model driven by the "
         "measurement; a disturbance observer with the PID's integral dropped (PD + DOB) and "
         "two proper Q stages at 0.5 × the crossover; a reset integrator that resets once per "
@@ -125,22 +167,95 @@ def run(ctx: Context) -> Section:
         "(at most 1 + σ̂/kP, NIASA's peak) that keeps 30° of phase margin on the sliding loop; "
         "dither that moves the free mass 0.25 fc/σ at 1 kHz and fades out over 10 ms; a "
         "nonlinear PID whose integral gain rises to NIASA's peak inside fc/σ; a HIGS integrator "
-        "inside fc/σ; and a Maxwell-slip friction observer of NIASA's model with gain 1/τ_d — "
-        "not at each method's best: tuning them all with one budget is later work (the "
-        "fair-tuning issue).",
-        f"{ctx.counts.shootout_passes * 10} steps per compensator and plant, {RECORD:g} s of "
-        "record. The verdicts below are read off the tables.",
-        *_verdicts(verdict_data),
+        "inside fc/σ; a Maxwell-slip friction observer of NIASA's model with gain 1/τ_d; and "
+        "impulsive control, pulses of σ̂/2 per metre of error for half the contact period "
+        "π√(m/σ̂) inside fc/σ — not at each method's best: tuning them all with one budget is "
+        "later work (the fair-tuning issue).",
+        f"{ctx.counts.shootout_passes * 10} steps per compensator and plant on the rigid stage"
+        + (
+            f", {min(ctx.counts.shootout_passes, FLEXIBLE_PASSES) * 10} on the flexible one "
+            "(quick mode)"
+            if ctx.quick
+            else ", as many on the flexible one"
+        )
+        + f", {RECORD:g} s of record. The verdicts below are read off the tables; what drives "
+        "each law is measured on one re-simulated step per plant (experiment 1 and 2, rigid "
+        "stage, the worst plant shown).",
+        *_verdicts(verdict_data, drivers),
     ]
     s.results = results
     return s
 
 
-def _verdicts(data: dict[str, dict[tuple[str, str], dict[str, Any]]]) -> list[str]:
+def _table(
+    res: ShootoutResult,
+    table: Any,
+    red: Any,
+    label: str,
+    key: str,
+    verdict_data: dict[str, dict[tuple[str, str], dict[str, Any]]],
+) -> Table:
+    """The section's table of one shoot-out (``table``, ``red``: its statistics and reductions
+    against the PID); collects each compensator's reductions in ``verdict_data``."""
+    rows = []
+    for plant in res.plants:
+        pid_ip = table.loc[(plant, "PID", tolerance_label(SHOWN[0])), "in_position_noise"]
+        for comp in res.compensators:
+            cells = [plant, comp]
+            for tol in SHOWN:
+                t = table.loc[(plant, comp, tolerance_label(tol))]
+                cells.append(
+                    f"{format_time(t['mean'], bound=t['lower_bound'])} / "
+                    f"{format_time(t['p95'])} / {int(t['unsettled'])}"
+                )
+            ip = table.loc[(plant, comp, tolerance_label(SHOWN[0])), "in_position_noise"]
+            cells.append(f"{ip * 1e9:.2f}" if np.isfinite(ip) else "n/a")
+            for tol in SHOWN:
+                if comp == "PID":
+                    cells.append("—")
+                    continue
+                r = red.loc[(plant, comp, tolerance_label(tol))]
+                cells.append(format_reduction(r))
+                case = verdict_data.setdefault(comp, {}).setdefault((key, plant), {})
+                case[{SHOWN[0]: "r3", SHOWN[1]: "r10", SHOWN[2]: "r100"}[tol]] = r
+                case["noise"] = float(ip / pid_ip) if pid_ip > 0 else float("nan")
+            rows.append(cells)
+    n = int(red["n"].iloc[0]) if len(red) else 0
+    return Table(
+        f"{label}: mean / p95 settling time [ms] / unsettled steps (of {n}) at ±3, ±10, "
+        f"±100 nm — an unsettled step counts at the {RECORD:g} s record, so ≥ marks a mean "
+        "that is a lower bound, p95 is Kaplan–Meier (> record: not reached) —, in-position "
+        "noise [nm rms], and the reduction of the mean against PID [%] over all steps with "
+        "paired 95 % bootstrap intervals (≤: at most, the compensator has unsettled steps; ≥: "
+        "at least, the PID has; ~: both)",
+        [
+            "plant",
+            "compensator",
+            "±3 nm: mean / p95 / unsettled",
+            "±10 nm: mean / p95 / unsettled",
+            "±100 nm: mean / p95 / unsettled",
+            "in-position noise",
+            "red. ±3 nm",
+            "red. ±10 nm",
+            "red. ±100 nm",
+        ],
+        rows,
+    )
+
+
+def _verdicts(
+    data: dict[str, dict[tuple[str, str], dict[str, Any]]],
+    drivers: dict[str, dict[str, tuple[Controller, dict[str, Any]]]],
+) -> list[str]:
     """One measured line per compensator: where it wins and loses most at ±3 nm, its range at
-    ±100 nm, and its in-position noise against the PID's; a reduction that is a bound (one
-    arm has unsettled steps) is printed as one."""
-    names = {"exp1": "experiment 1", "exp2": "experiment 2"}
+    ±100 nm, its unsettled steps and in-position noise against the PID's (a reduction that is a
+    bound, one arm having unsettled steps, is printed as one), and what drives it
+    (:func:`_drivers`)."""
+
+    def where(key: str) -> str:
+        exp, _, stage = key.partition(".")
+        return f"experiment {exp[-1]}, {stage or 'rigid'} stage"
+
     lines = []
     for comp, cases in data.items():
         r3 = {k: v["r3"] for k, v in cases.items() if np.isfinite(v["r3"]["reduction"])}
@@ -155,8 +270,8 @@ def _verdicts(data: dict[str, dict[tuple[str, str], dict[str, Any]]]) -> list[st
             return format_reduction(r, interval=False) + " %"
 
         text = (
-            f"**{comp}**: at ±3 nm it cuts the PID's mean most on {best[1]} in {names[best[0]]} "
-            f"({pct(r3[best])}) and least on {worst[1]} in {names[worst[0]]} "
+            f"**{comp}**: at ±3 nm it cuts the PID's mean most on {best[1]} in {where(best[0])} "
+            f"({pct(r3[best])}) and least on {worst[1]} in {where(worst[0])} "
             f"({pct(r3[worst])})"
         )
         if r100:
@@ -169,6 +284,8 @@ def _verdicts(data: dict[str, dict[tuple[str, str], dict[str, Any]]]) -> list[st
             text += f"; {unsettled} of {steps} steps unsettled at ±3 nm"
         if noise:
             text += f"; in-position noise {min(noise):.2f} … {max(noise):.2f} × the PID's"
+        for exp, (law, d) in drivers.get(comp, {}).items():
+            text += f". What drives it, experiment {exp[-1]}: " + _driver_text(comp, law, d)
         lines.append(text + ".")
     return lines
 
