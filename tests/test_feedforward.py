@@ -74,3 +74,19 @@ def test_campaigns_use_the_timing_rule() -> None:
     )
     peak = res.steps.groupby("controller")["peak_error"].max()
     assert peak["interval"] < peak["sampled"]
+
+
+@pytest.mark.parametrize("snap", [None, 4e5])
+def test_interval_feedforward_leads_a_jerk_limited_move_by_exactly_t2_a_over_12(snap) -> None:
+    """Fails if the interval rule's timing changes: its zero-order hold of the interval-mean
+    acceleration moves the mass along the reference's velocity samples exactly, so on a move
+    whose acceleration ramps (jerk- or snap-limited) the position leads by the trapezoid rule's
+    error, ``−(T²/12)(a(t) − a(0))`` — ``T² a_max/12`` = 13.02 nm at 10 m/s² and 8 kHz — and
+    returns to zero at rest. It is the error a snap feedforward of gain ``−m T²/12`` on the
+    interval-mean snap removes (niasa has no snap feedforward yet)."""
+    move = niasa.profiles.point_to_point(5e-3, 10.0, None, 1000.0, snap=snap)
+    tr = niasa.simulate(STAGE, PURE_FF, move, move.duration + 0.01)
+    e = tr.reference - tr.position
+    period = 1.0 / STAGE.sample_rate
+    assert np.max(np.abs(e)) == pytest.approx(period**2 * 10.0 / 12.0, rel=1e-8)
+    assert abs(e[-1]) < 1e-15

@@ -23,8 +23,9 @@ def test_snap_limit_is_the_window_mean_of_the_jerk_limited_move() -> None:
     t = np.linspace(0.0, move.duration, 37)
     p, v, a = move.sample(t)
     for tk, pk, vk, ak in zip(t, p, v, a, strict=True):
-        mean = quad(lambda s: base.sample(np.array([s]))[0][0], tk - w, tk, limit=200)[0] / w
-        assert pk == pytest.approx(mean, abs=1e-13)
+        p_base = lambda s: base.sample(np.array([s]))[0][0]  # noqa: E731
+        mean = quad(p_base, tk - w, tk, epsabs=0.0, epsrel=1e-12, limit=500)[0] / w
+        assert pk == pytest.approx(mean, rel=1e-10, abs=1e-18)
         ends = base.sample(np.array([tk - w, tk]))
         assert vk == pytest.approx((ends[0][1] - ends[0][0]) / w, abs=1e-12)
         assert ak == pytest.approx((ends[1][1] - ends[1][0]) / w, abs=1e-9)
