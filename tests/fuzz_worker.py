@@ -150,6 +150,7 @@ def _targets() -> dict[str, Any]:
         "VariableGainIntegral": lambda **kw: with_controller(niasa.VariableGainIntegral(pid, **kw)),
         "Npid": lambda **kw: with_controller(niasa.Npid(pid, **kw)),
         "Higs": lambda **kw: with_controller(niasa.Higs(pid, **kw)),
+        "ImpulsiveControl": lambda **kw: with_controller(niasa.ImpulsiveControl(pid, **kw)),
         "Dither": lambda **kw: with_controller(niasa.Dither(pid, **kw)),
         "Dahl.force": lambda path, f0: niasa.Dahl(8.66e6, 0.64).force(path, f0),
         "Stage": lambda **kw: stage.replace(**kw),

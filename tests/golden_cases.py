@@ -51,6 +51,7 @@ COMPENSATORS = {
     "nonlinear PID": niasa.Npid.default(FACTORY, DAHL),
     "HIGS": niasa.Higs.default(FACTORY, DAHL),
     "friction observer": niasa.FrictionObserver.default(FACTORY, DAHL),
+    "impulsive control": niasa.ImpulsiveControl.default(FACTORY, DAHL, STAGE.mass),
     "variable-gain integral": niasa.VariableGainIntegral(FACTORY, 7.4e-8, 10.0),
     "dither": niasa.Dither(FACTORY, 0.064, 1000.0, 1e-8, 0.01),
 }

@@ -125,6 +125,9 @@ TARGETS: dict[str, st.SearchStrategy[dict[str, Any]]] = {
     "VariableGainIntegral": st.fixed_dictionaries({"band": arg(7e-8), "gain": arg(10.0)}),
     "Npid": st.fixed_dictionaries({"band": arg(7e-8), "gain": arg(10.0)}),
     "Higs": st.fixed_dictionaries({"omega_h": arg(100.0), "k_h": arg(4e5), "band": arg(7e-8)}),
+    "ImpulsiveControl": st.fixed_dictionaries(
+        {"band": arg(7e-8), "pulse_width": arg(2e-3), "stiffness": arg(2e6), "rest": arg(8e-3)}
+    ),
     "Dither": st.fixed_dictionaries(
         {
             "amplitude": arg(0.064),

@@ -32,6 +32,7 @@ CONTROLLERS = [
     niasa.Npid.default(PID, DAHL),
     niasa.Higs.default(PID, DAHL),
     niasa.FrictionObserver.default(PID, DAHL),
+    niasa.ImpulsiveControl.default(PID, DAHL, STAGE.mass),
 ]
 
 
