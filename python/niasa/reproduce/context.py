@@ -33,7 +33,11 @@ class Counts:
     sensitivity_passes: int
     example_traces: int = 3
     shootout_passes: int = 25
-    """Passes of 10 steps per compensator and plant in the shoot-out (the paper's 250 steps)."""
+    """Passes of 10 steps per controller and plant of section 14's drift campaigns (the
+    paper's 250 steps)."""
+    shootout_stage_passes: tuple[int, int] = (25, 25)
+    """Passes of 10 steps per compensator and plant in section 13's shoot-out, on the rigid and
+    on the flexible stage (11 laws × 5 plants × 2 experiments × 2 stages)."""
     mechanism_passes: int = 5
     """Passes of 10 steps per controller of each campaign of section 6's "what moves
     Experiment 2" table (the same in both modes: a dozen campaigns, each a sensitivity)."""
@@ -48,7 +52,7 @@ class Counts:
     def quick(cls) -> Counts:
         """Reduced counts for a run of a few minutes: the step campaigns keep the paper's sizes
         (they are cheap), the identification studies, small steps and sweeps are cut."""
-        return cls(25, 50, 10, 30, 50, 16, 2, shootout_passes=5)
+        return cls(25, 50, 10, 30, 50, 16, 2, shootout_passes=5, shootout_stage_passes=(2, 1))
 
 
 @dataclass

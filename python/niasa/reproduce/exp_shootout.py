@@ -12,6 +12,7 @@ from niasa.campaigns import ShootoutResult, StepPattern, shootout
 from niasa.campaigns.censored import format_reduction, format_time
 from niasa.compensators import defaults
 from niasa.control import Controller, Higs, ImpulsiveControl, Pid
+from niasa.friction import FrictionModel
 from niasa.metrics import tolerance_label
 from niasa.reproduce.context import Context
 from niasa.reproduce.exp_drift import plants as all_plants
@@ -21,7 +22,7 @@ from niasa.reproduce.report import Figure, Section, Table
 from niasa.simulation import simulate
 from niasa.stage import ALS130H_FLEXIBLE_MODE, Stage
 
-__all__ = ["compensators", "run", "stages"]
+__all__ = ["compensators", "plant_models", "run", "stages"]
 
 SHOWN = (3e-9, 10e-9, 100e-9)
 """Tolerances of the section's tables [m]."""
@@ -30,10 +31,6 @@ EXPERIMENTS = {
     "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
     "exp2": "experiment 2 (high-performance PID + AFF, 5 mm at 10 m/s²)",
 }
-
-FLEXIBLE_PASSES = 2
-"""Quick mode's passes of 10 steps on the flexible stage (the full mode runs the rigid stage's
-count): the flexible stage's mode costs substeps, and the quick report stays quick."""
 
 
 def stages(ctx: Context) -> dict[str, Stage]:
@@ -50,6 +47,16 @@ def compensators(ctx: Context, pid: Pid, stage: Stage | None = None) -> dict[str
     return defaults(ctx.stage if stage is None else stage, pid)
 
 
+def plant_models(ctx: Context) -> dict[str, FrictionModel]:
+    """The shoot-out's plants: section 14's five friction models (Dahl, LuGre, Maxwell-slip,
+    and the drift-free elastoplastic and GMS models matched to them), by name."""
+    out = {}
+    for name, stage in all_plants(ctx).items():
+        assert stage.friction is not None  # every plant has a friction model
+        out[name] = stage.friction
+    return out
+
+
 def _key(exp: str, stage: str) -> str:
     return exp if stage == "rigid" else f"{exp}.{stage}"
 
@@ -59,14 +66,12 @@ def _run(ctx: Context, exp: str, stage_name: str) -> ShootoutResult:
     if key not in ctx.shootouts:
         setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
         stage = stages(ctx)[stage_name]
-        passes = ctx.counts.shootout_passes
-        if stage_name != "rigid" and ctx.quick:
-            passes = min(passes, FLEXIBLE_PASSES)
+        passes = ctx.counts.shootout_stage_passes[list(stages(ctx)).index(stage_name)]
         ctx.shootouts[key] = shootout(
             stage,
             compensators(ctx, setup.pid, stage),
             setup.move,
-            {name: st.friction for name, st in all_plants(ctx).items()},
+            plant_models(ctx),
             StepPattern(5, 5, passes),
             seed=ctx.seed,
             record=RECORD,
@@ -76,53 +81,69 @@ def _run(ctx: Context, exp: str, stage_name: str) -> ShootoutResult:
     return ctx.shootouts[key]
 
 
+DRIVER_PLANTS = ("Dahl", "Maxwell-slip")
+"""Plants of the measured drivers: the nominal (drifting) Dahl and the drift-free-held
+Maxwell-slip elements."""
+
+
 def _drivers(ctx: Context, exp: str, laws: dict[str, Controller]) -> dict[str, dict[str, Any]]:
-    """What drives each law's result, measured on one step per plant on the rigid stage (the
-    nominal friction, noise on, seed ``ctx.seed``): the friction force the plant holds at the
-    record's end [N], the law's integral term there [N], the error's sign changes after the
-    move, and the rms error over the record's last 0.5 s [m] — per law, the worst plant."""
+    """What drives each law's result, measured on one step per plant of :data:`DRIVER_PLANTS`
+    on the rigid stage (noise on, seed ``ctx.seed``), per law and plant: ``held`` the friction
+    force at the move's end [N] (what the loop has to take over), ``integral`` the law's
+    integral term 0.1 s later [N], ``rebound`` the largest error after the error first reaches
+    ±10 nm [m] (a kick, a hunt, a spring-back), ``settle`` the step's settling time at ±3 nm
+    [s] (``inf``: not within the record)."""
     setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
+    plants = all_plants(ctx)
     out: dict[str, dict[str, Any]] = {}
-    for plant, stage in all_plants(ctx).items():
+    for plant in DRIVER_PLANTS:
         for name, law in laws.items():
-            tr = simulate(stage, law, setup.move, RECORD, seed=ctx.seed)
-            after = tr.t >= tr.move_end
-            e = tr.error[after]
-            tail = tr.error[tr.t >= tr.t[-1] - 0.5]
-            case = {
-                "held": abs(float(tr.friction[-1])),
-                "integral": abs(float(tr.integrator[-1])),
-                "crossings": int(np.count_nonzero(np.diff(np.sign(e)) != 0)),
-                "tail": float(np.sqrt(np.mean(tail**2))),
-                "plant": plant,
+            tr = simulate(plants[plant], law, setup.move, RECORD, seed=ctx.seed)
+            end = int(np.searchsorted(tr.t, tr.move_end))
+            later = min(end + int(0.1 * plants[plant].sample_rate), len(tr.t) - 1)
+            inside = np.nonzero(np.abs(tr.error[end:]) < 10e-9)[0]
+            rebound = float(np.max(np.abs(tr.error[end + inside[0] :]))) if len(inside) else np.inf
+            out.setdefault(name, {})[plant] = {
+                "held": abs(float(tr.friction[end])),
+                "integral": abs(float(tr.integrator[later])),
+                "rebound": rebound,
+                "settle": float(np.nan_to_num(tr.settling_time(3e-9), nan=np.inf)),
             }
-            best = out.get(name)
-            if best is None or case["tail"] > best["tail"]:
-                out[name] = case
     return out
 
 
-def _driver_text(name: str, law: Controller, d: dict[str, Any]) -> str:
-    """One measured sentence on what drives law ``name``: its own capacity against the friction
-    it has to hold, where the law has one, then the common measurements."""
-    held = d["held"]
+def _driver_text(law: Controller, cases: dict[str, dict[str, Any]]) -> str:
+    """One measured sentence on what drives ``law``: its own capacity against the friction it
+    has to hold, where the law has one, then per plant the measured force, integral, rebound
+    and settling time of one step."""
+    held = max(c["held"] for c in cases.values())
     text = ""
     if isinstance(law, Higs):
         text = (
-            f"its sector caps the integral at k_h·|e| = {law.k_h * 3e-9 * 1e3:.1f} mN at 3 nm "
-            f"against the {held:.2f} N of friction held on {d['plant']}; "
+            f"its sector caps the integral at k_h·|e| = {law.k_h * 3e-9 * 1e3:.1f} mN at 3 nm, "
+            f"against up to {held:.2f} N of friction at the move's end; "
         )
     elif isinstance(law, ImpulsiveControl):
         text = (
-            f"a pulse at 3 nm is {law.stiffness * 3e-9 * 1e3:.1f} mN for "
-            f"{law.pulse_width * 1e3:.2f} ms, against the {held:.2f} N of friction held on "
-            f"{d['plant']}; "
+            f"a pulse is {law.stiffness * 1e-8 * 1e3:.0f} mN at 10 nm "
+            f"({law.stiffness * law.band * 1e3:.0f} mN at the band's edge) for "
+            f"{law.pulse_width * 1e3:.2f} ms, against up to {held:.2f} N of friction at the "
+            "move's end; "
         )
-    return text + (
-        f"worst plant {d['plant']} (one step, rigid): friction held {held:.2f} N, integral "
-        f"{d['integral']:.2f} N, {d['crossings']} sign changes of the error after the move, "
-        f"rms error over the last 0.5 s {d['tail'] * 1e9:.1f} nm"
-    )
+    parts = []
+    for plant, c in cases.items():
+        settle = (
+            "not within the record"
+            if not np.isfinite(c["settle"])
+            else (f"{c['settle'] * 1e3:.0f} ms")
+        )
+        rebound = "never" if not np.isfinite(c["rebound"]) else f"{c['rebound'] * 1e9:.0f} nm"
+        parts.append(
+            f"on {plant} friction {c['held']:.2f} N at the move's end, integral "
+            f"{c['integral']:.2f} N 0.1 s later, largest error after first reaching ±10 nm "
+            f"{rebound}, ±3 nm in {settle}"
+        )
+    return text + "; ".join(parts) + " (one step, rigid stage)"
 
 
 def run(ctx: Context) -> Section:
@@ -149,8 +170,16 @@ def run(ctx: Context) -> Section:
         for name, d in _drivers(ctx, exp, laws).items():
             drivers.setdefault(name, {})[exp] = (laws[name], d)
     results["drivers"] = {
-        name: {exp: d for exp, (_, d) in by_exp.items()} for name, by_exp in drivers.items()
+        name: {
+            exp: {
+                plant: {k: (v if np.isfinite(v) else None) for k, v in case.items()}
+                for plant, case in d.items()
+            }
+            for exp, (_, d) in by_exp.items()
+        }
+        for name, by_exp in drivers.items()
     }
+    rigid, flexible = ctx.counts.shootout_stage_passes
     s.text = [
         "Every compensator wraps the same base PID (the factory tuning for experiment 1, the "
         "high-performance tuning with acceleration feedforward for experiment 2) and runs on "
@@ -171,16 +200,11 @@ def run(ctx: Context) -> Section:
         "impulsive control, pulses of σ̂/2 per metre of error for half the contact period "
         "π√(m/σ̂) inside fc/σ — not at each method's best: tuning them all with one budget is "
         "later work (the fair-tuning issue).",
-        f"{ctx.counts.shootout_passes * 10} steps per compensator and plant on the rigid stage"
-        + (
-            f", {min(ctx.counts.shootout_passes, FLEXIBLE_PASSES) * 10} on the flexible one "
-            "(quick mode)"
-            if ctx.quick
-            else ", as many on the flexible one"
-        )
-        + f", {RECORD:g} s of record. The verdicts below are read off the tables; what drives "
-        "each law is measured on one re-simulated step per plant (experiment 1 and 2, rigid "
-        "stage, the worst plant shown).",
+        f"{rigid * 10} steps per compensator and plant on the rigid stage, {flexible * 10} on "
+        f"the flexible one, {RECORD:g} s of record. The verdicts below are read off the "
+        "tables; what drives each law is measured on one re-simulated step on Dahl and on "
+        "Maxwell-slip per experiment (rigid stage): the friction at the move's end, the "
+        "integral 0.1 s later, the largest error after the error first reaches ±10 nm.",
         *_verdicts(verdict_data, drivers),
     ]
     s.results = results
@@ -285,7 +309,7 @@ def _verdicts(
         if noise:
             text += f"; in-position noise {min(noise):.2f} … {max(noise):.2f} × the PID's"
         for exp, (law, d) in drivers.get(comp, {}).items():
-            text += f". What drives it, experiment {exp[-1]}: " + _driver_text(comp, law, d)
+            text += f". Measured, experiment {exp[-1]}: " + _driver_text(law, d)
         lines.append(text + ".")
     return lines
 
