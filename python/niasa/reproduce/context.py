@@ -37,7 +37,9 @@ class Counts:
     paper's 250 steps)."""
     shootout_stage_passes: tuple[int, int] = (25, 25)
     """Passes of 10 steps per compensator and plant in section 13's shoot-out, on the rigid and
-    on the flexible stage (11 laws × 5 plants × 2 experiments × 2 stages)."""
+    on the flexible stage (11 laws × 5 plants × 2 experiments × 2 stages). Quick mode keeps 20
+    steps: at 13 steps or fewer the paired Wilcoxon test falls back to an exact permutation
+    test (``scipy.stats.wilcoxon``, ties present), a second per cell."""
     mechanism_passes: int = 5
     """Passes of 10 steps per controller of each campaign of section 6's "what moves
     Experiment 2" table (the same in both modes: a dozen campaigns, each a sensitivity)."""
@@ -52,7 +54,7 @@ class Counts:
     def quick(cls) -> Counts:
         """Reduced counts for a run of a few minutes: the step campaigns keep the paper's sizes
         (they are cheap), the identification studies, small steps and sweeps are cut."""
-        return cls(25, 50, 10, 30, 50, 16, 2, shootout_passes=5, shootout_stage_passes=(2, 1))
+        return cls(25, 50, 10, 30, 50, 16, 2, shootout_passes=5, shootout_stage_passes=(2, 2))
 
 
 @dataclass

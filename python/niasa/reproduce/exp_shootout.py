@@ -160,7 +160,8 @@ def run(ctx: Context) -> Section:
             table = res.table()
             red = res.reduction("PID", resamples=500)
             s.tables.append(_table(res, table, red, label, key, verdict_data))
-            s.figures.append(_figure(ctx, res, key, label))
+            if stage_name == "rigid":  # the flexible stage's results are in its tables
+                s.figures.append(_figure(ctx, res, key, label))
             results[key] = {
                 "table": table.reset_index().to_dict(orient="list"),
                 "reduction": red.reset_index().to_dict(orient="list"),
