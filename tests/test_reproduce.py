@@ -199,7 +199,8 @@ def test_shootout_section_compares_every_compensator_on_every_plant(report):
     # Each verdict's driver is measured: the friction held and the law's integral [N].
     assert set(r["drivers"]) >= {"PID", "HIGS", "impulsive"}
     for exp in ("exp1", "exp2"):
-        assert r["drivers"]["PID"][exp]["held"] > 0.01 and r["drivers"]["HIGS"][exp]["tail"] >= 0
+        case = r["drivers"]["PID"][exp]["Elastoplastic"]
+        assert case["held"] > 0.01 and case["integral"] > 0 and case["rest"] > 0
     md = (out / "report.md").read_text()
     assert "not at each method's best" in md
     section = next(s for s in rep.sections if s.number == 13)

@@ -81,67 +81,70 @@ def _run(ctx: Context, exp: str, stage_name: str) -> ShootoutResult:
     return ctx.shootouts[key]
 
 
-DRIVER_PLANTS = ("Dahl", "Maxwell-slip")
-"""Plants of the measured drivers: the nominal (drifting) Dahl and the drift-free-held
-Maxwell-slip elements."""
+DRIVER_PLANTS = ("Dahl", "Elastoplastic")
+"""Plants of the measured drivers: the nominal Dahl (its held force drifts away under noise,
+section 14) and its drift-free counterpart (the force stays held)."""
+
+IN_POSITION = (10e-9, 0.01)
+"""The drivers' in-position test: inside ±10 nm [m] for 10 ms [s]."""
 
 
 def _drivers(ctx: Context, exp: str, laws: dict[str, Controller]) -> dict[str, dict[str, Any]]:
     """What drives each law's result, measured on one step per plant of :data:`DRIVER_PLANTS`
     on the rigid stage (noise on, seed ``ctx.seed``), per law and plant: ``held`` the friction
-    force at the move's end [N] (what the loop has to take over), ``integral`` the law's
-    integral term 0.1 s later [N], ``rebound`` the largest error after the error first reaches
-    ±10 nm [m] (a kick, a hunt, a spring-back), ``settle`` the step's settling time at ±3 nm
-    [s] (``inf``: not within the record)."""
+    force at the record's end [N] (what the law holds once in position), ``integral`` its
+    integral term there [N], ``rest`` the rms error over the record's last 0.5 s [m] (where it
+    rests), and ``rebound`` the largest error after the error has first stayed inside
+    :data:`IN_POSITION` [m] (a kick, a hunt, a spring-back; ``inf``: never in position)."""
     setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
     plants = all_plants(ctx)
+    band, hold = IN_POSITION
     out: dict[str, dict[str, Any]] = {}
     for plant in DRIVER_PLANTS:
+        n_hold = int(hold * plants[plant].sample_rate)
         for name, law in laws.items():
             tr = simulate(plants[plant], law, setup.move, RECORD, seed=ctx.seed)
-            end = int(np.searchsorted(tr.t, tr.move_end))
-            later = min(end + int(0.1 * plants[plant].sample_rate), len(tr.t) - 1)
-            inside = np.nonzero(np.abs(tr.error[end:]) < 10e-9)[0]
-            rebound = float(np.max(np.abs(tr.error[end + inside[0] :]))) if len(inside) else np.inf
+            e = np.abs(tr.error[int(np.searchsorted(tr.t, tr.move_end)) :])
+            inside = np.convolve(e < band, np.ones(n_hold), "valid") >= n_hold
+            first = np.argmax(inside) if inside.any() else None
+            tail = tr.error[tr.t >= tr.t[-1] - 0.5]
             out.setdefault(name, {})[plant] = {
-                "held": abs(float(tr.friction[end])),
-                "integral": abs(float(tr.integrator[later])),
-                "rebound": rebound,
-                "settle": float(np.nan_to_num(tr.settling_time(3e-9), nan=np.inf)),
+                "held": abs(float(tr.friction[-1])),
+                "integral": abs(float(tr.integrator[-1])),
+                "rest": float(np.sqrt(np.mean(tail**2))),
+                "rebound": np.inf if first is None else float(np.max(e[first:])),
             }
     return out
 
 
 def _driver_text(law: Controller, cases: dict[str, dict[str, Any]]) -> str:
     """One measured sentence on what drives ``law``: its own capacity against the friction it
-    has to hold, where the law has one, then per plant the measured force, integral, rebound
-    and settling time of one step."""
+    holds, where the law has one, then per plant the measured held force, integral, resting
+    error and rebound of one step."""
     held = max(c["held"] for c in cases.values())
     text = ""
     if isinstance(law, Higs):
         text = (
-            f"its sector caps the integral at k_h·|e| = {law.k_h * 3e-9 * 1e3:.1f} mN at 3 nm, "
-            f"against up to {held:.2f} N of friction at the move's end; "
+            f"its sector caps the integral at k_h·|e| = {law.k_h * 3e-9 * 1e3:.1f} mN at 3 nm "
+            f"({law.k_h * law.band * 1e3:.0f} mN at the band's edge, "
+            f"{law.band * 1e9:.0f} nm), against up to {held:.2f} N of friction held; "
         )
     elif isinstance(law, ImpulsiveControl):
         text = (
             f"a pulse is {law.stiffness * 1e-8 * 1e3:.0f} mN at 10 nm "
             f"({law.stiffness * law.band * 1e3:.0f} mN at the band's edge) for "
-            f"{law.pulse_width * 1e3:.2f} ms, against up to {held:.2f} N of friction at the "
-            "move's end; "
+            f"{law.pulse_width * 1e3:.2f} ms, against up to {held:.2f} N of friction held; "
         )
     parts = []
     for plant, c in cases.items():
-        settle = (
-            "not within the record"
-            if not np.isfinite(c["settle"])
-            else (f"{c['settle'] * 1e3:.0f} ms")
+        rebound = (
+            "never in position"
+            if not np.isfinite(c["rebound"])
+            else f"largest error after 10 ms inside ±10 nm {c['rebound'] * 1e9:.1f} nm"
         )
-        rebound = "never" if not np.isfinite(c["rebound"]) else f"{c['rebound'] * 1e9:.0f} nm"
         parts.append(
-            f"on {plant} friction {c['held']:.2f} N at the move's end, integral "
-            f"{c['integral']:.2f} N 0.1 s later, largest error after first reaching ±10 nm "
-            f"{rebound}, ±3 nm in {settle}"
+            f"on {plant} {c['held']:.2f} N of friction held at the record's end, integral "
+            f"{c['integral']:.2f} N, resting error {c['rest'] * 1e9:.1f} nm rms, {rebound}"
         )
     return text + "; ".join(parts) + " (one step, rigid stage)"
 
@@ -203,9 +206,10 @@ def run(ctx: Context) -> Section:
         "later work (the fair-tuning issue).",
         f"{rigid * 10} steps per compensator and plant on the rigid stage, {flexible * 10} on "
         f"the flexible one, {RECORD:g} s of record. The verdicts below are read off the "
-        "tables; what drives each law is measured on one re-simulated step on Dahl and on "
-        "Maxwell-slip per experiment (rigid stage): the friction at the move's end, the "
-        "integral 0.1 s later, the largest error after the error first reaches ±10 nm.",
+        "tables; what drives each law is measured on one re-simulated step on Dahl and on the "
+        "drift-free elastoplastic plant per experiment (rigid stage): the friction held and "
+        "the integral at the record's end, the resting error, and the largest error once in "
+        "position (10 ms inside ±10 nm).",
         *_verdicts(verdict_data, drivers),
     ]
     s.results = results
