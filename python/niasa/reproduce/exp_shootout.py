@@ -94,8 +94,9 @@ def _drivers(ctx: Context, exp: str, laws: dict[str, Controller]) -> dict[str, d
     on the rigid stage (noise on, seed ``ctx.seed``), per law and plant: ``held`` the friction
     force at the record's end [N] (what the law holds once in position), ``integral`` its
     integral term there [N], ``rest`` the rms error over the record's last 0.5 s [m] (where it
-    rests), and ``rebound`` the largest error after the error has first stayed inside
-    :data:`IN_POSITION` [m] (a kick, a hunt, a spring-back; ``inf``: never in position)."""
+    rests), ``rebound`` the largest error after the error has first stayed inside
+    :data:`IN_POSITION` [m] (a kick, a hunt, a spring-back; ``inf``: never in position), and
+    ``exits`` how often the error leaves ±100 nm after first entering it after the move."""
     setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
     plants = all_plants(ctx)
     band, hold = IN_POSITION
@@ -108,11 +109,13 @@ def _drivers(ctx: Context, exp: str, laws: dict[str, Controller]) -> dict[str, d
             inside = np.convolve(e < band, np.ones(n_hold), "valid") >= n_hold
             first = np.argmax(inside) if inside.any() else None
             tail = tr.error[tr.t >= tr.t[-1] - 0.5]
+            near = e < 100e-9
             out.setdefault(name, {})[plant] = {
                 "held": abs(float(tr.friction[-1])),
                 "integral": abs(float(tr.integrator[-1])),
                 "rest": float(np.sqrt(np.mean(tail**2))),
                 "rebound": np.inf if first is None else float(np.max(e[first:])),
+                "exits": int(np.count_nonzero(near[:-1] & ~near[1:])),
             }
     return out
 
@@ -144,7 +147,8 @@ def _driver_text(law: Controller, cases: dict[str, dict[str, Any]]) -> str:
         )
         parts.append(
             f"on {plant} {c['held']:.2f} N of friction held at the record's end, integral "
-            f"{c['integral']:.2f} N, resting error {c['rest'] * 1e9:.1f} nm rms, {rebound}"
+            f"{c['integral']:.2f} N, resting error {c['rest'] * 1e9:.1f} nm rms, {rebound}, "
+            f"{c['exits']} exits from ±100 nm after entering it"
         )
     return text + "; ".join(parts) + " (one step, rigid stage)"
 
@@ -208,8 +212,8 @@ def run(ctx: Context) -> Section:
         f"the flexible one, {RECORD:g} s of record. The verdicts below are read off the "
         "tables; what drives each law is measured on one re-simulated step on Dahl and on the "
         "drift-free elastoplastic plant per experiment (rigid stage): the friction held and "
-        "the integral at the record's end, the resting error, and the largest error once in "
-        "position (10 ms inside ±10 nm).",
+        "the integral at the record's end, the resting error, the largest error once in "
+        "position (10 ms inside ±10 nm) and the exits from ±100 nm after entering it.",
         *_verdicts(verdict_data, drivers),
     ]
     s.results = results
