@@ -22,6 +22,7 @@ fn factory_pid() -> niasa_core::Pid {
         derivative_cutoff: Some(500.0),
         kvff: 0.0,
         kaff: 0.0,
+        ksff: 0.0,
         feedforward_timing: Default::default(),
     }
 }

@@ -10,6 +10,7 @@ from __future__ import annotations
 import niasa
 import numpy as np
 import pytest
+from niasa.export import export
 
 STAGE = niasa.Stage.als130h(noise=False, friction=None).replace(current_bandwidth=None)
 PURE_FF = niasa.Pid(0.0, 0.0, 0.0, kaff=STAGE.mass)
@@ -82,11 +83,86 @@ def test_interval_feedforward_leads_a_jerk_limited_move_by_exactly_t2_a_over_12(
     acceleration moves the mass along the reference's velocity samples exactly, so on a move
     whose acceleration ramps (jerk- or snap-limited) the position leads by the trapezoid rule's
     error, ``−(T²/12)(a(t) − a(0))`` — ``T² a_max/12`` = 13.02 nm at 10 m/s² and 8 kHz — and
-    returns to zero at rest. It is the error a snap feedforward of gain ``−m T²/12`` on the
-    interval-mean snap removes (niasa has no snap feedforward yet)."""
+    returns to zero at rest. It is the error the snap feedforward ``ksff = −m T²/12`` removes
+    (below)."""
     move = niasa.profiles.point_to_point(5e-3, 10.0, None, 1000.0, snap=snap)
     tr = niasa.simulate(STAGE, PURE_FF, move, move.duration + 0.01)
     e = tr.reference - tr.position
     period = 1.0 / STAGE.sample_rate
     assert np.max(np.abs(e)) == pytest.approx(period**2 * 10.0 / 12.0, rel=1e-8)
     assert abs(e[-1]) < 1e-15
+
+
+SNAP_MOVE = niasa.profiles.point_to_point(5e-3, 10.0, None, 1000.0, snap=4e5)
+
+
+def _snap_ff_worst(stage: niasa.Stage, ksff: float) -> float:
+    pid = PURE_FF.replace(ksff=ksff)
+    tr = niasa.simulate(stage, pid, SNAP_MOVE, SNAP_MOVE.duration + 0.01)
+    return float(np.max(np.abs(tr.reference - tr.position)))
+
+
+@pytest.mark.parametrize("delay", [0, 1, 2])
+def test_snap_feedforward_at_minus_m_t2_over_12_cuts_the_13nm_lead_to_picometres(delay) -> None:
+    """Fails if the snap term is missing (the 13.02 nm lead stays), has the wrong sign (twice
+    it), reads the wrong interval's snap (one interval off leaves 0.16 or 2.3 nm, below) or the
+    binding drops the jerk channel or its lookahead: friction-free rigid stage, no noise, no
+    quantisation, pure feedforward ``kaff = m`` on a snap-limited 5 mm move (10 m/s², 1000
+    m/s³, 4e5 m/s⁴), with ``ksff = −m T²/12`` [N·s⁴/m] the tracking error during the move is
+    at the picometre level."""
+    stage = STAGE.replace(delay_samples=delay, encoder_resolution=0.0)
+    period = 1.0 / stage.sample_rate
+    lead = period**2 * 10.0 / 12.0
+    rule = -stage.mass * period**2 / 12.0
+    assert _snap_ff_worst(stage, 0.0) == pytest.approx(lead, rel=1e-8)
+    assert _snap_ff_worst(stage, rule) < 1e-12
+    assert _snap_ff_worst(stage, -rule) == pytest.approx(2.0 * lead, rel=1e-3)
+
+
+@pytest.mark.parametrize(("shift", "worst"), [(0, 6.017e-13), (-1, 1.628e-10), (1, None)])
+def test_snap_feedforward_rule_against_an_independent_rigid_mass(shift: int, worst) -> None:
+    """Fails if niasa's rule is not the interval-mean snap of the hold interval: an independent
+    zero-order-hold rigid mass (closed-form step per interval, numpy) driven by
+    ``m Δv/T − (m T²/12) (j[i+1+s] − j[i+s])/T`` over interval ``i`` gives 0.60 pm at ``s = 0``
+    (niasa's trace, to 1e-16 m), 0.16 nm one interval late (``s = −1``) and, one early, a
+    velocity offset ``(T²/12) j[1]`` that never returns (over 1 nm in this record)."""
+    period = 1.0 / STAGE.sample_rate
+    n = round((SNAP_MOVE.duration + 0.01) * STAGE.sample_rate)
+    p, v, _, j = SNAP_MOVE.sample_jerk(np.arange(n + 3) * period)
+    jk = lambda k: j[np.clip(k, 0, n + 2)]  # noqa: E731
+    i = np.arange(n)
+    force = STAGE.mass * (np.diff(v)[:n] / period) - STAGE.mass * period / 12.0 * (
+        jk(i + 1 + shift) - jk(i + shift)
+    )
+    x, vel, err = 0.0, 0.0, 0.0
+    for k in range(n):
+        x += vel * period + force[k] * period**2 / (2.0 * STAGE.mass)
+        vel += force[k] * period / STAGE.mass
+        err = max(err, abs(p[k + 1] - x))
+    if worst is None:
+        assert err > 1e-9
+    else:
+        assert err == pytest.approx(worst, rel=1e-3)
+    if shift == 0:
+        assert (
+            abs(
+                _snap_ff_worst(STAGE.replace(encoder_resolution=0.0), -STAGE.mass * period**2 / 12)
+                - err
+            )
+            < 1e-16
+        )
+
+
+def test_snap_feedforward_is_zero_by_default_and_refused_where_it_cannot_act() -> None:
+    """Fails if ``ksff`` is not 0 by default, or a non-zero one is silently ignored: with the
+    sampled rule, on a reference without jerk (a position array, the identification profile),
+    or on export to niasa-control, which has no snap term."""
+    assert niasa.Pid(1.0, 0.0, 0.0).ksff == 0.0
+    with pytest.raises(niasa.ParameterError, match="ksff"):
+        niasa.Pid(0.0, 0.0, 0.0, kaff=1.0, ksff=-1e-9, feedforward_timing="sampled")
+    pid = PURE_FF.replace(ksff=-1e-9)
+    for reference in (np.zeros(100), niasa.profiles.decaying_sine()):
+        with pytest.raises(niasa.ParameterError, match="ksff"):
+            niasa.simulate(STAGE, pid, reference, 0.01)
+    with pytest.raises(niasa.ParameterError, match="ksff"):
+        export(pid, niasa.Stage.als130h())

@@ -67,7 +67,7 @@ def point_to_point_sample(
     jerk: float | None,
     t: _F,
     snap: float | None = None,
-) -> tuple[_F, _F, _F]: ...
+) -> tuple[_F, _F, _F, _F]: ...
 def decaying_sine_sample(
     amplitude: float, frequency: float, decay: float, duration: float, t: _F
 ) -> tuple[_F, _F, _F]: ...
@@ -87,6 +87,7 @@ def simulate(
     start: Any,
     injection: _F | None = None,
     lookahead: _F | None = None,
+    jerk: _F | None = None,
 ) -> dict[str, Any]: ...
 def trace_metrics(
     t: _F,

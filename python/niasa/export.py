@@ -198,6 +198,13 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     pid_obj = controller if isinstance(controller, Pid) else getattr(controller, "pid", None)
     if not isinstance(pid_obj, Pid):
         raise _unsupported(controller)
+    if pid_obj.ksff != 0.0:
+        raise ParameterError(
+            f"invalid ksff = {pid_obj.ksff} N·s⁴/m: niasa-control has no snap feedforward "
+            "(its drive supplies the velocity and acceleration feedforward inputs); export a "
+            "PID with ksff = 0 and add the snap term in the trajectory generator",
+            "ksff",
+        )
     law, fields = _law(controller, _pid(pid_obj, period, limit, res), period, stage.delay_samples)
     coefficients = _rounded(fields, precision)
     base = coefficients.get("pid", coefficients)

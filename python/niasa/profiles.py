@@ -86,11 +86,19 @@ class PointToPoint:
 
     def sample(self, t: ArrayLike) -> Sampled:
         """Position [m], velocity [m/s] and acceleration [m/s²] at times ``t`` [s]."""
+        p, v, a, _ = self.sample_jerk(t)
+        return p, v, a
+
+    def sample_jerk(
+        self, t: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Position [m], velocity [m/s], acceleration [m/s²] and jerk [m/s³] at times ``t`` [s]
+        (the jerk is what a snap feedforward, ``Pid(ksff=...)``, reads)."""
         tt = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
-        p, v, a = _core.point_to_point_sample(
+        p, v, a, j = _core.point_to_point_sample(
             float(self.distance), float(self.accel), self.vmax, self.jerk, tt, self.snap
         )
-        return p + self.start, v, a
+        return p + self.start, v, a, j
 
 
 def point_to_point(

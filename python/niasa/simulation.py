@@ -55,18 +55,24 @@ class Start:
 
 def _sampled_reference(
     reference: Any, n: int, sample_rate: float, lookahead: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
-    """Position, velocity, acceleration and move end of ``n`` samples, and the ``lookahead``
-    samples ``[position, velocity]`` that follow them (read by the interval feedforward)."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, float, np.ndarray]:
+    """Position, velocity, acceleration, jerk (a point-to-point move's; ``None`` for other
+    references) and move end of ``n`` samples, and the ``lookahead`` samples ``[position,
+    velocity, jerk]`` that follow them (read by the interval feedforward)."""
     if isinstance(reference, PointToPoint | DecayingSine):
         t = np.arange(n + lookahead, dtype=np.float64) * (1.0 / sample_rate)  # as the core: k*T
-        p, v, a = reference.sample(t)
-        ahead = np.column_stack((p[n:], v[n:]))
-        return p[:n], v[:n], a[:n], float(reference.duration), ahead
+        if isinstance(reference, PointToPoint):
+            p, v, a, j = reference.sample_jerk(t)
+        else:
+            p, v, a = reference.sample(t)
+            j = None
+        ahead = np.column_stack((p[n:], v[n:], np.zeros(lookahead) if j is None else j[n:]))
+        return p[:n], v[:n], a[:n], None if j is None else j[:n], float(reference.duration), ahead
     arr = floats("reference", reference, "m")
     p, v, a, move_end = _core.reference_from_positions(arr, n, float(sample_rate))
     longer = _core.reference_from_positions(arr, n + lookahead, float(sample_rate))
-    return p, v, a, move_end, np.column_stack((longer[0][n:], longer[1][n:]))
+    ahead = np.column_stack((longer[0][n:], longer[1][n:], np.zeros(lookahead)))
+    return p, v, a, None, move_end, ahead
 
 
 def simulate(
@@ -134,7 +140,7 @@ def simulate(
         stage = stage.without_noise()
     pid = base_pid(controller)
     lookahead = stage.delay_samples + 1 if pid.feedforward_timing == "interval" else 0
-    p, v, a, move_end, ahead = _sampled_reference(reference, n, stage.sample_rate, lookahead)
+    p, v, a, j, move_end, ahead = _sampled_reference(reference, n, stage.sample_rate, lookahead)
     inj = None
     if injection is not None:
         inj = floats("injection", injection, "N")
@@ -144,5 +150,5 @@ def simulate(
             )
     if start is not None and not isinstance(start, Start):
         raise ParameterError(f"invalid start = {start!r}: must be a niasa.Start", "start")
-    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start(), inj, ahead)
+    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start(), inj, ahead, j)
     return Trace._from_core(d)

@@ -51,6 +51,7 @@ fn gains() -> (Pid, PidGains) {
         derivative_cutoff: Some(2100.0),
         kvff: 12.5,
         kaff: 2.35,
+        ksff: 0.0,
         feedforward_timing: FeedforwardTiming::Interval,
     };
     let ours = PidGains {
@@ -94,7 +95,7 @@ fn same_bits<C: ControlLaw, L: Law<f64>>(core: C, ours: L, friction_model: f64, 
         })
         .unwrap();
     for (k, &(r, counts, vff, aff)) in rec.iter().enumerate() {
-        let u_core = cs.step(r, vff, aff, counts as f64 * RES);
+        let u_core = cs.step(r, vff, aff, 0.0, counts as f64 * RES);
         let u = update(&ours, &mut st, Reference::Meters(r), counts, vff, aff);
         assert_eq!(u.to_bits(), u_core.to_bits(), "sample {k}: {u} vs {u_core}");
     }

@@ -47,6 +47,7 @@ fn factory() -> Pid {
         derivative_cutoff: Some(500.0),
         kvff: 0.0,
         kaff: 0.0,
+        ksff: 0.0,
         feedforward_timing: Default::default(),
     }
 }

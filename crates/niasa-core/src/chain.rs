@@ -21,9 +21,9 @@ use crate::sim::{ServoLoop, Start};
 use crate::stage::Stage;
 use crate::trace::ErrorRecord;
 
-/// Buffers of 8-byte values sized by a chain step's samples: the reference (3), its cached
-/// shape (3) and the error record.
-const STEP_CHANNELS: usize = 7;
+/// Buffers of 8-byte values sized by a chain step's samples: the reference (4, its jerk
+/// included), its cached shape (4) and the error record.
+const STEP_CHANNELS: usize = 9;
 
 /// Empties `record` and makes room for `n` samples, fallibly.
 fn ready(record: &mut ErrorRecord, n: usize) -> Result<()> {
@@ -340,7 +340,8 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                 let k = match self.profiles.iter().position(|(d, _)| *d == distance) {
                     Some(k) => k,
                     None => {
-                        let r = Reference::sample(|t| p.sample(t), 0.0, n, fs, p.duration())?;
+                        let f = |t| p.sample_jerk(t);
+                        let r = Reference::sample_jerk(f, 0.0, n, fs, p.duration())?;
                         self.profiles.push((distance, r));
                         self.profiles.len() - 1
                     }
@@ -350,6 +351,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
                     position: shape.position.iter().map(|&x| from + x).collect(),
                     velocity: shape.velocity.clone(),
                     acceleration: shape.acceleration.clone(),
+                    jerk: shape.jerk.clone(),
                     move_end: shape.move_end,
                     injection: Vec::new(),
                     lookahead: Vec::new(),
@@ -366,9 +368,10 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         Ok(out)
     }
 
-    /// The first `lookahead` samples `[position, velocity]` of step `j` (none after the last
-    /// step: the chain ends in a hold), which the interval feedforward of the step before reads.
-    fn lookahead(&self, j: usize, fs: f64) -> Vec<[f64; 2]> {
+    /// The first `lookahead` samples `[position, velocity, jerk]` of step `j` (none after the
+    /// last step: the chain ends in a hold), which the interval feedforward of the step before
+    /// reads.
+    fn lookahead(&self, j: usize, fs: f64) -> Vec<[f64; 3]> {
         let Some(step) = self.chain.steps.get(j) else {
             return Vec::new();
         };
@@ -377,11 +380,11 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         match self.profile(from, step.target) {
             Some(p) => (0..n)
                 .map(|k| {
-                    let (x, v, _) = p.sample(k as f64 / fs);
-                    [from + x, v]
+                    let [x, v, _, jerk] = p.sample_jerk(k as f64 / fs);
+                    [from + x, v, jerk]
                 })
                 .collect(),
-            None => vec![[from, 0.0]; n],
+            None => vec![[from, 0.0, 0.0]; n],
         }
     }
 
@@ -428,6 +431,7 @@ fn hold(position: f64, n: usize) -> Reference {
         position: vec![position; n],
         velocity: vec![0.0; n],
         acceleration: vec![0.0; n],
+        jerk: vec![0.0; n],
         move_end: 0.0,
         injection: Vec::new(),
         lookahead: Vec::new(),

@@ -415,6 +415,8 @@ pub struct ClosedLoop {
 impl ClosedLoop {
     /// Builds the loop for `stage` (its friction, noise and quantisation are ignored) and
     /// `controller`'s base PID (a NIASA model, if any, is ignored: friction-free means no slope).
+    /// The snap feedforward `ksff` is not one of the inputs: [`ClosedLoop::response`] is that of
+    /// a PID with `ksff = 0` (the poles do not depend on it).
     pub fn new(stage: &Stage, controller: &Controller) -> Self {
         let plant = DiscretePlant::new(stage);
         let t = stage.period();
@@ -608,6 +610,7 @@ mod tests {
                 derivative_cutoff: Some(500.0),
                 kvff: 0.0,
                 kaff: 0.0,
+                ksff: 0.0,
                 feedforward_timing: crate::FeedforwardTiming::Interval,
             };
             let c = Controller::pid(pid);

@@ -290,18 +290,22 @@ pub struct Reference {
     pub velocity: Vec<f64>,
     /// Acceleration \[m/s²\] (for acceleration feedforward).
     pub acceleration: Vec<f64>,
+    /// Jerk \[m/s³\] (for snap feedforward, [`crate::Pid::ksff`]), the length of `position`;
+    /// empty: the reference carries no jerk (a non-zero `ksff` is then refused).
+    pub jerk: Vec<f64>,
     /// Time at which the commanded motion ends \[s\].
     pub move_end: f64,
     /// Test force added to the controller output at each sample \[N\] (before the computational
     /// delay and the amplifier), e.g. the sinusoid of a loop-transmission measurement; empty for
     /// none. The trace's `control` channel records the controller's own output, without it.
     pub injection: Vec<f64>,
-    /// `[position [m], velocity [m/s]]` of the samples that follow the last one on the reference
-    /// timeline (e.g. the first samples of the next step of a chain, or of a profile beyond the
-    /// record), read by the interval feedforward ([`crate::FeedforwardTiming::Interval`]), which
-    /// looks `delay_samples + 1` samples ahead. Beyond them the reference repeats its last
+    /// `[position [m], velocity [m/s], jerk [m/s³]]` of the samples that follow the last one on
+    /// the reference timeline (e.g. the first samples of the next step of a chain, or of a
+    /// profile beyond the record), read by the interval feedforward
+    /// ([`crate::FeedforwardTiming::Interval`]), which looks `delay_samples + 1` samples ahead
+    /// (the jerk only by the snap feedforward). Beyond them the reference repeats its last
     /// sample (a hold). Empty: a hold right after the last sample.
-    pub lookahead: Vec<[f64; 2]>,
+    pub lookahead: Vec<[f64; 3]>,
 }
 
 impl Reference {
@@ -318,7 +322,7 @@ impl Reference {
         })
     }
 
-    /// Samples `f(t)` at `t = k/sample_rate`, k = 0..n, offset by `start` \[m\].
+    /// Samples `f(t)` at `t = k/sample_rate`, k = 0..n, offset by `start` \[m\] (no jerk).
     pub fn sample(
         f: impl Fn(f64) -> (f64, f64, f64),
         start: f64,
@@ -326,12 +330,46 @@ impl Reference {
         sample_rate: f64,
         move_end: f64,
     ) -> Result<Self> {
+        let g = |t| {
+            let (p, v, a) = f(t);
+            [p, v, a, 0.0]
+        };
+        Reference::sampled(g, false, start, n, sample_rate, move_end)
+    }
+
+    /// [`Reference::sample`] of `f(t) = [position, velocity, acceleration, jerk]`, with the
+    /// jerk channel (e.g. [`PointToPoint::sample_jerk`]).
+    pub fn sample_jerk(
+        f: impl Fn(f64) -> [f64; 4],
+        start: f64,
+        n: usize,
+        sample_rate: f64,
+        move_end: f64,
+    ) -> Result<Self> {
+        Reference::sampled(f, true, start, n, sample_rate, move_end)
+    }
+
+    /// The samples of `f`, with the jerk channel if `jerk`.
+    fn sampled(
+        f: impl Fn(f64) -> [f64; 4],
+        jerk: bool,
+        start: f64,
+        n: usize,
+        sample_rate: f64,
+        move_end: f64,
+    ) -> Result<Self> {
         let mut r = Reference::with_capacity(n, move_end)?;
+        if jerk {
+            r.jerk = buffer("duration", n)?;
+        }
         for k in 0..n {
-            let (p, v, a) = f(k as f64 / sample_rate);
+            let [p, v, a, j] = f(k as f64 / sample_rate);
             r.position.push(start + p);
             r.velocity.push(v);
             r.acceleration.push(a);
+            if jerk {
+                r.jerk.push(j);
+            }
         }
         Ok(r)
     }
@@ -393,6 +431,29 @@ impl Reference {
             (Some(&p), Some(&v)) => (p, v),
             _ => (0.0, 0.0),
         })
+    }
+
+    /// Jerk \[m/s³\] at sample `i` of the reference timeline, as [`Reference::at`] (0 for a
+    /// reference without a jerk channel).
+    #[inline]
+    pub fn jerk_at(&self, i: usize) -> f64 {
+        let n = self.position.len();
+        match self.jerk.get(i) {
+            Some(&j) => j,
+            None if i < n => 0.0,
+            None => self
+                .lookahead
+                .get(i - n)
+                .or(self.lookahead.last())
+                .map_or_else(|| self.jerk.last().copied().unwrap_or(0.0), |s| s[2]),
+        }
+    }
+
+    /// The mean snap \[m/s⁴\] of the reference over the hold interval `[iT, (i+1)T)`:
+    /// `(j[i+1] - j[i])/T`.
+    #[inline]
+    pub fn interval_snap(&self, i: usize, period: f64) -> f64 {
+        (self.jerk_at(i + 1) - self.jerk_at(i)) / period
     }
 
     /// The mean velocity \[m/s\] and mean acceleration \[m/s²\] of the reference over the hold

@@ -9,8 +9,11 @@
 //! Feedforward timing ([`FeedforwardTiming`](crate::control::FeedforwardTiming)): with `d = delay_samples`, the command computed at
 //! sample k acts over `[(k+d)T, (k+d+1)T)`. By default (`Interval`) its feedforward is that of
 //! this interval, `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`: the mass
-//! times the mean reference acceleration over the interval (exact for a zero-order hold on a
-//! rigid mass) plus the viscous gain times the mean reference velocity. The rule runs over the
+//! times the mean reference acceleration over the interval (a zero-order hold of it moves a rigid
+//! mass along the reference's velocity samples exactly) plus the viscous gain times the mean
+//! reference velocity, plus `ksff (j_ref[k+d+1] - j_ref[k+d])/T`, the snap feedforward on the
+//! interval's mean snap (`ksff = -kaff T²/12` removes the `(T²/12) a` lead the held acceleration
+//! leaves in the position where it ramps). The rule runs over the
 //! whole reference timeline: the last samples of a reference read its
 //! [`Reference::lookahead`] (in a chain, the next step's first samples), and a loop that starts
 //! at rest starts with its delay line holding the feedforward of the first d intervals (added to
@@ -57,13 +60,32 @@ fn normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
     StandardNormal.sample(rng)
 }
 
-/// Checks that a reference's channels (and its injection, if any) agree in length and are usable.
-fn check_reference(reference: &Reference) -> Result<()> {
+/// Checks that a reference's channels (and its injection, if any) agree in length and are
+/// usable, and that it carries the jerk a snap feedforward of `ksff` \[N·s⁴/m\] reads.
+fn check_reference(reference: &Reference, ksff: f64) -> Result<()> {
     let n = reference.position.len();
-    if reference.velocity.len() != n || reference.acceleration.len() != n {
+    let jerk = reference.jerk.len();
+    if reference.velocity.len() != n || reference.acceleration.len() != n || jerk > 0 && jerk != n {
         return Err(NiasaError::Inconsistent {
             name: "reference",
-            reason: "position, velocity and acceleration must have the same length".into(),
+            reason: "position, velocity, acceleration (and jerk, if given) must have the same \
+                     length"
+                .into(),
+        });
+    }
+    if ksff != 0.0 && jerk == 0 {
+        return Err(NiasaError::Inconsistent {
+            name: "ksff",
+            reason: format!(
+                "a snap feedforward of {ksff} N*s^4/m reads the reference's jerk [m/s^3], and \
+                 this reference has none (a point-to-point move carries it)"
+            ),
+        });
+    }
+    if let Some(k) = reference.jerk.iter().position(|j| !j.is_finite()) {
+        return Err(NiasaError::Inconsistent {
+            name: "reference",
+            reason: format!("jerk[{k}] = {} m/s^3 is not finite", reference.jerk[k]),
         });
     }
     let injection = &reference.injection;
@@ -227,7 +249,8 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         }
         for (i, held) in self.pending.iter_mut().enumerate() {
             let (vff, aff) = reference.interval_mean(i, self.period);
-            *held += self.cs.feedforward(vff, aff);
+            let sff = reference.interval_snap(i, self.period);
+            *held += self.cs.feedforward(vff, aff, sff);
         }
     }
 
@@ -319,12 +342,13 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         };
         let measured = self.quantiser.measure(self.ps.x + noise_x);
         let r = reference.position[j];
-        let (vff, aff) = if self.interval_ff {
-            reference.interval_mean(j + delay, self.period)
+        let (vff, aff, sff) = if self.interval_ff {
+            let (vff, aff) = reference.interval_mean(j + delay, self.period);
+            (vff, aff, reference.interval_snap(j + delay, self.period))
         } else {
-            (reference.velocity[j], reference.acceleration[j])
+            (reference.velocity[j], reference.acceleration[j], 0.0)
         };
-        let u = self.cs.step(r, vff, aff, measured);
+        let u = self.cs.step(r, vff, aff, sff, measured);
         let out = match reference.injection.get(j) {
             Some(d) => u + d,
             None => u,
@@ -391,7 +415,7 @@ pub fn simulate(
     seed: u64,
     start: &Start,
 ) -> Result<Trace> {
-    check_reference(reference)?;
+    check_reference(reference, controller.base().ksff)?;
     stage.validate()?;
     check_travel(stage, reference, start)?;
     let r0 = match (start.position, reference.position.first()) {

@@ -43,6 +43,7 @@ fn feedforward_only(mass: f64, timing: FeedforwardTiming) -> Controller {
         derivative_cutoff: None,
         kvff: 0.0,
         kaff: mass,
+        ksff: 0.0,
         feedforward_timing: timing,
     })
 }
@@ -126,5 +127,41 @@ fn sampled_feedforward_is_still_available_and_acts_late() {
         let worst = e.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         // At least the first sample's missing acceleration, a T²/2 (~78 nm), is never recovered.
         assert!(worst > 50e-9, "delay {delay}: {worst:e} m");
+    }
+}
+
+/// Max `|r - x|` \[m\] of pure feedforward (`kaff` = mass, snap gain `ksff`) on a snap-limited
+/// 5 mm move at 10 m/s², 1000 m/s³, 4e5 m/s⁴.
+fn snap_limited_worst(st: &Stage, ksff: f64) -> f64 {
+    let m = PointToPoint::new(5e-3, 10.0, None, Some(1e3))
+        .and_then(|m| m.snap_limited(4e5))
+        .unwrap();
+    let n = ((m.duration() + 0.01) * st.sample_rate).round() as usize;
+    let f = |t| m.sample_jerk(t);
+    let r = Reference::sample_jerk(f, 0.0, n, st.sample_rate, m.duration()).unwrap();
+    let c = Controller::pid(Pid {
+        ksff,
+        ..*feedforward_only(st.mass, FeedforwardTiming::Interval).base()
+    });
+    let tr = simulate(st, &c, &r, 0, &Start::default()).unwrap();
+    let e = tr.reference.iter().zip(&tr.position).map(|(r, x)| r - x);
+    e.fold(0.0f64, |a, b| a.max(b.abs()))
+}
+
+#[test]
+fn snap_feedforward_removes_the_interval_feedforwards_t2_a_over_12_lead() {
+    // Fails if the snap term is missing (13.02 nm, the trapezoid rule's T² a/12 lead), has the
+    // wrong sign (twice that) or reads the wrong sample (one interval late leaves 0.16 nm,
+    // one early a drift: tests/test_feedforward.py), at any delay.
+    for delay in [0, 1, 2] {
+        let st = stage(delay, 4);
+        let t = st.period();
+        let lead = t * t * 10.0 / 12.0;
+        let without = snap_limited_worst(&st, 0.0);
+        assert!((without - lead).abs() < 1e-8 * lead, "{delay}: {without}");
+        let with = snap_limited_worst(&st, -st.mass * t * t / 12.0);
+        assert!(with < 2e-12, "{delay}: {with}");
+        let wrong = snap_limited_worst(&st, st.mass * t * t / 12.0);
+        assert!((wrong - 2.0 * lead).abs() < 1e-3 * lead, "{delay}: {wrong}");
     }
 }

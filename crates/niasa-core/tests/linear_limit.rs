@@ -28,6 +28,7 @@ fn check(timing: FeedforwardTiming) {
         derivative_cutoff: Some(500.0),
         kvff: 3.0,
         kaff: 1.8,
+        ksff: 0.0,
         feedforward_timing: timing,
     };
     let controller = Controller::pid(pid);

@@ -26,6 +26,7 @@ fn pid() -> Pid {
         derivative_cutoff: Some(800.0),
         kvff: 0.0,
         kaff: 1.8,
+        ksff: 0.0,
         feedforward_timing: niasa_core::FeedforwardTiming::Sampled,
     }
 }

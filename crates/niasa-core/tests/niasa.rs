@@ -17,6 +17,7 @@ fn niasa_integrates_at_ki_plus_model_slope_over_tau_d() {
         derivative_cutoff: Some(500.0),
         kvff: 0.0,
         kaff: 0.0,
+        ksff: 0.0,
         feedforward_timing: Default::default(),
     };
     let (tau_d, sigma_hat, fc_hat) = (0.01, 4e6, 0.6);

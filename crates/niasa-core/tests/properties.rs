@@ -101,6 +101,7 @@ fn controller_strategy() -> impl Strategy<Value = Controller> {
                     derivative_cutoff: cutoff,
                     kvff: 0.0,
                     kaff: 0.0,
+                    ksff: 0.0,
                     feedforward_timing: Default::default(),
                 };
                 let dahl = Dahl {
@@ -416,6 +417,7 @@ fn size_case(exp_record: f64, exp_accel: f64, exp_n: f64) -> Result<Size, TestCa
         derivative_cutoff: None,
         kvff: 0.0,
         kaff: 0.0,
+        ksff: 0.0,
         feedforward_timing: Default::default(),
     };
     let branch = if samples > niasa_core::error::MAX_SAMPLES as f64 {

@@ -22,6 +22,7 @@ fn factory() -> Pid {
         derivative_cutoff: Some(500.0),
         kvff: 0.0,
         kaff: 0.0,
+        ksff: 0.0,
         feedforward_timing: Default::default(),
     }
 }
@@ -49,7 +50,7 @@ fn outputs<L: ControlLaw>(law: &L) -> Vec<u64> {
         .expect("valid law");
     inputs()
         .iter()
-        .map(|&(r, x)| s.step(r, 0.0, 0.0, x).to_bits())
+        .map(|&(r, x)| s.step(r, 0.0, 0.0, 0.0, x).to_bits())
         .collect()
 }
 
@@ -181,7 +182,7 @@ fn resets(law: &ResetPid) -> Vec<usize> {
     for (k, &(r, x)) in inputs().iter().enumerate() {
         let before = s.integral();
         let prev_e = s.core().prev_error;
-        s.step(r, 0.0, 0.0, x);
+        s.step(r, 0.0, 0.0, 0.0, x);
         let e = r - x;
         let plain = (before + law.pid.ki * T * e).clamp(-LIMIT, LIMIT);
         if s.integral() != plain {
@@ -278,7 +279,7 @@ fn observer_integral_factor_scales_the_pids_integral_rate_exactly() {
         let ki_t = factory().ki * T * factor;
         for &(r, x) in &inputs() {
             let before = s.integral();
-            s.step(r, 0.0, 0.0, x);
+            s.step(r, 0.0, 0.0, 0.0, x);
             assert_eq!(s.integral(), before + ki_t * (r - x));
         }
     }
@@ -382,7 +383,7 @@ fn npid_integrates_at_its_documented_schedule() {
     let (mut inside, mut outside) = (0, 0);
     for &(r, x) in &inputs() {
         let before = s.integral();
-        s.step(r, 0.0, 0.0, x);
+        s.step(r, 0.0, 0.0, 0.0, x);
         let e: f64 = r - x;
         let g = if e.abs() < band {
             inside += 1;
@@ -414,7 +415,7 @@ fn higs_keeps_its_sector_inside_the_band_and_integrates_linearly_outside() {
     let (mut clamped, mut free) = (0, 0);
     for &(r, x) in &inputs() {
         let before = s.integral();
-        s.step(r, 0.0, 0.0, x);
+        s.step(r, 0.0, 0.0, 0.0, x);
         let (e, i): (f64, f64) = (r - x, s.integral());
         if e.abs() < band {
             assert!(
@@ -492,7 +493,7 @@ fn friction_observer_correction_drives_the_model_by_gain_t_e() {
     let mut m = slip().state(0.0).unwrap();
     let mut prev = 0.0;
     for &(r, x) in &inputs() {
-        s.step(r, 0.0, 0.0, x);
+        s.step(r, 0.0, 0.0, 0.0, x);
         m.advance((x - prev) + gain * T * (r - x), T);
         prev = x;
         assert_eq!(s.model_force().to_bits(), m.force().to_bits());
@@ -550,8 +551,8 @@ fn impulsive_pulses_fire_exactly_where_and_for_as_long_as_documented() {
         }
     }
     for (k, &(r, x)) in inp.iter().enumerate() {
-        let u = s.step(r, 0.0, 0.0, x);
-        let base = pid.step(r, 0.0, 0.0, x);
+        let u = s.step(r, 0.0, 0.0, 0.0, x);
+        let base = pid.step(r, 0.0, 0.0, 0.0, x);
         assert_eq!(s.pulse(), want[k], "sample {k}");
         let expected = if want[k] != 0.0 { base + want[k] } else { base };
         assert_eq!(u.to_bits(), expected.to_bits(), "sample {k}");

@@ -11,7 +11,7 @@ use crate::errors::guarded;
 fn sampled<'py>(
     py: Python<'py>,
     t: &[f64],
-    f: impl Fn(f64) -> (f64, f64, f64),
+    mut f: impl FnMut(f64) -> (f64, f64, f64),
 ) -> PyResult<Sampled<'py>> {
     let room = || guarded(|| niasa_core::error::buffer("t", t.len()));
     let (mut p, mut v, mut a) = (room()?, room()?, room()?);
@@ -59,7 +59,7 @@ pub fn point_to_point_plan(
     Ok((m.duration(), m.peak_velocity, m.peak_accel))
 }
 
-/// Samples a point-to-point move at times t \[s\]: (position, velocity, acceleration).
+/// Samples a point-to-point move at times t \[s\]: (position, velocity, acceleration, jerk).
 #[pyfunction]
 #[pyo3(signature = (distance, accel, vmax, jerk, t, snap=None))]
 pub fn point_to_point_sample<'py>(
@@ -70,9 +70,16 @@ pub fn point_to_point_sample<'py>(
     jerk: Option<f64>,
     t: PyReadonlyArray1<'py, f64>,
     snap: Option<f64>,
-) -> PyResult<Sampled<'py>> {
+) -> PyResult<(Array<'py>, Array<'py>, Array<'py>, Array<'py>)> {
     let m = planned(distance, accel, vmax, jerk, snap)?;
-    sampled(py, t.as_slice()?, |x| m.sample(x))
+    let t = t.as_slice()?;
+    let mut jerks = guarded(|| niasa_core::error::buffer("t", t.len()))?;
+    let (p, v, a) = sampled(py, t, |x| {
+        let [p, v, a, j] = m.sample_jerk(x);
+        jerks.push(j);
+        (p, v, a)
+    })?;
+    Ok((p, v, a, jerks.into_pyarray(py)))
 }
 
 /// Samples the decaying-sinusoid profile at times t \[s\]: (position, velocity, acceleration).

@@ -10,7 +10,7 @@ use crate::errors::guarded;
 
 /// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` \[s\].
 #[pyfunction]
-#[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None, lookahead=None))]
+#[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None, lookahead=None, jerk=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -24,6 +24,7 @@ pub fn simulate<'py>(
     start: PyStart,
     injection: Option<PyReadonlyArray1<'py, f64>>,
     lookahead: Option<PyReadonlyArray2<'py, f64>>,
+    jerk: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let stage = stage.0;
     let controller = controller.0;
@@ -31,13 +32,17 @@ pub fn simulate<'py>(
         position: copied("reference", position.as_slice()?)?,
         velocity: copied("reference", velocity.as_slice()?)?,
         acceleration: copied("reference", acceleration.as_slice()?)?,
+        jerk: match &jerk {
+            Some(a) => copied("reference", a.as_slice()?)?,
+            None => Vec::new(),
+        },
         move_end,
         injection: match &injection {
             Some(a) => copied("injection", a.as_slice()?)?,
             None => Vec::new(),
         },
         lookahead: match &lookahead {
-            Some(a) => rows::<2>(a, "lookahead", "position [m], velocity [m/s]")?,
+            Some(a) => rows::<3>(a, "lookahead", "position [m], velocity [m/s], jerk [m/s^3]")?,
             None => Vec::new(),
         },
     };

@@ -46,6 +46,16 @@ class Pid(ControlLaw):
         and a simulation at rest starts with its delay line holding the first ``d`` intervals'
         feedforward). ``"sampled"``: ``kvff v_ref[k] + kaff a_ref[k]``, delayed with the
         feedback (niasa 0.1's form: it acts ``d`` samples plus half an interval late).
+    ksff : float, default 0.0
+        Snap feedforward [N·s⁴/m], interval timing only (``"sampled"`` refuses a non-zero
+        ``ksff``): ``ksff (j_ref[k+d+1] - j_ref[k+d])/T``, the gain times the mean reference
+        snap over the hold interval the command acts in, from the reference's jerk ``j_ref``
+        [m/s³] (a :func:`~niasa.profiles.point_to_point` move carries it; any other reference
+        with a non-zero ``ksff`` is refused). The held interval acceleration feedforward moves
+        a mass ``kaff`` along the reference's velocity samples, so where the acceleration ramps
+        its position leads by the trapezoid rule's error ``(T²/12)(a_ref − a_ref(0))``;
+        ``ksff = −kaff T²/12`` removes it (see docs/concepts/timing.md). The embedded export
+        refuses a non-zero ``ksff``.
     """
 
     kind: ClassVar[str] = "Pid"
@@ -57,6 +67,7 @@ class Pid(ControlLaw):
     kvff: float = param("N·s/m", default=0.0)
     kaff: float = param("N·s²/m", default=0.0)
     feedforward_timing: Literal["interval", "sampled"] = param(default="interval", convert=as_is)
+    ksff: float = param("N·s⁴/m", default=0.0)
 
     def to_control(self, stage: Stage) -> Any:
         """The discrete controller from error to force as a python-control ``TransferFunction``
@@ -95,6 +106,7 @@ class Pid(ControlLaw):
         derivative_cutoff: float | None = None,
         kvff: float = 0.0,
         kaff: float = 0.0,
+        ksff: float = 0.0,
     ) -> Pid:
         """Loop-shape a PID to a crossover and phase margin on ``stage``'s discrete loop.
 
@@ -119,6 +131,9 @@ class Pid(ControlLaw):
             Velocity feedforward [N·s/m].
         kaff : float, default 0.0
             Acceleration feedforward [N·s²/m] (the moving mass when tuned).
+        ksff : float, default 0.0
+            Snap feedforward [N·s⁴/m] (``−kaff T²/12`` cancels the interval acceleration
+            feedforward's lead on a ramping acceleration).
 
         Raises
         ------
@@ -136,6 +151,7 @@ class Pid(ControlLaw):
             derivative_cutoff=derivative_cutoff,
             kvff=kvff,
             kaff=kaff,
+            ksff=ksff,
         )
 
 

@@ -58,6 +58,7 @@ def tune_pid(
     derivative_cutoff: float | None = None,
     kvff: float = 0.0,
     kaff: float = 0.0,
+    ksff: float = 0.0,
 ) -> P:
     """PID whose discrete loop on ``stage`` crosses over at ``crossover_hz`` with the margin asked.
 
@@ -83,8 +84,8 @@ def tune_pid(
     derivative_cutoff : float, optional
         Derivative low-pass corner [Hz]; by default five times the crossover, at most a quarter
         of the sample rate.
-    kvff, kaff : float, default 0.0
-        Velocity [N·s/m] and acceleration [N·s²/m] feedforward to attach.
+    kvff, kaff, ksff : float, default 0.0
+        Velocity [N·s/m], acceleration [N·s²/m] and snap [N·s⁴/m] feedforward to attach.
 
     Raises
     ------
@@ -142,7 +143,13 @@ def tune_pid(
             "phase_margin_deg",
         )
     pid = pid_type(
-        kp, kp / integral_time, kd, derivative_cutoff=derivative_cutoff, kvff=kvff, kaff=kaff
+        kp,
+        kp / integral_time,
+        kd,
+        derivative_cutoff=derivative_cutoff,
+        kvff=kvff,
+        kaff=kaff,
+        ksff=ksff,
     )
     _verify(stage, pid, crossover_hz, phase_margin_deg, integral_time)
     return pid

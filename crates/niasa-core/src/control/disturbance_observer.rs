@@ -189,7 +189,7 @@ impl ControlState for DisturbanceObserverState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         self.x = [measured, self.x[0], self.x[1]];
         // Strictly proper: this sample's filter states from last sample's input.
         if !self.proper {
@@ -207,7 +207,10 @@ impl ControlState for DisturbanceObserverState {
             self.filter();
         }
         self.samples += 1;
-        let u = self.core.step(reference - measured, self.ki_t, vff, aff) - self.estimate();
+        let u = self
+            .core
+            .step(reference - measured, self.ki_t, vff, aff, sff)
+            - self.estimate();
         let n = self.outputs.len();
         self.head = (self.head + 1) % n;
         self.outputs[self.head] = u;

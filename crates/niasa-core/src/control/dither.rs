@@ -100,7 +100,7 @@ impl ControlState for DitherState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         if self.move_end.update(reference) {
             self.on = true;
@@ -131,7 +131,7 @@ impl ControlState for DitherState {
             None => 1.0,
         };
         let gain_t = self.core.ki_t;
-        let u = self.core.step(e, gain_t, vff, aff);
+        let u = self.core.step(e, gain_t, vff, aff, sff);
         if self.on {
             let d = envelope * self.amplitude * libm::sin(self.omega_t * self.phase as f64);
             self.phase += 1;

@@ -80,6 +80,16 @@ impl ExternalController {
         if self.update == 0 {
             return refused("update", "the update function's address is null");
         }
+        if self.pid.ksff != 0.0 {
+            return refused(
+                "ksff",
+                &format!(
+                    "{} N*s^4/m; the C ABI passes no snap to an external law: its base PID's \
+                     ksff must be 0",
+                    self.pid.ksff
+                ),
+            );
+        }
         if self.state_size == 0 || self.state_size > MAX_STATE_SIZE {
             return refused(
                 "state_size",
@@ -187,7 +197,7 @@ impl ControlState for ExternalState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, _sff: f64, measured: f64) -> f64 {
         // The reading is a whole number of counts (the loop checked the resolution at start).
         let counts = (measured / self.resolution).round() as i64;
         // SAFETY: as in `start`: `update` and `params` by the contract, the buffer ours.
@@ -230,6 +240,7 @@ mod tests {
                 derivative_cutoff: None,
                 kvff: 0.0,
                 kaff: 0.0,
+                ksff: 0.0,
                 feedforward_timing: Default::default(),
             },
             update: update as *const () as usize,
@@ -253,8 +264,11 @@ mod tests {
         let l = law(&gain);
         let mut a = l.start(1e-4, 10.0, &start()).unwrap();
         let b = l.start(1e-4, 10.0, &start()).unwrap();
-        assert_eq!(a.step(5e-9, 0.0, 0.0, 3e-9), gain * (5e-9 - 3.0 * 1e-9));
-        assert_eq!(a.step(0.0, 0.0, 0.0, 0.0), 0.0);
+        assert_eq!(
+            a.step(5e-9, 0.0, 0.0, 0.0, 3e-9),
+            gain * (5e-9 - 3.0 * 1e-9)
+        );
+        assert_eq!(a.step(0.0, 0.0, 0.0, 0.0, 0.0), 0.0);
         assert_eq!(a.buffer[0], 2.0f64.to_bits());
         assert_eq!(b.buffer[0], 0, "a second run has its own zeroed state");
     }
@@ -292,6 +306,10 @@ mod tests {
             ..law(&gain)
         };
         assert_eq!(name(l), "reset");
+        // Fails if a snap feedforward the C ABI cannot pass is silently ignored.
+        let mut snap = law(&gain);
+        snap.pid.ksff = -1e-9;
+        assert_eq!(name(snap), "ksff");
         let no_encoder = law(&gain).start(1e-4, 10.0, &ControlStart::default());
         assert!(matches!(
             no_encoder,

@@ -82,7 +82,7 @@ impl ControlState for FrictionFeedforwardState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let dx = match self.drive {
             Drive::Measured => measured - self.prev_measured,
             Drive::Reference if self.prev_reference.is_nan() => 0.0,
@@ -92,7 +92,7 @@ impl ControlState for FrictionFeedforwardState {
         self.prev_reference = reference;
         self.model.advance(dx, self.period);
         let gain_t = self.core.ki_t;
-        self.core.step(reference - measured, gain_t, vff, aff) + self.model.force()
+        self.core.step(reference - measured, gain_t, vff, aff, sff) + self.model.force()
     }
 
     #[inline(always)]

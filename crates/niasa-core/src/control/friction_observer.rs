@@ -82,13 +82,13 @@ impl ControlState for FrictionObserverState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         let dx = (measured - self.prev_measured) + self.gain_t * e;
         self.prev_measured = measured;
         self.model.advance(dx, self.period);
         let gain_t = self.core.ki_t;
-        self.core.step(e, gain_t, vff, aff) + self.model.force()
+        self.core.step(e, gain_t, vff, aff, sff) + self.model.force()
     }
 
     #[inline(always)]

@@ -80,7 +80,7 @@ impl ControlState for HigsState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         if e.abs() < self.band {
             // The sector's projection: the integrator's step, then I into [0, k_h e].
@@ -88,9 +88,9 @@ impl ControlState for HigsState {
             let edge = self.k_h * e;
             let projected = forward.clamp(edge.min(0.0), edge.max(0.0));
             self.core.integral = projected;
-            self.core.step(e, 0.0, vff, aff)
+            self.core.step(e, 0.0, vff, aff, sff)
         } else {
-            self.core.step(e, self.rate_t, vff, aff)
+            self.core.step(e, self.rate_t, vff, aff, sff)
         }
     }
 }

@@ -123,7 +123,7 @@ impl ControlState for ImpulsiveState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         if reference != self.previous && !self.previous.is_nan() {
             // The reference moves: disarm and cut a running pulse.
@@ -151,7 +151,7 @@ impl ControlState for ImpulsiveState {
             self.resting = self.rest;
         }
         let gain_t = self.core.ki_t;
-        let u = self.core.step(e, gain_t, vff, aff);
+        let u = self.core.step(e, gain_t, vff, aff, sff);
         if self.applied != 0.0 {
             u + self.applied
         } else {

@@ -88,16 +88,18 @@ pub trait ControlLaw:
 /// The running state of a control law.
 pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
     /// One control sample: the force command \[N\] for reference `reference` \[m\], feedforward
-    /// velocity `vff` \[m/s\] and acceleration `aff` \[m/s²\], measured position `measured` \[m\].
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64;
+    /// velocity `vff` \[m/s\], acceleration `aff` \[m/s²\] and snap `sff` \[m/s⁴\], measured
+    /// position `measured` \[m\].
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64;
 
     /// The base PID's arithmetic the law runs on.
     fn core(&self) -> &PidCore;
 
-    /// The feedforward force \[N\] for `vff` \[m/s\] and `aff` \[m/s²\] (to prime the delay line).
+    /// The feedforward force \[N\] for `vff` \[m/s\], `aff` \[m/s²\] and `sff` \[m/s⁴\] (to
+    /// prime the delay line).
     #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.core().feedforward(vff, aff)
+    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
+        self.core().feedforward(vff, aff, sff)
     }
 
     /// The law's model friction F̂ \[N\] (0 for a law without a friction model), recorded in the

@@ -100,12 +100,12 @@ impl ControlState for NiasaState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         self.model.move_by(measured - self.prev_measured);
         self.prev_measured = measured;
         let gain_t = self.core.ki_t + self.slope_t * self.model.slope();
-        self.core.step(e, gain_t, vff, aff)
+        self.core.step(e, gain_t, vff, aff, sff)
     }
 
     #[inline(always)]

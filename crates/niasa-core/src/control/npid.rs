@@ -64,13 +64,13 @@ impl ControlState for NpidState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         let gain_t = if e.abs() < self.band {
             self.core.ki_t + self.extra_t * (1.0 - e.abs() / self.band)
         } else {
             self.core.ki_t
         };
-        self.core.step(e, gain_t, vff, aff)
+        self.core.step(e, gain_t, vff, aff, sff)
     }
 }

@@ -9,13 +9,13 @@
 //! * derivative of the *error* (eq. 2 differentiates e), backward difference through a
 //!   first-order low-pass of corner `derivative_cutoff`:
 //!   `D[k] = a*D[k-1] + kD*(1-a)/T * (e[k] - e[k-1])`, `a = exp(-2π f_d T)` (`a = 0`: unfiltered);
-//! * output `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k]`, where the
-//!   feedforward's velocity and acceleration follow the [`FeedforwardTiming`] rule: by default
-//!   the mean reference velocity and acceleration over the hold interval in which the command
-//!   will act (see [`crate::sim`] for the rule and its delay).
+//! * output `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k] + ksff s_ff[k]`, where
+//!   the feedforward's velocity, acceleration and snap follow the [`FeedforwardTiming`] rule: by
+//!   default the mean reference velocity, acceleration and snap over the hold interval in which
+//!   the command will act (see [`crate::sim`] for the rule and its delay).
 
 use super::{ControlLaw, ControlStart, ControlState};
-use crate::error::{finite, non_negative, positive, Result};
+use crate::error::{finite, non_negative, positive, NiasaError, Result};
 use crate::exp::exp;
 
 crate::choice::choice! {
@@ -25,16 +25,19 @@ crate::choice::choice! {
     /// `k` acts over the hold interval `[(k+d)T, (k+d+1)T)`.
     #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
     pub enum FeedforwardTiming for "feedforward_timing" {
-        /// The mean reference velocity and acceleration over the interval in which the
-        /// command acts: `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T`. A
-        /// zero-order hold of this force moves a mass `kaff` along the reference's velocity
-        /// samples exactly. The default: a trajectory generator knows the reference ahead and a
-        /// drive with a known delay applies its feedforward for the interval it acts in.
+        /// The mean reference velocity, acceleration and snap over the interval in which the
+        /// command acts: `kvff (r[k+d+1] - r[k+d])/T + kaff (v_ref[k+d+1] - v_ref[k+d])/T +
+        /// ksff (j_ref[k+d+1] - j_ref[k+d])/T`. A zero-order hold of the first two moves a mass
+        /// `kaff` along the reference's velocity samples exactly; its position then leads by
+        /// `(T²/12)(a_ref - a_ref(0))` where the acceleration ramps, which the snap term at
+        /// `ksff = -kaff T²/12` removes to O(T⁴). The default: a trajectory generator knows the
+        /// reference ahead and a drive with a known delay applies its feedforward for the
+        /// interval it acts in.
         #[default]
         Interval = "interval",
         /// The reference's own samples at `k`: `kvff v_ref[k] + kaff a_ref[k]`, delayed like
         /// the feedback (the form before niasa 0.2; it acts `d` samples late plus half an
-        /// interval).
+        /// interval). It has no snap term: a non-zero `ksff` is refused.
         Sampled = "sampled",
     }
 }
@@ -55,16 +58,22 @@ pub struct Pid {
     pub kvff: f64,
     /// Acceleration feedforward \[N·s²/m\] (the moving mass, when tuned).
     pub kaff: f64,
+    /// Snap feedforward \[N·s⁴/m\] on the interval-mean reference snap
+    /// `(j_ref[k+d+1] - j_ref[k+d])/T` (interval timing only; the reference must carry its
+    /// jerk). `-kaff T²/12` cancels the interval acceleration feedforward's `(T²/12) a` lead on
+    /// a rigid mass; 0 (the default) is no snap feedforward.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub ksff: f64,
     /// Which reference samples the feedforward uses.
     pub feedforward_timing: FeedforwardTiming,
 }
 
 impl Pid {
-    /// Whether the feedforward is on (a non-zero `kvff` or `kaff`) with interval timing: the
-    /// loop then reads the reference `delay_samples + 1` samples ahead.
+    /// Whether the feedforward is on (a non-zero `kvff`, `kaff` or `ksff`) with interval
+    /// timing: the loop then reads the reference `delay_samples + 1` samples ahead.
     pub fn interval_feedforward(&self) -> bool {
         self.feedforward_timing == FeedforwardTiming::Interval
-            && (self.kvff != 0.0 || self.kaff != 0.0)
+            && (self.kvff != 0.0 || self.kaff != 0.0 || self.ksff != 0.0)
     }
 
     /// Validates the gains.
@@ -77,6 +86,16 @@ impl Pid {
         }
         finite("kvff", self.kvff, "N*s/m")?;
         finite("kaff", self.kaff, "N*s^2/m")?;
+        finite("ksff", self.ksff, "N*s^4/m")?;
+        if self.ksff != 0.0 && self.feedforward_timing == FeedforwardTiming::Sampled {
+            return Err(NiasaError::InvalidParameter {
+                name: "ksff",
+                value: self.ksff,
+                unit: "N*s^4/m",
+                reason: "snap feedforward needs feedforward_timing = \"interval\" (the sampled \
+                         rule has no snap term)",
+            });
+        }
         Ok(())
     }
 }
@@ -91,6 +110,7 @@ pub struct PidCore {
     pub ki_t: f64,
     kvff: f64,
     kaff: f64,
+    ksff: f64,
     limit: f64,
     /// Integral term \[N\].
     pub integral: f64,
@@ -117,6 +137,7 @@ impl PidCore {
             ki_t: pid.ki * period,
             kvff: pid.kvff,
             kaff: pid.kaff,
+            ksff: pid.ksff,
             limit: force_limit,
             integral: start.integral.clamp(-force_limit, force_limit),
             derivative: 0.0,
@@ -125,19 +146,31 @@ impl PidCore {
     }
 
     /// One sample with integral gain `gain_t` (`kI T` plus whatever the law adds) \[N/m\]:
-    /// returns the force command \[N\] for error `e` \[m\] and feedforward inputs `vff`, `aff`.
+    /// returns the force command \[N\] for error `e` \[m\] and feedforward inputs `vff`
+    /// \[m/s\], `aff` \[m/s²\], `sff` \[m/s⁴\].
     #[inline(always)]
-    pub fn step(&mut self, e: f64, gain_t: f64, vff: f64, aff: f64) -> f64 {
+    pub fn step(&mut self, e: f64, gain_t: f64, vff: f64, aff: f64, sff: f64) -> f64 {
         self.integral = (self.integral + gain_t * e).clamp(-self.limit, self.limit);
         self.derivative = self.alpha * self.derivative + self.kd_gain * (e - self.prev_error);
         self.prev_error = e;
-        self.kp * e + self.integral + self.derivative + self.kvff * vff + self.kaff * aff
+        let u = self.kp * e + self.integral + self.derivative + self.kvff * vff + self.kaff * aff;
+        self.with_snap(u, sff)
     }
 
     /// The feedforward force \[N\].
     #[inline(always)]
-    pub fn feedforward(&self, vff: f64, aff: f64) -> f64 {
-        self.kvff * vff + self.kaff * aff
+    pub fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
+        self.with_snap(self.kvff * vff + self.kaff * aff, sff)
+    }
+
+    /// `u` plus the snap feedforward `ksff sff` \[N\]; `u` itself (same bits) when `ksff = 0`.
+    #[inline(always)]
+    fn with_snap(&self, u: f64, sff: f64) -> f64 {
+        if self.ksff != 0.0 {
+            u + self.ksff * sff
+        } else {
+            u
+        }
     }
 }
 
@@ -168,8 +201,8 @@ impl ControlState for PidState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let gain_t = self.0.ki_t;
-        self.0.step(reference - measured, gain_t, vff, aff)
+        self.0.step(reference - measured, gain_t, vff, aff, sff)
     }
 }

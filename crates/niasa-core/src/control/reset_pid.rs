@@ -123,7 +123,7 @@ impl ControlState for ResetPidState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         if self.move_end.update(reference) {
             self.armed = true;
@@ -141,10 +141,10 @@ impl ControlState for ResetPidState {
             self.since = Some(0);
             // x - 1·x is +0 exactly: a full reset leaves I = 0 as Clegg's law does.
             self.core.integral -= self.fraction * self.core.integral;
-            self.core.step(e, 0.0, vff, aff)
+            self.core.step(e, 0.0, vff, aff, sff)
         } else {
             let gain_t = self.core.ki_t;
-            self.core.step(e, gain_t, vff, aff)
+            self.core.step(e, gain_t, vff, aff, sff)
         }
     }
 }

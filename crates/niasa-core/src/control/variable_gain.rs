@@ -68,13 +68,13 @@ impl ControlState for VariableGainState {
     }
 
     #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, measured: f64) -> f64 {
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let e = reference - measured;
         let gain_t = if e.abs() < self.band {
             self.inside_t
         } else {
             self.core.ki_t
         };
-        self.core.step(e, gain_t, vff, aff)
+        self.core.step(e, gain_t, vff, aff, sff)
     }
 }
