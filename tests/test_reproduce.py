@@ -181,9 +181,9 @@ def test_plants_section_compares_three_friction_families(report):
 def test_shootout_section_compares_every_compensator_on_every_plant(report):
     out, rep, results = report
     r = _section(results, 13)["results"]
-    for key in ("exp1", "exp2"):
+    for key in ("exp1", "exp2", "exp1.flexible", "exp2.flexible"):
         red = r[key]["reduction"]
-        assert set(red["plant"]) == {"Dahl", "LuGre", "Maxwell-slip"}
+        assert set(red["plant"]) == {"Dahl", "LuGre", "Maxwell-slip", "Elastoplastic", "GMS"}
         assert set(red["compensator"]) == {
             "PID+NIASA",
             "friction FF",
@@ -194,11 +194,17 @@ def test_shootout_section_compares_every_compensator_on_every_plant(report):
             "NPID",
             "HIGS",
             "friction observer",
+            "impulsive",
         }
+    # Each verdict's driver is measured: the friction held and the law's integral [N].
+    assert set(r["drivers"]) >= {"PID", "HIGS", "impulsive"}
+    for exp in ("exp1", "exp2"):
+        case = r["drivers"]["PID"][exp]["Elastoplastic"]
+        assert case["held"] > 0.01 and case["integral"] > 0 and case["rest"] > 0
     md = (out / "report.md").read_text()
     assert "not at each method's best" in md
     section = next(s for s in rep.sections if s.number == 13)
-    assert sum("**" in line for line in section.text) == 9  # one verdict per compensator
+    assert sum("**" in line for line in section.text) == 10  # one verdict per compensator
 
 
 def test_identification_recovers_the_truth(report):

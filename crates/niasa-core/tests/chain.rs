@@ -99,6 +99,7 @@ fn chain_equals_simulation_on(stage: &Stage, ctrl: Controller) {
         position: pos,
         velocity: vel,
         acceleration: acc,
+        jerk: vec![],
         move_end: 0.0,
         injection: vec![],
         lookahead: vec![],

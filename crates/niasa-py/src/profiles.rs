@@ -11,7 +11,7 @@ use crate::errors::guarded;
 fn sampled<'py>(
     py: Python<'py>,
     t: &[f64],
-    f: impl Fn(f64) -> (f64, f64, f64),
+    mut f: impl FnMut(f64) -> (f64, f64, f64),
 ) -> PyResult<Sampled<'py>> {
     let room = || guarded(|| niasa_core::error::buffer("t", t.len()));
     let (mut p, mut v, mut a) = (room()?, room()?, room()?);
@@ -27,22 +27,41 @@ fn sampled<'py>(
 /// Position, velocity and acceleration samples.
 type Sampled<'py> = (Array<'py>, Array<'py>, Array<'py>);
 
+/// The move of `distance` \[m\] at the limits `accel` \[m/s²\], `vmax` \[m/s\], `jerk` \[m/s³\],
+/// `snap` \[m/s⁴\] (the last three optional).
+fn planned(
+    distance: f64,
+    accel: f64,
+    vmax: Option<f64>,
+    jerk: Option<f64>,
+    snap: Option<f64>,
+) -> PyResult<PointToPoint> {
+    guarded(|| {
+        let m = PointToPoint::new(distance, accel, vmax, jerk)?;
+        match snap {
+            Some(s) => m.snap_limited(s),
+            None => Ok(m),
+        }
+    })
+}
+
 /// Plans a point-to-point move: returns (duration \[s\], peak velocity \[m/s\], peak accel \[m/s²\]).
 #[pyfunction]
-#[pyo3(signature = (distance, accel, vmax=None, jerk=None))]
+#[pyo3(signature = (distance, accel, vmax=None, jerk=None, snap=None))]
 pub fn point_to_point_plan(
     distance: f64,
     accel: f64,
     vmax: Option<f64>,
     jerk: Option<f64>,
+    snap: Option<f64>,
 ) -> PyResult<(f64, f64, f64)> {
-    let m = guarded(|| PointToPoint::new(distance, accel, vmax, jerk))?;
+    let m = planned(distance, accel, vmax, jerk, snap)?;
     Ok((m.duration(), m.peak_velocity, m.peak_accel))
 }
 
-/// Samples a point-to-point move at times t \[s\]: (position, velocity, acceleration).
+/// Samples a point-to-point move at times t \[s\]: (position, velocity, acceleration, jerk).
 #[pyfunction]
-#[pyo3(signature = (distance, accel, vmax, jerk, t))]
+#[pyo3(signature = (distance, accel, vmax, jerk, t, snap=None))]
 pub fn point_to_point_sample<'py>(
     py: Python<'py>,
     distance: f64,
@@ -50,9 +69,17 @@ pub fn point_to_point_sample<'py>(
     vmax: Option<f64>,
     jerk: Option<f64>,
     t: PyReadonlyArray1<'py, f64>,
-) -> PyResult<Sampled<'py>> {
-    let m = guarded(|| PointToPoint::new(distance, accel, vmax, jerk))?;
-    sampled(py, t.as_slice()?, |x| m.sample(x))
+    snap: Option<f64>,
+) -> PyResult<(Array<'py>, Array<'py>, Array<'py>, Array<'py>)> {
+    let m = planned(distance, accel, vmax, jerk, snap)?;
+    let t = t.as_slice()?;
+    let mut jerks = guarded(|| niasa_core::error::buffer("t", t.len()))?;
+    let (p, v, a) = sampled(py, t, |x| {
+        let [p, v, a, j] = m.sample_jerk(x);
+        jerks.push(j);
+        (p, v, a)
+    })?;
+    Ok((p, v, a, jerks.into_pyarray(py)))
 }
 
 /// Samples the decaying-sinusoid profile at times t \[s\]: (position, velocity, acceleration).
