@@ -101,30 +101,122 @@ impl Elastoplastic {
     }
 }
 
-/// `α(u)` and `dα/du` for `u = w / z_max` with `beta = z_ba / z_max < 1`.
-#[inline(always)]
-fn alpha(u: f64, beta: f64) -> (f64, f64) {
-    if u <= beta {
-        (0.0, 0.0)
-    } else if u >= 1.0 {
-        (1.0, 0.0)
-    } else {
+/// The transition's shape for one sliding deflection: `z_max` and α's constants, computed
+/// once per substep (once per state when the Stribeck curve is flat, `fs == fc`, where
+/// `z_max = fc / sigma0` whatever the velocity).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Transition {
+    /// Sliding deflection `z_max` \[m\].
+    z_max: f64,
+    /// `z_ba / z_max` \[-\], below 1.
+    beta: f64,
+    /// `π / (1 - β)` \[-\]: α's phase per unit of `u`.
+    k: f64,
+    /// `(1 + β) / 2` \[-\]: the `u` where α = ½.
+    mid: f64,
+    /// `k²/2 + k` \[-\]: a bound on `|f''|` over the transition, `f(u) = 1 - α(u) u`
+    /// (`|α''| <= k²/2`, `|α'| <= k/2`, `u <= 1`).
+    curvature: f64,
+}
+
+impl Transition {
+    /// For sliding deflection `z_max` \[m\] and breakaway deflection `z_ba` \[m\] < `z_max`.
+    #[inline(always)]
+    fn new(z_max: f64, z_ba: f64) -> Self {
+        let beta = z_ba / z_max;
         let k = std::f64::consts::PI / (1.0 - beta);
-        let (s, c) = (k * (u - 0.5 * (1.0 + beta))).sin_cos();
-        (0.5 * s + 0.5, 0.5 * k * c)
+        Self {
+            z_max,
+            beta,
+            k,
+            mid: 0.5 * (1.0 + beta),
+            curvature: 0.5 * k * k + k,
+        }
+    }
+
+    /// `α(u)` and `dα/du` for `u = w / z_max` (the derivative to 6e-13 k: it only steers the
+    /// solvers' Newton steps).
+    #[inline(always)]
+    fn alpha(&self, u: f64) -> (f64, f64) {
+        if u <= self.beta {
+            (0.0, 0.0)
+        } else if u >= 1.0 {
+            (1.0, 0.0)
+        } else {
+            let theta = self.k * (u - self.mid);
+            let y = theta * theta;
+            (
+                0.5 * sin_series(theta, y) + 0.5,
+                0.5 * self.k * cos_series(y),
+            )
+        }
     }
 }
 
-/// One backward-Euler interval `δ` of `du/dδ = 1 - α(u) u` from `u0` in the transition.
-fn backward_euler(u0: f64, delta: f64, beta: f64) -> f64 {
-    let residual = |u: f64| {
-        let (a, da) = alpha(u, beta);
-        (u - u0 - delta * (1.0 - a * u), 1.0 + delta * (da * u + a))
-    };
+/// `sin θ` for `|θ| <= π/2` and `y = θ²`: its Taylor series to `θ²¹` (the remainder is below
+/// 2e-18; within 3 ulp of the correctly rounded sine), in Estrin's scheme (a short chain).
+/// α's phase never leaves this range, so no argument reduction is needed; plain arithmetic,
+/// so the same bits on every CPU.
+#[inline(always)]
+fn sin_series(theta: f64, y: f64) -> f64 {
+    const C: [f64; 10] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362880.0,
+        -1.0 / 39916800.0,
+        1.0 / 6227020800.0,
+        -1.0 / 1307674368000.0,
+        1.0 / 355687428096000.0,
+        -1.0 / 121645100408832000.0,
+        1.0 / 51090942171709440000.0,
+    ];
+    let (y2, y4) = (y * y, y * y * (y * y));
+    let low = (C[0] + C[1] * y) + y2 * (C[2] + C[3] * y);
+    let high = (C[4] + C[5] * y) + y2 * (C[6] + C[7] * y);
+    let q = (low + y4 * high) + y4 * y4 * (C[8] + C[9] * y);
+    theta + theta * y * q
+}
+
+/// `cos θ` for `|θ| <= π/2` and `y = θ²`, to 6e-13 (its Taylor series to `θ¹⁶`).
+#[inline(always)]
+fn cos_series(y: f64) -> f64 {
+    const C: [f64; 8] = [
+        -1.0 / 2.0,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40320.0,
+        -1.0 / 3628800.0,
+        1.0 / 479001600.0,
+        -1.0 / 87178291200.0,
+        1.0 / 20922789888000.0,
+    ];
+    let (y2, y4) = (y * y, y * y * (y * y));
+    let low = (C[0] + C[1] * y) + y2 * (C[2] + C[3] * y);
+    let high = (C[4] + C[5] * y) + y2 * (C[6] + C[7] * y);
+    1.0 + y * (low + y4 * high)
+}
+
+/// The implicit step of `du/dδ = f(u) = 1 - α(u) u` over an interval `δ` from `u0` in the
+/// transition: the root `u₁ ∈ [u₀, min(1, u₀ + δ)]` of `r(u₁) = u₁ - u₀ - w (g + f(u₁))`, which
+/// is backward Euler for `w = δ`, `g = 0` and the trapezoidal rule for `w = δ/2`, `g = f(u₀)`.
+/// `at_u0` is `(α, dα/du)` at `u₀`.
+///
+/// `r` is strictly increasing (`r' = 1 + w (α' u + α) >= 1`), so the root is bracketed, and
+/// `|r''| <= w M` with `M` = [`Transition::curvature`]. Newton from `u₀` (its first step is the
+/// linearised implicit step), safeguarded by bisection, stops once the error left after a step
+/// `c`, at most `(w M / 2) (1.01 c)²` (and the approximate derivative's share, below 1e-20
+/// there), is bounded four times over below an eighth of `u`'s ulp: the root to rounding,
+/// typically after one evaluation beyond `u₀` in the settling regime.
+#[inline(always)]
+fn implicit(u0: f64, delta: f64, w: f64, g: f64, at_u0: (f64, f64), tr: &Transition) -> f64 {
+    let residual =
+        |u: f64, (a, da): (f64, f64)| (u - u0 - w * (g + 1.0 - a * u), 1.0 + w * (da * u + a));
+    let settle = 2.0 * w * tr.curvature;
     let (mut lo, mut hi) = (u0, (u0 + delta).min(1.0));
-    let mut u = hi;
+    let mut u = u0;
+    let (mut r, mut dr) = residual(u0, at_u0);
     for _ in 0..60 {
-        let (r, dr) = residual(u);
         if r == 0.0 {
             return u;
         }
@@ -133,44 +225,9 @@ fn backward_euler(u0: f64, delta: f64, beta: f64) -> f64 {
         } else {
             lo = u;
         }
-        let newton = u - r / dr;
-        if (newton - u).abs() <= 4.0 * f64::EPSILON * u.abs() {
-            return newton.clamp(lo, hi);
-        }
-        let next = if newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - u).abs() <= 4.0 * f64::EPSILON * u.abs() || hi - lo <= 4.0 * f64::EPSILON * hi {
-            return next;
-        }
-        u = next;
-    }
-    u
-}
-
-/// One trapezoidal interval `δ` of `du/dδ = 1 - α(u) u` from `u0` (implicit, second order;
-/// its residual is increasing in `u₁` and brackets the root in `[u₀, u₀ + δ]`).
-fn trapezoidal(u0: f64, delta: f64, beta: f64) -> f64 {
-    let (a0, _) = alpha(u0, beta);
-    let f0 = 1.0 - a0 * u0;
-    let h = 0.5 * delta;
-    let (mut lo, mut hi) = (u0, (u0 + delta).min(1.0));
-    let mut u = (u0 + delta * f0).clamp(lo, hi);
-    for _ in 0..60 {
-        let (a, da) = alpha(u, beta);
-        let r = u - u0 - h * (f0 + 1.0 - a * u);
-        if r == 0.0 {
-            return u;
-        }
-        if r > 0.0 {
-            hi = u;
-        } else {
-            lo = u;
-        }
-        let newton = u - r / (1.0 + h * (da * u + a));
-        if (newton - u).abs() <= 4.0 * f64::EPSILON * u.abs() {
+        let c = r / dr;
+        let newton = u - c;
+        if settle * c * c <= 0.125 * f64::EPSILON * u || c.abs() <= 4.0 * f64::EPSILON * u {
             return newton.clamp(lo, hi);
         }
         let next = if newton > lo && newton < hi {
@@ -182,14 +239,29 @@ fn trapezoidal(u0: f64, delta: f64, beta: f64) -> f64 {
             return next;
         }
         u = next;
+        (r, dr) = residual(u, tr.alpha(u));
     }
     u
 }
 
-/// The deflection in the direction of motion after travelling `d` \[m\] from `w` \[m\] with sliding
-/// deflection `z_max` \[m\] and breakaway deflection `z_ba` \[m\] (see the module's scheme).
+/// One backward-Euler interval `δ` from `u0` (`at_u0` = `(α, dα/du)` there; see [`implicit`]).
 #[inline(always)]
-fn travel(mut w: f64, mut d: f64, z_max: f64, z_ba: f64) -> f64 {
+fn backward_euler(u0: f64, delta: f64, at_u0: (f64, f64), tr: &Transition) -> f64 {
+    implicit(u0, delta, delta, 0.0, at_u0, tr)
+}
+
+/// One trapezoidal interval `δ` from `u0` (implicit, second order; see [`implicit`]).
+#[inline(always)]
+fn trapezoidal(u0: f64, delta: f64, tr: &Transition) -> f64 {
+    let at_u0 = tr.alpha(u0);
+    implicit(u0, delta, 0.5 * delta, 1.0 - at_u0.0 * u0, at_u0, tr)
+}
+
+/// The deflection in the direction of motion after travelling `d` \[m\] from `w` \[m\] in
+/// transition `tr` with breakaway deflection `z_ba` \[m\] (see the module's scheme).
+#[inline(always)]
+fn travel(mut w: f64, mut d: f64, tr: &Transition, z_ba: f64) -> f64 {
+    let z_max = tr.z_max;
     if w < z_ba {
         let step = d.min(z_ba - w);
         w += step;
@@ -201,26 +273,29 @@ fn travel(mut w: f64, mut d: f64, z_max: f64, z_ba: f64) -> f64 {
     if w >= z_max {
         return z_max + (w - z_max) * exp(-d / z_max);
     }
-    let (beta, mut u, delta) = (z_ba / z_max, w / z_max, d / z_max);
+    let (mut u, delta) = (w / z_max, d / z_max);
+    // (A travel up to TRAPEZOIDAL_TRAVEL < TRANSITION_STEP is one sub-interval.)
+    if delta <= TRAPEZOIDAL_TRAVEL && 1.0 - u > NEAR_SLIDING {
+        return trapezoidal(u, delta, tr) * z_max;
+    }
     let n = ((delta / TRANSITION_STEP).ceil() as usize).clamp(1, TRANSITION_INTERVALS);
     let step = (delta / n as f64).min(TRANSITION_STEP);
     let mut left = delta;
-    if n == 1 && delta <= TRAPEZOIDAL_TRAVEL && 1.0 - u > NEAR_SLIDING {
-        return trapezoidal(u, delta, beta) * z_max;
-    }
     for _ in 0..n {
         if 1.0 - u <= NEAR_SLIDING {
             return z_max * (1.0 - (1.0 - u) * exp(-left));
         }
-        let half = backward_euler(backward_euler(u, 0.5 * step, beta), 0.5 * step, beta);
-        u = (2.0 * half - backward_euler(u, step, beta)).clamp(u, 1.0);
+        let at_u = tr.alpha(u);
+        let quarter = backward_euler(u, 0.5 * step, at_u, tr);
+        let half = backward_euler(quarter, 0.5 * step, tr.alpha(quarter), tr);
+        u = (2.0 * half - backward_euler(u, step, at_u, tr)).clamp(u, 1.0);
         left -= step;
     }
     if left > 0.0 {
         if 1.0 - u <= NEAR_SLIDING {
             return z_max * (1.0 - (1.0 - u) * exp(-left));
         }
-        u = backward_euler(u, left, beta);
+        u = backward_euler(u, left, tr.alpha(u), tr);
     }
     u * z_max
 }
@@ -266,12 +341,12 @@ impl FrictionModel for Elastoplastic {
                 reason: "initial friction must satisfy |f0| <= fs",
             });
         }
-        Ok(ElastoplasticState {
-            model: *self,
-            z: f0 / self.sigma0,
-            force: f0,
-            s: if f0 < 0.0 { -1.0 } else { 1.0 },
-        })
+        Ok(ElastoplasticState::new(
+            *self,
+            f0 / self.sigma0,
+            f0,
+            if f0 < 0.0 { -1.0 } else { 1.0 },
+        ))
     }
 
     fn force_bound(&self) -> f64 {
@@ -304,9 +379,24 @@ pub struct ElastoplasticState {
     force: f64,
     /// Remembered direction of motion, ±1.
     s: f64,
+    /// The transition of every velocity when the Stribeck curve is flat (`fs == fc`).
+    flat: Option<Transition>,
 }
 
 impl ElastoplasticState {
+    fn new(model: Elastoplastic, z: f64, force: f64, s: f64) -> Self {
+        // g(v) = fc + 0 · exp(-(v/vs)²) = fc exactly.
+        let flat =
+            (model.fs == model.fc).then(|| Transition::new(model.fc / model.sigma0, model.z_ba));
+        Self {
+            model,
+            z,
+            force,
+            s,
+            flat,
+        }
+    }
+
     /// Bristle deflection z \[m\].
     pub fn z(&self) -> f64 {
         self.z
@@ -325,9 +415,12 @@ impl FrictionState for ElastoplasticState {
         }
         let v = dx / h;
         self.s = if dx < 0.0 { -1.0 } else { 1.0 };
-        let z_max = m.g(v) / m.sigma0;
+        let tr = match self.flat {
+            Some(tr) => tr,
+            None => Transition::new(m.g(v) / m.sigma0, m.z_ba),
+        };
         let z0 = self.z;
-        self.z = self.s * travel(self.s * z0, dx.abs(), z_max, m.z_ba);
+        self.z = self.s * travel(self.s * z0, dx.abs(), &tr, m.z_ba);
         self.force = m.sigma0 * self.z + m.sigma1 * (self.z - z0) / h + m.sigma2 * v;
     }
 
@@ -340,10 +433,9 @@ impl FrictionState for ElastoplasticState {
     /// direction.
     fn slope(&self) -> f64 {
         let m = &self.model;
-        let z_max = m.fs / m.sigma0;
-        let u = self.s * self.z / z_max;
-        let (a, _) = alpha(u, m.z_ba / z_max);
-        m.sigma0 * (1.0 - a * u).max(0.0)
+        let tr = Transition::new(m.fs / m.sigma0, m.z_ba);
+        let u = self.s * self.z / tr.z_max;
+        m.sigma0 * (1.0 - tr.alpha(u).0 * u).max(0.0)
     }
 
     fn reparametrised(&self, model: &Elastoplastic) -> Self {
@@ -351,12 +443,7 @@ impl FrictionState for ElastoplasticState {
             return *self;
         }
         let f = (self.model.sigma0 * self.z).clamp(-model.fs, model.fs);
-        Self {
-            model: *model,
-            z: f / model.sigma0,
-            force: f,
-            s: self.s,
-        }
+        Self::new(*model, f / model.sigma0, f, self.s)
     }
 }
 
@@ -406,9 +493,10 @@ mod tests {
         // From z_ba, 60 nm of travel at 0.2 mm/s in one substep against RK4 in 100,000 steps.
         let m = model();
         let v = 2e-4;
-        let z_max = m.g(v) / m.sigma0;
+        let tr = Transition::new(m.g(v) / m.sigma0, m.z_ba);
+        let z_max = tr.z_max;
         let d = 60e-9;
-        let f = |w: f64| 1.0 - alpha(w / z_max, m.z_ba / z_max).0 * w / z_max;
+        let f = |w: f64| 1.0 - tr.alpha(w / z_max).0 * w / z_max;
         let (mut w, n) = (m.z_ba, 100_000);
         let dd = d / n as f64;
         for _ in 0..n {
@@ -418,16 +506,33 @@ mod tests {
             let k4 = f(w + dd * k3);
             w += dd / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
-        let got = travel(m.z_ba, d, z_max, m.z_ba);
+        let got = travel(m.z_ba, d, &tr, m.z_ba);
         // Extrapolated backward Euler on sub-intervals of 0.1 z_max: 7e-4 z_max when written.
         assert!((got - w).abs() < 1e-3 * z_max, "{got} vs {w}");
         // The same travel over 100 substeps (sub-intervals 14 times shorter): second order.
         let mut fine = m.z_ba;
         for _ in 0..100 {
-            fine = travel(fine, 0.01 * d, z_max, m.z_ba);
+            fine = travel(fine, 0.01 * d, &tr, m.z_ba);
         }
         assert!((fine - w).abs() < 0.02 * (got - w).abs(), "{fine} vs {w}");
         assert!(got < z_max && w < z_max);
+    }
+
+    /// Fails if a coefficient of the series is wrong or the series is cut too short for the
+    /// phase's range (the sine to 3 ulp, the derivative's cosine to 6e-13).
+    #[test]
+    fn alpha_series_match_libm_over_the_transition() {
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for j in 0..=20_000 {
+            let theta = half_pi * (j as f64 / 10_000.0 - 1.0);
+            let y = theta * theta;
+            let sin = libm::sin(theta);
+            assert!(
+                (sin_series(theta, y) - sin).abs() <= 3.0 * f64::EPSILON * sin.abs().max(1e-300),
+                "{theta}"
+            );
+            assert!((cos_series(y) - libm::cos(theta)).abs() <= 6e-13, "{theta}");
+        }
     }
 
     #[test]
