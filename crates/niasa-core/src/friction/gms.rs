@@ -135,6 +135,7 @@ impl FrictionModel for GeneralizedMaxwellSlip {
             slipping: 0,
             s: if f0 < 0.0 { -1.0 } else { 1.0 },
             force: force.iter().sum(),
+            elastic: force[..k.len()].iter().sum(),
             inv_k: 1.0 / k.iter().sum::<f64>(),
             rate: self.attraction / total,
         })
@@ -173,6 +174,8 @@ pub struct GmsState {
     s: f64,
     /// Friction force over the last substep \[N\].
     force: f64,
+    /// `Σ F_i` \[N\] (summed in element order).
+    elastic: f64,
     /// `1 / Σ k_i` \[m/N\].
     inv_k: f64,
     /// `C / Σ f` \[1/s\]: `C_i / f_i`.
@@ -182,8 +185,7 @@ pub struct GmsState {
 impl GmsState {
     /// Sum of the element forces \[N\] (the force without the damping terms).
     pub fn elastic_force(&self) -> f64 {
-        let n = self.model.elements.stiffness().len();
-        self.element_force[..n].iter().sum()
+        self.elastic
     }
 }
 
@@ -194,7 +196,7 @@ impl FrictionState for GmsState {
     fn advance(&mut self, dx: f64, h: f64) {
         let m = &self.model;
         let (k, f) = (m.elements.stiffness(), m.elements.slip_force());
-        let before = self.elastic_force();
+        let before = self.elastic;
         if dx == 0.0 {
             self.force = before;
             return;
@@ -205,21 +207,34 @@ impl FrictionState for GmsState {
             self.s = s;
         }
         let v = dx / h;
-        let factor = m.stribeck(v);
+        // The Stribeck factor and the relaxation, each evaluated once, when an element first
+        // needs it: an element that sticks below its Coulomb slip force keeps sticking whatever
+        // the factor (`factor >= 1`, so `s level_i = f_i factor >= f_i`), which is most of them
+        // in pre-sliding.
+        let (mut factor, mut decay) = (None, None);
+        let mut factor = || *factor.get_or_insert_with(|| m.stribeck(v));
         // exp(-C_i h / s_i) with C_i / s_i = (C / Σf) / factor, the same for every element.
-        let decay = exp(-self.rate * h / factor);
+        let rate = self.rate;
+        let mut decay = |factor: f64| *decay.get_or_insert_with(|| exp(-rate * h / factor));
         for i in 0..k.len() {
-            let level = s * f[i] * factor;
             let fi = &mut self.element_force[i];
             if self.slipping & (1 << i) != 0 {
-                *fi = level + (*fi - level) * decay;
+                let factor = factor();
+                let level = s * f[i] * factor;
+                *fi = level + (*fi - level) * decay(factor);
             } else {
                 let moved = *fi + k[i] * dx;
+                if s * moved < f[i] {
+                    *fi = moved;
+                    continue;
+                }
+                let factor = factor();
+                let level = s * f[i] * factor;
                 if s * moved >= s * level {
                     // Reaches its slip level within the substep (or has exceeded it): slips.
                     self.slipping |= 1 << i;
                     *fi = if s * *fi > s * level {
-                        level + (*fi - level) * decay
+                        level + (*fi - level) * decay(factor)
                     } else {
                         level
                     };
@@ -228,7 +243,8 @@ impl FrictionState for GmsState {
                 }
             }
         }
-        let after = self.elastic_force();
+        let after: f64 = self.element_force[..k.len()].iter().sum();
+        self.elastic = after;
         self.force = after + m.sigma1 * (after - before) * self.inv_k / h + m.sigma2 * v;
     }
 
