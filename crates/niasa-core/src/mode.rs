@@ -92,6 +92,8 @@ pub struct ModeDiscretisation {
     pub gamma: [f64; 4],
     /// `1 / m_l` \[1/kg\]: the friction's kick on the load.
     pub inv_load: f64,
+    /// `phi e`, `e = (0, -1, 0, 1)`: the flow of a unit kick on the load.
+    pub kick: [f64; 4],
 }
 
 impl ModeDiscretisation {
@@ -114,14 +116,25 @@ impl ModeDiscretisation {
             phi,
             gamma,
             inv_load: 1.0 / (mode.mass_ratio * mass),
+            kick: std::array::from_fn(|r| phi[r][3] - phi[r][1]),
         }
     }
 
     /// `phi s + gamma u` with the load position advanced by its increment (returned second).
     #[inline(always)]
     pub fn flow(&self, s: [f64; 4], u: f64) -> ([f64; 4], f64) {
+        self.flow_kicked(s, 0.0, u)
+    }
+
+    /// [`ModeDiscretisation::flow`] of `s` after a kick `dv` \[m/s\] of the friction on the
+    /// load (`s[1] - dv`, `s[3] + dv`), as `phi s + gamma u + dv (phi e)`: the kick enters last.
+    #[inline(always)]
+    pub fn flow_kicked(&self, s: [f64; 4], dv: f64, u: f64) -> ([f64; 4], f64) {
         let p = &self.phi;
-        let row = |r: usize| p[r][1] * s[1] + p[r][2] * s[2] + p[r][3] * s[3] + self.gamma[r] * u;
+        let row = |r: usize| {
+            (p[r][1] * s[1] + p[r][2] * s[2] + p[r][3] * s[3] + self.gamma[r] * u)
+                + self.kick[r] * dv
+        };
         // Column 0 of phi is e0 exactly (nothing depends on the position).
         let dx = row(0);
         ([s[0] + dx, row(1), row(2), row(3)], dx)

@@ -113,10 +113,12 @@ impl Plant {
     fn advance_general<S: FrictionState>(&self, st: &mut PlantState<S>, i_cmd: f64, f_noise: f64) {
         let a_ext = self.bias_m + f_noise * self.inv_m;
         let (mut x, mut v, mut i) = (st.x, st.v, st.current);
-        let mut fr = st.friction;
+        // Advanced in place: a copy of a large state (a slip model's elements) costs more
+        // than the substeps it would keep in registers.
+        let fr = &mut st.friction;
         let accel =
             |i: f64, fr: &S, v: f64| a_ext + self.kf_m * i - fr.force() * self.inv_m - self.c_m * v;
-        v += self.half_h * accel(i, &fr, v);
+        v += self.half_h * accel(i, fr, v);
         for j in 0..self.substeps {
             let dx = self.h * v;
             x += dx;
@@ -127,17 +129,21 @@ impl Plant {
             } else {
                 self.h
             };
-            v += kick * accel(i, &fr, v);
+            v += kick * accel(i, fr, v);
         }
         st.x = x;
         st.v = v;
         st.current = i;
-        st.friction = fr;
     }
 
     /// With a structural mode: half kick of the friction on the load, then per substep the
     /// exact flow under the held motor force, the friction advanced over the load's
     /// displacement, and a kick of the new friction force (a half kick after the last).
+    ///
+    /// Each kick is carried into the next flow rather than applied first: the flow is linear,
+    /// so `Φ (s + Δv e) = Φ s + Δv Φ e` (`e`: the kick's direction, `-1` on the load's velocity,
+    /// `+1` on the deflection rate), and the load's displacement waits on the friction force
+    /// for two products and a sum, not for the kick and a whole row of the flow.
     fn advance_flexible<S: FrictionState>(
         &self,
         mode: &ModeDiscretisation,
@@ -147,17 +153,13 @@ impl Plant {
     ) {
         let mut s = [st.x, st.v, st.deflection, st.deflection_rate];
         let mut i = st.current;
-        let mut fr = st.friction;
+        let fr = &mut st.friction;
         let external = self.bias + f_noise;
-        let kick = |s: &mut [f64; 4], fr: &S, k: f64| {
-            let dv = k * fr.force() * mode.inv_load;
-            s[1] -= dv;
-            s[3] += dv;
-        };
-        kick(&mut s, &fr, self.half_h);
+        // The pending kick's velocity change on the load [m/s].
+        let mut dv = fr.force() * (self.half_h * mode.inv_load);
         for j in 0..self.substeps {
             i = i_cmd + (i - i_cmd) * self.lag;
-            let (next, dx) = mode.flow(s, self.kf * i + external);
+            let (next, dx) = mode.flow_kicked(s, dv, self.kf * i + external);
             s = next;
             fr.advance(dx, self.h);
             let k = if j + 1 == self.substeps {
@@ -165,11 +167,12 @@ impl Plant {
             } else {
                 self.h
             };
-            kick(&mut s, &fr, k);
+            dv = fr.force() * (k * mode.inv_load);
         }
+        s[1] -= dv;
+        s[3] += dv;
         [st.x, st.v, st.deflection, st.deflection_rate] = s;
         st.current = i;
-        st.friction = fr;
     }
 
     /// [`Plant::advance`] for `LANES` independent states at once, each with its own current
