@@ -22,9 +22,15 @@
 //! remainder is one backward-Euler interval (the state is then at the sliding value to
 //! rounding), and within 1e-6 of the sliding value the approach is the exponential it tends to. The stiff approach to `z_max` (rate `|v| / z_max` ≈ 1e6 1/s while sliding)
 //! meets no explicit step. Travels below 0.02 `z_max` (the settling regime) take one
-//! trapezoidal step instead (implicit, second order, one solve). The micro-damping uses the substep's mean rate, as LuGre's does
-//! (`lugre.rs` explains why). Convergence in substeps against scipy's Radau on a driven mass in
-//! closed loop is in `tests/test_elastoplastic.py`.
+//! trapezoidal step instead (implicit, second order, one solve). The micro-damping uses the
+//! substep's mean rate, as LuGre's does (`lugre.rs` explains why). Convergence in substeps
+//! against scipy's Radau on a driven mass in closed loop is in `tests/test_elastoplastic.py`.
+//!
+//! **Cost.** Both implicit steps share one Newton solver ([`implicit`]) that starts with the
+//! linearised step and stops on a bound of Newton's quadratic convergence, so a settling
+//! substep costs two evaluations of α (at `u₀` and once after); α's sine is its Taylor series
+//! (no argument reduction: the phase stays within ±π/2). With a flat Stribeck curve (`fs ==
+//! fc`, the matched model) `z_max` and α's constants are the state's, not the substep's.
 
 use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
@@ -108,6 +114,8 @@ impl Elastoplastic {
 struct Transition {
     /// Sliding deflection `z_max` \[m\].
     z_max: f64,
+    /// `1 / z_max` \[1/m\].
+    inv_z_max: f64,
     /// `z_ba / z_max` \[-\], below 1.
     beta: f64,
     /// `π / (1 - β)` \[-\]: α's phase per unit of `u`.
@@ -120,13 +128,16 @@ struct Transition {
 }
 
 impl Transition {
-    /// For sliding deflection `z_max` \[m\] and breakaway deflection `z_ba` \[m\] < `z_max`.
+    /// For sliding force `g` \[N\] (`z_max = g / sigma0`), bristle stiffness `sigma0` \[N/m\]
+    /// and breakaway deflection `z_ba` \[m\] < `z_max`.
     #[inline(always)]
-    fn new(z_max: f64, z_ba: f64) -> Self {
-        let beta = z_ba / z_max;
+    fn new(g: f64, sigma0: f64, z_ba: f64) -> Self {
+        let inv_z_max = sigma0 / g;
+        let beta = z_ba * inv_z_max;
         let k = std::f64::consts::PI / (1.0 - beta);
         Self {
-            z_max,
+            z_max: g / sigma0,
+            inv_z_max,
             beta,
             k,
             mid: 0.5 * (1.0 + beta),
@@ -271,9 +282,9 @@ fn travel(mut w: f64, mut d: f64, tr: &Transition, z_ba: f64) -> f64 {
         }
     }
     if w >= z_max {
-        return z_max + (w - z_max) * exp(-d / z_max);
+        return z_max + (w - z_max) * exp(-d * tr.inv_z_max);
     }
-    let (mut u, delta) = (w / z_max, d / z_max);
+    let (mut u, delta) = (w * tr.inv_z_max, d * tr.inv_z_max);
     // (A travel up to TRAPEZOIDAL_TRAVEL < TRANSITION_STEP is one sub-interval.)
     if delta <= TRAPEZOIDAL_TRAVEL && 1.0 - u > NEAR_SLIDING {
         return trapezoidal(u, delta, tr) * z_max;
@@ -381,19 +392,23 @@ pub struct ElastoplasticState {
     s: f64,
     /// The transition of every velocity when the Stribeck curve is flat (`fs == fc`).
     flat: Option<Transition>,
+    /// The last substep's duration `h` \[s\] and `sigma1 / h` \[N/m\] (the micro-damping per
+    /// deflection over a substep; NaN before the first).
+    damping: (f64, f64),
 }
 
 impl ElastoplasticState {
     fn new(model: Elastoplastic, z: f64, force: f64, s: f64) -> Self {
         // g(v) = fc + 0 · exp(-(v/vs)²) = fc exactly.
         let flat =
-            (model.fs == model.fc).then(|| Transition::new(model.fc / model.sigma0, model.z_ba));
+            (model.fs == model.fc).then(|| Transition::new(model.fc, model.sigma0, model.z_ba));
         Self {
             model,
             z,
             force,
             s,
             flat,
+            damping: (f64::NAN, 0.0),
         }
     }
 
@@ -417,11 +432,14 @@ impl FrictionState for ElastoplasticState {
         self.s = if dx < 0.0 { -1.0 } else { 1.0 };
         let tr = match self.flat {
             Some(tr) => tr,
-            None => Transition::new(m.g(v) / m.sigma0, m.z_ba),
+            None => Transition::new(m.g(v), m.sigma0, m.z_ba),
         };
+        if self.damping.0 != h {
+            self.damping = (h, m.sigma1 / h);
+        }
         let z0 = self.z;
         self.z = self.s * travel(self.s * z0, dx.abs(), &tr, m.z_ba);
-        self.force = m.sigma0 * self.z + m.sigma1 * (self.z - z0) / h + m.sigma2 * v;
+        self.force = m.sigma0 * self.z + self.damping.1 * (self.z - z0) + m.sigma2 * v;
     }
 
     #[inline(always)]
@@ -433,8 +451,8 @@ impl FrictionState for ElastoplasticState {
     /// direction.
     fn slope(&self) -> f64 {
         let m = &self.model;
-        let tr = Transition::new(m.fs / m.sigma0, m.z_ba);
-        let u = self.s * self.z / tr.z_max;
+        let tr = Transition::new(m.fs, m.sigma0, m.z_ba);
+        let u = self.s * self.z * tr.inv_z_max;
         m.sigma0 * (1.0 - tr.alpha(u).0 * u).max(0.0)
     }
 
@@ -493,7 +511,7 @@ mod tests {
         // From z_ba, 60 nm of travel at 0.2 mm/s in one substep against RK4 in 100,000 steps.
         let m = model();
         let v = 2e-4;
-        let tr = Transition::new(m.g(v) / m.sigma0, m.z_ba);
+        let tr = Transition::new(m.g(v), m.sigma0, m.z_ba);
         let z_max = tr.z_max;
         let d = 60e-9;
         let f = |w: f64| 1.0 - tr.alpha(w / z_max).0 * w / z_max;

@@ -92,7 +92,12 @@ impl GeneralizedMaxwellSlip {
     /// The Stribeck factor `s(v) / Σ f` \[-\] at velocity `v` \[m/s\].
     #[inline(always)]
     pub fn stribeck(&self, v: f64) -> f64 {
-        let r = v / self.vs;
+        self.stribeck_at(v / self.vs)
+    }
+
+    /// The Stribeck factor at `r = v / vs` \[-\].
+    #[inline(always)]
+    fn stribeck_at(&self, r: f64) -> f64 {
         1.0 + (self.fs_ratio - 1.0) * exp(-r * r)
     }
 }
@@ -136,6 +141,7 @@ impl FrictionModel for GeneralizedMaxwellSlip {
             s: if f0 < 0.0 { -1.0 } else { 1.0 },
             force: force.iter().sum(),
             elastic: force[..k.len()].iter().sum(),
+            per_substep: (f64::NAN, [0.0; 3]),
             inv_k: 1.0 / k.iter().sum::<f64>(),
             rate: self.attraction / total,
         })
@@ -180,6 +186,9 @@ pub struct GmsState {
     inv_k: f64,
     /// `C / Σ f` \[1/s\]: `C_i / f_i`.
     rate: f64,
+    /// The last substep's duration `h` \[s\] and, for it, `1 / (h vs)` \[1/m\], `rate h` \[-\]
+    /// and `sigma1 / (Σ k_i h)` \[-\] (NaN before the first).
+    per_substep: (f64, [f64; 3]),
 }
 
 impl GmsState {
@@ -207,15 +216,19 @@ impl FrictionState for GmsState {
             self.s = s;
         }
         let v = dx / h;
+        if self.per_substep.0 != h {
+            let c = [1.0 / (h * m.vs), self.rate * h, m.sigma1 * self.inv_k / h];
+            self.per_substep = (h, c);
+        }
+        let [inv_hvs, rate_h, damping] = self.per_substep.1;
         // The Stribeck factor and the relaxation, each evaluated once, when an element first
         // needs it: an element that sticks below its Coulomb slip force keeps sticking whatever
         // the factor (`factor >= 1`, so `s level_i = f_i factor >= f_i`), which is most of them
         // in pre-sliding.
         let (mut factor, mut decay) = (None, None);
-        let mut factor = || *factor.get_or_insert_with(|| m.stribeck(v));
+        let mut factor = || *factor.get_or_insert_with(|| m.stribeck_at(dx * inv_hvs));
         // exp(-C_i h / s_i) with C_i / s_i = (C / Σf) / factor, the same for every element.
-        let rate = self.rate;
-        let mut decay = |factor: f64| *decay.get_or_insert_with(|| exp(-rate * h / factor));
+        let mut decay = |factor: f64| *decay.get_or_insert_with(|| exp(-rate_h / factor));
         for i in 0..k.len() {
             let fi = &mut self.element_force[i];
             if self.slipping & (1 << i) != 0 {
@@ -245,7 +258,7 @@ impl FrictionState for GmsState {
         }
         let after: f64 = self.element_force[..k.len()].iter().sum();
         self.elastic = after;
-        self.force = after + m.sigma1 * (after - before) * self.inv_k / h + m.sigma2 * v;
+        self.force = after + damping * (after - before) + m.sigma2 * v;
     }
 
     #[inline(always)]
