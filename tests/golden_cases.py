@@ -33,6 +33,8 @@ FAST = niasa.profiles.point_to_point(5e-3, 10.0)
 LUGRE = niasa.LuGre(8.66e6, 3000.0, 0.5, 0.64, 0.8, 1e-3)
 MAXWELL_SLIP = niasa.MaxwellSlip.matching(STAGE.friction, elements=8)
 DAHL = STAGE.friction
+ELASTOPLASTIC = niasa.Elastoplastic.matching(DAHL)
+GMS = niasa.GeneralizedMaxwellSlip.matching(DAHL, elements=8)
 COMPENSATORS = {
     "friction feedforward driven by the measurement": niasa.FrictionFeedforward(
         FACTORY, DAHL, "measured"
@@ -127,6 +129,19 @@ CASES: dict[str, Callable[[], str]] = {
     ),
     "simulate factory PID on Maxwell-slip friction": lambda: _trace_digest(
         niasa.simulate(STAGE.replace(friction=MAXWELL_SLIP), FACTORY, SLOW, 0.3, seed=3)
+    ),
+    # Recorded from the build of issue 22's performance work (the models' and the mode's
+    # arithmetic as it is since then).
+    "simulate factory PID on elastoplastic friction": lambda: _trace_digest(
+        niasa.simulate(STAGE.replace(friction=ELASTOPLASTIC), FACTORY, SLOW, 0.3, seed=3)
+    ),
+    "simulate factory PID on generalized Maxwell-slip friction": lambda: _trace_digest(
+        niasa.simulate(STAGE.replace(friction=GMS), FACTORY, SLOW, 0.3, seed=3)
+    ),
+    "simulate factory PID+NIASA on the flexible stage": lambda: _trace_digest(
+        niasa.simulate(
+            niasa.Stage.als130h_flexible(), niasa.tunings.niasa_for(FACTORY), SLOW, 0.3, seed=3
+        )
     ),
     "simulate factory PID without friction": lambda: _trace_digest(
         niasa.simulate(STAGE.replace(friction=None), FACTORY, SLOW, 0.3, seed=3)
