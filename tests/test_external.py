@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from niasa import profiles, tunings
+from niasa.control.external import _UPDATE
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGE = niasa.Stage.als130h()
@@ -160,15 +161,7 @@ def test_failed_reset_and_non_finite_command_are_errors(library: Path) -> None:
         niasa.simulate(STAGE, no_params, MOVE, 0.01)
     assert e.value.parameter == "reset"
     assert "status -1" in str(e.value)
-    nan = ctypes.CFUNCTYPE(
-        ctypes.c_double,
-        ctypes.c_void_p,
-        ctypes.c_void_p,
-        ctypes.c_double,
-        ctypes.c_int64,
-        ctypes.c_double,
-        ctypes.c_double,
-    )(lambda *args: float("nan"))
+    nan = _UPDATE(lambda *args: float("nan"))
     ours = niasa.ExternalController.from_cfunc(nan, state_size=8)
     with pytest.raises(niasa.DivergenceError) as d:
         niasa.simulate(STAGE, ours, MOVE, 0.01)
