@@ -40,3 +40,33 @@ def test_settling_time_rejects_bad_tolerance() -> None:
     with pytest.raises(niasa.ParameterError, match=r"tol.*m"):
         tr.settling_time(0.0)
     assert tr.settling_time([1e-3, 2e-3]).shape == (2,)
+
+
+class _Dict:
+    """A duck-typed parameter object: only its ``to_dict()``, as a user's own class has it."""
+
+    def __init__(self, d: dict) -> None:
+        self.d = d
+
+    def to_dict(self) -> dict:
+        return self.d
+
+
+def test_a_bridge_error_names_the_field_not_only_the_object() -> None:
+    """Fails if the bridge (to_dict → core struct) reports a bad field as the whole object:
+    the ParameterError's ``parameter`` is the field's path (``controller.pid.kp``), and an
+    unknown ``kind`` or a missing field names what is wrong."""
+    stage = niasa.Stage.als130h()
+    pid = niasa.tunings.factory(stage).to_dict()
+    bad = niasa.tunings.niasa_for(niasa.tunings.factory(stage)).to_dict()
+    bad["pid"] = {**pid, "kp": "fast"}
+    with pytest.raises(niasa.ParameterError, match="kp.*real number") as info:
+        _core.validate_controller(_Dict(bad))
+    assert info.value.parameter == "controller.pid.kp"
+    with pytest.raises(niasa.ParameterError, match="Pidd") as info:
+        _core.validate_controller(_Dict({**pid, "kind": "Pidd"}))
+    assert info.value.parameter == "controller"
+    friction = {k: v for k, v in stage.friction.to_dict().items() if k != "fc"}
+    with pytest.raises(niasa.ParameterError, match="fc") as info:
+        _core.validate_friction(_Dict(friction))
+    assert info.value.parameter.startswith("friction")

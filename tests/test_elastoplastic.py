@@ -13,6 +13,7 @@ import niasa
 import numpy as np
 import pytest
 from niasa.friction.elastoplastic import MATCH_BREAKAWAY, MATCH_STIFFNESS
+from radau_loop import radau_closed_loop
 from scipy.integrate import solve_ivp
 
 MASS = 1.8
@@ -49,47 +50,6 @@ def _dz(z: float, v: float, m: niasa.Elastoplastic) -> float:
     return v * (1.0 - _alpha(z, v, m) * z / z_ss)
 
 
-def _radau_closed_loop(
-    model: niasa.Elastoplastic, pid: niasa.Pid, reference: np.ndarray, stage: niasa.Stage
-) -> np.ndarray:
-    """The sampled loop of niasa's simulate (measure x(kT), PID on the error, one sample of
-    delay, zero-order hold) around the elastoplastic ODE, integrated by Radau between samples."""
-    t_s, m = stage.period, stage.mass
-    alpha = np.exp(-2 * np.pi * pid.derivative_cutoff * t_s) if pid.derivative_cutoff else 0.0
-    kd_gain = pid.kd * (1 - alpha) / t_s
-
-    def rhs(_t: float, y: np.ndarray, force: float) -> list[float]:
-        _, v, z = y
-        dz = _dz(z, v, model)
-        friction = model.sigma0 * z + model.sigma1 * dz + model.sigma2 * v
-        return [v, (force - friction) / m, dz]
-
-    y = np.array([reference[0], 0.0, 0.0])
-    integral = derivative = 0.0
-    prev_e = reference[0] - y[0]
-    held = 0.0
-    out = np.empty(reference.size)
-    for k, r in enumerate(reference):
-        out[k] = y[0]
-        e = r - y[0]
-        integral += pid.ki * t_s * e
-        derivative = alpha * derivative + kd_gain * (e - prev_e)
-        prev_e = e
-        u = pid.kp * e + integral + derivative
-        applied, held = held, u
-        sol = solve_ivp(
-            rhs,
-            (0.0, t_s),
-            y,
-            method="Radau",
-            args=(applied,),
-            rtol=1e-10,
-            atol=[1e-15, 1e-12, 1e-16],
-        )
-        y = sol.y[:, -1]
-    return out
-
-
 @pytest.mark.slow
 def test_closed_loop_converges_to_radau_through_reversals() -> None:
     """Fails if the substep update of the deflection (elastic, transition or sliding piece) or
@@ -99,7 +59,7 @@ def test_closed_loop_converges_to_radau_through_reversals() -> None:
     fs = 8000.0
     t = np.arange(400) / fs
     reference = 1e-3 + 2e-6 * np.exp(-20 * t) * np.sin(2 * np.pi * 20 * t)
-    ref = _radau_closed_loop(MODEL, pid, reference, _stage(MODEL))
+    ref = radau_closed_loop(MODEL, lambda z, v: _dz(z, v, MODEL), pid, reference, _stage(MODEL))
     errors = {}
     for substeps in (4, 16, 64):
         tr = niasa.simulate(_stage(MODEL, substeps), pid, reference, t.size / fs)

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from niasa.errors import ParameterError
 
-__all__ = ["finite_real", "floats", "frequency_fault", "real", "time_fault"]
+__all__ = ["finite_real", "floats", "frequency_fault", "integer", "real", "time_fault"]
 
 
 def real(name: str, value: Any, unit: str = "") -> float:
@@ -30,6 +30,31 @@ def real(name: str, value: Any, unit: str = "") -> float:
     shown = repr(value) if len(repr(value)) <= 60 else f"{type(value).__name__} object"
     where = f" [{unit}]" if unit else ""
     raise ParameterError(f"invalid {name} = {shown}: must be a real number{where}", name)
+
+
+def integer(
+    name: str, value: Any, low: int | None = None, high: int | None = None, unit: str = ""
+) -> int:
+    """``value`` as an ``int`` in ``[low, high]`` (either bound optional), or
+    :class:`ParameterError` naming ``name`` and its ``unit``: the one integer check.
+
+    Python and numpy integers are accepted; booleans, floats (even integral ones) and strings
+    are refused.
+    """
+    ok = not isinstance(value, bool | np.bool_) and isinstance(value, int | np.integer)
+    if ok and (low is None or value >= low) and (high is None or value <= high):
+        return int(value)
+    bounds = (
+        f" in [{low}, {high}]"
+        if low is not None and high is not None
+        else f" >= {low}"
+        if low is not None
+        else f" <= {high}"
+        if high is not None
+        else ""
+    )
+    where = f" [{unit}]" if unit else ""
+    raise ParameterError(f"invalid {name} = {value!r}{where}: must be an integer{bounds}", name)
 
 
 def floats(name: str, values: Any, unit: str = "") -> NDArray[np.float64]:

@@ -15,6 +15,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from niasa._args import integer
 from niasa.errors import ParameterError
 
 __all__ = [
@@ -73,9 +74,7 @@ costs memory: every task is CPU-bound)."""
 def worker_count(workers: Any) -> int:
     """``workers`` threads (default: every core), an integer >= 1."""
     n = (os.cpu_count() or 1) if workers is None else workers
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-        raise ParameterError(f"invalid workers = {workers!r}: must be an integer >= 1", "workers")
-    return int(n)
+    return integer("workers", n, 1)
 
 
 def _executor(executor: Any, workers: Any, tasks: int) -> tuple[cf.Executor | None, bool]:

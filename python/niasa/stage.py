@@ -6,9 +6,9 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from niasa import _core
+from niasa._args import integer
 from niasa._model import Model, from_dict
 from niasa._params import instance_of, param
-from niasa.errors import ParameterError
 from niasa.friction import KINDS_TEXT, MODELS, FrictionModel
 from niasa.mode import Mode
 
@@ -29,11 +29,7 @@ calibration (the values are niasa-core's ``ALS130H_FLEXIBLE_MODE``, documented t
 
 def _count(name: str, value: Any, unit: str) -> int:
     """A non-negative integer below 2**32 (so that niasa-core can take it and check its range)."""
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**32:
-        raise ParameterError(
-            f"invalid {name} = {value!r}: must be a non-negative integer below 2**32", name
-        )
-    return value
+    return integer(name, value, 0, 2**32 - 1, unit)
 
 
 @dataclass(frozen=True, kw_only=True, repr=False)

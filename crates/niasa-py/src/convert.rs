@@ -14,7 +14,7 @@ use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use serde::de::DeserializeOwned;
 
-use crate::errors::{guarded, to_pyerr};
+use crate::errors::{guarded, to_pyerr, ParameterError};
 
 /// A float64 numpy vector.
 pub type Array<'py> = Bound<'py, PyArray1<f64>>;
@@ -84,10 +84,24 @@ impl<'a, 'py, T: DeserializeOwned + Named> FromPyObject<'a, 'py> for Declared<T>
                     .map_or_else(|_| "object".into(), |n| n.to_string())
             ))
         })?;
-        pythonize::depythonize::<T>(&dict)
+        let mut de = pythonize::Depythonizer::from_object(&dict);
+        serde_path_to_error::deserialize::<_, T>(&mut de)
             .map(Declared)
-            .map_err(|e| refused(e.to_string()))
+            .map_err(|e| refused_field::<T>(&e))
     }
+}
+
+/// A field the bridge could not read, as a `ParameterError` naming it: `parameter` is the
+/// object's name and the field's path as Python spells them (`"controller.pid.kp"`; the
+/// object's name alone when the dict itself is wrong, e.g. an unknown `kind`).
+fn refused_field<T: Named>(e: &serde_path_to_error::Error<pythonize::PythonizeError>) -> PyErr {
+    let path = e.path().to_string();
+    let parameter = if path.is_empty() || path == "." {
+        T::NAME.to_string()
+    } else {
+        format!("{}.{path}", T::NAME)
+    };
+    ParameterError::new_err((format!("invalid {parameter}: {}", e.inner()), parameter))
 }
 
 /// The rows of an `(n, N)` float array named `name` whose columns are `columns`.

@@ -263,23 +263,15 @@ class CampaignResult:
         """
         import pandas as pd
 
-        from niasa._args import real
+        from niasa._args import integer, real
         from niasa.campaigns.censored import reduction as paired
 
         if not 0 < real("confidence", confidence) < 1:
             raise ParameterError(
                 f"invalid confidence = {confidence}: must be in (0, 1)", "confidence"
             )
-        if isinstance(resamples, bool) or not isinstance(resamples, int | np.integer):
-            raise ParameterError(
-                f"invalid resamples = {resamples!r}: must be an integer >= 1", "resamples"
-            )
-        if not 1 <= resamples <= 100_000:
-            raise ParameterError(
-                f"invalid resamples = {resamples}: must be in [1, 100000]", "resamples"
-            )
-        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-            raise ParameterError(f"invalid seed = {seed!r}: must be an integer >= 0", "seed")
+        resamples = integer("resamples", resamples, 1, 100_000)
+        seed = integer("seed", seed, 0)
         a, b = self.settling(base), self.settling(other)
         record = self._censoring(a, b)
         rows = []

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
-from niasa._args import real
+from niasa._args import integer, real
 from niasa._params import param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
@@ -38,11 +38,7 @@ def _integral(name: str, value: Any, unit: str) -> float:
 
 def _q_order(name: str, value: Any, unit: str) -> int:
     """An integer from 1 to :data:`MAX_Q_ORDER`."""
-    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_Q_ORDER:
-        raise ParameterError(
-            f"invalid {name} = {value!r}: an integer from 1 to {MAX_Q_ORDER}", name
-        )
-    return value
+    return integer(name, value, 1, MAX_Q_ORDER, unit)
 
 
 def _flag(name: str, value: Any, unit: str) -> bool:

@@ -25,6 +25,7 @@ import os
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from niasa._args import integer
 from niasa._params import as_is, instance_of, param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid
@@ -32,8 +33,7 @@ from niasa.errors import ParameterError
 
 __all__ = ["ExternalController"]
 
-_RESET = ctypes.CFUNCTYPE(
-    ctypes.c_int32,
+_ARGUMENTS = (
     ctypes.c_void_p,
     ctypes.c_void_p,
     ctypes.c_double,
@@ -41,25 +41,16 @@ _RESET = ctypes.CFUNCTYPE(
     ctypes.c_double,
     ctypes.c_double,
 )
-_UPDATE = ctypes.CFUNCTYPE(
-    ctypes.c_double,
-    ctypes.c_void_p,
-    ctypes.c_void_p,
-    ctypes.c_double,
-    ctypes.c_int64,
-    ctypes.c_double,
-    ctypes.c_double,
-)
+"""What `<prefix>_reset` and `<prefix>_update` take: params, state, reference (m), counts,
+then integral and model friction (N) for the reset, feedforward velocity (m/s) and
+acceleration (m/s²) for the update."""
+_RESET = ctypes.CFUNCTYPE(ctypes.c_int32, *_ARGUMENTS)
+_UPDATE = ctypes.CFUNCTYPE(ctypes.c_double, *_ARGUMENTS)
 
 
 def _state_size(value: Any) -> int:
     """``value`` if it is an int (niasa-core checks its range: 1 to 4096 bytes)."""
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ParameterError(
-            f"invalid state_size = {value!r}: the size of the law's state struct [bytes], an int",
-            "state_size",
-        )
-    return value
+    return integer("state_size", value, unit="bytes")
 
 
 def _address(name: str, fn: Any) -> int:

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from niasa import _checks, _core
+from niasa._args import integer
 from niasa._parallel import derive_seed, run_parallel, worker_count
 from niasa.control import Controller
 from niasa.errors import ParameterError
@@ -208,14 +209,7 @@ def loop_transmission(
     for name, value in (("settle", settle), ("measure", measure)):
         if not (np.isfinite(value) and value >= 0):
             raise ParameterError(f"invalid {name} = {value} s: must be finite and >= 0", name)
-    if isinstance(settle_periods, bool) or not isinstance(settle_periods, int | np.integer):
-        raise ParameterError(
-            f"invalid settle_periods = {settle_periods!r}: must be an integer", "settle_periods"
-        )
-    if settle_periods < 0:
-        raise ParameterError(
-            f"invalid settle_periods = {settle_periods}: must be >= 0", "settle_periods"
-        )
+    settle_periods = integer("settle_periods", settle_periods, 0)
     seed = _checks.seed(seed)
     workers = worker_count(workers)
 

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from niasa import _core
-from niasa._args import floats, real
+from niasa._args import floats, integer, real
 from niasa.errors import ParameterError
 from niasa.friction._elements import Elements
 from niasa.friction.dahl import Dahl
@@ -50,13 +50,8 @@ class MaxwellSlip(Elements):
         """
         if not isinstance(dahl, Dahl):
             raise ParameterError(f"invalid dahl = {dahl!r}: must be a niasa.Dahl", "dahl")
-        if isinstance(elements, bool) or not isinstance(elements, int | np.integer):
-            raise ParameterError(f"invalid elements = {elements!r}: must be an integer", "elements")
-        if not 1 <= int(elements) <= _core.MAX_ELEMENTS:
-            raise ParameterError(
-                f"invalid elements = {elements}: between 1 and {_core.MAX_ELEMENTS}", "elements"
-            )
-        k, f = _core.maxwell_slip_matching(dahl.sigma, dahl.fc, dahl.shape, int(elements))
+        elements = integer("elements", elements, 1, _core.MAX_ELEMENTS)
+        k, f = _core.maxwell_slip_matching(dahl.sigma, dahl.fc, dahl.shape, elements)
         return cls(tuple(k), tuple(f))
 
     @property

@@ -16,7 +16,7 @@ from scipy.optimize import differential_evolution, least_squares
 from scipy.stats import norm
 
 from niasa import _core
-from niasa._args import real
+from niasa._args import integer, real
 from niasa._display import eng, html_table
 from niasa._plausible import unit_warnings
 from niasa._plot import figure_and_axes
@@ -513,10 +513,7 @@ def fit_dahl(
         se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
         intervals = {nm: (est[j] - z * se[j], est[j] + z * se[j]) for j, nm in enumerate(names)}
     else:
-        if isinstance(n_boot, bool) or not isinstance(n_boot, int) or not 10 <= n_boot <= 10_000:
-            raise ParameterError(
-                f"invalid n_boot = {n_boot!r}: must be an integer in [10, 10000]", "n_boot"
-            )
+        n_boot = integer("n_boot", n_boot, 10, 10_000)
         rng = np.random.default_rng(seed)
         block = int(min(max(1, round(4 * tau)), n))
         nblocks = -(-n // block)

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from niasa import _checks
-from niasa._args import real
+from niasa._args import integer, real
 from niasa._parallel import derive_seed, run_parallel
 from niasa.control import Controller
 from niasa.errors import ParameterError
@@ -236,8 +236,7 @@ def profile_study(
     from niasa.variation import FrictionDistribution
 
     _check_controller(stage, controller)
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ParameterError(f"invalid runs = {runs!r}: must be an integer >= 1", "runs")
+    runs = integer("runs", runs, 1)
     try:
         freqs = [_check_frequency(stage, f, fit_options.get("window")) for f in frequencies]
     except TypeError:

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import savgol_filter
 
+from niasa._args import integer
 from niasa._plausible import check_limit
 from niasa.errors import ParameterError
 from niasa.identify._series import as_series, check_time
@@ -197,9 +198,7 @@ def friction_from_motion(
     rate = check_time(tt)
     if window is None:
         window = default_window(rate)
-    if isinstance(window, bool) or not isinstance(window, int | np.integer):
-        raise ParameterError(f"invalid window = {window!r}: must be an odd integer", "window")
-    window = int(window)
+    window = integer("window", window, unit="samples")
     if window < 5 or window % 2 == 0 or window > tt.size:
         raise ParameterError(
             f"invalid window = {window} samples: must be odd, >= 5 and <= {tt.size} (the record)",

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from niasa import _checks
+from niasa._args import integer
 from niasa._parallel import derive_seed, run_parallel
 from niasa.errors import ParameterError
 from niasa.friction import Dahl, shape_of
@@ -197,8 +198,7 @@ def settling_study(
 
     _checks.stage(stage)
     _checks.controller(controller)
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ParameterError(f"invalid runs = {runs!r}: must be an integer >= 1", "runs")
+    runs = integer("runs", runs, 1)
     if not (np.isfinite(settle) and settle >= length):
         raise ParameterError(f"invalid settle = {settle} s: must be >= length", "settle")
     spec = friction if friction is not None else FrictionDistribution()
