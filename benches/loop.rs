@@ -78,6 +78,7 @@ fn bench_lanes(c: &mut Criterion) {
             accel: 10.0,
             vmax: None,
             jerk: None,
+            snap: None,
             record: 0.25,
         },
         tolerances: vec![3e-9, 5e-9, 10e-9, 20e-9, 50e-9, 100e-9],

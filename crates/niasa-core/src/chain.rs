@@ -43,8 +43,21 @@ pub struct StepMove {
     pub vmax: Option<f64>,
     /// Jerk limit \[m/s³\].
     pub jerk: Option<f64>,
+    /// Snap limit \[m/s⁴\] ([`PointToPoint::snap_limited`]; needs `jerk`).
+    pub snap: Option<f64>,
     /// Record after the move ends \[s\].
     pub record: f64,
+}
+
+impl StepMove {
+    /// The profile of a step of `distance` \[m\] under these limits.
+    pub fn profile(&self, distance: f64) -> Result<PointToPoint> {
+        let plan = PointToPoint::new(distance, self.accel, self.vmax, self.jerk)?;
+        match self.snap {
+            Some(snap) => plan.snap_limited(snap),
+            None => Ok(plan),
+        }
+    }
 }
 
 /// One step: where it goes and the true friction while it runs.
@@ -102,7 +115,7 @@ impl ChainSettings {
             positive("tolerances", tol, "m")?;
         }
         // The profile limits.
-        PointToPoint::new(1.0, step_move.accel, step_move.vmax, step_move.jerk).map(|_| ())
+        step_move.profile(1.0).map(|_| ())
     }
 }
 
@@ -380,9 +393,8 @@ impl<'a> Plan<'a> {
 
     /// The profile of a step from `from` to `to` \[m\], `None` for a step of zero length.
     fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
-        let m = &self.settings.step_move;
         // Limits validated by the settings; a non-zero finite distance cannot fail.
-        (to != from).then(|| PointToPoint::new(to - from, m.accel, m.vmax, m.jerk).ok())?
+        (to != from).then(|| self.settings.step_move.profile(to - from).ok())?
     }
 
     /// The sample count of every step at `fs` \[Hz\], in order.

@@ -37,6 +37,7 @@ fn settings() -> ChainSettings {
             accel: 1.0,
             vmax: None,
             jerk: None,
+            snap: None,
             record: 0.3,
         },
         tolerances: vec![3e-9, 10e-9, 100e-9],

@@ -293,7 +293,7 @@ proptest! {
                 .collect(),
         };
         let settings = ChainSettings {
-            step_move: StepMove { accel, vmax: None, jerk: None, record: 0.05 },
+            step_move: StepMove { accel, vmax: None, jerk: None, snap: None, record: 0.05 },
             tolerances: vec![3e-9, 1e-7],
             metrics: MetricSettings { in_position_tol: 3e-9, in_position_window: 0.01 },
         };
@@ -404,6 +404,7 @@ fn size_case(exp_record: f64, exp_accel: f64, exp_n: f64) -> Result<Size, TestCa
             accel: 10f64.powf(exp_accel),
             vmax: None,
             jerk: None,
+            snap: None,
             record: 10f64.powf(exp_record),
         },
         tolerances: vec![1e-7],

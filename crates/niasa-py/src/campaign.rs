@@ -28,6 +28,7 @@ pub struct PyLane {
 /// arrays (`settling`, `entry`: steps × tolerances \[s\]; `in_position_noise`, `overshoot`,
 /// `peak_error`: per step \[m\]).
 #[pyfunction]
+#[pyo3(signature = (stage, lanes, accel, vmax, jerk, record, tolerances, in_position_tol, in_position_window, snap=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_chains<'py>(
     py: Python<'py>,
@@ -40,6 +41,7 @@ pub fn run_chains<'py>(
     tolerances: PyReadonlyArray1<'py, f64>,
     in_position_tol: f64,
     in_position_window: f64,
+    snap: Option<f64>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let stage = stage.0;
     let settings = ChainSettings {
@@ -47,6 +49,7 @@ pub fn run_chains<'py>(
             accel,
             vmax,
             jerk,
+            snap,
             record,
         },
         tolerances: tolerances.as_slice()?.to_vec(),

@@ -80,6 +80,7 @@ def _run_batch(batch: list[_ChainTask]) -> list[dict[str, np.ndarray]]:
         tols,
         first.in_position_tol,
         first.in_position_window,
+        first.move.snap,
     )
     return [{k: np.asarray(v, dtype=np.float64) for k, v in d.items()} for d in out]
 
@@ -203,8 +204,8 @@ def campaign(
         The controllers to compare, by name, e.g. ``{"PID": pid, "PID+NIASA": niasa}``.
     move : PointToPoint
         Every step's profile: ``abs(move.distance)`` [m], ``accel`` [m/s²], ``vmax`` [m/s],
-        ``jerk`` [m/s³]; up steps go in the direction of ``move.distance``. ``move.start`` [m]
-        is the pattern's origin.
+        ``jerk`` [m/s³], ``snap`` [m/s⁴]; up steps go in the direction of ``move.distance``.
+        ``move.start`` [m] is the pattern's origin.
     pattern : StepPattern, default StepPattern(5, 5, 25)
         Steps up and back per pass, and passes.
     friction : FrictionSpec, sequence of Dahl or DataFrame, optional
