@@ -17,8 +17,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from niasa.control.niasa import TAU_D, _paper_fractions
 
 __all__ = ["SIGMA_RATIO", "TunableLaw", "tunable"]
@@ -53,6 +51,7 @@ class TunableLaw:
 
 def tunable(stage: Any, pid: Any, *, crossover_hz: float | None = None) -> dict[str, TunableLaw]:
     """Every law of the shoot-out around base ``pid`` on ``stage``, tunable, by name."""
+    from niasa.campaigns.shootout import crossover_hz as base_crossover
     from niasa.control import (
         DisturbanceObserver,
         Dither,
@@ -66,11 +65,10 @@ def tunable(stage: Any, pid: Any, *, crossover_hz: float | None = None) -> dict[
     )
     from niasa.control.disturbance_observer import BANDWIDTH_FRACTION
     from niasa.control.dither import MOTION_FRACTION
-    from niasa.frequency import linear_loop
 
     model = stage.friction
     if crossover_hz is None:
-        crossover_hz = linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
+        crossover_hz = base_crossover(stage, pid)
     frac, fc_frac = _paper_fractions()
     length = model.sliding_force / model.presliding_stiffness
 

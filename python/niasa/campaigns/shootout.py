@@ -4,6 +4,11 @@ Every compensator (a mapping name → controller) runs on every plant (a mapping
 model), paired: on one plant every compensator sees the same steps, the same friction draws and
 the same noise, because each plant's run is one :func:`~niasa.campaign` with all compensators.
 The machinery — executors, Dask, checkpoints, progress, determinism — is the campaign's.
+
+A compensator may bring its own move (``moves=``; e.g. :func:`shaped_reference`, a shaped
+reference with its snap feedforward): it then runs in a campaign of its own with the same seed
+(the same steps, draws and noise), and every time is reported from one common origin, the end
+of the shoot-out's ``move`` (see :func:`shootout`).
 """
 
 from __future__ import annotations
@@ -23,20 +28,85 @@ from niasa.campaigns.run import campaign
 from niasa.errors import CheckpointError, ParameterError
 from niasa.friction import MODELS, FrictionModel
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
+from niasa.profiles import PointToPoint, point_to_point
 
 if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
     from niasa.campaigns.pattern import StepPattern
-    from niasa.control import Controller
-    from niasa.profiles import PointToPoint
+    from niasa.control import Controller, Pid
     from niasa.stage import Stage
     from niasa.variation import FrictionSpec
 
-__all__ = ["ShootoutResult", "shootout"]
+__all__ = ["SHAPING_PERIODS", "ShootoutResult", "crossover_hz", "shaped_reference", "shootout"]
 
 _PLANT = "plant"
+
+_OFFSETS = "time_offsets"
+"""Settings key of the per-compensator time offsets [s] of a shoot-out with its own moves."""
+
+SHAPING_PERIODS: float = 1.0
+"""Length of each shaping stage of :func:`shaped_reference`, in periods of the base PID's
+crossover [1/f_c]: the jerk ramp ``a/j`` and the snap window ``w = 2 j/s`` each last
+``SHAPING_PERIODS / f_c`` [s]. Each stage is a moving average of the acceleration (a ramp of
+``a/j`` is a bang-bang acceleration averaged over ``a/j``), whose first spectral zero is then at
+the crossover: the reference's content above what the loop follows is cut, the move lasts about
+``2 SHAPING_PERIODS / f_c`` longer. A stated rule, not tuned to any result."""
+
+
+def crossover_hz(stage: Stage, pid: Pid) -> float:
+    """The base ``pid``'s crossover [Hz] on ``stage``'s discrete friction-free loop
+    (:func:`niasa.linear_loop` on 400 log-spaced points from 1 Hz to 3 kHz)."""
+    from niasa.frequency import linear_loop
+
+    return float(linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz)
+
+
+def shaped_reference(
+    stage: Stage, pid: Pid, move: PointToPoint, *, crossover: float | None = None
+) -> tuple[Pid, PointToPoint]:
+    """The shaped-reference baseline: ``pid`` with its snap feedforward, and ``move`` shaped.
+
+    The move keeps ``move``'s distance, start, acceleration and velocity limits and gets a
+    jerk limit ``j = a f_c / SHAPING_PERIODS`` [m/s³] (or ``move``'s own jerk limit where that is
+    lower) and a snap limit ``s = 2 j f_c / SHAPING_PERIODS`` [m/s⁴], so that the acceleration
+    ramps over ``SHAPING_PERIODS / f_c`` and the moving-average window is ``w = 2 j / s =
+    SHAPING_PERIODS / f_c`` [s] (:data:`SHAPING_PERIODS`, :func:`niasa.profiles.point_to_point`),
+    with ``f_c`` the base PID's crossover (:func:`crossover_hz`, or ``crossover`` [Hz]). The law
+    is ``pid`` with ``ksff = −kaff T²/12`` [N·s⁴/m] (``T`` the sample period): the snap
+    feedforward that cancels the interval acceleration feedforward's lead on a ramping
+    acceleration (``Pid``; 0 for a PID without acceleration feedforward). Run it in
+    :func:`shootout` with ``moves={name: move}``: the shaped move lasts longer, and the
+    shoot-out reports its times from the end of the unshaped move.
+
+    Returns
+    -------
+    tuple of Pid and PointToPoint
+        The law and its move.
+    """
+    import dataclasses
+
+    from niasa.control import Pid
+
+    if not isinstance(pid, Pid):
+        raise ParameterError(f"invalid pid = {pid!r}: must be a niasa.Pid", "pid")
+    if not isinstance(move, PointToPoint) or move.snap is not None:
+        raise ParameterError(
+            f"invalid move = {move!r}: must be a PointToPoint without a snap limit", "move"
+        )
+    fc = crossover_hz(stage, pid) if crossover is None else float(crossover)
+    if not (np.isfinite(fc) and fc > 0):
+        raise ParameterError(f"invalid crossover = {fc} Hz: must be finite and > 0", "crossover")
+    stage_time = SHAPING_PERIODS / fc
+    jerk = move.accel / stage_time
+    if move.jerk is not None:
+        jerk = min(jerk, float(move.jerk))
+    snap = 2.0 * jerk / stage_time
+    shaped = point_to_point(move.distance, move.accel, move.vmax, jerk, move.start, snap=snap)
+    # 0 − x, not −x: no −0.0 for a PID without acceleration feedforward (it is the same PID).
+    law = dataclasses.replace(pid, ksff=0.0 - pid.kaff * stage.period**2 / 12.0)
+    return law, shaped
 
 
 class ShootoutResult:
@@ -62,6 +132,15 @@ class ShootoutResult:
     def compensators(self) -> list[str]:
         """Compensator names, in order."""
         return next(iter(self.results.values())).controllers
+
+    @property
+    def offsets(self) -> dict[str, float]:
+        """Per compensator, the time [s] from the end of the shoot-out's move to the end of its
+        own (``shootout(moves=...)``; 0 on the shoot-out's move): what was added to its
+        settling and entry times, all of which count from the end of the shoot-out's move."""
+        first = next(iter(self.results.values()))
+        given = first.settings.get(_OFFSETS, {})
+        return {c: float(given.get(c, 0.0)) for c in self.compensators}
 
     @property
     def tolerances(self) -> np.ndarray:
@@ -217,7 +296,11 @@ class ShootoutResult:
             ax.set_yticks(range(rows), labels=order)
             ax.invert_yaxis()
             ax.set_xscale("log")
-            ax.set_xlabel("settling time after the move [ms]")
+            ax.set_xlabel(
+                "settling time after the end of the shoot-out's move [ms]"
+                if any(self.offsets.values())
+                else "settling time after the move [ms]"
+            )
             ax.set_title(plant)
             ax.grid(True, which="both", axis="x", alpha=0.3)
         axes[0][-1].legend(
@@ -296,12 +379,25 @@ def shootout(
     record: float = 1.0,
     in_position_tol: float = 3e-9,
     in_position_window: float = 0.5,
+    moves: Mapping[str, PointToPoint] | None = None,
     executor: Any = None,
     workers: int | None = None,
     checkpoint: str | os.PathLike[str] | None = None,
     progress: bool | None = None,
 ) -> ShootoutResult:
     """Run every compensator on every plant, paired, as campaigns.
+
+    Times count from one common origin, the end of ``move``. A compensator given a move of its
+    own in ``moves`` (the same steps, made differently: e.g. :func:`shaped_reference`, which
+    lasts longer) runs in a campaign of its own per plant with the same seed, pattern and
+    friction — the same steps, friction draws and noise, paired with the others — whose record
+    after its own move is shortened by its offset ``Δ = its move's duration − move.duration``
+    [s], so that every compensator's record ends at the same instant (each step has the same
+    length, so every step also starts at the same sample). Its settling and entry times are
+    reported ``+ Δ``: from the end of ``move``, as everyone's; a move that ends later is not
+    credited with its extra duration. An unsettled step stays unsettled (NaN) and is censored,
+    like every other, at ``record`` after the end of ``move``
+    (:attr:`ShootoutResult.offsets` holds each Δ).
 
     Parameters
     ----------
@@ -315,7 +411,11 @@ def shootout(
     plants : mapping of str to friction model
         The plants' friction (any models of :data:`niasa.friction.MODELS`), by name.
     pattern, friction, tolerances, seed, record, in_position_tol, in_position_window
-        As :func:`niasa.campaign` (the same seed on every plant: the same steps and noise).
+        As :func:`niasa.campaign` (the same seed on every plant: the same steps and noise);
+        ``record`` [s] counts from the end of ``move``.
+    moves : mapping of str to PointToPoint, optional
+        Per compensator (a key of ``compensators``), its own move: the same distance and start
+        as ``move`` and at least as long [s]; the others make ``move``.
     executor, workers, progress
         As :func:`niasa.campaign`.
     checkpoint : path, optional
@@ -343,23 +443,125 @@ def shootout(
                 "path (one checkpoint per plant is written beside it)",
                 os.fspath(checkpoint),
             )
+    groups = _groups(compensators, move, moves, record, in_position_window)
     results = {}
     for k, (name, model) in enumerate(zip(names, plants.values(), strict=True)):
-        cp = None if base is None else base.with_name(f"{base.stem}.{k}{base.suffix}")
-        results[name] = campaign(
-            stage.replace(friction=model),
-            compensators,
-            move,
-            pattern,
-            friction,
-            tolerances,
-            seed,
-            record=record,
-            in_position_tol=in_position_tol,
-            in_position_window=in_position_window,
-            executor=executor,
-            workers=workers,
-            checkpoint=cp,
-            progress=progress,
-        )
+        parts = []
+        for g, (own, offset, laws) in enumerate(groups):
+            cp = None
+            if base is not None:
+                tag = f"{k}" if g == 0 else f"{k}-{g}"
+                cp = base.with_name(f"{base.stem}.{tag}{base.suffix}")
+            res = campaign(
+                stage.replace(friction=model),
+                {law: compensators[law] for law in laws},
+                own,
+                pattern,
+                friction,
+                tolerances,
+                seed,
+                record=record - offset,
+                in_position_tol=in_position_tol,
+                in_position_window=in_position_window,
+                executor=executor,
+                workers=workers,
+                checkpoint=cp,
+                progress=progress,
+            )
+            parts.append((res, offset))
+        results[name] = _on_common_origin(parts, list(compensators), record)
     return ShootoutResult(results)
+
+
+def _groups(
+    compensators: Mapping[str, Controller],
+    move: PointToPoint,
+    moves: Mapping[str, PointToPoint] | None,
+    record: float,
+    in_position_window: float,
+) -> list[tuple[PointToPoint, float, list[str]]]:
+    """The campaigns of a shoot-out: per distinct move (``move`` first), the move, its time
+    offset from the end of ``move`` [s] and its compensators, in the given order."""
+    if not isinstance(compensators, Mapping) or not compensators:
+        raise ParameterError(
+            "invalid compensators: a non-empty mapping name → controller", "compensators"
+        )
+    if not isinstance(move, PointToPoint):
+        raise ParameterError(f"invalid move = {move!r}: must be a PointToPoint", "move")
+    own = {} if moves is None else moves
+    if not isinstance(own, Mapping):
+        raise ParameterError(
+            f"invalid moves = {moves!r}: a mapping compensator name → PointToPoint", "moves"
+        )
+    groups: list[tuple[PointToPoint, float, list[str]]] = [(move, 0.0, [])]
+    for name, m in own.items():
+        if name not in compensators:
+            raise ParameterError(
+                f"invalid moves[{name!r}]: not a compensator ({list(compensators)})", "moves"
+            )
+        if not isinstance(m, PointToPoint):
+            raise ParameterError(
+                f"invalid moves[{name!r}] = {m!r}: must be a PointToPoint", "moves"
+            )
+        if m.distance != move.distance or m.start != move.start:
+            raise ParameterError(
+                f"invalid moves[{name!r}]: distance {m.distance} m from {m.start} m, but the "
+                f"shoot-out's move goes {move.distance} m from {move.start} m (a compensator's "
+                "own move must make the same steps)",
+                "moves",
+            )
+        offset = float(m.duration) - float(move.duration)
+        if offset < 0:
+            raise ParameterError(
+                f"invalid moves[{name!r}]: {m.duration:.6g} s, shorter than the shoot-out's "
+                f"move ({move.duration:.6g} s), whose end is every time's origin; pass the "
+                "shortest move as move",
+                "moves",
+            )
+        if record - offset < in_position_window:
+            raise ParameterError(
+                f"invalid record = {record} s: moves[{name!r}] ends {offset:.6g} s after the "
+                f"shoot-out's move, which leaves it {record - offset:.6g} s, less than the "
+                f"in-position window ({in_position_window} s)",
+                "record",
+            )
+    for name in compensators:
+        m = own.get(name, move)
+        at = next((g for g in groups if g[0] == m), None)
+        if at is None:
+            at = (m, float(m.duration) - float(move.duration), [])
+            groups.append(at)
+        at[2].append(name)
+    return [g for g in groups if g[2]]
+
+
+def _on_common_origin(
+    parts: list[tuple[CampaignResult, float]], order: list[str], record: float
+) -> CampaignResult:
+    """One plant's campaigns (each with its time offset [s]) as one result with every time from
+    the common origin: settling and entry times plus the offset, the common ``record`` [s],
+    the compensators in ``order``; a single campaign on the shoot-out's move is returned as
+    it is."""
+    import pandas as pd
+
+    if len(parts) == 1 and parts[0][1] == 0.0:
+        return parts[0][0]
+    first = parts[0][0]
+    frames, offsets, controllers = {}, {}, {}
+    for res, offset in parts:
+        times = [c for c in res.steps.columns if c.startswith(("settling_", "entry_"))]
+        for name in res.controllers:
+            df = res.steps.iloc[res.rows_of(name)].copy()
+            df[times] = df[times] + offset
+            frames[name] = df
+            offsets[name] = offset
+            controllers[name] = res.settings["controllers"][name]
+    steps = pd.concat([frames[n] for n in order], ignore_index=True)
+    settings = {
+        **first.settings,
+        "controllers": {n: controllers[n] for n in order},
+        "record": record,
+        "moves": {n: res.settings["move"] for res, _ in parts for n in res.controllers},
+        _OFFSETS: {n: offsets[n] for n in order},
+    }
+    return CampaignResult(steps, first.tolerances, order, settings)
