@@ -1,6 +1,8 @@
 """Issue 23's measurement: the mended default set and NPID against the PID and PID + NIASA, and
 against niasa 0.2's rules, on the Dahl, LuGre and Maxwell-slip plants of the report's section 13
-(paired shoot-out, friction drawn per step, noise on).
+(paired shoot-out, friction drawn per step, noise on), with the shaped-reference baseline
+("PID + shaped ref.", ``niasa.campaigns.shootout.shaped_reference``) whose times, as every row's,
+count from the end of the unshaped move.
 
 Prints, per experiment, plant and compensator, the mean settling time [ms] at ±3, ±10 and
 ±100 nm with every unsettled step counted at the record (a lower bound of the true mean), and
@@ -17,9 +19,11 @@ import argparse
 import niasa
 import numpy as np
 import pandas as pd
+from niasa.campaigns.shootout import shaped_reference
 from niasa.reproduce.exp_plants import LUGRE_STICTION, LUGRE_STRIBECK, MAXWELL_ELEMENTS
 
 TOLERANCES = (3e-9, 10e-9, 100e-9)
+SHAPED = "PID + shaped ref."
 
 
 def _old_rules(stage: niasa.Stage, pid: niasa.Pid, crossover: float) -> dict[str, object]:
@@ -67,6 +71,8 @@ def main() -> None:
         if args.exp not in (key, "both"):
             continue
         ctrls = niasa.compensators.defaults(stage, pid)
+        shaped, shaped_move = shaped_reference(stage, pid, move)
+        ctrls[SHAPED] = shaped
         if args.old:
             crossover = niasa.linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
             ctrls.update(_old_rules(stage, pid, crossover))
@@ -78,6 +84,7 @@ def main() -> None:
             niasa.StepPattern(5, 5, args.passes),
             seed=args.seed,
             record=args.record,
+            moves={SHAPED: shaped_move},
             progress=False,
         )
         steps = res.steps
@@ -94,7 +101,9 @@ def main() -> None:
             rows.append(row)
         print(
             f"\n{key}: {len(steps) // (len(ctrls) * len(plants))} steps per cell, record "
-            f"{args.record:g} s; mean [ms] (unsettled at the record) / unsettled count"
+            f"{args.record:g} s; mean [ms] from the end of the unshaped move (unsettled at the "
+            f"record) / unsettled count; {SHAPED}'s move ends "
+            f"{res.offsets[SHAPED] * 1e3:.1f} ms later"
         )
         print(pd.DataFrame(rows).to_string(index=False))
         for name in ("variable gain", "DOB", "dither", "NPID"):

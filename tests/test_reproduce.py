@@ -185,6 +185,7 @@ def test_shootout_section_compares_every_compensator_on_every_plant(report):
         red = r[key]["reduction"]
         assert set(red["plant"]) == {"Dahl", "LuGre", "Maxwell-slip", "Elastoplastic", "GMS"}
         assert set(red["compensator"]) == {
+            "PID + shaped ref.",
             "PID+NIASA",
             "friction FF",
             "DOB",
@@ -204,7 +205,12 @@ def test_shootout_section_compares_every_compensator_on_every_plant(report):
     md = (out / "report.md").read_text()
     assert "not at each method's best" in md
     section = next(s for s in rep.sections if s.number == 13)
-    assert sum("**" in line for line in section.text) == 10  # one verdict per compensator
+    assert sum("**" in line for line in section.text) == 11  # one verdict per compensator
+    # The shaped baseline's times count from the end of the unshaped move (issue 23).
+    for key in ("exp1", "exp2", "exp1.flexible", "exp2.flexible"):
+        offsets = r[key]["offsets"]
+        assert offsets["PID"] == 0.0 and offsets["PID + shaped ref."] > 0.0
+    assert "the end of the unshaped move" in md
 
 
 def test_identification_recovers_the_truth(report):

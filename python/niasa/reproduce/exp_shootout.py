@@ -1,6 +1,8 @@
 """Section 13: the shoot-out — NIASA against the other friction compensators and the laws a
 practitioner would bring, paired, on five plants (three that drift, two drift-free), on the
-rigid and the flexible stage, at each compensator's documented default rule."""
+rigid and the flexible stage, at each compensator's documented default rule, with the shaped
+reference (:data:`SHAPED`) as a second baseline; every time counts from the end of the unshaped
+move."""
 
 from __future__ import annotations
 
@@ -10,10 +12,12 @@ import numpy as np
 
 from niasa.campaigns import ShootoutResult, StepPattern, shootout
 from niasa.campaigns.censored import format_reduction, format_time
+from niasa.campaigns.shootout import SHAPING_PERIODS, shaped_reference
 from niasa.compensators import defaults
 from niasa.control import Controller, Higs, ImpulsiveControl, Pid
 from niasa.friction import FrictionModel
 from niasa.metrics import tolerance_label
+from niasa.profiles import PointToPoint
 from niasa.reproduce.context import Context
 from niasa.reproduce.exp_drift import plants as all_plants
 from niasa.reproduce.exp_settling import RECORD, setup_exp1, setup_exp2
@@ -22,10 +26,14 @@ from niasa.reproduce.report import Figure, Section, Table
 from niasa.simulation import simulate
 from niasa.stage import ALS130H_FLEXIBLE_MODE, Stage
 
-__all__ = ["compensators", "plant_models", "run", "stages"]
+__all__ = ["SHAPED", "compensators", "laws", "plant_models", "run", "stages"]
 
 SHOWN = (3e-9, 10e-9, 100e-9)
 """Tolerances of the section's tables [m]."""
+
+SHAPED = "PID + shaped ref."
+"""The shaped-reference baseline's row: the base PID with its snap feedforward on the
+experiment's move shaped by :func:`niasa.campaigns.shootout.shaped_reference`."""
 
 EXPERIMENTS = {
     "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
@@ -45,6 +53,21 @@ def compensators(ctx: Context, pid: Pid, stage: Stage | None = None) -> dict[str
     carry are the default stage's Dahl (what identification gives), the crossover the base
     PID's on the discrete friction-free loop of ``stage``."""
     return defaults(ctx.stage if stage is None else stage, pid)
+
+
+def laws(
+    ctx: Context, pid: Pid, move: PointToPoint, stage: Stage | None = None
+) -> tuple[dict[str, Controller], dict[str, PointToPoint]]:
+    """The section's rows around base ``pid`` on ``stage`` (default the context's): every
+    compensator of :func:`compensators` on ``move``, and :data:`SHAPED` right after the PID,
+    with its own shaped move (:func:`niasa.campaigns.shootout.shaped_reference` at the base
+    PID's crossover on ``stage``); returns the laws and the moves that differ from ``move``."""
+    stage = ctx.stage if stage is None else stage
+    comps = compensators(ctx, pid, stage)
+    shaped, shaped_move = shaped_reference(stage, pid, move)
+    first, *rest = comps.items()
+    rows = dict([first, (SHAPED, shaped), *rest])
+    return rows, {SHAPED: shaped_move}
 
 
 def plant_models(ctx: Context) -> dict[str, FrictionModel]:
@@ -67,14 +90,16 @@ def _run(ctx: Context, exp: str, stage_name: str) -> ShootoutResult:
         setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
         stage = stages(ctx)[stage_name]
         passes = ctx.counts.shootout_stage_passes[list(stages(ctx)).index(stage_name)]
+        rows, moves = laws(ctx, setup.pid, setup.move, stage)
         ctx.shootouts[key] = shootout(
             stage,
-            compensators(ctx, setup.pid, stage),
+            rows,
             setup.move,
             plant_models(ctx),
             StepPattern(5, 5, passes),
             seed=ctx.seed,
             record=RECORD,
+            moves=moves,
             workers=ctx.workers,
             progress=ctx.progress,
         )
@@ -89,28 +114,36 @@ IN_POSITION = (10e-9, 0.01)
 """The drivers' in-position test: inside ±10 nm [m] for 10 ms [s]."""
 
 
-def _drivers(ctx: Context, exp: str, laws: dict[str, Controller]) -> dict[str, dict[str, Any]]:
-    """What drives each law's result, measured on one step per plant of :data:`DRIVER_PLANTS`
-    on the rigid stage (noise on, seed ``ctx.seed``), per law and plant: ``held`` the friction
-    force at the record's end [N] (what the law holds once in position), ``integral`` its
-    integral term there [N], ``rest`` the rms error over the record's last 0.5 s [m] (where it
-    rests), ``rebound`` the largest error after the error has first stayed inside
-    :data:`IN_POSITION` [m] (a kick, a hunt, a spring-back; ``inf``: never in position), and
-    ``exits`` how often the error leaves ±100 nm after first entering it after the move."""
-    setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
+def _drivers(
+    ctx: Context,
+    rows: dict[str, Controller],
+    move: PointToPoint,
+    moves: dict[str, PointToPoint],
+) -> dict[str, dict[str, Any]]:
+    """What drives each law's result, measured on one step of ``move`` (or the law's own in
+    ``moves``) per plant of :data:`DRIVER_PLANTS` on the rigid stage (noise on, seed
+    ``ctx.seed``), per law and plant: ``after`` the largest error after the end of the law's
+    move [m] (the transient left to settle), ``held`` the friction force at the record's end
+    [N] (what the law holds once in position), ``integral`` its integral term there [N],
+    ``rest`` the rms error over the record's last 0.5 s [m] (where it rests), ``rebound`` the
+    largest error after the error has first stayed inside :data:`IN_POSITION` [m] (a kick, a
+    hunt, a spring-back; ``inf``: never in position), and ``exits`` how often the error leaves
+    ±100 nm after first entering it after the move."""
     plants = all_plants(ctx)
     band, hold = IN_POSITION
     out: dict[str, dict[str, Any]] = {}
     for plant in DRIVER_PLANTS:
         n_hold = int(hold * plants[plant].sample_rate)
-        for name, law in laws.items():
-            tr = simulate(plants[plant], law, setup.move, RECORD, seed=ctx.seed)
-            e = np.abs(tr.error[int(np.searchsorted(tr.t, tr.move_end)) :])
+        for name, law in rows.items():
+            tr = simulate(plants[plant], law, moves.get(name, move), RECORD, seed=ctx.seed)
+            after = int(np.searchsorted(tr.t, tr.move_end))
+            e = np.abs(tr.error[after:])
             inside = np.convolve(e < band, np.ones(n_hold), "valid") >= n_hold
             first = np.argmax(inside) if inside.any() else None
             tail = tr.error[tr.t >= tr.t[-1] - 0.5]
             near = e < 100e-9
             out.setdefault(name, {})[plant] = {
+                "after": float(np.max(e)),
                 "held": abs(float(tr.friction[-1])),
                 "integral": abs(float(tr.integrator[-1])),
                 "rest": float(np.sqrt(np.mean(tail**2))),
@@ -146,7 +179,8 @@ def _driver_text(law: Controller, cases: dict[str, dict[str, Any]]) -> str:
             else f"largest error after 10 ms inside ±10 nm {c['rebound'] * 1e9:.1f} nm"
         )
         parts.append(
-            f"on {plant} {c['held']:.2f} N of friction held at the record's end, integral "
+            f"on {plant} largest error after the move's end {c['after'] * 1e9:.0f} nm, "
+            f"{c['held']:.2f} N of friction held at the record's end, integral "
             f"{c['integral']:.2f} N, resting error {c['rest'] * 1e9:.1f} nm rms, {rebound}, "
             f"{c['exits']} exits from ±100 nm after entering it"
         )
@@ -158,7 +192,6 @@ def run(ctx: Context) -> Section:
     verdict_data: dict[str, dict[tuple[str, str], dict[str, Any]]] = {}
     results = {}
     drivers: dict[str, dict[str, Any]] = {}
-    laws: dict[str, Controller] = {}
     for exp, exp_label in EXPERIMENTS.items():
         for stage_name in stages(ctx):
             key = _key(exp, stage_name)
@@ -172,11 +205,12 @@ def run(ctx: Context) -> Section:
             results[key] = {
                 "table": table.reset_index().to_dict(orient="list"),
                 "reduction": red.reset_index().to_dict(orient="list"),
+                "offsets": res.offsets,
             }
         setup = setup_exp1(ctx) if exp == "exp1" else setup_exp2(ctx)
-        laws = compensators(ctx, setup.pid)
-        for name, d in _drivers(ctx, exp, laws).items():
-            drivers.setdefault(name, {})[exp] = (laws[name], d)
+        rows, moves = laws(ctx, setup.pid, setup.move)
+        for name, d in _drivers(ctx, rows, setup.move, moves).items():
+            drivers.setdefault(name, {})[exp] = (rows[name], d)
     results["drivers"] = {
         name: {
             exp: {
@@ -188,6 +222,10 @@ def run(ctx: Context) -> Section:
         for name, by_exp in drivers.items()
     }
     rigid, flexible = ctx.counts.shootout_stage_passes
+    shaped = {
+        exp: max(float(results[_key(exp, st)]["offsets"][SHAPED]) for st in stages(ctx))
+        for exp in EXPERIMENTS
+    }
     s.text = [
         "Every compensator wraps the same base PID (the factory tuning for experiment 1, the "
         "high-performance tuning with acceleration feedforward for experiment 2) and runs on "
@@ -208,6 +246,18 @@ def run(ctx: Context) -> Section:
         "impulsive control, pulses of σ̂/2 per metre of error for half the contact period "
         "π√(m/σ̂) inside fc/σ — not at each method's best: tuning them all with one budget is "
         "later work (the fair-tuning issue).",
+        f"The baseline {SHAPED} is the base PID on the experiment's move shaped as a practitioner "
+        "would (`niasa.campaigns.shootout.shaped_reference`): the same distance and acceleration "
+        f"limit, an acceleration ramp and a snap (moving-average) window of {SHAPING_PERIODS:g} "
+        "period of the base PID's crossover f_c each (jerk a·f_c, snap 2a·f_c², a stated rule, "
+        "not tuned), and the snap feedforward ksff = −kaff T²/12 (0 for the factory PID, which "
+        "has no acceleration feedforward). Its move ends later, by up to "
+        f"{shaped['exp1'] * 1e3:.1f} ms in experiment 1 and {shaped['exp2'] * 1e3:.1f} ms in "
+        "experiment 2, so every time in this section counts from one origin, the end of the "
+        "unshaped move (`shootout(moves=...)`): its settling times include the time its move is "
+        "still running, its record ends at the same instant as every other row's, and its "
+        f"unsettled steps are censored at the same {RECORD:g} s; it runs on the same steps, "
+        "friction draws and noise as the other rows.",
         f"{rigid * 10} steps per compensator and plant on the rigid stage, {flexible * 10} on "
         f"the flexible one, {RECORD:g} s of record. The verdicts below are read off the "
         "tables; what drives each law is measured on one re-simulated step on Dahl and on the "
@@ -252,15 +302,16 @@ def _table(
                 case = verdict_data.setdefault(comp, {}).setdefault((key, plant), {})
                 case[{SHOWN[0]: "r3", SHOWN[1]: "r10", SHOWN[2]: "r100"}[tol]] = r
                 case["noise"] = float(ip / pid_ip) if pid_ip > 0 else float("nan")
+                case["offset"] = res.offsets[comp]
             rows.append(cells)
     n = int(red["n"].iloc[0]) if len(red) else 0
     return Table(
-        f"{label}: mean / p95 settling time [ms] / unsettled steps (of {n}) at ±3, ±10, "
-        f"±100 nm — an unsettled step counts at the {RECORD:g} s record, so ≥ marks a mean "
-        "that is a lower bound, p95 is Kaplan–Meier (> record: not reached) —, in-position "
-        "noise [nm rms], and the reduction of the mean against PID [%] over all steps with "
-        "paired 95 % bootstrap intervals (≤: at most, the compensator has unsettled steps; ≥: "
-        "at least, the PID has; ~: both)",
+        f"{label}: mean / p95 settling time [ms] after the end of the unshaped move / "
+        f"unsettled steps (of {n}) at ±3, ±10, ±100 nm — an unsettled step counts at the "
+        f"{RECORD:g} s record, so ≥ marks a mean that is a lower bound, p95 is Kaplan–Meier "
+        "(> record: not reached) —, in-position noise [nm rms], and the reduction of the mean "
+        "against PID [%] over all steps with paired 95 % bootstrap intervals (≤: at most, the "
+        "compensator has unsettled steps; ≥: at least, the PID has; ~: both)",
         [
             "plant",
             "compensator",
@@ -317,6 +368,12 @@ def _verdicts(
             text += f"; {unsettled} of {steps} steps unsettled at ±3 nm"
         if noise:
             text += f"; in-position noise {min(noise):.2f} … {max(noise):.2f} × the PID's"
+        offsets = [v["offset"] for v in cases.values() if v["offset"]]
+        if offsets:
+            text += (
+                f"; its move ends {min(offsets) * 1e3:.1f} … {max(offsets) * 1e3:.1f} ms after "
+                "the unshaped one, counted in its times"
+            )
         for exp, (law, d) in drivers.get(comp, {}).items():
             text += f". Measured, experiment {exp[-1]}: " + _driver_text(law, d)
         lines.append(text + ".")
