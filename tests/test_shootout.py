@@ -291,3 +291,15 @@ def test_bad_moves_are_refused() -> None:
             niasa.shootout(STAGE, comps, MOVE, DAHL, PATTERN, moves=moves, **kw)
     with pytest.raises(niasa.ParameterError, match="shorter"):
         niasa.shootout(STAGE, comps, move, DAHL, PATTERN, moves={"shaped": MOVE}, **KW)
+
+
+def test_offsets_survive_save_and_load(shaped, tmp_path) -> None:
+    """Fails if a saved shoot-out forgets its time offsets or common record (a reloaded shaped
+    row would read as measured from its own move's end, censored at its own record)."""
+    res, _, _ = shaped
+    path = tmp_path / "shaped.parquet"
+    res.save(path)
+    back = niasa.ShootoutResult.load(path)
+    assert back.offsets == res.offsets and back.offsets["shaped"] > 0
+    assert back.results["Dahl"].record == KW["record"]
+    assert back.table().equals(res.table())
