@@ -28,7 +28,9 @@ fi
 # The test set-up of the embedded controller crate (tests/test_embedded.py, benches/
 # bench_control_cost.sh): the Cortex-M4F target, QEMU to run it, valgrind to count instructions;
 # and of the cross-CPU check (tests/test_cross_cpu.py): the aarch64 Linux target, its linker and C
-# library, and qemu-user. Where one cannot be installed the test that needs it says so and skips.
+# library, and qemu-user; and of the aarch64 wheel's check under emulation (tests/test_wheel.py):
+# an aarch64 CPython with numpy, scipy, pandas and tqdm (scripts/aarch64_python.sh). Where one
+# cannot be installed the test that needs it says so and skips.
 if [[ ",${extras}," == *",test,"* ]]; then
   if command -v rustup > /dev/null 2>&1; then
     rustup target add thumbv7em-none-eabihf > /dev/null 2>&1 \
@@ -53,5 +55,9 @@ if [[ ",${extras}," == *",test,"* ]]; then
       && "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" > /dev/null; }; then
       echo "setup.sh: apt-get could not install ${missing[*]}; the tests that need them skip" >&2
     fi
+  fi
+  if command -v qemu-aarch64 > /dev/null 2>&1; then
+    bash scripts/aarch64_python.sh \
+      || echo "setup.sh: scripts/aarch64_python.sh failed; the aarch64 wheel's check skips" >&2
   fi
 fi
