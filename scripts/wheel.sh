@@ -1,12 +1,31 @@
 #!/usr/bin/env bash
-# Release artefacts into dist/: one wheel for every CPython >= 3.10 on Linux x86-64 with
-# glibc >= 2.17 (tag cp310-abi3-manylinux_2_17_x86_64, alias manylinux2014), extension stripped,
-# and the sdist.
-# The wheel is linked by zig (ziglang from PyPI) against glibc 2.17's symbol versions, so no
-# manylinux container is needed. The build tools go into their own venv, .venv-build.
-# Needs the Rust toolchain and CPython >= 3.10, like scripts/setup.sh. Usage: bash scripts/wheel.sh
+# Release artefacts into dist/, each wheel for every CPython >= 3.10 (abi3), extension stripped:
+#   manylinux_x86_64   Linux x86-64, glibc >= 2.17 (cp310-abi3-manylinux_2_17_x86_64, alias
+#                      manylinux2014)
+#   manylinux_aarch64  Linux aarch64, glibc >= 2.17 (cp310-abi3-manylinux_2_17_aarch64, alias
+#                      manylinux2014), cross-built for aarch64-unknown-linux-gnu
+#   musllinux_x86_64   Linux x86-64, musl >= 1.2 (cp310-abi3-musllinux_1_2_x86_64), cross-built
+#                      for x86_64-unknown-linux-musl
+#   sdist              the source distribution
+# The wheels are linked by zig (ziglang from PyPI) against the oldest C library their tag allows
+# (glibc 2.17's symbol versions; musl 1.2), so no manylinux or musllinux container is needed.
+# The build tools go into their own venv, .venv-build; the Rust targets of the cross builds are
+# added with rustup when missing.
+# Needs the Rust toolchain and CPython >= 3.10, like scripts/setup.sh.
+# Usage: bash scripts/wheel.sh [ARTEFACT...]   (default: all four, in the order above; only the
+# named ones are rebuilt, the others in dist/ are kept)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+all=(manylinux_x86_64 manylinux_aarch64 musllinux_x86_64 sdist)
+artefacts=("$@")
+[ "${#artefacts[@]}" -gt 0 ] || artefacts=("${all[@]}")
+for artefact in "${artefacts[@]}"; do
+  if [[ " ${all[*]} " != *" $artefact "* ]]; then
+    echo "wheel.sh: unknown artefact '$artefact' (one of: ${all[*]})" >&2
+    exit 2
+  fi
+done
+
 venv=.venv-build
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
@@ -14,22 +33,56 @@ fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
   "maturin>=1.9.4,<2" "ziglang>=0.13,<0.18" "auditwheel>=6"
 export PATH="$PWD/$venv/bin:$PATH"
-
 mkdir -p dist
-rm -f dist/niasa-*.whl dist/niasa-*.tar.gz
-maturin build --release --strip --zig --compatibility manylinux2014 --out dist
-maturin sdist --out dist
 
-# Check what was built: auditwheel reads the glibc symbol versions the extension needs and names
-# the oldest platform they allow, which must be glibc 2.17 or older; then the tags and sizes.
-for whl in dist/niasa-*.whl; do
-  report="$(auditwheel show "$whl")"
-  echo "$report"
-  if ! grep -Eq 'platform tag to "manylinux_2_(5|12|17)_x86_64"' <<< "$report"; then
-    echo "wheel.sh: $whl needs a glibc newer than 2.17" >&2
-    exit 1
+# One wheel: its maturin options, the file names it replaces, and the platform tag auditwheel must
+# find possible (the newest C library the extension's symbols allow, here the oldest of its tag).
+wheel() {
+  local target="$1" compatibility="$2" files="$3" platform="$4"
+  local options=(--release --strip --zig --compatibility "$compatibility" --out dist)
+  if [ -n "$target" ]; then
+    if command -v rustup > /dev/null 2>&1 \
+      && ! rustup target list --installed | grep -qx "$target"; then
+      rustup target add "$target"
+    fi
+    options+=(--target "$target")
   fi
+  # shellcheck disable=SC2086 # $files is a glob
+  rm -f dist/niasa-*-$files.whl
+  maturin build "${options[@]}"
+  # Check what was built: auditwheel reads the C library symbol versions the extension needs
+  # and names the oldest platform they allow, which must be the tag's.
+  local whl report
+  for whl in dist/niasa-*-$files.whl; do
+    report="$(auditwheel show "$whl")"
+    echo "$report"
+    if ! grep -Ezq "(consistent with the following|constrains the) platform tag( to)?:?[[:space:]]+\"$platform\"" <<< "$report"; then
+      echo "wheel.sh: $whl needs a newer C library than its tag allows ($platform): removed" >&2
+      rm -f "$whl"
+      exit 1
+    fi
+  done
+}
+
+for artefact in "${artefacts[@]}"; do
+  case "$artefact" in
+    manylinux_x86_64)
+      wheel "" manylinux2014 "*manylinux*_x86_64" "manylinux_2_(5|12|17)_x86_64"
+      ;;
+    manylinux_aarch64)
+      wheel aarch64-unknown-linux-gnu manylinux2014 "*manylinux*_aarch64" "manylinux_2_17_aarch64"
+      ;;
+    musllinux_x86_64)
+      wheel x86_64-unknown-linux-musl musllinux_1_2 "*musllinux*_x86_64" "musllinux_1_(1|2)_x86_64"
+      ;;
+    sdist)
+      rm -f dist/niasa-*.tar.gz
+      maturin sdist --out dist
+      ;;
+  esac
 done
+
+# What is in dist/: every artefact's size, and each wheel's tags.
 python - <<'PY'
 import pathlib
 import zipfile

@@ -1,15 +1,20 @@
-"""The release wheel (scripts/wheel.sh): uploadable tags, glibc 2.17, stripped, licenses inside, and
-it installs and simulates in a fresh venv with no Rust toolchain on PATH.
+"""The release wheels (scripts/wheel.sh). The x86-64 manylinux wheel: uploadable tags, glibc 2.17,
+stripped, licenses inside, and it installs and simulates in a fresh venv with no Rust toolchain on
+PATH; the sdist holds what a build needs. The aarch64 manylinux wheel: installed into an aarch64
+CPython under user-mode emulation (qemu-aarch64), it gives every golden digest bit for bit.
 
-The wheel in dist/ is reused when it is newer than every source file (scripts/wheel.sh ran in this
-checkout after the last edit); otherwise, as on a fresh clone, the test builds it (a release build,
-about 1.5 min on 2 cores). Installing into the fresh venv takes numpy, scipy, pandas and tqdm from
-PyPI, as binary wheels only.
+Each artefact in dist/ is reused when it is newer than every source file (scripts/wheel.sh ran in
+this checkout after the last edit); otherwise, as on a fresh clone, the test builds it, and only
+it (a release build: about 1.5 min on 2 cores for x86-64, as long again for aarch64). Installing
+into the fresh venv takes numpy, scipy, pandas and tqdm from PyPI, as binary wheels only; the
+emulated interpreter comes from scripts/aarch64_python.sh (run by scripts/setup.sh test, or here
+when it has not run).
 """
 
 from __future__ import annotations
 
 import io
+import json
 import os
 import re
 import shutil
@@ -22,6 +27,7 @@ from pathlib import Path
 
 import niasa
 import pytest
+from golden_cases import stored
 
 REPO = Path(__file__).resolve().parents[1]
 DIST = REPO / "dist"
@@ -38,6 +44,13 @@ SOURCES = (
     "LICENSE-*",
 )
 PYTHON_SOURCES = ("python/niasa/**/*.py", "python/niasa/**/*.pyi")
+ARTEFACTS = {
+    "manylinux_x86_64": "niasa-*-manylinux*_x86_64.whl",
+    "manylinux_aarch64": "niasa-*-manylinux*_aarch64.whl",
+    "musllinux_x86_64": "niasa-*-musllinux*_x86_64.whl",
+    "sdist": "niasa-*.tar.gz",
+}
+"""scripts/wheel.sh's artefacts (its arguments) and the names of their files in dist/."""
 SIMULATION = (
     "import niasa; s = niasa.Stage.als130h(); "
     "print(niasa.__file__); "
@@ -53,34 +66,37 @@ def _newest_source() -> float:
     return max(p.stat().st_mtime for pattern in patterns for p in REPO.glob(pattern))
 
 
-def _artefacts() -> tuple[Path, Path]:
-    """The wheel and sdist from scripts/wheel.sh, built now unless fresh ones are in dist/."""
-    wheels = sorted(DIST.glob("niasa-*.whl"))
-    sdists = sorted(DIST.glob("niasa-*.tar.gz"))
-    fresh = (
-        len(wheels) == 1
-        and len(sdists) == 1
-        and min(wheels[0].stat().st_mtime, sdists[0].stat().st_mtime) > _newest_source()
-    )
-    if not fresh:
+def _fresh(artefact: str) -> Path | None:
+    """The artefact's one file in dist/ if it is newer than every source, else None."""
+    found = sorted(DIST.glob(ARTEFACTS[artefact]))
+    if len(found) == 1 and found[0].stat().st_mtime > _newest_source():
+        return found[0]
+    return None
+
+
+def artefacts(*names: str) -> tuple[Path, ...]:
+    """The named artefacts of scripts/wheel.sh (keys of ARTEFACTS), building those that are
+    missing or stale (and only those) now."""
+    stale = [name for name in names if _fresh(name) is None]
+    if stale:
         done = subprocess.run(
-            ["bash", str(REPO / "scripts" / "wheel.sh")],
+            ["bash", str(REPO / "scripts" / "wheel.sh"), *stale],
             capture_output=True,
             text=True,
             timeout=1800,
             check=False,
         )
         assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-        wheels = sorted(DIST.glob("niasa-*.whl"))
-        sdists = sorted(DIST.glob("niasa-*.tar.gz"))
-    assert len(wheels) == 1, wheels
-    assert len(sdists) == 1, sdists
-    return wheels[0], sdists[0]
+    found = tuple(_fresh(name) for name in names)
+    assert all(found), dict(zip(names, found, strict=True))
+    return found  # type: ignore[return-value]
 
 
 @pytest.fixture(scope="module")
-def artefacts() -> tuple[Path, Path]:
-    return _artefacts()
+def x86_64() -> tuple[Path, Path]:
+    """The x86-64 manylinux wheel and the sdist."""
+    wheel, sdist = artefacts("manylinux_x86_64", "sdist")
+    return wheel, sdist
 
 
 def _elf_sections(data: bytes) -> dict[str, bytes]:
@@ -116,8 +132,8 @@ def test_glibc_versions_sees_adjacent_strings():
     assert _glibc_versions({".dynstr": dynstr}) == {(2, 2, 5), (2, 3), (2, 14), (2, 17)}
 
 
-def test_wheel_tags_glibc_strip_and_licenses(artefacts):
-    wheel, _ = artefacts
+def test_wheel_tags_glibc_strip_and_licenses(x86_64):
+    wheel, _ = x86_64
     with zipfile.ZipFile(wheel) as whl:
         names = whl.namelist()
         info = next(n for n in names if n.endswith(".dist-info/WHEEL"))
@@ -145,8 +161,8 @@ def test_wheel_tags_glibc_strip_and_licenses(artefacts):
     assert "Project-URL: Repository, https://github.com/niasa-dev/niasa" in metadata
 
 
-def test_sdist_holds_what_a_build_needs(artefacts):
-    _, sdist = artefacts
+def test_sdist_holds_what_a_build_needs(x86_64):
+    _, sdist = x86_64
     with tarfile.open(sdist) as tar:
         names = {name.split("/", 1)[1] for name in tar.getnames() if "/" in name}
         pkg_info = tar.extractfile(next(m for m in tar.getmembers() if m.name.endswith("PKG-INFO")))
@@ -178,8 +194,8 @@ def _path_without_rust() -> str:
     return os.pathsep.join(keep)
 
 
-def test_wheel_installs_and_simulates_without_rust(artefacts, tmp_path):
-    wheel, _ = artefacts
+def test_wheel_installs_and_simulates_without_rust(x86_64, tmp_path):
+    wheel, _ = x86_64
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
     bindir = venv / "bin"
@@ -225,3 +241,173 @@ def test_wheel_installs_and_simulates_without_rust(artefacts, tmp_path):
         stage, niasa.tunings.factory(stage), niasa.profiles.point_to_point(1e-3, 1.0), 0.05
     ).position[-1]
     assert float(position) == pytest.approx(here, rel=1e-9, abs=1e-15)
+
+
+# The aarch64 wheel under user-mode emulation (qemu-aarch64, from Debian's qemu-user), in the
+# aarch64 CPython that scripts/aarch64_python.sh prepares (Debian's arm64 python3.11 and the aarch64
+# wheels of numpy, scipy, pandas and tqdm at .venv's versions).
+AARCH64 = REPO / ".aarch64-python"
+GOLDEN_RUN = """
+import json, platform, sys
+import niasa, niasa._core
+from golden_cases import CASES
+from niasa.variation import FrictionSequence
+
+given = json.loads(open(sys.argv[1]).read()) if len(sys.argv) > 1 else None
+drawn = niasa.campaign
+current = {}
+
+
+def campaign(*args, **kwargs):
+    if "friction" in current:
+        kwargs["friction"] = current["friction"]
+    result = drawn(*args, **kwargs)
+    current["steps"] = result.steps
+    return result
+
+
+niasa.campaign = campaign  # golden_cases looks it up at each call
+digests, draws = {}, {}
+for name, case in CASES.items():
+    current.clear()
+    digests[name] = case()
+    if "steps" in current:
+        steps = current["steps"]
+        one = steps[steps["controller"] == steps["controller"].iloc[0]]
+        draws[name] = {"sigma": one["sigma"].tolist(), "fc": one["fc"].tolist()}
+replayed = {}
+for name, friction in (draws if given is None else given).items():
+    current.clear()
+    current["friction"] = FrictionSequence(sigma=tuple(friction["sigma"]), fc=tuple(friction["fc"]))
+    replayed[name] = CASES[name]()
+print(json.dumps({
+    "machine": platform.machine(),
+    "niasa": niasa.__file__,
+    "core": niasa._core.__file__,
+    "digests": digests,
+    "draws": draws,
+    "replayed": replayed,
+}))
+"""
+"""Run by each interpreter: every golden case of tests/golden_cases.py, as tests/test_golden.py
+runs them; the per-step friction each campaign case drew; and the campaign cases again with the
+friction given (a FrictionSequence) instead of drawn: the draws of the file named on the command
+line (the host's), else its own."""
+
+
+PIP_OFFLINE = ("--quiet", "--no-index", "--no-deps", "--no-compile", "--disable-pip-version-check")
+"""pip install's options for the one local wheel."""
+
+
+def _aarch64_python() -> list[str]:
+    """The command that runs the emulated interpreter, preparing it first if needed; skips,
+    saying why, where emulation cannot be had."""
+    if shutil.which("qemu-aarch64") is None:
+        pytest.skip("no qemu-aarch64 (Debian: qemu-user, installed by scripts/setup.sh test)")
+    if not (AARCH64 / "ready").exists():
+        done = subprocess.run(
+            ["bash", str(REPO / "scripts" / "aarch64_python.sh")],
+            capture_output=True,
+            text=True,
+            timeout=1800,
+            check=False,
+        )
+        if done.returncode != 0:
+            pytest.skip(f"scripts/aarch64_python.sh could not prepare it: {done.stderr[-1000:]}")
+    sysroot = AARCH64 / "sysroot"
+    return ["qemu-aarch64", "-L", str(sysroot), str(sysroot / "usr/bin/python3.11"), "-S"]
+
+
+def _golden_run(python: list[str], path: list[Path], cwd: Path, *args: str) -> dict:
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": str(cwd)}
+    env["PYTHONPATH"] = os.pathsep.join(str(p) for p in path)
+    run = subprocess.run(
+        [*python, "-c", GOLDEN_RUN, *args],
+        env=env,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr[-3000:]
+    return json.loads(run.stdout)
+
+
+@pytest.fixture(scope="module")
+def golden_runs(tmp_path_factory) -> tuple[dict, dict]:
+    """GOLDEN_RUN on this host (the package under test) and on the emulated aarch64 CPU (the
+    aarch64 wheel, installed by the emulated interpreter's own pip, which checks its tags
+    against that platform), the second given the host's friction draws to replay."""
+    python = _aarch64_python()
+    (wheel,) = artefacts("manylinux_aarch64")
+    (pip_wheel,) = (AARCH64 / "pip").glob("pip-*.whl")
+    tmp = tmp_path_factory.mktemp("aarch64")
+    site = tmp / "site"
+    install = subprocess.run(
+        [*python, f"{pip_wheel}/pip", "install", *PIP_OFFLINE, "--target", str(site), str(wheel)],
+        env={"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": str(tmp)},
+        cwd=tmp,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        check=False,
+    )
+    assert install.returncode == 0, install.stdout[-3000:] + install.stderr[-3000:]
+
+    host = _golden_run([sys.executable], [REPO / "tests"], tmp)
+    draws = tmp / "draws.json"
+    draws.write_text(json.dumps(host["draws"]))
+    arm = _golden_run(python, [site, AARCH64 / "site", REPO / "tests"], tmp, str(draws))
+    assert arm["machine"] == "aarch64"
+    assert Path(arm["niasa"]).resolve().is_relative_to(site.resolve())
+    assert Path(arm["core"]).name == "_core.abi3.so"
+    assert set(arm["digests"]) == set(stored()) == set(host["digests"])
+    return host, arm
+
+
+def _differ(digests: dict[str, str], names: set[str]) -> list[str]:
+    golden = stored()
+    return sorted(name for name in names if digests[name] != golden[name])
+
+
+def test_aarch64_wheel_simulates_every_golden_case_bit_for_bit(golden_runs):
+    """Fails if the aarch64 wheel computes any golden trace differently from x86-64
+    (tests/golden.json, recorded on x86-64 and checked there by tests/test_golden.py): a
+    transcendental from a CPU-dependent library, a fused multiply-add formed on one CPU only.
+    Every case but the campaigns (whose per-step friction is drawn in Python: the tests below)."""
+    host, arm = golden_runs
+    traces = set(arm["digests"]) - set(host["draws"])
+    assert len(traces) >= 20, sorted(traces)
+    assert not _differ(host["digests"], traces), "the host build is not the golden one"
+    differ = _differ(arm["digests"], traces)
+    assert not differ, f"{len(differ)} of {len(traces)} golden traces differ on aarch64: {differ}"
+
+
+def test_aarch64_wheel_runs_the_golden_campaigns_bit_for_bit_given_the_friction(golden_runs):
+    """Fails if a golden campaign's table differs on aarch64 when both CPUs are given the same
+    per-step friction (the host's draws, as a FrictionSequence): the campaign machinery, the
+    metrics and the table built from them must not depend on the CPU. Also fails if replaying
+    the draws does not reproduce the golden table on the host (then the check proves nothing)."""
+    host, arm = golden_runs
+    campaigns = set(host["draws"])
+    assert len(campaigns) >= 3, sorted(campaigns)
+    assert not _differ(host["replayed"], campaigns), "replayed draws are not the golden table"
+    differ = _differ(arm["replayed"], campaigns)
+    assert not differ, f"{len(differ)} of {len(campaigns)} campaigns differ on aarch64: {differ}"
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the per-step friction draws (niasa.variation.TruncatedNormal) go through scipy: "
+    "the least-squares fit of loc and scale (fc's loc differs by 2 ulp on aarch64) and "
+    "scipy.special.ndtr/ndtri, whose bits differ between x86-64 and aarch64",
+)
+def test_aarch64_wheel_draws_the_golden_campaigns_friction_bit_for_bit(golden_runs):
+    """Fails (today, expectedly: see the mark) if the per-step friction a golden campaign draws
+    from its seed differs on aarch64, and with it the campaign's digest. When the draws stop
+    depending on the CPU this passes, and the strict mark makes that a failure: remove it."""
+    host, arm = golden_runs
+    assert arm["draws"] == host["draws"]
+    differ = _differ(arm["digests"], set(host["draws"]))
+    assert not differ, f"{len(differ)} golden campaigns differ on aarch64: {differ}"
