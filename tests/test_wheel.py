@@ -31,8 +31,8 @@ from golden_cases import stored
 
 REPO = Path(__file__).resolve().parents[1]
 DIST = REPO / "dist"
-TAGS = {"cp310-abi3-manylinux_2_17_x86_64", "cp310-abi3-manylinux2014_x86_64"}
-"""The tags the wheel may carry: manylinux2014 is the legacy alias of manylinux_2_17."""
+MACHINES = {"x86_64": 62, "aarch64": 183}
+"""The manylinux wheels' CPUs and their ELF e_machine numbers (EM_X86_64, EM_AARCH64)."""
 GLIBC_MAX = (2, 17)
 """The newest glibc symbol version the extension may need (manylinux2014)."""
 SOURCES = (
@@ -92,13 +92,6 @@ def artefacts(*names: str) -> tuple[Path, ...]:
     return found  # type: ignore[return-value]
 
 
-@pytest.fixture(scope="module")
-def x86_64() -> tuple[Path, Path]:
-    """The x86-64 manylinux wheel and the sdist."""
-    wheel, sdist = artefacts("manylinux_x86_64", "sdist")
-    return wheel, sdist
-
-
 def _elf_sections(data: bytes) -> dict[str, bytes]:
     """Section name -> contents of a 64-bit little-endian ELF file."""
     assert data[:4] == b"\x7fELF" and data[4] == 2 and data[5] == 1, "not an ELF64 LE file"
@@ -132,8 +125,12 @@ def test_glibc_versions_sees_adjacent_strings():
     assert _glibc_versions({".dynstr": dynstr}) == {(2, 2, 5), (2, 3), (2, 14), (2, 17)}
 
 
-def test_wheel_tags_glibc_strip_and_licenses(x86_64):
-    wheel, _ = x86_64
+@pytest.mark.parametrize("cpu", list(MACHINES))
+def test_wheel_tags_glibc_strip_and_licenses(cpu):
+    """Fails if a manylinux wheel has other tags than manylinux_2_17 (and its alias
+    manylinux2014) for its CPU, holds code for another CPU, needs a glibc newer than 2.17, is
+    not stripped, or lacks the licenses and project metadata."""
+    (wheel,) = artefacts(f"manylinux_{cpu}")
     with zipfile.ZipFile(wheel) as whl:
         names = whl.namelist()
         info = next(n for n in names if n.endswith(".dist-info/WHEEL"))
@@ -143,11 +140,13 @@ def test_wheel_tags_glibc_strip_and_licenses(x86_64):
             if line.startswith("Tag: ")
         }
         (extension,) = [n for n in names if re.fullmatch(r"niasa/_core\.abi3\.so", n)]
-        sections = _elf_sections(whl.read(extension))
+        elf = whl.read(extension)
+        sections = _elf_sections(elf)
         metadata = whl.read(info.replace("WHEEL", "METADATA")).decode()
-    assert "cp310-abi3-manylinux_2_17_x86_64" in tags
-    assert tags <= TAGS, tags
-    assert wheel.name.endswith("-cp310-abi3-manylinux2014_x86_64.manylinux_2_17_x86_64.whl")
+    assert f"cp310-abi3-manylinux_2_17_{cpu}" in tags
+    assert tags <= {f"cp310-abi3-manylinux_2_17_{cpu}", f"cp310-abi3-manylinux2014_{cpu}"}, tags
+    assert wheel.name.endswith(f"-cp310-abi3-manylinux2014_{cpu}.manylinux_2_17_{cpu}.whl")
+    assert struct.unpack_from("<H", elf, 0x12)[0] == MACHINES[cpu]
 
     versions = _glibc_versions(sections)
     assert versions, "no GLIBC symbol version found: the parser is wrong"
@@ -161,8 +160,8 @@ def test_wheel_tags_glibc_strip_and_licenses(x86_64):
     assert "Project-URL: Repository, https://github.com/niasa-dev/niasa" in metadata
 
 
-def test_sdist_holds_what_a_build_needs(x86_64):
-    _, sdist = x86_64
+def test_sdist_holds_what_a_build_needs():
+    (sdist,) = artefacts("sdist")
     with tarfile.open(sdist) as tar:
         names = {name.split("/", 1)[1] for name in tar.getnames() if "/" in name}
         pkg_info = tar.extractfile(next(m for m in tar.getmembers() if m.name.endswith("PKG-INFO")))
@@ -194,8 +193,8 @@ def _path_without_rust() -> str:
     return os.pathsep.join(keep)
 
 
-def test_wheel_installs_and_simulates_without_rust(x86_64, tmp_path):
-    wheel, _ = x86_64
+def test_wheel_installs_and_simulates_without_rust(tmp_path):
+    (wheel,) = artefacts("manylinux_x86_64")
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
     bindir = venv / "bin"
