@@ -54,6 +54,10 @@ wheel() {
   # and names the oldest platform they allow, which must be the tag's.
   local whl report
   for whl in dist/niasa-*-$files.whl; do
+    if [[ "$platform" == musllinux* ]]; then
+      musl_check "$whl" || { rm -f "$whl"; exit 1; }
+      continue
+    fi
     report="$(auditwheel show "$whl")"
     echo "$report"
     if ! grep -Ezq "(consistent with the following|constrains the) platform tag( to)?:?[[:space:]]+\"$platform\"" <<< "$report"; then
@@ -62,6 +66,37 @@ wheel() {
       exit 1
     fi
   done
+}
+
+# The musllinux wheel, checked without auditwheel: on a glibc machine auditwheel 6 takes glibc's
+# libc.so (a linker script) for the extension's libc and fails, or, told no library paths,
+# reports libc.so as an external library. The extension may need only musl's C library (libc.so
+# or libc.musl-x86_64.so.1: musl's dynamic loader serves those names itself) and no glibc
+# symbol version.
+musl_check() {
+  python - "$1" <<'PY'
+import io
+import sys
+import zipfile
+
+from elftools.elf.dynamic import DynamicSection
+from elftools.elf.elffile import ELFFile
+from elftools.elf.gnuversions import GNUVerNeedSection
+
+ok = True
+with zipfile.ZipFile(sys.argv[1]) as whl:
+    for name in (n for n in whl.namelist() if n.endswith(".so")):
+        elf = ELFFile(io.BytesIO(whl.read(name)))
+        needed = [tag.needed for s in elf.iter_sections() if isinstance(s, DynamicSection)
+                  for tag in s.iter_tags() if tag.entry.d_tag == "DT_NEEDED"]
+        versions = [aux.name for s in elf.iter_sections() if isinstance(s, GNUVerNeedSection)
+                    for _, auxiliaries in s.iter_versions() for aux in auxiliaries]
+        print(f"{sys.argv[1]}: {name} needs {needed}, symbol versions {versions or 'none'}")
+        if set(needed) - {"libc.so", "libc.musl-x86_64.so.1"} or versions:
+            print(f"wheel.sh: {name} needs more than musl's C library: removed", file=sys.stderr)
+            ok = False
+sys.exit(0 if ok else 1)
+PY
 }
 
 for artefact in "${artefacts[@]}"; do

@@ -299,20 +299,20 @@ PIP_OFFLINE = ("--quiet", "--no-index", "--no-deps", "--no-compile", "--disable-
 
 
 def _aarch64_python() -> list[str]:
-    """The command that runs the emulated interpreter, preparing it first if needed; skips,
+    """The command that runs the emulated interpreter (scripts/aarch64_python.sh's); skips,
     saying why, where emulation cannot be had."""
     if shutil.which("qemu-aarch64") is None:
         pytest.skip("no qemu-aarch64 (Debian: qemu-user, installed by scripts/setup.sh test)")
-    if not (AARCH64 / "ready").exists():
-        done = subprocess.run(
-            ["bash", str(REPO / "scripts" / "aarch64_python.sh")],
-            capture_output=True,
-            text=True,
-            timeout=1800,
-            check=False,
-        )
-        if done.returncode != 0:
-            pytest.skip(f"scripts/aarch64_python.sh could not prepare it: {done.stderr[-1000:]}")
+    # At once when it is ready for .venv's package versions (its stamp), else prepared now.
+    done = subprocess.run(
+        ["bash", str(REPO / "scripts" / "aarch64_python.sh")],
+        capture_output=True,
+        text=True,
+        timeout=1800,
+        check=False,
+    )
+    if done.returncode != 0:
+        pytest.skip(f"scripts/aarch64_python.sh could not prepare it: {done.stderr[-1000:]}")
     sysroot = AARCH64 / "sysroot"
     return ["qemu-aarch64", "-L", str(sysroot), str(sysroot / "usr/bin/python3.11"), "-S"]
 
