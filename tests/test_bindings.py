@@ -60,7 +60,7 @@ def test_a_bridge_error_names_the_field_not_only_the_object() -> None:
     pid = niasa.tunings.factory(stage).to_dict()
     bad = niasa.tunings.niasa_for(niasa.tunings.factory(stage)).to_dict()
     bad["pid"] = {**pid, "kp": "fast"}
-    with pytest.raises(niasa.ParameterError, match="kp.*real number") as info:
+    with pytest.raises(niasa.ParameterError, match=r"kp.*real number") as info:
         _core.validate_controller(_Dict(bad))
     assert info.value.parameter == "controller.pid.kp"
     with pytest.raises(niasa.ParameterError, match="Pidd") as info:

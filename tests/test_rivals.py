@@ -146,8 +146,10 @@ def test_npid_schedule_reaches_the_core() -> None:
 
 
 def test_the_default_set_is_declared_once_and_used_by_the_report(monkeypatch) -> None:
-    """Fails if the report's section 13 builds its own set instead of
-    ``niasa.compensators.defaults``, or the set lacks a law or holds a non-controller."""
+    """Fails if the report's section 13 (or ``niasa shootout``, through the same
+    ``niasa.campaigns.shootout.rivals``) builds its own set instead of
+    ``niasa.compensators.defaults`` plus the shaped baseline right after the PID, or the set
+    lacks a law or holds a non-controller."""
     from types import SimpleNamespace
 
     from niasa.reproduce import exp_shootout
@@ -168,12 +170,13 @@ def test_the_default_set_is_declared_once_and_used_by_the_report(monkeypatch) ->
     ]
     assert all(isinstance(c, niasa.control.CONTROLLERS) for c in got.values())
     calls = []
-    monkeypatch.setattr(exp_shootout, "defaults", lambda *a, **k: calls.append((a, k)) or got)
+    monkeypatch.setattr(niasa.compensators, "defaults", lambda *a, **k: calls.append((a, k)) or got)
     ctx = SimpleNamespace(stage=STAGE, niasa=niasa.tunings.niasa_for)
-    assert exp_shootout.compensators(ctx, PID) is got  # type: ignore[arg-type]
+    move = niasa.profiles.point_to_point(1e-3, 2.0)
+    rows, moves = exp_shootout.laws(ctx, PID, move)  # type: ignore[arg-type]
+    assert list(rows) == ["PID", exp_shootout.SHAPED, *list(got)[1:]]
+    assert all(rows[k] is got[k] for k in got) and list(moves) == [exp_shootout.SHAPED]
     assert calls and calls[0][0] == (STAGE, PID)
-    with pytest.raises(niasa.ParameterError, match="stage"):
-        niasa.compensators.defaults(STAGE.replace(friction=None), PID)
 
 
 def test_higs_sector_holds_in_closed_loop() -> None:

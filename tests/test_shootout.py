@@ -7,7 +7,8 @@ import dataclasses
 import niasa
 import numpy as np
 import pytest
-from niasa.campaigns.shootout import SHAPING_PERIODS, crossover_hz, shaped_reference
+from niasa.campaigns.shootout import SHAPING_PERIODS, shaped_reference
+from niasa.frequency import crossover_hz
 
 STAGE = niasa.Stage.als130h()
 PID = niasa.tunings.factory(STAGE)

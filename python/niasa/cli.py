@@ -491,21 +491,22 @@ def _campaign(args: argparse.Namespace) -> None:
 
 def _shootout(args: argparse.Namespace) -> None:
     from niasa.campaigns import StepPattern, shootout
-    from niasa.compensators import defaults
+    from niasa.campaigns.shootout import rivals
     from niasa.reproduce.exp_plants import matched_models
 
     stage = _stage(args)
     if not isinstance(stage.friction, Dahl):
         raise _Usage("the stage's friction must be a Dahl model (the nominal plant)")
+    move = _move(args)
+    moves: dict[str, Any] = {}
     if args.controller:
         ctrls = _controllers(args, stage, many=True)
-    else:  # every compensator at its default rule, as section 13 of the report
-        pid = tunings.factory(stage)
-        ctrls = defaults(stage, pid)
+    else:  # every compensator at its default rule and the shaped baseline, as section 13
+        ctrls, moves = rivals(stage, tunings.factory(stage), move)
     res = shootout(
         stage,
         ctrls,
-        _move(args),
+        move,
         matched_models(stage),
         StepPattern(passes=args.passes),
         seed=args.seed,
@@ -513,6 +514,7 @@ def _shootout(args: argparse.Namespace) -> None:
         in_position_window=min(0.5, args.record),
         workers=args.jobs,
         progress=False,
+        moves=moves,
     )
     print(repr(res))
     _print_statistics(res.table())

@@ -11,8 +11,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from niasa.control import (
     DisturbanceObserver,
     Dither,
@@ -58,9 +56,9 @@ def defaults(
     model : friction model, optional
         The nominal friction model; default ``stage.friction``.
     crossover_hz : float, optional
-        The base PID's crossover [Hz]; default from :func:`niasa.linear_loop` on ``stage``.
+        The base PID's crossover [Hz]; default :func:`niasa.frequency.crossover_hz` on ``stage``.
     """
-    from niasa.frequency import linear_loop
+    from niasa.frequency import crossover_hz as base_crossover
 
     model = stage.friction if model is None else model
     if model is None:
@@ -70,7 +68,7 @@ def defaults(
     if niasa is None:
         niasa = Niasa._from_model(pid, model)
     if crossover_hz is None:
-        crossover_hz = linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
+        crossover_hz = base_crossover(stage, pid)
     return {
         "PID": pid,
         "PID+NIASA": niasa,

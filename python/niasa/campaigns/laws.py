@@ -51,7 +51,6 @@ class TunableLaw:
 
 def tunable(stage: Any, pid: Any, *, crossover_hz: float | None = None) -> dict[str, TunableLaw]:
     """Every law of the shoot-out around base ``pid`` on ``stage``, tunable, by name."""
-    from niasa.campaigns.shootout import crossover_hz as base_crossover
     from niasa.control import (
         DisturbanceObserver,
         Dither,
@@ -65,6 +64,7 @@ def tunable(stage: Any, pid: Any, *, crossover_hz: float | None = None) -> dict[
     )
     from niasa.control.disturbance_observer import BANDWIDTH_FRACTION
     from niasa.control.dither import MOTION_FRACTION
+    from niasa.frequency import crossover_hz as base_crossover
 
     model = stage.friction
     if crossover_hz is None:

@@ -26,6 +26,7 @@ from niasa._plot import figure_and_axes
 from niasa.campaigns.result import CampaignResult, check_suffix
 from niasa.campaigns.run import campaign
 from niasa.errors import CheckpointError, ParameterError
+from niasa.frequency import crossover_hz
 from niasa.friction import MODELS, FrictionModel
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 from niasa.profiles import PointToPoint, point_to_point
@@ -39,12 +40,24 @@ if TYPE_CHECKING:
     from niasa.stage import Stage
     from niasa.variation import FrictionSpec
 
-__all__ = ["SHAPING_PERIODS", "ShootoutResult", "crossover_hz", "shaped_reference", "shootout"]
+__all__ = [
+    "SHAPED",
+    "SHAPING_PERIODS",
+    "ShootoutResult",
+    "crossover_hz",
+    "rivals",
+    "shaped_reference",
+    "shootout",
+]
 
 _PLANT = "plant"
 
 _OFFSETS = "time_offsets"
 """Settings key of the per-compensator time offsets [s] of a shoot-out with its own moves."""
+
+SHAPED = "PID + shaped ref."
+"""The shaped-reference baseline's row in :func:`rivals`: the base PID with its snap
+feedforward on the move shaped by :func:`shaped_reference`."""
 
 SHAPING_PERIODS: float = 1.0
 """Length of each shaping stage of :func:`shaped_reference`, in periods of the base PID's
@@ -53,14 +66,6 @@ crossover [1/f_c]: the jerk ramp ``a/j`` and the snap window ``w = 2 j/s`` each 
 ``a/j`` is a bang-bang acceleration averaged over ``a/j``), whose first spectral zero is then at
 the crossover: the reference's content above what the loop follows is cut, the move lasts about
 ``2 SHAPING_PERIODS / f_c`` longer. A stated rule, not tuned to any result."""
-
-
-def crossover_hz(stage: Stage, pid: Pid) -> float:
-    """The base ``pid``'s crossover [Hz] on ``stage``'s discrete friction-free loop
-    (:func:`niasa.linear_loop` on 400 log-spaced points from 1 Hz to 3 kHz)."""
-    from niasa.frequency import linear_loop
-
-    return float(linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz)
 
 
 def shaped_reference(
@@ -364,6 +369,21 @@ class ShootoutResult:
             f"ShootoutResult({len(self.compensators)} compensators × {len(self.plants)} plants: "
             f"{', '.join(self.plants)})"
         )
+
+
+def rivals(
+    stage: Stage, pid: Pid, move: PointToPoint
+) -> tuple[dict[str, Controller], dict[str, PointToPoint]]:
+    """The shoot-out's rows around base ``pid`` on ``stage``, declared once (``niasa shootout``
+    and the report's section 13): every compensator at its default rule
+    (:func:`niasa.compensators.defaults`) on ``move``, and :data:`SHAPED` right after the PID
+    with its own move (:func:`shaped_reference`). Returns the laws and the moves that differ
+    from ``move``, for :func:`shootout`'s ``moves``."""
+    from niasa.compensators import defaults
+
+    first, *rest = defaults(stage, pid).items()
+    shaped, shaped_move = shaped_reference(stage, pid, move)
+    return dict([first, (SHAPED, shaped), *rest]), {SHAPED: shaped_move}
 
 
 def shootout(

@@ -15,6 +15,7 @@ from niasa.crossover import Crossover
 from niasa.frequency.linear import (
     closed_loop_poles,
     controller_response,
+    crossover_hz,
     linear_loop,
     loop_response,
     plant_response,
@@ -31,6 +32,7 @@ __all__ = [
     "closed_loop_poles",
     "controller_response",
     "controller_system",
+    "crossover_hz",
     "linear_loop",
     "loop_response",
     "loop_systems",

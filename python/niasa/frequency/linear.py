@@ -19,6 +19,7 @@ from niasa.stage import Stage
 __all__ = [
     "closed_loop_poles",
     "controller_response",
+    "crossover_hz",
     "linear_loop",
     "loop_response",
     "plant_response",
@@ -61,6 +62,13 @@ def closed_loop_poles(stage: Stage, controller: Controller) -> NDArray[np.comple
     the roots of ``den_C den_P z^d + num_C num_P``. Inside the unit circle: stable.
     """
     return _core.closed_loop_poles(_checks.stage(stage), _checks.controller(controller))
+
+
+def crossover_hz(stage: Stage, controller: Controller) -> float:
+    """The crossover [Hz] of ``controller``'s base PID on ``stage``'s discrete friction-free
+    loop (:func:`linear_loop` on 400 log-spaced points from 1 Hz to 3 kHz): what the default
+    rules of the compensators, the shaped reference and the tunable laws are sized from."""
+    return float(linear_loop(stage, controller, np.geomspace(1.0, 3000.0, 400)).crossover_hz)
 
 
 def linear_loop(stage: Stage, controller: Controller, freqs: ArrayLike) -> LoopTransmission:

@@ -12,8 +12,7 @@ import numpy as np
 
 from niasa.campaigns import ShootoutResult, StepPattern, shootout
 from niasa.campaigns.censored import format_reduction, format_time
-from niasa.campaigns.shootout import SHAPING_PERIODS, shaped_reference
-from niasa.compensators import defaults
+from niasa.campaigns.shootout import SHAPED, SHAPING_PERIODS, rivals
 from niasa.control import Controller, Higs, ImpulsiveControl, Pid
 from niasa.friction import FrictionModel
 from niasa.metrics import tolerance_label
@@ -26,14 +25,11 @@ from niasa.reproduce.report import Figure, Section, Table
 from niasa.simulation import simulate
 from niasa.stage import ALS130H_FLEXIBLE_MODE, Stage
 
-__all__ = ["SHAPED", "compensators", "laws", "plant_models", "run", "stages"]
+__all__ = ["SHAPED", "laws", "plant_models", "run", "stages"]
 
 SHOWN = (3e-9, 10e-9, 100e-9)
 """Tolerances of the section's tables [m]."""
 
-SHAPED = "PID + shaped ref."
-"""The shaped-reference baseline's row: the base PID with its snap feedforward on the
-experiment's move shaped by :func:`niasa.campaigns.shootout.shaped_reference`."""
 
 EXPERIMENTS = {
     "exp1": "experiment 1 (factory PID, 5 mm at 1 m/s²)",
@@ -47,27 +43,14 @@ def stages(ctx: Context) -> dict[str, Stage]:
     return {"rigid": ctx.stage, "flexible": ctx.stage.replace(mode=ALS130H_FLEXIBLE_MODE)}
 
 
-def compensators(ctx: Context, pid: Pid, stage: Stage | None = None) -> dict[str, Controller]:
-    """Every compensator at its default rule around base ``pid``
-    (:func:`niasa.compensators.defaults`) on ``stage`` (default the context's): the models they
-    carry are the default stage's Dahl (what identification gives), the crossover the base
-    PID's on the discrete friction-free loop of ``stage``."""
-    return defaults(ctx.stage if stage is None else stage, pid)
-
-
 def laws(
     ctx: Context, pid: Pid, move: PointToPoint, stage: Stage | None = None
 ) -> tuple[dict[str, Controller], dict[str, PointToPoint]]:
-    """The section's rows around base ``pid`` on ``stage`` (default the context's): every
-    compensator of :func:`compensators` on ``move``, and :data:`SHAPED` right after the PID,
-    with its own shaped move (:func:`niasa.campaigns.shootout.shaped_reference` at the base
-    PID's crossover on ``stage``); returns the laws and the moves that differ from ``move``."""
-    stage = ctx.stage if stage is None else stage
-    comps = compensators(ctx, pid, stage)
-    shaped, shaped_move = shaped_reference(stage, pid, move)
-    first, *rest = comps.items()
-    rows = dict([first, (SHAPED, shaped), *rest])
-    return rows, {SHAPED: shaped_move}
+    """The section's rows around base ``pid`` on ``stage`` (default the context's):
+    :func:`niasa.campaigns.shootout.rivals` (every compensator at its default rule, the models
+    they carry the default stage's Dahl (what identification gives), the crossover the base
+    PID's on ``stage``'s friction-free loop, and :data:`SHAPED` with its own move)."""
+    return rivals(ctx.stage if stage is None else stage, pid, move)
 
 
 def plant_models(ctx: Context) -> dict[str, FrictionModel]:
