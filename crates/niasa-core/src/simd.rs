@@ -9,6 +9,11 @@
 //! element in the same order, so every path gives the same bits, which the tests check with each
 //! path forced.
 //!
+//! What is vector code today: the plant substeps of shape-1 Dahl lanes (the campaigns' default
+//! stage). The other friction models, a non-unit Dahl shape, a stage with a structural mode,
+//! and every controller, noise draw and recorder run lane by lane inside the path's compiled
+//! loop (scalar code, the same bits).
+//!
 //! The choice: [`Simd::best`] (the widest set the CPU has), unless the environment variable
 //! `NIASA_SIMD` (`portable`, `avx2` or `avx512`; read once per process) or [`set_simd`] forces one.
 
