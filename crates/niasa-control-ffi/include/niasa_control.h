@@ -61,6 +61,10 @@ typedef struct PidParams_f64 {
    * Encoder resolution [m/count].
    */
   double resolution;
+  /**
+   * Snap feedforward [N·s⁴/m] (0: none; [`PidParams::snap`]).
+   */
+  double ksff;
 } PidParams_f64;
 
 /**
@@ -276,6 +280,10 @@ typedef struct PidParams_f32 {
    * Encoder resolution [m/count].
    */
   float resolution;
+  /**
+   * Snap feedforward [N·s⁴/m] (0: none; [`PidParams::snap`]).
+   */
+  float ksff;
 } PidParams_f32;
 
 /**

@@ -56,6 +56,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -79,6 +80,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -174,6 +176,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -197,6 +200,7 @@ pub unsafe extern "C" fn niasa_disturbance_observer_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

@@ -54,6 +54,7 @@ pub unsafe extern "C" fn niasa_dither_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -77,6 +78,7 @@ pub unsafe extern "C" fn niasa_dither_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -170,6 +172,7 @@ pub unsafe extern "C" fn niasa_dither_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -193,6 +196,7 @@ pub unsafe extern "C" fn niasa_dither_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

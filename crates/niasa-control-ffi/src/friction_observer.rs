@@ -75,6 +75,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -98,6 +99,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -192,6 +194,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -215,6 +218,7 @@ pub unsafe extern "C" fn niasa_friction_observer_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

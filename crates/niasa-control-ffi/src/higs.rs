@@ -50,6 +50,7 @@ pub unsafe extern "C" fn niasa_higs_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -73,6 +74,7 @@ pub unsafe extern "C" fn niasa_higs_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -162,6 +164,7 @@ pub unsafe extern "C" fn niasa_higs_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -185,6 +188,7 @@ pub unsafe extern "C" fn niasa_higs_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

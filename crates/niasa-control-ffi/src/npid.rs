@@ -46,6 +46,7 @@ pub unsafe extern "C" fn niasa_npid_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -69,6 +70,7 @@ pub unsafe extern "C" fn niasa_npid_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -154,6 +156,7 @@ pub unsafe extern "C" fn niasa_npid_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -177,6 +180,7 @@ pub unsafe extern "C" fn niasa_npid_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

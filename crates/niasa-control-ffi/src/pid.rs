@@ -42,6 +42,7 @@ pub unsafe extern "C" fn niasa_pid_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -65,6 +66,7 @@ pub unsafe extern "C" fn niasa_pid_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -146,6 +148,7 @@ pub unsafe extern "C" fn niasa_pid_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -169,6 +172,7 @@ pub unsafe extern "C" fn niasa_pid_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

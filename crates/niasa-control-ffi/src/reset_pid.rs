@@ -52,6 +52,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -75,6 +76,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -166,6 +168,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -189,6 +192,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

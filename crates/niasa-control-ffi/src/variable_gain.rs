@@ -48,6 +48,7 @@ pub unsafe extern "C" fn niasa_variable_gain_f64_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -71,6 +72,7 @@ pub unsafe extern "C" fn niasa_variable_gain_f64_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -158,6 +160,7 @@ pub unsafe extern "C" fn niasa_variable_gain_f32_reset(
     let start = Start {
         reference: Reference::Meters(reference_m),
         counts,
+        measured: None,
         integral,
         friction_model,
     };
@@ -181,6 +184,7 @@ pub unsafe extern "C" fn niasa_variable_gain_f32_reset_counts(
     let start = Start {
         reference: Reference::Counts(reference_counts),
         counts,
+        measured: None,
         integral,
         friction_model,
     };

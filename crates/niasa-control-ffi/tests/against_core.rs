@@ -1,13 +1,15 @@
-//! The f64 laws of niasa-control against niasa-core's own controllers, bit for bit.
+//! The f64 laws of niasa-control as a drive calls them (`update`: counts, the reference in
+//! metres) against niasa-core's controllers (the same laws fed the loop's metres through
+//! `LawState`, `Sensor::read_meters`), bit for bit.
 
 use niasa_control::{
-    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams, Law, Loop,
+    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams, ImpulsiveParams, Law, Loop,
     NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
     VariableGainParams,
 };
 use niasa_core::control::{
     ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming,
-    FrictionObserver, Higs, Npid, ResetPid, VariableGainIntegral,
+    FrictionObserver, Higs, ImpulsiveControl, Npid, ResetPid, VariableGainIntegral,
 };
 use niasa_core::{Niasa, Pid};
 
@@ -90,6 +92,7 @@ fn same_bits<C: ControlLaw, L: Law<f64>>(core: C, ours: L, friction_model: f64, 
         .start(&Start {
             reference: Reference::Meters(r0),
             counts: c0,
+            measured: None,
             integral: 0.4,
             friction_model,
         })
@@ -154,6 +157,18 @@ fn compensators_match_core() {
         NpidParams::new(&g, &LOOP, band, 5.0).unwrap(),
         0.0,
         7,
+    );
+    same_bits(
+        ImpulsiveControl {
+            pid,
+            band,
+            pulse_width: 3.0 * PERIOD,
+            stiffness: 2e6,
+            rest: 5.0 * PERIOD,
+        },
+        ImpulsiveParams::new(&g, &LOOP, band, 3.0 * PERIOD, 2e6, 5.0 * PERIOD).unwrap(),
+        0.0,
+        15,
     );
     same_bits(
         Higs {

@@ -159,9 +159,13 @@ impl<T: Real> Law<T> for DisturbanceObserverParams<T> {
         &self.pid
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        &mut self.pid
+    }
+
     fn start(&self, start: &Start<T>) -> Result<DisturbanceObserverState<T>> {
         start.validate()?;
-        let sensor = Sensor::new(start.counts, self.pid.resolution);
+        let sensor = start.sensor(self.pid.resolution);
         let pid = self.pid.core(start);
         Ok(DisturbanceObserverState {
             sensor,
@@ -182,7 +186,24 @@ impl<T: Real> Law<T> for DisturbanceObserverParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut DisturbanceObserverState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+    fn pid(state: &DisturbanceObserverState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn model_force(&self, state: &DisturbanceObserverState<T>) -> T {
+        self.estimate(state)
+    }
+
+    #[inline(always)]
+    fn step(
+        &self,
+        s: &mut DisturbanceObserverState<T>,
+        m: &Measurement<T>,
+        vff: T,
+        aff: T,
+        sff: T,
+    ) -> T {
         s.x = [m.measured, s.x[0], s.x[1]];
         s.c = [m.counts, s.c[0], s.c[1]];
         if !self.proper {
@@ -205,7 +226,7 @@ impl<T: Real> Law<T> for DisturbanceObserverParams<T> {
             self.filter(s);
         }
         s.samples = s.samples.saturating_add(1);
-        let u = self.pid.step(&mut s.pid, m.error, self.ki_t, vff, aff) - self.estimate(s);
+        let u = self.pid.step(&mut s.pid, m.error, self.ki_t, vff, aff, sff) - self.estimate(s);
         s.head = ((s.head as usize + 1) % HISTORY) as u32;
         s.outputs[s.head as usize] = u;
         u

@@ -104,10 +104,14 @@ impl<T: Real> Law<T> for DitherParams<T> {
         &self.pid
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        &mut self.pid
+    }
+
     fn start(&self, start: &Start<T>) -> Result<DitherState<T>> {
         start.validate()?;
         Ok(DitherState {
-            sensor: Sensor::new(start.counts, self.pid.resolution),
+            sensor: start.sensor(self.pid.resolution),
             pid: self.pid.core(start),
             move_end: MoveEnd::default(),
             ..DitherState::default()
@@ -120,7 +124,12 @@ impl<T: Real> Law<T> for DitherParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut DitherState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+    fn pid(state: &DitherState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut DitherState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {
         let e = m.error;
         if s.move_end.update(m.reference_key) {
             s.on = true;
@@ -150,7 +159,7 @@ impl<T: Real> Law<T> for DitherParams<T> {
             s.fade_step += 1;
             T::ONE - T::from_u32(n) / T::from_u32(self.fade)
         };
-        let u = self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff);
+        let u = self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff, sff);
         if s.on {
             let d = envelope * self.amplitude * (self.omega_t * T::from_u32(s.phase)).sin();
             s.phase = s.phase.saturating_add(1);

@@ -65,10 +65,14 @@ impl<T: Real> Law<T> for FrictionObserverParams<T> {
         &self.pid
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        &mut self.pid
+    }
+
     fn start(&self, start: &Start<T>) -> Result<FrictionObserverState<T>> {
         start.validate()?;
         Ok(FrictionObserverState {
-            sensor: Sensor::new(start.counts, self.pid.resolution),
+            sensor: start.sensor(self.pid.resolution),
             pid: self.pid.core(start),
             model: self.model.state(start.friction_model)?,
         })
@@ -80,9 +84,26 @@ impl<T: Real> Law<T> for FrictionObserverParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut FrictionObserverState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+    fn pid(state: &FrictionObserverState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn model_force(&self, state: &FrictionObserverState<T>) -> T {
+        self.model.force(&state.model)
+    }
+
+    #[inline(always)]
+    fn step(
+        &self,
+        s: &mut FrictionObserverState<T>,
+        m: &Measurement<T>,
+        vff: T,
+        aff: T,
+        sff: T,
+    ) -> T {
         let e = m.error;
         self.model.advance(&mut s.model, m.step + self.gain_t * e);
-        self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff) + self.model.force(&s.model)
+        self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff, sff) + self.model.force(&s.model)
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::error::{non_negative, Result};
 use crate::input::{Measurement, Sensor};
-use crate::pid::{Loop, PidGains, PidParams, PidState};
+use crate::pid::{Loop, PidCore, PidGains, PidParams, PidState};
 use crate::{Law, Real, Start};
 
 /// HIGS coefficients.
@@ -47,6 +47,10 @@ impl<T: Real> Law<T> for HigsParams<T> {
         &self.pid
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        &mut self.pid
+    }
+
     fn start(&self, start: &Start<T>) -> Result<PidState<T>> {
         self.pid.start(start)
     }
@@ -57,15 +61,20 @@ impl<T: Real> Law<T> for HigsParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+    fn pid(state: &PidState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {
         let e = m.error;
         if e.abs() < self.band {
             let forward = s.pid.integral + self.rate_t * e;
             let edge = self.k_h * e;
             s.pid.integral = forward.clamp(edge.min(T::ZERO), edge.max(T::ZERO));
-            self.pid.step(&mut s.pid, e, T::ZERO, vff, aff)
+            self.pid.step(&mut s.pid, e, T::ZERO, vff, aff, sff)
         } else {
-            self.pid.step(&mut s.pid, e, self.rate_t, vff, aff)
+            self.pid.step(&mut s.pid, e, self.rate_t, vff, aff, sff)
         }
     }
 }

@@ -66,6 +66,34 @@ impl<T: Real> Sensor<T> {
         }
     }
 
+    /// A sensor whose previous reading is `measured` (m) (the metre-fed form, no counts).
+    #[inline(always)]
+    pub fn at(measured: T) -> Self {
+        Self {
+            prev_counts: 0,
+            prev_measured: measured,
+        }
+    }
+
+    /// This sample's measurement for reference `reference` (m) and measured position
+    /// `measured` (m), as niasa-core forms it from metres (a stage may have no encoder): the
+    /// error `reference - measured`, the increment `measured - previous`, in that order (the
+    /// same operations as [`Sensor::read`]'s metre form, bit for bit in f64). No counts: a law
+    /// reads them only for a counts reference.
+    #[inline(always)]
+    pub fn read_meters(&mut self, reference: T, measured: T) -> Measurement<T> {
+        let m = Measurement {
+            error: reference - measured,
+            step: measured - self.prev_measured,
+            reference_key: reference.to_f64(),
+            measured,
+            counts: 0,
+            in_counts: false,
+        };
+        self.prev_measured = measured;
+        m
+    }
+
     /// The error (m) at a first reading `counts` (no increment).
     #[inline(always)]
     pub fn error(reference: Reference<T>, counts: i64, resolution: T) -> T {

@@ -64,10 +64,14 @@ impl<T: Real> Law<T> for NiasaParams<T> {
         &self.pid
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        &mut self.pid
+    }
+
     fn start(&self, start: &Start<T>) -> Result<NiasaState<T>> {
         start.validate()?;
         Ok(NiasaState {
-            sensor: Sensor::new(start.counts, self.pid.resolution),
+            sensor: start.sensor(self.pid.resolution),
             pid: self.pid.core(start),
             model: self.model.state(start.friction_model)?,
         })
@@ -79,9 +83,19 @@ impl<T: Real> Law<T> for NiasaParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut NiasaState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+    fn pid(state: &NiasaState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn model_force(&self, state: &NiasaState<T>) -> T {
+        self.model.force(&state.model)
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut NiasaState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {
         self.model.move_by(&mut s.model, m.step);
         let gain_t = self.pid.ki_t + self.slope_t * self.model.slope(&s.model);
-        self.pid.step(&mut s.pid, m.error, gain_t, vff, aff)
+        self.pid.step(&mut s.pid, m.error, gain_t, vff, aff, sff)
     }
 }

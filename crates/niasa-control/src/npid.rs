@@ -3,7 +3,7 @@
 
 use crate::error::{non_negative, Result};
 use crate::input::{Measurement, Sensor};
-use crate::pid::{Loop, PidGains, PidParams, PidState};
+use crate::pid::{Loop, PidCore, PidGains, PidParams, PidState};
 use crate::{Law, Real, Start};
 
 /// NPID coefficients.
@@ -42,6 +42,10 @@ impl<T: Real> Law<T> for NpidParams<T> {
         &self.pid
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        &mut self.pid
+    }
+
     fn start(&self, start: &Start<T>) -> Result<PidState<T>> {
         self.pid.start(start)
     }
@@ -52,13 +56,18 @@ impl<T: Real> Law<T> for NpidParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+    fn pid(state: &PidState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {
         let e = m.error;
         let gain_t = if e.abs() < self.band {
             self.pid.ki_t + self.extra_t * (T::ONE - e.abs() / self.band)
         } else {
             self.pid.ki_t
         };
-        self.pid.step(&mut s.pid, e, gain_t, vff, aff)
+        self.pid.step(&mut s.pid, e, gain_t, vff, aff, sff)
     }
 }

@@ -5,7 +5,8 @@
 //!
 //! * `I[k] = clamp(I[k-1] + g e[k], ±limit)`, `g = kI T` (a law may add to it);
 //! * `D[k] = a D[k-1] + kD (1-a)/T (e[k] - e[k-1])`, `a = exp(-2π f_d T)` (0: unfiltered);
-//! * `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k]` (N).
+//! * `u[k] = kP e[k] + I[k] + D[k] + kvff v_ff[k] + kaff a_ff[k]` (N), plus `ksff s_ff[k]`
+//!   when the snap feedforward `ksff` is not 0 (`u[k]` itself, same bits, when it is).
 
 use crate::error::{finite, non_negative, positive, Result};
 use crate::input::{Measurement, Sensor};
@@ -72,6 +73,8 @@ pub struct PidParams<T> {
     pub limit: T,
     /// Encoder resolution [m/count].
     pub resolution: T,
+    /// Snap feedforward [N·s⁴/m] (0: none; [`PidParams::snap`]).
+    pub ksff: T,
 }
 
 /// The PID's running state.
@@ -111,7 +114,34 @@ impl<T: Real> PidParams<T> {
             kaff: T::from_f64(gains.kaff),
             limit: T::from_f64(lp.force_limit),
             resolution: T::from_f64(lp.resolution),
+            ksff: T::ZERO,
         })
+    }
+
+    /// The same coefficients with snap feedforward `ksff` [N·s⁴/m] on the snap input `sff` of
+    /// [`Law::step`] (niasa-core's interval-mean reference snap).
+    pub fn snap(self, ksff: f64) -> Result<Self> {
+        finite("ksff", ksff, "N*s^4/m")?;
+        Ok(Self {
+            ksff: T::from_f64(ksff),
+            ..self
+        })
+    }
+
+    /// The feedforward force (N) for `vff` [m/s], `aff` [m/s²] and `sff` [m/s⁴].
+    #[inline(always)]
+    pub fn feedforward(&self, vff: T, aff: T, sff: T) -> T {
+        self.with_snap(self.kvff * vff + self.kaff * aff, sff)
+    }
+
+    /// `u` plus the snap feedforward `ksff sff` (N); `u` itself (same bits) when `ksff = 0`.
+    #[inline(always)]
+    fn with_snap(&self, u: T, sff: T) -> T {
+        if self.ksff != T::ZERO {
+            u + self.ksff * sff
+        } else {
+            u
+        }
     }
 
     /// A fresh state at `start`.
@@ -119,18 +149,19 @@ impl<T: Real> PidParams<T> {
         PidCore {
             integral: start.integral.clamp(-self.limit, self.limit),
             derivative: T::ZERO,
-            prev_error: Sensor::error(start.reference, start.counts, self.resolution),
+            prev_error: start.error(self.resolution),
         }
     }
 
     /// One sample with integral gain `gain_t` [N/m]: the command (N) for error `e` (m) and
-    /// feedforward inputs `vff` [m/s], `aff` [m/s²].
+    /// feedforward inputs `vff` [m/s], `aff` [m/s²], `sff` [m/s⁴].
     #[inline(always)]
-    pub fn step(&self, s: &mut PidCore<T>, e: T, gain_t: T, vff: T, aff: T) -> T {
+    pub fn step(&self, s: &mut PidCore<T>, e: T, gain_t: T, vff: T, aff: T, sff: T) -> T {
         s.integral = (s.integral + gain_t * e).clamp(-self.limit, self.limit);
         s.derivative = self.alpha * s.derivative + self.kd_gain * (e - s.prev_error);
         s.prev_error = e;
-        self.kp * e + s.integral + s.derivative + self.kvff * vff + self.kaff * aff
+        let u = self.kp * e + s.integral + s.derivative + self.kvff * vff + self.kaff * aff;
+        self.with_snap(u, sff)
     }
 }
 
@@ -151,10 +182,14 @@ impl<T: Real> Law<T> for PidParams<T> {
         self
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        self
+    }
+
     fn start(&self, start: &Start<T>) -> Result<PidState<T>> {
         start.validate()?;
         Ok(PidState {
-            sensor: Sensor::new(start.counts, self.resolution),
+            sensor: start.sensor(self.resolution),
             pid: self.core(start),
         })
     }
@@ -165,7 +200,58 @@ impl<T: Real> Law<T> for PidParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
-        self.step(&mut s.pid, m.error, self.ki_t, vff, aff)
+    fn pid(state: &PidState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {
+        self.step(&mut s.pid, m.error, self.ki_t, vff, aff, sff)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Reference;
+
+    fn params() -> PidParams<f64> {
+        let gains = PidGains {
+            kp: 3.2e5,
+            ki: 1.1e7,
+            kd: 540.0,
+            derivative_cutoff: 2100.0,
+            kvff: 12.5,
+            kaff: 2.35,
+        };
+        let lp = Loop {
+            period: 1.0 / 8000.0,
+            force_limit: 12.0,
+            resolution: 4e-6 / 65536.0,
+        };
+        PidParams::new(&gains, &lp).unwrap()
+    }
+
+    /// Fails if `ksff = 0` changes a bit of the command whatever the snap input (the golden
+    /// digests of every law rest on it), or if a non-zero `ksff` does not add `ksff · sff`
+    /// after the rest of the sum, to the command and to the feedforward alone.
+    #[test]
+    fn snap_feedforward_adds_only_when_on() {
+        let plain = params();
+        let snap = plain.snap(-2.35 / (12.0 * 8000.0 * 8000.0)).unwrap();
+        let start = Start::at_rest(Reference::Meters(0.0), 0);
+        let (mut a, mut b, mut c) = (plain.core(&start), plain.core(&start), snap.core(&start));
+        for k in 0..200 {
+            let e = 1e-7 * libm::sin(k as f64 * 0.3);
+            let (v, acc, s) = (0.01, 2.0 * libm::cos(k as f64), 1e9 * (k as f64 - 99.5));
+            let u0 = plain.step(&mut a, e, plain.ki_t, v, acc, 0.0);
+            let u1 = plain.step(&mut b, e, plain.ki_t, v, acc, s);
+            assert_eq!(u0.to_bits(), u1.to_bits());
+            let u2 = snap.step(&mut c, e, snap.ki_t, v, acc, s);
+            assert_eq!(u2.to_bits(), (u0 + snap.ksff * s).to_bits());
+            let f = snap.feedforward(v, acc, s);
+            assert_eq!(f.to_bits(), (plain.feedforward(v, acc, s) + snap.ksff * s).to_bits());
+        }
+        assert!(plain.snap(f64::NAN).is_err());
     }
 }

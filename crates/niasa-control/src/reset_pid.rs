@@ -100,10 +100,14 @@ impl<T: Real> Law<T> for ResetPidParams<T> {
         &self.pid
     }
 
+    fn base_mut(&mut self) -> &mut PidParams<T> {
+        &mut self.pid
+    }
+
     fn start(&self, start: &Start<T>) -> Result<ResetPidState<T>> {
         start.validate()?;
         Ok(ResetPidState {
-            sensor: Sensor::new(start.counts, self.pid.resolution),
+            sensor: start.sensor(self.pid.resolution),
             pid: self.pid.core(start),
             move_end: MoveEnd::default(),
             since: 0,
@@ -118,7 +122,12 @@ impl<T: Real> Law<T> for ResetPidParams<T> {
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut ResetPidState<T>, m: &Measurement<T>, vff: T, aff: T) -> T {
+    fn pid(state: &ResetPidState<T>) -> &PidCore<T> {
+        &state.pid
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut ResetPidState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {
         let e = m.error;
         if s.move_end.update(m.reference_key) {
             s.armed = true;
@@ -137,9 +146,9 @@ impl<T: Real> Law<T> for ResetPidParams<T> {
             s.since = 0;
             // x - 1·x is +0 exactly: a full reset leaves I = 0 as Clegg's law does.
             s.pid.integral = s.pid.integral - self.fraction * s.pid.integral;
-            self.pid.step(&mut s.pid, e, T::ZERO, vff, aff)
+            self.pid.step(&mut s.pid, e, T::ZERO, vff, aff, sff)
         } else {
-            self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff)
+            self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff, sff)
         }
     }
 }

@@ -171,7 +171,7 @@ fn resets(law: &ResetPid) -> Vec<usize> {
     let mut out = Vec::new();
     for (k, &(r, x)) in inputs().iter().enumerate() {
         let before = s.integral();
-        let prev_e = s.core().prev_error;
+        let prev_e = s.pid().prev_error;
         s.step(r, 0.0, 0.0, 0.0, x);
         let e = r - x;
         let plain = (before + law.pid.ki * T * e).clamp(-LIMIT, LIMIT);
@@ -543,7 +543,7 @@ fn impulsive_pulses_fire_exactly_where_and_for_as_long_as_documented() {
     for (k, &(r, x)) in inp.iter().enumerate() {
         let u = s.step(r, 0.0, 0.0, 0.0, x);
         let base = pid.step(r, 0.0, 0.0, 0.0, x);
-        assert_eq!(s.pulse(), want[k], "sample {k}");
+        assert_eq!(s.law().pulse(s.state()), want[k], "sample {k}");
         let expected = if want[k] != 0.0 { base + want[k] } else { base };
         assert_eq!(u.to_bits(), expected.to_bits(), "sample {k}");
     }

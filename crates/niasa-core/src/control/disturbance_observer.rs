@@ -25,9 +25,11 @@
 //! `bandwidth_hz → 0` the estimate stays 0 and the law tends to the base PID with its integral
 //! gain scaled by `integral`.
 
-use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::{DisturbanceObserverParams, Loop, PidGains};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{below_nyquist, non_negative, positive, NiasaError, Result};
-use crate::exp::exp;
 
 /// Longest computational delay the observer's history holds \[samples\].
 pub const MAX_DELAY: usize = 16;
@@ -68,7 +70,7 @@ impl DisturbanceObserver {
 }
 
 impl Compensator for DisturbanceObserver {
-    type State = DisturbanceObserverState;
+    type Law = DisturbanceObserverParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -87,13 +89,13 @@ impl Compensator for DisturbanceObserver {
         Ok(())
     }
 
-    fn wrap(
+    fn law(
         &self,
-        core: PidCore,
-        period: f64,
+        gains: &PidGains,
+        lp: &Loop,
         start: &ControlStart,
-    ) -> Result<DisturbanceObserverState> {
-        below_nyquist("bandwidth_hz", self.bandwidth_hz, period)?;
+    ) -> Result<DisturbanceObserverParams<f64>> {
+        below_nyquist("bandwidth_hz", self.bandwidth_hz, lp.period)?;
         if start.delay > MAX_DELAY {
             return Err(NiasaError::Inconsistent {
                 name: "delay_samples",
@@ -104,119 +106,16 @@ impl Compensator for DisturbanceObserver {
                 ),
             });
         }
-        Ok(DisturbanceObserverState {
-            a: exp(-2.0 * std::f64::consts::PI * self.bandwidth_hz * period),
-            m_t2: self.mass / (period * period),
-            x: [start.measured; 3],
-            outputs: [core.integral; MAX_DELAY + 2],
-            head: 0,
-            delay: start.delay,
-            q: [0.0; MAX_Q_ORDER],
-            order: self.q_order,
-            proper: self.proper,
-            input: 0.0,
-            ki_t: core.ki_t * self.integral,
-            core,
-            samples: 0,
-        })
-    }
-}
-
-/// Running state of a disturbance observer.
-#[derive(Debug, Clone, Copy)]
-pub struct DisturbanceObserverState {
-    core: PidCore,
-    a: f64,
-    m_t2: f64,
-    /// Measured positions at k, k-1, k-2 \[m\].
-    x: [f64; 3],
-    /// Ring buffer of past outputs \[N\], newest at `head`.
-    outputs: [f64; MAX_DELAY + 2],
-    head: usize,
-    delay: usize,
-    /// Q's stage outputs \[N\]; the last of the first `order` is d̂.
-    q: [f64; MAX_Q_ORDER],
-    order: usize,
-    proper: bool,
-    /// Q's input \[N\]: the newest bracket formed.
-    input: f64,
-    /// The scaled integral gain `integral · kI T` \[N/m\].
-    ki_t: f64,
-    samples: usize,
-}
-
-impl DisturbanceObserverState {
-    /// The output computed `back` samples before the newest one.
-    #[inline(always)]
-    fn output(&self, back: usize) -> f64 {
-        let n = self.outputs.len();
-        self.outputs[(self.head + n - back % n) % n]
-    }
-
-    /// Advances Q one sample on `input`. Proper stages feed each stage its predecessor's new
-    /// output; strictly proper ones its previous output (so the last stage updates first).
-    #[inline(always)]
-    fn filter(&mut self) {
-        let (a, b) = (self.a, 1.0 - self.a);
-        if self.proper {
-            let mut x = self.input;
-            for y in &mut self.q[..self.order] {
-                *y = a * *y + b * x;
-                x = *y;
-            }
-        } else {
-            for i in (0..self.order).rev() {
-                let x = if i == 0 { self.input } else { self.q[i - 1] };
-                self.q[i] = a * self.q[i] + b * x;
-            }
-        }
-    }
-
-    /// The disturbance estimate d̂ \[N\]: Q's last stage.
-    #[inline(always)]
-    fn estimate(&self) -> f64 {
-        self.q[self.order - 1]
-    }
-}
-
-impl ControlState for DisturbanceObserverState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        self.x = [measured, self.x[0], self.x[1]];
-        // Strictly proper: this sample's filter states from last sample's input.
-        if !self.proper {
-            self.filter();
-        }
-        // The bracket: m·a over the last two intervals minus the commands that acted over them
-        // (computed d and d+1 samples before the previous sample).
-        if self.samples >= 2 {
-            let accel_force = self.m_t2 * (self.x[0] - 2.0 * self.x[1] + self.x[2]);
-            let applied = 0.5 * (self.output(self.delay) + self.output(self.delay + 1));
-            self.input = accel_force - applied;
-        }
-        // Proper: this sample's bracket enters this sample's estimate.
-        if self.proper {
-            self.filter();
-        }
-        self.samples += 1;
-        let u = self
-            .core
-            .step(reference - measured, self.ki_t, vff, aff, sff)
-            - self.estimate();
-        let n = self.outputs.len();
-        self.head = (self.head + 1) % n;
-        self.outputs[self.head] = u;
-        u
-    }
-
-    /// The disturbance estimate d̂ \[N\] (recorded in the model-friction channel).
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        self.estimate()
+        DisturbanceObserverParams::new(
+            gains,
+            lp,
+            self.mass,
+            self.bandwidth_hz,
+            self.integral,
+            self.q_order as u32,
+            self.proper,
+            start.delay as u32,
+        )
+        .map_err(refused)
     }
 }

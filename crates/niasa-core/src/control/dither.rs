@@ -10,9 +10,13 @@
 //! Fade-out: once the off condition holds at sample `k_off`, the amplitude falls linearly,
 //! `A (1 - (k - k_off)/n)` for `n = round(fade / T)` samples (`n = 0`: off at once, the form
 //! before niasa 0.3), then the dither is off. The envelope is continuous, so switching off adds
-//! no force step larger than `A/n`.
+//! no force step larger than `A/n`. The per-sample arithmetic is niasa-control's
+//! (`niasa_control::dither`).
 
-use super::{Compensator, ControlStart, ControlState, MoveEnd, Pid, PidCore};
+use niasa_control::{DitherParams, Loop, PidGains};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{below_nyquist, finite, non_negative, positive, Result};
 
 /// Dither parameters.
@@ -34,7 +38,7 @@ pub struct Dither {
 }
 
 impl Compensator for Dither {
-    type State = DitherState;
+    type Law = DitherParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -48,94 +52,17 @@ impl Compensator for Dither {
         non_negative("fade", self.fade, "s").map(|_| ())
     }
 
-    fn wrap(&self, core: PidCore, period: f64, _start: &ControlStart) -> Result<DitherState> {
-        below_nyquist("frequency_hz", self.frequency_hz, period)?;
-        Ok(DitherState {
-            core,
-            amplitude: self.amplitude,
-            omega_t: 2.0 * std::f64::consts::PI * self.frequency_hz * period,
-            off_band: self.off_band,
-            hold: (self.off_hold / period).ceil() as usize,
-            fade: (self.fade / period).round() as usize,
-            move_end: MoveEnd::default(),
-            on: false,
-            phase: 0,
-            inside: 0,
-            fading: None,
-        })
-    }
-}
-
-/// Running state of a dithered PID.
-#[derive(Debug, Clone, Copy)]
-pub struct DitherState {
-    core: PidCore,
-    amplitude: f64,
-    omega_t: f64,
-    off_band: f64,
-    hold: usize,
-    /// Fade-out length \[samples\].
-    fade: usize,
-    move_end: MoveEnd,
-    on: bool,
-    phase: usize,
-    inside: usize,
-    /// Samples into the fade-out, once it has begun.
-    fading: Option<usize>,
-}
-
-impl DitherState {
-    /// Whether the dither is on after this sample's update.
-    pub fn is_on(&self) -> bool {
-        self.on
-    }
-}
-
-impl ControlState for DitherState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        if self.move_end.update(reference) {
-            self.on = true;
-            self.phase = 0;
-            self.inside = 0;
-            self.fading = None;
-        }
-        if self.on && self.fading.is_none() {
-            self.inside = if e.abs() < self.off_band {
-                self.inside + 1
-            } else {
-                0
-            };
-            if self.inside >= self.hold.max(1) {
-                self.fading = Some(0);
-            }
-        }
-        let envelope = match self.fading {
-            Some(n) if n >= self.fade => {
-                self.on = false;
-                self.fading = None;
-                0.0
-            }
-            Some(n) => {
-                self.fading = Some(n + 1);
-                1.0 - n as f64 / self.fade as f64
-            }
-            None => 1.0,
-        };
-        let gain_t = self.core.ki_t;
-        let u = self.core.step(e, gain_t, vff, aff, sff);
-        if self.on {
-            let d = envelope * self.amplitude * libm::sin(self.omega_t * self.phase as f64);
-            self.phase += 1;
-            u + d
-        } else {
-            u
-        }
+    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<DitherParams<f64>> {
+        below_nyquist("frequency_hz", self.frequency_hz, lp.period)?;
+        DitherParams::new(
+            gains,
+            lp,
+            self.amplitude,
+            self.frequency_hz,
+            self.off_band,
+            self.off_hold,
+            self.fade,
+        )
+        .map_err(refused)
     }
 }

@@ -33,7 +33,10 @@
 //! holds that object for the whole call. What niasa can check it checks: non-zero addresses,
 //! the state size, `reset`'s status and, in the loop, a finite command.
 
-use super::{ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::PidParams;
+
+use super::law_state::{check_start, control_loop, refused};
+use super::{ControlLaw, ControlStart, ControlState, Pid};
 use crate::error::{NiasaError, Result};
 
 /// The largest state buffer an external law may use (bytes).
@@ -119,8 +122,10 @@ pub struct ExternalState {
     params: *const u8,
     /// The law's own state (its C struct), zeroed, then set by `reset`.
     buffer: [u64; WORDS],
-    /// The base PID, for the feedforward that primes the delay line.
-    core: PidCore,
+    /// The base PID's coefficients, for the feedforward that primes the delay line.
+    pid: PidParams<f64>,
+    /// The integral term at the start \[N\] (clamped; the law's own integral is inside it).
+    integral: f64,
     /// Encoder resolution \[m/count\].
     resolution: f64,
 }
@@ -152,7 +157,12 @@ impl ControlLaw for ExternalController {
                 reason: "an external law reads counts: the stage needs an encoder (> 0)",
             });
         }
-        let core = PidCore::new(&self.pid, period, force_limit, start)?;
+        check_start(start)?;
+        let lp = control_loop(period, force_limit, start.resolution);
+        let pid = PidParams::new(&self.pid.gains(), &lp)
+            .and_then(|p| p.snap(self.pid.ksff))
+            .map_err(refused)?;
+        let integral = start.integral.clamp(-force_limit, force_limit);
         // SAFETY: `update` is non-zero (validated) and, by the module's contract, a C function
         // of type UpdateFn; a function address and a fn pointer have the same representation.
         let update = unsafe { std::mem::transmute::<usize, UpdateFn>(self.update) };
@@ -160,7 +170,8 @@ impl ControlLaw for ExternalController {
             update,
             params: self.params as *const u8,
             buffer: [0; WORDS],
-            core,
+            pid,
+            integral,
             resolution: start.resolution,
         };
         if self.reset != 0 {
@@ -175,7 +186,7 @@ impl ControlLaw for ExternalController {
                     state.buffer.as_mut_ptr().cast(),
                     start.reference,
                     counts,
-                    core.integral,
+                    integral,
                     start.friction_model,
                 )
             };
@@ -192,8 +203,13 @@ impl ControlLaw for ExternalController {
 
 impl ControlState for ExternalState {
     #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
+    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
+        self.pid.feedforward(vff, aff, sff)
+    }
+
+    #[inline(always)]
+    fn integral(&self) -> f64 {
+        self.integral
     }
 
     #[inline(always)]

@@ -6,8 +6,14 @@
 //! `r[k] - r[k-1]`), with the sample period as the duration (for rate-dependent models). The
 //! classic model-based compensation the paper argues "relies heavily on model accuracy"
 //! (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30, 1994, section 5.1).
+//!
+//! The one law of the family without a niasa-control port (it carries any of the five friction
+//! models of [`crate::friction`]); its base PID is niasa-control's.
 
-use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::{PidCore, PidParams};
+
+use super::law_state::{control_loop, pid_start, refused};
+use super::{ControlLaw, ControlStart, ControlState, Pid};
 use crate::error::Result;
 use crate::friction::{AnyFrictionState, Friction};
 
@@ -34,25 +40,32 @@ pub struct FrictionFeedforward {
     pub drive: Drive,
 }
 
-impl Compensator for FrictionFeedforward {
+impl ControlLaw for FrictionFeedforward {
     type State = FrictionFeedforwardState;
 
-    fn base(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn check(&self) -> Result<()> {
+    fn validate(&self) -> Result<()> {
+        self.pid.validate()?;
         self.model.validate()
     }
 
-    fn wrap(
+    fn pid(&self) -> &Pid {
+        &self.pid
+    }
+
+    fn start(
         &self,
-        core: PidCore,
         period: f64,
+        force_limit: f64,
         start: &ControlStart,
     ) -> Result<FrictionFeedforwardState> {
+        self.validate()?;
+        let lp = control_loop(period, force_limit, start.resolution);
+        let params = PidParams::new(&self.pid.gains(), &lp)
+            .and_then(|p| p.snap(self.pid.ksff))
+            .map_err(refused)?;
         Ok(FrictionFeedforwardState {
-            core,
+            core: pid_start(&params, start)?,
+            params,
             model: self.model.state(start.friction_model)?,
             drive: self.drive,
             period,
@@ -65,7 +78,8 @@ impl Compensator for FrictionFeedforward {
 /// Running state of friction feedforward.
 #[derive(Debug, Clone, Copy)]
 pub struct FrictionFeedforwardState {
-    core: PidCore,
+    params: PidParams<f64>,
+    core: PidCore<f64>,
     model: AnyFrictionState,
     drive: Drive,
     period: f64,
@@ -74,11 +88,6 @@ pub struct FrictionFeedforwardState {
 }
 
 impl ControlState for FrictionFeedforwardState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
     #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let dx = match self.drive {
@@ -89,12 +98,22 @@ impl ControlState for FrictionFeedforwardState {
         self.prev_measured = measured;
         self.prev_reference = reference;
         self.model.advance(dx, self.period);
-        let gain_t = self.core.ki_t;
-        self.core.step(reference - measured, gain_t, vff, aff, sff) + self.model.force()
+        let (p, e) = (&self.params, reference - measured);
+        p.step(&mut self.core, e, p.ki_t, vff, aff, sff) + self.model.force()
+    }
+
+    #[inline(always)]
+    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
+        self.params.feedforward(vff, aff, sff)
     }
 
     #[inline(always)]
     fn model_force(&self) -> f64 {
         self.model.force()
+    }
+
+    #[inline(always)]
+    fn integral(&self) -> f64 {
+        self.core.integral
     }
 }

@@ -17,9 +17,12 @@
 //! `slope · gain`, the form NIASA's integral takes with `gain = 1/τ_d`). With `gain = 0` it is
 //! friction feedforward of the same model on the measured drive, bit for bit.
 
-use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::{FrictionObserverParams, Loop, PidGains};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{finite, non_negative, Result};
-use crate::friction::{FrictionModel, FrictionState, MaxwellSlip, MaxwellSlipState};
+use crate::friction::{FrictionModel, MaxwellSlip};
 
 /// Friction observer parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +37,7 @@ pub struct FrictionObserver {
 }
 
 impl Compensator for FrictionObserver {
-    type State = FrictionObserverState;
+    type Law = FrictionObserverParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -46,51 +49,20 @@ impl Compensator for FrictionObserver {
         finite("gain", self.gain, "1/s").map(|_| ())
     }
 
-    fn wrap(
+    fn law(
         &self,
-        core: PidCore,
-        period: f64,
+        gains: &PidGains,
+        lp: &Loop,
         start: &ControlStart,
-    ) -> Result<FrictionObserverState> {
-        Ok(FrictionObserverState {
-            core,
-            model: self.model.state(start.friction_model)?,
-            gain_t: self.gain * period,
-            period,
-            prev_measured: start.measured,
-        })
-    }
-}
-
-/// Running state of a friction observer.
-#[derive(Debug, Clone, Copy)]
-pub struct FrictionObserverState {
-    core: PidCore,
-    model: MaxwellSlipState,
-    /// `gain · T` \[-\].
-    gain_t: f64,
-    period: f64,
-    prev_measured: f64,
-}
-
-impl ControlState for FrictionObserverState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        let dx = (measured - self.prev_measured) + self.gain_t * e;
-        self.prev_measured = measured;
-        self.model.advance(dx, self.period);
-        let gain_t = self.core.ki_t;
-        self.core.step(e, gain_t, vff, aff, sff) + self.model.force()
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        self.model.force()
+    ) -> Result<FrictionObserverParams<f64>> {
+        self.model.state(start.friction_model)?;
+        FrictionObserverParams::new(
+            gains,
+            lp,
+            self.model.stiffness(),
+            self.model.slip_force(),
+            self.gain,
+        )
+        .map_err(refused)
     }
 }

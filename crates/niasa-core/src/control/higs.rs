@@ -17,9 +17,13 @@
 //!
 //! then clamped to the amplifier's force limit; the rest of the PID is unchanged. Outside the
 //! band the integrator is linear (so a move's tracking error builds the integral as the PID's
-//! does). With `band = 0` and `ω_h k_h = kI` it is the base PID bit for bit.
+//! does). With `band = 0` and `ω_h k_h = kI` it is the base PID bit for bit. The per-sample
+//! arithmetic is niasa-control's (`niasa_control::higs`).
 
-use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::{HigsParams, Loop, PidGains};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{finite, non_negative, Result};
 
 /// HIGS parameters.
@@ -37,7 +41,7 @@ pub struct Higs {
 }
 
 impl Compensator for Higs {
-    type State = HigsState;
+    type Law = HigsParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -50,44 +54,7 @@ impl Compensator for Higs {
         non_negative("band", self.band, "m").map(|_| ())
     }
 
-    fn wrap(&self, core: PidCore, period: f64, _start: &ControlStart) -> Result<HigsState> {
-        Ok(HigsState {
-            core,
-            rate_t: self.omega_h * self.k_h * period,
-            k_h: self.k_h,
-            band: self.band,
-        })
-    }
-}
-
-/// Running state of a HIGS-PID.
-#[derive(Debug, Clone, Copy)]
-pub struct HigsState {
-    core: PidCore,
-    /// `ω_h k_h T` \[N/m\].
-    rate_t: f64,
-    k_h: f64,
-    band: f64,
-}
-
-impl ControlState for HigsState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        if e.abs() < self.band {
-            // The sector's projection: the integrator's step, then I into [0, k_h e].
-            let forward = self.core.integral + self.rate_t * e;
-            let edge = self.k_h * e;
-            let projected = forward.clamp(edge.min(0.0), edge.max(0.0));
-            self.core.integral = projected;
-            self.core.step(e, 0.0, vff, aff, sff)
-        } else {
-            self.core.step(e, self.rate_t, vff, aff, sff)
-        }
+    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<HigsParams<f64>> {
+        HigsParams::new(gains, lp, self.omega_h, self.k_h, self.band).map_err(refused)
     }
 }

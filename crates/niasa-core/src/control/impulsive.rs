@@ -20,9 +20,13 @@
 //! base PID runs unchanged throughout (its integral keeps the force that holds the friction).
 //! `stiffness` \[N/m\] is the pulse height per metre of error; the default rule (Python
 //! `ImpulsiveControl.default`) sizes it to the pre-rolling contact. With `band = 0` or
-//! `stiffness = 0` no pulse fires and the law is the base PID bit for bit.
+//! `stiffness = 0` no pulse fires and the law is the base PID bit for bit. The per-sample
+//! arithmetic is niasa-control's (`niasa_control::impulsive`).
 
-use super::{Compensator, ControlStart, ControlState, MoveEnd, Pid, PidCore};
+use niasa_control::{ImpulsiveParams, Loop, PidGains};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{finite, non_negative, positive, NiasaError, Result};
 
 /// Impulsive-control parameters.
@@ -42,7 +46,7 @@ pub struct ImpulsiveControl {
 }
 
 impl Compensator for ImpulsiveControl {
-    type State = ImpulsiveState;
+    type Law = ImpulsiveParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -56,9 +60,13 @@ impl Compensator for ImpulsiveControl {
         non_negative("rest", self.rest, "s").map(|_| ())
     }
 
-    fn wrap(&self, core: PidCore, period: f64, _start: &ControlStart) -> Result<ImpulsiveState> {
-        let width = (self.pulse_width / period).round();
-        if width < 1.0 {
+    fn law(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        _start: &ControlStart,
+    ) -> Result<ImpulsiveParams<f64>> {
+        if (self.pulse_width / lp.period).round() < 1.0 {
             return Err(NiasaError::InvalidParameter {
                 name: "pulse_width",
                 value: self.pulse_width,
@@ -66,94 +74,14 @@ impl Compensator for ImpulsiveControl {
                 reason: "must last at least one control sample (≥ half the control period)",
             });
         }
-        Ok(ImpulsiveState {
-            core,
-            band: self.band,
-            stiffness: self.stiffness,
-            width: width as usize,
-            rest: (self.rest / period).round() as usize,
-            move_end: MoveEnd::default(),
-            previous: f64::NAN,
-            armed: false,
-            height: 0.0,
-            applied: 0.0,
-            left: 0,
-            resting: 0,
-        })
-    }
-}
-
-/// Running state of an impulsive controller.
-#[derive(Debug, Clone, Copy)]
-pub struct ImpulsiveState {
-    core: PidCore,
-    band: f64,
-    stiffness: f64,
-    /// Pulse length n \[samples\].
-    width: usize,
-    /// Rest after a pulse \[samples\].
-    rest: usize,
-    move_end: MoveEnd,
-    /// The previous sample's reference \[m\] (NaN at the first sample).
-    previous: f64,
-    armed: bool,
-    /// Height of the running (or last) pulse \[N\].
-    height: f64,
-    /// Pulse force added at the last sample \[N\] (0 between pulses).
-    applied: f64,
-    /// Samples of the running pulse still to apply, this one included.
-    left: usize,
-    /// Samples of rest still to wait.
-    resting: usize,
-}
-
-impl ImpulsiveState {
-    /// The pulse force \[N\] added at the last sample (0 between pulses).
-    pub fn pulse(&self) -> f64 {
-        self.applied
-    }
-}
-
-impl ControlState for ImpulsiveState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        if reference != self.previous && !self.previous.is_nan() {
-            // The reference moves: disarm and cut a running pulse.
-            self.armed = false;
-            self.left = 0;
-            self.resting = 0;
-        }
-        self.previous = reference;
-        if self.move_end.update(reference) {
-            self.armed = true;
-        }
-        self.applied = 0.0;
-        if self.left > 0 {
-            self.applied = self.height;
-            self.left -= 1;
-        } else if self.resting > 0 {
-            self.resting -= 1;
-        } else if self.armed && e.abs() < self.band && self.stiffness * e != 0.0 {
-            self.height = self.stiffness * e;
-            self.applied = self.height;
-            self.left = self.width - 1;
-        }
-        if self.applied != 0.0 && self.left == 0 {
-            // The pulse's last sample: the rest starts at the next one.
-            self.resting = self.rest;
-        }
-        let gain_t = self.core.ki_t;
-        let u = self.core.step(e, gain_t, vff, aff, sff);
-        if self.applied != 0.0 {
-            u + self.applied
-        } else {
-            u
-        }
+        ImpulsiveParams::new(
+            gains,
+            lp,
+            self.band,
+            self.pulse_width,
+            self.stiffness,
+            self.rest,
+        )
+        .map_err(refused)
     }
 }

@@ -22,31 +22,30 @@ mod friction_feedforward;
 mod friction_observer;
 mod higs;
 mod impulsive;
-mod move_end;
+mod law_state;
 mod niasa;
 mod npid;
 mod pid;
 mod reset_pid;
 mod variable_gain;
 
-pub use disturbance_observer::{
-    DisturbanceObserver, DisturbanceObserverState, MAX_DELAY, MAX_Q_ORDER,
-};
-pub use dither::{Dither, DitherState};
+pub use disturbance_observer::{DisturbanceObserver, MAX_DELAY, MAX_Q_ORDER};
+pub use dither::Dither;
 pub use external::{ExternalController, ExternalState, MAX_STATE_SIZE};
 pub use friction_feedforward::{Drive, FrictionFeedforward, FrictionFeedforwardState};
-pub use friction_observer::{FrictionObserver, FrictionObserverState};
-pub use higs::{Higs, HigsState};
-pub use impulsive::{ImpulsiveControl, ImpulsiveState};
-pub use move_end::MoveEnd;
-pub use niasa::{Niasa, NiasaState};
-pub use npid::{Npid, NpidState};
-pub use pid::{FeedforwardTiming, Pid, PidCore, PidState};
-pub use reset_pid::{ResetMode, ResetPid, ResetPidState};
-pub use variable_gain::{VariableGainIntegral, VariableGainState};
+pub use friction_observer::FrictionObserver;
+pub use higs::Higs;
+pub use impulsive::ImpulsiveControl;
+pub use law_state::LawState;
+pub use niasa::Niasa;
+pub use npid::Npid;
+pub use pid::{FeedforwardTiming, Pid};
+pub use reset_pid::{ResetMode, ResetPid};
+pub use variable_gain::VariableGainIntegral;
 
 use crate::error::Result;
 use crate::family::Member;
+use law_state::refused;
 
 /// Where a controller starts: its model friction and integral term.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -85,15 +84,19 @@ pub trait ControlLaw:
     fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self::State>;
 }
 
-/// A law built around a base PID (every member but the PID itself and the external law): its
-/// own parameters and checks, and its state around the PID's arithmetic. [`ControlLaw`]
-/// follows from it once for every such law: the base PID is checked first, then the law's own
-/// parameters, and the state starts from the base PID's fresh [`PidCore`].
+/// A law whose per-sample arithmetic is niasa-control's (every member but friction feedforward
+/// and the external law): its SI parameters, their checks, and the conversion to the crate's
+/// coefficients. [`ControlLaw`] follows from it once for every such law: the base PID is
+/// checked first, then the law's own parameters; the state is the one adapter [`LawState`]
+/// around the crate's law (with the base PID's snap feedforward).
 pub trait Compensator:
     Copy + std::fmt::Debug + PartialEq + Send + Sync + Member<Controller>
 {
-    /// The law's running state.
-    type State: ControlState;
+    /// The law's coefficients in niasa-control (f64).
+    type Law: niasa_control::Law<f64, State: std::fmt::Debug + Send + Sync>
+        + std::fmt::Debug
+        + Send
+        + Sync;
 
     /// The base PID: gains and feedforward.
     fn base(&self) -> &Pid;
@@ -101,12 +104,19 @@ pub trait Compensator:
     /// Checks the law's own parameters (the error names the parameter and its unit).
     fn check(&self) -> Result<()>;
 
-    /// The state around the base PID's fresh arithmetic `core`, at period `period` \[s\].
-    fn wrap(&self, core: PidCore, period: f64, start: &ControlStart) -> Result<Self::State>;
+    /// The crate's coefficients for the base PID's SI `gains` in loop `lp`, at `start` (its
+    /// computational delay, its start friction); the law's own checks that depend on the loop
+    /// (e.g. a frequency below Nyquist) name the parameter with the core's error.
+    fn law(
+        &self,
+        gains: &niasa_control::PidGains,
+        lp: &niasa_control::Loop,
+        start: &ControlStart,
+    ) -> Result<Self::Law>;
 }
 
 impl<L: Compensator> ControlLaw for L {
-    type State = L::State;
+    type State = LawState<L::Law>;
 
     fn validate(&self) -> Result<()> {
         self.base().validate()?;
@@ -117,10 +127,14 @@ impl<L: Compensator> ControlLaw for L {
         self.base()
     }
 
-    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<L::State> {
+    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self::State> {
+        use niasa_control::Law;
         self.validate()?;
-        let core = PidCore::new(self.base(), period, force_limit, start)?;
-        self.wrap(core, period, start)
+        law_state::check_start(start)?;
+        let lp = law_state::control_loop(period, force_limit, start.resolution);
+        let mut law = self.law(&self.base().gains(), &lp, start)?;
+        *law.base_mut() = law.base().snap(self.base().ksff).map_err(refused)?;
+        LawState::new(law, start)
     }
 }
 
@@ -131,15 +145,9 @@ pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
     /// position `measured` \[m\].
     fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64;
 
-    /// The base PID's arithmetic the law runs on.
-    fn core(&self) -> &PidCore;
-
     /// The feedforward force \[N\] for `vff` \[m/s\], `aff` \[m/s²\] and `sff` \[m/s⁴\] (to
     /// prime the delay line).
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
-        self.core().feedforward(vff, aff, sff)
-    }
+    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64;
 
     /// The law's model friction F̂ \[N\] (0 for a law without a friction model), recorded in the
     /// trace's model-friction channel.
@@ -149,10 +157,7 @@ pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
     }
 
     /// The integral term \[N\].
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core().integral
-    }
+    fn integral(&self) -> f64;
 }
 
 crate::family::family! { $

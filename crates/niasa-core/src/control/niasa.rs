@@ -2,15 +2,19 @@
 //!
 //! `I[k] = I[k-1] + T (kI + slope[k]/tau_d) e[k]` (otherwise the PID of [`super::pid`]).
 //! The model is a Dahl state driven by the measured position increments `x_m[k] - x_m[k-1]`,
-//! updated exactly (see [`crate::friction`]). When the measured position does not change, the
+//! updated exactly (niasa-control's `dahl`, the arithmetic of [`crate::friction`]'s Dahl model). When the measured position does not change, the
 //! model keeps its remembered direction. The slope in the integral gain is taken *after* this
 //! sample's update, i.e. from the newest measured motion; it is the slope for continued motion
 //! in the remembered direction: `dF̂/dx = sigma_hat * (1 - s F̂/fc_hat)^i`. With
-//! `sigma_hat = 0` the law runs the base PID's arithmetic and reproduces it bit for bit.
+//! `sigma_hat = 0` the law runs the base PID's arithmetic and reproduces it bit for bit. The
+//! per-sample arithmetic is niasa-control's (`niasa_control::niasa`).
 
-use super::{Compensator, ControlLaw, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::{Loop, NiasaParams, PidGains};
+
+use super::law_state::refused;
+use super::{Compensator, ControlLaw, ControlStart, Pid};
 use crate::error::{positive, Result};
-use crate::friction::{Dahl, DahlState};
+use crate::friction::Dahl;
 
 /// PID + NIASA parameters: the base PID, the design time constant and the model friction, a
 /// Dahl model (`sigma_hat`, `fc_hat`, `shape`), named as the public API names them.
@@ -55,7 +59,7 @@ impl Niasa {
 }
 
 impl Compensator for Niasa {
-    type State = NiasaState;
+    type Law = NiasaParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -70,44 +74,17 @@ impl Compensator for Niasa {
         )
     }
 
-    fn wrap(&self, core: PidCore, period: f64, start: &ControlStart) -> Result<NiasaState> {
-        Ok(NiasaState {
-            core,
-            slope_t: period / self.tau_d,
-            prev_measured: start.measured,
-            model: self
-                .model()
-                .state_named("start.friction_model", start.friction_model)?,
-        })
-    }
-}
-
-/// Running state of PID + NIASA.
-#[derive(Debug, Clone, Copy)]
-pub struct NiasaState {
-    core: PidCore,
-    slope_t: f64,
-    prev_measured: f64,
-    model: DahlState,
-}
-
-impl ControlState for NiasaState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        self.model.move_by(measured - self.prev_measured);
-        self.prev_measured = measured;
-        let gain_t = self.core.ki_t + self.slope_t * self.model.slope();
-        self.core.step(e, gain_t, vff, aff, sff)
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        self.model.force()
+    fn law(&self, gains: &PidGains, lp: &Loop, start: &ControlStart) -> Result<NiasaParams<f64>> {
+        self.model()
+            .state_named("start.friction_model", start.friction_model)?;
+        NiasaParams::new(
+            gains,
+            lp,
+            self.tau_d,
+            self.sigma_hat,
+            self.fc_hat,
+            self.shape,
+        )
+        .map_err(refused)
     }
 }

@@ -7,9 +7,13 @@
 //! at `|e| = band` and 1 outside. Unlike the variable-gain integral (a switch), the schedule is
 //! continuous in e, so a noisy error near the band edge does not toggle the integral rate; like
 //! it, the law needs no friction model and never changes the integral itself, only its rate.
-//! With `gain = 1` or `band = 0` it is the base PID bit for bit.
+//! With `gain = 1` or `band = 0` it is the base PID bit for bit. The per-sample arithmetic is
+//! niasa-control's (`niasa_control::npid`).
 
-use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::{Loop, NpidParams, PidGains};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{non_negative, Result};
 
 /// NPID parameters.
@@ -25,7 +29,7 @@ pub struct Npid {
 }
 
 impl Compensator for Npid {
-    type State = NpidState;
+    type Law = NpidParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -36,38 +40,7 @@ impl Compensator for Npid {
         non_negative("gain", self.gain, "").map(|_| ())
     }
 
-    fn wrap(&self, core: PidCore, _period: f64, _start: &ControlStart) -> Result<NpidState> {
-        Ok(NpidState {
-            extra_t: core.ki_t * (self.gain - 1.0),
-            band: self.band,
-            core,
-        })
-    }
-}
-
-/// Running state of an NPID.
-#[derive(Debug, Clone, Copy)]
-pub struct NpidState {
-    core: PidCore,
-    /// `(gain - 1) kI T` \[N/m\].
-    extra_t: f64,
-    band: f64,
-}
-
-impl ControlState for NpidState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        let gain_t = if e.abs() < self.band {
-            self.core.ki_t + self.extra_t * (1.0 - e.abs() / self.band)
-        } else {
-            self.core.ki_t
-        };
-        self.core.step(e, gain_t, vff, aff, sff)
+    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<NpidParams<f64>> {
+        NpidParams::new(gains, lp, self.band, self.gain).map_err(refused)
     }
 }

@@ -1,10 +1,11 @@
-//! The discrete PID of eq. 2 (the base of every law of the family).
+//! The discrete PID of eq. 2 (the base of every law of the family): its SI parameters; the
+//! per-sample arithmetic is niasa-control's (`niasa_control::pid`).
 //!
 //! Discrete form, at sample k with period T, error `e[k] = r[k] - x_m[k]` on the *measured*
 //! position (units: force, so the gains are those of eq. 2):
 //!
 //! * integral, backward rectangular rule on the current error:
-//!   `I[k] = I[k-1] + T kI e[k]` (a law may add to the integral gain, see [`PidCore::step`]),
+//!   `I[k] = I[k-1] + T kI e[k]` (a law may add to the integral gain),
 //!   clamped to the amplifier's force limit (anti-windup);
 //! * derivative of the *error* (eq. 2 differentiates e), backward difference through a
 //!   first-order low-pass of corner `derivative_cutoff`:
@@ -14,9 +15,11 @@
 //!   default the mean reference velocity, acceleration and snap over the hold interval in which
 //!   the command will act (see [`crate::sim`] for the rule and its delay).
 
-use super::{ControlLaw, ControlStart, ControlState};
+use niasa_control::{Loop, PidGains, PidParams};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart};
 use crate::error::{finite, non_negative, positive, NiasaError, Result};
-use crate::exp::exp;
 
 crate::choice::choice! {
     /// Which reference samples the velocity and acceleration feedforward use.
@@ -100,109 +103,33 @@ impl Pid {
     }
 }
 
-/// The PID arithmetic every law shares, with its per-period constants.
-#[derive(Debug, Clone, Copy)]
-pub struct PidCore {
-    kp: f64,
-    kd_gain: f64,
-    alpha: f64,
-    /// `kI T` \[N/m\].
-    pub ki_t: f64,
-    kvff: f64,
-    kaff: f64,
-    ksff: f64,
-    limit: f64,
-    /// Integral term \[N\].
-    pub integral: f64,
-    /// Filtered derivative term \[N\].
-    pub derivative: f64,
-    /// Previous error \[m\].
-    pub prev_error: f64,
-}
-
-impl PidCore {
-    /// Fresh arithmetic for `pid` at period `period` \[s\], integral clamped to ±`force_limit`
-    /// \[N\].
-    pub fn new(pid: &Pid, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self> {
-        pid.validate()?;
-        finite("start.integrator", start.integral, "N")?;
-        let alpha = match pid.derivative_cutoff {
-            Some(f) => exp(-2.0 * std::f64::consts::PI * f * period),
-            None => 0.0,
-        };
-        Ok(Self {
-            kp: pid.kp,
-            kd_gain: pid.kd * (1.0 - alpha) / period,
-            alpha,
-            ki_t: pid.ki * period,
-            kvff: pid.kvff,
-            kaff: pid.kaff,
-            ksff: pid.ksff,
-            limit: force_limit,
-            integral: start.integral.clamp(-force_limit, force_limit),
-            derivative: 0.0,
-            prev_error: start.error,
-        })
-    }
-
-    /// One sample with integral gain `gain_t` (`kI T` plus whatever the law adds) \[N/m\]:
-    /// returns the force command \[N\] for error `e` \[m\] and feedforward inputs `vff`
-    /// \[m/s\], `aff` \[m/s²\], `sff` \[m/s⁴\].
-    #[inline(always)]
-    pub fn step(&mut self, e: f64, gain_t: f64, vff: f64, aff: f64, sff: f64) -> f64 {
-        self.integral = (self.integral + gain_t * e).clamp(-self.limit, self.limit);
-        self.derivative = self.alpha * self.derivative + self.kd_gain * (e - self.prev_error);
-        self.prev_error = e;
-        let u = self.kp * e + self.integral + self.derivative + self.kvff * vff + self.kaff * aff;
-        self.with_snap(u, sff)
-    }
-
-    /// The feedforward force \[N\].
-    #[inline(always)]
-    pub fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
-        self.with_snap(self.kvff * vff + self.kaff * aff, sff)
-    }
-
-    /// `u` plus the snap feedforward `ksff sff` \[N\]; `u` itself (same bits) when `ksff = 0`.
-    #[inline(always)]
-    fn with_snap(&self, u: f64, sff: f64) -> f64 {
-        if self.ksff != 0.0 {
-            u + self.ksff * sff
-        } else {
-            u
+impl Pid {
+    /// The SI gains in niasa-control's form (`derivative_cutoff` 0 for an unfiltered
+    /// difference); the snap feedforward goes on the coefficients (`PidParams::snap`).
+    pub fn gains(&self) -> PidGains {
+        PidGains {
+            kp: self.kp,
+            ki: self.ki,
+            kd: self.kd,
+            derivative_cutoff: self.derivative_cutoff.unwrap_or(0.0),
+            kvff: self.kvff,
+            kaff: self.kaff,
         }
     }
 }
 
-/// Running state of a plain PID.
-#[derive(Debug, Clone, Copy)]
-pub struct PidState(PidCore);
+impl Compensator for Pid {
+    type Law = PidParams<f64>;
 
-impl ControlLaw for Pid {
-    type State = PidState;
-
-    fn validate(&self) -> Result<()> {
-        Pid::validate(self)
-    }
-
-    fn pid(&self) -> &Pid {
+    fn base(&self) -> &Pid {
         self
     }
 
-    fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<PidState> {
-        Ok(PidState(PidCore::new(self, period, force_limit, start)?))
-    }
-}
-
-impl ControlState for PidState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.0
+    fn check(&self) -> Result<()> {
+        Ok(())
     }
 
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let gain_t = self.0.ki_t;
-        self.0.step(reference - measured, gain_t, vff, aff, sff)
+    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<PidParams<f64>> {
+        PidParams::new(gains, lp).map_err(refused)
     }
 }

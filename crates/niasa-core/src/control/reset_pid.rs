@@ -14,9 +14,13 @@
 //!   [`MoveEnd`]) arms the reset, the first crossing after it fires and disarms it until the
 //!   next move ends. A crossing during the move or before the run's first move never fires.
 //!
-//! With `band = 0` it is the base PID bit for bit.
+//! With `band = 0` it is the base PID bit for bit. The per-sample arithmetic is niasa-control's
+//! (`niasa_control::reset_pid`).
 
-use super::{Compensator, ControlStart, ControlState, MoveEnd, Pid, PidCore};
+use niasa_control::{Loop, PidGains, ResetPidParams};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{non_negative, NiasaError, Result};
 
 crate::choice::choice! {
@@ -62,7 +66,7 @@ impl ResetPid {
 }
 
 impl Compensator for ResetPid {
-    type State = ResetPidState;
+    type Law = ResetPidParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -83,66 +87,17 @@ impl Compensator for ResetPid {
         Ok(())
     }
 
-    fn wrap(&self, core: PidCore, period: f64, _start: &ControlStart) -> Result<ResetPidState> {
-        Ok(ResetPidState {
-            core,
-            band: self.band,
-            mode: self.mode,
-            dwell: (self.dwell / period).ceil() as usize,
-            fraction: self.fraction,
-            move_end: MoveEnd::default(),
-            armed: false,
-            since: None,
-        })
-    }
-}
-
-/// Running state of a reset PID.
-#[derive(Debug, Clone, Copy)]
-pub struct ResetPidState {
-    core: PidCore,
-    band: f64,
-    mode: ResetMode,
-    /// Least samples between resets.
-    dwell: usize,
-    /// Share of the integral a reset removes.
-    fraction: f64,
-    move_end: MoveEnd,
-    /// Once per move: a reset may fire.
-    armed: bool,
-    /// Samples since the last reset (None before the first).
-    since: Option<usize>,
-}
-
-impl ControlState for ResetPidState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        if self.move_end.update(reference) {
-            self.armed = true;
-        }
-        self.since = self.since.map(|n| n + 1);
-        let crossed = e * self.core.prev_error < 0.0 && e.abs() < self.band;
-        let fires = crossed
-            && match self.mode {
-                ResetMode::Every => true,
-                ResetMode::Dwell => self.since.is_none_or(|n| n >= self.dwell),
-                ResetMode::OncePerMove => self.armed,
-            };
-        if fires {
-            self.armed = false;
-            self.since = Some(0);
-            // x - 1·x is +0 exactly: a full reset leaves I = 0 as Clegg's law does.
-            self.core.integral -= self.fraction * self.core.integral;
-            self.core.step(e, 0.0, vff, aff, sff)
-        } else {
-            let gain_t = self.core.ki_t;
-            self.core.step(e, gain_t, vff, aff, sff)
-        }
+    fn law(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        _start: &ControlStart,
+    ) -> Result<ResetPidParams<f64>> {
+        let mode = match self.mode {
+            ResetMode::Every => niasa_control::ResetMode::Every,
+            ResetMode::Dwell => niasa_control::ResetMode::Dwell,
+            ResetMode::OncePerMove => niasa_control::ResetMode::OncePerMove,
+        };
+        ResetPidParams::new(gains, lp, self.band, mode, self.dwell, self.fraction).map_err(refused)
     }
 }

@@ -7,9 +7,13 @@
 //! jumps). A classic settling aid for stages with friction (e.g. Armstrong-Hélouvry, Dupont,
 //! Canudas de Wit, "A survey of models, analysis tools and compensation methods for the control
 //! of machines with friction", Automatica 30, 1994, section 5). With `gain = 1` or `band = 0`
-//! it is the base PID bit for bit.
+//! it is the base PID bit for bit. The per-sample arithmetic is niasa-control's
+//! (`niasa_control::variable_gain`).
 
-use super::{Compensator, ControlStart, ControlState, Pid, PidCore};
+use niasa_control::{Loop, PidGains, VariableGainParams};
+
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
 use crate::error::{non_negative, Result};
 
 /// Variable-gain integral parameters.
@@ -25,7 +29,7 @@ pub struct VariableGainIntegral {
 }
 
 impl Compensator for VariableGainIntegral {
-    type State = VariableGainState;
+    type Law = VariableGainParams<f64>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -36,42 +40,12 @@ impl Compensator for VariableGainIntegral {
         non_negative("gain", self.gain, "").map(|_| ())
     }
 
-    fn wrap(
+    fn law(
         &self,
-        core: PidCore,
-        _period: f64,
+        gains: &PidGains,
+        lp: &Loop,
         _start: &ControlStart,
-    ) -> Result<VariableGainState> {
-        Ok(VariableGainState {
-            inside_t: core.ki_t * self.gain,
-            band: self.band,
-            core,
-        })
-    }
-}
-
-/// Running state of a variable-gain integral PID.
-#[derive(Debug, Clone, Copy)]
-pub struct VariableGainState {
-    core: PidCore,
-    inside_t: f64,
-    band: f64,
-}
-
-impl ControlState for VariableGainState {
-    #[inline(always)]
-    fn core(&self) -> &PidCore {
-        &self.core
-    }
-
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let e = reference - measured;
-        let gain_t = if e.abs() < self.band {
-            self.inside_t
-        } else {
-            self.core.ki_t
-        };
-        self.core.step(e, gain_t, vff, aff, sff)
+    ) -> Result<VariableGainParams<f64>> {
+        VariableGainParams::new(gains, lp, self.band, self.gain).map_err(refused)
     }
 }
