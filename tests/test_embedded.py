@@ -423,3 +423,46 @@ def test_export_command_writes_the_header_and_the_json(
     ff.save(tmp_path / "ff.toml")
     assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
     assert "controller" in capsys.readouterr().err
+
+
+# The f32 build in the loop (simulate(..., controller_precision="f32")). The bounds are this
+# move's measured differences (see the report of issue 26) with a margin of about 3x: an f32
+# law that formed its error in f32 metres (0.55 nm steps at 10 mm, 61 pm at 1 mm is below its
+# reach) or that ran the f64 law would fail the first or the last assertion.
+F32_POSITION_BOUND = 2e-9
+"""Largest |position(f32) - position(f64)| allowed on the 1 mm move [m]."""
+
+
+@pytest.mark.parametrize("name", ["pid", "pid_niasa"])
+def test_f32_controller_in_the_loop_stays_near_f64(name: str) -> None:
+    """Fails if ``controller_precision="f32"`` does not take the f32 path (the trace equal to
+    f64 bit for bit), or if the f32 law's trace leaves f64's by more than
+    ``F32_POSITION_BOUND`` (e.g. an error formed in f32 metres instead of integer counts, a
+    feedforward or integral lost in the widening back to f64)."""
+    controller = _controllers()[name]
+    t64 = niasa.simulate(STAGE, controller, MOVE, DURATION, seed=7)
+    t32 = niasa.simulate(STAGE, controller, MOVE, DURATION, seed=7, controller_precision="f32")
+    assert not np.array_equal(t32.control, t64.control)
+    dx = np.abs(t32.position - t64.position)
+    assert dx.max() < F32_POSITION_BOUND, f"{name}: {dx.max():.3e} m"
+    # The command follows f64's through the move (a few per mille of its peak).
+    du = np.abs(t32.control - t64.control)
+    assert du.max() < 0.01 * np.abs(t64.control).max(), f"{name}: {du.max():.3e} N"
+
+
+def test_f32_controller_precision_errors_name_it() -> None:
+    """Fails if a bad precision or a stage without an encoder (f32 reads counts) reaches the
+    loop, or is reported without naming ``controller_precision``."""
+    pid = tunings.factory(STAGE)
+    with pytest.raises(niasa.ParameterError) as bad:
+        niasa.simulate(STAGE, pid, MOVE, 0.01, controller_precision="f16")
+    assert bad.value.parameter == "controller_precision"
+    no_encoder = STAGE.replace(encoder_resolution=0.0)
+    niasa.simulate(no_encoder, pid, MOVE, 0.01)  # f64 runs without an encoder
+    with pytest.raises(niasa.ParameterError) as missing:
+        niasa.simulate(no_encoder, pid, MOVE, 0.01, controller_precision="f32")
+    assert missing.value.parameter == "controller_precision"
+    ff = niasa.FrictionFeedforward(pid, STAGE.friction)
+    with pytest.raises(niasa.ParameterError) as unported:
+        niasa.simulate(STAGE, ff, MOVE, 0.01, controller_precision="f32")
+    assert unported.value.parameter == "controller_precision"

@@ -88,6 +88,7 @@ def simulate(
     injection: _F | None = None,
     lookahead: _F | None = None,
     jerk: _F | None = None,
+    controller_precision: str = "f64",
 ) -> dict[str, Any]: ...
 def trace_metrics(
     t: _F,

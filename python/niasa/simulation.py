@@ -85,6 +85,7 @@ def simulate(
     noise: bool = True,
     start: Start | None = None,
     injection: ArrayLike | None = None,
+    controller_precision: str = "f64",
 ) -> Trace:
     """Simulate ``stage`` under ``controller`` following ``reference`` for ``duration`` seconds.
 
@@ -111,6 +112,12 @@ def simulate(
         Test force [N] added to the controller output at each sample (before the computational
         delay and the amplifier), one value per sample of the record; e.g. the sinusoid of a
         loop-transmission measurement. ``Trace.control`` stays the controller's own output.
+    controller_precision : {"f64", "f32"}, default "f64"
+        The arithmetic of the law in the loop. ``"f64"``: the simulator's own (the reference
+        results). ``"f32"``: niasa-control's f32 build fed as a drive feeds it: the reference
+        and the reading in whole encoder counts (the error formed in integers), the
+        feedforward inputs in f32 (needs an encoder; every law but ``FrictionFeedforward``
+        and ``ExternalController``).
 
     Returns
     -------
@@ -150,5 +157,7 @@ def simulate(
             )
     if start is not None and not isinstance(start, Start):
         raise ParameterError(f"invalid start = {start!r}: must be a niasa.Start", "start")
-    d = _core.simulate(stage, controller, p, v, a, move_end, seed, start or Start(), inj, ahead, j)
+    # The core checks the choice (ParameterError naming controller_precision).
+    args = (p, v, a, move_end, seed, start or Start(), inj, ahead, j, str(controller_precision))
+    d = _core.simulate(stage, controller, *args)
     return Trace._from_core(d)

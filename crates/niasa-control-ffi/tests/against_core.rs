@@ -3,13 +3,13 @@
 //! `LawState`, `Sensor::read_meters`), bit for bit.
 
 use niasa_control::{
-    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams, ImpulsiveParams, Law, Loop,
-    NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
-    VariableGainParams,
+    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams,
+    ImpulsiveParams, Law, Loop, NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode,
+    ResetPidParams, Start, VariableGainParams,
 };
 use niasa_core::control::{
     ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming,
-    FrictionObserver, Higs, ImpulsiveControl, Npid, ResetPid, VariableGainIntegral,
+    FrictionObserver, Higs, ImpulsiveControl, Npid, Precision, ResetPid, VariableGainIntegral,
 };
 use niasa_core::{Niasa, Pid};
 
@@ -86,6 +86,7 @@ fn same_bits<C: ControlLaw, L: Law<f64>>(core: C, ours: L, friction_model: f64, 
         friction_model,
         integral: 0.4,
         delay: 1,
+        precision: Precision::F64,
     };
     let mut cs = core.start(PERIOD, LIMIT, &start).unwrap();
     let mut st = ours

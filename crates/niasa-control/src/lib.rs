@@ -3,7 +3,24 @@
 //! The per-sample control laws of niasa — the PID of the paper's eq. 2 with velocity,
 //! acceleration and snap feedforward, NIASA (eq. 4, with its Dahl model) and the compensators
 //! (disturbance observer, dither, friction observer, variable-gain integral, NPID, HIGS, reset
-//! PID, impulsive control) — as a drive runs them: `#![no_std]
+//! PID, impulsive control) — as a drive runs them: `#![no_std]`, no allocation, generic over
+//! `f32` and `f64` ([`Real`]).
+//!
+//! niasa-core runs its controllers through this crate (one source of truth: the simulator's
+//! f64 commands are this code's; its f32 build runs in the loop with
+//! `controller_precision="f32"`). Two laws of niasa's family are not here: friction
+//! feedforward stays in niasa-core, because it carries any of the simulator's five friction
+//! models (its base PID is this crate's), and the external law is itself a C ABI.
+//!
+//! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
+//! its `new`, or filled by a drive from `niasa export`) and a mutable state ([`Law::start`]
+//! makes a fresh one; starting again is the reset). Each sample, [`update`] takes the
+//! reference (metres or counts, [`Reference`]), the measured position in integer encoder
+//! counts and the feedforward's velocity and acceleration, and returns the force command (N).
+//! The f64 path with metre references repeats niasa-core's arithmetic operation for operation
+//! (see [`input`]); niasa-core itself feeds metres ([`Sensor::read_meters`], a simulated stage
+//! may have no encoder) and the snap input of [`Law::step`].
+#![no_std]
 #![warn(missing_docs)]
 
 pub mod dahl;

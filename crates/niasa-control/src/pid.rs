@@ -250,7 +250,10 @@ mod tests {
             let u2 = snap.step(&mut c, e, snap.ki_t, v, acc, s);
             assert_eq!(u2.to_bits(), (u0 + snap.ksff * s).to_bits());
             let f = snap.feedforward(v, acc, s);
-            assert_eq!(f.to_bits(), (plain.feedforward(v, acc, s) + snap.ksff * s).to_bits());
+            assert_eq!(
+                f.to_bits(),
+                (plain.feedforward(v, acc, s) + snap.ksff * s).to_bits()
+            );
         }
         assert!(plain.snap(f64::NAN).is_err());
     }

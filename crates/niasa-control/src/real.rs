@@ -22,6 +22,8 @@ pub trait Real:
     + core::ops::Div<Output = Self>
     + Neg<Output = Self>
     + core::iter::Sum
+    + Send
+    + Sync
 {
     /// 0.
     const ZERO: Self;

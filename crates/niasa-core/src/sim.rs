@@ -52,6 +52,10 @@ pub struct Start {
     pub friction_model: f64,
     /// Controller integral term \[N\]; also the output held during the initial delay.
     pub integrator: f64,
+    /// The precision the controller runs in (not part of the Python `Start`: set by
+    /// `simulate(..., controller_precision=...)`).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub controller_precision: crate::control::Precision,
 }
 
 /// One standard-normal draw.
@@ -209,6 +213,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
                 friction_model: start.friction_model,
                 integral: start.integrator,
                 delay: stage.delay_samples,
+                precision: start.controller_precision,
             },
         )?;
         Ok(Self {

@@ -543,7 +543,8 @@ fn impulsive_pulses_fire_exactly_where_and_for_as_long_as_documented() {
     for (k, &(r, x)) in inp.iter().enumerate() {
         let u = s.step(r, 0.0, 0.0, 0.0, x);
         let base = pid.step(r, 0.0, 0.0, 0.0, x);
-        assert_eq!(s.law().pulse(s.state()), want[k], "sample {k}");
+        let (law, st) = s.f64().expect("f64");
+        assert_eq!(law.pulse(st), want[k], "sample {k}");
         let expected = if want[k] != 0.0 { base + want[k] } else { base };
         assert_eq!(u.to_bits(), expected.to_bits(), "sample {k}");
     }

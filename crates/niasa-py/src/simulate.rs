@@ -1,16 +1,17 @@
 //! One simulation, and the metrics of one error record.
 
+use niasa_core::control::Precision;
 use niasa_core::{MetricSettings, NiasaError, Reference, StepMetrics};
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{copied, rows, PyController, PyStage, PyStart};
-use crate::errors::guarded;
+use crate::errors::{guarded, to_pyerr};
 
 /// Runs one simulation; returns a dict of numpy arrays (SI units) and `move_end` \[s\].
 #[pyfunction]
-#[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None, lookahead=None, jerk=None))]
+#[pyo3(signature = (stage, controller, position, velocity, acceleration, move_end, seed, start, injection=None, lookahead=None, jerk=None, controller_precision="f64"))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -25,7 +26,9 @@ pub fn simulate<'py>(
     injection: Option<PyReadonlyArray1<'py, f64>>,
     lookahead: Option<PyReadonlyArray2<'py, f64>>,
     jerk: Option<PyReadonlyArray1<'py, f64>>,
+    controller_precision: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let precision = Precision::parse(controller_precision).map_err(to_pyerr)?;
     let stage = stage.0;
     let controller = controller.0;
     let reference = Reference {
@@ -46,7 +49,10 @@ pub fn simulate<'py>(
             None => Vec::new(),
         },
     };
-    let start = start.0;
+    let start = niasa_core::Start {
+        controller_precision: precision,
+        ..start.0
+    };
     let trace = py.detach(|| {
         guarded(|| niasa_core::simulate(&stage, &controller, &reference, seed, &start))
     })?;

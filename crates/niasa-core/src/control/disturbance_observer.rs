@@ -25,7 +25,7 @@
 //! `bandwidth_hz → 0` the estimate stays 0 and the law tends to the base PID with its integral
 //! gain scaled by `integral`.
 
-use niasa_control::{DisturbanceObserverParams, Loop, PidGains};
+use niasa_control::{DisturbanceObserverParams, Loop, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -70,7 +70,7 @@ impl DisturbanceObserver {
 }
 
 impl Compensator for DisturbanceObserver {
-    type Law = DisturbanceObserverParams<f64>;
+    type Law<T: Real> = DisturbanceObserverParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -89,12 +89,12 @@ impl Compensator for DisturbanceObserver {
         Ok(())
     }
 
-    fn law(
+    fn law<T: Real>(
         &self,
         gains: &PidGains,
         lp: &Loop,
         start: &ControlStart,
-    ) -> Result<DisturbanceObserverParams<f64>> {
+    ) -> Result<DisturbanceObserverParams<T>> {
         below_nyquist("bandwidth_hz", self.bandwidth_hz, lp.period)?;
         if start.delay > MAX_DELAY {
             return Err(NiasaError::Inconsistent {

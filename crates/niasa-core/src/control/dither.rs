@@ -13,7 +13,7 @@
 //! no force step larger than `A/n`. The per-sample arithmetic is niasa-control's
 //! (`niasa_control::dither`).
 
-use niasa_control::{DitherParams, Loop, PidGains};
+use niasa_control::{DitherParams, Loop, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -38,7 +38,7 @@ pub struct Dither {
 }
 
 impl Compensator for Dither {
-    type Law = DitherParams<f64>;
+    type Law<T: Real> = DitherParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -52,7 +52,12 @@ impl Compensator for Dither {
         non_negative("fade", self.fade, "s").map(|_| ())
     }
 
-    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<DitherParams<f64>> {
+    fn law<T: Real>(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        _start: &ControlStart,
+    ) -> Result<DitherParams<T>> {
         below_nyquist("frequency_hz", self.frequency_hz, lp.period)?;
         DitherParams::new(
             gains,

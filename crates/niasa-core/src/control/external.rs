@@ -35,7 +35,7 @@
 
 use niasa_control::PidParams;
 
-use super::law_state::{check_start, control_loop, refused};
+use super::law_state::{check_start, control_loop, only_f64, refused};
 use super::{ControlLaw, ControlStart, ControlState, Pid};
 use crate::error::{NiasaError, Result};
 
@@ -158,6 +158,10 @@ impl ControlLaw for ExternalController {
             });
         }
         check_start(start)?;
+        only_f64(
+            start,
+            "an external law has niasa-control-ffi's f64 signature",
+        )?;
         let lp = control_loop(period, force_limit, start.resolution);
         let pid = PidParams::new(&self.pid.gains(), &lp)
             .and_then(|p| p.snap(self.pid.ksff))

@@ -12,7 +12,7 @@
 
 use niasa_control::{PidCore, PidParams};
 
-use super::law_state::{control_loop, pid_start, refused};
+use super::law_state::{control_loop, only_f64, pid_start, refused};
 use super::{ControlLaw, ControlStart, ControlState, Pid};
 use crate::error::Result;
 use crate::friction::{AnyFrictionState, Friction};
@@ -59,6 +59,10 @@ impl ControlLaw for FrictionFeedforward {
         start: &ControlStart,
     ) -> Result<FrictionFeedforwardState> {
         self.validate()?;
+        only_f64(
+            start,
+            "friction feedforward has no niasa-control port (it carries any friction model)",
+        )?;
         let lp = control_loop(period, force_limit, start.resolution);
         let params = PidParams::new(&self.pid.gains(), &lp)
             .and_then(|p| p.snap(self.pid.ksff))

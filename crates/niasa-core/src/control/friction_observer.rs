@@ -17,7 +17,7 @@
 //! `slope · gain`, the form NIASA's integral takes with `gain = 1/τ_d`). With `gain = 0` it is
 //! friction feedforward of the same model on the measured drive, bit for bit.
 
-use niasa_control::{FrictionObserverParams, Loop, PidGains};
+use niasa_control::{FrictionObserverParams, Loop, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -37,7 +37,7 @@ pub struct FrictionObserver {
 }
 
 impl Compensator for FrictionObserver {
-    type Law = FrictionObserverParams<f64>;
+    type Law<T: Real> = FrictionObserverParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -49,12 +49,12 @@ impl Compensator for FrictionObserver {
         finite("gain", self.gain, "1/s").map(|_| ())
     }
 
-    fn law(
+    fn law<T: Real>(
         &self,
         gains: &PidGains,
         lp: &Loop,
         start: &ControlStart,
-    ) -> Result<FrictionObserverParams<f64>> {
+    ) -> Result<FrictionObserverParams<T>> {
         self.model.state(start.friction_model)?;
         FrictionObserverParams::new(
             gains,

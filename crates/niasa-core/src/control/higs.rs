@@ -20,7 +20,7 @@
 //! does). With `band = 0` and `ω_h k_h = kI` it is the base PID bit for bit. The per-sample
 //! arithmetic is niasa-control's (`niasa_control::higs`).
 
-use niasa_control::{HigsParams, Loop, PidGains};
+use niasa_control::{HigsParams, Loop, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -41,7 +41,7 @@ pub struct Higs {
 }
 
 impl Compensator for Higs {
-    type Law = HigsParams<f64>;
+    type Law<T: Real> = HigsParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -54,7 +54,12 @@ impl Compensator for Higs {
         non_negative("band", self.band, "m").map(|_| ())
     }
 
-    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<HigsParams<f64>> {
+    fn law<T: Real>(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        _start: &ControlStart,
+    ) -> Result<HigsParams<T>> {
         HigsParams::new(gains, lp, self.omega_h, self.k_h, self.band).map_err(refused)
     }
 }

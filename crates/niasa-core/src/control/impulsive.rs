@@ -23,7 +23,7 @@
 //! `stiffness = 0` no pulse fires and the law is the base PID bit for bit. The per-sample
 //! arithmetic is niasa-control's (`niasa_control::impulsive`).
 
-use niasa_control::{ImpulsiveParams, Loop, PidGains};
+use niasa_control::{ImpulsiveParams, Loop, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -46,7 +46,7 @@ pub struct ImpulsiveControl {
 }
 
 impl Compensator for ImpulsiveControl {
-    type Law = ImpulsiveParams<f64>;
+    type Law<T: Real> = ImpulsiveParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -60,12 +60,12 @@ impl Compensator for ImpulsiveControl {
         non_negative("rest", self.rest, "s").map(|_| ())
     }
 
-    fn law(
+    fn law<T: Real>(
         &self,
         gains: &PidGains,
         lp: &Loop,
         _start: &ControlStart,
-    ) -> Result<ImpulsiveParams<f64>> {
+    ) -> Result<ImpulsiveParams<T>> {
         if (self.pulse_width / lp.period).round() < 1.0 {
             return Err(NiasaError::InvalidParameter {
                 name: "pulse_width",

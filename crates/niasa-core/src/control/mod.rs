@@ -36,7 +36,7 @@ pub use friction_feedforward::{Drive, FrictionFeedforward, FrictionFeedforwardSt
 pub use friction_observer::FrictionObserver;
 pub use higs::Higs;
 pub use impulsive::ImpulsiveControl;
-pub use law_state::LawState;
+pub use law_state::{LawState, Precision};
 pub use niasa::Niasa;
 pub use npid::Npid;
 pub use pid::{FeedforwardTiming, Pid};
@@ -45,7 +45,7 @@ pub use variable_gain::VariableGainIntegral;
 
 use crate::error::Result;
 use crate::family::Member;
-use law_state::refused;
+use niasa_control::Real;
 
 /// Where a controller starts: its model friction and integral term.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -65,6 +65,8 @@ pub struct ControlStart {
     /// Computational delay of the loop \[control samples\] (a law that models the applied force
     /// needs it).
     pub delay: usize,
+    /// The precision the law runs in (f32: niasa-control's f32 build on integer counts).
+    pub precision: Precision,
 }
 
 /// Parameters of one control law of the family.
@@ -86,14 +88,15 @@ pub trait ControlLaw:
 
 /// A law whose per-sample arithmetic is niasa-control's (every member but friction feedforward
 /// and the external law): its SI parameters, their checks, and the conversion to the crate's
-/// coefficients. [`ControlLaw`] follows from it once for every such law: the base PID is
-/// checked first, then the law's own parameters; the state is the one adapter [`LawState`]
-/// around the crate's law (with the base PID's snap feedforward).
+/// coefficients in either precision. [`ControlLaw`] follows from it once for every such law: the
+/// base PID is checked first, then the law's own parameters; the state is the one adapter
+/// [`LawState`] around the crate's law (with the base PID's snap feedforward), in f64 or, for
+/// [`Precision::F32`], f32.
 pub trait Compensator:
     Copy + std::fmt::Debug + PartialEq + Send + Sync + Member<Controller>
 {
-    /// The law's coefficients in niasa-control (f64).
-    type Law: niasa_control::Law<f64, State: std::fmt::Debug + Send + Sync>
+    /// The law's coefficients in niasa-control, in precision `T`.
+    type Law<T: Real>: niasa_control::Law<T, State: std::fmt::Debug + Send + Sync>
         + std::fmt::Debug
         + Send
         + Sync;
@@ -107,16 +110,16 @@ pub trait Compensator:
     /// The crate's coefficients for the base PID's SI `gains` in loop `lp`, at `start` (its
     /// computational delay, its start friction); the law's own checks that depend on the loop
     /// (e.g. a frequency below Nyquist) name the parameter with the core's error.
-    fn law(
+    fn law<T: Real>(
         &self,
         gains: &niasa_control::PidGains,
         lp: &niasa_control::Loop,
         start: &ControlStart,
-    ) -> Result<Self::Law>;
+    ) -> Result<Self::Law<T>>;
 }
 
 impl<L: Compensator> ControlLaw for L {
-    type State = LawState<L::Law>;
+    type State = LawState<L>;
 
     fn validate(&self) -> Result<()> {
         self.base().validate()?;
@@ -128,13 +131,8 @@ impl<L: Compensator> ControlLaw for L {
     }
 
     fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self::State> {
-        use niasa_control::Law;
         self.validate()?;
-        law_state::check_start(start)?;
-        let lp = law_state::control_loop(period, force_limit, start.resolution);
-        let mut law = self.law(&self.base().gains(), &lp, start)?;
-        *law.base_mut() = law.base().snap(self.base().ksff).map_err(refused)?;
-        LawState::new(law, start)
+        LawState::new(self, period, force_limit, start)
     }
 }
 

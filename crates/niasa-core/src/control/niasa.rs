@@ -9,7 +9,7 @@
 //! `sigma_hat = 0` the law runs the base PID's arithmetic and reproduces it bit for bit. The
 //! per-sample arithmetic is niasa-control's (`niasa_control::niasa`).
 
-use niasa_control::{Loop, NiasaParams, PidGains};
+use niasa_control::{Loop, NiasaParams, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlLaw, ControlStart, Pid};
@@ -59,7 +59,7 @@ impl Niasa {
 }
 
 impl Compensator for Niasa {
-    type Law = NiasaParams<f64>;
+    type Law<T: Real> = NiasaParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -74,7 +74,12 @@ impl Compensator for Niasa {
         )
     }
 
-    fn law(&self, gains: &PidGains, lp: &Loop, start: &ControlStart) -> Result<NiasaParams<f64>> {
+    fn law<T: Real>(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        start: &ControlStart,
+    ) -> Result<NiasaParams<T>> {
         self.model()
             .state_named("start.friction_model", start.friction_model)?;
         NiasaParams::new(

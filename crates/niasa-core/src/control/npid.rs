@@ -10,7 +10,7 @@
 //! With `gain = 1` or `band = 0` it is the base PID bit for bit. The per-sample arithmetic is
 //! niasa-control's (`niasa_control::npid`).
 
-use niasa_control::{Loop, NpidParams, PidGains};
+use niasa_control::{Loop, NpidParams, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -29,7 +29,7 @@ pub struct Npid {
 }
 
 impl Compensator for Npid {
-    type Law = NpidParams<f64>;
+    type Law<T: Real> = NpidParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -40,7 +40,12 @@ impl Compensator for Npid {
         non_negative("gain", self.gain, "").map(|_| ())
     }
 
-    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<NpidParams<f64>> {
+    fn law<T: Real>(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        _start: &ControlStart,
+    ) -> Result<NpidParams<T>> {
         NpidParams::new(gains, lp, self.band, self.gain).map_err(refused)
     }
 }

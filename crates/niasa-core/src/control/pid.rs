@@ -15,7 +15,7 @@
 //!   default the mean reference velocity, acceleration and snap over the hold interval in which
 //!   the command will act (see [`crate::sim`] for the rule and its delay).
 
-use niasa_control::{Loop, PidGains, PidParams};
+use niasa_control::{Loop, PidGains, PidParams, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart};
@@ -119,7 +119,7 @@ impl Pid {
 }
 
 impl Compensator for Pid {
-    type Law = PidParams<f64>;
+    type Law<T: Real> = PidParams<T>;
 
     fn base(&self) -> &Pid {
         self
@@ -129,7 +129,12 @@ impl Compensator for Pid {
         Ok(())
     }
 
-    fn law(&self, gains: &PidGains, lp: &Loop, _start: &ControlStart) -> Result<PidParams<f64>> {
+    fn law<T: Real>(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        _start: &ControlStart,
+    ) -> Result<PidParams<T>> {
         PidParams::new(gains, lp).map_err(refused)
     }
 }

@@ -17,7 +17,7 @@
 //! With `band = 0` it is the base PID bit for bit. The per-sample arithmetic is niasa-control's
 //! (`niasa_control::reset_pid`).
 
-use niasa_control::{Loop, PidGains, ResetPidParams};
+use niasa_control::{Loop, PidGains, Real, ResetPidParams};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -66,7 +66,7 @@ impl ResetPid {
 }
 
 impl Compensator for ResetPid {
-    type Law = ResetPidParams<f64>;
+    type Law<T: Real> = ResetPidParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -87,12 +87,12 @@ impl Compensator for ResetPid {
         Ok(())
     }
 
-    fn law(
+    fn law<T: Real>(
         &self,
         gains: &PidGains,
         lp: &Loop,
         _start: &ControlStart,
-    ) -> Result<ResetPidParams<f64>> {
+    ) -> Result<ResetPidParams<T>> {
         let mode = match self.mode {
             ResetMode::Every => niasa_control::ResetMode::Every,
             ResetMode::Dwell => niasa_control::ResetMode::Dwell,

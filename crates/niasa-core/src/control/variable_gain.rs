@@ -10,7 +10,7 @@
 //! it is the base PID bit for bit. The per-sample arithmetic is niasa-control's
 //! (`niasa_control::variable_gain`).
 
-use niasa_control::{Loop, PidGains, VariableGainParams};
+use niasa_control::{Loop, PidGains, Real, VariableGainParams};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
@@ -29,7 +29,7 @@ pub struct VariableGainIntegral {
 }
 
 impl Compensator for VariableGainIntegral {
-    type Law = VariableGainParams<f64>;
+    type Law<T: Real> = VariableGainParams<T>;
 
     fn base(&self) -> &Pid {
         &self.pid
@@ -40,12 +40,12 @@ impl Compensator for VariableGainIntegral {
         non_negative("gain", self.gain, "").map(|_| ())
     }
 
-    fn law(
+    fn law<T: Real>(
         &self,
         gains: &PidGains,
         lp: &Loop,
         _start: &ControlStart,
-    ) -> Result<VariableGainParams<f64>> {
+    ) -> Result<VariableGainParams<T>> {
         VariableGainParams::new(gains, lp, self.band, self.gain).map_err(refused)
     }
 }
