@@ -17,6 +17,7 @@ import niasa
 import numpy as np
 import pytest
 from niasa import profiles, tunings
+from niasa.metrics import DEFAULT_TOLERANCES
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADER_DIR = ROOT / "crates" / "niasa-control-ffi" / "include"
@@ -425,10 +426,11 @@ def test_export_command_writes_the_header_and_the_json(
     assert "controller" in capsys.readouterr().err
 
 
-# The f32 build in the loop (simulate(..., controller_precision="f32")). The bounds are this
-# move's measured differences (see the report of issue 26) with a margin of about 3x: an f32
-# law that formed its error in f32 metres (0.55 nm steps at 10 mm, 61 pm at 1 mm is below its
-# reach) or that ran the f64 law would fail the first or the last assertion.
+# The f32 build in the loop (simulate(..., controller_precision="f32")). Measured on this move
+# (seed 7): position within 1.1e-10 m (PID) and 3.3e-10 m (PID+NIASA) of f64, command within
+# 2.8e-4 N and 3.2e-3 N (peak 3.6 N); the bounds below leave a margin of 6x and 10x. At 1 mm
+# an f32 error in metres (ulp 1.2e-10 m) would stay inside them too: the integer-count form
+# itself is checked by crates/niasa-control-ffi/tests/against_core.rs.
 F32_POSITION_BOUND = 2e-9
 """Largest |position(f32) - position(f64)| allowed on the 1 mm move [m]."""
 
@@ -466,3 +468,42 @@ def test_f32_controller_precision_errors_name_it() -> None:
     with pytest.raises(niasa.ParameterError) as unported:
         niasa.simulate(STAGE, ff, MOVE, 0.01, controller_precision="f32")
     assert unported.value.parameter == "controller_precision"
+
+
+def f32_against_f64(steps: int = 100, duration: float = 1.0) -> dict[str, Any]:
+    """Paired f32 and f64 runs of PID+NIASA on the default stage: ``steps`` 1 mm moves, each
+    seed's noise shared by both precisions. Returns the mean settling time [s] per tolerance
+    of each (a step that never settles counts at the record's end, and is counted), the
+    unsettled counts and the largest command difference [N]."""
+    controller = _controllers()["pid_niasa"]
+    tols = np.asarray(DEFAULT_TOLERANCES)
+    out: dict[str, Any] = {"tolerances": tols, "largest_command_difference": 0.0}
+    settle = {}
+    for precision in ("f64", "f32"):
+        rows = []
+        for seed in range(steps):
+            tr = niasa.simulate(
+                STAGE, controller, MOVE, duration, seed=seed, controller_precision=precision
+            )
+            rows.append(np.atleast_1d(tr.settling_time(tols)))
+            if precision == "f64":
+                out.setdefault("_f64_control", []).append(tr.control)
+            else:
+                du = np.abs(tr.control - out["_f64_control"][seed]).max()
+                out["largest_command_difference"] = max(out["largest_command_difference"], du)
+        settle[precision] = np.array(rows)
+    del out["_f64_control"]
+    for precision, s in settle.items():
+        out[f"unsettled_{precision}"] = np.isnan(s).sum(axis=0)
+        out[f"mean_{precision}"] = np.where(np.isnan(s), duration, s).mean(axis=0)
+    return out
+
+
+def test_f32_campaign_settles_like_f64() -> None:
+    """Fails if the f32 build in the loop changes PID+NIASA's mean settling time over 100
+    paired 1 mm moves by 1 % or more at any of the paper's tolerances (censored steps counted
+    at the record's end), or changes how many steps settle."""
+    r = f32_against_f64()
+    rel = np.abs(r["mean_f32"] - r["mean_f64"]) / r["mean_f64"]
+    assert np.all(rel < 0.01), (r, rel)
+    assert np.array_equal(r["unsettled_f32"], r["unsettled_f64"]), r

@@ -60,6 +60,7 @@ def _pid(pid: Pid, period: float, limit: float, resolution: float) -> dict[str, 
         "kaff": pid.kaff,
         "limit": limit,
         "resolution": resolution,
+        "ksff": pid.ksff,
     }
 
 
@@ -200,7 +201,7 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
         raise _unsupported(controller)
     if pid_obj.ksff != 0.0:
         raise ParameterError(
-            f"invalid ksff = {pid_obj.ksff} N·s⁴/m: niasa-control has no snap feedforward "
+            f"invalid ksff = {pid_obj.ksff} N·s⁴/m: niasa-control's C ABI has no snap input "
             "(its drive supplies the velocity and acceleration feedforward inputs); export a "
             "PID with ksff = 0 and add the snap term in the trajectory generator",
             "ksff",
