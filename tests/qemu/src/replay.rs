@@ -80,12 +80,14 @@ fn case<A: Law<f64>, B: Law<f32>, W: Write>(t: &mut Tokens<'_>, out: &mut W) -> 
     let mut sa = a.start(&Start {
         reference: Reference::Meters(r0),
         counts: c0,
+        measured: None,
         integral: i0,
         friction_model: f0,
     })?;
     let mut sb = b.start(&Start {
         reference: Reference::Counts(rc0),
         counts: c0,
+        measured: None,
         integral: f32::from_f64(i0),
         friction_model: f32::from_f64(f0),
     })?;
