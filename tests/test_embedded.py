@@ -17,6 +17,7 @@ import niasa
 import numpy as np
 import pytest
 from niasa import profiles, tunings
+from niasa.metrics import DEFAULT_TOLERANCES
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADER_DIR = ROOT / "crates" / "niasa-control-ffi" / "include"
@@ -423,3 +424,86 @@ def test_export_command_writes_the_header_and_the_json(
     ff.save(tmp_path / "ff.toml")
     assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
     assert "controller" in capsys.readouterr().err
+
+
+# The f32 build in the loop (simulate(..., controller_precision="f32")). Measured on this move
+# (seed 7): position within 1.1e-10 m (PID) and 3.3e-10 m (PID+NIASA) of f64, command within
+# 2.8e-4 N and 3.2e-3 N (peak 3.6 N); the bounds below leave a margin of 6x and 10x. At 1 mm
+# an f32 error in metres (ulp 1.2e-10 m) would stay inside them too: the integer-count form
+# itself is checked by crates/niasa-control-ffi/tests/against_core.rs.
+F32_POSITION_BOUND = 2e-9
+"""Largest |position(f32) - position(f64)| allowed on the 1 mm move [m]."""
+
+
+@pytest.mark.parametrize("name", ["pid", "pid_niasa"])
+def test_f32_controller_in_the_loop_stays_near_f64(name: str) -> None:
+    """Fails if ``controller_precision="f32"`` does not take the f32 path (the trace equal to
+    f64 bit for bit), or if the f32 law's trace leaves f64's by more than
+    ``F32_POSITION_BOUND`` (e.g. an error formed in f32 metres instead of integer counts, a
+    feedforward or integral lost in the widening back to f64)."""
+    controller = _controllers()[name]
+    t64 = niasa.simulate(STAGE, controller, MOVE, DURATION, seed=7)
+    t32 = niasa.simulate(STAGE, controller, MOVE, DURATION, seed=7, controller_precision="f32")
+    assert not np.array_equal(t32.control, t64.control)
+    dx = np.abs(t32.position - t64.position)
+    assert dx.max() < F32_POSITION_BOUND, f"{name}: {dx.max():.3e} m"
+    # The command follows f64's through the move (a few per mille of its peak).
+    du = np.abs(t32.control - t64.control)
+    assert du.max() < 0.01 * np.abs(t64.control).max(), f"{name}: {du.max():.3e} N"
+
+
+def test_f32_controller_precision_errors_name_it() -> None:
+    """Fails if a bad precision or a stage without an encoder (f32 reads counts) reaches the
+    loop, or is reported without naming ``controller_precision``."""
+    pid = tunings.factory(STAGE)
+    with pytest.raises(niasa.ParameterError) as bad:
+        niasa.simulate(STAGE, pid, MOVE, 0.01, controller_precision="f16")
+    assert bad.value.parameter == "controller_precision"
+    no_encoder = STAGE.replace(encoder_resolution=0.0)
+    niasa.simulate(no_encoder, pid, MOVE, 0.01)  # f64 runs without an encoder
+    with pytest.raises(niasa.ParameterError) as missing:
+        niasa.simulate(no_encoder, pid, MOVE, 0.01, controller_precision="f32")
+    assert missing.value.parameter == "controller_precision"
+    ff = niasa.FrictionFeedforward(pid, STAGE.friction)
+    with pytest.raises(niasa.ParameterError) as unported:
+        niasa.simulate(STAGE, ff, MOVE, 0.01, controller_precision="f32")
+    assert unported.value.parameter == "controller_precision"
+
+
+def f32_against_f64(steps: int = 100, duration: float = 1.0) -> dict[str, Any]:
+    """Paired f32 and f64 runs of PID+NIASA on the default stage: ``steps`` 1 mm moves, each
+    seed's noise shared by both precisions. Returns the mean settling time [s] per tolerance
+    of each (a step that never settles counts at the record's end, and is counted), the
+    unsettled counts and the largest command difference [N]."""
+    controller = _controllers()["pid_niasa"]
+    tols = np.asarray(DEFAULT_TOLERANCES)
+    out: dict[str, Any] = {"tolerances": tols, "largest_command_difference": 0.0}
+    settle = {}
+    for precision in ("f64", "f32"):
+        rows = []
+        for seed in range(steps):
+            tr = niasa.simulate(
+                STAGE, controller, MOVE, duration, seed=seed, controller_precision=precision
+            )
+            rows.append(np.atleast_1d(tr.settling_time(tols)))
+            if precision == "f64":
+                out.setdefault("_f64_control", []).append(tr.control)
+            else:
+                du = np.abs(tr.control - out["_f64_control"][seed]).max()
+                out["largest_command_difference"] = max(out["largest_command_difference"], du)
+        settle[precision] = np.array(rows)
+    del out["_f64_control"]
+    for precision, s in settle.items():
+        out[f"unsettled_{precision}"] = np.isnan(s).sum(axis=0)
+        out[f"mean_{precision}"] = np.where(np.isnan(s), duration, s).mean(axis=0)
+    return out
+
+
+def test_f32_campaign_settles_like_f64() -> None:
+    """Fails if the f32 build in the loop changes PID+NIASA's mean settling time over 100
+    paired 1 mm moves by 1 % or more at any of the paper's tolerances (censored steps counted
+    at the record's end), or changes how many steps settle."""
+    r = f32_against_f64()
+    rel = np.abs(r["mean_f32"] - r["mean_f64"]) / r["mean_f64"]
+    assert np.all(rel < 0.01), (r, rel)
+    assert np.array_equal(r["unsettled_f32"], r["unsettled_f64"]), r
