@@ -119,6 +119,7 @@ fn settings() -> ChainSettings {
             accel: 10.0,
             vmax: None,
             jerk: None,
+            snap: None,
             record: 0.04,
         },
         tolerances: vec![3e-9, 1e-7],
