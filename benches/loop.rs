@@ -5,6 +5,7 @@
 //! elements/s, one element being one control sample.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use niasa_core::control::Precision;
 use niasa_core::friction::Friction;
 use niasa_core::metrics::MetricSettings;
 use niasa_core::{
@@ -120,6 +121,7 @@ fn bench_lanes(c: &mut Criterion) {
             in_position_tol: 3e-9,
             in_position_window: 0.1,
         },
+        controller_precision: Precision::F64,
     };
     let move_ = PointToPoint::new(5e-3, 10.0, None, None).unwrap();
     let per_step = ((move_.duration() + 0.25) * 8000.0).round() as usize;

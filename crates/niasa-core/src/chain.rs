@@ -92,6 +92,9 @@ pub struct ChainSettings {
     pub tolerances: Vec<f64>,
     /// In-position window settings.
     pub metrics: MetricSettings,
+    /// The precision every controller of the batch runs in (f32: niasa-control's f32 build
+    /// on integer counts, as on a drive).
+    pub controller_precision: crate::control::Precision,
 }
 
 impl ChainSettings {
@@ -101,6 +104,7 @@ impl ChainSettings {
             ref step_move,
             ref tolerances,
             metrics: ref settings,
+            controller_precision: _,
         } = *self;
         positive("accel", step_move.accel, "m/s^2")?;
         positive("record", step_move.record, "s")?;
@@ -308,6 +312,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
             seed,
             &Start {
                 position: Some(start),
+                controller_precision: settings.controller_precision,
                 ..Start::default()
             },
         )?;

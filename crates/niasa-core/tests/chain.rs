@@ -1,6 +1,7 @@
 //! A chain of steps is the servo loop run back to back: its metrics equal those of one
 //! `simulate` call over the concatenated reference.
 
+use niasa_core::control::Precision;
 use niasa_core::metrics::{MetricSettings, StepMetrics};
 use niasa_core::{
     run_chain, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl, Friction, PointToPoint,
@@ -45,6 +46,7 @@ fn settings() -> ChainSettings {
             in_position_tol: 3e-9,
             in_position_window: 0.05,
         },
+        controller_precision: Precision::F64,
     }
 }
 

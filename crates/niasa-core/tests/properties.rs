@@ -5,6 +5,7 @@
 //! (`*_reach_every_arm`) to show that every arm of its test runs: results and divergences,
 //! runnable sizes and refused ones.
 
+use niasa_core::control::Precision;
 use niasa_core::control::{
     DisturbanceObserver, Dither, Drive, FrictionFeedforward, FrictionObserver, Higs,
     ImpulsiveControl, Npid, ResetMode, ResetPid, VariableGainIntegral,
@@ -300,6 +301,7 @@ proptest! {
             step_move: StepMove { accel, vmax: None, jerk: None, snap: None, record: 0.05 },
             tolerances: vec![3e-9, 1e-7],
             metrics: MetricSettings { in_position_tol: 3e-9, in_position_window: 0.01 },
+            controller_precision: Precision::F64,
         };
         let alone = run_chain(&stage, &settings, &controller, &chain, seed);
         // Each SIMD path this CPU runs, forced, with 13 lanes: a group of 8, one of 4, one
@@ -420,6 +422,7 @@ fn size_case(exp_record: f64, exp_accel: f64, exp_n: f64) -> Result<Size, TestCa
             in_position_tol: 1e-7,
             in_position_window: 1e-3,
         },
+        controller_precision: Precision::F64,
     };
     let samples = (settings.step_move.record + 2.0 * (1e-3 / settings.step_move.accel).sqrt())
         * stage.sample_rate;

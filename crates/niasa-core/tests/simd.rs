@@ -5,6 +5,7 @@
 //! niasa-core and niasa-control optimised for this reason: see the workspace's Cargo.toml); a
 //! path this CPU cannot run is skipped, saying so.
 
+use niasa_core::control::Precision;
 use niasa_core::exp::{exp, exp_lanes};
 use niasa_core::metrics::MetricSettings;
 use niasa_core::simd::{run, selected, set_simd, Kernel, Simd};
@@ -127,6 +128,7 @@ fn settings() -> ChainSettings {
             in_position_tol: 3e-9,
             in_position_window: 0.01,
         },
+        controller_precision: Precision::F64,
     }
 }
 

@@ -1,5 +1,6 @@
 //! Campaigns: batches of chains of steps run in lock-step with the interpreter released.
 
+use niasa_core::control::Precision;
 use niasa_core::{
     Chain, ChainSettings, ChainStep, Controller, MetricSettings, NiasaError, StepMetrics, StepMove,
 };
@@ -28,7 +29,7 @@ pub struct PyLane {
 /// arrays (`settling`, `entry`: steps × tolerances \[s\]; `in_position_noise`, `overshoot`,
 /// `peak_error`: per step \[m\]).
 #[pyfunction]
-#[pyo3(signature = (stage, lanes, accel, vmax, jerk, record, tolerances, in_position_tol, in_position_window, snap=None))]
+#[pyo3(signature = (stage, lanes, accel, vmax, jerk, record, tolerances, in_position_tol, in_position_window, snap=None, controller_precision="f64"))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_chains<'py>(
     py: Python<'py>,
@@ -42,8 +43,10 @@ pub fn run_chains<'py>(
     in_position_tol: f64,
     in_position_window: f64,
     snap: Option<f64>,
+    controller_precision: &str,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let stage = stage.0;
+    let controller_precision = Precision::parse(controller_precision).map_err(to_pyerr)?;
     let settings = ChainSettings {
         step_move: StepMove {
             accel,
@@ -57,6 +60,7 @@ pub fn run_chains<'py>(
             in_position_tol,
             in_position_window,
         },
+        controller_precision,
     };
     let mut chains = Vec::with_capacity(lanes.len());
     for lane in &lanes {

@@ -58,6 +58,7 @@ class _ChainTask:
     in_position_tol: float
     in_position_window: float
     seed: int
+    controller_precision: str
 
 
 _BATCH = 4
@@ -81,6 +82,7 @@ def _run_batch(batch: list[_ChainTask]) -> list[dict[str, np.ndarray]]:
         first.in_position_tol,
         first.in_position_window,
         first.move.snap,
+        first.controller_precision,
     )
     return [{k: np.asarray(v, dtype=np.float64) for k, v in d.items()} for d in out]
 
@@ -185,6 +187,7 @@ def campaign(
     workers: int | None = None,
     checkpoint: str | os.PathLike[str] | None = None,
     progress: bool | None = None,
+    controller_precision: str = "f64",
 ) -> CampaignResult:
     """Run a Monte-Carlo step campaign: every controller on the same steps, friction and noise.
 
@@ -243,6 +246,10 @@ def campaign(
         :class:`~niasa.errors.CheckpointError`.
     progress : bool, optional
         Show a tqdm progress bar; default: only on an interactive terminal.
+    controller_precision : {"f64", "f32"}, default "f64"
+        The precision every controller runs in, as in :func:`niasa.simulate`: ``"f32"`` runs
+        niasa-control's f32 build of each law on integer encoder counts, as a drive would
+        (laws without an f32 build, and stages without an encoder, are refused by name).
 
     Returns
     -------
@@ -290,6 +297,11 @@ def campaign(
             "record",
         )
     seed = _checks.seed(seed)
+    if controller_precision not in ("f64", "f32"):
+        raise ParameterError(
+            f"invalid controller_precision = {controller_precision!r}: must be 'f64' or 'f32'",
+            "controller_precision",
+        )
 
     # Geometry of every chain: warm-up start, then the pass's start and targets.
     d = float(move.distance)
@@ -334,6 +346,7 @@ def campaign(
                     in_position_tol,
                     in_position_window,
                     derive_seed(seed, _NOISE, p),
+                    controller_precision,
                 )
             )
 
@@ -352,6 +365,8 @@ def campaign(
         "in_position_window": in_position_window,
         "warmup": warmup,
     }
+    if controller_precision != "f64":  # f64 campaigns keep their settings (and checkpoints)
+        settings["controller_precision"] = controller_precision
     done: dict[tuple[str, int], dict[str, np.ndarray]] = {}
     store = None
     if checkpoint is not None:
