@@ -127,6 +127,7 @@ pub(crate) fn reset_mode(mode: u32) -> Result<ResetMode, InvalidParameter> {
         2 => Ok(ResetMode::OncePerMove),
         _ => Err(InvalidParameter {
             name: "mode",
+            value: f64::NAN,
             unit: "",
             reason: "must be 0 (every), 1 (dwell) or 2 (once per move)",
         }),

@@ -56,6 +56,7 @@ impl<T: Real> DahlParams<T> {
         if !(f0.is_finite() && f0.abs() <= self.fc) {
             return Err(InvalidParameter {
                 name: "start.friction_model",
+                value: f64::NAN,
                 unit: "N",
                 reason: "initial friction must satisfy |f0| <= fc_hat",
             });

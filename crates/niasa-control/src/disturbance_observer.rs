@@ -89,6 +89,7 @@ impl<T: Real> DisturbanceObserverParams<T> {
         if bandwidth_hz >= 0.5 / lp.period {
             return Err(InvalidParameter {
                 name: "bandwidth_hz",
+                value: f64::NAN,
                 unit: "Hz",
                 reason: "must lie below the Nyquist frequency",
             });
@@ -97,6 +98,7 @@ impl<T: Real> DisturbanceObserverParams<T> {
         if !(1..=MAX_Q_ORDER as u32).contains(&q_order) {
             return Err(InvalidParameter {
                 name: "q_order",
+                value: f64::NAN,
                 unit: "",
                 reason: "Q has 1 to 4 stages",
             });
@@ -104,6 +106,7 @@ impl<T: Real> DisturbanceObserverParams<T> {
         if delay as usize > MAX_DELAY {
             return Err(InvalidParameter {
                 name: "delay_samples",
+                value: f64::NAN,
                 unit: "samples",
                 reason: "the disturbance observer holds at most 16 samples of delay",
             });

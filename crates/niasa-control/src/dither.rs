@@ -53,6 +53,7 @@ fn samples(name: &'static str, x: f64) -> Result<u32> {
     if x > u32::MAX as f64 {
         return Err(InvalidParameter {
             name,
+            value: f64::NAN,
             unit: "s",
             reason: "must be at most 2^32 - 1 samples",
         });
@@ -78,6 +79,7 @@ impl<T: Real> DitherParams<T> {
         if frequency_hz >= 0.5 / lp.period {
             return Err(InvalidParameter {
                 name: "frequency_hz",
+                value: f64::NAN,
                 unit: "Hz",
                 reason: "must lie below the Nyquist frequency",
             });

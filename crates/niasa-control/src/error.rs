@@ -1,10 +1,13 @@
 //! The one error of the crate: a parameter out of its domain.
 
-/// A parameter out of its domain: its name (as the simulator spells it), unit and the rule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A parameter out of its domain: its name (as the simulator spells it), value, unit and the
+/// rule.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InvalidParameter {
     /// The parameter's name.
     pub name: &'static str,
+    /// The value refused (NaN where the rule is about more than one value).
+    pub value: f64,
     /// Its unit.
     pub unit: &'static str,
     /// The rule it breaks.
@@ -21,6 +24,7 @@ pub fn finite(name: &'static str, value: f64, unit: &'static str) -> Result<f64>
     } else {
         Err(InvalidParameter {
             name,
+            value,
             unit,
             reason: "must be finite",
         })
@@ -34,6 +38,7 @@ pub fn positive(name: &'static str, value: f64, unit: &'static str) -> Result<f6
     } else {
         Err(InvalidParameter {
             name,
+            value,
             unit,
             reason: "must be finite and > 0",
         })
@@ -47,6 +52,7 @@ pub fn non_negative(name: &'static str, value: f64, unit: &'static str) -> Resul
     } else {
         Err(InvalidParameter {
             name,
+            value,
             unit,
             reason: "must be finite and >= 0",
         })

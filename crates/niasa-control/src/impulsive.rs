@@ -58,6 +58,7 @@ fn samples(name: &'static str, x: f64) -> Result<u32> {
     if x > u32::MAX as f64 {
         return Err(InvalidParameter {
             name,
+            value: f64::NAN,
             unit: "s",
             reason: "must be at most 2^32 - 1 samples",
         });
@@ -86,6 +87,7 @@ impl<T: Real> ImpulsiveParams<T> {
         if width < 1.0 {
             return Err(InvalidParameter {
                 name: "pulse_width",
+                value: f64::NAN,
                 unit: "s",
                 reason: "must last at least one control sample (≥ half the control period)",
             });

@@ -112,6 +112,7 @@ impl<T: Real> Start<T> {
             } else {
                 Err(InvalidParameter {
                     name,
+                    value: f64::NAN,
                     unit,
                     reason: "must be finite",
                 })

@@ -65,6 +65,7 @@ impl<T: Real> MaxwellSlipParams<T> {
         if n != slip_force.len() || n == 0 || n > MAX_ELEMENTS {
             return Err(InvalidParameter {
                 name: "slip_force",
+                value: f64::NAN,
                 unit: "N",
                 reason: "one slip force per stiffness, 1 to 32 elements",
             });
@@ -95,6 +96,7 @@ impl<T: Real> MaxwellSlipParams<T> {
         if !(f0.is_finite() && f0.abs() <= bound) {
             return Err(InvalidParameter {
                 name: "start.friction_model",
+                value: f64::NAN,
                 unit: "N",
                 reason: "initial friction must satisfy |f0| <= the sum of the slip forces",
             });

@@ -71,6 +71,7 @@ impl<T: Real> ResetPidParams<T> {
         if fraction > 1.0 {
             return Err(InvalidParameter {
                 name: "fraction",
+                value: f64::NAN,
                 unit: "",
                 reason: "must be <= 1 (the share of the integral a reset removes)",
             });
@@ -79,6 +80,7 @@ impl<T: Real> ResetPidParams<T> {
         if samples > u32::MAX as f64 {
             return Err(InvalidParameter {
                 name: "dwell",
+                value: f64::NAN,
                 unit: "s",
                 reason: "must be at most 2^32 - 1 samples",
             });

@@ -149,22 +149,22 @@ fn invalid(name: &'static str, value: f64, unit: &'static str, reason: &'static 
     }
 }
 
-/// Checks that `value` is finite.
-pub fn finite(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(invalid(name, value, unit, "must be finite"))
+impl From<niasa_control::InvalidParameter> for NiasaError {
+    /// A check of niasa-control (the one implementation of the number checks, shared with the
+    /// drive's crate) as the core's error.
+    fn from(e: niasa_control::InvalidParameter) -> Self {
+        invalid(e.name, e.value, e.unit, e.reason)
     }
 }
 
-/// Checks that `value` is finite and strictly positive.
+/// Checks that `value` is finite (niasa-control's check).
+pub fn finite(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
+    Ok(niasa_control::error::finite(name, value, unit)?)
+}
+
+/// Checks that `value` is finite and strictly positive (niasa-control's check).
 pub fn positive(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(invalid(name, value, unit, "must be finite and > 0"))
-    }
+    Ok(niasa_control::error::positive(name, value, unit)?)
 }
 
 /// Checks that a frequency `hz` \[Hz\] lies below the Nyquist frequency of a loop sampled every
@@ -184,13 +184,9 @@ pub fn below_nyquist(name: &'static str, hz: f64, period: f64) -> Result<f64> {
     }
 }
 
-/// Checks that `value` is finite and not negative.
+/// Checks that `value` is finite and not negative (niasa-control's check).
 pub fn non_negative(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(invalid(name, value, unit, "must be finite and >= 0"))
-    }
+    Ok(niasa_control::error::non_negative(name, value, unit)?)
 }
 
 /// Checks that `value` lies in the closed interval `[lo, hi]`.

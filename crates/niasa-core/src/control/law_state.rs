@@ -242,15 +242,10 @@ pub fn control_loop(period: f64, force_limit: f64, resolution: f64) -> Loop {
     }
 }
 
-/// The core's error for a parameter niasa-control refused (the core checks every SI parameter
-/// first, with its value; this names what only the crate checks, without a value).
+/// The core's error for a parameter niasa-control refused (with its value where the crate's
+/// check has one: the number checks are the crate's, `crate::error` delegates to them).
 pub fn refused(e: InvalidParameter) -> NiasaError {
-    NiasaError::InvalidParameter {
-        name: e.name,
-        value: f64::NAN,
-        unit: e.unit,
-        reason: e.reason,
-    }
+    e.into()
 }
 
 /// Checks the loop's start as the core names it (with its value): the integral.
