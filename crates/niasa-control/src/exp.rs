@@ -110,20 +110,13 @@ fn pow2(k: i64) -> f64 {
 }
 
 /// The reduction shared by both paths: `k` and `r` with `x = k · ln 2 / N + r`.
-///
-/// `k` is read from the low bits of the shifted sum (`x · N / ln 2 + 1.5 · 2^52` holds
-/// `k + 2^51` in its significand), an integer operation every vector unit has, where a
-/// float-to-integer conversion of packed doubles needs AVX-512; the value is the same as
-/// `kd as i64`, so the forms agree.
 #[inline(always)]
 fn reduce(x: f64) -> (i64, f64) {
-    let shifted = x * N_OVER_LN2 + ROUNDER;
-    let kd = shifted - ROUNDER;
+    let kd = (x * N_OVER_LN2 + ROUNDER) - ROUNDER;
     // Exact: `kd · LN2_HI / N` has at most 50 significant bits, and it is within a factor of
     // two of `x` (Sterbenz).
     let r = (x - kd * (LN2_HI / N as f64)) - kd * (LN2_LO / N as f64);
-    let k = (shifted.to_bits() as i64).wrapping_sub(ROUNDER.to_bits() as i64);
-    (k, r)
+    (kd as i64, r)
 }
 
 /// `r² · (e^r − 1 − r) / r²`, the polynomial beyond `r` (Estrin's scheme: a short chain).
@@ -133,59 +126,23 @@ fn beyond_linear(r: f64) -> f64 {
     r2 * ((0.5 + r * C3) + r2 * (C4 + r * C5))
 }
 
-/// Whether `x` takes the near path (`|x| < 708`; NaN does not).
-#[inline(always)]
-fn is_near(x: f64) -> bool {
-    x.abs() < 708.0
-}
-
-/// `e^x` for `|x| < 708`, where the result and `2^(k div N)` are normal, so that the scale is
-/// built from the bits; any other argument gives a meaningless value (never a panic), which
-/// the callers replace by [`exp_far`]'s. Branch-free: the body of the vector form.
-#[inline(always)]
-fn exp_near(x: f64) -> f64 {
-    let (k, r) = reduce(x);
-    let (t_hi, t_rel) = TABLE[(k & (N as i64 - 1)) as usize];
-    // s = 2^(k div N) · 2^((k mod N)/N), exact: the power of two added to t_hi's exponent.
-    // `((k >> 7) << 52)` keeps bits 7…18 of `k` in the exponent field, which a logical shift
-    // by 45 and a mask give too (no 64-bit arithmetic shift needed below AVX-512).
-    let scale = ((k as u64) << 45) & 0xfff0_0000_0000_0000;
-    let s = f64::from_bits(t_hi.to_bits().wrapping_add(scale));
-    s + s * ((t_rel + r) + beyond_linear(r))
-}
-
 /// `e^x`, the same bits on every CPU; below one ulp from the correctly rounded value.
 ///
 /// `NaN` gives `NaN`, `+∞` gives `+∞`, `−∞` gives `0`; results beyond the double range overflow
 /// to `+∞` or underflow (through the subnormals) to `0`.
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
-    if !is_near(x) {
+    // |x| < 708: the result and 2^(k div N) are normal, so the scale is built from the bits
+    // (NaN fails the test and takes the far path too).
+    let near = x.abs() < 708.0;
+    if !near {
         return exp_far(x);
     }
-    exp_near(x)
-}
-
-/// [`exp`] of each element of `x`: the same operations per element (bit for bit [`exp`]'s
-/// result, by construction), arranged for the vectoriser. The near path runs branch-free on
-/// every element (its table read becomes a gather); the far path (`|x| ≥ 708`, NaN), rare in
-/// the models, replaces the elements that need it afterwards, one by one.
-#[inline(always)]
-pub fn exp_lanes<const L: usize>(x: [f64; L]) -> [f64; L] {
-    let mut out = [0.0; L];
-    let mut far = false;
-    for l in 0..L {
-        out[l] = exp_near(x[l]);
-        far |= !is_near(x[l]);
-    }
-    if far {
-        for l in 0..L {
-            if !is_near(x[l]) {
-                out[l] = exp_far(x[l]);
-            }
-        }
-    }
-    out
+    let (k, r) = reduce(x);
+    let (t_hi, t_rel) = TABLE[(k & (N as i64 - 1)) as usize];
+    // s = 2^(k div N) · 2^((k mod N)/N), exact: the power of two added to t_hi's exponent.
+    let s = f64::from_bits((t_hi.to_bits() as i64).wrapping_add((k >> 7) << 52) as u64);
+    s + s * ((t_rel + r) + beyond_linear(r))
 }
 
 /// `e^x` for `|x| ≥ 708` and NaN: the argument clamped, the scale applied as two exact factors
@@ -332,92 +289,6 @@ mod tests {
         let lo = hi * rel;
         let sq = dd_mul((hi, lo), (hi, lo));
         assert!(((sq.0 - 2.0) + sq.1).abs() < 1e-28, "{sq:?}");
-    }
-
-    /// Arguments that exercise every branch of the kernel: both sides of the far-path bound
-    /// (±708), the overflow and underflow ends, subnormal results, signed zeros, the
-    /// specials, rounding ties of the reduction (`k · ln 2 / 128` and halfway between).
-    pub(crate) fn edge_arguments() -> std::vec::Vec<f64> {
-        let mut xs = std::vec![
-            0.0,
-            -0.0,
-            f64::NAN,
-            -f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::MIN_POSITIVE,
-            -f64::MIN_POSITIVE,
-            f64::MAX,
-            f64::MIN,
-            1e-300,
-            -1e-300,
-            708.0,
-            -708.0,
-            709.78,
-            709.8,
-            -745.1,
-            -746.0,
-            -744.4,
-        ];
-        for b in [708.0f64, -708.0, 709.78, -745.13, -708.4] {
-            let mut x = b;
-            for _ in 0..8 {
-                xs.push(x);
-                x = f64::from_bits(x.to_bits() + 1);
-            }
-            let mut x = b;
-            for _ in 0..8 {
-                x = f64::from_bits(x.to_bits() - 1);
-                xs.push(x);
-            }
-        }
-        for k in -200i32..200 {
-            let at = k as f64 * (core::f64::consts::LN_2 / N as f64);
-            let half = (k as f64 + 0.5) * (core::f64::consts::LN_2 / N as f64);
-            xs.extend([at, half, f64::from_bits(at.to_bits() + 1), -half]);
-        }
-        xs
-    }
-
-    /// Fails if the lane form differs from the scalar `exp` in any bit for any argument or any
-    /// width (an operation reordered, a far-path lane not replaced, a lane's result written to
-    /// another lane): millions of arguments over the models' range, the edge cases, and widths
-    /// 1, 2, 4 and 8 with far and near arguments mixed in one call.
-    #[test]
-    fn lanes_equal_the_scalar_bit_for_bit() {
-        fn check<const L: usize>(xs: &[f64]) {
-            for chunk in xs.chunks_exact(L) {
-                let x: [f64; L] = chunk.try_into().unwrap();
-                let got = exp_lanes(x);
-                for l in 0..L {
-                    assert_eq!(
-                        got[l].to_bits(),
-                        exp(x[l]).to_bits(),
-                        "exp_lanes::<{L}> lane {l} at {:e}",
-                        x[l]
-                    );
-                }
-            }
-        }
-        let mut xs = edge_arguments();
-        let ranges = [
-            (-745.5, 710.0, 1_500_000),
-            (-40.0, 0.0, 1_000_000),
-            (-1e-3, 1e-3, 500_000),
-        ];
-        for (i, &(lo, hi, n)) in ranges.iter().enumerate() {
-            xs.extend(arguments(n, lo, hi, 100 + i as u64));
-        }
-        check::<1>(&xs);
-        check::<2>(&xs);
-        check::<4>(&xs);
-        check::<8>(&xs);
-        // The edge cases shifted against the lane boundaries.
-        let edges = edge_arguments();
-        for shift in 1..8 {
-            check::<8>(&edges[shift..]);
-            check::<4>(&edges[shift % 4..]);
-        }
     }
 
     /// Fails if the special values or the range ends are mishandled (NaN swallowed by the clamp,

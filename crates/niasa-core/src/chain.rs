@@ -18,7 +18,6 @@ use crate::metrics::{MetricSettings, StepMetrics};
 use crate::plant::NO_FRICTION;
 use crate::profile::{PointToPoint, Reference};
 use crate::sim::{ServoLoop, Start};
-use crate::simd::Simd;
 use crate::stage::Stage;
 use crate::trace::ErrorRecord;
 
@@ -144,21 +143,7 @@ pub fn run_chain(
 /// Chains whose steps have the same sample counts (e.g. every pass of a campaign) advance
 /// sample by sample side by side, which lets the processor overlap their independent
 /// dependency chains; the others run one after the other.
-///
-/// The lane kernels run on the SIMD path [`crate::simd::selected`] gives (chosen once per
-/// batch); the results do not depend on it.
 pub fn run_chains(
-    stage: &Stage,
-    settings: &ChainSettings,
-    lanes: &[(Controller, &Chain, u64)],
-) -> Result<Vec<Vec<StepMetrics>>> {
-    run_chains_on(crate::simd::selected()?, stage, settings, lanes)
-}
-
-/// [`run_chains`] with the lane kernels on the SIMD path `simd` (the portable one where the CPU
-/// cannot run it): the same bits on every path, which is what the tests compare.
-pub fn run_chains_on(
-    simd: Simd,
     stage: &Stage,
     settings: &ChainSettings,
     lanes: &[(Controller, &Chain, u64)],
@@ -189,7 +174,7 @@ pub fn run_chains_on(
                         Ok((from_controller(first, c)?, *chain, *seed))
                     })
                     .collect::<Result<Vec<_>>>()?;
-                run_group(simd, stage, settings, &model, &typed)?
+                run_group(stage, settings, &model, &typed)?
             })
         );
         for (&i, r) in group.iter().zip(results) {
@@ -209,7 +194,6 @@ fn from_controller<L: ControlLaw>(_like: L, c: &Controller) -> Result<L> {
 
 /// [`run_chains`] for lanes of one control law `L` on a stage whose friction is `model`.
 fn run_group<M: FrictionModel, L: ControlLaw>(
-    simd: Simd,
     stage: &Stage,
     settings: &ChainSettings,
     model: &M,
@@ -251,7 +235,6 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
             ready(r, n)?;
         }
         let run = ServoLoop::run_lockstep(
-            simd,
             &mut servos,
             &refs.iter().map(|(r, _)| r).collect::<Vec<_>>(),
             &mut records,

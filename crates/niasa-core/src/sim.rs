@@ -34,7 +34,6 @@ use crate::error::{finite, NiasaError, Result};
 use crate::friction::{Friction, FrictionModel, FrictionState};
 use crate::plant::{Plant, PlantState, NO_FRICTION};
 use crate::profile::Reference;
-use crate::simd::{Kernel, Simd};
 use crate::stage::Stage;
 use crate::trace::{Recorder, Sample, Trace};
 
@@ -138,12 +137,8 @@ fn check_travel(stage: &Stage, reference: &Reference, start: &Start) -> Result<(
     Ok(())
 }
 
-/// Loops per lock-step group: [`ServoLoop::run_lockstep`] runs the plant substeps of up to
-/// `LANES` loops as one vector kernel (two AVX2 registers or one AVX-512 register of doubles
-/// per quantity); a remainder of a batch runs in groups of [`LANES_NARROW`], then alone.
-pub(crate) const LANES: usize = 8;
-/// The narrower group of a batch's remainder.
-pub(crate) const LANES_NARROW: usize = 4;
+/// Loops whose plant substeps [`ServoLoop::run_lockstep`] interleaves.
+pub(crate) const LANES: usize = 4;
 
 /// The running servo loop: plant (friction state `S`), controller (state `C`), delay line and
 /// noise generator, advanced sample by sample along successive references. The sample count (and
@@ -274,29 +269,11 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     }
 
     /// Runs `loops` side by side, sample by sample, each along its own reference (all of the
-    /// same length) into its own recorder, with the lane kernels compiled for `simd`. Every
-    /// loop does exactly the arithmetic it would do alone — results are bit for bit those of
-    /// [`ServoLoop::run`], whatever `simd` — but the plant substeps of groups of [`LANES`] (then
-    /// [`LANES_NARROW`]) loops run as one vector kernel ([`Plant::advance_lanes`]).
+    /// same length) into its own recorder. Every loop does exactly the arithmetic it would do
+    /// alone — results are bit for bit those of [`ServoLoop::run`] — but the plant substeps of
+    /// groups of [`LANES`] loops are interleaved ([`Plant::advance_lanes`]) so that their
+    /// independent dependency chains (one `exp` per substep) overlap in the processor.
     pub(crate) fn run_lockstep<R: Recorder>(
-        simd: Simd,
-        loops: &mut [ServoLoop<S, C>],
-        references: &[&Reference],
-        recs: &mut [R],
-    ) -> Result<()> {
-        crate::simd::run(
-            simd,
-            Lockstep {
-                loops,
-                references,
-                recs,
-            },
-        )
-    }
-
-    /// The body of [`ServoLoop::run_lockstep`], inlined into each path's compiled kernel.
-    #[inline(always)]
-    fn lockstep<R: Recorder>(
         loops: &mut [ServoLoop<S, C>],
         references: &[&Reference],
         recs: &mut [R],
@@ -308,39 +285,34 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             servo.prime(reference);
         }
         let mut drive = vec![(0.0, 0.0, 0.0); m];
-        let wide = m - m % LANES;
-        let narrow = wide + (m - wide) / LANES_NARROW * LANES_NARROW;
         for j in 0..n {
             for l in 0..m {
                 drive[l] = loops[l].control(references[l], j, &mut recs[l]);
             }
-            Self::advance_group::<LANES>(&mut loops[..wide], &drive[..wide]);
-            Self::advance_group::<LANES_NARROW>(&mut loops[wide..narrow], &drive[wide..narrow]);
-            for (servo, &(i_cmd, noise_f, _)) in loops[narrow..].iter_mut().zip(&drive[narrow..]) {
-                servo.plant.advance(&mut servo.ps, i_cmd, noise_f);
+            let mut lo = 0;
+            for group in loops.chunks_mut(LANES) {
+                if let Ok(g) = <&mut [ServoLoop<S, C>; LANES]>::try_from(&mut *group) {
+                    let plant = g[0].plant;
+                    let [a, b, c, d] = g;
+                    let dr = &drive[lo..lo + LANES];
+                    plant.advance_lanes(
+                        [&mut a.ps, &mut b.ps, &mut c.ps, &mut d.ps],
+                        [dr[0].0, dr[1].0, dr[2].0, dr[3].0],
+                        [dr[0].1, dr[1].1, dr[2].1, dr[3].1],
+                    );
+                } else {
+                    for (l, servo) in group.iter_mut().enumerate() {
+                        let (i_cmd, noise_f, _) = drive[lo + l];
+                        servo.plant.advance(&mut servo.ps, i_cmd, noise_f);
+                    }
+                }
+                lo += group.len();
             }
             for l in 0..m {
                 loops[l].finish_sample(drive[l].2)?;
             }
         }
         Ok(())
-    }
-
-    /// The plant step of `loops` (a multiple of `W` of them) in groups of `W` lanes, with the
-    /// current commands and force disturbances of `drive`.
-    #[inline(always)]
-    fn advance_group<const W: usize>(loops: &mut [ServoLoop<S, C>], drive: &[(f64, f64, f64)]) {
-        for (group, dr) in loops.chunks_exact_mut(W).zip(drive.chunks_exact(W)) {
-            let Ok(g) = <&mut [ServoLoop<S, C>; W]>::try_from(group) else {
-                continue;
-            };
-            let plant = g[0].plant;
-            plant.advance_lanes(
-                g.each_mut().map(|s| &mut s.ps),
-                std::array::from_fn(|l| dr[l].0),
-                std::array::from_fn(|l| dr[l].1),
-            );
-        }
     }
 
     /// Sample `j` of `reference`.
@@ -437,22 +409,6 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             });
         }
         Ok(())
-    }
-}
-
-/// [`ServoLoop::run_lockstep`]'s work, compiled once per SIMD path.
-struct Lockstep<'a, S: FrictionState, C: ControlState, R: Recorder> {
-    loops: &'a mut [ServoLoop<S, C>],
-    references: &'a [&'a Reference],
-    recs: &'a mut [R],
-}
-
-impl<S: FrictionState, C: ControlState, R: Recorder> Kernel for Lockstep<'_, S, C, R> {
-    type Output = Result<()>;
-
-    #[inline(always)]
-    fn run(self) -> Result<()> {
-        ServoLoop::lockstep(self.loops, self.references, self.recs)
     }
 }
 

@@ -13,9 +13,8 @@ use niasa_core::control::{
 use niasa_core::friction::{FrictionModel, FrictionState};
 use niasa_core::metrics::MetricSettings;
 use niasa_core::{
-    run_chain, run_chains_on, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl,
-    Friction, LuGre, MaxwellSlip, NiasaError, Pid, PointToPoint, Reference, Simd, Stage, Start,
-    StepMove,
+    run_chain, run_chains, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl, Friction,
+    LuGre, MaxwellSlip, NiasaError, Pid, PointToPoint, Reference, Stage, Start, StepMove,
 };
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -273,9 +272,6 @@ proptest! {
         }
     }
 
-    /// Fails if a chain run alone and the same chain in any lane of a batch (13 lanes: a group
-    /// of 8, one of 4, one alone) on any SIMD path differ in one bit, or if a chain panics or
-    /// reports a non-finite metric.
     #[test]
     fn chains_never_panic_and_lanes_match(
         stage in stage_strategy(),
@@ -304,26 +300,22 @@ proptest! {
             controller_precision: Precision::F64,
         };
         let alone = run_chain(&stage, &settings, &controller, &chain, seed);
-        // Each SIMD path this CPU runs, forced, with 13 lanes: a group of 8, one of 4, one
-        // loop alone.
-        for simd in Simd::ALL.into_iter().filter(|p| p.available()) {
-            let lanes = run_chains_on(simd, &stage, &settings, &[(controller, &chain, seed); 13]);
-            match (&alone, lanes) {
-                (Ok(a), Ok(l)) => {
-                    prop_assert_eq!(a.len(), steps.len());
-                    for m in a.iter() {
-                        prop_assert!(m.overshoot >= 0.0 && m.overshoot.is_finite());
-                        prop_assert!(m.peak_error >= 0.0 && m.peak_error.is_finite());
-                        prop_assert!(m.settling.iter().all(|t| t.is_nan() || *t >= 0.0));
-                        prop_assert!(m.in_position_noise.is_nan() || m.in_position_noise >= 0.0);
-                    }
-                    for lane in &l {
-                        prop_assert_eq!(format!("{a:?}"), format!("{lane:?}"));
-                    }
+        let lanes = run_chains(&stage, &settings, &[(controller, &chain, seed); 5]);
+        match (alone, lanes) {
+            (Ok(a), Ok(l)) => {
+                prop_assert_eq!(a.len(), steps.len());
+                for m in &a {
+                    prop_assert!(m.overshoot >= 0.0 && m.overshoot.is_finite());
+                    prop_assert!(m.peak_error >= 0.0 && m.peak_error.is_finite());
+                    prop_assert!(m.settling.iter().all(|t| t.is_nan() || *t >= 0.0));
+                    prop_assert!(m.in_position_noise.is_nan() || m.in_position_noise >= 0.0);
                 }
-                (Err(NiasaError::Diverged { .. }), Err(NiasaError::Diverged { .. })) => {}
-                (a, l) => prop_assert!(false, "alone {a:?} but in lanes ({}) {l:?}", simd.name()),
+                for lane in &l {
+                    prop_assert_eq!(format!("{a:?}"), format!("{lane:?}"));
+                }
             }
+            (Err(NiasaError::Diverged { .. }), Err(NiasaError::Diverged { .. })) => {}
+            (a, l) => prop_assert!(false, "alone {a:?} but in lanes {l:?}"),
         }
     }
 

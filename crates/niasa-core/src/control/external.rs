@@ -108,7 +108,7 @@ impl ExternalController {
                 "an empty parameter struct has no address, a non-empty one needs one",
             );
         }
-        if !self.params.is_multiple_of(8) {
+        if self.params % 8 != 0 {
             return refused("params", "the parameter struct must be 8-byte aligned");
         }
         Ok(())

@@ -15,7 +15,7 @@
 
 use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
-use crate::exp::{exp, exp_lanes};
+use crate::exp::exp;
 use crate::plant::{Plant, PlantState};
 
 /// Parameters of the Dahl model.
@@ -299,10 +299,8 @@ impl FrictionState for DahlState {
         true
     }
 
-    /// The lanes' substeps as one vector kernel in structure-of-arrays form (each quantity a
-    /// `[f64; LANES]`, each statement a loop over the lanes that the compiler vectorises, the
-    /// exponential by [`exp_lanes`]); each lane does exactly the arithmetic of
-    /// [`FrictionState::advance_fused`], so its bits are those of the lane alone.
+    /// The lanes' substeps interleaved, so that their exponentials overlap in the processor;
+    /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`].
     #[inline(always)]
     fn advance_fused_lanes<const LANES: usize>(
         plant: &Plant,
@@ -314,40 +312,36 @@ impl FrictionState for DahlState {
             return false;
         }
         let p = plant;
-        let a_ext: [f64; LANES] = std::array::from_fn(|l| p.bias_m + f_noise[l] * p.inv_m);
-        let mut x: [f64; LANES] = std::array::from_fn(|l| st[l].x);
-        let mut v: [f64; LANES] = std::array::from_fn(|l| st[l].v);
-        let mut i: [f64; LANES] = std::array::from_fn(|l| st[l].current);
-        let mut s: [f64; LANES] = std::array::from_fn(|l| st[l].friction.s);
-        let mut y: [f64; LANES] = std::array::from_fn(|l| st[l].friction.y);
-        let fc_m: [f64; LANES] = std::array::from_fn(|l| st[l].friction.fc * p.inv_m);
-        let neg_rate_h: [f64; LANES] = std::array::from_fn(|l| -st[l].friction.rate * p.h);
-        // `advance_fused`'s kick, per lane.
-        let kick =
-            |v: &mut [f64; LANES], i: &[f64; LANES], s: &[f64; LANES], y: &[f64; LANES], k: f64| {
-                for l in 0..LANES {
-                    let ks = k * fc_m[l] * s[l];
-                    v[l] =
-                        v[l] * (1.0 - k * p.c_m) + k * (a_ext[l] + p.kf_m * i[l]) - ks + ks * y[l];
-                }
-            };
-        kick(&mut v, &i, &s, &y, p.half_h);
+        let mut a_ext = [0.0; LANES];
+        let (mut x, mut v, mut i) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let (mut s, mut y) = ([0.0; LANES], [0.0; LANES]);
+        let (mut fc_m, mut neg_rate_h) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            a_ext[l] = p.bias_m + f_noise[l] * p.inv_m;
+            (x[l], v[l], i[l]) = (st[l].x, st[l].v, st[l].current);
+            let fr = &st[l].friction;
+            (s[l], y[l]) = (fr.s, fr.y);
+            fc_m[l] = fr.fc * p.inv_m;
+            neg_rate_h[l] = -fr.rate * p.h;
+        }
+        let kick_step = |l: usize, v: f64, i: f64, s: f64, y: f64, k: f64| {
+            let ks = k * fc_m[l] * s;
+            v * (1.0 - k * p.c_m) + k * (a_ext[l] + p.kf_m * i) - ks + ks * y
+        };
+        for l in 0..LANES {
+            v[l] = kick_step(l, v[l], i[l], s[l], y[l], p.half_h);
+        }
         for j in 0..p.substeps {
             let k = if j + 1 == p.substeps { p.half_h } else { p.h };
-            let mut arg = [0.0; LANES];
             for l in 0..LANES {
                 x[l] += p.h * v[l];
                 let flip = v[l] * s[l] < 0.0;
                 s[l] = if flip { -s[l] } else { s[l] };
                 y[l] = if flip { 2.0 - y[l] } else { y[l] };
-                arg[l] = neg_rate_h[l] * v[l].abs();
-            }
-            let decay = exp_lanes(arg);
-            for l in 0..LANES {
-                y[l] *= decay[l];
+                y[l] *= exp(neg_rate_h[l] * v[l].abs());
                 i[l] = i_cmd[l] + (i[l] - i_cmd[l]) * p.lag;
+                v[l] = kick_step(l, v[l], i[l], s[l], y[l], k);
             }
-            kick(&mut v, &i, &s, &y, k);
         }
         for (l, st) in st.iter_mut().enumerate() {
             st.x = x[l];
