@@ -17,44 +17,38 @@ pub struct InvalidParameter {
 /// Result of a parameter check.
 pub type Result<T> = core::result::Result<T, InvalidParameter>;
 
-/// `value` if finite, else the error naming `name` [`unit`].
-pub fn finite(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
-    if value.is_finite() {
+/// `value` if finite and `rule` holds for it, else the error naming `name` [`unit`] and
+/// `reason`: the one number check the others are.
+fn checked(
+    name: &'static str,
+    value: f64,
+    unit: &'static str,
+    rule: fn(f64) -> bool,
+    reason: &'static str,
+) -> Result<f64> {
+    if value.is_finite() && rule(value) {
         Ok(value)
     } else {
         Err(InvalidParameter {
             name,
             value,
             unit,
-            reason: "must be finite",
+            reason,
         })
     }
+}
+
+/// `value` if finite, else the error naming `name` [`unit`].
+pub fn finite(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
+    checked(name, value, unit, |_| true, "must be finite")
 }
 
 /// `value` if finite and > 0, else the error naming `name` [`unit`].
 pub fn positive(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(InvalidParameter {
-            name,
-            value,
-            unit,
-            reason: "must be finite and > 0",
-        })
-    }
+    checked(name, value, unit, |x| x > 0.0, "must be finite and > 0")
 }
 
 /// `value` if finite and >= 0, else the error naming `name` [`unit`].
 pub fn non_negative(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(InvalidParameter {
-            name,
-            value,
-            unit,
-            reason: "must be finite and >= 0",
-        })
-    }
+    checked(name, value, unit, |x| x >= 0.0, "must be finite and >= 0")
 }
