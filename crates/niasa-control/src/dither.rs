@@ -2,7 +2,7 @@
 //! the error has stayed inside `±off_band` for `off_hold`, then a linear fade over `fade`
 //! (niasa-core's `control/dither.rs`, operation for operation).
 
-use crate::error::{finite, non_negative, positive, InvalidParameter, Result};
+use crate::error::{finite, non_negative, positive, samples, InvalidParameter, Result};
 use crate::input::{Measurement, Sensor};
 use crate::move_end::MoveEnd;
 use crate::pid::{Loop, PidCore, PidGains, PidParams};
@@ -46,19 +46,6 @@ pub struct DitherState<T> {
     pub on: bool,
     /// Whether the fade-out has begun.
     pub fading: bool,
-}
-
-/// `x` samples as a count, or the error naming `name` [s].
-fn samples(name: &'static str, x: f64) -> Result<u32> {
-    if x > u32::MAX as f64 {
-        return Err(InvalidParameter {
-            name,
-            value: f64::NAN,
-            unit: "s",
-            reason: "must be at most 2^32 - 1 samples",
-        });
-    }
-    Ok(x as u32)
 }
 
 impl<T: Real> DitherParams<T> {

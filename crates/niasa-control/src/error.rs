@@ -52,3 +52,17 @@ pub fn positive(name: &'static str, value: f64, unit: &'static str) -> Result<f6
 pub fn non_negative(name: &'static str, value: f64, unit: &'static str) -> Result<f64> {
     checked(name, value, unit, |x| x >= 0.0, "must be finite and >= 0")
 }
+
+/// `x` control samples (already rounded, ≥ 0) as a count, or the error naming the duration
+/// `name` (s) that needs them: a count is at most 2^32 − 1 samples.
+pub fn samples(name: &'static str, x: f64) -> Result<u32> {
+    if x > u32::MAX as f64 {
+        return Err(InvalidParameter {
+            name,
+            value: f64::NAN,
+            unit: "s",
+            reason: "must be at most 2^32 - 1 samples",
+        });
+    }
+    Ok(x as u32)
+}

@@ -7,7 +7,7 @@
 //! (N) for `k_f ≤ k < k_f + width`, then `rest` samples without a pulse. The law arms at the
 //! sample a move ends and disarms, cutting a running pulse, when the reference changes again.
 
-use crate::error::{finite, non_negative, positive, InvalidParameter, Result};
+use crate::error::{finite, non_negative, positive, samples, InvalidParameter, Result};
 use crate::input::{Measurement, Sensor};
 use crate::move_end::MoveEnd;
 use crate::pid::{Loop, PidCore, PidGains, PidParams};
@@ -51,19 +51,6 @@ pub struct ImpulsiveState<T> {
     pub resting: u32,
     /// Whether a move has ended and the reference has not changed since.
     pub armed: bool,
-}
-
-/// `x` (already rounded) samples as a count, or the error naming `name` [s].
-fn samples(name: &'static str, x: f64) -> Result<u32> {
-    if x > u32::MAX as f64 {
-        return Err(InvalidParameter {
-            name,
-            value: f64::NAN,
-            unit: "s",
-            reason: "must be at most 2^32 - 1 samples",
-        });
-    }
-    Ok(x as u32)
 }
 
 impl<T: Real> ImpulsiveParams<T> {

@@ -1,7 +1,7 @@
 //! A reset (Clegg-type) integrator: at a crossing `e[k] e[k-1] < 0` with `|e[k]| < band` that
 //! the mode lets fire, `I[k] = (1 - fraction) I[k-1]` (niasa-core's `control/reset_pid.rs`).
 
-use crate::error::{non_negative, InvalidParameter, Result};
+use crate::error::{non_negative, samples, InvalidParameter, Result};
 use crate::input::{Measurement, Sensor};
 use crate::move_end::MoveEnd;
 use crate::pid::{Loop, PidCore, PidGains, PidParams};
@@ -76,20 +76,12 @@ impl<T: Real> ResetPidParams<T> {
                 reason: "must be <= 1 (the share of the integral a reset removes)",
             });
         }
-        let samples = libm::ceil(dwell / lp.period);
-        if samples > u32::MAX as f64 {
-            return Err(InvalidParameter {
-                name: "dwell",
-                value: f64::NAN,
-                unit: "s",
-                reason: "must be at most 2^32 - 1 samples",
-            });
-        }
+        let dwell = samples("dwell", libm::ceil(dwell / lp.period))?;
         Ok(Self {
             pid,
             band: T::from_f64(band),
             fraction: T::from_f64(fraction),
-            dwell: samples as u32,
+            dwell,
             mode,
         })
     }
