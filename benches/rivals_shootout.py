@@ -20,7 +20,7 @@ import niasa
 import numpy as np
 import pandas as pd
 from niasa.campaigns.shootout import shaped_reference
-from niasa.reproduce.exp_plants import LUGRE_STICTION, LUGRE_STRIBECK, MAXWELL_ELEMENTS
+from niasa.reproduce.exp_plants import matched_models
 
 TOLERANCES = (3e-9, 10e-9, 100e-9)
 SHAPED = "PID + shaped ref."
@@ -50,19 +50,7 @@ def main() -> None:
     ap.add_argument("--old", action="store_true", help="add niasa 0.2's rules")
     args = ap.parse_args()
     stage = niasa.Stage.als130h()
-    dahl = stage.friction
-    plants = {
-        "Dahl": dahl,
-        "LuGre": niasa.LuGre(
-            dahl.sigma,
-            float(np.sqrt(dahl.sigma * stage.mass)),
-            0.0,
-            dahl.fc,
-            LUGRE_STICTION * dahl.fc,
-            LUGRE_STRIBECK,
-        ),
-        "Maxwell-slip": niasa.MaxwellSlip.matching(dahl, MAXWELL_ELEMENTS),
-    }
+    plants = matched_models(stage)
     exps = {
         "exp1": (niasa.tunings.factory(stage), niasa.profiles.point_to_point(5e-3, 1.0)),
         "exp2": (niasa.tunings.high_performance(stage), niasa.profiles.point_to_point(5e-3, 10.0)),
@@ -74,7 +62,7 @@ def main() -> None:
         shaped, shaped_move = shaped_reference(stage, pid, move)
         ctrls[SHAPED] = shaped
         if args.old:
-            crossover = niasa.linear_loop(stage, pid, np.geomspace(1.0, 3000.0, 400)).crossover_hz
+            crossover = niasa.frequency.crossover_hz(stage, pid)
             ctrls.update(_old_rules(stage, pid, crossover))
         res = niasa.shootout(
             stage,

@@ -56,3 +56,29 @@ def radau_closed_loop(
         )
         y = sol.y[:, -1]
     return out
+
+
+def stage_for(model: niasa.LuGre | niasa.Elastoplastic, substeps: int = 4) -> niasa.Stage:
+    """The default stage with ``model`` as its friction, no noise and no quantisation."""
+    return niasa.Stage.als130h(
+        noise=False, friction=model, encoder_resolution=0.0, substeps=substeps
+    )
+
+
+def substep_errors(
+    model: niasa.LuGre | niasa.Elastoplastic, dz: Callable[[float, float], float]
+) -> dict[int, float]:
+    """Largest position error [m] of ``niasa.simulate`` against :func:`radau_closed_loop` at 4,
+    16 and 64 substeps, over 50 ms of a decaying 2 µm sinusoid (reversals every 25 ms) under the
+    factory PID; asserts that the motion does reverse (the pre-sliding part is exercised)."""
+    pid = niasa.tunings.factory(stage_for(model))
+    fs = 8000.0
+    t = np.arange(400) / fs
+    reference = 1e-3 + 2e-6 * np.exp(-20 * t) * np.sin(2 * np.pi * 20 * t)
+    ref = radau_closed_loop(model, dz, pid, reference, stage_for(model))
+    assert np.max(np.abs(np.diff(np.sign(np.diff(ref))))) > 0, "the motion reverses"
+    errors = {}
+    for substeps in (4, 16, 64):
+        tr = niasa.simulate(stage_for(model, substeps), pid, reference, t.size / fs)
+        errors[substeps] = float(np.max(np.abs(tr.position - ref)))
+    return errors

@@ -13,7 +13,7 @@ import niasa
 import numpy as np
 import pytest
 from niasa.friction.elastoplastic import MATCH_BREAKAWAY, MATCH_STIFFNESS
-from radau_loop import radau_closed_loop
+from radau_loop import substep_errors
 from scipy.integrate import solve_ivp
 
 MASS = 1.8
@@ -21,12 +21,6 @@ SIGMA0 = 8.66e6
 CRITICAL = float(np.sqrt(SIGMA0 * MASS))
 MODEL = niasa.Elastoplastic(SIGMA0, CRITICAL, 0.0, 0.64, 0.8, 1e-3, 0.5 * 0.64 / SIGMA0)
 DAHL = niasa.Dahl(SIGMA0, 0.64)
-
-
-def _stage(model: niasa.Elastoplastic, substeps: int = 4) -> niasa.Stage:
-    return niasa.Stage.als130h(
-        noise=False, friction=model, encoder_resolution=0.0, substeps=substeps
-    )
 
 
 def _alpha(z: float, v: float, m: niasa.Elastoplastic) -> float:
@@ -55,16 +49,7 @@ def test_closed_loop_converges_to_radau_through_reversals() -> None:
     """Fails if the substep update of the deflection (elastic, transition or sliding piece) or
     its micro-damping is wrong: a decaying 2 µm sinusoid under the factory PID (reversals,
     breakaway and sliding each cycle) must converge to Radau as the substeps grow."""
-    pid = niasa.tunings.factory(_stage(MODEL))
-    fs = 8000.0
-    t = np.arange(400) / fs
-    reference = 1e-3 + 2e-6 * np.exp(-20 * t) * np.sin(2 * np.pi * 20 * t)
-    ref = radau_closed_loop(MODEL, lambda z, v: _dz(z, v, MODEL), pid, reference, _stage(MODEL))
-    errors = {}
-    for substeps in (4, 16, 64):
-        tr = niasa.simulate(_stage(MODEL, substeps), pid, reference, t.size / fs)
-        errors[substeps] = float(np.max(np.abs(tr.position - ref)))
-    assert np.max(np.abs(np.diff(np.sign(np.diff(ref))))) > 0, "the motion reverses"
+    errors = substep_errors(MODEL, lambda z, v: _dz(z, v, MODEL))
     assert errors[64] < errors[16] < errors[4], errors
     assert errors[4] < 5e-10 and errors[64] < 5e-11, errors
 

@@ -16,6 +16,7 @@ from typing import Any
 import niasa
 import numpy as np
 import pytest
+from ffi_build import ffi_artifact, target_dir
 from niasa import profiles, tunings
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 
@@ -26,26 +27,12 @@ NATIVE_LIBS = ["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"]
 RESET_MODES = {"every": 0, "dwell": 1, "once_per_move": 2}
 
 
-def _target_dir() -> Path:
-    meta = subprocess.run(
-        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
-        cwd=ROOT,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    return Path(json.loads(meta.stdout)["target_directory"])
-
-
 @pytest.fixture(scope="module")
 def replay(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """tests/c/replay.c compiled by the system C compiler against the release static library."""
     cc = shutil.which("cc")
     assert cc is not None, "the embedded test needs the system C compiler `cc`"
-    subprocess.run(
-        ["cargo", "build", "--release", "--quiet", "-p", "niasa-control-ffi"], cwd=ROOT, check=True
-    )
-    lib = _target_dir() / "release" / "libniasa_control_ffi.a"
+    lib = ffi_artifact("libniasa_control_ffi.a")
     exe = tmp_path_factory.mktemp("replay") / "replay"
     flags = ["-std=gnu11", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{HEADER_DIR}"]
     source = ROOT / "tests" / "c" / "replay.c"
@@ -296,13 +283,13 @@ def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
     if qemu is None:
         pytest.skip("qemu-system-arm is not installed (scripts/setup.sh test installs it)")
     _qemu_input(tmp_path / "in.txt", replayed)
-    target_dir = _target_dir() / "qemu"
+    qemu_dir = target_dir() / "qemu"
     env = {**os.environ, "NIASA_REPLAY_INPUT": str(tmp_path / "in.txt")}
-    build = ["cargo", "build", "--release", "--quiet", "--target-dir", str(target_dir)]
+    build = ["cargo", "build", "--release", "--quiet", "--target-dir", str(qemu_dir)]
     subprocess.run([*build, "--target", TARGET], cwd=QEMU_DIR, env=env, check=True)
     host = _host_triple()
     subprocess.run([*build, "--target", host], cwd=QEMU_DIR, check=True)
-    elf = target_dir / TARGET / "release" / "niasa-control-qemu"
+    elf = qemu_dir / TARGET / "release" / "niasa-control-qemu"
     run = subprocess.run(
         [qemu, *QEMU_MACHINE, *SEMIHOSTING, "-kernel", str(elf)],
         capture_output=True,
@@ -311,7 +298,7 @@ def test_cortex_m4f_under_qemu_gives_the_hosts_bits(
         check=True,
     )
     on_host = subprocess.run(
-        [str(target_dir / host / "release" / "niasa-control-qemu"), str(tmp_path / "in.txt")],
+        [str(qemu_dir / host / "release" / "niasa-control-qemu"), str(tmp_path / "in.txt")],
         capture_output=True,
         text=True,
         check=True,
@@ -397,7 +384,7 @@ def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path)
         + "\n".join(body)
         + "\n  return bad;\n}\n"
     )
-    lib = _target_dir() / "release" / "libniasa_control_ffi.a"
+    lib = ffi_artifact("libniasa_control_ffi.a")
     exe = tmp_path / "check"
     flags = ["-std=gnu11", "-Wall", "-Werror", f"-I{HEADER_DIR}", f"-I{tmp_path}"]
     subprocess.run([cc, *flags, str(source), str(lib), *NATIVE_LIBS, "-o", str(exe)], check=True)

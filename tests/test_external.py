@@ -6,8 +6,6 @@ pid.rs's operation order reproduces the built-in Pid bit for bit."""
 from __future__ import annotations
 
 import ctypes
-import json
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +13,7 @@ import niasa
 import numpy as np
 import pandas as pd
 import pytest
+from ffi_build import ffi_artifact
 from niasa import profiles, tunings
 from niasa.control.external import _UPDATE
 
@@ -35,19 +34,7 @@ class _Loop(ctypes.Structure):
 
 def ffi_library() -> Path:
     """The release cdylib of niasa-control-ffi (built by cargo if stale)."""
-    subprocess.run(
-        ["cargo", "build", "--release", "--quiet", "-p", "niasa-control-ffi"], cwd=ROOT, check=True
-    )
-    meta = subprocess.run(
-        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
-        cwd=ROOT,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    path = Path(json.loads(meta.stdout)["target_directory"]) / "release" / "libniasa_control_ffi.so"
-    assert path.is_file(), f"no {path}"
-    return path
+    return ffi_artifact("libniasa_control_ffi.so")
 
 
 @pytest.fixture(scope="module")

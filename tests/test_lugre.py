@@ -11,18 +11,12 @@ from __future__ import annotations
 import niasa
 import numpy as np
 import pytest
-from radau_loop import radau_closed_loop
+from radau_loop import stage_for, substep_errors
 
 MASS = 1.8
 SIGMA0 = 8.66e6
 CRITICAL = float(np.sqrt(SIGMA0 * MASS))  # sigma1 = sqrt(sigma0 m) ≈ 3,950 N·s/m, the hard case
 MODEL = niasa.LuGre(SIGMA0, CRITICAL, 0.0, 0.64, 0.8, 1e-3)
-
-
-def _stage(model: niasa.LuGre, substeps: int = 4) -> niasa.Stage:
-    return niasa.Stage.als130h(
-        noise=False, friction=model, encoder_resolution=0.0, substeps=substeps
-    )
 
 
 def _dz(z: float, v: float, model: niasa.LuGre) -> float:
@@ -35,23 +29,14 @@ def _dz(z: float, v: float, model: niasa.LuGre) -> float:
 def test_closed_loop_converges_to_radau_through_reversals() -> None:
     """A decaying 2 µm sinusoid (reversals every 25 ms) under the factory PID, micro-damping at
     sqrt(sigma0 m): the error against Radau falls with the substeps and is sub-nanometre."""
-    pid = niasa.tunings.factory(_stage(MODEL))
-    fs = 8000.0
-    t = np.arange(400) / fs
-    reference = 1e-3 + 2e-6 * np.exp(-20 * t) * np.sin(2 * np.pi * 20 * t)
-    ref = radau_closed_loop(MODEL, lambda z, v: _dz(z, v, MODEL), pid, reference, _stage(MODEL))
-    errors = {}
-    for substeps in (4, 16, 64):
-        tr = niasa.simulate(_stage(MODEL, substeps), pid, reference, t.size / fs)
-        errors[substeps] = float(np.max(np.abs(tr.position - ref)))
-    assert np.max(np.abs(np.diff(np.sign(np.diff(ref))))) > 0, "the motion reverses"
+    errors = substep_errors(MODEL, lambda z, v: _dz(z, v, MODEL))
     assert errors[64] < errors[16] < errors[4], errors
     # First order in the substep (0.25 nm at 4, 16 pm at 64 when written).
     assert errors[4] < 5e-10 and errors[64] < 3e-11, errors
 
 
 def test_breakaway_near_the_stiction_level_under_a_slow_force_ramp() -> None:
-    stage, pid = _stage(MODEL), niasa.Pid(0.0, 0.0, 0.0)
+    stage, pid = stage_for(MODEL), niasa.Pid(0.0, 0.0, 0.0)
     t = np.arange(round(1.2 * stage.sample_rate)) * stage.period
     force = 1.0 * t  # 1 N/s
     tr = niasa.simulate(stage, pid, np.zeros(t.size), t[-1] + stage.period, injection=force)
@@ -66,7 +51,7 @@ def test_breakaway_near_the_stiction_level_under_a_slow_force_ramp() -> None:
 def test_quasi_static_displacement_has_the_known_plastic_part(fraction: float) -> None:
     """Loading slowly to a constant F < fs, dz/dx = 1 - sigma0 z / fs, so the stage comes to rest
     at x = -(fs/sigma0) ln(1 - F/fs), beyond the bristles' elastic F/sigma0."""
-    stage, pid = _stage(MODEL), niasa.Pid(0.0, 0.0, 0.0)
+    stage, pid = stage_for(MODEL), niasa.Pid(0.0, 0.0, 0.0)
     force_level = fraction * MODEL.fs
     t = np.arange(round(2.0 * stage.sample_rate)) * stage.period
     force = np.minimum(t / 0.5, 1.0) * force_level
@@ -80,7 +65,7 @@ def test_quasi_static_displacement_has_the_known_plastic_part(fraction: float) -
 def test_drift_under_a_constant_sub_breakaway_force_with_vibration() -> None:
     """The known drift of LuGre (and Dahl): a constant force well below breakaway plus a small
     vibration walks the stage on, because the hysteresis loops do not close."""
-    stage, pid = _stage(MODEL), niasa.Pid(0.0, 0.0, 0.0)
+    stage, pid = stage_for(MODEL), niasa.Pid(0.0, 0.0, 0.0)
     t = np.arange(round(3.0 * stage.sample_rate)) * stage.period
     force = np.minimum(t / 0.5, 1.0) * 0.3 * MODEL.fs
     force += 0.1 * MODEL.fs * np.sin(2 * np.pi * 50 * t) * (t > 0.5)

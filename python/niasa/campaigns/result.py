@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import json
 import os
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from niasa._files import atomic_path
 from niasa._plot import figure_and_axes, place_legend
+from niasa.campaigns import stored
 from niasa.errors import ParameterError, ResultFileError
 from niasa.metrics import tolerance_label
 
@@ -24,22 +23,6 @@ if TYPE_CHECKING:
 __all__ = ["CampaignResult"]
 
 _META_KEY = b"niasa.campaign"
-
-
-def _content_digest(steps: pd.DataFrame, meta: dict[str, Any]) -> str:
-    """SHA-256 over the table's columns (names, kinds and values, bit for bit) and ``meta``."""
-    import hashlib
-
-    h = hashlib.sha256(json.dumps(meta, sort_keys=True, allow_nan=True).encode())
-    for name in steps.columns:
-        values = steps[name].to_numpy()
-        h.update(json.dumps(str(name)).encode())
-        if values.dtype.kind in "biuf":
-            h.update(f"{values.dtype.kind}{values.dtype.itemsize}".encode())
-            h.update(np.ascontiguousarray(values).tobytes())
-        else:
-            h.update(json.dumps([str(v) for v in values]).encode())
-    return h.hexdigest()
 
 
 _SUMMARY_UNITS = {
@@ -593,19 +576,12 @@ class CampaignResult:
         ParameterError
             ``path`` has a suffix other than ``.parquet``/``.pq`` (a ``.csv`` is not written).
         """
-        check_suffix(path, (".parquet", ".pq"), "Parquet")
-        pa, pq = _pyarrow()
-        table = pa.Table.from_pandas(self.steps, preserve_index=False)
-        meta: dict[str, Any] = {
+        meta = {
             "tolerances": self.tolerances.tolist(),
             "controllers": self.controllers,
             "settings": self.settings,
         }
-        meta["sha256"] = _content_digest(self.steps, meta)
-        schema_meta = dict(table.schema.metadata or {})
-        schema_meta[_META_KEY] = json.dumps(meta).encode()
-        with atomic_path(path) as tmp:  # a failed write leaves the previous file
-            pq.write_table(table.replace_schema_metadata(schema_meta), os.fspath(tmp))
+        stored.write(path, self.steps, _META_KEY, meta)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> CampaignResult:
@@ -615,14 +591,10 @@ class CampaignResult:
         saved with the result is checked: a corrupt file raises
         :class:`~niasa.errors.ResultFileError` rather than returning changed values.
         """
-        _, pq = _pyarrow()
         name = os.fspath(path)
         if os.path.isdir(name):
-            found = [
-                os.path.join(name, f)
-                for f in sorted(os.listdir(name))
-                if os.path.isfile(os.path.join(name, f)) and _is_result(pq, os.path.join(name, f))
-            ]
+            paths = (os.path.join(name, f) for f in sorted(os.listdir(name)))
+            found = [f for f in paths if os.path.isfile(f) and stored.holds(f, _META_KEY)]
             if len(found) != 1:
                 raise ResultFileError(
                     f"{name} is a directory holding {len(found)} niasa campaign results "
@@ -630,28 +602,14 @@ class CampaignResult:
                     name,
                 )
             name = found[0]
-        try:
-            table = pq.read_table(name)
-            raw = (table.schema.metadata or {}).get(_META_KEY)
-            if raw is None:
-                raise ResultFileError(f"{name} is not a niasa campaign result", name)
-            meta = json.loads(raw)
-            digest = meta.pop("sha256")
-            steps = table.to_pandas()
-            result = cls(
+        return stored.read(
+            name,
+            _META_KEY,
+            "niasa campaign result",
+            lambda steps, meta: cls(
                 steps, np.asarray(meta["tolerances"]), meta["controllers"], meta["settings"]
-            )
-        except ResultFileError:
-            raise
-        except Exception as e:  # pyarrow, JSON, missing keys: anything a damaged file causes
-            raise ResultFileError(
-                f"{name} is not a readable niasa campaign result ({type(e).__name__}: {e})", name
-            ) from None
-        if digest != _content_digest(steps, meta):
-            raise ResultFileError(
-                f"{name} is corrupt: its content does not match the digest saved with it", name
-            )
-        return result
+            ),
+        )
 
     def _repr_html_(self) -> str:
         from niasa._display import eng, html_table
@@ -693,29 +651,3 @@ class CampaignResult:
             f"CampaignResult({len(self.steps)} steps, controllers={self.controllers}, "
             f"tolerances={[tolerance_label(t) for t in self.tolerances]})"
         )
-
-
-def check_suffix(path: str | os.PathLike[str], suffixes: tuple[str, ...], what: str) -> None:
-    """:class:`ParameterError` unless ``path`` ends in one of ``suffixes`` (case-insensitive)."""
-    name = os.fspath(path)
-    if not name.lower().endswith(suffixes):
-        raise ParameterError(
-            f"invalid path = {name!r}: this writes {what} ({', '.join(suffixes)}); "
-            "for a table in another format use .steps.to_csv(...) or similar",
-            "path",
-        )
-
-
-def _is_result(pq: Any, path: str) -> bool:
-    """Whether ``path`` is a Parquet file with niasa's campaign metadata."""
-    try:
-        return _META_KEY in (pq.read_schema(path).metadata or {})
-    except Exception:
-        return False
-
-
-def _pyarrow() -> tuple[Any, Any]:
-    from niasa._extras import require
-
-    what = "saving and loading campaign results"
-    return require("pyarrow", "parquet", what), require("pyarrow.parquet", "parquet", what)

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 from niasa import _checks
 from niasa._files import resolve
 from niasa._plot import figure_and_axes
-from niasa.campaigns.result import CampaignResult, check_suffix
+from niasa.campaigns.result import CampaignResult
 from niasa.campaigns.run import campaign
 from niasa.errors import CheckpointError, ParameterError
 from niasa.frequency import crossover_hz
@@ -320,7 +320,6 @@ class ShootoutResult:
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write every plant's steps and settings to one Parquet file (with a content digest,
         as :meth:`CampaignResult.save`); the suffix must be ``.parquet`` or ``.pq``."""
-        check_suffix(path, (".parquet", ".pq"), "Parquet")
         first = next(iter(self.results.values()))
         settings = {
             "shootout": {

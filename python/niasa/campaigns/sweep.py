@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import itertools
-import json
 import os
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -22,12 +21,11 @@ from numpy.typing import ArrayLike
 
 from niasa import _checks
 from niasa._display import exact_repr
-from niasa._files import atomic_path
 from niasa._plot import figure_and_axes
+from niasa.campaigns import stored
 from niasa.campaigns.outcome import OUTCOMES, UNSTABLE, classification_job, classify_step
 from niasa.campaigns.pattern import StepPattern
-from niasa.campaigns.result import _content_digest, _pyarrow, check_suffix
-from niasa.errors import DivergenceError, ModelWarning, ParameterError, ResultFileError
+from niasa.errors import DivergenceError, ModelWarning, ParameterError
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 
 if TYPE_CHECKING:
@@ -360,41 +358,18 @@ class SweepResult:
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the table and settings to a Parquet file (needs pyarrow) with a content
         digest, atomically."""
-        check_suffix(path, (".parquet", ".pq"), "Parquet")
-        pa, pq = _pyarrow()
-        table = pa.Table.from_pandas(self.table, preserve_index=False)
-        meta: dict[str, Any] = {"settings": self.settings}
-        meta["sha256"] = _content_digest(self.table, meta)
-        schema_meta = dict(table.schema.metadata or {})
-        schema_meta[_META_KEY] = json.dumps(meta).encode()
-        with atomic_path(path) as tmp:
-            pq.write_table(table.replace_schema_metadata(schema_meta), os.fspath(tmp))
+        stored.write(path, self.table, _META_KEY, {"settings": self.settings})
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> SweepResult:
         """Read a result written by :meth:`save`; a corrupt file raises
         :class:`~niasa.errors.ResultFileError`."""
-        _, pq = _pyarrow()
-        name = os.fspath(path)
-        try:
-            table = pq.read_table(name)
-            raw = (table.schema.metadata or {}).get(_META_KEY)
-            if raw is None:
-                raise ResultFileError(f"{name} is not a niasa sweep result", name)
-            meta = json.loads(raw)
-            digest = meta.pop("sha256")
-            frame = table.to_pandas()
-        except ResultFileError:
-            raise
-        except Exception as e:
-            raise ResultFileError(
-                f"{name} is not a readable niasa sweep result ({type(e).__name__}: {e})", name
-            ) from None
-        if digest != _content_digest(frame, meta):
-            raise ResultFileError(
-                f"{name} is corrupt: its content does not match the digest saved with it", name
-            )
-        return cls(frame, meta["settings"])
+        return stored.read(
+            os.fspath(path),
+            _META_KEY,
+            "niasa sweep result",
+            lambda frame, meta: cls(frame, meta["settings"]),
+        )
 
     def __repr__(self) -> str:
         counts = self.table["outcome"].value_counts().to_dict()

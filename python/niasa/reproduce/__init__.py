@@ -92,11 +92,12 @@ _INTRO = [
 ]
 
 
-def _git_revision() -> str | None:
-    """The git revision of the source tree niasa was imported from, when it is a checkout."""
+def _git(*args: str) -> str | None:
+    """Standard output of ``git *args`` run in niasa's source directory, or None when git is
+    missing, fails or it is not a checkout."""
     try:
         out = subprocess.run(
-            ["git", "rev-parse", "--short=12", "HEAD"],
+            ["git", *args],
             cwd=Path(__file__).resolve().parent,
             capture_output=True,
             text=True,
@@ -105,17 +106,16 @@ def _git_revision() -> str | None:
         )
     except (OSError, subprocess.SubprocessError):
         return None
-    if out.returncode != 0:
+    return out.stdout.strip() if out.returncode == 0 else None
+
+
+def _git_revision() -> str | None:
+    """The git revision of the source tree niasa was imported from, when it is a checkout."""
+    revision = _git("rev-parse", "--short=12", "HEAD")
+    if revision is None:
         return None
-    dirty = subprocess.run(
-        ["git", "status", "--porcelain", "--untracked-files=no"],
-        cwd=Path(__file__).resolve().parent,
-        capture_output=True,
-        text=True,
-        timeout=5,
-        check=False,
-    ).stdout.strip()
-    return out.stdout.strip() + (" (with local changes)" if dirty else "")
+    dirty = _git("status", "--porcelain", "--untracked-files=no")
+    return revision + (" (with local changes)" if dirty else "")
 
 
 MANIFEST = "manifest.json"

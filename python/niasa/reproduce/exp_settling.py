@@ -351,25 +351,18 @@ def _step_section(
     lo, hi = int(np.nanargmin(reductions)), int(np.nanargmax(reductions))
     s.comparisons = [
         *move_comparisons(setup.move, key),
-        Comparison(
-            "smallest reduction over the tolerances",
-            f"{key}.reduction_min",
-            reductions[lo],
-            note=reduction_note(
-                float(tols[lo]), setup.base, ev_base, ev_niasa, law_tau, red.iloc[lo]
-            ),
-            headline=True,
-            tolerance=float(tols[lo]),
-        ),
-        Comparison(
-            "largest reduction over the tolerances",
-            f"{key}.reduction_max",
-            reductions[hi],
-            note=reduction_note(
-                float(tols[hi]), setup.base, ev_base, ev_niasa, law_tau, red.iloc[hi]
-            ),
-            headline=True,
-            tolerance=float(tols[hi]),
+        *(
+            Comparison(
+                f"{word} reduction over the tolerances",
+                f"{key}.reduction_{end}",
+                reductions[i],
+                note=reduction_note(
+                    float(tols[i]), setup.base, ev_base, ev_niasa, law_tau, red.iloc[i]
+                ),
+                headline=True,
+                tolerance=float(tols[i]),
+            )
+            for word, end, i in (("smallest", "min", lo), ("largest", "max", hi))
         ),
     ]
     s.tables.append(evidence_table(result.tolerances, setup.base, ev_base, ev_niasa))
