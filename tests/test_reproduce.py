@@ -11,6 +11,7 @@ import subprocess
 import niasa
 import numpy as np
 import pytest
+from niasa.campaigns.shootout import rivals
 from niasa.reproduce import EXPERIMENTS, PAPER, reproduce
 from niasa.reproduce.report import Comparison
 
@@ -181,22 +182,13 @@ def test_plants_section_compares_three_friction_families(report):
 def test_shootout_section_compares_every_compensator_on_every_plant(report):
     out, rep, results = report
     r = _section(results, 13)["results"]
+    stage = niasa.Stage.als130h()
+    pid = niasa.tunings.factory(stage)
+    rows = set(rivals(stage, pid, niasa.profiles.point_to_point(5e-3, 1.0))[0])
     for key in ("exp1", "exp2", "exp1.flexible", "exp2.flexible"):
         red = r[key]["reduction"]
         assert set(red["plant"]) == {"Dahl", "LuGre", "Maxwell-slip", "Elastoplastic", "GMS"}
-        assert set(red["compensator"]) == {
-            "PID + shaped ref.",
-            "PID+NIASA",
-            "friction FF",
-            "DOB",
-            "reset",
-            "variable gain",
-            "dither",
-            "NPID",
-            "HIGS",
-            "friction observer",
-            "impulsive",
-        }
+        assert set(red["compensator"]) == rows - {"PID"}
     # Each verdict's driver is measured: the friction held and the law's integral [N].
     assert set(r["drivers"]) >= {"PID", "HIGS", "impulsive"}
     for exp in ("exp1", "exp2"):

@@ -81,8 +81,8 @@ def _build(stage, pid):
     return build
 
 
-@pytest.fixture(scope="module")
-def small_sweep(tiny) -> niasa.SweepResult:
+def _small(tiny, **run) -> niasa.SweepResult:
+    """The small 3 × 2 map (a repeated point) of these tests, run with ``run``'s options."""
     stage, pid, move = tiny
     return niasa.sweep(
         _build(stage, pid),
@@ -91,9 +91,14 @@ def small_sweep(tiny) -> niasa.SweepResult:
         niasa.StepPattern(1, 1, 2),
         tolerances=[3e-9, 10e-9],
         record=0.3,
-        workers=1,
         progress=False,
+        **run,
     )
+
+
+@pytest.fixture(scope="module")
+def small_sweep(tiny) -> niasa.SweepResult:
+    return _small(tiny, workers=1)
 
 
 def test_sweep_table_is_paired(small_sweep) -> None:
@@ -238,7 +243,6 @@ def test_sweep_on_a_dask_client_equals_the_thread_pool(small_sweep, tiny, monkey
     import niasa.simulation
     from niasa import _core
 
-    stage, pid, move = tiny
     where: dict[str, set[str]] = {"chains": set(), "resimulated": set()}
 
     def spy(key, real):
@@ -253,16 +257,7 @@ def test_sweep_on_a_dask_client_equals_the_thread_pool(small_sweep, tiny, monkey
     with distributed.Client(
         processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None
     ) as client:
-        res = niasa.sweep(
-            _build(stage, pid),
-            {"sigma_ratio": [0.46, 0.46, 1.0], "tau_d": [0.01, 0.02]},
-            move,
-            niasa.StepPattern(1, 1, 2),
-            tolerances=[3e-9, 10e-9],
-            record=0.3,
-            executor=client,
-            progress=False,
-        )
+        res = _small(tiny, executor=client)
     assert res.table.equals(small_sweep.table)
     assert (small_sweep.table["outcome"] != "settled").any()  # there were re-simulations
     for key, names in where.items():
