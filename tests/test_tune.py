@@ -216,6 +216,33 @@ def test_prerolling_check_holds_the_disturbance_observers_dynamics(setup) -> Non
     assert np.isfinite(settled.settling_time(3e-9))
 
 
+def test_sliding_margin_holds_the_disturbance_observers_dynamics(setup) -> None:
+    """Fails if the sliding-margin constraint reads only a disturbance observer's base PID, or
+    if the state-space loop it reads is assembled wrong: on the friction-free, noise-free
+    stage the loop (base PID and observer, broken at the plant's force input) equals the loop
+    the simulator measures by swept sine to 1e-9, and equals :func:`niasa.linear_loop` for a
+    PID; an observer at twice the crossover of the high-performance PID (base margin 50°)
+    reads below 30° and is rejected before any campaign."""
+    stage, _, _ = setup
+    pid = niasa.tunings.high_performance(stage)
+    free = stage.replace(friction=None, sensor_noise=0.0, force_noise=0.0, encoder_resolution=0.0)
+    dob = dataclasses.replace(tunable(stage, pid)["DOB"].make(fraction=0.5), bandwidth_hz=300.0)
+    freqs = [20.0, 80.0, 200.0, 600.0, 1500.0]
+    for c in (pid, dob):
+        measured = niasa.loop_transmission(free, c, 0.01, freqs, noise=False, workers=1)
+        model = cons.sliding_loop(free, c, measured.freqs).L
+        assert np.max(np.abs(measured.L / model - 1)) < 1e-9, type(c).__name__
+    grid = np.geomspace(1.0, 3000.0, 200)
+    assert np.allclose(
+        cons.sliding_loop(stage, pid, grid).L, niasa.linear_loop(stage, pid, grid).L, rtol=1e-12
+    )
+    fast = tunable(stage, pid)["DOB"].make(fraction=2.0)
+    assert cons.phase_margin(stage, pid) > 49.0
+    assert cons.phase_margin(stage, fast) < 30.0
+    verdict = cons.check(stage, fast)
+    assert not verdict.ok and "sliding phase margin" in verdict.why
+
+
 @pytest.fixture(scope="module")
 def tiny_tune(setup):
     stage, pid, move = setup

@@ -1,9 +1,10 @@
 """Linear constraints of a tuning, checked before any campaign is spent on a candidate.
 
-- ``"sliding_margin"``: the phase margin of the sliding (friction-free) loop of the candidate's
-  base PID, from niasa-core's discrete loop (:func:`niasa.linear_loop`), at least
-  ``min_phase_margin`` [deg] (30°); a disturbance observer's own dynamics enter the pole check
-  below, which at ``k = 0`` is the sliding loop's stability.
+- ``"sliding_margin"``: the phase margin of the sliding (friction-free) loop of the candidate,
+  at least ``min_phase_margin`` [deg] (30°): its base PID's from niasa-core's discrete loop
+  (:func:`niasa.linear_loop`); a disturbance observer's with its own linear dynamics in the
+  loop (:func:`sliding_loop`, the state-space loop below at zero contact stiffness, broken at
+  the plant's force input).
 - ``"prerolling"``: the pre-rolling linearisation is stable (:func:`prerolling_radius` < 1).
 
 The pre-rolling linearisation
@@ -62,7 +63,15 @@ from scipy.linalg import expm, logm
 from niasa import _core
 from niasa.errors import ParameterError
 
-__all__ = ["CONSTRAINTS", "Verdict", "check", "prerolling_poles", "prerolling_radius"]
+__all__ = [
+    "CONSTRAINTS",
+    "Verdict",
+    "check",
+    "phase_margin",
+    "prerolling_poles",
+    "prerolling_radius",
+    "sliding_loop",
+]
 
 CONSTRAINTS: tuple[str, ...] = ("sliding_margin", "prerolling")
 """The constraint names :func:`check` knows."""
@@ -154,6 +163,19 @@ def _loop(
     ki: float | None,
 ) -> np.ndarray:
     """The closed-loop matrix of :func:`prerolling_poles` on ``plant`` (:func:`_continuous`)."""
+    a_open, b_w, f_s = _open_loop(plant, controller, stiffness, ki)
+    return a_open + np.outer(b_w, f_s)
+
+
+def _open_loop(
+    plant: tuple[np.ndarray, np.ndarray, np.ndarray, int, float],
+    controller: Any,
+    stiffness: float,
+    ki: float | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The loop of :func:`_loop` broken at the plant's force input: ``(A, b, c)`` with the
+    state update ``s' = A s + b w`` for a force ``w`` [N] applied to the plant and ``c s`` the
+    force the controller would apply [N]; the closed loop is ``w = c s``."""
     from niasa.control import DisturbanceObserver, base_pid
 
     a_c, b_cmd, b_force, d, t = plant
@@ -204,17 +226,18 @@ def _loop(
         rows[ix] = unit[0]
         rows[ix + 1] = unit[ix]
     f_s = u_s if d == 0 else unit[iq]
-    a_cl = np.zeros((n, n))
-    a_cl[:np_, :] = np.outer(b_p, f_s)
-    a_cl[:np_, :np_] += a_p
+    a_open = np.zeros((n, n))
+    a_open[:np_, :np_] = a_p
     for j in range(d):
         rows[iq + j] = unit[iq + j + 1] if j + 1 < d else u_s
     for r, row in rows.items():
-        a_cl[r] = row
+        a_open[r] = row
+    b_w = np.zeros(n)
+    b_w[:np_] = b_p
     if ki == 0:  # no integral action: its state is a constant nothing drives (not a pole)
         keep = np.flatnonzero(np.arange(n) != ii)
-        a_cl = a_cl[np.ix_(keep, keep)]
-    return a_cl
+        return a_open[np.ix_(keep, keep)], b_w[keep], f_s[keep]
+    return a_open, b_w, f_s
 
 
 def prerolling_radius(stage: Any, controller: Any) -> float:
@@ -256,10 +279,45 @@ def prerolling_radius(stage: Any, controller: Any) -> float:
 
 
 def phase_margin(stage: Any, controller: Any) -> float:
-    """Phase margin [deg] of the sliding (friction-free) loop of ``controller``'s base PID."""
-    from niasa.control import base_pid
+    """Phase margin [deg] of the sliding (friction-free) loop of ``controller``: its base PID's
+    (niasa-core's :func:`~niasa.linear_loop`) and, for a
+    :class:`~niasa.DisturbanceObserver`, with the observer's own linear dynamics in the loop
+    (:func:`sliding_loop`); ``-inf`` when the loop never crosses 0 dB on the grid."""
+    from niasa.control import DisturbanceObserver, base_pid
 
+    if isinstance(controller, DisturbanceObserver):
+        return _margin(sliding_loop(stage, controller, _margin_grid(stage)))
     return _sliding_margin(stage, base_pid(controller))
+
+
+def sliding_loop(stage: Any, controller: Any, freqs: Any) -> Any:
+    """The loop transmission (:class:`~niasa.frequency.LoopTransmission`, servo sign: the
+    closed loop is ``1/(1 + L)``) of ``controller`` on ``stage``'s friction-free plant, broken
+    at the plant's force input, at ``freqs`` [Hz]: the base PID, the delay and, for a
+    disturbance observer, its own linear dynamics (the state-space loop of
+    :func:`prerolling_poles` at zero contact stiffness; for a PID it equals
+    :func:`~niasa.linear_loop`, tested)."""
+    from niasa.frequency import LoopTransmission
+
+    f = np.asarray(freqs, dtype=np.float64)
+    a, b, c = _open_loop(_continuous(stage), controller, 0.0, None)
+    z = np.exp(2j * np.pi * f * stage.period)
+    eye = np.eye(a.shape[0])
+    g = np.array([c @ np.linalg.solve(zi * eye - a, b) for zi in z])
+    ones = np.ones(f.size)
+    return LoopTransmission(
+        f, -g, ones, 0.0 * ones, None, stage.sample_rate, type(controller).__name__
+    )
+
+
+def _margin_grid(stage: Any) -> np.ndarray:
+    """The frequencies [Hz] a phase margin is read on: 600 log-spaced, 1 Hz to 0.45 fs."""
+    return np.geomspace(1.0, 0.45 * stage.sample_rate, 600)
+
+
+def _margin(loop: Any) -> float:
+    pm = float(loop.phase_margin_deg)
+    return pm if np.isfinite(pm) else -np.inf
 
 
 @functools.lru_cache(maxsize=256)
@@ -268,9 +326,7 @@ def _sliding_margin(stage: Any, pid: Any) -> float:
     base PID, so a tuning computes it once)."""
     from niasa.frequency import linear_loop
 
-    freqs = np.geomspace(1.0, 0.45 * stage.sample_rate, 600)
-    pm = float(linear_loop(stage, pid, freqs).phase_margin_deg)
-    return pm if np.isfinite(pm) else -np.inf
+    return _margin(linear_loop(stage, pid, _margin_grid(stage)))
 
 
 def check(

@@ -398,7 +398,10 @@ def tune(
     plants : mapping of str to Stage, optional
         The plants every trial runs on (the controller from ``build``); default the built stage.
     constraints : tuple of str
-        Of :data:`niasa.campaigns.constraints.CONSTRAINTS` ("sliding_margin", "prerolling").
+        Of :data:`niasa.campaigns.constraints.CONSTRAINTS`: ``"sliding_margin"`` (at least 30°
+        of phase margin on the friction-free loop, a disturbance observer's own dynamics
+        included) and ``"prerolling"`` (a stable pre-rolling linearisation), checked before a
+        trial's campaign.
     seed, validation_seed : int
         Training and validation seeds (draws and noise); must differ.
     validation_pattern : StepPattern, default StepPattern() (250 steps)
