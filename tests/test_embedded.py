@@ -497,21 +497,19 @@ def f32_against_f64(passes: int = 10, record: float = 1.0, traces: int = 10) -> 
 def test_f32_campaign_settles_like_f64() -> None:
     """Fails if ``campaign(controller_precision="f32")`` does not run the f32 build (its steps
     equal f64's bit for bit), changes how many steps settle, or moves PID+NIASA's mean settling
-    time over a 100-step paired campaign at any of the paper's tolerances by more than 1 % or
-    three standard errors of the paired per-step difference, whichever is larger (censored
-    steps counted at the record). Not 1 % alone: one count of difference makes the two
-    trajectories diverge at the quantisation level, so steps differ individually by up to
-    ~0.2 s (measured: 51 of 100 at 10 nm, mean −5.5 ms, SE 2.2 ms, i.e. −6 %)."""
-    r = f32_against_f64()
+    time over a 5000-step paired campaign at any of the paper's tolerances by more than 1 %
+    (censored steps counted at the record). 5000 steps, not 100: one count of difference makes
+    the two trajectories diverge at the quantisation level, so steps differ individually by up
+    to ~0.2 s and 100 steps resolve only ~6 % (measured at 100 steps, 10 nm: −6.0 %, 2.5
+    standard errors; at 5000 steps every tolerance within 0.26 %, the standard error of the
+    paired difference ≤ 0.30 %, so 1 % is at least 3.3 of them)."""
+    r = f32_against_f64(passes=500)
     a, b = r["steps_f64"], r["steps_f32"]
     assert not b.equals(a)
     assert np.array_equal(r["unsettled_f32"], r["unsettled_f64"]), r
     for j, tol in enumerate(r["tolerances"]):
-        col = f"settling_{tolerance_label(tol)}"
-        d = (b[col].fillna(1.0) - a[col].fillna(1.0)).to_numpy(dtype=np.float64)  # record 1 s
-        se = float(np.std(d, ddof=1) / np.sqrt(d.size))
         diff = abs(r["mean_f32"][j] - r["mean_f64"][j])
-        assert diff <= max(0.01 * r["mean_f64"][j], 3 * se), (col, diff, se, r)
+        assert diff <= 0.01 * r["mean_f64"][j], (tolerance_label(tol), diff, r["mean_f64"][j])
 
 
 def test_f32_campaign_refuses_what_has_no_f32_build() -> None:
