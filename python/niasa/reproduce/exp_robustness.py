@@ -304,29 +304,16 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
                 # Every law, tuned, on the same validation draws (with NIASA at the paper's
                 # setting beside them); and the bound.
                 paper = laws["PID+NIASA"]
-                with exploring():
-                    val = campaign(
-                        stage,
-                        {**ctrls, PAPER_NIASA: paper.make(**paper.default)},
-                        setup.move,
-                        sizes.validation,
-                        tolerances=SHOWN,
-                        seed=ctx.seed + 1,
-                        record=RECORD,
-                        workers=ctx.workers,
-                        progress=False,
-                    )
-                bound = campaign(
+                val = _validation(
+                    ctx, sizes, stage, {**ctrls, PAPER_NIASA: paper.make(**paper.default)}, setup
+                )
+                bound = _validation(
+                    ctx,
+                    sizes,
                     stage.replace(friction=None),
                     {"perfect compensation": pid},
-                    setup.move,
-                    sizes.validation,
+                    setup,
                     FixedFriction(),
-                    tolerances=SHOWN,
-                    seed=ctx.seed + 1,
-                    record=RECORD,
-                    workers=ctx.workers,
-                    progress=False,
                 )
                 summ, bsum = val.summary(), bound.summary()
                 paper_rows.append(
@@ -436,6 +423,26 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
     )
 
 
+def _validation(
+    ctx: Context, sizes: Sizes, stage: Any, ctrls: dict, setup: Any, friction: Any = None
+) -> Any:
+    """The campaign of ``ctrls`` on ``stage`` over the validation draws and noise (seed + 1:
+    disjoint from every tuning's training seed), the shown tolerances and the record."""
+    with exploring():
+        return campaign(
+            stage,
+            ctrls,
+            setup.move,
+            sizes.validation,
+            friction,
+            tolerances=SHOWN,
+            seed=ctx.seed + 1,
+            record=RECORD,
+            workers=ctx.workers,
+            progress=False,
+        )
+
+
 def _flexible_pid(stage: Any, exp: str) -> Any:
     from niasa import tunings
 
@@ -458,19 +465,7 @@ def _stress(ctx: Context, sizes: Sizes, stage: Any, ctrls: dict, setup: Any) -> 
     )
     rows = []
     for label, plant in cases.items():
-        with exploring():
-            res = campaign(
-                plant,
-                ctrls,
-                setup.move,
-                sizes.validation,
-                tolerances=SHOWN,
-                seed=ctx.seed + 1,
-                record=RECORD,
-                workers=ctx.workers,
-                progress=False,
-            )
-        summ = res.summary()
+        summ = _validation(ctx, sizes, plant, ctrls, setup).summary()
         rows += [[label, name, _cell(summ, name, SHOWN[0])] for name in ctrls]
     return rows
 
