@@ -6,6 +6,8 @@ pid.rs's operation order reproduces the built-in Pid bit for bit."""
 from __future__ import annotations
 
 import ctypes
+import os
+import pickle
 from pathlib import Path
 from typing import Any
 
@@ -190,6 +192,33 @@ def numba_pid(stage: niasa.Stage, pid: niasa.Pid) -> niasa.ExternalController:
     return niasa.ExternalController.from_cfunc(
         update, reset, coefficients.tobytes(), state_size=24, pid=pid
     )
+
+
+def test_own_library_on_a_dask_process_cluster(library: Path) -> None:
+    """Fails if an external law cannot be sent to a worker process (pickling it must carry
+    the library path, prefix and parameters, not this process's addresses, which would crash
+    or mislead the worker) or if its chains there differ from the thread pool's by a bit; and
+    if a cfunc law is sent anyway instead of refused by name (skipped without the `dask`
+    extra)."""
+    distributed = pytest.importorskip("dask.distributed")
+    law, builtin, extra = LAWS["pid_niasa"]
+    ours = external(library, law, builtin, *extra)
+    back = pickle.loads(pickle.dumps(ours))
+    assert back.library == ours.library and back.params == ours.params
+    args = (STAGE, {"external": ours}, MOVE, niasa.StepPattern(1, 1, 2))
+    kwargs = dict(tolerances=[10e-9, 3e-9], record=0.6, progress=False)
+    threads = niasa.campaign(*args, workers=1, **kwargs)
+    with distributed.Client(
+        processes=True, n_workers=1, threads_per_worker=1, dashboard_address=None
+    ) as client:
+        remote = niasa.campaign(*args, executor=client, **kwargs)
+        pids = client.run(os.getpid)
+    assert os.getpid() not in pids.values()
+    pd.testing.assert_frame_equal(threads.steps, remote.steps, check_exact=True)
+    here = niasa.ExternalController.from_cfunc(ours.to_dict()["update"], state_size=STATE_SIZE)
+    with pytest.raises(niasa.ParameterError) as refused:
+        pickle.dumps(here)
+    assert refused.value.parameter == "controller"
 
 
 def test_numba_cfunc_pid_reproduces_the_builtin_pid() -> None:

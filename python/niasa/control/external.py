@@ -15,7 +15,9 @@ acceleration [m/s²] of the base PID's timing rule (``controller.pid``); see
 ``crates/niasa-core/src/control/external.rs`` for the contract. The object keeps the library
 loaded and the parameter struct (copied into an 8-byte-aligned buffer) alive: the addresses
 its :meth:`~ExternalController.to_dict` hands niasa-core are valid while it lives, and only in
-this process (so it cannot be saved to a file).
+this process (so it cannot be saved to a file). Sent to another process (a process pool, a
+dask worker), a library law is loaded there again from its path; a ``from_cfunc`` law cannot
+be sent.
 """
 
 from __future__ import annotations
@@ -242,6 +244,21 @@ class ExternalController(ControlLaw):
             "params_size": n,
             "state_size": self.state_size,
         }
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """A library law travels to another process (a process pool, a dask worker) as its
+        fields and is loaded there again from ``library`` (which must exist at that path on
+        the worker); a :meth:`from_cfunc` law is refused: its functions exist only here."""
+        if self.__dict__.get("_functions") is not None:
+            raise ParameterError(
+                "invalid controller: a law from ExternalController.from_cfunc lives in this "
+                "process (its compiled functions) and cannot be sent to another (a process "
+                "pool or a dask worker); run it on threads (no executor), or compile it into "
+                "a shared library and use ExternalController(library, prefix, params)",
+                "controller",
+            )
+        fields = (self.library, self.prefix, self.params, self.state_size, self.pid, self.name)
+        return (type(self), fields)
 
     def save(self, path: Any) -> Any:
         """Refused: an external law lives in this process (its library and addresses)."""
