@@ -419,7 +419,10 @@ def _shootout(ctx: Context, sizes: Sizes, s: Section, results: dict[str, Any]) -
             for name, v in captured.items()
             if np.isfinite(v).any()
         )
-        + "."
+        + ". Not in this shoot-out: the shaped reference of section 13 (a rule for the "
+        "trajectory, not a control law: its move is longer and its times carry that offset, "
+        "which a tuning's one training move cannot express); section 13 compares it at its "
+        "rule."
     )
 
 
