@@ -156,15 +156,7 @@ impl<T: Real> DisturbanceObserverParams<T> {
 }
 
 impl<T: Real> Law<T> for DisturbanceObserverParams<T> {
-    type State = DisturbanceObserverState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
+    law_parts!(DisturbanceObserverState);
 
     fn start(&self, start: &Start<T>) -> Result<DisturbanceObserverState<T>> {
         start.validate()?;
@@ -181,16 +173,6 @@ impl<T: Real> Law<T> for DisturbanceObserverParams<T> {
             head: 0,
             samples: 0,
         })
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut DisturbanceObserverState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &DisturbanceObserverState<T>) -> &PidCore<T> {
-        &state.pid
     }
 
     #[inline(always)]

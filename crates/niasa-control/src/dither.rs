@@ -87,15 +87,7 @@ impl<T: Real> DitherParams<T> {
 }
 
 impl<T: Real> Law<T> for DitherParams<T> {
-    type State = DitherState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
+    law_parts!(DitherState);
 
     fn start(&self, start: &Start<T>) -> Result<DitherState<T>> {
         start.validate()?;
@@ -105,16 +97,6 @@ impl<T: Real> Law<T> for DitherParams<T> {
             move_end: MoveEnd::default(),
             ..DitherState::default()
         })
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut DitherState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &DitherState<T>) -> &PidCore<T> {
-        &state.pid
     }
 
     #[inline(always)]

@@ -59,15 +59,7 @@ impl<T: Real> FrictionObserverParams<T> {
 }
 
 impl<T: Real> Law<T> for FrictionObserverParams<T> {
-    type State = FrictionObserverState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
+    law_parts!(FrictionObserverState);
 
     fn start(&self, start: &Start<T>) -> Result<FrictionObserverState<T>> {
         start.validate()?;
@@ -76,16 +68,6 @@ impl<T: Real> Law<T> for FrictionObserverParams<T> {
             pid: self.pid.core(start),
             model: self.model.state(start.friction_model)?,
         })
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut FrictionObserverState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &FrictionObserverState<T>) -> &PidCore<T> {
-        &state.pid
     }
 
     #[inline(always)]

@@ -95,15 +95,7 @@ impl<T: Real> ImpulsiveParams<T> {
 }
 
 impl<T: Real> Law<T> for ImpulsiveParams<T> {
-    type State = ImpulsiveState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
+    law_parts!(ImpulsiveState);
 
     fn start(&self, start: &Start<T>) -> Result<ImpulsiveState<T>> {
         start.validate()?;
@@ -114,16 +106,6 @@ impl<T: Real> Law<T> for ImpulsiveParams<T> {
             previous: f64::NAN,
             ..ImpulsiveState::default()
         })
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut ImpulsiveState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &ImpulsiveState<T>) -> &PidCore<T> {
-        &state.pid
     }
 
     #[inline(always)]

@@ -23,6 +23,9 @@
 #![no_std]
 #![warn(missing_docs)]
 
+#[macro_use]
+mod law_parts;
+
 pub mod dahl;
 pub mod disturbance_observer;
 pub mod dither;

@@ -58,15 +58,7 @@ impl<T: Real> NiasaParams<T> {
 }
 
 impl<T: Real> Law<T> for NiasaParams<T> {
-    type State = NiasaState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
+    law_parts!(NiasaState);
 
     fn start(&self, start: &Start<T>) -> Result<NiasaState<T>> {
         start.validate()?;
@@ -75,16 +67,6 @@ impl<T: Real> Law<T> for NiasaParams<T> {
             pid: self.pid.core(start),
             model: self.model.state(start.friction_model)?,
         })
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut NiasaState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &NiasaState<T>) -> &PidCore<T> {
-        &state.pid
     }
 
     #[inline(always)]

@@ -2,9 +2,9 @@
 //! (niasa-core's `control/npid.rs`).
 
 use crate::error::{non_negative, Result};
-use crate::input::{Measurement, Sensor};
-use crate::pid::{Loop, PidCore, PidGains, PidParams, PidState};
-use crate::{Law, Real, Start};
+use crate::input::Measurement;
+use crate::pid::{Loop, PidGains, PidParams, PidState};
+use crate::{Law, Real};
 
 /// NPID coefficients.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -36,29 +36,7 @@ impl<T: Real> NpidParams<T> {
 }
 
 impl<T: Real> Law<T> for NpidParams<T> {
-    type State = PidState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
-
-    fn start(&self, start: &Start<T>) -> Result<PidState<T>> {
-        self.pid.start(start)
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut PidState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &PidState<T>) -> &PidCore<T> {
-        &state.pid
-    }
+    law_parts!(PidState, start);
 
     #[inline(always)]
     fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {

@@ -176,7 +176,7 @@ pub struct PidState<T> {
 }
 
 impl<T: Real> Law<T> for PidParams<T> {
-    type State = PidState<T>;
+    law_parts!(@state PidState);
 
     fn base(&self) -> &PidParams<T> {
         self
@@ -192,16 +192,6 @@ impl<T: Real> Law<T> for PidParams<T> {
             sensor: start.sensor(self.resolution),
             pid: self.core(start),
         })
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut PidState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &PidState<T>) -> &PidCore<T> {
-        &state.pid
     }
 
     #[inline(always)]

@@ -88,15 +88,7 @@ impl<T: Real> ResetPidParams<T> {
 }
 
 impl<T: Real> Law<T> for ResetPidParams<T> {
-    type State = ResetPidState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
+    law_parts!(ResetPidState);
 
     fn start(&self, start: &Start<T>) -> Result<ResetPidState<T>> {
         start.validate()?;
@@ -108,16 +100,6 @@ impl<T: Real> Law<T> for ResetPidParams<T> {
             has_reset: false,
             armed: false,
         })
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut ResetPidState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &ResetPidState<T>) -> &PidCore<T> {
-        &state.pid
     }
 
     #[inline(always)]
