@@ -1,6 +1,6 @@
 //! The C ABI of the dithered PID: f64 and f32.
 
-use niasa_control::{DitherParams, DitherState, Reference, Start};
+use niasa_control::{DitherParams, DitherState, Reference};
 
 use crate::{init, reset, step, NiasaLoop, NiasaPidGains};
 
@@ -51,14 +51,8 @@ pub unsafe extern "C" fn niasa_dither_f64_reset(
     integral: f64,
     friction_model: f64,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Meters(reference_m),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Meters(reference_m);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// A fresh state with the reference `reference_counts` (counts) (otherwise as
@@ -75,14 +69,8 @@ pub unsafe extern "C" fn niasa_dither_f64_reset_counts(
     integral: f64,
     friction_model: f64,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Counts(reference_counts),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Counts(reference_counts);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// One sample: the force command (N) for reference `reference_m` (m), measured position
@@ -101,7 +89,7 @@ pub unsafe extern "C" fn niasa_dither_f64_update(
     aff: f64,
 ) -> f64 {
     let reference = Reference::Meters(reference_m);
-    step(params, state, reference, counts, vff, aff, f64::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// One sample with the reference `reference_counts` (counts): the error formed in integer
@@ -119,7 +107,7 @@ pub unsafe extern "C" fn niasa_dither_f64_update_counts(
     aff: f64,
 ) -> f64 {
     let reference = Reference::Counts(reference_counts);
-    step(params, state, reference, counts, vff, aff, f64::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// Per-sample coefficients of the dithered PID, f32 (fill with `niasa_dither_f32_init` or an exported
@@ -169,14 +157,8 @@ pub unsafe extern "C" fn niasa_dither_f32_reset(
     integral: f32,
     friction_model: f32,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Meters(reference_m),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Meters(reference_m);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// A fresh state with the reference `reference_counts` (counts) (otherwise as
@@ -193,14 +175,8 @@ pub unsafe extern "C" fn niasa_dither_f32_reset_counts(
     integral: f32,
     friction_model: f32,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Counts(reference_counts),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Counts(reference_counts);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// One sample: the force command (N) for reference `reference_m` (m), measured position
@@ -219,7 +195,7 @@ pub unsafe extern "C" fn niasa_dither_f32_update(
     aff: f32,
 ) -> f32 {
     let reference = Reference::Meters(reference_m);
-    step(params, state, reference, counts, vff, aff, f32::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// One sample with the reference `reference_counts` (counts): the error formed in integer
@@ -237,5 +213,5 @@ pub unsafe extern "C" fn niasa_dither_f32_update_counts(
     aff: f32,
 ) -> f32 {
     let reference = Reference::Counts(reference_counts);
-    step(params, state, reference, counts, vff, aff, f32::NAN)
+    step(params, state, reference, counts, vff, aff)
 }

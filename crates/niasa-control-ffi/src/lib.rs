@@ -150,15 +150,26 @@ pub(crate) unsafe fn init<P>(
     }
 }
 
-/// A fresh state of `law` at `start` through `state`.
+/// A fresh state of `law` through `state`: reference `reference`, reading `counts` (counts),
+/// integral `integral` (N), model friction `friction_model` (N).
 ///
 /// # Safety
 /// `law`, `state` null or valid.
 pub(crate) unsafe fn reset<T: niasa_control::Real, L: Law<T>>(
     law: *const L,
     state: *mut L::State,
-    start: Start<T>,
+    reference: Reference<T>,
+    counts: i64,
+    integral: T,
+    friction_model: T,
 ) -> i32 {
+    let start = Start {
+        reference,
+        counts,
+        measured: None,
+        integral,
+        friction_model,
+    };
     match (law.as_ref(), state.as_mut()) {
         (Some(l), Some(s)) => status(l.start(&start).map(|st| *s = st)),
         _ => NULL_POINTER,
@@ -177,10 +188,9 @@ pub(crate) unsafe fn step<T: niasa_control::Real, L: Law<T>>(
     counts: i64,
     vff: T,
     aff: T,
-    nan: T,
 ) -> T {
     match (law.as_ref(), state.as_mut()) {
         (Some(l), Some(s)) => update(l, s, reference, counts, vff, aff),
-        _ => nan,
+        _ => T::from_f64(f64::NAN),
     }
 }

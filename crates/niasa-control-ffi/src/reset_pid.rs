@@ -1,6 +1,6 @@
 //! The C ABI of the reset PID: f64 and f32.
 
-use niasa_control::{Reference, ResetPidParams, ResetPidState, Start};
+use niasa_control::{Reference, ResetPidParams, ResetPidState};
 
 use crate::{init, reset, step, NiasaLoop, NiasaPidGains};
 
@@ -49,14 +49,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_reset(
     integral: f64,
     friction_model: f64,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Meters(reference_m),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Meters(reference_m);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// A fresh state with the reference `reference_counts` (counts) (otherwise as
@@ -73,14 +67,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_reset_counts(
     integral: f64,
     friction_model: f64,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Counts(reference_counts),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Counts(reference_counts);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// One sample: the force command (N) for reference `reference_m` (m), measured position
@@ -99,7 +87,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_update(
     aff: f64,
 ) -> f64 {
     let reference = Reference::Meters(reference_m);
-    step(params, state, reference, counts, vff, aff, f64::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// One sample with the reference `reference_counts` (counts): the error formed in integer
@@ -117,7 +105,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f64_update_counts(
     aff: f64,
 ) -> f64 {
     let reference = Reference::Counts(reference_counts);
-    step(params, state, reference, counts, vff, aff, f64::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// Per-sample coefficients of the reset PID, f32 (fill with `niasa_reset_pid_f32_init` or an exported
@@ -165,14 +153,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_reset(
     integral: f32,
     friction_model: f32,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Meters(reference_m),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Meters(reference_m);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// A fresh state with the reference `reference_counts` (counts) (otherwise as
@@ -189,14 +171,8 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_reset_counts(
     integral: f32,
     friction_model: f32,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Counts(reference_counts),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Counts(reference_counts);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// One sample: the force command (N) for reference `reference_m` (m), measured position
@@ -215,7 +191,7 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_update(
     aff: f32,
 ) -> f32 {
     let reference = Reference::Meters(reference_m);
-    step(params, state, reference, counts, vff, aff, f32::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// One sample with the reference `reference_counts` (counts): the error formed in integer
@@ -233,5 +209,5 @@ pub unsafe extern "C" fn niasa_reset_pid_f32_update_counts(
     aff: f32,
 ) -> f32 {
     let reference = Reference::Counts(reference_counts);
-    step(params, state, reference, counts, vff, aff, f32::NAN)
+    step(params, state, reference, counts, vff, aff)
 }

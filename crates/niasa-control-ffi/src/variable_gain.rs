@@ -1,6 +1,6 @@
 //! The C ABI of the variable-gain integral: f64 and f32.
 
-use niasa_control::{PidState, Reference, Start, VariableGainParams};
+use niasa_control::{PidState, Reference, VariableGainParams};
 
 use crate::{init, reset, step, NiasaLoop, NiasaPidGains};
 
@@ -45,14 +45,8 @@ pub unsafe extern "C" fn niasa_variable_gain_f64_reset(
     integral: f64,
     friction_model: f64,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Meters(reference_m),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Meters(reference_m);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// A fresh state with the reference `reference_counts` (counts) (otherwise as
@@ -69,14 +63,8 @@ pub unsafe extern "C" fn niasa_variable_gain_f64_reset_counts(
     integral: f64,
     friction_model: f64,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Counts(reference_counts),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Counts(reference_counts);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// One sample: the force command (N) for reference `reference_m` (m), measured position
@@ -95,7 +83,7 @@ pub unsafe extern "C" fn niasa_variable_gain_f64_update(
     aff: f64,
 ) -> f64 {
     let reference = Reference::Meters(reference_m);
-    step(params, state, reference, counts, vff, aff, f64::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// One sample with the reference `reference_counts` (counts): the error formed in integer
@@ -113,7 +101,7 @@ pub unsafe extern "C" fn niasa_variable_gain_f64_update_counts(
     aff: f64,
 ) -> f64 {
     let reference = Reference::Counts(reference_counts);
-    step(params, state, reference, counts, vff, aff, f64::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// Per-sample coefficients of the variable-gain integral, f32 (fill with `niasa_variable_gain_f32_init` or an exported
@@ -157,14 +145,8 @@ pub unsafe extern "C" fn niasa_variable_gain_f32_reset(
     integral: f32,
     friction_model: f32,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Meters(reference_m),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Meters(reference_m);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// A fresh state with the reference `reference_counts` (counts) (otherwise as
@@ -181,14 +163,8 @@ pub unsafe extern "C" fn niasa_variable_gain_f32_reset_counts(
     integral: f32,
     friction_model: f32,
 ) -> i32 {
-    let start = Start {
-        reference: Reference::Counts(reference_counts),
-        counts,
-        measured: None,
-        integral,
-        friction_model,
-    };
-    reset(params, state, start)
+    let reference = Reference::Counts(reference_counts);
+    reset(params, state, reference, counts, integral, friction_model)
 }
 
 /// One sample: the force command (N) for reference `reference_m` (m), measured position
@@ -207,7 +183,7 @@ pub unsafe extern "C" fn niasa_variable_gain_f32_update(
     aff: f32,
 ) -> f32 {
     let reference = Reference::Meters(reference_m);
-    step(params, state, reference, counts, vff, aff, f32::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
 
 /// One sample with the reference `reference_counts` (counts): the error formed in integer
@@ -225,5 +201,5 @@ pub unsafe extern "C" fn niasa_variable_gain_f32_update_counts(
     aff: f32,
 ) -> f32 {
     let reference = Reference::Counts(reference_counts);
-    step(params, state, reference, counts, vff, aff, f32::NAN)
+    step(params, state, reference, counts, vff, aff)
 }
