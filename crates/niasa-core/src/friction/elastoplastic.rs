@@ -32,8 +32,9 @@
 //! (no argument reduction: the phase stays within ±π/2). With a flat Stribeck curve (`fs ==
 //! fc`, the matched model) `z_max` and α's constants are the state's, not the substep's.
 
+use super::lugre::{check_f0, LuGre};
 use super::{FrictionModel, FrictionState};
-use crate::error::{non_negative, positive, NiasaError, Result};
+use crate::error::{non_negative, NiasaError, Result};
 use crate::exp::exp;
 
 /// Largest implicit sub-interval of the transition, in units of `z_max` \[-\].
@@ -99,11 +100,24 @@ impl Elastoplastic {
         Ok(m)
     }
 
-    /// `g(v)` \[N\]: the steady sliding friction at velocity `v` \[m/s\] (Stribeck curve).
+    /// `g(v)` \[N\]: the steady sliding friction at velocity `v` \[m/s\] (Stribeck curve,
+    /// LuGre's).
     #[inline(always)]
     pub fn g(&self, v: f64) -> f64 {
-        let r = v / self.vs;
-        self.fc + (self.fs - self.fc) * exp(-r * r)
+        self.lugre().g(v)
+    }
+
+    /// The model's LuGre part: its parameters without the breakaway deflection.
+    #[inline(always)]
+    pub fn lugre(&self) -> LuGre {
+        LuGre {
+            sigma0: self.sigma0,
+            sigma1: self.sigma1,
+            sigma2: self.sigma2,
+            fc: self.fc,
+            fs: self.fs,
+            vs: self.vs,
+        }
     }
 }
 
@@ -314,22 +328,10 @@ fn travel(mut w: f64, mut d: f64, tr: &Transition, z_ba: f64) -> f64 {
 impl FrictionModel for Elastoplastic {
     type State = ElastoplasticState;
 
+    /// LuGre's parameters (checked by LuGre's check), then the breakaway deflection's.
     fn validate(&self) -> Result<()> {
-        positive("sigma0", self.sigma0, "N/m")?;
-        non_negative("sigma1", self.sigma1, "N*s/m")?;
-        non_negative("sigma2", self.sigma2, "N*s/m")?;
-        positive("fc", self.fc, "N")?;
-        positive("fs", self.fs, "N")?;
-        positive("vs", self.vs, "m/s")?;
+        self.lugre().validate()?;
         non_negative("z_ba", self.z_ba, "m")?;
-        if self.fs < self.fc {
-            return Err(NiasaError::InvalidParameter {
-                name: "fs",
-                value: self.fs,
-                unit: "N",
-                reason: "the stiction level must be at least fc",
-            });
-        }
         if self.z_ba >= self.fc / self.sigma0 {
             return Err(NiasaError::InvalidParameter {
                 name: "z_ba",
@@ -344,14 +346,7 @@ impl FrictionModel for Elastoplastic {
     /// A state at rest with `z = f0 / sigma0`, remembered direction the sign of `f0`.
     fn state(&self, f0: f64) -> Result<ElastoplasticState> {
         self.validate()?;
-        if !(f0.is_finite() && f0.abs() <= self.fs) {
-            return Err(NiasaError::InvalidParameter {
-                name: "f0",
-                value: f0,
-                unit: "N",
-                reason: "initial friction must satisfy |f0| <= fs",
-            });
-        }
+        check_f0(f0, self.fs)?;
         Ok(ElastoplasticState::new(
             *self,
             f0 / self.sigma0,
@@ -368,15 +363,9 @@ impl FrictionModel for Elastoplastic {
     /// `fc, fs × force`, `z_ba × force / stiffness` (its ratio to `fc / sigma0` kept); `sigma2`
     /// and `vs` kept.
     fn scaled(&self, stiffness: f64, force: f64) -> Result<Self> {
-        Elastoplastic::new(
-            self.sigma0 * stiffness,
-            self.sigma1 * stiffness.max(0.0).sqrt(),
-            self.sigma2,
-            self.fc * force,
-            self.fs * force,
-            self.vs,
-            self.z_ba * force / stiffness,
-        )
+        let l = self.lugre().scaled(stiffness, force)?;
+        let z_ba = self.z_ba * force / stiffness;
+        Elastoplastic::new(l.sigma0, l.sigma1, l.sigma2, l.fc, l.fs, l.vs, z_ba)
     }
 }
 

@@ -86,14 +86,7 @@ impl FrictionModel for LuGre {
     /// the sign of `f0`.
     fn state(&self, f0: f64) -> Result<LuGreState> {
         self.validate()?;
-        if !(f0.is_finite() && f0.abs() <= self.fs) {
-            return Err(NiasaError::InvalidParameter {
-                name: "f0",
-                value: f0,
-                unit: "N",
-                reason: "initial friction must satisfy |f0| <= fs",
-            });
-        }
+        check_f0(f0, self.fs)?;
         Ok(LuGreState {
             model: *self,
             z: f0 / self.sigma0,
@@ -117,6 +110,21 @@ impl FrictionModel for LuGre {
             self.fs * force,
             self.vs,
         )
+    }
+}
+
+/// Checks a start friction `f0` \[N\] against the stiction level `fs` \[N\] (LuGre's and the
+/// elastoplastic model's).
+pub(super) fn check_f0(f0: f64, fs: f64) -> Result<()> {
+    if f0.is_finite() && f0.abs() <= fs {
+        Ok(())
+    } else {
+        Err(NiasaError::InvalidParameter {
+            name: "f0",
+            value: f0,
+            unit: "N",
+            reason: "initial friction must satisfy |f0| <= fs",
+        })
     }
 }
 
