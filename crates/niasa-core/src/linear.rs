@@ -138,7 +138,6 @@ impl DiscretePlant {
         if let Some(mode) = &stage.mode {
             return Self::flexible(stage, mode);
         }
-        let t = stage.period();
         let m = stage.mass;
         let c = stage.viscous;
         let n = if stage.current_bandwidth.is_some() {
@@ -161,21 +160,13 @@ impl DiscretePlant {
             }
             None => aug[(1, n)] = 1.0 / m,
         }
-        let e = expm(&(aug * t));
-        Self {
-            a: e.view((0, 0), (n, n)).into_owned(),
-            b_command: e.view((0, n), (n, 1)).column(0).into_owned(),
-            b_force: e.view((0, n + 1), (n, 1)).column(0).into_owned(),
-            delay: stage.delay_samples,
-            period: t,
-        }
+        Self::discretised(stage, &aug, n)
     }
 
     /// With a structural mode ([`crate::mode`]): state `[x, v, q, w]` (load position and
     /// velocity, motor-load deflection and its rate), `[x, v, q, w, i]` with a current loop; the
     /// force command and the bias act on the motor, the encoder reads the load.
     fn flexible(stage: &Stage, mode: &crate::mode::Mode) -> Self {
-        let t = stage.period();
         let (a4, b_motor) = mode.continuous(stage.mass, stage.viscous);
         let n = if stage.current_bandwidth.is_some() {
             5
@@ -195,6 +186,13 @@ impl DiscretePlant {
             }
             None => aug[(3, n)] = b_motor,
         }
+        Self::discretised(stage, &aug, n)
+    }
+
+    /// The plant of the continuous augmented matrix `aug` (`n` states, then the force command
+    /// and the bias force as two inputs) held over `stage`'s period: `expm(aug T)`'s blocks.
+    fn discretised(stage: &Stage, aug: &DMatrix<f64>, n: usize) -> Self {
+        let t = stage.period();
         let e = expm(&(aug * t));
         Self {
             a: e.view((0, 0), (n, n)).into_owned(),

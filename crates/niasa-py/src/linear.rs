@@ -1,6 +1,7 @@
 //! The friction-free loop: plant, controller and loop responses, PID factors, closed-loop poles.
 
 use niasa_core::linear::{self, ClosedLoop, C64};
+use niasa_core::NiasaError;
 use numpy::{Complex64, IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
@@ -14,6 +15,16 @@ fn complex(py: Python<'_>, values: Vec<C64>) -> ComplexArray<'_> {
     values.into_pyarray(py)
 }
 
+/// `response` at the frequencies `freqs` \[Hz\], its error mapped, as a complex array.
+fn at<'py>(
+    py: Python<'py>,
+    freqs: PyReadonlyArray1<'py, f64>,
+    response: impl FnOnce(&[f64]) -> Result<Vec<C64>, NiasaError>,
+) -> PyResult<ComplexArray<'py>> {
+    let freqs = freqs.as_slice()?;
+    Ok(complex(py, guarded(|| response(freqs))?))
+}
+
 /// The discrete plant `P` from force command \[N\] to measured position \[m\] at `freqs` \[Hz\].
 #[pyfunction]
 pub fn plant_response<'py>(
@@ -21,9 +32,7 @@ pub fn plant_response<'py>(
     stage: PyStage,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (stage.0, freqs.as_slice()?);
-    let out = guarded(|| linear::plant_response(&stage, freqs))?;
-    Ok(complex(py, out))
+    at(py, freqs, |freqs| linear::plant_response(&stage.0, freqs))
 }
 
 /// The plant's exact zero-order-hold matrices: `(A_d, b_command, b_force, delay, period)`, the
@@ -63,9 +72,9 @@ pub fn controller_response<'py>(
     controller: PyController,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (stage.0, freqs.as_slice()?);
-    let out = guarded(|| linear::controller_response(&stage, &controller.0, freqs))?;
-    Ok(complex(py, out))
+    at(py, freqs, |freqs| {
+        linear::controller_response(&stage.0, &controller.0, freqs)
+    })
 }
 
 /// The loop transmission `L = C P` of the friction-free loop at `freqs` \[Hz\].
@@ -76,9 +85,9 @@ pub fn loop_response<'py>(
     controller: PyController,
     freqs: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ComplexArray<'py>> {
-    let (stage, freqs) = (stage.0, freqs.as_slice()?);
-    let out = guarded(|| linear::loop_response(&stage, &controller.0, freqs))?;
-    Ok(complex(py, out))
+    at(py, freqs, |freqs| {
+        linear::loop_response(&stage.0, &controller.0, freqs)
+    })
 }
 
 /// The PID's integral \[s\] and filtered-derivative \[1/s\] factors at `freqs` \[Hz\] for a
