@@ -1,9 +1,10 @@
 //! NPID: the integral gain raised inside a band, `g(e) = 1 + (gain - 1) max(0, 1 - |e|/band)`
 //! (niasa-core's `control/npid.rs`).
 
-use crate::error::{non_negative, Result};
+use crate::error::Result;
 use crate::input::Measurement;
 use crate::pid::{Loop, PidGains, PidParams, PidState};
+use crate::variable_gain::banded;
 use crate::{Law, Real};
 
 /// NPID coefficients.
@@ -24,12 +25,10 @@ pub type NpidState<T> = PidState<T>;
 impl<T: Real> NpidParams<T> {
     /// Factor `gain` [-] on kI at zero error, falling to 1 at `|e| = band` (m).
     pub fn new(gains: &PidGains, lp: &Loop, band: f64, gain: f64) -> Result<Self> {
-        let pid = PidParams::<f64>::new(gains, lp)?;
-        non_negative("band", band, "m")?;
-        non_negative("gain", gain, "")?;
+        let (pid, ki_t) = banded(gains, lp, band, gain)?;
         Ok(Self {
-            pid: PidParams::new(gains, lp)?,
-            extra_t: T::from_f64(pid.ki_t * (gain - 1.0)),
+            pid,
+            extra_t: T::from_f64(ki_t * (gain - 1.0)),
             band: T::from_f64(band),
         })
     }

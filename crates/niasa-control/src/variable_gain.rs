@@ -24,15 +24,34 @@ pub type VariableGainState<T> = PidState<T>;
 impl<T: Real> VariableGainParams<T> {
     /// Integral gain `gain` [-] × kI inside the error band `band` (m).
     pub fn new(gains: &PidGains, lp: &Loop, band: f64, gain: f64) -> Result<Self> {
-        let pid = PidParams::<f64>::new(gains, lp)?;
-        non_negative("band", band, "m")?;
-        non_negative("gain", gain, "")?;
+        let (pid, ki_t) = banded(gains, lp, band, gain)?;
         Ok(Self {
-            pid: PidParams::new(gains, lp)?,
-            inside_t: T::from_f64(pid.ki_t * gain),
+            pid,
+            inside_t: T::from_f64(ki_t * gain),
             band: T::from_f64(band),
         })
     }
+}
+
+/// Checks the error band `band` (m) and the factor `gain` [-] on kI of a law that schedules
+/// its integral gain inside a band (the variable-gain integral, NPID).
+pub fn check_band_gain(band: f64, gain: f64) -> Result<()> {
+    non_negative("band", band, "m")?;
+    non_negative("gain", gain, "")?;
+    Ok(())
+}
+
+/// The base PID in `T` and its `kI T` [N/m] in f64 of a law that schedules its integral gain
+/// inside the band `band` (m) with factor `gain` [-], all checked (the base PID first).
+pub(crate) fn banded<T: Real>(
+    gains: &PidGains,
+    lp: &Loop,
+    band: f64,
+    gain: f64,
+) -> Result<(PidParams<T>, f64)> {
+    let ki_t = PidParams::<f64>::new(gains, lp)?.ki_t;
+    check_band_gain(band, gain)?;
+    Ok((PidParams::new(gains, lp)?, ki_t))
 }
 
 impl<T: Real> Law<T> for VariableGainParams<T> {

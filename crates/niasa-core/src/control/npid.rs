@@ -10,11 +10,12 @@
 //! With `gain = 1` or `band = 0` it is the base PID bit for bit. The per-sample arithmetic is
 //! niasa-control's (`niasa_control::npid`).
 
+use niasa_control::variable_gain::check_band_gain;
 use niasa_control::{Loop, NpidParams, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
-use crate::error::{non_negative, Result};
+use crate::error::Result;
 
 /// NPID parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,8 +37,7 @@ impl Compensator for Npid {
     }
 
     fn check(&self) -> Result<()> {
-        non_negative("band", self.band, "m")?;
-        non_negative("gain", self.gain, "").map(|_| ())
+        Ok(check_band_gain(self.band, self.gain)?)
     }
 
     fn law<T: Real>(

@@ -10,11 +10,12 @@
 //! it is the base PID bit for bit. The per-sample arithmetic is niasa-control's
 //! (`niasa_control::variable_gain`).
 
+use niasa_control::variable_gain::check_band_gain;
 use niasa_control::{Loop, PidGains, Real, VariableGainParams};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
-use crate::error::{non_negative, Result};
+use crate::error::Result;
 
 /// Variable-gain integral parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,8 +37,7 @@ impl Compensator for VariableGainIntegral {
     }
 
     fn check(&self) -> Result<()> {
-        non_negative("band", self.band, "m")?;
-        non_negative("gain", self.gain, "").map(|_| ())
+        Ok(check_band_gain(self.band, self.gain)?)
     }
 
     fn law<T: Real>(
