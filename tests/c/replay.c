@@ -4,7 +4,7 @@
  * hexadecimal bits of its IEEE-754 binary64 value:
  *   law                                   pid | niasa | disturbance_observer | dither |
  *                                         friction_observer | variable_gain | npid | higs |
- *                                         reset_pid
+ *                                         reset_pid | impulsive
  *   kp ki kd derivative_cutoff kvff kaff  SI gains (cutoff 0: unfiltered)
  *   period force_limit resolution         the loop
  *   nargs arg...                          the law's own parameters, in the _init order (the
@@ -157,6 +157,8 @@ int main(int argc, char **argv) {
     BOTH(higs, a[0], a[1], a[2]);
   else if (!strcmp(law, "reset_pid"))
     BOTH(reset_pid, a[0], (uint32_t)a[1], a[2], a[3]);
+  else if (!strcmp(law, "impulsive"))
+    BOTH(impulsive, a[0], a[1], a[2], a[3]);
   else {
     fprintf(stderr, "replay: unknown law %s\n", law);
     return 1;

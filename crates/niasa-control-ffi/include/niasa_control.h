@@ -138,7 +138,10 @@ typedef struct PidGains {
 } PidGains;
 
 /**
- * SI gains of the base PID (units as in niasa).
+ * SI gains of the base PID (units as in niasa). No snap feedforward: the update functions
+ * have no snap input, and `_init` leaves the parameter struct's `ksff` at 0 (a `ksff` written
+ * there has no effect); a drive adds `ksff · s_ff` [N] to the command in its trajectory
+ * generator (docs/how-to/on-a-real-drive.md).
  */
 typedef struct PidGains NiasaPidGains;
 
@@ -833,6 +836,164 @@ typedef struct PidState_f32 {
  * Running state of the HIGS-PID, f32 (caller-allocated; set with `niasa_higs_f32_reset`).
  */
 typedef struct PidState_f32 niasa_higs_f32_state;
+
+/**
+ * Impulsive-control coefficients.
+ */
+typedef struct ImpulsiveParams_f64 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f64 pid;
+  /**
+   * Error band inside which pulses fire (m).
+   */
+  double band;
+  /**
+   * Pulse height per metre of the error at the firing sample [N/m].
+   */
+  double stiffness;
+  /**
+   * Pulse length (samples) (≥ 1).
+   */
+  uint32_t width;
+  /**
+   * Rest after a pulse (samples).
+   */
+  uint32_t rest;
+} ImpulsiveParams_f64;
+
+/**
+ * Per-sample coefficients of impulsive control, f64 (fill with `niasa_impulsive_f64_init` or an exported
+ * initialiser).
+ */
+typedef struct ImpulsiveParams_f64 niasa_impulsive_f64_params;
+
+/**
+ * Impulsive-control state.
+ */
+typedef struct ImpulsiveState_f64 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f64 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f64 pid;
+  /**
+   * End-of-move detector.
+   */
+  struct MoveEnd move_end;
+  /**
+   * The previous sample's reference key (NaN at the first sample).
+   */
+  double previous;
+  /**
+   * Height of the running (or last) pulse (N).
+   */
+  double height;
+  /**
+   * Pulse force added at the last sample (N) (0 between pulses).
+   */
+  double applied;
+  /**
+   * Samples of the running pulse still to apply, this one included.
+   */
+  uint32_t left;
+  /**
+   * Samples of rest still to wait.
+   */
+  uint32_t resting;
+  /**
+   * Whether a move has ended and the reference has not changed since.
+   */
+  bool armed;
+} ImpulsiveState_f64;
+
+/**
+ * Running state of impulsive control, f64 (caller-allocated; set with `niasa_impulsive_f64_reset`).
+ */
+typedef struct ImpulsiveState_f64 niasa_impulsive_f64_state;
+
+/**
+ * Impulsive-control coefficients.
+ */
+typedef struct ImpulsiveParams_f32 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f32 pid;
+  /**
+   * Error band inside which pulses fire (m).
+   */
+  float band;
+  /**
+   * Pulse height per metre of the error at the firing sample [N/m].
+   */
+  float stiffness;
+  /**
+   * Pulse length (samples) (≥ 1).
+   */
+  uint32_t width;
+  /**
+   * Rest after a pulse (samples).
+   */
+  uint32_t rest;
+} ImpulsiveParams_f32;
+
+/**
+ * Per-sample coefficients of impulsive control, f32 (fill with `niasa_impulsive_f32_init` or an exported
+ * initialiser).
+ */
+typedef struct ImpulsiveParams_f32 niasa_impulsive_f32_params;
+
+/**
+ * Impulsive-control state.
+ */
+typedef struct ImpulsiveState_f32 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f32 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f32 pid;
+  /**
+   * End-of-move detector.
+   */
+  struct MoveEnd move_end;
+  /**
+   * The previous sample's reference key (NaN at the first sample).
+   */
+  double previous;
+  /**
+   * Height of the running (or last) pulse (N).
+   */
+  float height;
+  /**
+   * Pulse force added at the last sample (N) (0 between pulses).
+   */
+  float applied;
+  /**
+   * Samples of the running pulse still to apply, this one included.
+   */
+  uint32_t left;
+  /**
+   * Samples of rest still to wait.
+   */
+  uint32_t resting;
+  /**
+   * Whether a move has ended and the reference has not changed since.
+   */
+  bool armed;
+} ImpulsiveState_f32;
+
+/**
+ * Running state of impulsive control, f32 (caller-allocated; set with `niasa_impulsive_f32_reset`).
+ */
+typedef struct ImpulsiveState_f32 niasa_impulsive_f32_state;
 
 /**
  * Dahl model parameters (with the per-update constant `rate`).
@@ -1913,6 +2074,160 @@ float niasa_higs_f32_update_counts(const niasa_higs_f32_params *params,
                                    int64_t counts,
                                    float vff,
                                    float aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `band`: error band inside which pulses fire (m)
+ * * `pulse_width`: pulse length (s), rounded to whole samples (at least one)
+ * * `stiffness`: pulse height per metre of the error at the firing sample [N/m]
+ * * `rest`: time without a pulse after each pulse (s)
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_impulsive_f64_init(niasa_impulsive_f64_params *out,
+                                 const NiasaPidGains *gains,
+                                 const NiasaLoop *lp,
+                                 double band,
+                                 double pulse_width,
+                                 double stiffness,
+                                 double rest);
+
+/**
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_impulsive_f64_reset(const niasa_impulsive_f64_params *params,
+                                  niasa_impulsive_f64_state *state,
+                                  double reference_m,
+                                  int64_t counts,
+                                  double integral,
+                                  double friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
+ * `niasa_impulsive_f64_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_impulsive_f64_reset_counts(const niasa_impulsive_f64_params *params,
+                                         niasa_impulsive_f64_state *state,
+                                         int64_t reference_counts,
+                                         int64_t counts,
+                                         double integral,
+                                         double friction_model);
+
+/**
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_impulsive_f64_update(const niasa_impulsive_f64_params *params,
+                                  niasa_impulsive_f64_state *state,
+                                  double reference_m,
+                                  int64_t counts,
+                                  double vff,
+                                  double aff);
+
+/**
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
+ * counts (otherwise as `niasa_impulsive_f64_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_impulsive_f64_update_counts(const niasa_impulsive_f64_params *params,
+                                         niasa_impulsive_f64_state *state,
+                                         int64_t reference_counts,
+                                         int64_t counts,
+                                         double vff,
+                                         double aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `band`: error band inside which pulses fire (m)
+ * * `pulse_width`: pulse length (s), rounded to whole samples (at least one)
+ * * `stiffness`: pulse height per metre of the error at the firing sample [N/m]
+ * * `rest`: time without a pulse after each pulse (s)
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_impulsive_f32_init(niasa_impulsive_f32_params *out,
+                                 const NiasaPidGains *gains,
+                                 const NiasaLoop *lp,
+                                 double band,
+                                 double pulse_width,
+                                 double stiffness,
+                                 double rest);
+
+/**
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_impulsive_f32_reset(const niasa_impulsive_f32_params *params,
+                                  niasa_impulsive_f32_state *state,
+                                  float reference_m,
+                                  int64_t counts,
+                                  float integral,
+                                  float friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
+ * `niasa_impulsive_f32_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_impulsive_f32_reset_counts(const niasa_impulsive_f32_params *params,
+                                         niasa_impulsive_f32_state *state,
+                                         int64_t reference_counts,
+                                         int64_t counts,
+                                         float integral,
+                                         float friction_model);
+
+/**
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_impulsive_f32_update(const niasa_impulsive_f32_params *params,
+                                 niasa_impulsive_f32_state *state,
+                                 float reference_m,
+                                 int64_t counts,
+                                 float vff,
+                                 float aff);
+
+/**
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
+ * counts (otherwise as `niasa_impulsive_f32_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_impulsive_f32_update_counts(const niasa_impulsive_f32_params *params,
+                                        niasa_impulsive_f32_state *state,
+                                        int64_t reference_counts,
+                                        int64_t counts,
+                                        float vff,
+                                        float aff);
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:

@@ -1,8 +1,8 @@
 //! # niasa-control-ffi
 //!
 //! The C ABI of [`niasa_control`]: for each law (`pid`, `niasa`, `disturbance_observer`,
-//! `dither`, `friction_observer`, `variable_gain`, `npid`, `higs`, `reset_pid`) and precision
-//! (`f32`, `f64`), caller-allocated parameter and state structs and four functions:
+//! `dither`, `friction_observer`, `variable_gain`, `npid`, `higs`, `reset_pid`, `impulsive`)
+//! and precision (`f32`, `f64`), caller-allocated parameter and state structs and four functions:
 //!
 //! * `niasa_<law>_<t>_init(params, gains, loop, ...)`: the per-sample coefficients from SI
 //!   gains; returns 0, or the code of the first invalid parameter
@@ -27,6 +27,7 @@ mod disturbance_observer;
 mod dither;
 mod friction_observer;
 mod higs;
+mod impulsive;
 mod niasa;
 mod npid;
 mod pid;
@@ -37,13 +38,17 @@ pub use disturbance_observer::*;
 pub use dither::*;
 pub use friction_observer::*;
 pub use higs::*;
+pub use impulsive::*;
 pub use niasa::*;
 pub use npid::*;
 pub use pid::*;
 pub use reset_pid::*;
 pub use variable_gain::*;
 
-/// SI gains of the base PID (units as in niasa).
+/// SI gains of the base PID (units as in niasa). No snap feedforward: the update functions
+/// have no snap input, and `_init` leaves the parameter struct's `ksff` at 0 (a `ksff` written
+/// there has no effect); a drive adds `ksff · s_ff` [N] to the command in its trajectory
+/// generator (docs/how-to/on-a-real-drive.md).
 pub type NiasaPidGains = niasa_control::PidGains;
 /// The loop's period, force limit and encoder resolution.
 pub type NiasaLoop = niasa_control::Loop;
@@ -55,7 +60,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 /// Every parameter name a status code can name (code = index + 1).
-const NAMES: [&CStr; 35] = [
+const NAMES: [&CStr; 37] = [
     c"kp",
     c"ki",
     c"kd",
@@ -91,6 +96,8 @@ const NAMES: [&CStr; 35] = [
     c"start.reference",
     c"start.integrator",
     c"start.friction_model",
+    c"pulse_width",
+    c"rest",
 ];
 
 /// A null pointer among the arguments.

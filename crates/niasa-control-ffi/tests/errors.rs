@@ -27,7 +27,8 @@ fn name(code: i32) -> String {
         .into_owned()
 }
 
-/// Fails if an invalid parameter is accepted, or its status code names another parameter.
+/// Fails if an invalid parameter is accepted, or its status code names another parameter (a
+/// name missing from the C ABI's table, such as a new law's, reads "unknown").
 #[test]
 fn invalid_parameters_are_named() {
     let mut p = niasa_niasa_f64_params::default();
@@ -64,6 +65,30 @@ fn invalid_parameters_are_named() {
             (
                 niasa_reset_pid_f64_init(&mut Default::default(), &GAINS, &LOOP, 1e-8, 7, 0.0, 1.0),
                 "mode",
+            ),
+            (
+                niasa_impulsive_f64_init(
+                    &mut Default::default(),
+                    &GAINS,
+                    &LOOP,
+                    1e-8,
+                    1e-5,
+                    1e6,
+                    0.0,
+                ),
+                "pulse_width",
+            ),
+            (
+                niasa_impulsive_f32_init(
+                    &mut Default::default(),
+                    &GAINS,
+                    &LOOP,
+                    1e-8,
+                    2.5e-4,
+                    1e6,
+                    -1.0,
+                ),
+                "rest",
             ),
         ];
         for (code, expected) in cases {

@@ -12,8 +12,9 @@ use core::fmt::Write;
 use core::mem::size_of;
 
 use niasa_control::{
-    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams, Law,
-    NiasaParams, NpidParams, PidParams, Real, Reference, ResetPidParams, Start, VariableGainParams,
+    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams,
+    ImpulsiveParams, Law, NiasaParams, NpidParams, PidParams, Real, Reference, ResetPidParams,
+    Start, VariableGainParams,
 };
 
 /// A malformed input or a law's refusal.
@@ -124,6 +125,7 @@ pub fn run<W: Write>(input: &[u8], out: &mut W) -> Result<(), Error> {
             b"npid" => case::<NpidParams<f64>, NpidParams<f32>, W>(&mut t, out)?,
             b"higs" => case::<HigsParams<f64>, HigsParams<f32>, W>(&mut t, out)?,
             b"reset_pid" => case::<ResetPidParams<f64>, ResetPidParams<f32>, W>(&mut t, out)?,
+            b"impulsive" => case::<ImpulsiveParams<f64>, ImpulsiveParams<f32>, W>(&mut t, out)?,
             _ => return Err(Error),
         }
     }
