@@ -119,6 +119,8 @@ def law_and_args(c: Any) -> tuple[str, list[float]]:
         return "higs", [c.omega_h, c.k_h, c.band]
     if isinstance(c, niasa.ResetPid):
         return "reset_pid", [c.band, float(RESET_MODES[c.mode]), c.dwell, c.fraction]
+    if isinstance(c, niasa.ImpulsiveControl):
+        return "impulsive", [c.band, c.pulse_width, c.stiffness, c.rest]
     raise AssertionError(f"no C law for {c!r}")
 
 
@@ -173,6 +175,7 @@ def _controllers() -> dict[str, Any]:
         "higs": niasa.Higs(pid, omega_h=pid.ki / (0.5 * pid.kp), k_h=0.5 * pid.kp, band=30 * nm),
         "reset_once": niasa.ResetPid(pid, band=20 * nm, mode="once_per_move", fraction=0.8),
         "reset_dwell": niasa.ResetPid(pid, band=20 * nm, mode="dwell", dwell=2e-3),
+        "impulsive": niasa.ImpulsiveControl.default(pid, STAGE.friction, STAGE.mass),
     }
 
 
@@ -424,6 +427,28 @@ def test_export_command_writes_the_header_and_the_json(
     ff.save(tmp_path / "ff.toml")
     assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
     assert "controller" in capsys.readouterr().err
+
+
+def test_export_holds_each_law_niasa_control_holds() -> None:
+    """Fails if export takes a law niasa-control does not hold (friction feedforward), if its
+    message leaves out a law it holds (each class gives its own fields, ``_c_abi``), or if an
+    impulsive pulse shorter than half the stage's period is exported (the C ABI's ``_init``
+    refuses a pulse of no sample)."""
+    from niasa.export import export
+
+    pid = tunings.factory(STAGE)
+    with pytest.raises(niasa.ParameterError) as unheld:
+        export(niasa.FrictionFeedforward(pid, STAGE.friction), STAGE)
+    assert unheld.value.parameter == "controller"
+    held = str(unheld.value).split(" has ", 1)[1]
+    for name in ("Pid", "Niasa", "ResetPid", "ImpulsiveControl"):
+        assert name in held
+    assert "FrictionFeedforward" not in held and "ExternalController" not in held
+    period = 1.0 / STAGE.sample_rate
+    short = niasa.ImpulsiveControl(pid, band=2e-8, pulse_width=0.4 * period, stiffness=1e6)
+    with pytest.raises(niasa.ParameterError) as bad:
+        export(short, STAGE)
+    assert bad.value.parameter == "pulse_width"
 
 
 # The f32 build in the loop (simulate(..., controller_precision="f32")). Measured on this move

@@ -23,17 +23,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from niasa.control import (
-    DisturbanceObserver,
-    Dither,
-    FrictionObserver,
-    Higs,
-    Niasa,
-    Npid,
-    Pid,
-    ResetPid,
-    VariableGainIntegral,
-)
+from niasa.control import CONTROLLERS, Pid
+from niasa.control._base import ControlLaw
 from niasa.errors import ParameterError
 from niasa.stage import Stage
 
@@ -41,9 +32,6 @@ __all__ = ["c_header", "export"]
 
 Precision = Literal["f32", "f64"]
 
-_MAX_ELEMENTS = 32
-"""The Maxwell-slip elements niasa-control's struct holds (its arrays' length)."""
-_RESET_MODES = {"every": 0, "dwell": 1, "once_per_move": 2}
 _RESET_MODE_NAMES = {0: "RESET_MODE_EVERY", 1: "RESET_MODE_DWELL", 2: "RESET_MODE_ONCE_PER_MOVE"}
 
 
@@ -64,81 +52,20 @@ def _pid(pid: Pid, period: float, limit: float, resolution: float) -> dict[str, 
     }
 
 
-def _law(c: Any, pid: dict[str, float], period: float, delay: int) -> tuple[str, dict[str, Any]]:
-    """The law's name in the C ABI and its coefficient struct (fields in the struct's order),
-    for a loop of ``delay`` samples of computational delay."""
-    if isinstance(c, Pid):
-        return "pid", pid
-    if isinstance(c, Niasa):
-        model = {
-            "sigma": c.sigma_hat,
-            "fc": c.fc_hat,
-            "shape": c.shape,
-            "rate": c.sigma_hat / c.fc_hat,
-            "unit_shape": c.shape == 1.0,
-        }
-        return "niasa", {"pid": pid, "slope_t": period / c.tau_d, "model": model}
-    if isinstance(c, DisturbanceObserver):
-        return "disturbance_observer", {
-            "pid": pid,
-            "a": math.exp(-2.0 * math.pi * c.bandwidth_hz * period),
-            "m_t2": c.mass / (period * period),
-            "ki_t": pid["ki_t"] * float(c.integral),
-            "delay": delay,
-            "order": c.q_order,
-            "proper": c.proper,
-        }
-    if isinstance(c, Dither):
-        return "dither", {
-            "pid": pid,
-            "amplitude": c.amplitude,
-            "omega_t": 2.0 * math.pi * c.frequency_hz * period,
-            "off_band": c.off_band,
-            "hold": math.ceil(c.off_hold / period),
-            "fade": _round_half_away(c.fade / period),
-        }
-    if isinstance(c, FrictionObserver):
-        k, f = list(c.model.stiffness), list(c.model.slip_force)
-        pad = [0.0] * (_MAX_ELEMENTS - len(k))
-        elements: dict[str, Any] = {
-            "stiffness": k + pad,
-            "slip_force": f + pad,
-            "w": [fi / ki for ki, fi in zip(k, f, strict=True)] + pad,
-            "len": len(k),
-        }
-        return "friction_observer", {"pid": pid, "gain_t": c.gain * period, "model": elements}
-    if isinstance(c, VariableGainIntegral):
-        return "variable_gain", {"pid": pid, "inside_t": pid["ki_t"] * c.gain, "band": c.band}
-    if isinstance(c, Npid):
-        return "npid", {"pid": pid, "extra_t": pid["ki_t"] * (c.gain - 1.0), "band": c.band}
-    if isinstance(c, Higs):
-        rate_t = c.omega_h * c.k_h * period
-        return "higs", {"pid": pid, "rate_t": rate_t, "k_h": c.k_h, "band": c.band}
-    if isinstance(c, ResetPid):
-        dwell = math.ceil(c.dwell / period)
-        return "reset_pid", {
-            "pid": pid,
-            "band": c.band,
-            "fraction": c.fraction,
-            "dwell": dwell,
-            "mode": _RESET_MODES[c.mode],
-        }
-    raise _unsupported(c)
+def _held() -> list[str]:
+    """The family's laws niasa-control holds: those whose class gives its C-ABI fields."""
+    return [
+        cls.__name__
+        for cls in CONTROLLERS
+        if issubclass(cls, ControlLaw) and cls._c_abi is not ControlLaw._c_abi
+    ]
 
 
 def _unsupported(c: Any) -> ParameterError:
+    held = ", ".join(_held())
     return ParameterError(
-        f"invalid controller = {type(c).__name__}: niasa-control has Pid, Niasa, "
-        "DisturbanceObserver, Dither, FrictionObserver, VariableGainIntegral, Npid, Higs and "
-        "ResetPid",
-        "controller",
+        f"invalid controller = {type(c).__name__}: niasa-control has {held}", "controller"
     )
-
-
-def _round_half_away(x: float) -> int:
-    """Rust's ``f64::round`` of ``x >= 0``: to nearest, halves away from zero."""
-    f = math.floor(x)
-    return f + 1 if x - f >= 0.5 else f
 
 
 def _rounded(fields: dict[str, Any], precision: Precision) -> dict[str, Any]:
@@ -161,9 +88,10 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
 
     Parameters
     ----------
-    controller : Pid, Niasa, DisturbanceObserver, Dither, FrictionObserver,
-        VariableGainIntegral, Npid, Higs or ResetPid
-        The law (its gains in SI, at the stage's sample rate).
+    controller : ControlLaw
+        The law (its gains in SI, at the stage's sample rate): any of the family that
+        niasa-control holds (each gives its struct's fields, ``ControlLaw._c_abi``): all but
+        FrictionFeedforward and ExternalController.
     stage : Stage
         Gives the period [s], the force limit (force constant × current limit) [N], the
         encoder resolution [m/count] (must be > 0: the drive's inputs are counts) and the
@@ -206,7 +134,15 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
             "PID with ksff = 0 and add the snap term in the trajectory generator",
             "ksff",
         )
-    law, fields = _law(controller, _pid(pid_obj, period, limit, res), period, stage.delay_samples)
+    pid = _pid(pid_obj, period, limit, res)
+    held = (
+        controller._c_abi(pid, period, stage.delay_samples)
+        if isinstance(controller, ControlLaw)
+        else None
+    )
+    if held is None:
+        raise _unsupported(controller)
+    law, fields = held
     coefficients = _rounded(fields, precision)
     base = coefficients.get("pid", coefficients)
     per_count = {name: base[name] * res for name in ("kp", "ki_t", "kd_gain") if name in base}

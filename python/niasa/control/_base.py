@@ -4,12 +4,13 @@ niasa-core)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any, ClassVar, Protocol
 
 from niasa import _core
 from niasa._model import Model
 
-__all__ = ["ControlLaw", "Controller"]
+__all__ = ["ControlLaw", "Controller", "rounded_samples"]
 
 
 class Controller(Protocol):
@@ -30,3 +31,20 @@ class ControlLaw(Model):
 
     def _check(self) -> None:
         _core.validate_controller(self)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        """The law's name in niasa-control's C ABI and its coefficient struct (fields in the
+        struct's order, in f64: what its ``niasa_<law>_<p>_init`` computes), from the base PID's
+        coefficients ``pid``, the period ``period`` [s] and the loop's computational delay
+        ``delay`` [samples] (:func:`niasa.export.export`); ``None`` for a law niasa-control does
+        not hold (the default)."""
+        return None
+
+
+def rounded_samples(x: float) -> int:
+    """Rust's ``f64::round`` of ``x >= 0`` (to nearest, halves away from zero): a duration in
+    samples as niasa-control rounds it."""
+    f = math.floor(x)
+    return f + 1 if x - f >= 0.5 else f

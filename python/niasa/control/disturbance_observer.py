@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
@@ -103,3 +104,16 @@ class DisturbanceObserver(ControlLaw):
         [Hz] is the base PID's on the friction-free loop. niasa 0.2's rule was 0.2 × the
         crossover with the integral kept and strictly proper stages."""
         return cls(pid, mass, fraction * crossover_hz, "drop", 2, True)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        return "disturbance_observer", {
+            "pid": pid,
+            "a": math.exp(-2.0 * math.pi * self.bandwidth_hz * period),
+            "m_t2": self.mass / (period * period),
+            "ki_t": pid["ki_t"] * float(self.integral),
+            "delay": delay,
+            "order": self.q_order,
+            "proper": self.proper,
+        }

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from niasa._params import param
-from niasa.control._base import ControlLaw
+from niasa.control._base import ControlLaw, rounded_samples
 from niasa.control.pid import Pid, base
 from niasa.friction import prerolling_length
 
@@ -74,8 +75,6 @@ class Dither(ControlLaw):
         ``amplitude = fraction (fc/σ) m (2π f)²`` [N]. Off once the error has stayed for 10 ms
         inside the dither's own motion plus 10 nm, then a 10 ms fade-out. niasa 0.2's rule,
         0.1 fc at 1 kHz, moved the mass ≈ 0.9 nm, two orders below fc/σ."""
-        import math
-
         from niasa._args import finite_real
 
         m = finite_real("mass", mass, "kg")
@@ -84,3 +83,15 @@ class Dither(ControlLaw):
         motion = finite_real("fraction", fraction) * length
         amplitude = motion * m * (2 * math.pi * f) ** 2
         return cls(pid, amplitude, f, off_band=10e-9 + motion, off_hold=0.01, fade=FADE)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        return "dither", {
+            "pid": pid,
+            "amplitude": self.amplitude,
+            "omega_t": 2.0 * math.pi * self.frequency_hz * period,
+            "off_band": self.off_band,
+            "hold": math.ceil(self.off_hold / period),
+            "fade": rounded_samples(self.fade / period),
+        }

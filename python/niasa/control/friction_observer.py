@@ -10,6 +10,9 @@ from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid, base
 from niasa.friction import MaxwellSlip
 
+MAX_ELEMENTS = 32
+"""The Maxwell-slip elements niasa-control's struct holds (its arrays' length)."""
+
 __all__ = ["FrictionObserver"]
 
 ELEMENTS = 8
@@ -62,3 +65,16 @@ class FrictionObserver(ControlLaw):
 
         n = Niasa._from_model(pid, model, fraction, fc_fraction)
         return cls(pid, MaxwellSlip.matching(n.dahl_model, ELEMENTS), 1.0 / TAU_D)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        k, f = list(self.model.stiffness), list(self.model.slip_force)
+        pad = [0.0] * (MAX_ELEMENTS - len(k))
+        elements: dict[str, Any] = {
+            "stiffness": k + pad,
+            "slip_force": f + pad,
+            "w": [fi / ki for ki, fi in zip(k, f, strict=True)] + pad,
+            "len": len(k),
+        }
+        return "friction_observer", {"pid": pid, "gain_t": self.gain * period, "model": elements}

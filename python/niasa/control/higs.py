@@ -59,3 +59,9 @@ class Higs(ControlLaw):
         ``fc/σ`` (``sliding_force / presliding_stiffness``) [m]. The sources give no rule for
         friction; this one is stated, not tuned."""
         return cls(pid, pid.ki / pid.kp, pid.kp, prerolling_length(model))
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        rate_t = self.omega_h * self.k_h * period
+        return "higs", {"pid": pid, "rate_t": rate_t, "k_h": self.k_h, "band": self.band}

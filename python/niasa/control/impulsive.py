@@ -7,8 +7,9 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from niasa._params import param
-from niasa.control._base import ControlLaw
+from niasa.control._base import ControlLaw, rounded_samples
 from niasa.control.pid import Pid, base
+from niasa.errors import ParameterError
 from niasa.friction import prerolling_length
 
 __all__ = ["ImpulsiveControl"]
@@ -80,3 +81,21 @@ class ImpulsiveControl(ControlLaw):
         s = finite_real("sigma_hat", sigma_hat, "N/m")
         width = math.pi * math.sqrt(m / s) if m > 0 and s > 0 else 0.0
         return cls(pid, prerolling_length(model), width, s / 2.0, REST_WIDTHS * width)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        width = rounded_samples(self.pulse_width / period)
+        if width < 1:
+            raise ParameterError(
+                f"invalid pulse_width = {self.pulse_width} s: must last at least one control "
+                f"sample (>= half the control period, {period} s)",
+                "pulse_width",
+            )
+        return "impulsive", {
+            "pid": pid,
+            "band": self.band,
+            "stiffness": self.stiffness,
+            "width": width,
+            "rest": rounded_samples(self.rest / period),
+        }

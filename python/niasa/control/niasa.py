@@ -157,3 +157,15 @@ class Niasa(ControlLaw):
             )
         model = Dahl(fit.sigma, fit.fc, fit.shape)
         return cls._from_model(pid, model, fraction, fc_fraction, tau_d)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        model = {
+            "sigma": self.sigma_hat,
+            "fc": self.fc_hat,
+            "shape": self.shape,
+            "rate": self.sigma_hat / self.fc_hat,
+            "unit_shape": self.shape == 1.0,
+        }
+        return "niasa", {"pid": pid, "slope_t": period / self.tau_d, "model": model}

@@ -51,3 +51,8 @@ class Npid(ControlLaw):
         if sigma_hat is None:
             sigma_hat = Niasa._from_model(pid, model).sigma_hat
         return cls(pid, prerolling_length(model), 1.0 + sigma_hat / pid.kp)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        return "npid", {"pid": pid, "extra_t": pid["ki_t"] * (self.gain - 1.0), "band": self.band}

@@ -154,6 +154,11 @@ class Pid(ControlLaw):
             ksff=ksff,
         )
 
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        return "pid", pid
+
 
 def base() -> Any:
     """The ``pid`` field of a compensator: its base :class:`Pid`, declared once for all."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
@@ -13,6 +14,8 @@ from niasa.friction import prerolling_length
 __all__ = ["ResetPid"]
 
 MODES = ("once_per_move", "dwell", "every")
+C_MODES = {"every": 0, "dwell": 1, "once_per_move": 2}
+"""Each mode's value of niasa-control's ``ResetMode`` (its C ABI's ``mode``)."""
 """When a crossing resets the integral."""
 
 
@@ -62,3 +65,14 @@ class ResetPid(ControlLaw):
         throws away the integral that holds the friction, the stage springs back and the cycle
         repeats (niasa 0.2's rule, ``mode="every"``). Clegg (1958); Beker et al. (2004)."""
         return cls(pid, prerolling_length(model), "once_per_move")
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        return "reset_pid", {
+            "pid": pid,
+            "band": self.band,
+            "fraction": self.fraction,
+            "dwell": math.ceil(self.dwell / period),
+            "mode": C_MODES[self.mode],
+        }

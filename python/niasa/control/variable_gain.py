@@ -86,3 +86,8 @@ class VariableGainIntegral(ControlLaw):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if ok(mid) else (lo, mid)
         return cls(pid, band, lo)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        return "variable_gain", {"pid": pid, "inside_t": pid["ki_t"] * self.gain, "band": self.band}
