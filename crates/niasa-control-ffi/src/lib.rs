@@ -47,7 +47,7 @@ pub use variable_gain::*;
 
 /// SI gains of the base PID (units as in niasa). No snap feedforward: the update functions
 /// have no snap input, and `_init` leaves the parameter struct's `ksff` at 0 (a `ksff` written
-/// there has no effect); a drive adds `ksff · s_ff` [N] to the command in its trajectory
+/// there has no effect); a drive adds `ksff · s_ff` (N) to the command in its trajectory
 /// generator (docs/how-to/on-a-real-drive.md).
 pub type NiasaPidGains = niasa_control::PidGains;
 /// The loop's period, force limit and encoder resolution.
