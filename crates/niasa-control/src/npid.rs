@@ -1,10 +1,11 @@
 //! NPID: the integral gain raised inside a band, `g(e) = 1 + (gain - 1) max(0, 1 - |e|/band)`
 //! (niasa-core's `control/npid.rs`).
 
-use crate::error::{non_negative, Result};
-use crate::input::{Measurement, Sensor};
-use crate::pid::{Loop, PidCore, PidGains, PidParams, PidState};
-use crate::{Law, Real, Start};
+use crate::error::Result;
+use crate::input::Measurement;
+use crate::pid::{Loop, PidGains, PidParams, PidState};
+use crate::variable_gain::banded;
+use crate::{Law, Real};
 
 /// NPID coefficients.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -24,41 +25,17 @@ pub type NpidState<T> = PidState<T>;
 impl<T: Real> NpidParams<T> {
     /// Factor `gain` [-] on kI at zero error, falling to 1 at `|e| = band` (m).
     pub fn new(gains: &PidGains, lp: &Loop, band: f64, gain: f64) -> Result<Self> {
-        let pid = PidParams::<f64>::new(gains, lp)?;
-        non_negative("band", band, "m")?;
-        non_negative("gain", gain, "")?;
+        let (pid, ki_t) = banded(gains, lp, band, gain)?;
         Ok(Self {
-            pid: PidParams::new(gains, lp)?,
-            extra_t: T::from_f64(pid.ki_t * (gain - 1.0)),
+            pid,
+            extra_t: T::from_f64(ki_t * (gain - 1.0)),
             band: T::from_f64(band),
         })
     }
 }
 
 impl<T: Real> Law<T> for NpidParams<T> {
-    type State = PidState<T>;
-
-    fn base(&self) -> &PidParams<T> {
-        &self.pid
-    }
-
-    fn base_mut(&mut self) -> &mut PidParams<T> {
-        &mut self.pid
-    }
-
-    fn start(&self, start: &Start<T>) -> Result<PidState<T>> {
-        self.pid.start(start)
-    }
-
-    #[inline(always)]
-    fn sensor(state: &mut PidState<T>) -> &mut Sensor<T> {
-        &mut state.sensor
-    }
-
-    #[inline(always)]
-    fn pid(state: &PidState<T>) -> &PidCore<T> {
-        &state.pid
-    }
+    law_parts!(PidState, start);
 
     #[inline(always)]
     fn step(&self, s: &mut PidState<T>, m: &Measurement<T>, vff: T, aff: T, sff: T) -> T {
