@@ -19,6 +19,8 @@ __all__ = [
     "friction_force",
     "loop_response",
     "maxwell_slip_matching",
+    "normal_cdf",
+    "normal_ppf",
     "panic",
     "pid_terms",
     "plant_matrices",
@@ -30,6 +32,9 @@ __all__ = [
     "run_chains",
     "simulate",
     "trace_metrics",
+    "truncated_normal_fit",
+    "truncated_normal_moments",
+    "truncated_normal_sample",
     "validate_controller",
     "validate_friction",
     "validate_stage",
@@ -118,3 +123,12 @@ def controller_response(stage: Any, controller: Any, freqs: _F) -> _C: ...
 def loop_response(stage: Any, controller: Any, freqs: _F) -> _C: ...
 def pid_terms(stage: Any, derivative_cutoff: float | None, freqs: _F) -> tuple[_C, _C]: ...
 def closed_loop_poles(stage: Any, controller: Any) -> _C: ...
+def normal_cdf(x: _F) -> _F: ...
+def normal_ppf(p: _F) -> _F: ...
+def truncated_normal_fit(
+    mean: float, std: float, low: float, high: float
+) -> tuple[float, float]: ...
+def truncated_normal_moments(
+    loc: float, scale: float, low: float, high: float
+) -> tuple[float, float]: ...
+def truncated_normal_sample(loc: float, scale: float, low: float, high: float, u: _F) -> _F: ...

@@ -24,7 +24,6 @@ Draws use a :class:`numpy.random.Generator`, so the same seed gives the same par
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -45,35 +44,15 @@ __all__ = [
 ]
 
 
-@lru_cache(maxsize=64)
-def _normal_for_moments(mean: float, std: float, low: float, high: float) -> tuple[float, float]:
-    """``(loc, scale)`` of the normal whose truncation to ``[low, high]`` has ``mean``, ``std``."""
-    from scipy import optimize, stats
-
-    def dist(p: NDArray[np.float64]) -> Any:
-        loc, scale = p[0] * std + mean, np.exp(p[1]) * std
-        return stats.truncnorm((low - loc) / scale, (high - loc) / scale, loc=loc, scale=scale)
-
-    def residual(p: NDArray[np.float64]) -> list[float]:
-        d = dist(p)
-        return [(d.mean() - mean) / std, (d.std() - std) / std]
-
-    fit = optimize.least_squares(residual, [0.0, 0.0], xtol=1e-14, ftol=1e-14, gtol=1e-14)
-    if max(abs(r) for r in residual(fit.x)) > 1e-8:
-        raise ParameterError(
-            f"invalid std = {std}: no normal truncated to [{low}, {high}] has mean {mean} and "
-            "that standard deviation",
-            "std",
-        )
-    return float(fit.x[0] * std + mean), float(np.exp(fit.x[1]) * std)
-
-
 @dataclass(frozen=True)
 class TruncatedNormal:
     """A truncated normal distribution on ``[low, high]`` whose own mean and standard deviation
     are ``mean`` and ``std`` (same unit) — the sample statistics a table such as the paper's
     Table 2 reports. The underlying normal's ``loc`` and ``scale`` are solved for (they differ
-    from ``mean``, ``std`` when a bound is within a few standard deviations)."""
+    from ``mean``, ``std`` when a bound is within a few standard deviations) by niasa-core's
+    deterministic Newton fit, which raises :class:`~niasa.ParameterError` naming the argument
+    for non-finite values, ``std < 0``, bounds that do not contain ``mean`` (``low``), ``mean``
+    on a bound when ``std > 0``, and a ``std`` no truncated normal on the bounds has."""
 
     mean: float
     std: float
@@ -84,51 +63,24 @@ class TruncatedNormal:
 
     def __post_init__(self) -> None:
         for name in ("mean", "std", "low", "high"):
-            value = float(getattr(self, name))
-            if not np.isfinite(value):
-                raise ParameterError(f"invalid {name} = {value}: must be finite", name)
-            object.__setattr__(self, name, value)
-        if self.std < 0:
-            raise ParameterError(f"invalid std = {self.std}: must be >= 0", "std")
-        if not self.low <= self.mean <= self.high:
-            raise ParameterError(
-                f"invalid bounds [{self.low}, {self.high}]: must contain mean = {self.mean}",
-                "low",
-            )
-        if self.std > 0 and not self.low < self.mean < self.high:
-            raise ParameterError(
-                f"invalid mean = {self.mean}: must lie strictly inside [{self.low}, {self.high}] "
-                "when std > 0",
-                "mean",
-            )
-        loc, scale = (
-            (self.mean, 0.0)
-            if self.std == 0
-            else _normal_for_moments(self.mean, self.std, self.low, self.high)
-        )
+            object.__setattr__(self, name, float(getattr(self, name)))
+        loc, scale = _core.truncated_normal_fit(self.mean, self.std, self.low, self.high)
         object.__setattr__(self, "loc", loc)
         object.__setattr__(self, "scale", scale)
 
     def sample(self, rng: np.random.Generator, n: int) -> NDArray[np.float64]:
         """``n`` draws by inversion: ``n`` uniforms from ``rng`` (``Generator.random``) mapped
         through the normal's inverse CDF restricted to ``[low, high]`` (on the side of the
-        normal where the bound's tail is not tiny, so that no precision is lost). The draws
-        depend only on numpy's uniform stream and ``scipy.special.ndtr`` / ``ndtri``, not on
-        ``scipy.stats``' sampler (whose algorithm may change between releases)."""
-        from scipy.special import ndtr, ndtri
-
+        normal where the bound's tail is not tiny, so that no precision is lost), clipped to
+        the bounds; ``std = 0`` draws no uniforms and gives ``mean``. The draws depend only on
+        numpy's uniform stream and niasa-core's normal CDF and quantile (``truncated_normal.rs``:
+        IEEE arithmetic and pure-Rust functions, the same bits on every CPU), not on
+        ``scipy.stats``' sampler or the platform's maths library."""
         if self.std == 0:
             return np.full(n, self.mean)
-        a = (self.low - self.loc) / self.scale
-        b = (self.high - self.loc) / self.scale
-        u = rng.random(n)
-        if a > 0:  # both bounds above the centre: invert the upper tail instead
-            pa, pb = ndtr(-b), ndtr(-a)
-            z = -ndtri(pb - u * (pb - pa))
-        else:
-            pa, pb = ndtr(a), ndtr(b)
-            z = ndtri(pa + u * (pb - pa))
-        return np.clip(self.loc + self.scale * z, self.low, self.high)
+        return _core.truncated_normal_sample(
+            self.loc, self.scale, self.low, self.high, rng.random(n)
+        )
 
 
 @dataclass(frozen=True)

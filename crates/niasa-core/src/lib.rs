@@ -29,6 +29,7 @@ pub mod profile;
 pub mod sim;
 pub mod stage;
 pub mod trace;
+pub mod truncated_normal;
 
 pub use chain::{run_chain, run_chains, Chain, ChainSettings, ChainStep, StepMove};
 pub use control::{Controller, FeedforwardTiming, Niasa, Pid};
@@ -40,3 +41,4 @@ pub use profile::{DecayingSine, PointToPoint, Reference};
 pub use sim::{simulate, Start};
 pub use stage::Stage;
 pub use trace::Trace;
+pub use truncated_normal::TruncatedNormal;

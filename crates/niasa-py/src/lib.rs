@@ -2,7 +2,7 @@
 //!
 //! One file per concept: `errors` maps core errors (one `From`) and guards against panics,
 //! `convert` turns the Python layer's objects into core structs (family members dispatched
-//! on their declared `kind`), and `friction`, `profiles`, `simulate`, `campaign` hold
+//! on their declared `kind`), and `friction`, `profiles`, `simulate`, `campaign`, `linear`, `variation` hold
 //! the functions. Inputs are converted first, the core runs with the interpreter detached, and
 //! outputs are moved into numpy arrays without copying.
 
@@ -13,6 +13,7 @@ mod friction;
 mod linear;
 mod profiles;
 mod simulate;
+mod variation;
 
 use niasa_core::Controller;
 use pyo3::prelude::*;
@@ -66,6 +67,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(linear::loop_response, m)?)?;
     m.add_function(wrap_pyfunction!(linear::pid_terms, m)?)?;
     m.add_function(wrap_pyfunction!(linear::closed_loop_poles, m)?)?;
+    m.add_function(wrap_pyfunction!(variation::normal_cdf, m)?)?;
+    m.add_function(wrap_pyfunction!(variation::normal_ppf, m)?)?;
+    m.add_function(wrap_pyfunction!(variation::truncated_normal_fit, m)?)?;
+    m.add_function(wrap_pyfunction!(variation::truncated_normal_moments, m)?)?;
+    m.add_function(wrap_pyfunction!(variation::truncated_normal_sample, m)?)?;
     m.add("DEFAULT_SUBSTEPS", niasa_core::stage::DEFAULT_SUBSTEPS)?;
     m.add("MAX_ELEMENTS", niasa_core::friction::MAX_ELEMENTS)?;
     let mode = niasa_core::stage::ALS130H_FLEXIBLE_MODE;
