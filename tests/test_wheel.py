@@ -374,7 +374,8 @@ def test_aarch64_wheel_simulates_every_golden_case_bit_for_bit(golden_runs):
     """Fails if the aarch64 wheel computes any golden trace differently from x86-64
     (tests/golden.json, recorded on x86-64 and checked there by tests/test_golden.py): a
     transcendental from a CPU-dependent library, a fused multiply-add formed on one CPU only.
-    Every case but the campaigns (whose per-step friction is drawn in Python: the tests below)."""
+    Every case but the campaigns (whose per-step friction is drawn from numpy's uniforms: the
+    tests below)."""
     host, arm = golden_runs
     traces = set(arm["digests"]) - set(host["draws"])
     assert len(traces) >= 20, sorted(traces)
@@ -396,16 +397,11 @@ def test_aarch64_wheel_runs_the_golden_campaigns_bit_for_bit_given_the_friction(
     assert not differ, f"{len(differ)} of {len(campaigns)} campaigns differ on aarch64: {differ}"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the per-step friction draws (niasa.variation.TruncatedNormal) go through scipy: "
-    "the least-squares fit of loc and scale (fc's loc differs by 2 ulp on aarch64) and "
-    "scipy.special.ndtr/ndtri, whose bits differ between x86-64 and aarch64",
-)
 def test_aarch64_wheel_draws_the_golden_campaigns_friction_bit_for_bit(golden_runs):
-    """Fails (today, expectedly: see the mark) if the per-step friction a golden campaign draws
-    from its seed differs on aarch64, and with it the campaign's digest. When the draws stop
-    depending on the CPU this passes, and the strict mark makes that a failure: remove it."""
+    """Fails if the per-step friction a golden campaign draws from its seed differs on aarch64,
+    and with it the campaign's digest: a draw transform that depends on the CPU (scipy's
+    least-squares moment fit and ``ndtr``/``ndtri`` did, by 1-2 ulp of fc, until
+    niasa.variation.TruncatedNormal moved into niasa-core's truncated_normal.rs)."""
     host, arm = golden_runs
     assert arm["draws"] == host["draws"]
     differ = _differ(arm["digests"], set(host["draws"]))
