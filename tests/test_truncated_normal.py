@@ -4,9 +4,10 @@
 scipy, the moments against ``scipy.stats.truncnorm``, the moment fit against the least-squares
 fit on scipy's moments it replaced, and the sampler's tail-side rule.
 
-Accuracy stated (and asserted) here: Φ within 4e-16 relative (measured 2.8e-16) over [-37.5, 8.3] (tails included:
-the rounding of x/√2 is corrected); Φ⁻¹ within 6e-16 relative of the exact quantile of the
-given probability for p in [1e-300, 1) (|x| ≥ 1e-4; absolute 1e-19 nearer the centre).
+Accuracy stated (and asserted) here: Φ within 4e-16 relative (measured 2.8e-16) over
+[-37.5, 8.3], tails included (the rounding of x/√2 is corrected); Φ⁻¹ within 6e-16 relative
+(measured 2.0e-16) of the exact quantile of the given probability for p in [1e-300, 1)
+(|x| ≥ 1e-4; absolute 1e-19 nearer the centre).
 """
 
 from __future__ import annotations
