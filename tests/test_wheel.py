@@ -247,10 +247,11 @@ def test_wheel_installs_and_simulates_without_rust(tmp_path):
 # wheels of numpy, scipy, pandas and tqdm at .venv's versions).
 AARCH64 = REPO / ".aarch64-python"
 GOLDEN_RUN = """
-import json, platform, sys
+import hashlib, json, platform, sys
+import numpy as np
 import niasa, niasa._core
 from golden_cases import CASES
-from niasa.variation import FrictionSequence
+from niasa.variation import DahlDistribution, FrictionDistribution, FrictionSequence
 
 given = json.loads(open(sys.argv[1]).read()) if len(sys.argv) > 1 else None
 drawn = niasa.campaign
@@ -279,8 +280,18 @@ for name, friction in (draws if given is None else given).items():
     current.clear()
     current["friction"] = FrictionSequence(sigma=tuple(friction["sigma"]), fc=tuple(friction["fc"]))
     replayed[name] = CASES[name]()
+x = np.linspace(-38.0, 9.0, 100_001)
+p = np.concatenate([np.logspace(-300, -1e-9, 50_000), np.linspace(0.0, 1.0, 50_001)])
+rng, steps = np.random.default_rng(0), np.zeros(50_000)
+transform = {
+    "normal_cdf": niasa._core.normal_cdf(x),
+    "normal_ppf": niasa._core.normal_ppf(p),
+    "relative scales": np.concatenate(FrictionDistribution().scales(rng, steps)),
+    "Table 2 draws": np.concatenate(DahlDistribution().draw(rng, steps)),
+}
 print(json.dumps({
     "machine": platform.machine(),
+    "transform": {k: hashlib.sha256(v.tobytes()).hexdigest() for k, v in transform.items()},
     "niasa": niasa.__file__,
     "core": niasa._core.__file__,
     "digests": digests,
@@ -291,7 +302,8 @@ print(json.dumps({
 """Run by each interpreter: every golden case of tests/golden_cases.py, as tests/test_golden.py
 runs them; the per-step friction each campaign case drew; and the campaign cases again with the
 friction given (a FrictionSequence) instead of drawn: the draws of the file named on the command
-line (the host's), else its own."""
+line (the host's), else its own; and the digests of the draw transform on many points (the normal
+CDF over [-38, 9], its quantile over (0, 1) and 50,000 draws of each default distribution)."""
 
 
 PIP_OFFLINE = ("--quiet", "--no-index", "--no-deps", "--no-compile", "--disable-pip-version-check")
@@ -399,10 +411,14 @@ def test_aarch64_wheel_runs_the_golden_campaigns_bit_for_bit_given_the_friction(
 
 def test_aarch64_wheel_draws_the_golden_campaigns_friction_bit_for_bit(golden_runs):
     """Fails if the per-step friction a golden campaign draws from its seed differs on aarch64,
-    and with it the campaign's digest: a draw transform that depends on the CPU (scipy's
-    least-squares moment fit and ``ndtr``/``ndtri`` did, by 1-2 ulp of fc, until
-    niasa.variation.TruncatedNormal moved into niasa-core's truncated_normal.rs)."""
+    and with it the campaign's digest, or if the draw transform differs on any of 300,000
+    points (Φ, Φ⁻¹, 200,000 draws of the default and Table 2 distributions): a draw transform
+    that depends on the CPU (scipy's least-squares moment fit and ``ndtr``/``ndtri`` did, by
+    1-2 ulp of fc, until niasa.variation.TruncatedNormal moved into niasa-core's
+    truncated_normal.rs)."""
     host, arm = golden_runs
+    differ = sorted(k for k in host["transform"] if arm["transform"][k] != host["transform"][k])
+    assert not differ, f"the draw transform differs on aarch64: {differ}"
     assert arm["draws"] == host["draws"]
     differ = _differ(arm["digests"], set(host["draws"]))
     assert not differ, f"{len(differ)} golden campaigns differ on aarch64: {differ}"
