@@ -13,6 +13,11 @@
 //! `0.5·erfc(-x/√2)` alone, whose error grows as `x²` ulp); [`normal_ppf`] within a few ulp of
 //! the exact quantile of the given probability (Acklam's rational start, 1.2e-9, and one Halley
 //! step on the residual, computed about the centre when `p` is near ½ and in the tail otherwise).
+//! The moments (and so the fit) hold about 1e-13 of `std` where the normal is at most about
+//! twice as wide as the bounds (the paper's Table 2: within 1e-15 of scipy's fit); where it is
+//! several times wider (a nearly uniform truncation) `E[X²] − M²` cancels and the standard
+//! deviation holds about 1e-9 (measured against quadrature: 1.5e-9 at scale = 3 × (high − low)),
+//! within the fit's acceptance of 1e-8.
 
 use crate::error::{finite, non_negative, NiasaError, Result};
 use crate::exp::exp;
