@@ -13,11 +13,11 @@
 //! `0.5·erfc(-x/√2)` alone, whose error grows as `x²` ulp); [`normal_ppf`] within a few ulp of
 //! the exact quantile of the given probability (Acklam's rational start, 1.2e-9, and one Halley
 //! step on the residual, computed about the centre when `p` is near ½ and in the tail otherwise).
-//! The moments (and so the fit) hold about 1e-13 of `std` where the normal is at most about
-//! twice as wide as the bounds (the paper's Table 2: within 1e-15 of scipy's fit); where it is
-//! several times wider (a nearly uniform truncation) `E[X²] − M²` cancels and the standard
-//! deviation holds about 1e-9 (measured against quadrature: 1.5e-9 at scale = 3 × (high − low)),
-//! within the fit's acceptance of 1e-8.
+//! The moments (and so the fit) hold 1e-12 of the standard deviation (measured against
+//! quadrature: 8e-13 at worst) when the bounds straddle the centre or the nearer one is within
+//! 3 standard deviations of it (the paper's Table 2: the fit within 1e-15 of scipy's); when both
+//! lie far in one tail, `E[X²] − M²` cancels and the error grows (about 1e-9 with the nearer bound
+//! 20 standard deviations out, 1e-8 at 30), the fit's acceptance being 1e-8.
 
 use crate::error::{finite, non_negative, NiasaError, Result};
 use crate::exp::exp;
