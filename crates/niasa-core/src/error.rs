@@ -7,7 +7,7 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NiasaError {
     /// A parameter is non-finite or outside its valid range.
-    #[error("invalid {name} = {value} {unit}: {reason}")]
+    #[error("invalid {name} = {}: {reason}", quantity(format!("{value}"), unit))]
     InvalidParameter {
         /// Name of the parameter, as the public API spells it.
         name: &'static str,
@@ -47,9 +47,9 @@ pub enum NiasaError {
     },
     /// An argument asks for more samples than any record may hold ([`MAX_SAMPLES`]).
     #[error(
-        "invalid {name} = {} {unit}: it needs {samples:.4e} samples ({}), more than the \
+        "invalid {name} = {}: it needs {samples:.4e} samples ({}), more than the \
          limit of {MAX_SAMPLES} samples per record",
-        number_text(*value),
+        quantity(number_text(*value), unit),
         bytes_text(*samples * (*channels as f64) * 8.0)
     )]
     TooLarge {
@@ -81,6 +81,15 @@ pub enum NiasaError {
 pub const MAX_SAMPLES: usize = 1 << 26;
 
 /// `v` in plain notation when moderate, in exponent notation when huge or tiny.
+/// `value` followed by its `unit`, or alone for a dimensionless one ("").
+fn quantity(value: String, unit: &str) -> String {
+    if unit.is_empty() {
+        value
+    } else {
+        format!("{value} {unit}")
+    }
+}
+
 fn number_text(v: f64) -> String {
     if v == 0.0 || (1e-4..1e6).contains(&v.abs()) || !v.is_finite() {
         format!("{v}")
