@@ -205,6 +205,7 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
         .iter()
         .map(|(law, chain, seed)| Lane::new(stage, settings, model, law, chain, *seed))
         .collect::<Result<Vec<_>>>()?;
+    let mut shapes = Shapes::default();
     let together = match prepared.first() {
         Some(first) => {
             let sched = first.plan.schedule(fs);
@@ -214,48 +215,50 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
     };
     if !together {
         for lane in &mut prepared {
-            lane.run_all(fs, period)?;
+            lane.run_all(&mut shapes, fs, period)?;
         }
         return Ok(prepared.into_iter().map(|l| l.out).collect());
     }
     let steps = prepared.first().map_or(0, |l| l.plan.chain.steps.len());
     let mut records = vec![ErrorRecord::default(); prepared.len()];
     for j in 0..steps {
-        let refs = prepared
-            .iter_mut()
-            .map(|l| l.begin_step(j, fs))
-            .collect::<Result<Vec<_>>>()?;
+        for l in &mut prepared {
+            l.begin_step(&mut shapes, j, fs)?;
+        }
         let mut servos: Vec<ServoLoop<M::State, L::State>> = Vec::new();
         // Move the loops out, run them side by side, and put them back.
         for l in &mut prepared {
             servos.push(l.servo.take().expect("loop present"));
         }
-        let n = refs.first().map_or(0, |(r, _)| r.position.len());
+        let n = prepared.first().map_or(0, |l| l.reference.position.len());
         for r in &mut records {
             ready(r, n)?;
         }
         let run = ServoLoop::run_lockstep(
             &mut servos,
-            &refs.iter().map(|(r, _)| r).collect::<Vec<_>>(),
+            &prepared.iter().map(|l| &l.reference).collect::<Vec<_>>(),
             &mut records,
         );
         for (l, servo) in prepared.iter_mut().zip(servos) {
             l.servo = Some(servo);
         }
         run?;
-        for ((l, (reference, direction)), record) in prepared.iter_mut().zip(&refs).zip(&records) {
-            l.end_step(j, reference, *direction, record, period);
+        for (l, record) in prepared.iter_mut().zip(&records) {
+            l.end_step(j, record, period);
         }
     }
     Ok(prepared.into_iter().map(|l| l.out).collect())
 }
 
 /// One chain being run: its plan (the part that does not depend on the friction model or the
-/// law, compiled once), its loop, its validated friction per step, its results so far.
+/// law, compiled once), its loop, its validated friction per step, the reference and direction
+/// of its current step (the buffers reused from step to step), its results so far.
 struct Lane<'a, M: FrictionModel, L: ControlLaw> {
     plan: Plan<'a>,
     servo: Option<ServoLoop<M::State, L::State>>,
     params: Vec<M>,
+    reference: Reference,
+    direction: f64,
     out: Vec<StepMetrics>,
 }
 
@@ -308,45 +311,63 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
             plan: Plan::new(chain, settings, lookahead, stage.sample_rate)?,
             servo: Some(servo),
             params,
+            reference: Reference::default(),
+            direction: 0.0,
             out: Vec::with_capacity(steps.len()),
         })
     }
 
-    /// Sets the friction for step `j` and returns its reference and direction.
-    fn begin_step(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
-        let out = self.plan.reference(j, fs)?;
+    /// Sets the friction for step `j` and makes its reference and direction current.
+    fn begin_step(&mut self, shapes: &mut Shapes, j: usize, fs: f64) -> Result<()> {
+        self.direction = self.plan.reference(shapes, j, fs, &mut self.reference)?;
         if let Some(servo) = self.servo.as_mut() {
             servo.set_friction(&self.params[j]);
         }
-        Ok(out)
+        Ok(())
     }
 
     /// Reduces step `j`'s record to its metrics (if the step is recorded).
-    fn end_step(
-        &mut self,
-        j: usize,
-        reference: &Reference,
-        direction: f64,
-        record: &ErrorRecord,
-        period: f64,
-    ) {
+    fn end_step(&mut self, j: usize, record: &ErrorRecord, period: f64) {
+        let (reference, direction) = (&self.reference, self.direction);
         if let Some(m) = self.plan.metrics(j, reference, direction, record, period) {
             self.out.push(m);
         }
     }
 
     /// Runs every step alone.
-    fn run_all(&mut self, fs: f64, period: f64) -> Result<()> {
+    fn run_all(&mut self, shapes: &mut Shapes, fs: f64, period: f64) -> Result<()> {
         let mut record = ErrorRecord::default();
         for j in 0..self.plan.chain.steps.len() {
-            let (reference, direction) = self.begin_step(j, fs)?;
-            ready(&mut record, reference.position.len())?;
+            self.begin_step(shapes, j, fs)?;
+            ready(&mut record, self.reference.position.len())?;
             if let Some(servo) = self.servo.as_mut() {
-                servo.run(&reference, &mut record)?;
+                servo.run(&self.reference, &mut record)?;
             }
-            self.end_step(j, &reference, direction, &record, period);
+            self.end_step(j, &record, period);
         }
         Ok(())
+    }
+}
+
+/// Sampled profiles from position 0, by exact step distance, shared by the lanes of a group
+/// (their settings and sample rate are the same): each step only offsets one, the same
+/// `from + p` that sampling it would compute. A pattern's steps have a few distances (up and
+/// back, each within an ulp or two of the move's distance as the positions round).
+#[derive(Default)]
+struct Shapes(Vec<(f64, Reference)>);
+
+impl Shapes {
+    /// The shape of a step of `distance` \[m\] (profile `p`, `n` samples at `fs` \[Hz\]).
+    fn get(&mut self, distance: f64, p: &PointToPoint, n: usize, fs: f64) -> Result<&Reference> {
+        let k = match self.0.iter().position(|(d, _)| *d == distance) {
+            Some(k) => k,
+            None => {
+                self.0
+                    .push((distance, Reference::point_to_point(p, 0.0, n, fs)?));
+                self.0.len() - 1
+            }
+        };
+        Ok(&self.0[k].1)
     }
 }
 
@@ -355,9 +376,6 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
 struct Plan<'a> {
     chain: &'a Chain,
     settings: &'a ChainSettings,
-    /// Sampled profiles from position 0, by exact step distance (a pattern has two: up and
-    /// back): each step only offsets one, the same `from + p` that sampling it would compute.
-    profiles: Vec<(f64, Reference)>,
     /// Samples of the next step that the interval feedforward reads (`delay_samples + 1`, or 0
     /// without interval feedforward).
     lookahead: usize,
@@ -376,7 +394,6 @@ impl<'a> Plan<'a> {
         let plan = Self {
             chain,
             settings,
-            profiles: Vec::new(),
             lookahead,
         };
         let mut from = chain.start;
@@ -430,39 +447,49 @@ impl<'a> Plan<'a> {
         sample_count(name, value, unit, n, STEP_CHANNELS)
     }
 
-    /// Step `j`'s reference and direction.
+    /// Writes step `j`'s reference into `out` (its buffers reused; shapes from `shapes`) and
+    /// returns the step's direction.
     #[inline(never)]
-    fn reference(&mut self, j: usize, fs: f64) -> Result<(Reference, f64)> {
+    fn reference(
+        &self,
+        shapes: &mut Shapes,
+        j: usize,
+        fs: f64,
+        out: &mut Reference,
+    ) -> Result<f64> {
         let (from, to) = (self.from(j), self.chain.steps[j].target);
         let n = self.step_samples(from, to, fs);
         let distance = to - from;
-        let mut out = match self.profile(from, to) {
+        out.position.clear();
+        out.injection.clear();
+        let mut channels = [&mut out.velocity, &mut out.acceleration, &mut out.jerk];
+        for c in channels.iter_mut() {
+            c.clear();
+        }
+        let direction = match self.profile(from, to) {
             Some(p) => {
-                let k = match self.profiles.iter().position(|(d, _)| *d == distance) {
-                    Some(k) => k,
-                    None => {
-                        let f = |t| p.sample_jerk(t);
-                        let r = Reference::sample_jerk(f, 0.0, n, fs, p.duration())?;
-                        self.profiles.push((distance, r));
-                        self.profiles.len() - 1
-                    }
-                };
-                let shape = &self.profiles[k].1;
-                let reference = Reference {
-                    position: shape.position.iter().map(|&x| from + x).collect(),
-                    velocity: shape.velocity.clone(),
-                    acceleration: shape.acceleration.clone(),
-                    jerk: shape.jerk.clone(),
-                    move_end: shape.move_end,
-                    injection: Vec::new(),
-                    lookahead: Vec::new(),
-                };
-                (reference, distance.signum())
+                let shape = shapes.get(distance, &p, n, fs)?;
+                out.position
+                    .extend(shape.position.iter().map(|&x| from + x));
+                let sources = [&shape.velocity, &shape.acceleration, &shape.jerk];
+                for (c, src) in channels.into_iter().zip(sources) {
+                    c.extend_from_slice(src);
+                }
+                out.move_end = shape.move_end;
+                distance.signum()
             }
-            None => (hold(from, n), 0.0),
+            None => {
+                // A hold of `from`.
+                out.position.resize(n, from);
+                for c in channels {
+                    c.resize(n, 0.0);
+                }
+                out.move_end = 0.0;
+                0.0
+            }
         };
-        out.0.lookahead = self.lookahead(j + 1, fs);
-        Ok(out)
+        out.lookahead = self.lookahead(j + 1, fs);
+        Ok(direction)
     }
 
     /// The first `lookahead` samples `[position, velocity, jerk]` of step `j` (none after the
@@ -506,18 +533,5 @@ impl<'a> Plan<'a> {
                 &self.settings.metrics,
             )
         })
-    }
-}
-
-/// A reference holding `position` \[m\] for `n` samples.
-fn hold(position: f64, n: usize) -> Reference {
-    Reference {
-        position: vec![position; n],
-        velocity: vec![0.0; n],
-        acceleration: vec![0.0; n],
-        jerk: vec![0.0; n],
-        move_end: 0.0,
-        injection: Vec::new(),
-        lookahead: Vec::new(),
     }
 }

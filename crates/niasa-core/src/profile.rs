@@ -185,29 +185,45 @@ impl PointToPoint {
 
     /// `[position [m], velocity [m/s], acceleration [m/s²], jerk [m/s³]]` at time `t` \[s\].
     pub fn sample_jerk(&self, t: f64) -> [f64; 4] {
+        self.sample_moving(t)
+            .unwrap_or([self.distance, 0.0, 0.0, 0.0])
+    }
+
+    /// [`PointToPoint::sample_jerk`] at `t` \[s\] while the move runs; `None` once the stage
+    /// rests at the target (`[distance, 0, 0, 0]`), which it then does at every later time.
+    pub fn sample_moving(&self, t: f64) -> Option<[f64; 4]> {
         if self.window == 0.0 {
-            let [_, p, v, a, j] = self.plan(t);
-            return [p, v, a, j];
+            let [_, p, v, a, j] = self.plan_moving(t).ok()?;
+            return Some([p, v, a, j]);
         }
         if t >= self.duration() {
-            return [self.distance, 0.0, 0.0, 0.0];
+            return None;
         }
         let (now, before) = (self.plan(t), self.plan(t - self.window));
         let w = self.window;
-        [
+        Some([
             (now[0] - before[0]) / w,
             (now[1] - before[1]) / w,
             (now[2] - before[2]) / w,
             (now[3] - before[3]) / w,
-        ]
+        ])
     }
 
     /// The unfiltered plan at `t` \[s\]: `[∫p dt [m·s], p [m], v [m/s], a [m/s²], j [m/s³]]`.
     fn plan(&self, t: f64) -> [f64; 5] {
+        self.plan_moving(t).unwrap_or_else(|(i, t0)| {
+            // Hold the target exactly (no accumulated rounding in the held position).
+            [i + self.distance * (t - t0), self.distance, 0.0, 0.0, 0.0]
+        })
+    }
+
+    /// [`PointToPoint::plan`] at `t` \[s\] within the pieces; past the last one (and so at every
+    /// later time: `t - t0` only grows with `t`), `Err((∫p dt [m·s], t0 [s]))` at its end.
+    fn plan_moving(&self, t: f64) -> std::result::Result<[f64; 5], (f64, f64)> {
         let (mut i, mut p, mut v) = (0.0, 0.0, 0.0);
         let mut t0 = 0.0;
         if t <= 0.0 {
-            return [0.0; 5];
+            return Ok([0.0; 5]);
         }
         for piece in &self.pieces {
             let dt = (t - t0).min(piece.duration);
@@ -218,13 +234,13 @@ impl PointToPoint {
                     + v * dt * dt / 2.0
                     + a0 * dt * dt * dt / 6.0
                     + j * dt * dt * dt * dt / 24.0;
-                return [
+                return Ok([
                     area,
                     p + v * dt + a0 * dt * dt / 2.0 + j * dt * dt * dt / 6.0,
                     v + a0 * dt + j * dt * dt / 2.0,
                     a0 + j * dt,
                     j,
-                ];
+                ]);
             }
             i +=
                 p * dt + v * dt * dt / 2.0 + a0 * dt * dt * dt / 6.0 + j * dt * dt * dt * dt / 24.0;
@@ -232,8 +248,7 @@ impl PointToPoint {
             v += a0 * dt + j * dt * dt / 2.0;
             t0 += piece.duration;
         }
-        // Hold the target exactly (no accumulated rounding in the held position).
-        [i + self.distance * (t - t0), self.distance, 0.0, 0.0, 0.0]
+        Err((i, t0))
     }
 }
 
@@ -332,7 +347,7 @@ impl Reference {
     ) -> Result<Self> {
         let g = |t| {
             let (p, v, a) = f(t);
-            [p, v, a, 0.0]
+            Some([p, v, a, 0.0])
         };
         Reference::sampled(g, false, start, n, sample_rate, move_end)
     }
@@ -346,12 +361,31 @@ impl Reference {
         sample_rate: f64,
         move_end: f64,
     ) -> Result<Self> {
-        Reference::sampled(f, true, start, n, sample_rate, move_end)
+        Reference::sampled(|t| Some(f(t)), true, start, n, sample_rate, move_end)
     }
 
-    /// The samples of `f`, with the jerk channel if `jerk`.
+    /// [`Reference::sample_jerk`] of `move_`'s [`PointToPoint::sample_jerk`], the move ending
+    /// at its duration: the same samples, those at rest at the target filled without
+    /// evaluating the plan ([`PointToPoint::sample_moving`]).
+    pub fn point_to_point(
+        move_: &PointToPoint,
+        start: f64,
+        n: usize,
+        sample_rate: f64,
+    ) -> Result<Self> {
+        let f = |t| move_.sample_moving(t);
+        let mut r = Reference::sampled(f, true, start, n, sample_rate, move_.duration())?;
+        r.position.resize(n, start + move_.distance);
+        for channel in [&mut r.velocity, &mut r.acceleration, &mut r.jerk] {
+            channel.resize(n, 0.0);
+        }
+        Ok(r)
+    }
+
+    /// The samples of `f`, with the jerk channel if `jerk`, up to the first time `f` gives
+    /// `None` (or `n`).
     fn sampled(
-        f: impl Fn(f64) -> [f64; 4],
+        f: impl Fn(f64) -> Option<[f64; 4]>,
         jerk: bool,
         start: f64,
         n: usize,
@@ -363,7 +397,9 @@ impl Reference {
             r.jerk = buffer("duration", n)?;
         }
         for k in 0..n {
-            let [p, v, a, j] = f(k as f64 / sample_rate);
+            let Some([p, v, a, j]) = f(k as f64 / sample_rate) else {
+                break;
+            };
             r.position.push(start + p);
             r.velocity.push(v);
             r.acceleration.push(a);
@@ -594,6 +630,33 @@ mod tests {
         ] {
             let text = err.to_string();
             assert!(text.contains("snap") && text.contains("m/s^4"), "{text}");
+        }
+    }
+
+    #[test]
+    fn point_to_point_reference_is_the_sampled_plan_bit_for_bit() {
+        // Fails if the samples at rest are filled with anything but what sampling the plan
+        // gives (a rounding of the held position, a sign of zero), or the fill starts early.
+        let moves = [
+            PointToPoint::new(5e-3, 10.0, None, None).unwrap(),
+            PointToPoint::new(-0.005000000000000001, 1.0, Some(0.05), Some(100.0)).unwrap(),
+            PointToPoint::new(5e-3, 10.0, None, Some(1e3))
+                .unwrap()
+                .snap_limited(1e6)
+                .unwrap(),
+        ];
+        for m in &moves {
+            for (start, n) in [(0.0, 4000), (1.25e-3, 4000), (-0.0, 7)] {
+                let fast = Reference::point_to_point(m, start, n, 8e3).unwrap();
+                let f = |t| m.sample_jerk(t);
+                let slow = Reference::sample_jerk(f, start, n, 8e3, m.duration()).unwrap();
+                let bits = |r: &Reference| {
+                    [&r.position, &r.velocity, &r.acceleration, &r.jerk]
+                        .map(|c| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                };
+                assert_eq!(bits(&fast), bits(&slow), "{m:?} from {start}, {n} samples");
+                assert_eq!(fast.move_end, slow.move_end);
+            }
         }
     }
 
