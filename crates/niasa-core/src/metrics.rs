@@ -14,21 +14,49 @@ pub fn inside(e: f64, tol: f64) -> bool {
 /// Index of the first sample of the final in-band stretch: from it on `|e| <= tol` holds to the
 /// end of the record; `None` when the last sample is outside the band.
 fn final_entry(error: &[f64], tol: f64) -> Option<usize> {
-    match error.iter().rposition(|&e| !inside(e, tol)) {
-        None => Some(0),
-        Some(k) if k + 1 >= error.len() => None,
-        Some(k) => Some(k + 1),
-    }
+    final_entries(error, &[tol])[0]
 }
 
-/// [`final_entry`], but not before the end of the move: the start of the in-position window.
+/// [`final_entry`] of each of `tols` (each a number, not NaN) in one backward pass over `error`:
+/// taken from the smallest band up, a sample outside a band is outside every smaller one, so
+/// the last sample outside each band is met in that order.
+fn final_entries(error: &[f64], tols: &[f64]) -> Vec<Option<usize>> {
+    let mut order: Vec<usize> = (0..tols.len()).collect();
+    order.sort_by(|&a, &b| tols[a].total_cmp(&tols[b]));
+    let mut last_outside = vec![None; tols.len()];
+    let mut next = order.iter().peekable();
+    for (k, &e) in error.iter().enumerate().rev() {
+        while let Some(&&i) = next.peek() {
+            if inside(e, tols[i]) {
+                break;
+            }
+            last_outside[i] = Some(k);
+            next.next();
+        }
+        if next.peek().is_none() {
+            break;
+        }
+    }
+    let n = error.len();
+    last_outside
+        .into_iter()
+        .map(|last| match last {
+            None => Some(0),
+            Some(k) if k + 1 >= n => None,
+            Some(k) => Some(k + 1),
+        })
+        .collect()
+}
+
+/// The final entry `entry` ([`final_entry`]), but not before the end of the move: the start
+/// of the in-position window.
 fn settle_index(
     time: impl Fn(usize) -> f64,
     error: &[f64],
     move_end: f64,
-    tol: f64,
+    entry: Option<usize>,
 ) -> Option<usize> {
-    let mut k = final_entry(error, tol)?;
+    let mut k = entry?;
     while k < error.len() && time(k) < move_end {
         k += 1;
     }
@@ -51,7 +79,12 @@ pub fn settling_time_at(
     move_end: f64,
     tol: f64,
 ) -> Option<f64> {
-    match final_entry(error, tol)? {
+    settling_from(time, move_end, final_entry(error, tol))
+}
+
+/// [`settling_time_at`] of the final entry `entry` ([`final_entry`]).
+fn settling_from(time: impl Fn(usize) -> f64, move_end: f64, entry: Option<usize>) -> Option<f64> {
+    match entry? {
         0 => Some(0.0),
         k => Some((time(k) - move_end).max(0.0)),
     }
@@ -81,7 +114,26 @@ pub fn in_position_noise(
     tol: f64,
     window: f64,
 ) -> Option<f64> {
-    let k0 = settle_index(&time, error, move_end, tol)?;
+    noise_from(
+        time,
+        period,
+        error,
+        move_end,
+        final_entry(error, tol),
+        window,
+    )
+}
+
+/// [`in_position_noise`] of the final entry `entry` ([`final_entry`]) into its band.
+fn noise_from(
+    time: impl Fn(usize) -> f64,
+    period: f64,
+    error: &[f64],
+    move_end: f64,
+    entry: Option<usize>,
+    window: f64,
+) -> Option<f64> {
+    let k0 = settle_index(&time, error, move_end, entry)?;
     let nw = (window / period).round().max(1.0) as usize;
     let w = error.get(k0..k0 + nw)?;
     Some((w.iter().map(|e| e * e).sum::<f64>() / nw as f64).sqrt())
@@ -142,21 +194,26 @@ impl StepMetrics {
         settings: &MetricSettings,
     ) -> Self {
         let nan = |o: Option<f64>| o.unwrap_or(f64::NAN);
+        // Every band's final entry in one pass, the in-position band's last.
+        let mut bands = tolerances.to_vec();
+        bands.push(settings.in_position_tol);
+        let mut entries = final_entries(error, &bands);
+        let in_position = entries.pop().flatten();
         Self {
-            settling: tolerances
-                .iter()
-                .map(|&tol| nan(settling_time_at(time, error, move_end, tol)))
+            settling: entries
+                .into_iter()
+                .map(|k| nan(settling_from(time, move_end, k)))
                 .collect(),
             entry: tolerances
                 .iter()
                 .map(|&tol| nan(entry_time(time, error, move_end, tol)))
                 .collect(),
-            in_position_noise: nan(in_position_noise(
+            in_position_noise: nan(noise_from(
                 time,
                 period,
                 error,
                 move_end,
-                settings.in_position_tol,
+                in_position,
                 settings.in_position_window,
             )),
             overshoot: overshoot(time, error, move_end, direction),
@@ -186,6 +243,39 @@ mod tests {
         let mut nan = vec![0.0; 10];
         nan[4] = f64::NAN;
         assert_eq!(settling_time(&t, &nan, 0.0, 1.0), Some(5.0));
+    }
+
+    #[test]
+    fn one_pass_final_entries_are_each_bands_own() {
+        // Fails if the backward pass over several bands gives any band another final entry
+        // than a scan for that band alone (bands in any order, repeated, NaN samples, a record
+        // ending outside some bands, an empty record).
+        let e = [
+            5.0,
+            -0.2,
+            3.0,
+            0.05,
+            f64::NAN,
+            0.5,
+            -0.04,
+            0.3,
+            0.01,
+            -0.02,
+            0.6,
+        ];
+        let alone = |err: &[f64], tol: f64| match err.iter().rposition(|&x| !inside(x, tol)) {
+            None => Some(0),
+            Some(k) if k + 1 >= err.len() => None,
+            Some(k) => Some(k + 1),
+        };
+        let bands = [0.5, 0.03, 10.0, 0.25, 0.5, 1e-3, 0.7, 0.3];
+        for n in 0..=e.len() {
+            for tols in [&bands[..], &bands[..1], &bands[2..5], &[]] {
+                let got = final_entries(&e[..n], tols);
+                let want: Vec<_> = tols.iter().map(|&t| alone(&e[..n], t)).collect();
+                assert_eq!(got, want, "{n} samples, bands {tols:?}");
+            }
+        }
     }
 
     #[test]
