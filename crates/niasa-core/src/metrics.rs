@@ -24,18 +24,23 @@ fn final_entries(error: &[f64], tols: &[f64]) -> Vec<Option<usize>> {
     let mut order: Vec<usize> = (0..tols.len()).collect();
     order.sort_by(|&a, &b| tols[a].total_cmp(&tols[b]));
     let mut last_outside = vec![None; tols.len()];
-    let mut next = order.iter().peekable();
-    for (k, &e) in error.iter().enumerate().rev() {
-        while let Some(&&i) = next.peek() {
-            if inside(e, tols[i]) {
+    // `order[found..]`: the bands not yet left; the samples from `end` on are inside them all.
+    let (mut found, mut end) = (0, error.len());
+    while let Some(&smallest) = order.get(found) {
+        let Some(k) = error[..end]
+            .iter()
+            .rposition(|&e| !inside(e, tols[smallest]))
+        else {
+            break;
+        };
+        while let Some(&i) = order.get(found) {
+            if inside(error[k], tols[i]) {
                 break;
             }
             last_outside[i] = Some(k);
-            next.next();
+            found += 1;
         }
-        if next.peek().is_none() {
-            break;
-        }
+        end = k;
     }
     let n = error.len();
     last_outside
