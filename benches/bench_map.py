@@ -11,9 +11,10 @@ the throughput (M samples/s in total and per worker), the time the outcome class
 (its re-simulations of unsettled steps, on the same pool) and the outcome counts.
 
 Also printed: the process's CPU time (user + system, all threads) and the load average, as
-the machine is shared. A process's first sweep imports scipy.stats and pandas on one thread
-(seconds on a shared machine): a one-point sweep before the map pays that, and its time is
-printed apart, so that the map's time and CPU per wall second are those of the map.
+the machine is shared. A process's first sweep pays its lazy imports (pandas for the tables,
+and any other module first needed then) on one thread, seconds on a shared machine: a one-point
+sweep before the map pays them, and its time is printed apart, so that the map's time and CPU
+per wall second are those of the map.
 
 With ``--compare``: a plain ``niasa.campaign`` of the same number of steps (the paper's
 PID+NIASA, one controller, ``size² × passes`` passes), which shows what the sweep adds to the
@@ -91,8 +92,8 @@ def main() -> None:
     sweep_module.classify_points = timed("classify", sweep_module.classify_points)
     sweep_module.run_points = timed("campaigns", sweep_module.run_points)
     pattern = niasa.StepPattern(5, 5, args.passes)
-    # A process's first sweep also imports scipy.stats (the friction draws' truncated normals)
-    # and pandas (the tables), one thread for seconds: timed here, apart from the map.
+    # A process's first sweep also pays its lazy imports (pandas, ...), one thread for seconds:
+    # timed here, apart from the map.
     t0 = time.perf_counter()
     one = {k: v[:1] for k, v in grid.items()}
     niasa.sweep(build, one, move, niasa.StepPattern(1, 1, 1), record=1.0, progress=False)
