@@ -438,6 +438,34 @@ def test_export_holds_each_law_niasa_control_holds() -> None:
     assert bad.value.parameter == "pulse_width"
 
 
+@pytest.mark.parametrize(
+    ("field", "law"),
+    [
+        ("off_hold", lambda pid, t: niasa.Dither(pid, 0.1, 1000.0, off_hold=t)),
+        ("fade", lambda pid, t: niasa.Dither(pid, 0.1, 1000.0, fade=t)),
+        ("pulse_width", lambda pid, t: niasa.ImpulsiveControl(pid, 2e-8, t, 1e6)),
+        ("rest", lambda pid, t: niasa.ImpulsiveControl(pid, 2e-8, 1e-3, 1e6, rest=t)),
+        ("dwell", lambda pid, t: niasa.ResetPid(pid, 1e-8, "dwell", dwell=t)),
+    ],
+)
+def test_a_duration_beyond_a_uint32_count_is_refused_by_name(field: str, law: Any) -> None:
+    """Fails if export writes a duration of more than 2^32 − 1 control samples into the C
+    struct's ``uint32_t`` count (it would wrap on the drive), or if the loop's refusal of it
+    names the parameter without its value (it said ``= NaN s``)."""
+    from niasa.export import export
+
+    controller = law(tunings.factory(STAGE), 1e6)  # 8e9 samples at 8 kHz
+    with pytest.raises(niasa.ParameterError) as exported:
+        export(controller, STAGE, "f32")
+    with pytest.raises(niasa.ParameterError) as simulated:
+        niasa.simulate(STAGE, controller, MOVE, 0.01)
+    for refused in (exported.value, simulated.value):
+        assert refused.parameter == field
+        text = str(refused)
+        assert f"invalid {field} = 1000000" in text and "NaN" not in text, text
+    assert export(law(tunings.factory(STAGE), 1e-3), STAGE)["coefficients"]
+
+
 # The f32 build in the loop (simulate(..., controller_precision="f32")). Measured on this move
 # (seed 7): position within 1.1e-10 m (PID) and 3.3e-10 m (PID+NIASA) of f64, command within
 # 2.8e-4 N and 3.2e-3 N (peak 3.6 N); the bounds below leave a margin of 6x and 10x. At 1 mm

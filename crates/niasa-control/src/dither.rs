@@ -80,8 +80,8 @@ impl<T: Real> DitherParams<T> {
             amplitude: T::from_f64(amplitude),
             omega_t: T::from_f64(2.0 * core::f64::consts::PI * frequency_hz * period),
             off_band: T::from_f64(off_band),
-            hold: samples("off_hold", libm::ceil(off_hold / period))?,
-            fade: samples("fade", libm::round(fade / period))?,
+            hold: samples("off_hold", off_hold, libm::ceil(off_hold / period))?,
+            fade: samples("fade", fade, libm::round(fade / period))?,
         })
     }
 }

@@ -54,12 +54,12 @@ pub fn non_negative(name: &'static str, value: f64, unit: &'static str) -> Resul
 }
 
 /// `x` control samples (already rounded, ≥ 0) as a count, or the error naming the duration
-/// `name` (s) that needs them: a count is at most 2^32 − 1 samples.
-pub fn samples(name: &'static str, x: f64) -> Result<u32> {
+/// `name` = `seconds` (s) that needs them: a count is at most 2^32 − 1 samples.
+pub fn samples(name: &'static str, seconds: f64, x: f64) -> Result<u32> {
     if x > u32::MAX as f64 {
         return Err(InvalidParameter {
             name,
-            value: f64::NAN,
+            value: seconds,
             unit: "s",
             reason: "must be at most 2^32 - 1 samples",
         });

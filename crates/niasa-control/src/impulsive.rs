@@ -7,7 +7,7 @@
 //! (N) for `k_f ≤ k < k_f + width`, then `rest` samples without a pulse. The law arms at the
 //! sample a move ends and disarms, cutting a running pulse, when the reference changes again.
 
-use crate::error::{finite, non_negative, positive, samples, InvalidParameter, Result};
+use crate::error::{non_negative, positive, samples, InvalidParameter, Result};
 use crate::input::{Measurement, Sensor};
 use crate::move_end::MoveEnd;
 use crate::pid::{Loop, PidCore, PidGains, PidParams};
@@ -68,7 +68,6 @@ impl<T: Real> ImpulsiveParams<T> {
         non_negative("band", band, "m")?;
         positive("pulse_width", pulse_width, "s")?;
         non_negative("stiffness", stiffness, "N/m")?;
-        finite("stiffness", stiffness, "N/m")?;
         non_negative("rest", rest, "s")?;
         let width = libm::round(pulse_width / lp.period);
         if width < 1.0 {
@@ -83,8 +82,8 @@ impl<T: Real> ImpulsiveParams<T> {
             pid,
             band: T::from_f64(band),
             stiffness: T::from_f64(stiffness),
-            width: samples("pulse_width", width)?,
-            rest: samples("rest", libm::round(rest / lp.period))?,
+            width: samples("pulse_width", pulse_width, width)?,
+            rest: samples("rest", rest, libm::round(rest / lp.period))?,
         })
     }
 

@@ -76,7 +76,7 @@ impl<T: Real> ResetPidParams<T> {
                 reason: "must be <= 1 (the share of the integral a reset removes)",
             });
         }
-        let dwell = samples("dwell", libm::ceil(dwell / lp.period))?;
+        let dwell = samples("dwell", dwell, libm::ceil(dwell / lp.period))?;
         Ok(Self {
             pid,
             band: T::from_f64(band),

@@ -9,8 +9,9 @@ from typing import Any, ClassVar, Protocol
 
 from niasa import _core
 from niasa._model import Model
+from niasa.errors import ParameterError
 
-__all__ = ["ControlLaw", "Controller", "rounded_samples"]
+__all__ = ["ControlLaw", "Controller", "duration_samples", "rounded_samples"]
 
 
 class Controller(Protocol):
@@ -48,3 +49,17 @@ def rounded_samples(x: float) -> int:
     samples as niasa-control rounds it."""
     f = math.floor(x)
     return f + 1 if x - f >= 0.5 else f
+
+
+def duration_samples(name: str, seconds: float, period: float, *, up: bool = False) -> int:
+    """The duration ``name`` = ``seconds`` [s] in control samples of ``period`` [s], as
+    niasa-control counts it (``up``: rounded up; else to nearest, halves away from zero);
+    :class:`~niasa.errors.ParameterError` naming it beyond 2^32 − 1 samples (the count's C
+    type is ``uint32_t``), with niasa-control's own message."""
+    x = seconds / period
+    n = math.ceil(x) if up else rounded_samples(x)
+    if n > 2**32 - 1:
+        raise ParameterError(
+            f"invalid {name} = {seconds} s: must be at most 2^32 - 1 samples", name
+        )
+    return n

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from niasa._params import param
-from niasa.control._base import ControlLaw, rounded_samples
+from niasa.control._base import ControlLaw, duration_samples
 from niasa.control.pid import Pid, base
 from niasa.friction import prerolling_length
 
@@ -92,6 +92,6 @@ class Dither(ControlLaw):
             "amplitude": self.amplitude,
             "omega_t": 2.0 * math.pi * self.frequency_hz * period,
             "off_band": self.off_band,
-            "hold": math.ceil(self.off_hold / period),
-            "fade": rounded_samples(self.fade / period),
+            "hold": duration_samples("off_hold", self.off_hold, period, up=True),
+            "fade": duration_samples("fade", self.fade, period),
         }

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from niasa._params import param
-from niasa.control._base import ControlLaw, rounded_samples
+from niasa.control._base import ControlLaw, duration_samples
 from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
 from niasa.friction import prerolling_length
@@ -85,7 +85,7 @@ class ImpulsiveControl(ControlLaw):
     def _c_abi(
         self, pid: dict[str, float], period: float, delay: int
     ) -> tuple[str, dict[str, Any]] | None:
-        width = rounded_samples(self.pulse_width / period)
+        width = duration_samples("pulse_width", self.pulse_width, period)
         if width < 1:
             raise ParameterError(
                 f"invalid pulse_width = {self.pulse_width} s: must last at least one control "
@@ -97,5 +97,5 @@ class ImpulsiveControl(ControlLaw):
             "band": self.band,
             "stiffness": self.stiffness,
             "width": width,
-            "rest": rounded_samples(self.rest / period),
+            "rest": duration_samples("rest", self.rest, period),
         }

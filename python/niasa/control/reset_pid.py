@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
 from niasa._params import one_of, param
-from niasa.control._base import ControlLaw
+from niasa.control._base import ControlLaw, duration_samples
 from niasa.control.pid import Pid, base
 from niasa.friction import prerolling_length
 
@@ -73,6 +72,6 @@ class ResetPid(ControlLaw):
             "pid": pid,
             "band": self.band,
             "fraction": self.fraction,
-            "dwell": math.ceil(self.dwell / period),
+            "dwell": duration_samples("dwell", self.dwell, period, up=True),
             "mode": C_MODES[self.mode],
         }

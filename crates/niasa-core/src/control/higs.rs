@@ -24,7 +24,7 @@ use niasa_control::{HigsParams, Loop, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
-use crate::error::{finite, non_negative, Result};
+use crate::error::{non_negative, Result};
 
 /// HIGS parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,7 +50,6 @@ impl Compensator for Higs {
     fn check(&self) -> Result<()> {
         non_negative("omega_h", self.omega_h, "rad/s")?;
         non_negative("k_h", self.k_h, "N/m")?;
-        finite("k_h", self.k_h, "N/m")?;
         non_negative("band", self.band, "m").map(|_| ())
     }
 

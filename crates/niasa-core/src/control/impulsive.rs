@@ -27,7 +27,7 @@ use niasa_control::{ImpulsiveParams, Loop, PidGains, Real};
 
 use super::law_state::refused;
 use super::{Compensator, ControlStart, Pid};
-use crate::error::{finite, non_negative, positive, NiasaError, Result};
+use crate::error::{non_negative, positive, NiasaError, Result};
 
 /// Impulsive-control parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,7 +56,6 @@ impl Compensator for ImpulsiveControl {
         non_negative("band", self.band, "m")?;
         positive("pulse_width", self.pulse_width, "s")?;
         non_negative("stiffness", self.stiffness, "N/m")?;
-        finite("stiffness", self.stiffness, "N/m")?;
         non_negative("rest", self.rest, "s").map(|_| ())
     }
 
