@@ -44,13 +44,13 @@ def content_digest(frame: pd.DataFrame, meta: dict[str, Any]) -> str:
     return h.hexdigest()
 
 
-def check_suffix(path: str | os.PathLike[str], suffixes: tuple[str, ...], what: str) -> None:
-    """:class:`ParameterError` unless ``path`` ends in one of ``suffixes`` (case-insensitive)."""
+def check_suffix(path: str | os.PathLike[str]) -> None:
+    """:class:`ParameterError` unless ``path`` ends in ``.parquet`` or ``.pq`` (any case)."""
     name = os.fspath(path)
-    if not name.lower().endswith(suffixes):
+    if not name.lower().endswith(SUFFIXES):
         raise ParameterError(
-            f"invalid path = {name!r}: this writes {what} ({', '.join(suffixes)}); "
-            "for a table in another format use .steps.to_csv(...) or similar",
+            f"invalid path = {name!r}: this writes Parquet ({', '.join(SUFFIXES)}); for "
+            "another format write the result's table with pandas (e.g. its .to_csv(...))",
             "path",
         )
 
@@ -68,7 +68,7 @@ def write(
 ) -> None:
     """Write ``frame`` to the Parquet file ``path`` with ``meta`` and its digest under ``key``,
     atomically (a failed write leaves the previous file)."""
-    check_suffix(path, SUFFIXES, "Parquet")
+    check_suffix(path)
     pa, pq = pyarrow()
     table = pa.Table.from_pandas(frame, preserve_index=False)
     stored = {**meta, "sha256": content_digest(frame, meta)}
