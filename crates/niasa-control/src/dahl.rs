@@ -39,8 +39,18 @@ impl<T: Real> DahlParams<T> {
     /// The model `sigma` [N/m] (0: no model), `fc` (N) > 0, `shape` [-] > 0, computed in f64
     /// and rounded to `T`. Names as NIASA spells them (`sigma_hat`, `fc_hat`).
     pub fn new(sigma: f64, fc: f64, shape: f64) -> Result<Self> {
-        non_negative("sigma_hat", sigma, "N/m")?;
-        positive("fc_hat", fc, "N")?;
+        Self::named(("sigma_hat", sigma), ("fc_hat", fc), shape)
+    }
+
+    /// [`DahlParams::new`] with the stiffness [N/m] and the Coulomb level (N) named as the
+    /// law that carries the model names them (friction feedforward's model: `sigma`, `fc`).
+    pub fn named(
+        (sigma_name, sigma): (&'static str, f64),
+        (fc_name, fc): (&'static str, f64),
+        shape: f64,
+    ) -> Result<Self> {
+        non_negative(sigma_name, sigma, "N/m")?;
+        positive(fc_name, fc, "N")?;
         positive("shape", shape, "")?;
         Ok(Self {
             sigma: T::from_f64(sigma),

@@ -2,15 +2,15 @@
 //!
 //! The per-sample control laws of niasa — the PID of the paper's eq. 2 with velocity,
 //! acceleration and snap feedforward, NIASA (eq. 4, with its Dahl model) and the compensators
-//! (disturbance observer, dither, friction observer, variable-gain integral, NPID, HIGS, reset
+//! (disturbance observer, dither, friction feedforward, friction observer, variable-gain integral, NPID, HIGS, reset
 //! PID, impulsive control) — as a drive runs them: `#![no_std]`, no allocation, generic over
 //! `f32` and `f64` ([`Real`]).
 //!
 //! niasa-core runs its controllers through this crate (one source of truth: the simulator's
 //! f64 commands are this code's; its f32 build runs in the loop with
-//! `controller_precision="f32"`). Two laws of niasa's family are not here: friction
-//! feedforward stays in niasa-core, because it carries any of the simulator's five friction
-//! models (its base PID is this crate's), and the external law is itself a C ABI.
+//! `controller_precision="f32"`). Friction feedforward is here for the models this crate
+//! carries (Dahl and Maxwell-slip, [`friction_feedforward`]); niasa-core keeps its own path for
+//! the simulator's other friction models. The external law is itself a C ABI.
 //!
 //! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
 //! its `new`, or filled by a drive from `niasa export`) and a mutable state ([`Law::start`]
@@ -31,6 +31,7 @@ pub mod disturbance_observer;
 pub mod dither;
 pub mod error;
 pub mod exp;
+pub mod friction_feedforward;
 pub mod friction_observer;
 pub mod higs;
 pub mod impulsive;
@@ -48,6 +49,9 @@ pub use dahl::{DahlParams, DahlState};
 pub use disturbance_observer::{DisturbanceObserverParams, DisturbanceObserverState};
 pub use dither::{DitherParams, DitherState};
 pub use error::{InvalidParameter, Result};
+pub use friction_feedforward::{
+    FeedforwardDrive, FeedforwardModel, FrictionFeedforwardParams, FrictionFeedforwardState,
+};
 pub use friction_observer::{FrictionObserverParams, FrictionObserverState};
 pub use higs::{HigsParams, HigsState};
 pub use impulsive::{ImpulsiveParams, ImpulsiveState};
