@@ -220,12 +220,21 @@ mod tests {
         )
         .unwrap();
         let mut a = law.start(&Start::at_rest(Reference::Counts(5), 0)).unwrap();
-        let mut b = law.start(&Start::at_rest(Reference::Meters(5e-9), 0)).unwrap();
+        let mut b = law
+            .start(&Start::at_rest(Reference::Meters(5e-9), 0))
+            .unwrap();
         let refs = [5i64, 5, 25, 40, 40, 30];
         let mut forces = [0.0; 6];
         for (k, &r) in refs.iter().enumerate() {
             let u = crate::update(&law, &mut a, Reference::Counts(r), 0, 0.0, 0.0);
-            let v = crate::update(&law, &mut b, Reference::Meters(r as f64 * 1e-9), 0, 0.0, 0.0);
+            let v = crate::update(
+                &law,
+                &mut b,
+                Reference::Meters(r as f64 * 1e-9),
+                0,
+                0.0,
+                0.0,
+            );
             forces[k] = law.model_force(&a);
             assert!((u - v).abs() <= 1e-9 * u.abs().max(1.0), "{k}: {u} vs {v}");
         }

@@ -7,15 +7,24 @@
 //! classic model-based compensation the paper argues "relies heavily on model accuracy"
 //! (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30, 1994, section 5.1).
 //!
-//! The one law of the family without a niasa-control port (it carries any of the five friction
-//! models of [`crate::friction`]); its base PID is niasa-control's.
+//! For the models niasa-control carries (Dahl and Maxwell-slip) the law runs through the
+//! crate's `friction_feedforward` (one source of truth, the code a drive runs; f32 in the loop
+//! and the C ABI); for the other models of [`crate::friction`] (LuGre, elastoplastic, GMS) it
+//! keeps its own f64 path here, on niasa-control's base PID, and `controller_precision="f32"`
+//! refuses them by the parameter `model`.
 
-use niasa_control::{PidCore, PidParams};
+use niasa_control::{
+    FeedforwardDrive, FrictionFeedforwardParams, Loop, PidCore, PidGains, PidParams, Real,
+};
 
-use super::law_state::{control_loop, only_f64, pid_start, refused};
-use super::{ControlLaw, ControlStart, ControlState, Pid};
-use crate::error::Result;
+use super::law_state::{control_loop, pid_start, refused, LawState, Precision};
+use super::{Compensator, ControlLaw, ControlStart, ControlState, Pid};
+use crate::error::{NiasaError, Result};
 use crate::friction::{AnyFrictionState, Friction};
+
+/// The friction models niasa-control's friction feedforward carries (as the Python layer
+/// names them).
+pub const ON_A_DRIVE: &str = "Dahl and MaxwellSlip";
 
 crate::choice::choice! {
     /// What drives the online friction model.
@@ -40,6 +49,25 @@ pub struct FrictionFeedforward {
     pub drive: Drive,
 }
 
+impl FrictionFeedforward {
+    /// The law as niasa-control runs it, if it carries the model.
+    fn port(&self) -> Option<Port> {
+        matches!(self.model, Friction::Dahl(_) | Friction::MaxwellSlip(_)).then_some(Port(*self))
+    }
+
+    /// The refusal of a model niasa-control does not carry, for `what` (e.g. `"f32"`).
+    pub fn not_on_a_drive(&self, what: &str) -> NiasaError {
+        NiasaError::Inconsistent {
+            name: "model",
+            reason: format!(
+                "{what} runs friction feedforward on niasa-control, which carries the \
+                 {ON_A_DRIVE} models; this one is {}",
+                self.model.kind()
+            ),
+        }
+    }
+}
+
 impl ControlLaw for FrictionFeedforward {
     type State = FrictionFeedforwardState;
 
@@ -59,15 +87,18 @@ impl ControlLaw for FrictionFeedforward {
         start: &ControlStart,
     ) -> Result<FrictionFeedforwardState> {
         self.validate()?;
-        only_f64(
-            start,
-            "friction feedforward has no niasa-control port (it carries any friction model)",
-        )?;
+        if let Some(port) = self.port() {
+            let law = LawState::new(&port, period, force_limit, start)?;
+            return Ok(FrictionFeedforwardState(Inner::Port(law)));
+        }
+        if start.precision == Precision::F32 {
+            return Err(self.not_on_a_drive("controller_precision = \"f32\""));
+        }
         let lp = control_loop(period, force_limit, start.resolution);
         let params = PidParams::new(&self.pid.gains(), &lp)
             .and_then(|p| p.snap(self.pid.ksff))
             .map_err(refused)?;
-        Ok(FrictionFeedforwardState {
+        Ok(FrictionFeedforwardState(Inner::Core(CoreState {
             core: pid_start(&params, start)?,
             params,
             model: self.model.state(start.friction_model)?,
@@ -75,13 +106,67 @@ impl ControlLaw for FrictionFeedforward {
             period,
             prev_measured: start.measured,
             prev_reference: f64::NAN,
-        })
+        })))
+    }
+}
+
+/// Friction feedforward of a model niasa-control carries, as the crate's law (checked by the
+/// caller, [`FrictionFeedforward::port`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Port(FrictionFeedforward);
+
+impl Compensator for Port {
+    type Law<T: Real> = FrictionFeedforwardParams<T>;
+
+    fn base(&self) -> &Pid {
+        &self.0.pid
+    }
+
+    fn check(&self) -> Result<()> {
+        self.0.model.validate()
+    }
+
+    fn law<T: Real>(
+        &self,
+        gains: &PidGains,
+        lp: &Loop,
+        start: &ControlStart,
+    ) -> Result<FrictionFeedforwardParams<T>> {
+        // The core's own refusal of the start friction first (its name and value).
+        self.0.model.state(start.friction_model)?;
+        let drive = match self.0.drive {
+            Drive::Measured => FeedforwardDrive::Measured,
+            Drive::Reference => FeedforwardDrive::Reference,
+        };
+        match &self.0.model {
+            Friction::Dahl(d) => {
+                FrictionFeedforwardParams::dahl(gains, lp, drive, d.sigma, d.fc, d.shape)
+            }
+            Friction::MaxwellSlip(m) => {
+                let (k, f) = (m.stiffness(), m.slip_force());
+                FrictionFeedforwardParams::maxwell_slip(gains, lp, drive, k, f)
+            }
+            _ => return Err(self.0.not_on_a_drive("niasa-control")),
+        }
+        .map_err(refused)
     }
 }
 
 /// Running state of friction feedforward.
 #[derive(Debug, Clone, Copy)]
-pub struct FrictionFeedforwardState {
+pub struct FrictionFeedforwardState(Inner);
+
+#[derive(Debug, Clone, Copy)]
+enum Inner {
+    /// niasa-control's law (Dahl, Maxwell-slip), in f64 or f32.
+    Port(LawState<Port>),
+    /// The core's own f64 path (the other models).
+    Core(CoreState),
+}
+
+/// The core's own path: an online copy of any friction model of the family.
+#[derive(Debug, Clone, Copy)]
+struct CoreState {
     params: PidParams<f64>,
     core: PidCore<f64>,
     model: AnyFrictionState,
@@ -91,7 +176,7 @@ pub struct FrictionFeedforwardState {
     prev_reference: f64,
 }
 
-impl ControlState for FrictionFeedforwardState {
+impl ControlState for CoreState {
     #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
         let dx = match self.drive {
@@ -119,5 +204,193 @@ impl ControlState for FrictionFeedforwardState {
     #[inline(always)]
     fn integral(&self) -> f64 {
         self.core.integral
+    }
+}
+
+/// `$body` on the state inside, whichever path it runs.
+macro_rules! on_inner {
+    ($state:expr, |$s:ident| $body:expr) => {
+        match $state {
+            Inner::Port($s) => $body,
+            Inner::Core($s) => $body,
+        }
+    };
+}
+
+impl ControlState for FrictionFeedforwardState {
+    #[inline(always)]
+    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
+        on_inner!(&mut self.0, |s| s.step(reference, vff, aff, sff, measured))
+    }
+
+    #[inline(always)]
+    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
+        on_inner!(&self.0, |s| s.feedforward(vff, aff, sff))
+    }
+
+    #[inline(always)]
+    fn model_force(&self) -> f64 {
+        on_inner!(&self.0, |s| s.model_force())
+    }
+
+    #[inline(always)]
+    fn integral(&self) -> f64 {
+        on_inner!(&self.0, |s| s.integral())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::friction::{Dahl, LuGre, MaxwellSlip};
+
+    fn pid() -> Pid {
+        Pid {
+            kp: 2e5,
+            ki: 4e7,
+            kd: 300.0,
+            derivative_cutoff: Some(2000.0),
+            kvff: 5.0,
+            kaff: 1.8,
+            ksff: 1e-9,
+            feedforward_timing: Default::default(),
+        }
+    }
+
+    fn start(precision: Precision) -> ControlStart {
+        ControlStart {
+            reference: 1e-6,
+            measured: 1e-6,
+            resolution: 1e-9,
+            friction_model: 0.1,
+            integral: 0.05,
+            precision,
+            ..ControlStart::default()
+        }
+    }
+
+    /// The core's own path for `ff`, whatever its model (the path before the port).
+    fn core_path(ff: &FrictionFeedforward, period: f64, limit: f64) -> CoreState {
+        let s = start(Precision::F64);
+        let lp = control_loop(period, limit, s.resolution);
+        let params = PidParams::new(&ff.pid.gains(), &lp)
+            .and_then(|p| p.snap(ff.pid.ksff))
+            .unwrap();
+        CoreState {
+            core: pid_start(&params, &s).unwrap(),
+            params,
+            model: ff.model.state(s.friction_model).unwrap(),
+            drive: ff.drive,
+            period,
+            prev_measured: s.measured,
+            prev_reference: f64::NAN,
+        }
+    }
+
+    /// A move of 600 samples: the reference ramps out and back, the reading follows it with a
+    /// lag and an encoder's noise, in whole counts of 1 nm.
+    fn inputs() -> Vec<[f64; 5]> {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        (0..600)
+            .map(|k| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                let t = k as f64 / 600.0;
+                let r = 1e-6 + 2e-6 * (std::f64::consts::PI * t).sin();
+                let noise = (seed % 7) as f64 - 3.0;
+                let x = ((r - 3e-8 * (1.0 - t)) / 1e-9).round() * 1e-9 + noise * 1e-9;
+                [r, 1e-3 * (1.0 - 2.0 * t), 0.02 * t, 1e3, x]
+            })
+            .collect()
+    }
+
+    fn models() -> [Friction; 2] {
+        let dahl = Dahl::new(4e6, 0.6, 1.0).unwrap();
+        [
+            Friction::Dahl(dahl),
+            Friction::MaxwellSlip(MaxwellSlip::matching(&dahl, 8).unwrap()),
+        ]
+    }
+
+    /// Fails if the port differs from the core's own path in any bit of any command, model
+    /// friction or integral, for Dahl (shapes 1 and 1.5) and Maxwell-slip on both drives
+    /// (an increment formed otherwise, the first reference sample, the model's start, the
+    /// snap feedforward).
+    #[test]
+    fn the_port_is_the_cores_own_path_bit_for_bit() {
+        let shaped = Friction::Dahl(Dahl::new(4e6, 0.6, 1.5).unwrap());
+        for model in [models()[0], shaped, models()[1]] {
+            for drive in [Drive::Measured, Drive::Reference] {
+                let ff = FrictionFeedforward {
+                    pid: pid(),
+                    model,
+                    drive,
+                };
+                let mut port = ff.start(1.25e-4, 8.0, &start(Precision::F64)).unwrap();
+                assert!(matches!(port.0, Inner::Port(_)), "{model:?} is ported");
+                let mut own = core_path(&ff, 1.25e-4, 8.0);
+                for (k, &[r, v, a, s, x]) in inputs().iter().enumerate() {
+                    let (u, w) = (port.step(r, v, a, s, x), own.step(r, v, a, s, x));
+                    let what = format!("{} {drive:?} sample {k}", model.kind());
+                    assert_eq!(u.to_bits(), w.to_bits(), "{what}");
+                    assert_eq!(port.model_force().to_bits(), own.model_force().to_bits());
+                    assert_eq!(port.integral().to_bits(), own.integral().to_bits());
+                }
+                assert_ne!(own.model_force(), 0.1, "the record moves the model");
+            }
+        }
+    }
+
+    /// Fails if the f32 build is not the one that runs, or strays from f64 by more than 1 %
+    /// of the largest command on the same inputs.
+    #[test]
+    fn f32_runs_the_port_in_counts_and_stays_close() {
+        for model in models() {
+            for drive in [Drive::Measured, Drive::Reference] {
+                let ff = FrictionFeedforward {
+                    pid: pid(),
+                    model,
+                    drive,
+                };
+                let mut a = ff.start(1.25e-4, 8.0, &start(Precision::F64)).unwrap();
+                let mut b = ff.start(1.25e-4, 8.0, &start(Precision::F32)).unwrap();
+                let (mut peak, mut worst, mut differ) = (0.0f64, 0.0f64, false);
+                for &[r, v, acc, s, x] in &inputs() {
+                    let (u, w) = (a.step(r, v, acc, s, x), b.step(r, v, acc, s, x));
+                    peak = peak.max(u.abs());
+                    worst = worst.max((u - w).abs());
+                    differ |= u != w;
+                }
+                assert!(differ, "{model:?} {drive:?}: f32 ran f64");
+                assert!(
+                    worst <= 0.01 * peak,
+                    "{model:?} {drive:?}: {worst} of {peak} N"
+                );
+            }
+        }
+    }
+
+    /// Fails if f32 is run (or silently run in f64) for a model niasa-control does not carry,
+    /// or if the refusal does not name `model` and the models it carries.
+    #[test]
+    fn f32_refuses_a_model_without_a_port_by_name() {
+        let lugre = LuGre::new(4e6, 2e3, 0.0, 0.6, 0.8, 1e-3).unwrap();
+        let ff = FrictionFeedforward {
+            pid: pid(),
+            model: Friction::LuGre(lugre),
+            drive: Drive::Measured,
+        };
+        assert!(ff.start(1.25e-4, 8.0, &start(Precision::F64)).is_ok());
+        match ff.start(1.25e-4, 8.0, &start(Precision::F32)) {
+            Err(NiasaError::Inconsistent { name, reason }) => {
+                assert_eq!(name, "model");
+                assert!(
+                    reason.contains(ON_A_DRIVE) && reason.contains("LuGre"),
+                    "{reason}"
+                );
+            }
+            other => panic!("not refused: {other:?}"),
+        }
     }
 }

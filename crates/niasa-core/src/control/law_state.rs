@@ -1,5 +1,6 @@
 //! The one adapter between the loop's [`ControlState`] and niasa-control's laws: every law of
-//! the family but friction feedforward and the external law runs its per-sample arithmetic in
+//! the family but the external law (and friction feedforward of a model niasa-control does not
+//! carry) runs its per-sample arithmetic in
 //! niasa-control (one source of truth, the code a drive runs), fed in f64 from the loop's metres.
 //!
 //! The loop measures in metres (a stage may have no encoder), so the adapter forms the crate's

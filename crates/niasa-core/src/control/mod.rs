@@ -86,15 +86,15 @@ pub trait ControlLaw:
     fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self::State>;
 }
 
-/// A law whose per-sample arithmetic is niasa-control's (every member but friction feedforward
-/// and the external law): its SI parameters, their checks, and the conversion to the crate's
-/// coefficients in either precision. [`ControlLaw`] follows from it once for every such law: the
+/// A law whose per-sample arithmetic is niasa-control's (every member but the external law;
+/// friction feedforward for the models niasa-control carries, through a private
+/// compensator of its own): its SI parameters, their checks, and the conversion to the crate's
+/// coefficients in either precision. [`ControlLaw`] follows from it once for every such member
+/// of the family: the
 /// base PID is checked first, then the law's own parameters; the state is the one adapter
 /// [`LawState`] around the crate's law (with the base PID's snap feedforward), in f64 or, for
 /// [`Precision::F32`], f32.
-pub trait Compensator:
-    Copy + std::fmt::Debug + PartialEq + Send + Sync + Member<Controller>
-{
+pub trait Compensator: Copy + std::fmt::Debug + PartialEq + Send + Sync {
     /// The law's coefficients in niasa-control, in precision `T`.
     type Law<T: Real>: niasa_control::Law<T, State: std::fmt::Debug + Send + Sync>
         + std::fmt::Debug
@@ -118,7 +118,7 @@ pub trait Compensator:
     ) -> Result<Self::Law<T>>;
 }
 
-impl<L: Compensator> ControlLaw for L {
+impl<L: Compensator + Member<Controller>> ControlLaw for L {
     type State = LawState<L>;
 
     fn validate(&self) -> Result<()> {
