@@ -8,6 +8,35 @@
 #include <stdint.h>
 
 /**
+ * The friction model friction feedforward carries (the fields of
+ * [`FrictionFeedforwardParams`] it reads).
+ */
+typedef enum FeedforwardModel {
+  /**
+   * Dahl (`dahl`).
+   */
+  FEEDFORWARD_MODEL_DAHL = 0,
+  /**
+   * Maxwell-slip (`maxwell_slip`).
+   */
+  FEEDFORWARD_MODEL_MAXWELL_SLIP = 1,
+} FeedforwardModel;
+
+/**
+ * What advances the model.
+ */
+typedef enum FeedforwardDrive {
+  /**
+   * The measured position increments.
+   */
+  FEEDFORWARD_DRIVE_MEASURED = 0,
+  /**
+   * The reference increments.
+   */
+  FEEDFORWARD_DRIVE_REFERENCE = 1,
+} FeedforwardDrive;
+
+/**
  * Which crossings reset the integral.
  */
 typedef enum ResetMode {
@@ -578,6 +607,32 @@ typedef struct DitherState_f32 {
 typedef struct DitherState_f32 niasa_dither_f32_state;
 
 /**
+ * Dahl model parameters (with the per-update constant `rate`).
+ */
+typedef struct DahlParams_f64 {
+  /**
+   * Pre-rolling stiffness sigma [N/m].
+   */
+  double sigma;
+  /**
+   * Coulomb level fc (N).
+   */
+  double fc;
+  /**
+   * Shape factor i [-].
+   */
+  double shape;
+  /**
+   * `sigma / fc` [1/m].
+   */
+  double rate;
+  /**
+   * Whether `shape == 1` (the exponential closed form).
+   */
+  bool unit_shape;
+} DahlParams_f64;
+
+/**
  * Maxwell-slip parameters.
  */
 typedef struct MaxwellSlipParams_f64 {
@@ -598,6 +653,238 @@ typedef struct MaxwellSlipParams_f64 {
    */
   uint32_t len;
 } MaxwellSlipParams_f64;
+
+/**
+ * Friction feedforward coefficients.
+ */
+typedef struct FrictionFeedforwardParams_f64 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f64 pid;
+  /**
+   * Which model runs (the other's fields are unused).
+   */
+  enum FeedforwardModel model;
+  /**
+   * What advances it.
+   */
+  enum FeedforwardDrive drive;
+  /**
+   * The Dahl model ([`FeedforwardModel::Dahl`]).
+   */
+  struct DahlParams_f64 dahl;
+  /**
+   * The Maxwell-slip model ([`FeedforwardModel::MaxwellSlip`]).
+   */
+  struct MaxwellSlipParams_f64 maxwell_slip;
+} FrictionFeedforwardParams_f64;
+
+/**
+ * Per-sample coefficients of friction feedforward, f64 (fill with `niasa_friction_feedforward_f64_init` or an exported
+ * initialiser).
+ */
+typedef struct FrictionFeedforwardParams_f64 niasa_friction_feedforward_f64_params;
+
+/**
+ * Dahl model state.
+ */
+typedef struct DahlState_f64 {
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  double s;
+  /**
+   * `1 - s F/fc`, in `[0, 2]`.
+   */
+  double y;
+} DahlState_f64;
+
+/**
+ * Maxwell-slip state.
+ */
+typedef struct MaxwellSlipState_f64 {
+  /**
+   * Element deflections δ_i (m).
+   */
+  double deflection[32];
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  double s;
+} MaxwellSlipState_f64;
+
+/**
+ * Friction feedforward state.
+ */
+typedef struct FrictionFeedforwardState_f64 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f64 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f64 pid;
+  /**
+   * The Dahl model's state ([`FeedforwardModel::Dahl`]).
+   */
+  struct DahlState_f64 dahl;
+  /**
+   * The Maxwell-slip model's state ([`FeedforwardModel::MaxwellSlip`]).
+   */
+  struct MaxwellSlipState_f64 maxwell_slip;
+  /**
+   * The previous sample's reference (m, or counts for a counts reference; widened to f64,
+   * exact) for the reference drive; NaN before the first sample.
+   */
+  double prev_reference;
+} FrictionFeedforwardState_f64;
+
+/**
+ * Running state of friction feedforward, f64 (caller-allocated; set with `niasa_friction_feedforward_f64_reset`).
+ */
+typedef struct FrictionFeedforwardState_f64 niasa_friction_feedforward_f64_state;
+
+/**
+ * Dahl model parameters (with the per-update constant `rate`).
+ */
+typedef struct DahlParams_f32 {
+  /**
+   * Pre-rolling stiffness sigma [N/m].
+   */
+  float sigma;
+  /**
+   * Coulomb level fc (N).
+   */
+  float fc;
+  /**
+   * Shape factor i [-].
+   */
+  float shape;
+  /**
+   * `sigma / fc` [1/m].
+   */
+  float rate;
+  /**
+   * Whether `shape == 1` (the exponential closed form).
+   */
+  bool unit_shape;
+} DahlParams_f32;
+
+/**
+ * Maxwell-slip parameters.
+ */
+typedef struct MaxwellSlipParams_f32 {
+  /**
+   * Element stiffnesses k_i [N/m].
+   */
+  float stiffness[32];
+  /**
+   * Element slip forces f_i (N).
+   */
+  float slip_force[32];
+  /**
+   * Element deflection limits `f_i / k_i` (m).
+   */
+  float w[32];
+  /**
+   * Elements in use, 1 to 32.
+   */
+  uint32_t len;
+} MaxwellSlipParams_f32;
+
+/**
+ * Friction feedforward coefficients.
+ */
+typedef struct FrictionFeedforwardParams_f32 {
+  /**
+   * The base PID.
+   */
+  struct PidParams_f32 pid;
+  /**
+   * Which model runs (the other's fields are unused).
+   */
+  enum FeedforwardModel model;
+  /**
+   * What advances it.
+   */
+  enum FeedforwardDrive drive;
+  /**
+   * The Dahl model ([`FeedforwardModel::Dahl`]).
+   */
+  struct DahlParams_f32 dahl;
+  /**
+   * The Maxwell-slip model ([`FeedforwardModel::MaxwellSlip`]).
+   */
+  struct MaxwellSlipParams_f32 maxwell_slip;
+} FrictionFeedforwardParams_f32;
+
+/**
+ * Per-sample coefficients of friction feedforward, f32 (fill with `niasa_friction_feedforward_f32_init` or an exported
+ * initialiser).
+ */
+typedef struct FrictionFeedforwardParams_f32 niasa_friction_feedforward_f32_params;
+
+/**
+ * Dahl model state.
+ */
+typedef struct DahlState_f32 {
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  float s;
+  /**
+   * `1 - s F/fc`, in `[0, 2]`.
+   */
+  float y;
+} DahlState_f32;
+
+/**
+ * Maxwell-slip state.
+ */
+typedef struct MaxwellSlipState_f32 {
+  /**
+   * Element deflections δ_i (m).
+   */
+  float deflection[32];
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  float s;
+} MaxwellSlipState_f32;
+
+/**
+ * Friction feedforward state.
+ */
+typedef struct FrictionFeedforwardState_f32 {
+  /**
+   * The encoder's memory.
+   */
+  struct Sensor_f32 sensor;
+  /**
+   * The PID's state.
+   */
+  struct PidCore_f32 pid;
+  /**
+   * The Dahl model's state ([`FeedforwardModel::Dahl`]).
+   */
+  struct DahlState_f32 dahl;
+  /**
+   * The Maxwell-slip model's state ([`FeedforwardModel::MaxwellSlip`]).
+   */
+  struct MaxwellSlipState_f32 maxwell_slip;
+  /**
+   * The previous sample's reference (m, or counts for a counts reference; widened to f64,
+   * exact) for the reference drive; NaN before the first sample.
+   */
+  double prev_reference;
+} FrictionFeedforwardState_f32;
+
+/**
+ * Running state of friction feedforward, f32 (caller-allocated; set with `niasa_friction_feedforward_f32_reset`).
+ */
+typedef struct FrictionFeedforwardState_f32 niasa_friction_feedforward_f32_state;
 
 /**
  * Friction observer coefficients.
@@ -624,20 +911,6 @@ typedef struct FrictionObserverParams_f64 {
 typedef struct FrictionObserverParams_f64 niasa_friction_observer_f64_params;
 
 /**
- * Maxwell-slip state.
- */
-typedef struct MaxwellSlipState_f64 {
-  /**
-   * Element deflections δ_i (m).
-   */
-  double deflection[32];
-  /**
-   * Remembered direction of motion, ±1.
-   */
-  double s;
-} MaxwellSlipState_f64;
-
-/**
  * Friction observer state.
  */
 typedef struct FrictionObserverState_f64 {
@@ -659,28 +932,6 @@ typedef struct FrictionObserverState_f64 {
  * Running state of the friction observer, f64 (caller-allocated; set with `niasa_friction_observer_f64_reset`).
  */
 typedef struct FrictionObserverState_f64 niasa_friction_observer_f64_state;
-
-/**
- * Maxwell-slip parameters.
- */
-typedef struct MaxwellSlipParams_f32 {
-  /**
-   * Element stiffnesses k_i [N/m].
-   */
-  float stiffness[32];
-  /**
-   * Element slip forces f_i (N).
-   */
-  float slip_force[32];
-  /**
-   * Element deflection limits `f_i / k_i` (m).
-   */
-  float w[32];
-  /**
-   * Elements in use, 1 to 32.
-   */
-  uint32_t len;
-} MaxwellSlipParams_f32;
 
 /**
  * Friction observer coefficients.
@@ -705,20 +956,6 @@ typedef struct FrictionObserverParams_f32 {
  * initialiser).
  */
 typedef struct FrictionObserverParams_f32 niasa_friction_observer_f32_params;
-
-/**
- * Maxwell-slip state.
- */
-typedef struct MaxwellSlipState_f32 {
-  /**
-   * Element deflections δ_i (m).
-   */
-  float deflection[32];
-  /**
-   * Remembered direction of motion, ±1.
-   */
-  float s;
-} MaxwellSlipState_f32;
 
 /**
  * Friction observer state.
@@ -996,32 +1233,6 @@ typedef struct ImpulsiveState_f32 {
 typedef struct ImpulsiveState_f32 niasa_impulsive_f32_state;
 
 /**
- * Dahl model parameters (with the per-update constant `rate`).
- */
-typedef struct DahlParams_f64 {
-  /**
-   * Pre-rolling stiffness sigma [N/m].
-   */
-  double sigma;
-  /**
-   * Coulomb level fc (N).
-   */
-  double fc;
-  /**
-   * Shape factor i [-].
-   */
-  double shape;
-  /**
-   * `sigma / fc` [1/m].
-   */
-  double rate;
-  /**
-   * Whether `shape == 1` (the exponential closed form).
-   */
-  bool unit_shape;
-} DahlParams_f64;
-
-/**
  * PID + NIASA coefficients.
  */
 typedef struct NiasaParams_f64 {
@@ -1044,20 +1255,6 @@ typedef struct NiasaParams_f64 {
  * initialiser).
  */
 typedef struct NiasaParams_f64 niasa_niasa_f64_params;
-
-/**
- * Dahl model state.
- */
-typedef struct DahlState_f64 {
-  /**
-   * Remembered direction of motion, ±1.
-   */
-  double s;
-  /**
-   * `1 - s F/fc`, in `[0, 2]`.
-   */
-  double y;
-} DahlState_f64;
 
 /**
  * PID + NIASA state.
@@ -1083,32 +1280,6 @@ typedef struct NiasaState_f64 {
 typedef struct NiasaState_f64 niasa_niasa_f64_state;
 
 /**
- * Dahl model parameters (with the per-update constant `rate`).
- */
-typedef struct DahlParams_f32 {
-  /**
-   * Pre-rolling stiffness sigma [N/m].
-   */
-  float sigma;
-  /**
-   * Coulomb level fc (N).
-   */
-  float fc;
-  /**
-   * Shape factor i [-].
-   */
-  float shape;
-  /**
-   * `sigma / fc` [1/m].
-   */
-  float rate;
-  /**
-   * Whether `shape == 1` (the exponential closed form).
-   */
-  bool unit_shape;
-} DahlParams_f32;
-
-/**
  * PID + NIASA coefficients.
  */
 typedef struct NiasaParams_f32 {
@@ -1131,20 +1302,6 @@ typedef struct NiasaParams_f32 {
  * initialiser).
  */
 typedef struct NiasaParams_f32 niasa_niasa_f32_params;
-
-/**
- * Dahl model state.
- */
-typedef struct DahlState_f32 {
-  /**
-   * Remembered direction of motion, ±1.
-   */
-  float s;
-  /**
-   * `1 - s F/fc`, in `[0, 2]`.
-   */
-  float y;
-} DahlState_f32;
 
 /**
  * PID + NIASA state.
@@ -1770,6 +1927,172 @@ float niasa_dither_f32_update_counts(const niasa_dither_f32_params *params,
                                      int64_t counts,
                                      float vff,
                                      float aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `model`: 0 a Dahl model of stiffness `sigma` [N/m] (0: no model), Coulomb level `fc` (N)
+ *   and shape `shape` [-]; 1 a Maxwell-slip model of element stiffnesses `stiffness` [N/m]
+ *   and slip forces `slip_force` (N), `elements` (1 to 32) of each (the other model's
+ *   arguments are not read: the element pointers may be null for a Dahl model)
+ * * `drive`: what advances the model, 0 the measured increments, 1 the reference increments
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; for `model` 1,
+ * `stiffness` and `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_feedforward_f64_init(niasa_friction_feedforward_f64_params *out,
+                                            const NiasaPidGains *gains,
+                                            const NiasaLoop *lp,
+                                            uint32_t model,
+                                            uint32_t drive,
+                                            double sigma,
+                                            double fc,
+                                            double shape,
+                                            const double *stiffness,
+                                            const double *slip_force,
+                                            uint32_t elements);
+
+/**
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f64_reset(const niasa_friction_feedforward_f64_params *params,
+                                             niasa_friction_feedforward_f64_state *state,
+                                             double reference_m,
+                                             int64_t counts,
+                                             double integral,
+                                             double friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
+ * `niasa_friction_feedforward_f64_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f64_reset_counts(const niasa_friction_feedforward_f64_params *params,
+                                                    niasa_friction_feedforward_f64_state *state,
+                                                    int64_t reference_counts,
+                                                    int64_t counts,
+                                                    double integral,
+                                                    double friction_model);
+
+/**
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_friction_feedforward_f64_update(const niasa_friction_feedforward_f64_params *params,
+                                             niasa_friction_feedforward_f64_state *state,
+                                             double reference_m,
+                                             int64_t counts,
+                                             double vff,
+                                             double aff);
+
+/**
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
+ * counts (otherwise as `niasa_friction_feedforward_f64_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+double niasa_friction_feedforward_f64_update_counts(const niasa_friction_feedforward_f64_params *params,
+                                                    niasa_friction_feedforward_f64_state *state,
+                                                    int64_t reference_counts,
+                                                    int64_t counts,
+                                                    double vff,
+                                                    double aff);
+
+/**
+ * The coefficients from SI gains `gains` and loop `lp`, and:
+ * * `model`: 0 a Dahl model of stiffness `sigma` [N/m] (0: no model), Coulomb level `fc` (N)
+ *   and shape `shape` [-]; 1 a Maxwell-slip model of element stiffnesses `stiffness` [N/m]
+ *   and slip forces `slip_force` (N), `elements` (1 to 32) of each (the other model's
+ *   arguments are not read: the element pointers may be null for a Dahl model)
+ * * `drive`: what advances the model, 0 the measured increments, 1 the reference increments
+ *
+ * Returns 0, or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; for `model` 1,
+ * `stiffness` and `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_feedforward_f32_init(niasa_friction_feedforward_f32_params *out,
+                                            const NiasaPidGains *gains,
+                                            const NiasaLoop *lp,
+                                            uint32_t model,
+                                            uint32_t drive,
+                                            double sigma,
+                                            double fc,
+                                            double shape,
+                                            const double *stiffness,
+                                            const double *slip_force,
+                                            uint32_t elements);
+
+/**
+ * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
+ * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f32_reset(const niasa_friction_feedforward_f32_params *params,
+                                             niasa_friction_feedforward_f32_state *state,
+                                             float reference_m,
+                                             int64_t counts,
+                                             float integral,
+                                             float friction_model);
+
+/**
+ * A fresh state with the reference `reference_counts` (counts) (otherwise as
+ * `niasa_friction_feedforward_f32_reset`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f32_reset_counts(const niasa_friction_feedforward_f32_params *params,
+                                                    niasa_friction_feedforward_f32_state *state,
+                                                    int64_t reference_counts,
+                                                    int64_t counts,
+                                                    float integral,
+                                                    float friction_model);
+
+/**
+ * One sample: the force command (N) for reference `reference_m` (m), measured position
+ * `counts` (counts), feedforward velocity `vff` [m/s] and acceleration `aff` [m/s²] (NaN
+ * for a null pointer).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_friction_feedforward_f32_update(const niasa_friction_feedforward_f32_params *params,
+                                            niasa_friction_feedforward_f32_state *state,
+                                            float reference_m,
+                                            int64_t counts,
+                                            float vff,
+                                            float aff);
+
+/**
+ * One sample with the reference `reference_counts` (counts): the error formed in integer
+ * counts (otherwise as `niasa_friction_feedforward_f32_update`).
+ *
+ * # Safety
+ * `params` and `state` must be null or point to valid, aligned structs.
+ */
+float niasa_friction_feedforward_f32_update_counts(const niasa_friction_feedforward_f32_params *params,
+                                                   niasa_friction_feedforward_f32_state *state,
+                                                   int64_t reference_counts,
+                                                   int64_t counts,
+                                                   float vff,
+                                                   float aff);
 
 /**
  * The coefficients from SI gains `gains` and loop `lp`, and:

@@ -9,7 +9,7 @@ use crate::{init, reset, step, NiasaLoop, NiasaPidGains};
 ///
 /// # Safety
 /// `stiffness` and `slip_force` null or valid for `elements` doubles.
-unsafe fn elements_of<'a>(
+pub(crate) unsafe fn elements_of<'a>(
     stiffness: *const f64,
     slip_force: *const f64,
     elements: u32,

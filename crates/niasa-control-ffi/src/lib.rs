@@ -1,7 +1,7 @@
 //! # niasa-control-ffi
 //!
 //! The C ABI of [`niasa_control`]: for each law (`pid`, `niasa`, `disturbance_observer`,
-//! `dither`, `friction_observer`, `variable_gain`, `npid`, `higs`, `reset_pid`, `impulsive`)
+//! `dither`, `friction_feedforward`, `friction_observer`, `variable_gain`, `npid`, `higs`, `reset_pid`, `impulsive`)
 //! and precision (`f32`, `f64`), caller-allocated parameter and state structs and four functions:
 //!
 //! * `niasa_<law>_<t>_init(params, gains, loop, ...)`: the per-sample coefficients from SI
@@ -25,6 +25,7 @@ use niasa_control::{update, InvalidParameter, Law, Reference, ResetMode, Start};
 
 mod disturbance_observer;
 mod dither;
+mod friction_feedforward;
 mod friction_observer;
 mod higs;
 mod impulsive;
@@ -36,6 +37,7 @@ mod variable_gain;
 
 pub use disturbance_observer::*;
 pub use dither::*;
+pub use friction_feedforward::*;
 pub use friction_observer::*;
 pub use higs::*;
 pub use impulsive::*;
@@ -60,7 +62,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 }
 
 /// Every parameter name a status code can name (code = index + 1).
-const NAMES: [&CStr; 37] = [
+const NAMES: [&CStr; 41] = [
     c"kp",
     c"ki",
     c"kd",
@@ -98,6 +100,10 @@ const NAMES: [&CStr; 37] = [
     c"start.friction_model",
     c"pulse_width",
     c"rest",
+    c"model",
+    c"drive",
+    c"sigma",
+    c"fc",
 ];
 
 /// A null pointer among the arguments.

@@ -3,9 +3,9 @@
 //! `LawState`, `Sensor::read_meters`), bit for bit.
 
 use niasa_control::{
-    update, DisturbanceObserverParams, DitherParams, FrictionObserverParams, HigsParams,
-    ImpulsiveParams, Law, Loop, NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode,
-    ResetPidParams, Start, VariableGainParams,
+    update, DisturbanceObserverParams, DitherParams, FeedforwardDrive, FrictionFeedforwardParams,
+    FrictionObserverParams, HigsParams, ImpulsiveParams, Law, Loop, NiasaParams, NpidParams,
+    PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start, VariableGainParams,
 };
 use niasa_core::control::{
     ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming,
@@ -250,6 +250,45 @@ fn compensators_match_core() {
             0.0,
             9,
         );
+    }
+}
+
+/// Fails if friction feedforward's model (Dahl of shapes 1 and 1.5, Maxwell-slip), its drive
+/// (the measured or the reference increments, none at the first sample) or its sum with the
+/// PID differs from niasa-core's in any bit.
+#[test]
+fn friction_feedforward_matches_core() {
+    use niasa_core::control::{Drive, FrictionFeedforward};
+    use niasa_core::friction::{Dahl, Friction, MaxwellSlip};
+    let (pid, g) = gains();
+    let mut seed = 30;
+    for drive in [Drive::Measured, Drive::Reference] {
+        let ours_drive = match drive {
+            Drive::Measured => FeedforwardDrive::Measured,
+            Drive::Reference => FeedforwardDrive::Reference,
+        };
+        for shape in [1.0, 1.5] {
+            let dahl = Dahl::new(4e6, 0.6, shape).unwrap();
+            let core = FrictionFeedforward {
+                pid,
+                model: Friction::Dahl(dahl),
+                drive,
+            };
+            let ours =
+                FrictionFeedforwardParams::dahl(&g, &LOOP, ours_drive, 4e6, 0.6, shape).unwrap();
+            same_bits(core, ours, 0.2, seed);
+            seed += 1;
+        }
+        let ms = MaxwellSlip::matching(&Dahl::new(4e6, 0.6, 1.0).unwrap(), 8).unwrap();
+        let core = FrictionFeedforward {
+            pid,
+            model: Friction::MaxwellSlip(ms),
+            drive,
+        };
+        let (k, f) = (ms.stiffness(), ms.slip_force());
+        let ours = FrictionFeedforwardParams::maxwell_slip(&g, &LOOP, ours_drive, k, f).unwrap();
+        same_bits(core, ours, -0.1, seed);
+        seed += 1;
     }
 }
 

@@ -71,6 +71,30 @@ pub struct FrictionFeedforwardState<T> {
     pub prev_reference: f64,
 }
 
+impl<T: Real> Default for FrictionFeedforwardParams<T> {
+    fn default() -> Self {
+        Self {
+            pid: PidParams::default(),
+            model: FeedforwardModel::default(),
+            drive: FeedforwardDrive::default(),
+            dahl: DahlParams::default(),
+            maxwell_slip: MaxwellSlipParams::default(),
+        }
+    }
+}
+
+impl<T: Real> Default for FrictionFeedforwardState<T> {
+    fn default() -> Self {
+        Self {
+            sensor: Sensor::default(),
+            pid: PidCore::default(),
+            dahl: DahlState::default(),
+            maxwell_slip: MaxwellSlipState::default(),
+            prev_reference: f64::NAN,
+        }
+    }
+}
+
 impl<T: Real> FrictionFeedforwardParams<T> {
     /// Feedforward of a Dahl model of stiffness `sigma` [N/m] (0: no model), Coulomb level
     /// `fc` (N) and shape `shape` [-], on `drive`.
@@ -144,9 +168,7 @@ impl<T: Real> Law<T> for FrictionFeedforwardParams<T> {
         let mut st = FrictionFeedforwardState {
             sensor: start.sensor(self.pid.resolution),
             pid: self.pid.core(start),
-            dahl: DahlState::default(),
-            maxwell_slip: MaxwellSlipState::default(),
-            prev_reference: f64::NAN,
+            ..FrictionFeedforwardState::default()
         };
         match self.model {
             FeedforwardModel::Dahl => st.dahl = self.dahl.state(start.friction_model)?,
