@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from ffi_build import ffi_artifact, target_dir
 from niasa import profiles, tunings
+from niasa.control.friction_feedforward import DRIVES
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,6 +57,8 @@ class Record:
 
 
 STAGE = niasa.Stage.als130h()
+LUGRE = niasa.LuGre(sigma0=8.66e6, sigma1=4e3, sigma2=0.0, fc=0.64, fs=0.8, vs=1e-3)
+"""A model niasa-control's friction feedforward does not carry."""
 MOVE = profiles.point_to_point(1e-3, 1.0)
 DURATION = 0.15  # s
 
@@ -98,6 +101,12 @@ def law_and_args(c: Any) -> tuple[str, list[float]]:
     if isinstance(c, niasa.FrictionObserver):
         k, f = c.model.stiffness, c.model.slip_force
         return "friction_observer", [float(len(k)), *k, *f, c.gain]
+    if isinstance(c, niasa.FrictionFeedforward):
+        m, drive = c.model, float(DRIVES.index(c.drive))
+        if isinstance(m, niasa.Dahl):
+            return "friction_feedforward", [0.0, drive, m.sigma, m.fc, m.shape, 0.0]
+        k, f = m.stiffness, m.slip_force
+        return "friction_feedforward", [1.0, drive, 0.0, 0.0, 0.0, float(len(k)), *k, *f]
     if isinstance(c, niasa.VariableGainIntegral):
         return "variable_gain", [c.band, c.gain]
     if isinstance(c, niasa.Npid):
@@ -156,6 +165,16 @@ def _controllers() -> dict[str, Any]:
         "dither": niasa.Dither(pid, 0.05, 700.0, off_band=20 * nm, off_hold=2e-3, fade=4e-3),
         "friction_observer": niasa.FrictionObserver(
             pid, niasa.MaxwellSlip.matching(STAGE.friction), gain=100.0
+        ),
+        "ff_dahl_measured": niasa.FrictionFeedforward.default(pid, STAGE.friction),
+        "ff_dahl_reference": niasa.FrictionFeedforward(
+            aff, niasa.Dahl(4e6, 0.6, shape=1.5), drive="reference"
+        ),
+        "ff_maxwell_slip_measured": niasa.FrictionFeedforward(
+            pid, niasa.MaxwellSlip.matching(niasa.Dahl(4e6, 0.6), 8)
+        ),
+        "ff_maxwell_slip_reference": niasa.FrictionFeedforward(
+            aff, niasa.MaxwellSlip.matching(niasa.Dahl(4e6, 0.6), 8), drive="reference"
         ),
         "variable_gain": niasa.VariableGainIntegral(pid, band=20 * nm, gain=4.0),
         "npid": niasa.Npid(pid, band=20 * nm, gain=5.0),
@@ -355,6 +374,11 @@ def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path)
             k, f = c_args[1 : 1 + m], c_args[1 + m : 1 + 2 * m]
             arrays = [f"(const double[]){{{', '.join(x)}}}" for x in (k, f)]
             c_args = [*arrays, f"{m}u", c_args[1 + 2 * m]]
+        if law == "friction_feedforward":
+            m = int(args[5])
+            k, f = c_args[6 : 6 + m], c_args[6 + m : 6 + 2 * m]
+            arrays = [f"(const double[]){{{', '.join(x)}}}" if m else "NULL" for x in (k, f)]
+            c_args = [f"{int(args[0])}u", f"{int(args[1])}u", *c_args[2:5], *arrays, f"{m}u"]
         if law == "disturbance_observer":
             c_args[3:] = [f"{int(args[3])}u", "true" if args[4] else "false", f"{int(args[5])}u"]
         for precision in ("f64", "f32"):
@@ -410,14 +434,15 @@ def test_export_command_writes_the_header_and_the_json(
     capsys.readouterr()
     assert main(args) == 0
     assert json.loads(capsys.readouterr().out) == export(pid, STAGE, "f64")
-    ff = niasa.FrictionFeedforward(pid, STAGE.friction)
+    ff = niasa.FrictionFeedforward(pid, LUGRE)
     ff.save(tmp_path / "ff.toml")
     assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
-    assert "controller" in capsys.readouterr().err
+    assert "model" in capsys.readouterr().err
 
 
 def test_export_holds_each_law_niasa_control_holds() -> None:
-    """Fails if export takes a law niasa-control does not hold (friction feedforward), if its
+    """Fails if export takes what niasa-control does not hold (an object of no law, friction
+    feedforward of a LuGre model: refused by ``model``, naming the models it carries), if its
     message leaves out a law it holds (each class gives its own fields, ``_c_abi``), or if an
     impulsive pulse shorter than half the stage's period is exported (the C ABI's ``_init``
     refuses a pulse of no sample)."""
@@ -425,12 +450,16 @@ def test_export_holds_each_law_niasa_control_holds() -> None:
 
     pid = tunings.factory(STAGE)
     with pytest.raises(niasa.ParameterError) as unheld:
-        export(niasa.FrictionFeedforward(pid, STAGE.friction), STAGE)
+        export(object(), STAGE)
     assert unheld.value.parameter == "controller"
     held = str(unheld.value).split(" has ", 1)[1]
-    for name in ("Pid", "Niasa", "ResetPid", "ImpulsiveControl"):
+    for name in ("Pid", "Niasa", "ResetPid", "ImpulsiveControl", "FrictionFeedforward"):
         assert name in held
-    assert "FrictionFeedforward" not in held and "ExternalController" not in held
+    assert "ExternalController" not in held
+    with pytest.raises(niasa.ParameterError) as unported:
+        export(niasa.FrictionFeedforward(pid, LUGRE), STAGE)
+    assert unported.value.parameter == "model"
+    assert "Dahl and MaxwellSlip" in str(unported.value) and "LuGre" in str(unported.value)
     period = 1.0 / STAGE.sample_rate
     short = niasa.ImpulsiveControl(pid, band=2e-8, pulse_width=0.4 * period, stiffness=1e6)
     with pytest.raises(niasa.ParameterError) as bad:
@@ -475,7 +504,9 @@ F32_POSITION_BOUND = 2e-9
 """Largest |position(f32) - position(f64)| allowed on the 1 mm move [m]."""
 
 
-@pytest.mark.parametrize("name", ["pid", "pid_niasa"])
+@pytest.mark.parametrize(
+    "name", ["pid", "pid_niasa", "ff_dahl_measured", "ff_maxwell_slip_reference"]
+)
 def test_f32_controller_in_the_loop_stays_near_f64(name: str) -> None:
     """Fails if ``controller_precision="f32"`` does not take the f32 path (the trace equal to
     f64 bit for bit), or if the f32 law's trace leaves f64's by more than
@@ -504,10 +535,11 @@ def test_f32_controller_precision_errors_name_it() -> None:
     with pytest.raises(niasa.ParameterError) as missing:
         niasa.simulate(no_encoder, pid, MOVE, 0.01, controller_precision="f32")
     assert missing.value.parameter == "controller_precision"
-    ff = niasa.FrictionFeedforward(pid, STAGE.friction)
+    ff = niasa.FrictionFeedforward(pid, LUGRE)
     with pytest.raises(niasa.ParameterError) as unported:
         niasa.simulate(STAGE, ff, MOVE, 0.01, controller_precision="f32")
-    assert unported.value.parameter == "controller_precision"
+    assert unported.value.parameter == "model"
+    assert "Dahl and MaxwellSlip" in str(unported.value)
 
 
 def f32_against_f64(passes: int = 10, record: float = 1.0, traces: int = 10) -> dict[str, Any]:
@@ -567,17 +599,17 @@ def test_f32_campaign_settles_like_f64() -> None:
 
 def test_f32_campaign_refuses_what_has_no_f32_build() -> None:
     """Fails if a campaign passes a bad precision to the core unchecked, or runs a law without
-    an f32 build (friction feedforward) in f64 when f32 was asked, or if an f32 campaign's
+    an f32 build (friction feedforward of a LuGre model) in f64 when f32 was asked, or if an f32 campaign's
     settings (and so its checkpoint fingerprint) do not say it ran in f32."""
     pid = tunings.factory(STAGE)
     pattern = niasa.StepPattern(1, 1, 1)
     with pytest.raises(niasa.ParameterError) as bad:
         niasa.campaign(STAGE, {"PID": pid}, MOVE, pattern, controller_precision="f16")
     assert bad.value.parameter == "controller_precision"
-    ff = niasa.FrictionFeedforward(pid, STAGE.friction)
+    ff = niasa.FrictionFeedforward(pid, LUGRE)
     with pytest.raises(niasa.ParameterError) as unported:
         niasa.campaign(STAGE, {"FF": ff}, MOVE, pattern, record=0.6, controller_precision="f32")
-    assert unported.value.parameter == "controller_precision"
+    assert unported.value.parameter == "model"
     res = niasa.campaign(STAGE, {"PID": pid}, MOVE, pattern, record=0.6, controller_precision="f32")
     assert res.settings["controller_precision"] == "f32"
     f64 = niasa.campaign(STAGE, {"PID": pid}, MOVE, pattern, record=0.6)

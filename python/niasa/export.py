@@ -32,7 +32,12 @@ __all__ = ["c_header", "export"]
 
 Precision = Literal["f32", "f64"]
 
-_RESET_MODE_NAMES = {0: "RESET_MODE_EVERY", 1: "RESET_MODE_DWELL", 2: "RESET_MODE_ONCE_PER_MOVE"}
+_ENUM_NAMES = {
+    "mode": ("RESET_MODE_EVERY", "RESET_MODE_DWELL", "RESET_MODE_ONCE_PER_MOVE"),
+    "model": ("FEEDFORWARD_MODEL_DAHL", "FEEDFORWARD_MODEL_MAXWELL_SLIP"),
+    "drive": ("FEEDFORWARD_DRIVE_MEASURED", "FEEDFORWARD_DRIVE_REFERENCE"),
+}
+"""The C enums of the parameter structs, by field name: their constants in value order."""
 
 
 def _pid(pid: Pid, period: float, limit: float, resolution: float) -> dict[str, float]:
@@ -91,7 +96,7 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     controller : ControlLaw
         The law (its gains in SI, at the stage's sample rate): any of the family that
         niasa-control holds (each gives its struct's fields, ``ControlLaw._c_abi``): all but
-        FrictionFeedforward and ExternalController.
+        ExternalController, and FrictionFeedforward of a Dahl or Maxwell-slip model.
     stage : Stage
         Gives the period [s], the force limit (force constant × current limit) [N], the
         encoder resolution [m/count] (must be > 0: the drive's inputs are counts) and the
@@ -110,7 +115,8 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     Raises
     ------
     ParameterError
-        A law niasa-control does not hold, a bad precision, or a stage without quantisation.
+        A law niasa-control does not hold (``controller``), friction feedforward of another
+        model (``model``), a bad precision, or a stage without quantisation.
     """
     if precision not in ("f32", "f64"):
         raise ParameterError(
@@ -161,8 +167,8 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
 def _c_value(v: Any, precision: Precision, key: str) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
-    if key == "mode":
-        return _RESET_MODE_NAMES[int(v)]
+    if key in _ENUM_NAMES:
+        return _ENUM_NAMES[key][int(v)]
     if isinstance(v, int):
         return f"{v}u"
     return float(v).hex() + ("f" if precision == "f32" else "")

@@ -3,13 +3,14 @@
  * Usage: replay INPUT OUTPUT [PARAMS]. INPUT (written by tests/test_embedded.py), every double as the
  * hexadecimal bits of its IEEE-754 binary64 value:
  *   law                                   pid | niasa | disturbance_observer | dither |
- *                                         friction_observer | variable_gain | npid | higs |
- *                                         reset_pid | impulsive
+ *                                         friction_observer | friction_feedforward |
+ *                                         variable_gain | npid | higs | reset_pid | impulsive
  *   kp ki kd derivative_cutoff kvff kaff  SI gains (cutoff 0: unfiltered)
  *   period force_limit resolution         the loop
  *   nargs arg...                          the law's own parameters, in the _init order (the
  *                                         friction observer's: n, n stiffnesses, n slip
- *                                         forces, gain)
+ *                                         forces, gain; friction feedforward's: model, drive,
+ *                                         sigma, fc, shape, n, n stiffnesses, n slip forces)
  *   reference_m counts integral friction_model   the start
  *   n
  *   n lines: reference_m counts reference_counts vff aff
@@ -149,6 +150,11 @@ int main(int argc, char **argv) {
   else if (!strcmp(law, "friction_observer") && a[0] >= 1 && 2 * a[0] + 2 <= nargs) {
     int m = (int)a[0];
     BOTH(friction_observer, &a[1], &a[1 + m], (uint32_t)m, a[1 + 2 * m]);
+  } else if (!strcmp(law, "friction_feedforward") && nargs >= 6 && a[5] >= 0 && a[5] <= 32 &&
+             2 * a[5] + 6 <= nargs) {
+    int m = (int)a[5];
+    BOTH(friction_feedforward, (uint32_t)a[0], (uint32_t)a[1], a[2], a[3], a[4], &a[6], &a[6 + m],
+         (uint32_t)m);
   } else if (!strcmp(law, "variable_gain"))
     BOTH(variable_gain, a[0], a[1]);
   else if (!strcmp(law, "npid"))

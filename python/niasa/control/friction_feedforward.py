@@ -3,17 +3,24 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 from niasa._params import instance_of, one_of, param
 from niasa.control._base import ControlLaw
+from niasa.control.friction_observer import maxwell_slip_fields
 from niasa.control.pid import Pid, base
-from niasa.friction import KINDS_TEXT, MODELS, FrictionModel
+from niasa.errors import ParameterError
+from niasa.friction import KINDS_TEXT, MODELS, Dahl, FrictionModel, MaxwellSlip
 
-__all__ = ["DRIVES", "FrictionFeedforward"]
+__all__ = ["DRIVES", "ON_A_DRIVE", "FrictionFeedforward"]
 
 DRIVES = ("measured", "reference")
-"""What may advance the model."""
+"""What may advance the model (its index is the C ABI's ``drive``)."""
+
+ON_A_DRIVE = ("Dahl", "MaxwellSlip")
+"""The models niasa-control's friction feedforward carries (its index is the C ABI's
+``model``): these run with ``controller_precision="f32"`` and export; the others run in the
+simulator's f64 only."""
 
 
 @dataclass(frozen=True, repr=False)
@@ -22,7 +29,10 @@ class FrictionFeedforward(ControlLaw):
 
     F̂ is the force of an online copy of ``model`` (any friction model of the family), advanced
     once per sample by its drive: the measured position increments (``"measured"``) or the
-    reference increments (``"reference"``). The classic compensation the paper says "relies
+    reference increments (``"reference"``). A Dahl or Maxwell-slip model
+    (:data:`ON_A_DRIVE`) runs niasa-control's law: ``controller_precision="f32"`` and
+    :func:`niasa.export.export` take it; the other models run only in the simulator's f64
+    (both refuse them, naming ``model``). The classic compensation the paper says "relies
     heavily on model accuracy" (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30,
     1994, §5.1). The trace's ``friction_model`` channel records F̂. A zero-stiffness model
     (``Dahl(0.0, fc)``) gives F̂ = 0 and the base PID bit for bit; the disturbance observer has
@@ -69,3 +79,31 @@ class FrictionFeedforward(ControlLaw):
         from niasa.control.niasa import Niasa
 
         return cls(pid, Niasa._from_model(pid, model, fraction, fc_fraction).dahl_model, drive)
+
+    def _c_abi(
+        self, pid: dict[str, float], period: float, delay: int
+    ) -> tuple[str, dict[str, Any]] | None:
+        m = self.model
+        if not isinstance(m, Dahl | MaxwellSlip):
+            raise ParameterError(
+                f"invalid model = {m.kind}: niasa-control's friction feedforward carries the "
+                f"{' and '.join(ON_A_DRIVE)} models (the others run in the simulator's f64 only)",
+                "model",
+            )
+        dahl = {"sigma": 0.0, "fc": 0.0, "shape": 0.0, "rate": 0.0, "unit_shape": False}
+        if isinstance(m, Dahl):
+            dahl = {
+                "sigma": m.sigma,
+                "fc": m.fc,
+                "shape": m.shape,
+                "rate": m.sigma / m.fc,
+                "unit_shape": m.shape == 1.0,
+            }
+        fields: dict[str, Any] = {
+            "pid": pid,
+            "model": ON_A_DRIVE.index(m.kind),
+            "drive": DRIVES.index(self.drive),
+            "dahl": dahl,
+            "maxwell_slip": maxwell_slip_fields(m if isinstance(m, MaxwellSlip) else None),
+        }
+        return "friction_feedforward", fields

@@ -13,7 +13,7 @@ from niasa.friction import MaxwellSlip
 MAX_ELEMENTS = 32
 """The Maxwell-slip elements niasa-control's struct holds (its arrays' length)."""
 
-__all__ = ["FrictionObserver"]
+__all__ = ["FrictionObserver", "maxwell_slip_fields"]
 
 ELEMENTS = 8
 """The default rule's Maxwell-slip elements [-]."""
@@ -69,12 +69,19 @@ class FrictionObserver(ControlLaw):
     def _c_abi(
         self, pid: dict[str, float], period: float, delay: int
     ) -> tuple[str, dict[str, Any]] | None:
-        k, f = list(self.model.stiffness), list(self.model.slip_force)
-        pad = [0.0] * (MAX_ELEMENTS - len(k))
-        elements: dict[str, Any] = {
-            "stiffness": k + pad,
-            "slip_force": f + pad,
-            "w": [fi / ki for ki, fi in zip(k, f, strict=True)] + pad,
-            "len": len(k),
-        }
+        elements = maxwell_slip_fields(self.model)
         return "friction_observer", {"pid": pid, "gain_t": self.gain * period, "model": elements}
+
+
+def maxwell_slip_fields(model: Any) -> dict[str, Any]:
+    """niasa-control's ``MaxwellSlipParams`` of ``model`` (a :class:`MaxwellSlip`; ``None``:
+    the struct's zeros, a law that does not read it), fields in the struct's order, in f64."""
+    k = list(model.stiffness) if model is not None else []
+    f = list(model.slip_force) if model is not None else []
+    pad = [0.0] * (MAX_ELEMENTS - len(k))
+    return {
+        "stiffness": k + pad,
+        "slip_force": f + pad,
+        "w": [fi / ki for ki, fi in zip(k, f, strict=True)] + pad,
+        "len": len(k),
+    }

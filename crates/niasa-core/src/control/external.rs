@@ -12,6 +12,21 @@
 //!               double vff, double aff);                  /* force command (N) */
 //! ```
 //!
+//! or, for an f32 law ([`ExternalController::precision`] [`Precision::F32`]), those of
+//! `niasa_<law>_f32_reset_counts` and `niasa_<law>_f32_update_counts`, the form a drive runs:
+//!
+//! ```c
+//! int32_t reset(const P *params, S *state, int64_t reference_counts, int64_t counts,
+//!               float integral, float friction_model);     /* 0: ready */
+//! float update(const P *params, S *state, int64_t reference_counts, int64_t counts,
+//!              float vff, float aff);                     /* force command (N) */
+//! ```
+//!
+//! fed as `controller_precision="f32"` feeds niasa-control's own f32 build (the reference and
+//! the reading rounded to whole counts, ties to even; the feedforward inputs rounded to f32;
+//! the command widened to f64), so the project's f32 library reproduces that run bit for bit.
+//! An external law runs in its own precision; `controller_precision="f32"` refuses an f64 one.
+//!
 //! The simulator calls `reset` once at the start of a run (a chain: once, its steps carry the
 //! state) and `update` every sample, with the reference \[m\], the encoder reading in whole counts
 //! (`measured / resolution`, exact: the reading is a whole number of counts), and the
@@ -35,7 +50,7 @@
 
 use niasa_control::PidParams;
 
-use super::law_state::{check_start, control_loop, only_f64, refused};
+use super::law_state::{check_start, control_loop, counts, only_f64, refused, Precision};
 use super::{ControlLaw, ControlStart, ControlState, Pid};
 use crate::error::{NiasaError, Result};
 
@@ -49,6 +64,19 @@ const WORDS: usize = MAX_STATE_SIZE / 8;
 type ResetFn = unsafe extern "C" fn(*const u8, *mut u8, f64, i64, f64, f64) -> i32;
 /// `<prefix>_update`: one sample's force command \[N\].
 type UpdateFn = unsafe extern "C" fn(*const u8, *mut u8, f64, i64, f64, f64) -> f64;
+/// `<prefix>_reset_counts` of an f32 law: a fresh state; 0, or a status code.
+type ResetFn32 = unsafe extern "C" fn(*const u8, *mut u8, i64, i64, f32, f32) -> i32;
+/// `<prefix>_update_counts` of an f32 law: one sample's force command \[N\].
+type UpdateFn32 = unsafe extern "C" fn(*const u8, *mut u8, i64, i64, f32, f32) -> f32;
+
+/// The law's update function, by its precision.
+#[derive(Debug, Clone, Copy)]
+enum Update {
+    /// Metre reference, f64.
+    F64(UpdateFn),
+    /// Count reference, f32, with `1 / encoder_resolution` \[counts/m\].
+    F32(UpdateFn32, f64),
+}
 
 /// A law outside niasa, by the addresses of its C functions and parameter struct (see the
 /// module documentation for the contract these addresses carry).
@@ -68,6 +96,10 @@ pub struct ExternalController {
     pub params_size: usize,
     /// Size of the state struct \[bytes\], at most [`MAX_STATE_SIZE`].
     pub state_size: usize,
+    /// The law's precision: the signatures its two functions have (see the module
+    /// documentation).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub precision: Precision,
 }
 
 impl ExternalController {
@@ -118,7 +150,7 @@ impl ExternalController {
 /// The running state of an external law: its buffer and what the loop reads of it.
 #[derive(Debug, Clone, Copy)]
 pub struct ExternalState {
-    update: UpdateFn,
+    update: Update,
     params: *const u8,
     /// The law's own state (its C struct), zeroed, then set by `reset`.
     buffer: [u64; WORDS],
@@ -158,18 +190,31 @@ impl ControlLaw for ExternalController {
             });
         }
         check_start(start)?;
-        only_f64(
-            start,
-            "an external law has niasa-control-ffi's f64 signature",
-        )?;
+        if self.precision == Precision::F64 {
+            only_f64(
+                start,
+                "this external law has niasa-control-ffi's f64 signature (load its f32 build \
+                 with precision=\"f32\")",
+            )?;
+        }
         let lp = control_loop(period, force_limit, start.resolution);
         let pid = PidParams::new(&self.pid.gains(), &lp)
             .and_then(|p| p.snap(self.pid.ksff))
             .map_err(refused)?;
         let integral = start.integral.clamp(-force_limit, force_limit);
+        let inv_resolution = 1.0 / start.resolution;
         // SAFETY: `update` is non-zero (validated) and, by the module's contract, a C function
-        // of type UpdateFn; a function address and a fn pointer have the same representation.
-        let update = unsafe { std::mem::transmute::<usize, UpdateFn>(self.update) };
+        // of the type of the law's precision; a function address and a fn pointer have the
+        // same representation.
+        let update = unsafe {
+            match self.precision {
+                Precision::F64 => Update::F64(std::mem::transmute::<usize, UpdateFn>(self.update)),
+                Precision::F32 => Update::F32(
+                    std::mem::transmute::<usize, UpdateFn32>(self.update),
+                    inv_resolution,
+                ),
+            }
+        };
         let mut state = ExternalState {
             update,
             params: self.params as *const u8,
@@ -179,20 +224,26 @@ impl ControlLaw for ExternalController {
             resolution: start.resolution,
         };
         if self.reset != 0 {
-            // SAFETY: as for `update`, with ResetFn.
-            let reset = unsafe { std::mem::transmute::<usize, ResetFn>(self.reset) };
-            let counts = (start.measured / start.resolution).round() as i64;
-            // SAFETY: by the contract, `params` is the law's struct and the law writes at most
+            let (params, buffer) = (state.params, state.buffer.as_mut_ptr().cast());
+            // SAFETY: `reset` is non-zero, by the contract a C function of the law's
+            // precision's type; `params` is the law's struct and the law writes at most
             // `state_size` <= MAX_STATE_SIZE bytes of the buffer, which is 8-byte aligned.
             let status = unsafe {
-                reset(
-                    state.params,
-                    state.buffer.as_mut_ptr().cast(),
-                    start.reference,
-                    counts,
-                    integral,
-                    start.friction_model,
-                )
+                match self.precision {
+                    Precision::F64 => {
+                        let reset = std::mem::transmute::<usize, ResetFn>(self.reset);
+                        let counts = (start.measured / start.resolution).round() as i64;
+                        let f0 = start.friction_model;
+                        reset(params, buffer, start.reference, counts, integral, f0)
+                    }
+                    Precision::F32 => {
+                        let reset = std::mem::transmute::<usize, ResetFn32>(self.reset);
+                        let r = counts(start.reference, inv_resolution);
+                        let c = counts(start.measured, inv_resolution);
+                        let f0 = start.friction_model as f32;
+                        reset(params, buffer, r, c, integral as f32, f0)
+                    }
+                }
             };
             if status != 0 {
                 return Err(NiasaError::Inconsistent {
@@ -218,18 +269,20 @@ impl ControlState for ExternalState {
 
     #[inline(always)]
     fn step(&mut self, reference: f64, vff: f64, aff: f64, _sff: f64, measured: f64) -> f64 {
-        // The reading is a whole number of counts (the loop checked the resolution at start).
-        let counts = (measured / self.resolution).round() as i64;
-        // SAFETY: as in `start`: `update` and `params` by the contract, the buffer ours.
-        unsafe {
-            (self.update)(
-                self.params,
-                self.buffer.as_mut_ptr().cast(),
-                reference,
-                counts,
-                vff,
-                aff,
-            )
+        let (params, buffer) = (self.params, self.buffer.as_mut_ptr().cast());
+        match self.update {
+            Update::F64(update) => {
+                // The reading is a whole number of counts (the loop checked the resolution).
+                let counts = (measured / self.resolution).round() as i64;
+                // SAFETY: as in `start`: `update` and `params` by the contract, the buffer ours.
+                unsafe { update(params, buffer, reference, counts, vff, aff) }
+            }
+            Update::F32(update, inv_resolution) => {
+                let r = counts(reference, inv_resolution);
+                let c = counts(measured, inv_resolution);
+                // SAFETY: as for F64.
+                f64::from(unsafe { update(params, buffer, r, c, vff as f32, aff as f32) })
+            }
         }
     }
 }
@@ -268,6 +321,7 @@ mod tests {
             params: params as *const f64 as usize,
             params_size: 8,
             state_size: 8,
+            precision: Precision::F64,
         }
     }
 
@@ -291,6 +345,39 @@ mod tests {
         assert_eq!(a.step(0.0, 0.0, 0.0, 0.0, 0.0), 0.0);
         assert_eq!(a.buffer[0], 2.0f64.to_bits());
         assert_eq!(b.buffer[0], 0, "a second run has its own zeroed state");
+    }
+
+    /// The f32 form: `params[0]` \[N/count\] times the count error, in f32.
+    extern "C" fn update32(p: *const u8, _: *mut u8, r: i64, counts: i64, _: f32, _: f32) -> f32 {
+        // SAFETY: the test passes an f64 parameter.
+        unsafe { *p.cast::<f64>() as f32 * (r - counts) as f32 }
+    }
+
+    /// Fails if an f32 law is called with the f64 signature, or is fed anything but the
+    /// reference and the reading rounded to whole counts; or if `controller_precision="f32"`
+    /// runs an f64 law.
+    #[test]
+    fn an_f32_law_takes_counts_and_f32() {
+        let gain = 0.5;
+        let l = ExternalController {
+            update: update32 as *const () as usize,
+            precision: Precision::F32,
+            ..law(&gain)
+        };
+        let mut s = l.start(1e-4, 10.0, &start()).unwrap();
+        assert_eq!(s.step(7.4e-9, 0.0, 0.0, 0.0, 3e-9), 0.5 * 4.0);
+        let f32_start = ControlStart {
+            precision: Precision::F32,
+            ..start()
+        };
+        assert!(l.start(1e-4, 10.0, &f32_start).is_ok());
+        assert!(matches!(
+            law(&gain).start(1e-4, 10.0, &f32_start),
+            Err(NiasaError::Inconsistent {
+                name: "controller_precision",
+                ..
+            })
+        ));
     }
 
     #[test]

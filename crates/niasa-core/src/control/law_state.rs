@@ -72,7 +72,7 @@ impl<C: Compensator> std::fmt::Debug for LawState<C> {
 /// The whole number of counts nearest `x / resolution` (`x · inv_resolution`), as the
 /// simulator's quantiser rounds (ties to even).
 #[inline(always)]
-fn counts(x: f64, inv_resolution: f64) -> i64 {
+pub fn counts(x: f64, inv_resolution: f64) -> i64 {
     (x * inv_resolution).round_ties_even() as i64
 }
 
