@@ -599,8 +599,8 @@ def test_f32_campaign_settles_like_f64() -> None:
 
 def test_f32_campaign_refuses_what_has_no_f32_build() -> None:
     """Fails if a campaign passes a bad precision to the core unchecked, or runs a law without
-    an f32 build (friction feedforward of a LuGre model) in f64 when f32 was asked, or if an f32 campaign's
-    settings (and so its checkpoint fingerprint) do not say it ran in f32."""
+    an f32 build (friction feedforward of a LuGre model) in f64 when f32 was asked, or if an
+    f32 campaign's settings (and so its checkpoint fingerprint) do not say it ran in f32."""
     pid = tunings.factory(STAGE)
     pattern = niasa.StepPattern(1, 1, 1)
     with pytest.raises(niasa.ParameterError) as bad:

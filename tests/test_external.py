@@ -1,6 +1,8 @@
 """niasa.ExternalController: a law from a shared library (niasa-control-ffi's C ABI) or a numba
 ``cfunc`` in niasa's loop. The project's own cdylib, loaded as an external law, reproduces the
-built-in Pid and Niasa bit for bit (simulate and a paired campaign); a numba PID written in
+built-in Pid, Niasa and friction feedforward bit for bit (simulate and a paired campaign), its
+f32 build loaded with ``precision="f32"`` the built-in ``controller_precision="f32"`` runs;
+a numba PID written in
 pid.rs's operation order reproduces the built-in Pid bit for bit."""
 
 from __future__ import annotations
@@ -44,40 +46,78 @@ def library() -> Path:
     return ffi_library()
 
 
-def ffi_params(library: Path, law: str, pid: niasa.Pid, *extra: float) -> bytes:
-    """The parameter struct the ffi's own ``niasa_<law>_f64_init`` fills on STAGE."""
+Extra = float | int | tuple[float, ...] | None
+"""An ``_init`` argument after the gains and the loop: a double, a ``uint32_t``, an array of
+doubles, or a null pointer."""
+
+
+def _c_argument(x: Extra) -> tuple[Any, Any]:
+    """The ctypes type and value of ``x``."""
+    if x is None:
+        return ctypes.c_void_p, None
+    if isinstance(x, tuple):
+        return ctypes.POINTER(ctypes.c_double), (ctypes.c_double * len(x))(*x)
+    if isinstance(x, int):
+        return ctypes.c_uint32, x
+    return ctypes.c_double, x
+
+
+def ffi_params(
+    library: Path, law: str, pid: niasa.Pid, *extra: Extra, precision: str = "f64"
+) -> bytes:
+    """The parameter struct the ffi's own ``niasa_<law>_<precision>_init`` fills on STAGE."""
     lib = ctypes.CDLL(str(library))
-    init = getattr(lib, f"niasa_{law}_f64_init")
+    init = getattr(lib, f"niasa_{law}_{precision}_init")
     init.restype = ctypes.c_int32
+    args = [_c_argument(x) for x in extra]
     init.argtypes = [ctypes.c_void_p, ctypes.POINTER(_Gains), ctypes.POINTER(_Loop)]
-    init.argtypes += [ctypes.c_double] * len(extra)
+    init.argtypes += [t for t, _ in args]
     gains = _Gains(pid.kp, pid.ki, pid.kd, pid.derivative_cutoff or 0.0, pid.kvff, pid.kaff)
     lp = _Loop(1.0 / STAGE.sample_rate, STAGE.force_constant * STAGE.current_limit)
     lp.resolution = STAGE.encoder_resolution
     out = (ctypes.c_uint64 * 512)()
-    assert init(out, gains, lp, *extra) == 0
+    assert init(out, gains, lp, *(v for _, v in args)) == 0
     return bytes(out)
 
 
-def external(library: Path, law: str, controller: Any, *extra: float) -> niasa.ExternalController:
+def external(
+    library: Path, law: str, controller: Any, *extra: Extra, precision: str = "f64"
+) -> niasa.ExternalController:
     pid = controller if isinstance(controller, niasa.Pid) else controller.pid
     return niasa.ExternalController(
         str(library),
-        f"niasa_{law}_f64",
-        ffi_params(library, law, pid, *extra),
+        f"niasa_{law}_{precision}",
+        ffi_params(library, law, pid, *extra, precision=precision),
         state_size=STATE_SIZE,
         pid=pid,
+        precision=precision,  # type: ignore[arg-type]
     )
 
 
-def _laws() -> dict[str, tuple[str, Any, tuple[float, ...]]]:
+def _laws() -> dict[str, tuple[str, Any, tuple[Extra, ...]]]:
     pid = tunings.factory(STAGE)
     aff = tunings.high_performance(STAGE)
     nm = niasa.Niasa(aff, tau_d=0.01, sigma_hat=4e6, fc_hat=0.6, shape=1.5)
+    dahl = niasa.FrictionFeedforward.default(pid, STAGE.friction)
+    d = dahl.model
+    slip = niasa.FrictionFeedforward(
+        aff, niasa.MaxwellSlip.matching(niasa.Dahl(4e6, 0.6), 8), drive="reference"
+    )
+    k, f = slip.model.stiffness, slip.model.slip_force
     return {
         "pid": ("pid", pid, ()),
         "pid_aff": ("pid", aff, ()),
         "pid_niasa": ("niasa", nm, (nm.tau_d, nm.sigma_hat, nm.fc_hat, nm.shape)),
+        "ff_dahl": (
+            "friction_feedforward",
+            dahl,
+            (0, 0, d.sigma, d.fc, d.shape, None, None, 0),
+        ),
+        "ff_maxwell_slip_reference": (
+            "friction_feedforward",
+            slip,
+            (1, 1, 0.0, 0.0, 0.0, tuple(k), tuple(f), len(k)),
+        ),
     }
 
 
@@ -99,6 +139,47 @@ def test_own_library_reproduces_the_builtin_law(library: Path, name: str) -> Non
     assert np.any(a.control != 0.0)
     assert same_bits(a.control, b.control)
     assert same_bits(a.position, b.position)
+
+
+@pytest.mark.parametrize("name", list(LAWS))
+def test_own_f32_library_reproduces_the_builtin_f32_build(library: Path, name: str) -> None:
+    """Fails if ``precision="f32"`` calls another signature than the count-reference f32 one,
+    or feeds the law other inputs than ``controller_precision="f32"`` feeds the built-in f32
+    build (the reference and the reading in counts rounded ties to even, f32 feedforward, the
+    start), or loses a bit of the f32 command on the way back; or if the f32 law does not
+    survive pickling (a process pool, a dask worker) as an f32 law."""
+    law, builtin, extra = LAWS[name]
+    ours = external(library, law, builtin, *extra, precision="f32")
+    a = niasa.simulate(STAGE, builtin, MOVE, DURATION, seed=3, controller_precision="f32")
+    b = niasa.simulate(STAGE, ours, MOVE, DURATION, seed=3)
+    f64 = niasa.simulate(STAGE, builtin, MOVE, DURATION, seed=3)
+    assert not same_bits(a.control, f64.control), "the built-in law ran in f64"
+    assert same_bits(a.control, b.control)
+    assert same_bits(a.position, b.position)
+    c = niasa.simulate(STAGE, ours, MOVE, DURATION, seed=3, controller_precision="f32")
+    assert same_bits(a.control, c.control)
+    back = pickle.loads(pickle.dumps(ours))
+    assert back.precision == "f32"
+    assert same_bits(a.control, niasa.simulate(STAGE, back, MOVE, DURATION, seed=3).control)
+
+
+def test_f32_precision_errors_name_it(library: Path) -> None:
+    """Fails if an f64 law is run when ``controller_precision="f32"`` asks for f32 builds,
+    if a bad precision reaches the library, or if an f32 law's missing count-reference
+    symbol is not named."""
+    law, builtin, extra = LAWS["pid"]
+    ours = external(library, law, builtin, *extra)
+    with pytest.raises(niasa.ParameterError) as f64_law:
+        niasa.simulate(STAGE, ours, MOVE, 0.01, controller_precision="f32")
+    assert f64_law.value.parameter == "controller_precision"
+    assert 'precision="f32"' in str(f64_law.value)
+    with pytest.raises(niasa.ParameterError) as bad:
+        niasa.ExternalController(str(library), "niasa_pid_f32", b"", 64, precision="f16")  # type: ignore[arg-type]
+    assert bad.value.parameter == "precision"
+    with pytest.raises(niasa.ParameterError) as missing:
+        niasa.ExternalController(str(library), "niasa_pid", b"", 64, precision="f32")
+    assert missing.value.parameter == "prefix"
+    assert "niasa_pid_update_counts" in str(missing.value)
 
 
 def test_own_library_in_a_paired_campaign(library: Path) -> None:

@@ -9,9 +9,21 @@ The law is two C functions, those of ``crates/niasa-control-ffi/include/niasa_co
     double  <prefix>_update(const P *params, S *state, double reference_m, int64_t counts,
                             double vff, double aff);                   /* force [N] */
 
+or, for an f32 law (``precision="f32"``), those of ``niasa_<law>_f32_reset_counts`` and
+``niasa_<law>_f32_update_counts`` (symbols ``<prefix>_reset_counts`` and
+``<prefix>_update_counts``), the form a drive runs::
+
+    int32_t <prefix>_reset_counts(const P *params, S *state, int64_t reference_counts,
+                                  int64_t counts, float integral, float friction_model);
+    float   <prefix>_update_counts(const P *params, S *state, int64_t reference_counts,
+                                   int64_t counts, float vff, float aff);
+
 niasa-core calls ``reset`` once at the start of a run and ``update`` every sample with the
-reference [m], the encoder reading [counts], and the feedforward velocity [m/s] and
-acceleration [m/s²] of the base PID's timing rule (``controller.pid``); see
+reference [m] (f32: [counts], rounded to the nearest, ties to even), the encoder reading
+[counts], and the feedforward velocity [m/s] and acceleration [m/s²] (f32: rounded to f32) of
+the base PID's timing rule (``controller.pid``): an f32 law is fed exactly as
+``controller_precision="f32"`` feeds niasa-control's own f32 build. A law runs in its own
+precision; ``controller_precision="f32"`` refuses an f64 law. See
 ``crates/niasa-core/src/control/external.rs`` for the contract. The object keeps the library
 loaded and the parameter struct (copied into an 8-byte-aligned buffer) alive: the addresses
 its :meth:`~ExternalController.to_dict` hands niasa-core are valid while it lives, and only in
@@ -25,15 +37,15 @@ from __future__ import annotations
 import ctypes
 import os
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 from niasa._args import integer
-from niasa._params import as_is, instance_of, param
+from niasa._params import as_is, instance_of, one_of, param
 from niasa.control._base import ControlLaw
 from niasa.control.pid import Pid
 from niasa.errors import ParameterError
 
-__all__ = ["ExternalController"]
+__all__ = ["PRECISIONS", "ExternalController"]
 
 _ARGUMENTS = (
     ctypes.c_void_p,
@@ -48,6 +60,12 @@ then integral and model friction (N) for the reset, feedforward velocity (m/s) a
 acceleration (m/s²) for the update."""
 _RESET = ctypes.CFUNCTYPE(ctypes.c_int32, *_ARGUMENTS)
 _UPDATE = ctypes.CFUNCTYPE(ctypes.c_double, *_ARGUMENTS)
+
+PRECISIONS = ("f64", "f32")
+"""The precisions an external law may have (the signatures of its functions)."""
+
+_SUFFIXES = {"f64": ("update", "reset"), "f32": ("update_counts", "reset_counts")}
+"""The symbols of a library law, after ``<prefix>_``, by precision: update, then reset."""
 
 
 def _state_size(value: Any) -> int:
@@ -97,6 +115,11 @@ class ExternalController(ControlLaw):
         acceleration samples are passed), zero gains.
     name : str or None, default None
         A label for reports.
+    precision : {"f64", "f32"}, default "f64"
+        The law's float type: ``"f64"`` calls ``<prefix>_reset`` and ``<prefix>_update``
+        (e.g. ``niasa_pid_f64``), ``"f32"`` the count-reference functions
+        ``<prefix>_reset_counts`` and ``<prefix>_update_counts`` (e.g. ``niasa_pid_f32``),
+        fed as ``controller_precision="f32"`` feeds the built-in f32 build.
     """
 
     kind: ClassVar[str] = "ExternalController"
@@ -107,6 +130,7 @@ class ExternalController(ControlLaw):
     state_size: int | None = param(default=None, convert=as_is)
     pid: Pid | None = param(default=None, convert=instance_of(Pid))
     name: str | None = param(default=None, convert=as_is)
+    precision: Literal["f64", "f32"] = param(default="f64", convert=one_of(PRECISIONS))
 
     def __post_init__(self) -> None:
         if self.pid is None:
@@ -116,6 +140,8 @@ class ExternalController(ControlLaw):
                 f"invalid params = {self.params!r}: the parameter struct as bytes", "params"
             )
         object.__setattr__(self, "params", bytes(self.params))
+        # Checked before the library is read: it names the symbols.
+        one_of(PRECISIONS)("precision", self.precision, "")
         functions = self.__dict__.get("_functions")
         if functions is None:
             update, reset, size = self._load()
@@ -154,7 +180,7 @@ class ExternalController(ControlLaw):
             except AttributeError:
                 return None
 
-        found = {s: symbol(s) for s in ("update", "reset")}
+        found = {s: symbol(s) for s in _SUFFIXES[self.precision]}
         missing = [f"{self.prefix}_{s}" for s, f in found.items() if f is None]
         if missing:
             raise ParameterError(
@@ -173,7 +199,8 @@ class ExternalController(ControlLaw):
             query.restype = ctypes.c_size_t
             query.argtypes = []
             size = int(query())
-        return _address("update", found["update"]), _address("reset", found["reset"]), size
+        update, reset = (found[s] for s in _SUFFIXES[self.precision])
+        return _address("update", update), _address("reset", reset), size
 
     @classmethod
     def from_cfunc(
@@ -185,11 +212,14 @@ class ExternalController(ControlLaw):
         *,
         pid: Pid | None = None,
         name: str | None = None,
+        precision: Literal["f64", "f32"] = "f64",
     ) -> ExternalController:
         """A law compiled at run time, e.g. by numba's ``cfunc`` with the C ABI's signatures
         (``float64(voidptr, voidptr, float64, int64, float64, float64)`` for ``update``,
-        ``int32(...)`` the same for ``reset``); each argument is the function object (its
-        ``.address`` is read) or its address.
+        ``int32(...)`` the same for ``reset``; with ``precision="f32"``,
+        ``float32(voidptr, voidptr, int64, int64, float32, float32)`` and
+        ``int32(...)`` the same: the count-reference form); each argument is the function
+        object (its ``.address`` is read) or its address.
 
         ``reset=None`` starts the state zeroed; ``state_size`` is the state's size [bytes]
         (1 to 4096), the other parameters as in the class. The function objects are kept
@@ -203,6 +233,7 @@ class ExternalController(ControlLaw):
             "state_size": state_size,
             "pid": pid,
             "name": name,
+            "precision": precision,
         }
         for k, v in fields.items():
             object.__setattr__(obj, k, v)
@@ -214,7 +245,8 @@ class ExternalController(ControlLaw):
 
     def replace(self, **changes: Any) -> ExternalController:
         """A copy with some parameters changed (a law from :meth:`from_cfunc` keeps its
-        functions; only ``params``, ``state_size``, ``pid`` and ``name`` change)."""
+        functions and their precision; only ``params``, ``state_size``, ``pid`` and ``name``
+        change)."""
         if self.__dict__.get("_functions") is None:
             new: ExternalController = super().replace(**changes)
             return new
@@ -227,7 +259,7 @@ class ExternalController(ControlLaw):
             )
         kept = {"params": self.params, "state_size": self.state_size, "pid": self.pid}
         update, reset = self.__dict__["_callbacks"]
-        merged = {**kept, "name": self.name, **changes}
+        merged = {**kept, "name": self.name, "precision": self.precision, **changes}
         return type(self).from_cfunc(update, reset, **merged)
 
     def to_dict(self) -> dict[str, Any]:
@@ -243,6 +275,7 @@ class ExternalController(ControlLaw):
             "params": ctypes.addressof(buffer) if n else 0,
             "params_size": n,
             "state_size": self.state_size,
+            "precision": self.precision,
         }
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -257,7 +290,15 @@ class ExternalController(ControlLaw):
                 "a shared library and use ExternalController(library, prefix, params)",
                 "controller",
             )
-        fields = (self.library, self.prefix, self.params, self.state_size, self.pid, self.name)
+        fields = (
+            self.library,
+            self.prefix,
+            self.params,
+            self.state_size,
+            self.pid,
+            self.name,
+            self.precision,
+        )
         return (type(self), fields)
 
     def save(self, path: Any) -> Any:
