@@ -9,9 +9,15 @@
 
 /**
  * The friction model friction feedforward carries (the fields of
- * [`FrictionFeedforwardParams`] it reads).
+ * [`FrictionFeedforwardParams`] it reads). A `uint32_t` in C (not a C enum, whose size the
+ * ARM EABI's short enums change), so that the struct's layout is the same on the host and
+ * on a drive.
  */
-typedef enum FeedforwardModel {
+enum FeedforwardModel
+#ifdef __cplusplus
+  : uint32_t
+#endif // __cplusplus
+ {
   /**
    * Dahl (`dahl`).
    */
@@ -20,12 +26,19 @@ typedef enum FeedforwardModel {
    * Maxwell-slip (`maxwell_slip`).
    */
   FEEDFORWARD_MODEL_MAXWELL_SLIP = 1,
-} FeedforwardModel;
+};
+#ifndef __cplusplus
+typedef uint32_t FeedforwardModel;
+#endif // __cplusplus
 
 /**
- * What advances the model.
+ * What advances the model (a `uint32_t` in C, as [`FeedforwardModel`]).
  */
-typedef enum FeedforwardDrive {
+enum FeedforwardDrive
+#ifdef __cplusplus
+  : uint32_t
+#endif // __cplusplus
+ {
   /**
    * The measured position increments.
    */
@@ -34,7 +47,10 @@ typedef enum FeedforwardDrive {
    * The reference increments.
    */
   FEEDFORWARD_DRIVE_REFERENCE = 1,
-} FeedforwardDrive;
+};
+#ifndef __cplusplus
+typedef uint32_t FeedforwardDrive;
+#endif // __cplusplus
 
 /**
  * Which crossings reset the integral.
@@ -665,11 +681,11 @@ typedef struct FrictionFeedforwardParams_f64 {
   /**
    * Which model runs (the other's fields are unused).
    */
-  enum FeedforwardModel model;
+  FeedforwardModel model;
   /**
    * What advances it.
    */
-  enum FeedforwardDrive drive;
+  FeedforwardDrive drive;
   /**
    * The Dahl model ([`FeedforwardModel::Dahl`]).
    */
@@ -805,11 +821,11 @@ typedef struct FrictionFeedforwardParams_f32 {
   /**
    * Which model runs (the other's fields are unused).
    */
-  enum FeedforwardModel model;
+  FeedforwardModel model;
   /**
    * What advances it.
    */
-  enum FeedforwardDrive drive;
+  FeedforwardDrive drive;
   /**
    * The Dahl model ([`FeedforwardModel::Dahl`]).
    */

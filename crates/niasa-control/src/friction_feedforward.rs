@@ -16,9 +16,11 @@ use crate::pid::{Loop, PidCore, PidGains, PidParams};
 use crate::{Law, Real, Start};
 
 /// The friction model friction feedforward carries (the fields of
-/// [`FrictionFeedforwardParams`] it reads).
+/// [`FrictionFeedforwardParams`] it reads). A `uint32_t` in C (not a C enum, whose size the
+/// ARM EABI's short enums change), so that the struct's layout is the same on the host and
+/// on a drive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[repr(C)]
+#[repr(u32)]
 pub enum FeedforwardModel {
     /// Dahl (`dahl`).
     #[default]
@@ -27,9 +29,9 @@ pub enum FeedforwardModel {
     MaxwellSlip = 1,
 }
 
-/// What advances the model.
+/// What advances the model (a `uint32_t` in C, as [`FeedforwardModel`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[repr(C)]
+#[repr(u32)]
 pub enum FeedforwardDrive {
     /// The measured position increments.
     #[default]
