@@ -154,8 +154,10 @@ pub struct ExternalState {
     params: *const u8,
     /// The law's own state (its C struct), zeroed, then set by `reset`.
     buffer: [u64; WORDS],
-    /// The base PID's coefficients, for the feedforward that primes the delay line.
+    /// The base PID's coefficients, for the feedforward that primes the delay line (in f64).
     pid: PidParams<f64>,
+    /// The same in f32, for an f32 law (primed as niasa-control's f32 build primes it).
+    pid32: PidParams<f32>,
     /// The integral term at the start \[N\] (clamped; the law's own integral is inside it).
     integral: f64,
     /// Encoder resolution \[m/count\].
@@ -201,6 +203,9 @@ impl ControlLaw for ExternalController {
         let pid = PidParams::new(&self.pid.gains(), &lp)
             .and_then(|p| p.snap(self.pid.ksff))
             .map_err(refused)?;
+        let pid32 = PidParams::new(&self.pid.gains(), &lp)
+            .and_then(|p| p.snap(self.pid.ksff))
+            .map_err(refused)?;
         let integral = start.integral.clamp(-force_limit, force_limit);
         let inv_resolution = 1.0 / start.resolution;
         // SAFETY: `update` is non-zero (validated) and, by the module's contract, a C function
@@ -220,6 +225,7 @@ impl ControlLaw for ExternalController {
             params: self.params as *const u8,
             buffer: [0; WORDS],
             pid,
+            pid32,
             integral,
             resolution: start.resolution,
         };
@@ -259,7 +265,12 @@ impl ControlLaw for ExternalController {
 impl ControlState for ExternalState {
     #[inline(always)]
     fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
-        self.pid.feedforward(vff, aff, sff)
+        match self.update {
+            Update::F64(_) => self.pid.feedforward(vff, aff, sff),
+            Update::F32(..) => {
+                f64::from(self.pid32.feedforward(vff as f32, aff as f32, sff as f32))
+            }
+        }
     }
 
     #[inline(always)]
