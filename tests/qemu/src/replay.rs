@@ -13,9 +13,8 @@ use core::mem::size_of;
 
 use niasa_control::{
     update, DisturbanceObserverParams, DitherParams, FrictionFeedforwardParams,
-    FrictionObserverParams, HigsParams,
-    ImpulsiveParams, Law, NiasaParams, NpidParams, PidParams, Real, Reference, ResetPidParams,
-    Start, VariableGainParams,
+    FrictionObserverParams, HigsParams, ImpulsiveParams, Law, NiasaParams, NpidParams, PidParams,
+    Real, Reference, ResetPidParams, Start, VariableGainParams,
 };
 
 /// A malformed input or a law's refusal.
@@ -120,11 +119,11 @@ pub fn run<W: Write>(input: &[u8], out: &mut W) -> Result<(), Error> {
             b"friction_observer" => {
                 case::<FrictionObserverParams<f64>, FrictionObserverParams<f32>, W>(&mut t, out)?
             }
-            b"friction_feedforward" => case::<
-                FrictionFeedforwardParams<f64>,
-                FrictionFeedforwardParams<f32>,
-                W,
-            >(&mut t, out)?,
+            b"friction_feedforward" => {
+                case::<FrictionFeedforwardParams<f64>, FrictionFeedforwardParams<f32>, W>(
+                    &mut t, out,
+                )?
+            }
             b"variable_gain" => {
                 case::<VariableGainParams<f64>, VariableGainParams<f32>, W>(&mut t, out)?
             }
