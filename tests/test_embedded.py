@@ -497,7 +497,10 @@ def test_a_duration_beyond_a_uint32_count_is_refused_by_name(field: str, law: An
 
 # The f32 build in the loop (simulate(..., controller_precision="f32")). Measured on this move
 # (seed 7): position within 1.1e-10 m (PID) and 3.3e-10 m (PID+NIASA) of f64, command within
-# 2.8e-4 N and 3.2e-3 N (peak 3.6 N); the bounds below leave a margin of 6x and 10x. At 1 mm
+# 2.8e-4 N and 3.2e-3 N (peak 3.6 N); the bounds below leave a margin of 6x and 10x. Friction
+# feedforward (Dahl, measured drive; Maxwell-slip, reference drive): 9.5e-10 m and 1.2e-10 m,
+# 3.0e-3 N and 2.4e-3 N (peaks 3.4 and 2.7 N): margins of 2.1x and 17x in position, 11x in
+# command. At 1 mm
 # an f32 error in metres (ulp 1.2e-10 m) would stay inside them too: the integer-count form
 # itself is checked by crates/niasa-control-ffi/tests/against_core.rs.
 F32_POSITION_BOUND = 2e-9
