@@ -53,9 +53,15 @@ typedef uint32_t FeedforwardDrive;
 #endif // __cplusplus
 
 /**
- * Which crossings reset the integral.
+ * Which crossings reset the integral. A `uint32_t` in C (not a C enum, whose size the ARM
+ * EABI's short enums change: one byte on a Cortex-M, four on the host), so that
+ * [`ResetPidParams`]'s layout is the same on the host and on a drive.
  */
-typedef enum ResetMode {
+enum ResetMode
+#ifdef __cplusplus
+  : uint32_t
+#endif // __cplusplus
+ {
   /**
    * Every crossing.
    */
@@ -68,7 +74,10 @@ typedef enum ResetMode {
    * The first crossing after each move ends.
    */
   RESET_MODE_ONCE_PER_MOVE = 2,
-} ResetMode;
+};
+#ifndef __cplusplus
+typedef uint32_t ResetMode;
+#endif // __cplusplus
 
 /**
  * The PID's per-sample coefficients (immutable while running).
@@ -1445,7 +1454,7 @@ typedef struct ResetPidParams_f64 {
   /**
    * Which crossings fire.
    */
-  enum ResetMode mode;
+  ResetMode mode;
 } ResetPidParams_f64;
 
 /**
@@ -1512,7 +1521,7 @@ typedef struct ResetPidParams_f32 {
   /**
    * Which crossings fire.
    */
-  enum ResetMode mode;
+  ResetMode mode;
 } ResetPidParams_f32;
 
 /**

@@ -40,6 +40,11 @@ pub enum FeedforwardDrive {
     Reference = 1,
 }
 
+// Four bytes on every target (the no_std build for thumbv7em-none-eabihf fails otherwise).
+const _: () = assert!(
+    core::mem::size_of::<FeedforwardModel>() == 4 && core::mem::size_of::<FeedforwardDrive>() == 4
+);
+
 /// Friction feedforward coefficients.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]

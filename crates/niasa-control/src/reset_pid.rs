@@ -7,9 +7,11 @@ use crate::move_end::MoveEnd;
 use crate::pid::{Loop, PidCore, PidGains, PidParams};
 use crate::{Law, Real, Start};
 
-/// Which crossings reset the integral.
+/// Which crossings reset the integral. A `uint32_t` in C (not a C enum, whose size the ARM
+/// EABI's short enums change: one byte on a Cortex-M, four on the host), so that
+/// [`ResetPidParams`]'s layout is the same on the host and on a drive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[repr(C)]
+#[repr(u32)]
 pub enum ResetMode {
     /// Every crossing.
     #[default]
@@ -19,6 +21,9 @@ pub enum ResetMode {
     /// The first crossing after each move ends.
     OncePerMove = 2,
 }
+
+// Four bytes on every target (the no_std build for thumbv7em-none-eabihf fails otherwise).
+const _: () = assert!(core::mem::size_of::<ResetMode>() == 4);
 
 /// Reset PID coefficients.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -58,7 +58,6 @@ _ARGUMENTS = (
 """What `<prefix>_reset` and `<prefix>_update` take: params, state, reference (m), counts,
 then integral and model friction (N) for the reset, feedforward velocity (m/s) and
 acceleration (m/s²) for the update."""
-_RESET = ctypes.CFUNCTYPE(ctypes.c_int32, *_ARGUMENTS)
 _UPDATE = ctypes.CFUNCTYPE(ctypes.c_double, *_ARGUMENTS)
 
 PRECISIONS = ("f64", "f32")
