@@ -26,6 +26,10 @@ enum FeedforwardModel
    * Maxwell-slip (`maxwell_slip`).
    */
   FEEDFORWARD_MODEL_MAXWELL_SLIP = 1,
+  /**
+   * LuGre (`lugre`).
+   */
+  FEEDFORWARD_MODEL_LU_GRE = 2,
 };
 #ifndef __cplusplus
 typedef uint32_t FeedforwardModel;
@@ -680,6 +684,40 @@ typedef struct MaxwellSlipParams_f64 {
 } MaxwellSlipParams_f64;
 
 /**
+ * LuGre model coefficients for one sample period.
+ */
+typedef struct LuGreParams_f64 {
+  /**
+   * Bristle stiffness `sigma0` [N/m].
+   */
+  double sigma0;
+  /**
+   * Micro-damping `sigma1` [N·s/m].
+   */
+  double sigma1;
+  /**
+   * Viscous friction `sigma2` [N·s/m].
+   */
+  double sigma2;
+  /**
+   * Coulomb level `fc` (N).
+   */
+  double fc;
+  /**
+   * Stiction level `fs` (N).
+   */
+  double fs;
+  /**
+   * Stribeck velocity `vs` [m/s].
+   */
+  double vs;
+  /**
+   * The sample period `h` (s) over which a displacement is held.
+   */
+  double period;
+} LuGreParams_f64;
+
+/**
  * Friction feedforward coefficients.
  */
 typedef struct FrictionFeedforwardParams_f64 {
@@ -688,7 +726,7 @@ typedef struct FrictionFeedforwardParams_f64 {
    */
   struct PidParams_f64 pid;
   /**
-   * Which model runs (the other's fields are unused).
+   * Which model runs (the others' fields are unused).
    */
   FeedforwardModel model;
   /**
@@ -703,10 +741,14 @@ typedef struct FrictionFeedforwardParams_f64 {
    * The Maxwell-slip model ([`FeedforwardModel::MaxwellSlip`]).
    */
   struct MaxwellSlipParams_f64 maxwell_slip;
+  /**
+   * The LuGre model ([`FeedforwardModel::LuGre`]).
+   */
+  struct LuGreParams_f64 lugre;
 } FrictionFeedforwardParams_f64;
 
 /**
- * Per-sample coefficients of friction feedforward, f64 (fill with `niasa_friction_feedforward_f64_init` or an exported
+ * Per-sample coefficients of friction feedforward, f64 (fill with a `niasa_friction_feedforward_f64_init_<model>` or an exported
  * initialiser).
  */
 typedef struct FrictionFeedforwardParams_f64 niasa_friction_feedforward_f64_params;
@@ -740,6 +782,24 @@ typedef struct MaxwellSlipState_f64 {
 } MaxwellSlipState_f64;
 
 /**
+ * LuGre model state.
+ */
+typedef struct LuGreState_f64 {
+  /**
+   * Bristle deflection z [m].
+   */
+  double z;
+  /**
+   * Friction force over the last sample (N).
+   */
+  double force;
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  double s;
+} LuGreState_f64;
+
+/**
  * Friction feedforward state.
  */
 typedef struct FrictionFeedforwardState_f64 {
@@ -759,6 +819,10 @@ typedef struct FrictionFeedforwardState_f64 {
    * The Maxwell-slip model's state ([`FeedforwardModel::MaxwellSlip`]).
    */
   struct MaxwellSlipState_f64 maxwell_slip;
+  /**
+   * The LuGre model's state ([`FeedforwardModel::LuGre`]).
+   */
+  struct LuGreState_f64 lugre;
   /**
    * The previous sample's reference (m, or counts for a counts reference; widened to f64,
    * exact) for the reference drive; NaN before the first sample.
@@ -820,6 +884,40 @@ typedef struct MaxwellSlipParams_f32 {
 } MaxwellSlipParams_f32;
 
 /**
+ * LuGre model coefficients for one sample period.
+ */
+typedef struct LuGreParams_f32 {
+  /**
+   * Bristle stiffness `sigma0` [N/m].
+   */
+  float sigma0;
+  /**
+   * Micro-damping `sigma1` [N·s/m].
+   */
+  float sigma1;
+  /**
+   * Viscous friction `sigma2` [N·s/m].
+   */
+  float sigma2;
+  /**
+   * Coulomb level `fc` (N).
+   */
+  float fc;
+  /**
+   * Stiction level `fs` (N).
+   */
+  float fs;
+  /**
+   * Stribeck velocity `vs` [m/s].
+   */
+  float vs;
+  /**
+   * The sample period `h` (s) over which a displacement is held.
+   */
+  float period;
+} LuGreParams_f32;
+
+/**
  * Friction feedforward coefficients.
  */
 typedef struct FrictionFeedforwardParams_f32 {
@@ -828,7 +926,7 @@ typedef struct FrictionFeedforwardParams_f32 {
    */
   struct PidParams_f32 pid;
   /**
-   * Which model runs (the other's fields are unused).
+   * Which model runs (the others' fields are unused).
    */
   FeedforwardModel model;
   /**
@@ -843,10 +941,14 @@ typedef struct FrictionFeedforwardParams_f32 {
    * The Maxwell-slip model ([`FeedforwardModel::MaxwellSlip`]).
    */
   struct MaxwellSlipParams_f32 maxwell_slip;
+  /**
+   * The LuGre model ([`FeedforwardModel::LuGre`]).
+   */
+  struct LuGreParams_f32 lugre;
 } FrictionFeedforwardParams_f32;
 
 /**
- * Per-sample coefficients of friction feedforward, f32 (fill with `niasa_friction_feedforward_f32_init` or an exported
+ * Per-sample coefficients of friction feedforward, f32 (fill with a `niasa_friction_feedforward_f32_init_<model>` or an exported
  * initialiser).
  */
 typedef struct FrictionFeedforwardParams_f32 niasa_friction_feedforward_f32_params;
@@ -880,6 +982,24 @@ typedef struct MaxwellSlipState_f32 {
 } MaxwellSlipState_f32;
 
 /**
+ * LuGre model state.
+ */
+typedef struct LuGreState_f32 {
+  /**
+   * Bristle deflection z [m].
+   */
+  float z;
+  /**
+   * Friction force over the last sample (N).
+   */
+  float force;
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  float s;
+} LuGreState_f32;
+
+/**
  * Friction feedforward state.
  */
 typedef struct FrictionFeedforwardState_f32 {
@@ -899,6 +1019,10 @@ typedef struct FrictionFeedforwardState_f32 {
    * The Maxwell-slip model's state ([`FeedforwardModel::MaxwellSlip`]).
    */
   struct MaxwellSlipState_f32 maxwell_slip;
+  /**
+   * The LuGre model's state ([`FeedforwardModel::LuGre`]).
+   */
+  struct LuGreState_f32 lugre;
   /**
    * The previous sample's reference (m, or counts for a counts reference; widened to f64,
    * exact) for the reference drive; NaN before the first sample.
@@ -1954,30 +2078,61 @@ float niasa_dither_f32_update_counts(const niasa_dither_f32_params *params,
                                      float aff);
 
 /**
- * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `model`: 0 a Dahl model of stiffness `sigma` [N/m] (0: no model), Coulomb level `fc` (N)
- *   and shape `shape` [-]; 1 a Maxwell-slip model of element stiffnesses `stiffness` [N/m]
- *   and slip forces `slip_force` (N), `elements` (1 to 32) of each (the other model's
- *   arguments are not read: the element pointers may be null for a Dahl model)
- * * `drive`: what advances the model, 0 the measured increments, 1 the reference increments
- *
- * Returns 0, or the status code of the first invalid parameter.
+ * The coefficients of a Dahl model from SI gains `gains` and loop `lp`: stiffness `sigma`
+ * [N/m] (0: no model), Coulomb level `fc` (N) and shape `shape` [-], advanced by `drive` (0
+ * the measured increments, 1 the reference increments). Returns 0, or the status code of the
+ * first invalid parameter.
  *
  * # Safety
- * `out`, `gains` and `lp` must be null or point to valid, aligned structs; for `model` 1,
- * `stiffness` and `slip_force` null or valid for `elements` doubles.
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
  */
-int32_t niasa_friction_feedforward_f64_init(niasa_friction_feedforward_f64_params *out,
-                                            const NiasaPidGains *gains,
-                                            const NiasaLoop *lp,
-                                            uint32_t model,
-                                            uint32_t drive,
-                                            double sigma,
-                                            double fc,
-                                            double shape,
-                                            const double *stiffness,
-                                            const double *slip_force,
-                                            uint32_t elements);
+int32_t niasa_friction_feedforward_f64_init_dahl(niasa_friction_feedforward_f64_params *out,
+                                                 const NiasaPidGains *gains,
+                                                 const NiasaLoop *lp,
+                                                 uint32_t drive,
+                                                 double sigma,
+                                                 double fc,
+                                                 double shape);
+
+/**
+ * The coefficients of a Maxwell-slip model from SI gains `gains` and loop `lp`: `elements` (1
+ * to 32) element stiffnesses `stiffness` [N/m] and slip forces `slip_force` (N), advanced by
+ * `drive` (as `niasa_friction_feedforward_f64_init_dahl`). Returns 0, -1 for a null pointer,
+ * or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+ * `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_feedforward_f64_init_maxwell_slip(niasa_friction_feedforward_f64_params *out,
+                                                         const NiasaPidGains *gains,
+                                                         const NiasaLoop *lp,
+                                                         uint32_t drive,
+                                                         const double *stiffness,
+                                                         const double *slip_force,
+                                                         uint32_t elements);
+
+/**
+ * The coefficients of a LuGre model from SI gains `gains` and loop `lp` (its period is the
+ * model's sample): bristle stiffness `sigma0` [N/m], micro-damping `sigma1` [N·s/m], viscous
+ * friction `sigma2` [N·s/m], Coulomb and stiction levels `fc`, `fs` (N) (`fs >= fc`) and
+ * Stribeck velocity `vs` [m/s], advanced by `drive` (as
+ * `niasa_friction_feedforward_f64_init_dahl`). Returns 0, or the status code of the first
+ * invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f64_init_lugre(niasa_friction_feedforward_f64_params *out,
+                                                  const NiasaPidGains *gains,
+                                                  const NiasaLoop *lp,
+                                                  uint32_t drive,
+                                                  double sigma0,
+                                                  double sigma1,
+                                                  double sigma2,
+                                                  double fc,
+                                                  double fs,
+                                                  double vs);
 
 /**
  * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
@@ -2037,30 +2192,61 @@ double niasa_friction_feedforward_f64_update_counts(const niasa_friction_feedfor
                                                     double aff);
 
 /**
- * The coefficients from SI gains `gains` and loop `lp`, and:
- * * `model`: 0 a Dahl model of stiffness `sigma` [N/m] (0: no model), Coulomb level `fc` (N)
- *   and shape `shape` [-]; 1 a Maxwell-slip model of element stiffnesses `stiffness` [N/m]
- *   and slip forces `slip_force` (N), `elements` (1 to 32) of each (the other model's
- *   arguments are not read: the element pointers may be null for a Dahl model)
- * * `drive`: what advances the model, 0 the measured increments, 1 the reference increments
- *
- * Returns 0, or the status code of the first invalid parameter.
+ * The coefficients of a Dahl model from SI gains `gains` and loop `lp`: stiffness `sigma`
+ * [N/m] (0: no model), Coulomb level `fc` (N) and shape `shape` [-], advanced by `drive` (0
+ * the measured increments, 1 the reference increments). Returns 0, or the status code of the
+ * first invalid parameter.
  *
  * # Safety
- * `out`, `gains` and `lp` must be null or point to valid, aligned structs; for `model` 1,
- * `stiffness` and `slip_force` null or valid for `elements` doubles.
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
  */
-int32_t niasa_friction_feedforward_f32_init(niasa_friction_feedforward_f32_params *out,
-                                            const NiasaPidGains *gains,
-                                            const NiasaLoop *lp,
-                                            uint32_t model,
-                                            uint32_t drive,
-                                            double sigma,
-                                            double fc,
-                                            double shape,
-                                            const double *stiffness,
-                                            const double *slip_force,
-                                            uint32_t elements);
+int32_t niasa_friction_feedforward_f32_init_dahl(niasa_friction_feedforward_f32_params *out,
+                                                 const NiasaPidGains *gains,
+                                                 const NiasaLoop *lp,
+                                                 uint32_t drive,
+                                                 double sigma,
+                                                 double fc,
+                                                 double shape);
+
+/**
+ * The coefficients of a Maxwell-slip model from SI gains `gains` and loop `lp`: `elements` (1
+ * to 32) element stiffnesses `stiffness` [N/m] and slip forces `slip_force` (N), advanced by
+ * `drive` (as `niasa_friction_feedforward_f32_init_dahl`). Returns 0, -1 for a null pointer,
+ * or the status code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+ * `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_feedforward_f32_init_maxwell_slip(niasa_friction_feedforward_f32_params *out,
+                                                         const NiasaPidGains *gains,
+                                                         const NiasaLoop *lp,
+                                                         uint32_t drive,
+                                                         const double *stiffness,
+                                                         const double *slip_force,
+                                                         uint32_t elements);
+
+/**
+ * The coefficients of a LuGre model from SI gains `gains` and loop `lp` (its period is the
+ * model's sample): bristle stiffness `sigma0` [N/m], micro-damping `sigma1` [N·s/m], viscous
+ * friction `sigma2` [N·s/m], Coulomb and stiction levels `fc`, `fs` (N) (`fs >= fc`) and
+ * Stribeck velocity `vs` [m/s], advanced by `drive` (as
+ * `niasa_friction_feedforward_f32_init_dahl`). Returns 0, or the status code of the first
+ * invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f32_init_lugre(niasa_friction_feedforward_f32_params *out,
+                                                  const NiasaPidGains *gains,
+                                                  const NiasaLoop *lp,
+                                                  uint32_t drive,
+                                                  double sigma0,
+                                                  double sigma1,
+                                                  double sigma2,
+                                                  double fc,
+                                                  double fs,
+                                                  double vs);
 
 /**
  * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral

@@ -1,26 +1,12 @@
 //! The C ABI of friction feedforward: f64 and f32.
 
 use niasa_control::{
-    FeedforwardDrive, FeedforwardModel, FrictionFeedforwardParams, FrictionFeedforwardState,
-    InvalidParameter, Reference,
+    FeedforwardDrive, FrictionFeedforwardParams, FrictionFeedforwardState, InvalidParameter,
+    LuGreModel, Real, Reference,
 };
 
 use crate::friction_observer::elements_of;
 use crate::{init, reset, step, NiasaLoop, NiasaPidGains};
-
-/// The model of C's integer `model` (0 Dahl, 1 Maxwell-slip).
-fn model_of(model: u32) -> Result<FeedforwardModel, InvalidParameter> {
-    match model {
-        0 => Ok(FeedforwardModel::Dahl),
-        1 => Ok(FeedforwardModel::MaxwellSlip),
-        _ => Err(InvalidParameter {
-            name: "model",
-            value: f64::NAN,
-            unit: "",
-            reason: "must be 0 (Dahl) or 1 (Maxwell-slip)",
-        }),
-    }
-}
 
 /// The drive of C's integer `drive` (0 measured, 1 reference).
 fn drive_of(drive: u32) -> Result<FeedforwardDrive, InvalidParameter> {
@@ -36,70 +22,137 @@ fn drive_of(drive: u32) -> Result<FeedforwardDrive, InvalidParameter> {
     }
 }
 
-/// The coefficients of `model` on `drive`: the Dahl model's `sigma`, `fc`, `shape`, or the
-/// Maxwell-slip elements (`None`: a null element pointer).
-#[allow(clippy::too_many_arguments)]
-fn params_of<T: niasa_control::Real>(
-    gains: &NiasaPidGains,
-    lp: &NiasaLoop,
-    model: u32,
+/// A Dahl model's coefficients through `out` (status as [`init`]).
+///
+/// # Safety
+/// As the `_init_dahl` functions.
+unsafe fn init_dahl<T: Real>(
+    out: *mut FrictionFeedforwardParams<T>,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
     drive: u32,
     (sigma, fc, shape): (f64, f64, f64),
-    elements: Option<(&[f64], &[f64])>,
-) -> Result<FrictionFeedforwardParams<T>, InvalidParameter> {
-    let drive = drive_of(drive)?;
-    match model_of(model)? {
-        FeedforwardModel::Dahl => {
-            FrictionFeedforwardParams::dahl(gains, lp, drive, sigma, fc, shape)
-        }
-        FeedforwardModel::MaxwellSlip => {
-            // A null element pointer was refused before (a status of -1).
-            let (k, f) = elements.unwrap_or((&[], &[]));
-            FrictionFeedforwardParams::maxwell_slip(gains, lp, drive, k, f)
-        }
-    }
+) -> i32 {
+    init(out, gains, lp, |g, l| {
+        FrictionFeedforwardParams::dahl(g, l, drive_of(drive)?, sigma, fc, shape)
+    })
 }
 
-/// Per-sample coefficients of friction feedforward, f64 (fill with `niasa_friction_feedforward_f64_init` or an exported
+/// A Maxwell-slip model's coefficients through `out` (status as [`init`]; -1 for a null
+/// element pointer).
+///
+/// # Safety
+/// As the `_init_maxwell_slip` functions.
+unsafe fn init_maxwell_slip<T: Real>(
+    out: *mut FrictionFeedforwardParams<T>,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    (stiffness, slip_force, elements): (*const f64, *const f64, u32),
+) -> i32 {
+    let Some((k, f)) = elements_of(stiffness, slip_force, elements) else {
+        return crate::NULL_POINTER;
+    };
+    init(out, gains, lp, |g, l| {
+        FrictionFeedforwardParams::maxwell_slip(g, l, drive_of(drive)?, k, f)
+    })
+}
+
+/// A LuGre model's coefficients through `out` (status as [`init`]).
+///
+/// # Safety
+/// As the `_init_lugre` functions.
+unsafe fn init_lugre<T: Real>(
+    out: *mut FrictionFeedforwardParams<T>,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    model: LuGreModel,
+) -> i32 {
+    init(out, gains, lp, |g, l| {
+        FrictionFeedforwardParams::lugre(g, l, drive_of(drive)?, &model)
+    })
+}
+
+/// Per-sample coefficients of friction feedforward, f64 (fill with a `niasa_friction_feedforward_f64_init_<model>` or an exported
 /// initialiser).
 pub type niasa_friction_feedforward_f64_params = FrictionFeedforwardParams<f64>;
 /// Running state of friction feedforward, f64 (caller-allocated; set with `niasa_friction_feedforward_f64_reset`).
 pub type niasa_friction_feedforward_f64_state = FrictionFeedforwardState<f64>;
 
-/// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `model`: 0 a Dahl model of stiffness `sigma` [N/m] (0: no model), Coulomb level `fc` (N)
-///   and shape `shape` [-]; 1 a Maxwell-slip model of element stiffnesses `stiffness` [N/m]
-///   and slip forces `slip_force` (N), `elements` (1 to 32) of each (the other model's
-///   arguments are not read: the element pointers may be null for a Dahl model)
-/// * `drive`: what advances the model, 0 the measured increments, 1 the reference increments
-///
-/// Returns 0, or the status code of the first invalid parameter.
+/// The coefficients of a Dahl model from SI gains `gains` and loop `lp`: stiffness `sigma`
+/// [N/m] (0: no model), Coulomb level `fc` (N) and shape `shape` [-], advanced by `drive` (0
+/// the measured increments, 1 the reference increments). Returns 0, or the status code of the
+/// first invalid parameter.
 ///
 /// # Safety
-/// `out`, `gains` and `lp` must be null or point to valid, aligned structs; for `model` 1,
-/// `stiffness` and `slip_force` null or valid for `elements` doubles.
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
 #[no_mangle]
-#[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn niasa_friction_feedforward_f64_init(
+pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_dahl(
     out: *mut niasa_friction_feedforward_f64_params,
     gains: *const NiasaPidGains,
     lp: *const NiasaLoop,
-    model: u32,
     drive: u32,
     sigma: f64,
     fc: f64,
     shape: f64,
+) -> i32 {
+    init_dahl(out, gains, lp, drive, (sigma, fc, shape))
+}
+
+/// The coefficients of a Maxwell-slip model from SI gains `gains` and loop `lp`: `elements` (1
+/// to 32) element stiffnesses `stiffness` [N/m] and slip forces `slip_force` (N), advanced by
+/// `drive` (as `niasa_friction_feedforward_f64_init_dahl`). Returns 0, -1 for a null pointer,
+/// or the status code of the first invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+/// `slip_force` null or valid for `elements` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_maxwell_slip(
+    out: *mut niasa_friction_feedforward_f64_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
     stiffness: *const f64,
     slip_force: *const f64,
     elements: u32,
 ) -> i32 {
-    let slices = elements_of(stiffness, slip_force, elements);
-    if model == 1 && slices.is_none() {
-        return crate::NULL_POINTER;
-    }
-    init(out, gains, lp, |g, l| {
-        params_of(g, l, model, drive, (sigma, fc, shape), slices)
-    })
+    init_maxwell_slip(out, gains, lp, drive, (stiffness, slip_force, elements))
+}
+
+/// The coefficients of a LuGre model from SI gains `gains` and loop `lp` (its period is the
+/// model's sample): bristle stiffness `sigma0` [N/m], micro-damping `sigma1` [N·s/m], viscous
+/// friction `sigma2` [N·s/m], Coulomb and stiction levels `fc`, `fs` (N) (`fs >= fc`) and
+/// Stribeck velocity `vs` [m/s], advanced by `drive` (as
+/// `niasa_friction_feedforward_f64_init_dahl`). Returns 0, or the status code of the first
+/// invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_lugre(
+    out: *mut niasa_friction_feedforward_f64_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    sigma0: f64,
+    sigma1: f64,
+    sigma2: f64,
+    fc: f64,
+    fs: f64,
+    vs: f64,
+) -> i32 {
+    let model = LuGreModel {
+        sigma0,
+        sigma1,
+        sigma2,
+        fc,
+        fs,
+        vs,
+    };
+    init_lugre(out, gains, lp, drive, model)
 }
 
 /// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
@@ -175,46 +228,85 @@ pub unsafe extern "C" fn niasa_friction_feedforward_f64_update_counts(
     step(params, state, reference, counts, vff, aff)
 }
 
-/// Per-sample coefficients of friction feedforward, f32 (fill with `niasa_friction_feedforward_f32_init` or an exported
+/// Per-sample coefficients of friction feedforward, f32 (fill with a `niasa_friction_feedforward_f32_init_<model>` or an exported
 /// initialiser).
 pub type niasa_friction_feedforward_f32_params = FrictionFeedforwardParams<f32>;
 /// Running state of friction feedforward, f32 (caller-allocated; set with `niasa_friction_feedforward_f32_reset`).
 pub type niasa_friction_feedforward_f32_state = FrictionFeedforwardState<f32>;
 
-/// The coefficients from SI gains `gains` and loop `lp`, and:
-/// * `model`: 0 a Dahl model of stiffness `sigma` [N/m] (0: no model), Coulomb level `fc` (N)
-///   and shape `shape` [-]; 1 a Maxwell-slip model of element stiffnesses `stiffness` [N/m]
-///   and slip forces `slip_force` (N), `elements` (1 to 32) of each (the other model's
-///   arguments are not read: the element pointers may be null for a Dahl model)
-/// * `drive`: what advances the model, 0 the measured increments, 1 the reference increments
-///
-/// Returns 0, or the status code of the first invalid parameter.
+/// The coefficients of a Dahl model from SI gains `gains` and loop `lp`: stiffness `sigma`
+/// [N/m] (0: no model), Coulomb level `fc` (N) and shape `shape` [-], advanced by `drive` (0
+/// the measured increments, 1 the reference increments). Returns 0, or the status code of the
+/// first invalid parameter.
 ///
 /// # Safety
-/// `out`, `gains` and `lp` must be null or point to valid, aligned structs; for `model` 1,
-/// `stiffness` and `slip_force` null or valid for `elements` doubles.
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
 #[no_mangle]
-#[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn niasa_friction_feedforward_f32_init(
+pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_dahl(
     out: *mut niasa_friction_feedforward_f32_params,
     gains: *const NiasaPidGains,
     lp: *const NiasaLoop,
-    model: u32,
     drive: u32,
     sigma: f64,
     fc: f64,
     shape: f64,
+) -> i32 {
+    init_dahl(out, gains, lp, drive, (sigma, fc, shape))
+}
+
+/// The coefficients of a Maxwell-slip model from SI gains `gains` and loop `lp`: `elements` (1
+/// to 32) element stiffnesses `stiffness` [N/m] and slip forces `slip_force` (N), advanced by
+/// `drive` (as `niasa_friction_feedforward_f32_init_dahl`). Returns 0, -1 for a null pointer,
+/// or the status code of the first invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+/// `slip_force` null or valid for `elements` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_maxwell_slip(
+    out: *mut niasa_friction_feedforward_f32_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
     stiffness: *const f64,
     slip_force: *const f64,
     elements: u32,
 ) -> i32 {
-    let slices = elements_of(stiffness, slip_force, elements);
-    if model == 1 && slices.is_none() {
-        return crate::NULL_POINTER;
-    }
-    init(out, gains, lp, |g, l| {
-        params_of(g, l, model, drive, (sigma, fc, shape), slices)
-    })
+    init_maxwell_slip(out, gains, lp, drive, (stiffness, slip_force, elements))
+}
+
+/// The coefficients of a LuGre model from SI gains `gains` and loop `lp` (its period is the
+/// model's sample): bristle stiffness `sigma0` [N/m], micro-damping `sigma1` [N·s/m], viscous
+/// friction `sigma2` [N·s/m], Coulomb and stiction levels `fc`, `fs` (N) (`fs >= fc`) and
+/// Stribeck velocity `vs` [m/s], advanced by `drive` (as
+/// `niasa_friction_feedforward_f32_init_dahl`). Returns 0, or the status code of the first
+/// invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_lugre(
+    out: *mut niasa_friction_feedforward_f32_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    sigma0: f64,
+    sigma1: f64,
+    sigma2: f64,
+    fc: f64,
+    fs: f64,
+    vs: f64,
+) -> i32 {
+    let model = LuGreModel {
+        sigma0,
+        sigma1,
+        sigma2,
+        fc,
+        fs,
+        vs,
+    };
+    init_lugre(out, gains, lp, drive, model)
 }
 
 /// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral

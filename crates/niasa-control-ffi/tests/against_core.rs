@@ -4,8 +4,9 @@
 
 use niasa_control::{
     update, DisturbanceObserverParams, DitherParams, FeedforwardDrive, FrictionFeedforwardParams,
-    FrictionObserverParams, HigsParams, ImpulsiveParams, Law, Loop, NiasaParams, NpidParams,
-    PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start, VariableGainParams,
+    FrictionObserverParams, HigsParams, ImpulsiveParams, Law, Loop, LuGreModel, NiasaParams,
+    NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
+    VariableGainParams,
 };
 use niasa_core::control::{
     ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming,
@@ -253,13 +254,13 @@ fn compensators_match_core() {
     }
 }
 
-/// Fails if friction feedforward's model (Dahl of shapes 1 and 1.5, Maxwell-slip), its drive
+/// Fails if friction feedforward's model (Dahl of shapes 1 and 1.5, Maxwell-slip, LuGre), its drive
 /// (the measured or the reference increments, none at the first sample) or its sum with the
 /// PID differs from niasa-core's in any bit.
 #[test]
 fn friction_feedforward_matches_core() {
     use niasa_core::control::{Drive, FrictionFeedforward};
-    use niasa_core::friction::{Dahl, Friction, MaxwellSlip};
+    use niasa_core::friction::{Dahl, Friction, LuGre, MaxwellSlip};
     let (pid, g) = gains();
     let mut seed = 30;
     for drive in [Drive::Measured, Drive::Reference] {
@@ -288,6 +289,23 @@ fn friction_feedforward_matches_core() {
         let (k, f) = (ms.stiffness(), ms.slip_force());
         let ours = FrictionFeedforwardParams::maxwell_slip(&g, &LOOP, ours_drive, k, f).unwrap();
         same_bits(core, ours, -0.1, seed);
+        seed += 1;
+        let m = LuGreModel {
+            sigma0: 8.66e6,
+            sigma1: 4e3,
+            sigma2: 0.5,
+            fc: 0.6,
+            fs: 0.8,
+            vs: 1e-3,
+        };
+        let lugre = LuGre::new(m.sigma0, m.sigma1, m.sigma2, m.fc, m.fs, m.vs).unwrap();
+        let core = FrictionFeedforward {
+            pid,
+            model: Friction::LuGre(lugre),
+            drive,
+        };
+        let ours = FrictionFeedforwardParams::lugre(&g, &LOOP, ours_drive, &m).unwrap();
+        same_bits(core, ours, 0.7, seed);
         seed += 1;
     }
 }

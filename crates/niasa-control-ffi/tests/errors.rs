@@ -91,79 +91,47 @@ fn invalid_parameters_are_named() {
                 "rest",
             ),
             (
-                niasa_friction_feedforward_f64_init(
+                niasa_friction_feedforward_f64_init_dahl(
                     &mut Default::default(),
                     &GAINS,
                     &LOOP,
                     2,
-                    0,
                     4e6,
                     0.6,
                     1.0,
-                    null(),
-                    null(),
-                    0,
-                ),
-                "model",
-            ),
-            (
-                niasa_friction_feedforward_f64_init(
-                    &mut Default::default(),
-                    &GAINS,
-                    &LOOP,
-                    0,
-                    2,
-                    4e6,
-                    0.6,
-                    1.0,
-                    null(),
-                    null(),
-                    0,
                 ),
                 "drive",
             ),
             (
-                niasa_friction_feedforward_f32_init(
+                niasa_friction_feedforward_f32_init_dahl(
                     &mut Default::default(),
                     &GAINS,
                     &LOOP,
-                    0,
                     1,
                     -4e6,
                     0.6,
                     1.0,
-                    null(),
-                    null(),
-                    0,
                 ),
                 "sigma",
             ),
             (
-                niasa_friction_feedforward_f32_init(
+                niasa_friction_feedforward_f32_init_dahl(
                     &mut Default::default(),
                     &GAINS,
                     &LOOP,
-                    0,
                     1,
                     4e6,
                     0.0,
                     1.0,
-                    null(),
-                    null(),
-                    0,
                 ),
                 "fc",
             ),
             (
-                niasa_friction_feedforward_f64_init(
+                niasa_friction_feedforward_f64_init_maxwell_slip(
                     &mut Default::default(),
                     &GAINS,
                     &LOOP,
-                    1,
                     0,
-                    0.0,
-                    0.0,
-                    0.0,
                     null(),
                     null(),
                     2,
@@ -171,22 +139,63 @@ fn invalid_parameters_are_named() {
                 "null pointer",
             ),
             (
-                niasa_friction_feedforward_f64_init(
+                niasa_friction_feedforward_f64_init_maxwell_slip(
                     &mut Default::default(),
                     &GAINS,
                     &LOOP,
-                    1,
                     0,
-                    0.0,
-                    0.0,
-                    0.0,
                     [1e6, -1e6].as_ptr(),
                     [0.1, 0.1].as_ptr(),
                     2,
                 ),
                 "stiffness",
             ),
+            (
+                niasa_friction_feedforward_f32_init_maxwell_slip(
+                    &mut Default::default(),
+                    &GAINS,
+                    &LOOP,
+                    3,
+                    [1e6].as_ptr(),
+                    [0.1].as_ptr(),
+                    1,
+                ),
+                "drive",
+            ),
         ];
+        let lugre = |f: fn(&mut [f64; 6]), drive: u32| {
+            let mut m = [8.66e6, 4e3, 0.5, 0.6, 0.8, 1e-3];
+            f(&mut m);
+            let [s0, s1, s2, fc, fs, vs] = m;
+            let out = &mut Default::default();
+            niasa_friction_feedforward_f64_init_lugre(
+                out, &GAINS, &LOOP, drive, s0, s1, s2, fc, fs, vs,
+            )
+        };
+        assert_eq!(lugre(|_| (), 0), 0);
+        let f32_ok = niasa_friction_feedforward_f32_init_lugre(
+            &mut Default::default(),
+            &GAINS,
+            &LOOP,
+            1,
+            8.66e6,
+            4e3,
+            0.5,
+            0.6,
+            0.8,
+            1e-3,
+        );
+        assert_eq!(f32_ok, 0);
+        let lugre_cases = [
+            (lugre(|m| m[0] = 0.0, 0), "sigma0"),
+            (lugre(|m| m[1] = -1.0, 0), "sigma1"),
+            (lugre(|m| m[2] = f64::NAN, 0), "sigma2"),
+            (lugre(|m| m[3] = 0.0, 0), "fc"),
+            (lugre(|m| m[4] = 0.5, 0), "fs"),
+            (lugre(|m| m[5] = 0.0, 0), "vs"),
+            (lugre(|_| (), 2), "drive"),
+        ];
+        let cases = cases.into_iter().chain(lugre_cases);
         for (code, expected) in cases {
             assert_ne!(code, 0, "{expected} accepted");
             assert_eq!(name(code), expected);
@@ -214,5 +223,18 @@ fn bad_starts_and_null_pointers_are_refused() {
         assert!(niasa_niasa_f32_update_counts(&p, null_mut(), 5, 0, 0.0, 0.0).is_nan());
         let u = niasa_niasa_f32_update_counts(&p, &mut s, 5, 0, 0.0, 0.0);
         assert!(u > 0.0, "5 counts of positive error push forward: {u}");
+        // LuGre's bound is its stiction level fs (0.8 N), not fc (0.6 N).
+        let mut q = niasa_friction_feedforward_f64_params::default();
+        let mut t = niasa_friction_feedforward_f64_state::default();
+        let rc = niasa_friction_feedforward_f64_init_lugre(
+            &mut q, &GAINS, &LOOP, 0, 8.66e6, 4e3, 0.0, 0.6, 0.8, 1e-3,
+        );
+        assert_eq!(rc, 0);
+        assert_eq!(
+            niasa_friction_feedforward_f64_reset(&q, &mut t, 0.0, 0, 0.0, 0.7),
+            0
+        );
+        let rc = niasa_friction_feedforward_f64_reset(&q, &mut t, 0.0, 0, 0.0, 0.9);
+        assert_eq!(name(rc), "start.friction_model");
     }
 }

@@ -1,16 +1,17 @@
 //! Model-based friction feedforward: the PID's output plus an online copy of a friction model,
 //! `u[k] = PID[k] + F̂[k]` (niasa-core's `control/friction_feedforward.rs`, operation for
-//! operation, for the models this crate carries: Dahl and Maxwell-slip).
+//! operation, for the models this crate carries: Dahl, Maxwell-slip and LuGre).
 //!
 //! The model is advanced once per sample by the increment of its drive, before the PID:
 //! [`FeedforwardDrive::Measured`], the measured increment `x_m[k] - x_m[k-1]` (the sensor's);
 //! [`FeedforwardDrive::Reference`], the reference increment `r[k] - r[k-1]` (0 at the first
-//! sample), formed in integer counts when the reference comes in counts. Both models are
-//! rate-independent: the sample period does not enter.
+//! sample), formed in integer counts when the reference comes in counts. Dahl and Maxwell-slip
+//! are rate-independent; LuGre holds the increment over the sample period (its velocity).
 
 use crate::dahl::{DahlParams, DahlState};
 use crate::error::Result;
 use crate::input::{Measurement, Sensor};
+use crate::lugre::{LuGreModel, LuGreParams, LuGreState};
 use crate::maxwell_slip::{MaxwellSlipParams, MaxwellSlipState};
 use crate::pid::{Loop, PidCore, PidGains, PidParams};
 use crate::{Law, Real, Start};
@@ -27,6 +28,8 @@ pub enum FeedforwardModel {
     Dahl = 0,
     /// Maxwell-slip (`maxwell_slip`).
     MaxwellSlip = 1,
+    /// LuGre (`lugre`).
+    LuGre = 2,
 }
 
 /// What advances the model (a `uint32_t` in C, as [`FeedforwardModel`]).
@@ -51,7 +54,7 @@ const _: () = assert!(
 pub struct FrictionFeedforwardParams<T> {
     /// The base PID.
     pub pid: PidParams<T>,
-    /// Which model runs (the other's fields are unused).
+    /// Which model runs (the others' fields are unused).
     pub model: FeedforwardModel,
     /// What advances it.
     pub drive: FeedforwardDrive,
@@ -59,6 +62,8 @@ pub struct FrictionFeedforwardParams<T> {
     pub dahl: DahlParams<T>,
     /// The Maxwell-slip model ([`FeedforwardModel::MaxwellSlip`]).
     pub maxwell_slip: MaxwellSlipParams<T>,
+    /// The LuGre model ([`FeedforwardModel::LuGre`]).
+    pub lugre: LuGreParams<T>,
 }
 
 /// Friction feedforward state.
@@ -73,6 +78,8 @@ pub struct FrictionFeedforwardState<T> {
     pub dahl: DahlState<T>,
     /// The Maxwell-slip model's state ([`FeedforwardModel::MaxwellSlip`]).
     pub maxwell_slip: MaxwellSlipState<T>,
+    /// The LuGre model's state ([`FeedforwardModel::LuGre`]).
+    pub lugre: LuGreState<T>,
     /// The previous sample's reference (m, or counts for a counts reference; widened to f64,
     /// exact) for the reference drive; NaN before the first sample.
     pub prev_reference: f64,
@@ -86,6 +93,7 @@ impl<T: Real> Default for FrictionFeedforwardParams<T> {
             drive: FeedforwardDrive::default(),
             dahl: DahlParams::default(),
             maxwell_slip: MaxwellSlipParams::default(),
+            lugre: LuGreParams::default(),
         }
     }
 }
@@ -97,6 +105,7 @@ impl<T: Real> Default for FrictionFeedforwardState<T> {
             pid: PidCore::default(),
             dahl: DahlState::default(),
             maxwell_slip: MaxwellSlipState::default(),
+            lugre: LuGreState::default(),
             prev_reference: f64::NAN,
         }
     }
@@ -118,7 +127,7 @@ impl<T: Real> FrictionFeedforwardParams<T> {
             model: FeedforwardModel::Dahl,
             drive,
             dahl: DahlParams::named(("sigma", sigma), ("fc", fc), shape)?,
-            maxwell_slip: MaxwellSlipParams::default(),
+            ..Self::default()
         })
     }
 
@@ -135,8 +144,24 @@ impl<T: Real> FrictionFeedforwardParams<T> {
             pid: PidParams::new(gains, lp)?,
             model: FeedforwardModel::MaxwellSlip,
             drive,
-            dahl: DahlParams::default(),
             maxwell_slip: MaxwellSlipParams::new(stiffness, slip_force)?,
+            ..Self::default()
+        })
+    }
+
+    /// Feedforward of a LuGre model `model` (SI), advanced over the loop's period, on `drive`.
+    pub fn lugre(
+        gains: &PidGains,
+        lp: &Loop,
+        drive: FeedforwardDrive,
+        model: &LuGreModel,
+    ) -> Result<Self> {
+        Ok(Self {
+            pid: PidParams::new(gains, lp)?,
+            model: FeedforwardModel::LuGre,
+            drive,
+            lugre: LuGreParams::new(model, lp.period)?,
+            ..Self::default()
         })
     }
 
@@ -146,6 +171,7 @@ impl<T: Real> FrictionFeedforwardParams<T> {
         match self.model {
             FeedforwardModel::Dahl => self.dahl.force(&state.dahl),
             FeedforwardModel::MaxwellSlip => self.maxwell_slip.force(&state.maxwell_slip),
+            FeedforwardModel::LuGre => self.lugre.force(&state.lugre),
         }
     }
 
@@ -182,6 +208,7 @@ impl<T: Real> Law<T> for FrictionFeedforwardParams<T> {
             FeedforwardModel::MaxwellSlip => {
                 st.maxwell_slip = self.maxwell_slip.state(start.friction_model)?
             }
+            FeedforwardModel::LuGre => st.lugre = self.lugre.state(start.friction_model)?,
         }
         Ok(st)
     }
@@ -204,6 +231,7 @@ impl<T: Real> Law<T> for FrictionFeedforwardParams<T> {
         match self.model {
             FeedforwardModel::Dahl => self.dahl.move_by(&mut s.dahl, dx),
             FeedforwardModel::MaxwellSlip => self.maxwell_slip.advance(&mut s.maxwell_slip, dx),
+            FeedforwardModel::LuGre => self.lugre.advance(&mut s.lugre, dx),
         }
         let e = m.error;
         self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff, sff) + self.model_force(s)

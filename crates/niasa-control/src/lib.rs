@@ -9,8 +9,8 @@
 //! niasa-core runs its controllers through this crate (one source of truth: the simulator's
 //! f64 commands are this code's; its f32 build runs in the loop with
 //! `controller_precision="f32"`). Friction feedforward is here for the models this crate
-//! carries (Dahl and Maxwell-slip, [`friction_feedforward`]); niasa-core keeps its own path for
-//! the simulator's other friction models. The external law is itself a C ABI.
+//! carries (Dahl, Maxwell-slip and LuGre, [`friction_feedforward`]); niasa-core keeps its own
+//! path for the simulator's other friction models (elastoplastic, GMS). The external law is itself a C ABI.
 //!
 //! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
 //! its `new`, or filled by a drive from `niasa export`) and a mutable state ([`Law::start`]
@@ -36,6 +36,7 @@ pub mod friction_observer;
 pub mod higs;
 pub mod impulsive;
 pub mod input;
+pub mod lugre;
 pub mod maxwell_slip;
 pub mod move_end;
 pub mod niasa;
@@ -56,6 +57,7 @@ pub use friction_observer::{FrictionObserverParams, FrictionObserverState};
 pub use higs::{HigsParams, HigsState};
 pub use impulsive::{ImpulsiveParams, ImpulsiveState};
 pub use input::{Measurement, Reference, Sensor};
+pub use lugre::{LuGreModel, LuGreParams, LuGreState};
 pub use maxwell_slip::{MaxwellSlipParams, MaxwellSlipState};
 pub use niasa::{NiasaParams, NiasaState};
 pub use npid::{NpidParams, NpidState};

@@ -7,14 +7,15 @@
 //! classic model-based compensation the paper argues "relies heavily on model accuracy"
 //! (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30, 1994, section 5.1).
 //!
-//! For the models niasa-control carries (Dahl and Maxwell-slip) the law runs through the
+//! For the models niasa-control carries (Dahl, Maxwell-slip and LuGre) the law runs through the
 //! crate's `friction_feedforward` (one source of truth, the code a drive runs; f32 in the loop
-//! and the C ABI); for the other models of [`crate::friction`] (LuGre, elastoplastic, GMS) it
+//! and the C ABI); for the other models of [`crate::friction`] (elastoplastic, GMS) it
 //! keeps its own f64 path here, on niasa-control's base PID, and `controller_precision="f32"`
 //! refuses them by the parameter `model`.
 
 use niasa_control::{
-    FeedforwardDrive, FrictionFeedforwardParams, Loop, PidCore, PidGains, PidParams, Real,
+    FeedforwardDrive, FrictionFeedforwardParams, Loop, LuGreModel, PidCore, PidGains, PidParams,
+    Real,
 };
 
 use super::law_state::{control_loop, pid_start, refused, LawState, Precision};
@@ -24,7 +25,7 @@ use crate::friction::{AnyFrictionState, Friction};
 
 /// The friction models niasa-control's friction feedforward carries (as the Python layer
 /// names them).
-pub const ON_A_DRIVE: &str = "Dahl and MaxwellSlip";
+pub const ON_A_DRIVE: &str = "Dahl, MaxwellSlip and LuGre";
 
 crate::choice::choice! {
     /// What drives the online friction model.
@@ -52,7 +53,11 @@ pub struct FrictionFeedforward {
 impl FrictionFeedforward {
     /// The law as niasa-control runs it, if it carries the model.
     fn port(&self) -> Option<Port> {
-        matches!(self.model, Friction::Dahl(_) | Friction::MaxwellSlip(_)).then_some(Port(*self))
+        let ported = matches!(
+            self.model,
+            Friction::Dahl(_) | Friction::MaxwellSlip(_) | Friction::LuGre(_)
+        );
+        ported.then_some(Port(*self))
     }
 
     /// The refusal of a model niasa-control does not carry, for `what` (e.g. `"f32"`).
@@ -146,6 +151,17 @@ impl Compensator for Port {
                 let (k, f) = (m.stiffness(), m.slip_force());
                 FrictionFeedforwardParams::maxwell_slip(gains, lp, drive, k, f)
             }
+            Friction::LuGre(m) => {
+                let model = LuGreModel {
+                    sigma0: m.sigma0,
+                    sigma1: m.sigma1,
+                    sigma2: m.sigma2,
+                    fc: m.fc,
+                    fs: m.fs,
+                    vs: m.vs,
+                };
+                FrictionFeedforwardParams::lugre(gains, lp, drive, &model)
+            }
             _ => return Err(self.0.not_on_a_drive("niasa-control")),
         }
         .map_err(refused)
@@ -158,7 +174,7 @@ pub struct FrictionFeedforwardState(Inner);
 
 #[derive(Debug, Clone, Copy)]
 enum Inner {
-    /// niasa-control's law (Dahl, Maxwell-slip), in f64 or f32.
+    /// niasa-control's law (Dahl, Maxwell-slip, LuGre), in f64 or f32.
     Port(LawState<Port>),
     /// The core's own f64 path (the other models).
     Core(CoreState),
@@ -242,7 +258,7 @@ impl ControlState for FrictionFeedforwardState {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::friction::{Dahl, LuGre, MaxwellSlip};
+    use crate::friction::{Dahl, GeneralizedMaxwellSlip, LuGre, MaxwellSlip};
 
     fn pid() -> Pid {
         Pid {
@@ -305,22 +321,24 @@ mod tests {
             .collect()
     }
 
-    fn models() -> [Friction; 2] {
+    fn models() -> [Friction; 3] {
         let dahl = Dahl::new(4e6, 0.6, 1.0).unwrap();
         [
             Friction::Dahl(dahl),
             Friction::MaxwellSlip(MaxwellSlip::matching(&dahl, 8).unwrap()),
+            Friction::LuGre(LuGre::new(8.66e6, 4e3, 0.5, 0.6, 0.8, 1e-3).unwrap()),
         ]
     }
 
     /// Fails if the port differs from the core's own path in any bit of any command, model
-    /// friction or integral, for Dahl (shapes 1 and 1.5) and Maxwell-slip on both drives
-    /// (an increment formed otherwise, the first reference sample, the model's start, the
-    /// snap feedforward).
+    /// friction or integral, for Dahl (shapes 1 and 1.5), Maxwell-slip and LuGre on both
+    /// drives (an increment formed otherwise, the first reference sample, the model's start,
+    /// the snap feedforward, LuGre's period, its exponential or its samples without motion).
     #[test]
     fn the_port_is_the_cores_own_path_bit_for_bit() {
         let shaped = Friction::Dahl(Dahl::new(4e6, 0.6, 1.5).unwrap());
-        for model in [models()[0], shaped, models()[1]] {
+        let [dahl, slip, lugre] = models();
+        for model in [dahl, shaped, slip, lugre] {
             for drive in [Drive::Measured, Drive::Reference] {
                 let ff = FrictionFeedforward {
                     pid: pid(),
@@ -343,7 +361,12 @@ mod tests {
     }
 
     /// Fails if the f32 build is not the one that runs, or strays from f64 by more than 1 %
-    /// of the largest command on the same inputs.
+    /// of the largest command on the same inputs. LuGre on the reference drive gets a reference
+    /// in whole counts: f32 takes the reference in counts, and LuGre's micro-damping
+    /// `sigma1 Δz / h` turns the rounding of a sub-count reference into a force (one count
+    /// per sample is 32 mN at sigma1 = 4e3 N·s/m, 1 nm and 8 kHz): on this record's sub-count
+    /// reference f32 strays 55 mN of a 0.91 N peak (6 %), a difference of inputs, not of
+    /// arithmetic; on whole counts it is within the 1 %.
     #[test]
     fn f32_runs_the_port_in_counts_and_stays_close() {
         for model in models() {
@@ -356,7 +379,9 @@ mod tests {
                 let mut a = ff.start(1.25e-4, 8.0, &start(Precision::F64)).unwrap();
                 let mut b = ff.start(1.25e-4, 8.0, &start(Precision::F32)).unwrap();
                 let (mut peak, mut worst, mut differ) = (0.0f64, 0.0f64, false);
+                let whole = matches!(model, Friction::LuGre(_)) && drive == Drive::Reference;
                 for &[r, v, acc, s, x] in &inputs() {
+                    let r = if whole { (r / 1e-9).round() * 1e-9 } else { r };
                     let (u, w) = (a.step(r, v, acc, s, x), b.step(r, v, acc, s, x));
                     peak = peak.max(u.abs());
                     worst = worst.max((u - w).abs());
@@ -375,10 +400,11 @@ mod tests {
     /// or if the refusal does not name `model` and the models it carries.
     #[test]
     fn f32_refuses_a_model_without_a_port_by_name() {
-        let lugre = LuGre::new(4e6, 2e3, 0.0, 0.6, 0.8, 1e-3).unwrap();
+        let gms = GeneralizedMaxwellSlip::new(&[3e6, 1e6], &[0.3, 0.2], 0.0, 0.0, 1e-3, 1.3, 20.0)
+            .unwrap();
         let ff = FrictionFeedforward {
             pid: pid(),
-            model: Friction::LuGre(lugre),
+            model: Friction::GeneralizedMaxwellSlip(gms),
             drive: Drive::Measured,
         };
         assert!(ff.start(1.25e-4, 8.0, &start(Precision::F64)).is_ok());
@@ -386,7 +412,7 @@ mod tests {
             Err(NiasaError::Inconsistent { name, reason }) => {
                 assert_eq!(name, "model");
                 assert!(
-                    reason.contains(ON_A_DRIVE) && reason.contains("LuGre"),
+                    reason.contains(ON_A_DRIVE) && reason.contains("GeneralizedMaxwellSlip"),
                     "{reason}"
                 );
             }
