@@ -46,15 +46,13 @@ def library() -> Path:
     return ffi_library()
 
 
-Extra = float | int | tuple[float, ...] | None
-"""An ``_init`` argument after the gains and the loop: a double, a ``uint32_t``, an array of
-doubles, or a null pointer."""
+Extra = float | int | tuple[float, ...]
+"""An ``_init`` argument after the gains and the loop: a double, a ``uint32_t`` or an array of
+doubles."""
 
 
 def _c_argument(x: Extra) -> tuple[Any, Any]:
     """The ctypes type and value of ``x``."""
-    if x is None:
-        return ctypes.c_void_p, None
     if isinstance(x, tuple):
         return ctypes.POINTER(ctypes.c_double), (ctypes.c_double * len(x))(*x)
     if isinstance(x, int):
@@ -62,12 +60,20 @@ def _c_argument(x: Extra) -> tuple[Any, Any]:
     return ctypes.c_double, x
 
 
+def _split(law: str) -> tuple[str, str]:
+    """The C ABI's law name and its init's suffix: ``"friction_feedforward:lugre"`` is
+    ``niasa_friction_feedforward_<t>_init_lugre`` (one init per model), ``"pid"`` ``_init``."""
+    name, _, model = law.partition(":")
+    return name, f"_{model}" if model else ""
+
+
 def ffi_params(
     library: Path, law: str, pid: niasa.Pid, *extra: Extra, precision: str = "f64"
 ) -> bytes:
     """The parameter struct the ffi's own ``niasa_<law>_<precision>_init`` fills on STAGE."""
     lib = ctypes.CDLL(str(library))
-    init = getattr(lib, f"niasa_{law}_{precision}_init")
+    name, suffix = _split(law)
+    init = getattr(lib, f"niasa_{name}_{precision}_init{suffix}")
     init.restype = ctypes.c_int32
     args = [_c_argument(x) for x in extra]
     init.argtypes = [ctypes.c_void_p, ctypes.POINTER(_Gains), ctypes.POINTER(_Loop)]
@@ -86,7 +92,7 @@ def external(
     pid = controller if isinstance(controller, niasa.Pid) else controller.pid
     return niasa.ExternalController(
         str(library),
-        f"niasa_{law}_{precision}",
+        f"niasa_{_split(law)[0]}_{precision}",
         ffi_params(library, law, pid, *extra, precision=precision),
         state_size=STATE_SIZE,
         pid=pid,
@@ -104,19 +110,24 @@ def _laws() -> dict[str, tuple[str, Any, tuple[Extra, ...]]]:
         aff, niasa.MaxwellSlip.matching(niasa.Dahl(4e6, 0.6), 8), drive="reference"
     )
     k, f = slip.model.stiffness, slip.model.slip_force
+    lugre = niasa.FrictionFeedforward(
+        pid, niasa.LuGre(8.66e6, 4e3, 0.5, 0.64, 0.8, 1e-3), drive="reference"
+    )
+    m = lugre.model
     return {
         "pid": ("pid", pid, ()),
         "pid_aff": ("pid", aff, ()),
         "pid_niasa": ("niasa", nm, (nm.tau_d, nm.sigma_hat, nm.fc_hat, nm.shape)),
-        "ff_dahl": (
-            "friction_feedforward",
-            dahl,
-            (0, 0, d.sigma, d.fc, d.shape, None, None, 0),
-        ),
+        "ff_dahl": ("friction_feedforward:dahl", dahl, (0, d.sigma, d.fc, d.shape)),
         "ff_maxwell_slip_reference": (
-            "friction_feedforward",
+            "friction_feedforward:maxwell_slip",
             slip,
-            (1, 1, 0.0, 0.0, 0.0, tuple(k), tuple(f), len(k)),
+            (1, tuple(k), tuple(f), len(k)),
+        ),
+        "ff_lugre_reference": (
+            "friction_feedforward:lugre",
+            lugre,
+            (1, m.sigma0, m.sigma1, m.sigma2, m.fc, m.fs, m.vs),
         ),
     }
 

@@ -34,7 +34,11 @@ Precision = Literal["f32", "f64"]
 
 _ENUM_NAMES = {
     "mode": ("RESET_MODE_EVERY", "RESET_MODE_DWELL", "RESET_MODE_ONCE_PER_MOVE"),
-    "model": ("FEEDFORWARD_MODEL_DAHL", "FEEDFORWARD_MODEL_MAXWELL_SLIP"),
+    "model": (
+        "FEEDFORWARD_MODEL_DAHL",
+        "FEEDFORWARD_MODEL_MAXWELL_SLIP",
+        "FEEDFORWARD_MODEL_LU_GRE",
+    ),
     "drive": ("FEEDFORWARD_DRIVE_MEASURED", "FEEDFORWARD_DRIVE_REFERENCE"),
 }
 """The C enums of the parameter structs, by field name: their constants in value order."""
@@ -96,7 +100,7 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     controller : ControlLaw
         The law (its gains in SI, at the stage's sample rate): any of the family that
         niasa-control holds (each gives its struct's fields, ``ControlLaw._c_abi``): all but
-        ExternalController, and FrictionFeedforward of a Dahl or Maxwell-slip model.
+        ExternalController, and FrictionFeedforward of a Dahl, Maxwell-slip or LuGre model.
     stage : Stage
         Gives the period [s], the force limit (force constant × current limit) [N], the
         encoder resolution [m/count] (must be > 0: the drive's inputs are counts) and the

@@ -10,7 +10,9 @@
  *   nargs arg...                          the law's own parameters, in the _init order (the
  *                                         friction observer's: n, n stiffnesses, n slip
  *                                         forces, gain; friction feedforward's: model, drive,
- *                                         sigma, fc, shape, n, n stiffnesses, n slip forces)
+ *                                         then the model's _init_<model> arguments: 0 Dahl
+ *                                         sigma fc shape, 1 Maxwell-slip n, n stiffnesses, n
+ *                                         slip forces, 2 LuGre sigma0 sigma1 sigma2 fc fs vs)
  *   reference_m counts integral friction_model   the start
  *   n
  *   n lines: reference_m counts reference_counts vff aff
@@ -67,14 +69,16 @@ static void check(int rc, const char *what) {
   }
 }
 
-/* Runs law LAW in precision SUF (type T) over the record into out_SUF; the variadic arguments
- * are the extra arguments of its _init. The f64 run takes metre references, the f32 run counts.
+/* Runs law LAW in precision SUF (type T) over the record into out_SUF, its parameters filled by
+ * niasa_LAW_SUF_initINIT (INIT empty, or a model's `_<model>`); the variadic arguments are the
+ * extra arguments of that init. The f64 run takes metre references, the f32 run counts.
  * (`, ##__VA_ARGS__` drops the comma when there are none: GCC and Clang.) */
-#define RUN(LAW, SUF, T, UPDATE, REF, RESET, REF0, ...)                                \
+#define RUN(LAW, INIT, SUF, T, UPDATE, REF, RESET, REF0, ...)                           \
   do {                                                                                    \
     niasa_##LAW##_##SUF##_params p;                                                       \
     niasa_##LAW##_##SUF##_state s;                                                        \
-    check(niasa_##LAW##_##SUF##_init(&p, &gains, &lp, ##__VA_ARGS__), #LAW "_" #SUF "_init"); \
+    check(niasa_##LAW##_##SUF##_init##INIT(&p, &gains, &lp, ##__VA_ARGS__),               \
+          #LAW "_" #SUF "_init" #INIT);                                                   \
     dump(&p, sizeof p);                                                                   \
     check(niasa_##LAW##_##SUF##_##RESET(&p, &s, REF0, c0, (T)i0, (T)f0),                  \
           #LAW "_" #SUF "_reset");                                                        \
@@ -83,11 +87,13 @@ static void check(int rc, const char *what) {
                                                      (T)rec[k].vff, (T)rec[k].aff);       \
   } while (0)
 
-#define BOTH(LAW, ...)                                                               \
-  do {                                                                                   \
-    RUN(LAW, f64, double, update, rec[k].r, reset, r0, ##__VA_ARGS__);                            \
-    RUN(LAW, f32, float, update_counts, rec[k].ref_counts, reset_counts, rc0, ##__VA_ARGS__);     \
+#define BOTH_INIT(LAW, INIT, ...)                                                          \
+  do {                                                                                         \
+    RUN(LAW, INIT, f64, double, update, rec[k].r, reset, r0, ##__VA_ARGS__);                    \
+    RUN(LAW, INIT, f32, float, update_counts, rec[k].ref_counts, reset_counts, rc0, ##__VA_ARGS__); \
   } while (0)
+
+#define BOTH(LAW, ...) BOTH_INIT(LAW, , ##__VA_ARGS__)
 
 int main(int argc, char **argv) {
   if (argc != 3 && argc != 4) {
@@ -150,11 +156,14 @@ int main(int argc, char **argv) {
   else if (!strcmp(law, "friction_observer") && a[0] >= 1 && 2 * a[0] + 2 <= nargs) {
     int m = (int)a[0];
     BOTH(friction_observer, &a[1], &a[1 + m], (uint32_t)m, a[1 + 2 * m]);
-  } else if (!strcmp(law, "friction_feedforward") && nargs >= 6 && a[5] >= 0 && a[5] <= 32 &&
-             2 * a[5] + 6 <= nargs) {
-    int m = (int)a[5];
-    BOTH(friction_feedforward, (uint32_t)a[0], (uint32_t)a[1], a[2], a[3], a[4], &a[6], &a[6 + m],
-         (uint32_t)m);
+  } else if (!strcmp(law, "friction_feedforward") && nargs == 5 && a[0] == 0) {
+    BOTH_INIT(friction_feedforward, _dahl, (uint32_t)a[1], a[2], a[3], a[4]);
+  } else if (!strcmp(law, "friction_feedforward") && nargs >= 3 && a[0] == 1 && a[2] >= 1 &&
+             a[2] <= 32 && 2 * a[2] + 3 == nargs) {
+    int m = (int)a[2];
+    BOTH_INIT(friction_feedforward, _maxwell_slip, (uint32_t)a[1], &a[3], &a[3 + m], (uint32_t)m);
+  } else if (!strcmp(law, "friction_feedforward") && nargs == 8 && a[0] == 2) {
+    BOTH_INIT(friction_feedforward, _lugre, (uint32_t)a[1], a[2], a[3], a[4], a[5], a[6], a[7]);
   } else if (!strcmp(law, "variable_gain"))
     BOTH(variable_gain, a[0], a[1]);
   else if (!strcmp(law, "npid"))

@@ -10,17 +10,21 @@ from niasa.control._base import ControlLaw
 from niasa.control.friction_observer import maxwell_slip_fields
 from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
-from niasa.friction import KINDS_TEXT, MODELS, Dahl, FrictionModel, MaxwellSlip
+from niasa.friction import KINDS_TEXT, MODELS, Dahl, FrictionModel, LuGre, MaxwellSlip
 
-__all__ = ["DRIVES", "ON_A_DRIVE", "FrictionFeedforward"]
+__all__ = ["DRIVES", "ON_A_DRIVE", "ON_A_DRIVE_TEXT", "FrictionFeedforward"]
 
 DRIVES = ("measured", "reference")
 """What may advance the model (its index is the C ABI's ``drive``)."""
 
-ON_A_DRIVE = ("Dahl", "MaxwellSlip")
+ON_A_DRIVE = ("Dahl", "MaxwellSlip", "LuGre")
 """The models niasa-control's friction feedforward carries (its index is the C ABI's
 ``model``): these run with ``controller_precision="f32"`` and export; the others run in the
-simulator's f64 only."""
+simulator's f64 only. niasa-core's refusal lists the same (``ON_A_DRIVE`` in
+``control/friction_feedforward.rs``; tests/test_embedded.py checks the two agree)."""
+
+ON_A_DRIVE_TEXT = ", ".join(ON_A_DRIVE[:-1]) + " and " + ON_A_DRIVE[-1]
+""":data:`ON_A_DRIVE` as the refusals write it (``"Dahl, MaxwellSlip and LuGre"``)."""
 
 
 @dataclass(frozen=True, repr=False)
@@ -29,14 +33,18 @@ class FrictionFeedforward(ControlLaw):
 
     F̂ is the force of an online copy of ``model`` (any friction model of the family), advanced
     once per sample by its drive: the measured position increments (``"measured"``) or the
-    reference increments (``"reference"``). A Dahl or Maxwell-slip model
+    reference increments (``"reference"``). A Dahl, Maxwell-slip or LuGre model
     (:data:`ON_A_DRIVE`) runs niasa-control's law: ``controller_precision="f32"`` and
-    :func:`niasa.export.export` take it; the other models run only in the simulator's f64
-    (both refuse them, naming ``model``). The classic compensation the paper says "relies
-    heavily on model accuracy" (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30,
-    1994, §5.1). The trace's ``friction_model`` channel records F̂. A zero-stiffness model
-    (``Dahl(0.0, fc)``) gives F̂ = 0 and the base PID bit for bit; the disturbance observer has
-    no such exact limit (it tends to the base PID as its bandwidth goes to 0).
+    :func:`niasa.export.export` take it; the other models (elastoplastic, GMS) run only in
+    the simulator's f64 (both refuse them, naming ``model``). A LuGre model holds each
+    sample's increment over the sample period (its velocity); with
+    ``controller_precision="f32"`` the reference drive sees the reference in whole counts, so
+    its micro-damping ``sigma1`` acts on count-quantised reference velocities. The classic
+    compensation the paper says "relies heavily on model accuracy" (Armstrong-Hélouvry,
+    Dupont, Canudas de Wit, Automatica 30, 1994, §5.1). The trace's ``friction_model``
+    channel records F̂. A zero-stiffness model (``Dahl(0.0, fc)``) gives F̂ = 0 and the base
+    PID bit for bit; the disturbance observer has no such exact limit (it tends to the base
+    PID as its bandwidth goes to 0).
 
     Parameters
     ----------
@@ -84,10 +92,10 @@ class FrictionFeedforward(ControlLaw):
         self, pid: dict[str, float], period: float, delay: int
     ) -> tuple[str, dict[str, Any]] | None:
         m = self.model
-        if not isinstance(m, Dahl | MaxwellSlip):
+        if not isinstance(m, Dahl | MaxwellSlip | LuGre):
             raise ParameterError(
                 f"invalid model = {m.kind}: niasa-control's friction feedforward carries the "
-                f"{' and '.join(ON_A_DRIVE)} models (the others run in the simulator's f64 only)",
+                f"{ON_A_DRIVE_TEXT} models (the others run in the simulator's f64 only)",
                 "model",
             )
         dahl = {"sigma": 0.0, "fc": 0.0, "shape": 0.0, "rate": 0.0, "unit_shape": False}
@@ -99,11 +107,15 @@ class FrictionFeedforward(ControlLaw):
                 "rate": m.sigma / m.fc,
                 "unit_shape": m.shape == 1.0,
             }
+        names = ("sigma0", "sigma1", "sigma2", "fc", "fs", "vs")
+        lugre = {name: getattr(m, name) if isinstance(m, LuGre) else 0.0 for name in names}
+        lugre["period"] = period if isinstance(m, LuGre) else 0.0
         fields: dict[str, Any] = {
             "pid": pid,
             "model": ON_A_DRIVE.index(m.kind),
             "drive": DRIVES.index(self.drive),
             "dahl": dahl,
             "maxwell_slip": maxwell_slip_fields(m if isinstance(m, MaxwellSlip) else None),
+            "lugre": lugre,
         }
         return "friction_feedforward", fields
