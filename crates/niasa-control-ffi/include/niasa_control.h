@@ -30,6 +30,10 @@ enum FeedforwardModel
    * LuGre (`lugre`).
    */
   FEEDFORWARD_MODEL_LU_GRE = 2,
+  /**
+   * Generalized Maxwell-slip (`gms`).
+   */
+  FEEDFORWARD_MODEL_GMS = 3,
 };
 #ifndef __cplusplus
 typedef uint32_t FeedforwardModel;
@@ -718,6 +722,44 @@ typedef struct LuGreParams_f64 {
 } LuGreParams_f64;
 
 /**
+ * GMS coefficients for one sample period.
+ */
+typedef struct GmsParams_f64 {
+  /**
+   * Element stiffnesses k_i [N/m] and Coulomb slip forces f_i (N) (its `w` unused).
+   */
+  struct MaxwellSlipParams_f64 elements;
+  /**
+   * The static elements, slip forces `fs_ratio f_i`: the start's virgin curve.
+   */
+  struct MaxwellSlipParams_f64 static_elements;
+  /**
+   * Viscous friction `sigma2` [N·s/m].
+   */
+  double sigma2;
+  /**
+   * Stiction-to-Coulomb ratio [-].
+   */
+  double fs_ratio;
+  /**
+   * The sample period `h` (s).
+   */
+  double period;
+  /**
+   * `1 / (h vs)` [1/m].
+   */
+  double inv_hvs;
+  /**
+   * `(C / Σf) h` [-].
+   */
+  double rate_h;
+  /**
+   * `sigma1 / (Σ k_i) / h` [-].
+   */
+  double damping;
+} GmsParams_f64;
+
+/**
  * Friction feedforward coefficients.
  */
 typedef struct FrictionFeedforwardParams_f64 {
@@ -745,6 +787,10 @@ typedef struct FrictionFeedforwardParams_f64 {
    * The LuGre model ([`FeedforwardModel::LuGre`]).
    */
   struct LuGreParams_f64 lugre;
+  /**
+   * The GMS model ([`FeedforwardModel::Gms`]).
+   */
+  struct GmsParams_f64 gms;
 } FrictionFeedforwardParams_f64;
 
 /**
@@ -800,6 +846,32 @@ typedef struct LuGreState_f64 {
 } LuGreState_f64;
 
 /**
+ * GMS state.
+ */
+typedef struct GmsState_f64 {
+  /**
+   * Element forces F_i (N).
+   */
+  double element_force[32];
+  /**
+   * Bit `i` set: element `i` slips.
+   */
+  uint32_t slipping;
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  double s;
+  /**
+   * Friction force over the last sample (N).
+   */
+  double force;
+  /**
+   * `Σ F_i` (N), summed in element order.
+   */
+  double elastic;
+} GmsState_f64;
+
+/**
  * Friction feedforward state.
  */
 typedef struct FrictionFeedforwardState_f64 {
@@ -823,6 +895,10 @@ typedef struct FrictionFeedforwardState_f64 {
    * The LuGre model's state ([`FeedforwardModel::LuGre`]).
    */
   struct LuGreState_f64 lugre;
+  /**
+   * The GMS model's state ([`FeedforwardModel::Gms`]).
+   */
+  struct GmsState_f64 gms;
   /**
    * The previous sample's reference (m, or counts for a counts reference; widened to f64,
    * exact) for the reference drive; NaN before the first sample.
@@ -918,6 +994,44 @@ typedef struct LuGreParams_f32 {
 } LuGreParams_f32;
 
 /**
+ * GMS coefficients for one sample period.
+ */
+typedef struct GmsParams_f32 {
+  /**
+   * Element stiffnesses k_i [N/m] and Coulomb slip forces f_i (N) (its `w` unused).
+   */
+  struct MaxwellSlipParams_f32 elements;
+  /**
+   * The static elements, slip forces `fs_ratio f_i`: the start's virgin curve.
+   */
+  struct MaxwellSlipParams_f32 static_elements;
+  /**
+   * Viscous friction `sigma2` [N·s/m].
+   */
+  float sigma2;
+  /**
+   * Stiction-to-Coulomb ratio [-].
+   */
+  float fs_ratio;
+  /**
+   * The sample period `h` (s).
+   */
+  float period;
+  /**
+   * `1 / (h vs)` [1/m].
+   */
+  float inv_hvs;
+  /**
+   * `(C / Σf) h` [-].
+   */
+  float rate_h;
+  /**
+   * `sigma1 / (Σ k_i) / h` [-].
+   */
+  float damping;
+} GmsParams_f32;
+
+/**
  * Friction feedforward coefficients.
  */
 typedef struct FrictionFeedforwardParams_f32 {
@@ -945,6 +1059,10 @@ typedef struct FrictionFeedforwardParams_f32 {
    * The LuGre model ([`FeedforwardModel::LuGre`]).
    */
   struct LuGreParams_f32 lugre;
+  /**
+   * The GMS model ([`FeedforwardModel::Gms`]).
+   */
+  struct GmsParams_f32 gms;
 } FrictionFeedforwardParams_f32;
 
 /**
@@ -1000,6 +1118,32 @@ typedef struct LuGreState_f32 {
 } LuGreState_f32;
 
 /**
+ * GMS state.
+ */
+typedef struct GmsState_f32 {
+  /**
+   * Element forces F_i (N).
+   */
+  float element_force[32];
+  /**
+   * Bit `i` set: element `i` slips.
+   */
+  uint32_t slipping;
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  float s;
+  /**
+   * Friction force over the last sample (N).
+   */
+  float force;
+  /**
+   * `Σ F_i` (N), summed in element order.
+   */
+  float elastic;
+} GmsState_f32;
+
+/**
  * Friction feedforward state.
  */
 typedef struct FrictionFeedforwardState_f32 {
@@ -1023,6 +1167,10 @@ typedef struct FrictionFeedforwardState_f32 {
    * The LuGre model's state ([`FeedforwardModel::LuGre`]).
    */
   struct LuGreState_f32 lugre;
+  /**
+   * The GMS model's state ([`FeedforwardModel::Gms`]).
+   */
+  struct GmsState_f32 gms;
   /**
    * The previous sample's reference (m, or counts for a counts reference; widened to f64,
    * exact) for the reference drive; NaN before the first sample.
@@ -2135,6 +2283,32 @@ int32_t niasa_friction_feedforward_f64_init_lugre(niasa_friction_feedforward_f64
                                                   double vs);
 
 /**
+ * The coefficients of a generalized Maxwell-slip (GMS) model from SI gains `gains` and loop
+ * `lp` (its period is the model's sample): `elements` (1 to 32) element stiffnesses
+ * `stiffness` [N/m] and Coulomb slip forces `slip_force` (N), micro-damping `sigma1` and
+ * viscous friction `sigma2` [N·s/m], Stribeck velocity `vs` [m/s], stiction ratio `fs_ratio`
+ * [-] (>= 1) and attraction `attraction` [N/s], advanced by `drive` (as
+ * `niasa_friction_feedforward_f64_init_dahl`). Returns 0, -1 for a null pointer, or the status
+ * code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+ * `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_feedforward_f64_init_gms(niasa_friction_feedforward_f64_params *out,
+                                                const NiasaPidGains *gains,
+                                                const NiasaLoop *lp,
+                                                uint32_t drive,
+                                                const double *stiffness,
+                                                const double *slip_force,
+                                                uint32_t elements,
+                                                double sigma1,
+                                                double sigma2,
+                                                double vs,
+                                                double fs_ratio,
+                                                double attraction);
+
+/**
  * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
  * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
@@ -2247,6 +2421,32 @@ int32_t niasa_friction_feedforward_f32_init_lugre(niasa_friction_feedforward_f32
                                                   double fc,
                                                   double fs,
                                                   double vs);
+
+/**
+ * The coefficients of a generalized Maxwell-slip (GMS) model from SI gains `gains` and loop
+ * `lp` (its period is the model's sample): `elements` (1 to 32) element stiffnesses
+ * `stiffness` [N/m] and Coulomb slip forces `slip_force` (N), micro-damping `sigma1` and
+ * viscous friction `sigma2` [N·s/m], Stribeck velocity `vs` [m/s], stiction ratio `fs_ratio`
+ * [-] (>= 1) and attraction `attraction` [N/s], advanced by `drive` (as
+ * `niasa_friction_feedforward_f32_init_dahl`). Returns 0, -1 for a null pointer, or the status
+ * code of the first invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+ * `slip_force` null or valid for `elements` doubles.
+ */
+int32_t niasa_friction_feedforward_f32_init_gms(niasa_friction_feedforward_f32_params *out,
+                                                const NiasaPidGains *gains,
+                                                const NiasaLoop *lp,
+                                                uint32_t drive,
+                                                const double *stiffness,
+                                                const double *slip_force,
+                                                uint32_t elements,
+                                                double sigma1,
+                                                double sigma2,
+                                                double vs,
+                                                double fs_ratio,
+                                                double attraction);
 
 /**
  * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral

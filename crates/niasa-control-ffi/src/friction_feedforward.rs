@@ -1,8 +1,8 @@
 //! The C ABI of friction feedforward: f64 and f32.
 
 use niasa_control::{
-    FeedforwardDrive, FrictionFeedforwardParams, FrictionFeedforwardState, InvalidParameter,
-    LuGreModel, Real, Reference,
+    FeedforwardDrive, FrictionFeedforwardParams, FrictionFeedforwardState, GmsModel,
+    InvalidParameter, LuGreModel, Real, Reference,
 };
 
 use crate::friction_observer::elements_of;
@@ -71,6 +71,27 @@ unsafe fn init_lugre<T: Real>(
 ) -> i32 {
     init(out, gains, lp, |g, l| {
         FrictionFeedforwardParams::lugre(g, l, drive_of(drive)?, &model)
+    })
+}
+
+/// A GMS model's coefficients through `out` (status as [`init`]; -1 for a null element
+/// pointer).
+///
+/// # Safety
+/// As the `_init_gms` functions.
+unsafe fn init_gms<T: Real>(
+    out: *mut FrictionFeedforwardParams<T>,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    (stiffness, slip_force, elements): (*const f64, *const f64, u32),
+    model: GmsModel,
+) -> i32 {
+    let Some(elements) = elements_of(stiffness, slip_force, elements) else {
+        return crate::NULL_POINTER;
+    };
+    init(out, gains, lp, |g, l| {
+        FrictionFeedforwardParams::gms(g, l, drive_of(drive)?, elements, &model)
     })
 }
 
@@ -153,6 +174,50 @@ pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_lugre(
         vs,
     };
     init_lugre(out, gains, lp, drive, model)
+}
+
+/// The coefficients of a generalized Maxwell-slip (GMS) model from SI gains `gains` and loop
+/// `lp` (its period is the model's sample): `elements` (1 to 32) element stiffnesses
+/// `stiffness` [N/m] and Coulomb slip forces `slip_force` (N), micro-damping `sigma1` and
+/// viscous friction `sigma2` [N·s/m], Stribeck velocity `vs` [m/s], stiction ratio `fs_ratio`
+/// [-] (>= 1) and attraction `attraction` [N/s], advanced by `drive` (as
+/// `niasa_friction_feedforward_f64_init_dahl`). Returns 0, -1 for a null pointer, or the status
+/// code of the first invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+/// `slip_force` null or valid for `elements` doubles.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_gms(
+    out: *mut niasa_friction_feedforward_f64_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    stiffness: *const f64,
+    slip_force: *const f64,
+    elements: u32,
+    sigma1: f64,
+    sigma2: f64,
+    vs: f64,
+    fs_ratio: f64,
+    attraction: f64,
+) -> i32 {
+    let model = GmsModel {
+        sigma1,
+        sigma2,
+        vs,
+        fs_ratio,
+        attraction,
+    };
+    init_gms(
+        out,
+        gains,
+        lp,
+        drive,
+        (stiffness, slip_force, elements),
+        model,
+    )
 }
 
 /// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
@@ -307,6 +372,50 @@ pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_lugre(
         vs,
     };
     init_lugre(out, gains, lp, drive, model)
+}
+
+/// The coefficients of a generalized Maxwell-slip (GMS) model from SI gains `gains` and loop
+/// `lp` (its period is the model's sample): `elements` (1 to 32) element stiffnesses
+/// `stiffness` [N/m] and Coulomb slip forces `slip_force` (N), micro-damping `sigma1` and
+/// viscous friction `sigma2` [N·s/m], Stribeck velocity `vs` [m/s], stiction ratio `fs_ratio`
+/// [-] (>= 1) and attraction `attraction` [N/s], advanced by `drive` (as
+/// `niasa_friction_feedforward_f32_init_dahl`). Returns 0, -1 for a null pointer, or the status
+/// code of the first invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs; `stiffness` and
+/// `slip_force` null or valid for `elements` doubles.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_gms(
+    out: *mut niasa_friction_feedforward_f32_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    stiffness: *const f64,
+    slip_force: *const f64,
+    elements: u32,
+    sigma1: f64,
+    sigma2: f64,
+    vs: f64,
+    fs_ratio: f64,
+    attraction: f64,
+) -> i32 {
+    let model = GmsModel {
+        sigma1,
+        sigma2,
+        vs,
+        fs_ratio,
+        attraction,
+    };
+    init_gms(
+        out,
+        gains,
+        lp,
+        drive,
+        (stiffness, slip_force, elements),
+        model,
+    )
 }
 
 /// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral

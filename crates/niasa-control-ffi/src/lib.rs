@@ -7,7 +7,7 @@
 //! * `niasa_<law>_<t>_init(params, gains, loop, ...)`: the per-sample coefficients from SI
 //!   gains; returns 0, or the code of the first invalid parameter
 //!   ([`niasa_control_parameter_name`] names it); friction feedforward has one init per model
-//!   it carries (`..._init_dahl`, `..._init_maxwell_slip`, `..._init_lugre`);
+//!   it carries (`..._init_dahl`, `..._init_maxwell_slip`, `..._init_lugre`, `..._init_gms`);
 //! * `niasa_<law>_<t>_reset(params, state, reference_m, counts, integral, friction_model)` and
 //!   `..._reset_counts(..., reference_counts, ...)`: a fresh state; same return codes;
 //! * `niasa_<law>_<t>_update(params, state, reference_m, counts, vff, aff)` and
@@ -65,7 +65,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 /// Every parameter name a status code can name (code = index + 1; names are only ever
 /// appended, a code is never renumbered; `model` is no longer reported since friction
 /// feedforward has one init per model, its code stays).
-const NAMES: [&CStr; 46] = [
+const NAMES: [&CStr; 48] = [
     c"kp",
     c"ki",
     c"kd",
@@ -112,6 +112,8 @@ const NAMES: [&CStr; 46] = [
     c"sigma2",
     c"fs",
     c"vs",
+    c"fs_ratio",
+    c"attraction",
 ];
 
 /// A null pointer among the arguments.

@@ -4,8 +4,8 @@
 
 use niasa_control::{
     update, DisturbanceObserverParams, DitherParams, FeedforwardDrive, FrictionFeedforwardParams,
-    FrictionObserverParams, HigsParams, ImpulsiveParams, Law, Loop, LuGreModel, NiasaParams,
-    NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
+    FrictionObserverParams, GmsModel, HigsParams, ImpulsiveParams, Law, Loop, LuGreModel,
+    NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
     VariableGainParams,
 };
 use niasa_core::control::{
@@ -254,13 +254,13 @@ fn compensators_match_core() {
     }
 }
 
-/// Fails if friction feedforward's model (Dahl of shapes 1 and 1.5, Maxwell-slip, LuGre), its drive
+/// Fails if friction feedforward's model (Dahl of shapes 1 and 1.5, Maxwell-slip, LuGre, GMS), its drive
 /// (the measured or the reference increments, none at the first sample) or its sum with the
 /// PID differs from niasa-core's in any bit.
 #[test]
 fn friction_feedforward_matches_core() {
     use niasa_core::control::{Drive, FrictionFeedforward};
-    use niasa_core::friction::{Dahl, Friction, LuGre, MaxwellSlip};
+    use niasa_core::friction::{Dahl, Friction, GeneralizedMaxwellSlip, LuGre, MaxwellSlip};
     let (pid, g) = gains();
     let mut seed = 30;
     for drive in [Drive::Measured, Drive::Reference] {
@@ -306,6 +306,25 @@ fn friction_feedforward_matches_core() {
         };
         let ours = FrictionFeedforwardParams::lugre(&g, &LOOP, ours_drive, &m).unwrap();
         same_bits(core, ours, 0.7, seed);
+        seed += 1;
+        let gm = GmsModel {
+            sigma1: 3e3,
+            sigma2: 0.5,
+            vs: 1e-3,
+            fs_ratio: 1.3,
+            attraction: 600.0,
+        };
+        let dahl = Dahl::new(4e6, 0.6, 1.0).unwrap();
+        let (s1, s2, vs, ratio, c) = (gm.sigma1, gm.sigma2, gm.vs, gm.fs_ratio, gm.attraction);
+        let gms = GeneralizedMaxwellSlip::matching(&dahl, 8, s1, s2, vs, ratio, c).unwrap();
+        let core = FrictionFeedforward {
+            pid,
+            model: Friction::GeneralizedMaxwellSlip(gms),
+            drive,
+        };
+        let elements = (gms.elements.stiffness(), gms.elements.slip_force());
+        let ours = FrictionFeedforwardParams::gms(&g, &LOOP, ours_drive, elements, &gm).unwrap();
+        same_bits(core, ours, -0.7, seed);
         seed += 1;
     }
 }

@@ -195,7 +195,26 @@ fn invalid_parameters_are_named() {
             (lugre(|m| m[5] = 0.0, 0), "vs"),
             (lugre(|_| (), 2), "drive"),
         ];
-        let cases = cases.into_iter().chain(lugre_cases);
+        let gms = |f: fn(&mut [f64; 5]), k: *const f64| {
+            let mut m = [3e3, 0.5, 1e-3, 1.3, 600.0];
+            f(&mut m);
+            let [s1, s2, vs, ratio, c] = m;
+            let (out, slip) = (&mut Default::default(), [0.2, 0.1].as_ptr());
+            niasa_friction_feedforward_f32_init_gms(
+                out, &GAINS, &LOOP, 0, k, slip, 2, s1, s2, vs, ratio, c,
+            )
+        };
+        let k = [1e6, 5e5].as_ptr();
+        assert_eq!(gms(|_| (), k), 0);
+        let gms_cases = [
+            (gms(|m| m[0] = -1.0, k), "sigma1"),
+            (gms(|m| m[2] = 0.0, k), "vs"),
+            (gms(|m| m[3] = 0.9, k), "fs_ratio"),
+            (gms(|m| m[4] = 0.0, k), "attraction"),
+            (gms(|_| (), null()), "null pointer"),
+            (gms(|_| (), [1e6, -5e5].as_ptr()), "stiffness"),
+        ];
+        let cases = cases.into_iter().chain(lugre_cases).chain(gms_cases);
         for (code, expected) in cases {
             assert_ne!(code, 0, "{expected} accepted");
             assert_eq!(name(code), expected);

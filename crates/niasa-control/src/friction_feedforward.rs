@@ -1,15 +1,17 @@
 //! Model-based friction feedforward: the PID's output plus an online copy of a friction model,
 //! `u[k] = PID[k] + F̂[k]` (niasa-core's `control/friction_feedforward.rs`, operation for
-//! operation, for the models this crate carries: Dahl, Maxwell-slip and LuGre).
+//! operation, for the models this crate carries: Dahl, Maxwell-slip, LuGre and GMS).
 //!
 //! The model is advanced once per sample by the increment of its drive, before the PID:
 //! [`FeedforwardDrive::Measured`], the measured increment `x_m[k] - x_m[k-1]` (the sensor's);
 //! [`FeedforwardDrive::Reference`], the reference increment `r[k] - r[k-1]` (0 at the first
 //! sample), formed in integer counts when the reference comes in counts. Dahl and Maxwell-slip
-//! are rate-independent; LuGre holds the increment over the sample period (its velocity).
+//! are rate-independent; LuGre and GMS hold the increment over the sample period (its
+//! velocity).
 
 use crate::dahl::{DahlParams, DahlState};
 use crate::error::Result;
+use crate::gms::{GmsModel, GmsParams, GmsState};
 use crate::input::{Measurement, Sensor};
 use crate::lugre::{LuGreModel, LuGreParams, LuGreState};
 use crate::maxwell_slip::{MaxwellSlipParams, MaxwellSlipState};
@@ -30,6 +32,8 @@ pub enum FeedforwardModel {
     MaxwellSlip = 1,
     /// LuGre (`lugre`).
     LuGre = 2,
+    /// Generalized Maxwell-slip (`gms`).
+    Gms = 3,
 }
 
 /// What advances the model (a `uint32_t` in C, as [`FeedforwardModel`]).
@@ -64,6 +68,8 @@ pub struct FrictionFeedforwardParams<T> {
     pub maxwell_slip: MaxwellSlipParams<T>,
     /// The LuGre model ([`FeedforwardModel::LuGre`]).
     pub lugre: LuGreParams<T>,
+    /// The GMS model ([`FeedforwardModel::Gms`]).
+    pub gms: GmsParams<T>,
 }
 
 /// Friction feedforward state.
@@ -80,6 +86,8 @@ pub struct FrictionFeedforwardState<T> {
     pub maxwell_slip: MaxwellSlipState<T>,
     /// The LuGre model's state ([`FeedforwardModel::LuGre`]).
     pub lugre: LuGreState<T>,
+    /// The GMS model's state ([`FeedforwardModel::Gms`]).
+    pub gms: GmsState<T>,
     /// The previous sample's reference (m, or counts for a counts reference; widened to f64,
     /// exact) for the reference drive; NaN before the first sample.
     pub prev_reference: f64,
@@ -94,6 +102,7 @@ impl<T: Real> Default for FrictionFeedforwardParams<T> {
             dahl: DahlParams::default(),
             maxwell_slip: MaxwellSlipParams::default(),
             lugre: LuGreParams::default(),
+            gms: GmsParams::default(),
         }
     }
 }
@@ -106,6 +115,7 @@ impl<T: Real> Default for FrictionFeedforwardState<T> {
             dahl: DahlState::default(),
             maxwell_slip: MaxwellSlipState::default(),
             lugre: LuGreState::default(),
+            gms: GmsState::default(),
             prev_reference: f64::NAN,
         }
     }
@@ -165,6 +175,25 @@ impl<T: Real> FrictionFeedforwardParams<T> {
         })
     }
 
+    /// Feedforward of a GMS model of elements `stiffness` [N/m] and Coulomb slip forces
+    /// `slip_force` (N) (1 to 32 of each, all > 0) with rate law `model` (SI), advanced over
+    /// the loop's period, on `drive`.
+    pub fn gms(
+        gains: &PidGains,
+        lp: &Loop,
+        drive: FeedforwardDrive,
+        (stiffness, slip_force): (&[f64], &[f64]),
+        model: &GmsModel,
+    ) -> Result<Self> {
+        Ok(Self {
+            pid: PidParams::new(gains, lp)?,
+            model: FeedforwardModel::Gms,
+            drive,
+            gms: GmsParams::new(stiffness, slip_force, model, lp.period)?,
+            ..Self::default()
+        })
+    }
+
     /// The model friction F̂ (N) of `state`.
     #[inline(always)]
     pub fn model_force(&self, state: &FrictionFeedforwardState<T>) -> T {
@@ -172,6 +201,7 @@ impl<T: Real> FrictionFeedforwardParams<T> {
             FeedforwardModel::Dahl => self.dahl.force(&state.dahl),
             FeedforwardModel::MaxwellSlip => self.maxwell_slip.force(&state.maxwell_slip),
             FeedforwardModel::LuGre => self.lugre.force(&state.lugre),
+            FeedforwardModel::Gms => self.gms.force(&state.gms),
         }
     }
 
@@ -209,6 +239,7 @@ impl<T: Real> Law<T> for FrictionFeedforwardParams<T> {
                 st.maxwell_slip = self.maxwell_slip.state(start.friction_model)?
             }
             FeedforwardModel::LuGre => st.lugre = self.lugre.state(start.friction_model)?,
+            FeedforwardModel::Gms => st.gms = self.gms.state(start.friction_model)?,
         }
         Ok(st)
     }
@@ -232,6 +263,7 @@ impl<T: Real> Law<T> for FrictionFeedforwardParams<T> {
             FeedforwardModel::Dahl => self.dahl.move_by(&mut s.dahl, dx),
             FeedforwardModel::MaxwellSlip => self.maxwell_slip.advance(&mut s.maxwell_slip, dx),
             FeedforwardModel::LuGre => self.lugre.advance(&mut s.lugre, dx),
+            FeedforwardModel::Gms => self.gms.advance(&mut s.gms, dx),
         }
         let e = m.error;
         self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff, sff) + self.model_force(s)

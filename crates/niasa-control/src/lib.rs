@@ -9,8 +9,8 @@
 //! niasa-core runs its controllers through this crate (one source of truth: the simulator's
 //! f64 commands are this code's; its f32 build runs in the loop with
 //! `controller_precision="f32"`). Friction feedforward is here for the models this crate
-//! carries (Dahl, Maxwell-slip and LuGre, [`friction_feedforward`]); niasa-core keeps its own
-//! path for the simulator's other friction models (elastoplastic, GMS). The external law is itself a C ABI.
+//! carries (Dahl, Maxwell-slip, LuGre and GMS, [`friction_feedforward`]); niasa-core keeps its
+//! own path for the simulator's elastoplastic model. The external law is itself a C ABI.
 //!
 //! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
 //! its `new`, or filled by a drive from `niasa export`) and a mutable state ([`Law::start`]
@@ -33,6 +33,7 @@ pub mod error;
 pub mod exp;
 pub mod friction_feedforward;
 pub mod friction_observer;
+pub mod gms;
 pub mod higs;
 pub mod impulsive;
 pub mod input;
@@ -54,6 +55,7 @@ pub use friction_feedforward::{
     FeedforwardDrive, FeedforwardModel, FrictionFeedforwardParams, FrictionFeedforwardState,
 };
 pub use friction_observer::{FrictionObserverParams, FrictionObserverState};
+pub use gms::{GmsModel, GmsParams, GmsState};
 pub use higs::{HigsParams, HigsState};
 pub use impulsive::{ImpulsiveParams, ImpulsiveState};
 pub use input::{Measurement, Reference, Sensor};

@@ -7,15 +7,15 @@
 //! classic model-based compensation the paper argues "relies heavily on model accuracy"
 //! (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30, 1994, section 5.1).
 //!
-//! For the models niasa-control carries (Dahl, Maxwell-slip and LuGre) the law runs through the
-//! crate's `friction_feedforward` (one source of truth, the code a drive runs; f32 in the loop
-//! and the C ABI); for the other models of [`crate::friction`] (elastoplastic, GMS) it
+//! For the models niasa-control carries (Dahl, Maxwell-slip, LuGre and GMS) the law runs
+//! through the crate's `friction_feedforward` (one source of truth, the code a drive runs; f32
+//! in the loop and the C ABI); for the other model of [`crate::friction`] (elastoplastic) it
 //! keeps its own f64 path here, on niasa-control's base PID, and `controller_precision="f32"`
 //! refuses them by the parameter `model`.
 
 use niasa_control::{
-    FeedforwardDrive, FrictionFeedforwardParams, Loop, LuGreModel, PidCore, PidGains, PidParams,
-    Real,
+    FeedforwardDrive, FrictionFeedforwardParams, GmsModel, Loop, LuGreModel, PidCore, PidGains,
+    PidParams, Real,
 };
 
 use super::law_state::{control_loop, pid_start, refused, LawState, Precision};
@@ -25,7 +25,7 @@ use crate::friction::{AnyFrictionState, Friction};
 
 /// The friction models niasa-control's friction feedforward carries (as the Python layer
 /// names them).
-pub const ON_A_DRIVE: &str = "Dahl, MaxwellSlip and LuGre";
+pub const ON_A_DRIVE: &str = "Dahl, MaxwellSlip, LuGre and GeneralizedMaxwellSlip";
 
 crate::choice::choice! {
     /// What drives the online friction model.
@@ -55,7 +55,10 @@ impl FrictionFeedforward {
     fn port(&self) -> Option<Port> {
         let ported = matches!(
             self.model,
-            Friction::Dahl(_) | Friction::MaxwellSlip(_) | Friction::LuGre(_)
+            Friction::Dahl(_)
+                | Friction::MaxwellSlip(_)
+                | Friction::LuGre(_)
+                | Friction::GeneralizedMaxwellSlip(_)
         );
         ported.then_some(Port(*self))
     }
@@ -162,6 +165,17 @@ impl Compensator for Port {
                 };
                 FrictionFeedforwardParams::lugre(gains, lp, drive, &model)
             }
+            Friction::GeneralizedMaxwellSlip(m) => {
+                let model = GmsModel {
+                    sigma1: m.sigma1,
+                    sigma2: m.sigma2,
+                    vs: m.vs,
+                    fs_ratio: m.fs_ratio,
+                    attraction: m.attraction,
+                };
+                let elements = (m.elements.stiffness(), m.elements.slip_force());
+                FrictionFeedforwardParams::gms(gains, lp, drive, elements, &model)
+            }
             _ => return Err(self.0.not_on_a_drive("niasa-control")),
         }
         .map_err(refused)
@@ -174,7 +188,7 @@ pub struct FrictionFeedforwardState(Inner);
 
 #[derive(Debug, Clone, Copy)]
 enum Inner {
-    /// niasa-control's law (Dahl, Maxwell-slip, LuGre), in f64 or f32.
+    /// niasa-control's law (Dahl, Maxwell-slip, LuGre, GMS), in f64 or f32.
     Port(LawState<Port>),
     /// The core's own f64 path (the other models).
     Core(CoreState),
@@ -258,7 +272,7 @@ impl ControlState for FrictionFeedforwardState {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::friction::{Dahl, GeneralizedMaxwellSlip, LuGre, MaxwellSlip};
+    use crate::friction::{Dahl, Elastoplastic, GeneralizedMaxwellSlip, LuGre, MaxwellSlip};
 
     fn pid() -> Pid {
         Pid {
@@ -321,24 +335,27 @@ mod tests {
             .collect()
     }
 
-    fn models() -> [Friction; 3] {
+    fn models() -> [Friction; 4] {
         let dahl = Dahl::new(4e6, 0.6, 1.0).unwrap();
+        let gms = GeneralizedMaxwellSlip::matching(&dahl, 8, 3e3, 0.5, 1e-3, 1.3, 600.0);
         [
             Friction::Dahl(dahl),
             Friction::MaxwellSlip(MaxwellSlip::matching(&dahl, 8).unwrap()),
             Friction::LuGre(LuGre::new(8.66e6, 4e3, 0.5, 0.6, 0.8, 1e-3).unwrap()),
+            Friction::GeneralizedMaxwellSlip(gms.unwrap()),
         ]
     }
 
     /// Fails if the port differs from the core's own path in any bit of any command, model
-    /// friction or integral, for Dahl (shapes 1 and 1.5), Maxwell-slip and LuGre on both
+    /// friction or integral, for Dahl (shapes 1 and 1.5), Maxwell-slip, LuGre and GMS on both
     /// drives (an increment formed otherwise, the first reference sample, the model's start,
-    /// the snap feedforward, LuGre's period, its exponential or its samples without motion).
+    /// the snap feedforward, the period, an exponential, a sample without motion, GMS's
+    /// sticking and slipping elements and their reset at a reversal).
     #[test]
     fn the_port_is_the_cores_own_path_bit_for_bit() {
         let shaped = Friction::Dahl(Dahl::new(4e6, 0.6, 1.5).unwrap());
-        let [dahl, slip, lugre] = models();
-        for model in [dahl, shaped, slip, lugre] {
+        let [dahl, slip, lugre, gms] = models();
+        for model in [dahl, shaped, slip, lugre, gms] {
             for drive in [Drive::Measured, Drive::Reference] {
                 let ff = FrictionFeedforward {
                     pid: pid(),
@@ -361,8 +378,8 @@ mod tests {
     }
 
     /// Fails if the f32 build is not the one that runs, or strays from f64 by more than 1 %
-    /// of the largest command on the same inputs. LuGre on the reference drive gets a reference
-    /// in whole counts: f32 takes the reference in counts, and LuGre's micro-damping
+    /// of the largest command on the same inputs. LuGre and GMS on the reference drive get a
+    /// reference in whole counts: f32 takes the reference in counts, and their micro-damping
     /// `sigma1 Δz / h` turns the rounding of a sub-count reference into a force (one count
     /// per sample is 32 mN at sigma1 = 4e3 N·s/m, 1 nm and 8 kHz): on this record's sub-count
     /// reference f32 strays 55 mN of a 0.91 N peak (6 %), a difference of inputs, not of
@@ -379,7 +396,11 @@ mod tests {
                 let mut a = ff.start(1.25e-4, 8.0, &start(Precision::F64)).unwrap();
                 let mut b = ff.start(1.25e-4, 8.0, &start(Precision::F32)).unwrap();
                 let (mut peak, mut worst, mut differ) = (0.0f64, 0.0f64, false);
-                let whole = matches!(model, Friction::LuGre(_)) && drive == Drive::Reference;
+                let damped = matches!(
+                    model,
+                    Friction::LuGre(_) | Friction::GeneralizedMaxwellSlip(_)
+                );
+                let whole = damped && drive == Drive::Reference;
                 for &[r, v, acc, s, x] in &inputs() {
                     let r = if whole { (r / 1e-9).round() * 1e-9 } else { r };
                     let (u, w) = (a.step(r, v, acc, s, x), b.step(r, v, acc, s, x));
@@ -400,11 +421,10 @@ mod tests {
     /// or if the refusal does not name `model` and the models it carries.
     #[test]
     fn f32_refuses_a_model_without_a_port_by_name() {
-        let gms = GeneralizedMaxwellSlip::new(&[3e6, 1e6], &[0.3, 0.2], 0.0, 0.0, 1e-3, 1.3, 20.0)
-            .unwrap();
+        let ep = Elastoplastic::new(8.66e6, 4e3, 0.0, 0.6, 0.8, 1e-3, 5e-8).unwrap();
         let ff = FrictionFeedforward {
             pid: pid(),
-            model: Friction::GeneralizedMaxwellSlip(gms),
+            model: Friction::Elastoplastic(ep),
             drive: Drive::Measured,
         };
         assert!(ff.start(1.25e-4, 8.0, &start(Precision::F64)).is_ok());
@@ -412,7 +432,7 @@ mod tests {
             Err(NiasaError::Inconsistent { name, reason }) => {
                 assert_eq!(name, "model");
                 assert!(
-                    reason.contains(ON_A_DRIVE) && reason.contains("GeneralizedMaxwellSlip"),
+                    reason.contains(ON_A_DRIVE) && reason.contains("Elastoplastic"),
                     "{reason}"
                 );
             }

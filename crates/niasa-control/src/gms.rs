@@ -1,0 +1,293 @@
+//! Generalized Maxwell-slip (GMS) friction (Lampaert, Al-Bender and Swevers 2003; Al-Bender,
+//! Lampaert and Swevers 2005): niasa-core's `friction/gms.rs` `advance`, operation for
+//! operation.
+//!
+//! Element `i` (stiffness `k_i`, Coulomb slip force `f_i`) has the slip level `s_i(v) = f_i (1 +
+//! (fs_ratio - 1) exp(-(v/vs)²))`. It sticks (`F_i += k_i dx`) until its force reaches the
+//! level, then slips, relaxing to it as `exp(-C h / (Σf · factor))` per sample, until the motion
+//! reverses and every element sticks again. `F = Σ F_i + sigma1 ΔΣF_i / (Σ k_i h) + sigma2 v`
+//! for the velocity `v = dx/h` held over the sample `h`; a sample without motion gives `Σ F_i`.
+
+use crate::error::{non_negative, positive, InvalidParameter, Result};
+use crate::maxwell_slip::{MaxwellSlipParams, MAX_ELEMENTS};
+use crate::Real;
+
+/// A GMS model's rate law in SI units (as niasa-core's `GeneralizedMaxwellSlip`, whose
+/// elements come separately).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GmsModel {
+    /// Micro-damping `sigma1` [N·s/m].
+    pub sigma1: f64,
+    /// Viscous friction `sigma2` [N·s/m].
+    pub sigma2: f64,
+    /// Stribeck velocity `vs` [m/s].
+    pub vs: f64,
+    /// Stiction-to-Coulomb ratio of the slip levels [-], `>= 1`.
+    pub fs_ratio: f64,
+    /// Attraction `C` of the sliding rate law [N/s].
+    pub attraction: f64,
+}
+
+/// GMS coefficients for one sample period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
+pub struct GmsParams<T> {
+    /// Element stiffnesses k_i [N/m] and Coulomb slip forces f_i (N) (its `w` unused).
+    pub elements: MaxwellSlipParams<T>,
+    /// The static elements, slip forces `fs_ratio f_i`: the start's virgin curve.
+    pub static_elements: MaxwellSlipParams<T>,
+    /// Viscous friction `sigma2` [N·s/m].
+    pub sigma2: T,
+    /// Stiction-to-Coulomb ratio [-].
+    pub fs_ratio: T,
+    /// The sample period `h` (s).
+    pub period: T,
+    /// `1 / (h vs)` [1/m].
+    pub inv_hvs: T,
+    /// `(C / Σf) h` [-].
+    pub rate_h: T,
+    /// `sigma1 / (Σ k_i) / h` [-].
+    pub damping: T,
+}
+
+/// GMS state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
+pub struct GmsState<T> {
+    /// Element forces F_i (N).
+    pub element_force: [T; 32],
+    /// Bit `i` set: element `i` slips.
+    pub slipping: u32,
+    /// Remembered direction of motion, ±1.
+    pub s: T,
+    /// Friction force over the last sample (N).
+    pub force: T,
+    /// `Σ F_i` (N), summed in element order.
+    pub elastic: T,
+}
+
+impl<T: Real> Default for GmsParams<T> {
+    fn default() -> Self {
+        Self {
+            elements: MaxwellSlipParams::default(),
+            static_elements: MaxwellSlipParams::default(),
+            sigma2: T::ZERO,
+            fs_ratio: T::ONE,
+            period: T::ZERO,
+            inv_hvs: T::ZERO,
+            rate_h: T::ZERO,
+            damping: T::ZERO,
+        }
+    }
+}
+
+impl<T: Real> Default for GmsState<T> {
+    fn default() -> Self {
+        Self {
+            element_force: [T::ZERO; 32],
+            slipping: 0,
+            s: T::ONE,
+            force: T::ZERO,
+            elastic: T::ZERO,
+        }
+    }
+}
+
+impl<T: Real> GmsParams<T> {
+    /// The coefficients of elements `stiffness` [N/m] and `slip_force` (N) (1 to 32 of each,
+    /// all > 0) with rate law `model`, advanced once per `period` (s): validated as niasa-core
+    /// validates them, the per-sample constants formed in f64 as niasa-core forms them, and
+    /// rounded to `T`.
+    pub fn new(
+        stiffness: &[f64],
+        slip_force: &[f64],
+        model: &GmsModel,
+        period: f64,
+    ) -> Result<Self> {
+        let elements = MaxwellSlipParams::new(stiffness, slip_force)?;
+        non_negative("sigma1", model.sigma1, "N*s/m")?;
+        non_negative("sigma2", model.sigma2, "N*s/m")?;
+        positive("vs", model.vs, "m/s")?;
+        positive("fs_ratio", model.fs_ratio, "")?;
+        positive("attraction", model.attraction, "N/s")?;
+        positive("period", period, "s")?;
+        if model.fs_ratio < 1.0 {
+            return Err(InvalidParameter {
+                name: "fs_ratio",
+                value: model.fs_ratio,
+                unit: "",
+                reason: "the stiction level must be at least the Coulomb level (fs_ratio >= 1)",
+            });
+        }
+        let mut static_force = [0.0; MAX_ELEMENTS];
+        for (s, f) in static_force.iter_mut().zip(slip_force) {
+            *s = f * model.fs_ratio;
+        }
+        let static_elements = MaxwellSlipParams::new(stiffness, &static_force[..slip_force.len()])?;
+        let total: f64 = slip_force.iter().sum();
+        let inv_k = 1.0 / stiffness.iter().sum::<f64>();
+        let rate = model.attraction / total;
+        let h = period;
+        Ok(Self {
+            elements,
+            static_elements,
+            sigma2: T::from_f64(model.sigma2),
+            fs_ratio: T::from_f64(model.fs_ratio),
+            period: T::from_f64(period),
+            inv_hvs: T::from_f64(1.0 / (h * model.vs)),
+            rate_h: T::from_f64(rate * h),
+            damping: T::from_f64(model.sigma1 * inv_k / h),
+        })
+    }
+
+    fn n(&self) -> usize {
+        (self.elements.len as usize).min(MAX_ELEMENTS)
+    }
+
+    /// The quasi-static virgin-curve state holding `f0` (N), every element sticking (that of
+    /// the static elements, so `|f0| <= fs_ratio Σ f_i`).
+    pub fn state(&self, f0: T) -> Result<GmsState<T>> {
+        let st = self.static_elements.state(f0)?;
+        let (n, k) = (self.n(), &self.elements.stiffness);
+        let mut force = [T::ZERO; 32];
+        for i in 0..n {
+            force[i] = k[i] * st.deflection[i];
+        }
+        Ok(GmsState {
+            element_force: force,
+            slipping: 0,
+            s: if f0 < T::ZERO { -T::ONE } else { T::ONE },
+            force: force.iter().copied().sum(),
+            elastic: force[..n].iter().copied().sum(),
+        })
+    }
+
+    /// The Stribeck factor `1 + (fs_ratio - 1) exp(-r²)` at `r = v / vs` [-].
+    #[inline(always)]
+    fn stribeck_at(&self, r: T) -> T {
+        T::ONE + (self.fs_ratio - T::ONE) * (-r * r).exp()
+    }
+
+    /// Moves `st` along displacement `dx` (m) held over one period.
+    #[inline(always)]
+    pub fn advance(&self, st: &mut GmsState<T>, dx: T) {
+        let (k, f) = (&self.elements.stiffness, &self.elements.slip_force);
+        let before = st.elastic;
+        if dx == T::ZERO {
+            st.force = before;
+            return;
+        }
+        let s = if dx < T::ZERO { -T::ONE } else { T::ONE };
+        if s != st.s {
+            st.slipping = 0;
+            st.s = s;
+        }
+        let v = dx / self.period;
+        // The factor and the relaxation, each evaluated once, when an element first needs it
+        // (the values do not depend on when).
+        let (mut factor, mut decay) = (None, None);
+        let mut factor = || *factor.get_or_insert_with(|| self.stribeck_at(dx * self.inv_hvs));
+        let mut decay = |factor: T| *decay.get_or_insert_with(|| (-self.rate_h / factor).exp());
+        for i in 0..self.n() {
+            let fi = &mut st.element_force[i];
+            if st.slipping & (1 << i) != 0 {
+                let factor = factor();
+                let level = s * f[i] * factor;
+                *fi = level + (*fi - level) * decay(factor);
+            } else {
+                let moved = *fi + k[i] * dx;
+                if s * moved < f[i] {
+                    *fi = moved;
+                    continue;
+                }
+                let factor = factor();
+                let level = s * f[i] * factor;
+                if s * moved >= s * level {
+                    st.slipping |= 1 << i;
+                    *fi = if s * *fi > s * level {
+                        level + (*fi - level) * decay(factor)
+                    } else {
+                        level
+                    };
+                } else {
+                    *fi = moved;
+                }
+            }
+        }
+        let after: T = st.element_force[..self.n()].iter().copied().sum();
+        st.elastic = after;
+        st.force = after + self.damping * (after - before) + self.sigma2 * v;
+    }
+
+    /// Friction force (N) over the last sample.
+    #[inline(always)]
+    pub fn force(&self, st: &GmsState<T>) -> T {
+        st.force
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fails if, without Stribeck or damping, the model is not Maxwell-slip on a wandering
+    /// path (a sticking element moved otherwise, a slipping one not held at its level).
+    #[test]
+    fn without_stribeck_or_damping_it_is_maxwell_slip() {
+        let (k, f) = ([3e6, 1e6, 5e5], [0.3, 0.2, 0.1]);
+        let m = GmsModel {
+            sigma1: 0.0,
+            sigma2: 0.0,
+            vs: 1e-3,
+            fs_ratio: 1.0,
+            attraction: 100.0,
+        };
+        let g = GmsParams::<f64>::new(&k, &f, &m, 1e-4).unwrap();
+        let ms = MaxwellSlipParams::<f64>::new(&k, &f).unwrap();
+        let (mut a, mut b) = (g.state(0.1).unwrap(), ms.state(0.1).unwrap());
+        let mut x = 0.0;
+        for j in 0..3000 {
+            let next = 300e-9 * (j as f64 * 0.01).sin() * (1.0 + j as f64 * 1e-3);
+            g.advance(&mut a, next - x);
+            ms.advance(&mut b, next - x);
+            x = next;
+            assert!((g.force(&a) - ms.force(&b)).abs() < 1e-12, "{j}");
+        }
+    }
+
+    /// Fails if a bad rate-law parameter is taken or refused under another name.
+    #[test]
+    fn refuses_bad_parameters_by_name() {
+        let ok = GmsModel {
+            sigma1: 0.0,
+            sigma2: 0.0,
+            vs: 1e-3,
+            fs_ratio: 1.3,
+            attraction: 100.0,
+        };
+        let name = |m: GmsModel| {
+            GmsParams::<f32>::new(&[1e6], &[0.1], &m, 1e-4)
+                .unwrap_err()
+                .name
+        };
+        assert_eq!(
+            name(GmsModel {
+                fs_ratio: 0.9,
+                ..ok
+            }),
+            "fs_ratio"
+        );
+        assert_eq!(
+            name(GmsModel {
+                attraction: 0.0,
+                ..ok
+            }),
+            "attraction"
+        );
+        assert_eq!(name(GmsModel { sigma1: -1.0, ..ok }), "sigma1");
+        assert_eq!(name(GmsModel { vs: 0.0, ..ok }), "vs");
+        let p = GmsParams::<f64>::new(&[1e6], &[0.1], &ok, 1e-4).unwrap();
+        assert!(p.state(0.13).is_ok());
+        assert_eq!(p.state(0.14).unwrap_err().name, "start.friction_model");
+    }
+}
