@@ -58,7 +58,10 @@ class Record:
 
 STAGE = niasa.Stage.als130h()
 LUGRE = niasa.LuGre(sigma0=8.66e6, sigma1=4e3, sigma2=0.0, fc=0.64, fs=0.8, vs=1e-3)
-GMS = niasa.GeneralizedMaxwellSlip.matching(niasa.Dahl(4e6, 0.6), 4, fs_ratio=1.3)
+GMS = niasa.GeneralizedMaxwellSlip.matching(
+    niasa.Dahl(4e6, 0.6), 8, sigma1=300.0, sigma2=0.5, fs_ratio=1.3, attraction=600.0
+)
+ELASTOPLASTIC = niasa.Elastoplastic(8.66e6, 4e3, 0.0, 0.64, 0.8, 1e-3, 5e-8)
 """A model niasa-control's friction feedforward does not carry."""
 MOVE = profiles.point_to_point(1e-3, 1.0)
 DURATION = 0.15  # s
@@ -111,7 +114,11 @@ def law_and_args(c: Any) -> tuple[str, list[float]]:
         if isinstance(m, niasa.LuGre):
             return "friction_feedforward", [*head, m.sigma0, m.sigma1, m.sigma2, m.fc, m.fs, m.vs]
         k, f = m.stiffness, m.slip_force
-        return "friction_feedforward", [*head, float(len(k)), *k, *f]
+        elements = [*head, float(len(k)), *k, *f]
+        if isinstance(m, niasa.GeneralizedMaxwellSlip):
+            rate_law = [m.sigma1, m.sigma2, m.vs, m.fs_ratio, m.attraction]
+            return "friction_feedforward", [*elements, *rate_law]
+        return "friction_feedforward", elements
     if isinstance(c, niasa.VariableGainIntegral):
         return "variable_gain", [c.band, c.gain]
     if isinstance(c, niasa.Npid):
@@ -185,6 +192,8 @@ def _controllers() -> dict[str, Any]:
         "ff_lugre_reference": niasa.FrictionFeedforward(
             aff, niasa.LuGre(8.66e6, 4e3, 0.5, 0.64, 0.8, 1e-3), drive="reference"
         ),
+        "ff_gms_measured": niasa.FrictionFeedforward(pid, GMS),
+        "ff_gms_reference": niasa.FrictionFeedforward(aff, GMS, drive="reference"),
         "variable_gain": niasa.VariableGainIntegral(pid, band=20 * nm, gain=4.0),
         "npid": niasa.Npid(pid, band=20 * nm, gain=5.0),
         "higs": niasa.Higs(pid, omega_h=pid.ki / (0.5 * pid.kp), k_h=0.5 * pid.kp, band=30 * nm),
@@ -385,13 +394,13 @@ def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path)
             c_args = [*arrays, f"{m}u", c_args[1 + 2 * m]]
         init = ""
         if law == "friction_feedforward":
-            init = "_" + ("dahl", "maxwell_slip", "lugre")[int(args[0])]
+            init = "_" + ("dahl", "maxwell_slip", "lugre", "gms")[int(args[0])]
             c_args = [f"{int(args[1])}u", *c_args[2:]]
-            if init == "_maxwell_slip":
+            if init in ("_maxwell_slip", "_gms"):
                 m = int(args[2])
                 k, f = c_args[2 : 2 + m], c_args[2 + m : 2 + 2 * m]
                 arrays = [f"(const double[]){{{', '.join(x)}}}" for x in (k, f)]
-                c_args = [c_args[0], *arrays, f"{m}u"]
+                c_args = [c_args[0], *arrays, f"{m}u", *c_args[2 + 2 * m :]]
         if law == "disturbance_observer":
             c_args[3:] = [f"{int(args[3])}u", "true" if args[4] else "false", f"{int(args[5])}u"]
         for precision in ("f64", "f32"):
@@ -447,7 +456,7 @@ def test_export_command_writes_the_header_and_the_json(
     capsys.readouterr()
     assert main(args) == 0
     assert json.loads(capsys.readouterr().out) == export(pid, STAGE, "f64")
-    ff = niasa.FrictionFeedforward(pid, GMS)
+    ff = niasa.FrictionFeedforward(pid, ELASTOPLASTIC)
     ff.save(tmp_path / "ff.toml")
     assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
     assert "model" in capsys.readouterr().err
@@ -455,10 +464,10 @@ def test_export_command_writes_the_header_and_the_json(
 
 def test_export_holds_each_law_niasa_control_holds() -> None:
     """Fails if export takes what niasa-control does not hold (an object of no law, friction
-    feedforward of a GMS model: refused by ``model``, naming the models it carries), if its
-    message leaves out a law it holds (each class gives its own fields, ``_c_abi``), or if an
-    impulsive pulse shorter than half the stage's period is exported (the C ABI's ``_init``
-    refuses a pulse of no sample)."""
+    feedforward of an elastoplastic model: refused by ``model``, naming the models it
+    carries), if its message leaves out a law it holds (each class gives its own fields,
+    ``_c_abi``), or if an impulsive pulse shorter than half the stage's period is exported (the
+    C ABI's ``_init`` refuses a pulse of no sample)."""
     from niasa.export import export
 
     pid = tunings.factory(STAGE)
@@ -470,7 +479,7 @@ def test_export_holds_each_law_niasa_control_holds() -> None:
         assert name in held
     assert "ExternalController" not in held
     with pytest.raises(niasa.ParameterError) as unported:
-        export(niasa.FrictionFeedforward(pid, GMS), STAGE)
+        export(niasa.FrictionFeedforward(pid, ELASTOPLASTIC), STAGE)
     assert unported.value.parameter == "model"
     assert ON_A_DRIVE_TEXT in str(unported.value) and "GeneralizedMaxwellSlip" in str(
         unported.value
@@ -515,12 +524,14 @@ def test_a_duration_beyond_a_uint32_count_is_refused_by_name(field: str, law: An
 # 2.8e-4 N and 3.2e-3 N (peak 3.6 N); the bounds below leave a margin of 6x and 10x. Friction
 # feedforward (Dahl, measured drive; Maxwell-slip, reference drive): 9.5e-10 m and 1.2e-10 m,
 # 3.0e-3 N and 2.4e-3 N (peaks 3.4 and 2.7 N): margins of 2.1x and 17x in position, 11x in
-# command. LuGre on the reference drive: 1.3e-10 m and 2.5e-3 N (peak 3.0 N), margins of 15x
-# and 12x. LuGre on the measured drive is not here: with the stage's full stiffness it is
-# positive position feedback (and sigma1 > kd negative damping), the f64 loop itself does not
-# settle (675 nm of error after 0.25 s), and any difference, f32's included, grows along the
-# trajectory (3.8e-9 m at 0.15 s, 1.1e-8 m at 0.3 s); its f32 commands are checked against the
-# C and QEMU replays of the same record instead. At 1 mm
+# command. LuGre and GMS on the reference drive: 1.3e-10 m and 1.4e-10 m, 2.5e-3 N and
+# 3.5e-3 N (peaks 3.0 and 2.7 N): margins of 15x and 14x in position, 12x and 7.6x in command.
+# LuGre and GMS on the measured drive are not here: it is positive position feedback of the
+# model's stiffness (LuGre's sigma1 > kd adds negative damping), the f64 loop itself does not
+# settle (LuGre: 675 nm of error after 0.25 s; GMS: 376 nm at the end of the move), and any
+# difference, f32's included, grows along the trajectory (LuGre 3.8e-9 m at 0.15 s, 1.1e-8 m
+# at 0.3 s; GMS 2.5e-9 m); their f32 commands are checked against the C and QEMU replays of the
+# same record instead. At 1 mm
 # an f32 error in metres (ulp 1.2e-10 m) would stay inside them too: the integer-count form
 # itself is checked by crates/niasa-control-ffi/tests/against_core.rs.
 F32_POSITION_BOUND = 2e-9
@@ -535,6 +546,7 @@ F32_POSITION_BOUND = 2e-9
         "ff_dahl_measured",
         "ff_maxwell_slip_reference",
         "ff_lugre_reference",
+        "ff_gms_reference",
     ],
 )
 def test_f32_controller_in_the_loop_stays_near_f64(name: str) -> None:
@@ -565,7 +577,7 @@ def test_f32_controller_precision_errors_name_it() -> None:
     with pytest.raises(niasa.ParameterError) as missing:
         niasa.simulate(no_encoder, pid, MOVE, 0.01, controller_precision="f32")
     assert missing.value.parameter == "controller_precision"
-    ff = niasa.FrictionFeedforward(pid, GMS)
+    ff = niasa.FrictionFeedforward(pid, ELASTOPLASTIC)
     with pytest.raises(niasa.ParameterError) as unported:
         niasa.simulate(STAGE, ff, MOVE, 0.01, controller_precision="f32")
     assert unported.value.parameter == "model"
@@ -630,14 +642,14 @@ def test_f32_campaign_settles_like_f64() -> None:
 
 def test_f32_campaign_refuses_what_has_no_f32_build() -> None:
     """Fails if a campaign passes a bad precision to the core unchecked, or runs a law without
-    an f32 build (friction feedforward of a GMS model) in f64 when f32 was asked, or if an
-    f32 campaign's settings (and so its checkpoint fingerprint) do not say it ran in f32."""
+    an f32 build (friction feedforward of an elastoplastic model) in f64 when f32 was asked, or
+    if an f32 campaign's settings (and so its checkpoint fingerprint) do not say it ran in f32."""
     pid = tunings.factory(STAGE)
     pattern = niasa.StepPattern(1, 1, 1)
     with pytest.raises(niasa.ParameterError) as bad:
         niasa.campaign(STAGE, {"PID": pid}, MOVE, pattern, controller_precision="f16")
     assert bad.value.parameter == "controller_precision"
-    ff = niasa.FrictionFeedforward(pid, GMS)
+    ff = niasa.FrictionFeedforward(pid, ELASTOPLASTIC)
     with pytest.raises(niasa.ParameterError) as unported:
         niasa.campaign(STAGE, {"FF": ff}, MOVE, pattern, record=0.6, controller_precision="f32")
     assert unported.value.parameter == "model"

@@ -114,6 +114,14 @@ def _laws() -> dict[str, tuple[str, Any, tuple[Extra, ...]]]:
         pid, niasa.LuGre(8.66e6, 4e3, 0.5, 0.64, 0.8, 1e-3), drive="reference"
     )
     m = lugre.model
+    gms = niasa.FrictionFeedforward(
+        aff,
+        niasa.GeneralizedMaxwellSlip.matching(
+            niasa.Dahl(4e6, 0.6), 8, sigma1=300.0, fs_ratio=1.3, attraction=600.0
+        ),
+    )
+    g = gms.model
+    rate_law = (g.sigma1, g.sigma2, g.vs, g.fs_ratio, g.attraction)
     return {
         "pid": ("pid", pid, ()),
         "pid_aff": ("pid", aff, ()),
@@ -128,6 +136,11 @@ def _laws() -> dict[str, tuple[str, Any, tuple[Extra, ...]]]:
             "friction_feedforward:lugre",
             lugre,
             (1, m.sigma0, m.sigma1, m.sigma2, m.fc, m.fs, m.vs),
+        ),
+        "ff_gms": (
+            "friction_feedforward:gms",
+            gms,
+            (0, tuple(g.stiffness), tuple(g.slip_force), len(g.stiffness), *rate_law),
         ),
     }
 

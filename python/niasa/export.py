@@ -38,6 +38,7 @@ _ENUM_NAMES = {
         "FEEDFORWARD_MODEL_DAHL",
         "FEEDFORWARD_MODEL_MAXWELL_SLIP",
         "FEEDFORWARD_MODEL_LU_GRE",
+        "FEEDFORWARD_MODEL_GMS",
     ),
     "drive": ("FEEDFORWARD_DRIVE_MEASURED", "FEEDFORWARD_DRIVE_REFERENCE"),
 }
@@ -100,7 +101,7 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     controller : ControlLaw
         The law (its gains in SI, at the stage's sample rate): any of the family that
         niasa-control holds (each gives its struct's fields, ``ControlLaw._c_abi``): all but
-        ExternalController, and FrictionFeedforward of a Dahl, Maxwell-slip or LuGre model.
+        ExternalController, and FrictionFeedforward of any model but the elastoplastic one.
     stage : Stage
         Gives the period [s], the force limit (force constant × current limit) [N], the
         encoder resolution [m/count] (must be > 0: the drive's inputs are counts) and the

@@ -12,7 +12,9 @@
  *                                         forces, gain; friction feedforward's: model, drive,
  *                                         then the model's _init_<model> arguments: 0 Dahl
  *                                         sigma fc shape, 1 Maxwell-slip n, n stiffnesses, n
- *                                         slip forces, 2 LuGre sigma0 sigma1 sigma2 fc fs vs)
+ *                                         slip forces, 2 LuGre sigma0 sigma1 sigma2 fc fs vs,
+ *                                         3 GMS as Maxwell-slip then sigma1 sigma2 vs
+ *                                         fs_ratio attraction)
  *   reference_m counts integral friction_model   the start
  *   n
  *   n lines: reference_m counts reference_counts vff aff
@@ -164,6 +166,12 @@ int main(int argc, char **argv) {
     BOTH_INIT(friction_feedforward, _maxwell_slip, (uint32_t)a[1], &a[3], &a[3 + m], (uint32_t)m);
   } else if (!strcmp(law, "friction_feedforward") && nargs == 8 && a[0] == 2) {
     BOTH_INIT(friction_feedforward, _lugre, (uint32_t)a[1], a[2], a[3], a[4], a[5], a[6], a[7]);
+  } else if (!strcmp(law, "friction_feedforward") && nargs >= 3 && a[0] == 3 && a[2] >= 1 &&
+             a[2] <= 32 && 2 * a[2] + 8 == nargs) {
+    int m = (int)a[2];
+    double *r = &a[3 + 2 * m];
+    BOTH_INIT(friction_feedforward, _gms, (uint32_t)a[1], &a[3], &a[3 + m], (uint32_t)m, r[0], r[1],
+              r[2], r[3], r[4]);
   } else if (!strcmp(law, "variable_gain"))
     BOTH(variable_gain, a[0], a[1]);
   else if (!strcmp(law, "npid"))

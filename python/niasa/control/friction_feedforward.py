@@ -10,21 +10,30 @@ from niasa.control._base import ControlLaw
 from niasa.control.friction_observer import maxwell_slip_fields
 from niasa.control.pid import Pid, base
 from niasa.errors import ParameterError
-from niasa.friction import KINDS_TEXT, MODELS, Dahl, FrictionModel, LuGre, MaxwellSlip
+from niasa.friction import (
+    KINDS_TEXT,
+    MODELS,
+    Dahl,
+    FrictionModel,
+    GeneralizedMaxwellSlip,
+    LuGre,
+    MaxwellSlip,
+)
 
 __all__ = ["DRIVES", "ON_A_DRIVE", "ON_A_DRIVE_TEXT", "FrictionFeedforward"]
 
 DRIVES = ("measured", "reference")
 """What may advance the model (its index is the C ABI's ``drive``)."""
 
-ON_A_DRIVE = ("Dahl", "MaxwellSlip", "LuGre")
+ON_A_DRIVE = ("Dahl", "MaxwellSlip", "LuGre", "GeneralizedMaxwellSlip")
 """The models niasa-control's friction feedforward carries (its index is the C ABI's
 ``model``): these run with ``controller_precision="f32"`` and export; the others run in the
 simulator's f64 only. niasa-core's refusal lists the same (``ON_A_DRIVE`` in
 ``control/friction_feedforward.rs``; tests/test_embedded.py checks the two agree)."""
 
 ON_A_DRIVE_TEXT = ", ".join(ON_A_DRIVE[:-1]) + " and " + ON_A_DRIVE[-1]
-""":data:`ON_A_DRIVE` as the refusals write it (``"Dahl, MaxwellSlip and LuGre"``)."""
+""":data:`ON_A_DRIVE` as the refusals write it (``"Dahl, MaxwellSlip, LuGre and
+GeneralizedMaxwellSlip"``)."""
 
 
 @dataclass(frozen=True, repr=False)
@@ -33,13 +42,13 @@ class FrictionFeedforward(ControlLaw):
 
     F̂ is the force of an online copy of ``model`` (any friction model of the family), advanced
     once per sample by its drive: the measured position increments (``"measured"``) or the
-    reference increments (``"reference"``). A Dahl, Maxwell-slip or LuGre model
+    reference increments (``"reference"``). A Dahl, Maxwell-slip, LuGre or GMS model
     (:data:`ON_A_DRIVE`) runs niasa-control's law: ``controller_precision="f32"`` and
-    :func:`niasa.export.export` take it; the other models (elastoplastic, GMS) run only in
-    the simulator's f64 (both refuse them, naming ``model``). A LuGre model holds each
-    sample's increment over the sample period (its velocity); with
-    ``controller_precision="f32"`` the reference drive sees the reference in whole counts, so
-    its micro-damping ``sigma1`` acts on count-quantised reference velocities. The classic
+    :func:`niasa.export.export` take it; the elastoplastic model runs only in the simulator's
+    f64 (both refuse it, naming ``model``). A LuGre or GMS model holds each sample's
+    increment over the sample period (its velocity); with ``controller_precision="f32"`` the
+    reference drive sees the reference in whole counts, so its micro-damping ``sigma1`` acts
+    on count-quantised reference velocities. The classic
     compensation the paper says "relies heavily on model accuracy" (Armstrong-Hélouvry,
     Dupont, Canudas de Wit, Automatica 30, 1994, §5.1). The trace's ``friction_model``
     channel records F̂. A zero-stiffness model (``Dahl(0.0, fc)``) gives F̂ = 0 and the base
@@ -92,7 +101,7 @@ class FrictionFeedforward(ControlLaw):
         self, pid: dict[str, float], period: float, delay: int
     ) -> tuple[str, dict[str, Any]] | None:
         m = self.model
-        if not isinstance(m, Dahl | MaxwellSlip | LuGre):
+        if not isinstance(m, Dahl | MaxwellSlip | LuGre | GeneralizedMaxwellSlip):
             raise ParameterError(
                 f"invalid model = {m.kind}: niasa-control's friction feedforward carries the "
                 f"{ON_A_DRIVE_TEXT} models (the others run in the simulator's f64 only)",
@@ -117,5 +126,28 @@ class FrictionFeedforward(ControlLaw):
             "dahl": dahl,
             "maxwell_slip": maxwell_slip_fields(m if isinstance(m, MaxwellSlip) else None),
             "lugre": lugre,
+            "gms": _gms_fields(m if isinstance(m, GeneralizedMaxwellSlip) else None, period),
         }
         return "friction_feedforward", fields
+
+
+def _gms_fields(m: GeneralizedMaxwellSlip | None, period: float) -> dict[str, Any]:
+    """niasa-control's ``GmsParams`` of ``m`` on ``period`` [s] (``None``: the struct's
+    default, a model that does not read it), in f64, formed as ``GmsParams::new`` forms
+    them."""
+    if m is None:
+        zero = maxwell_slip_fields(None)
+        rest = {"sigma2": 0.0, "fs_ratio": 1.0, "period": 0.0, "inv_hvs": 0.0, "rate_h": 0.0}
+        return {"elements": zero, "static_elements": zero, **rest, "damping": 0.0}
+    static = MaxwellSlip(m.stiffness, tuple(f * m.fs_ratio for f in m.slip_force))
+    inv_k = 1.0 / sum(m.stiffness)
+    return {
+        "elements": maxwell_slip_fields(m),
+        "static_elements": maxwell_slip_fields(static),
+        "sigma2": m.sigma2,
+        "fs_ratio": m.fs_ratio,
+        "period": period,
+        "inv_hvs": 1.0 / (period * m.vs),
+        "rate_h": m.attraction / sum(m.slip_force) * period,
+        "damping": m.sigma1 * inv_k / period,
+    }

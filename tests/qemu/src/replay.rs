@@ -60,7 +60,7 @@ fn int(t: &mut Tokens<'_>) -> Result<i64, Error> {
 /// CPUs: little-endian, doubles aligned to 8).
 fn params<P: Copy>(t: &mut Tokens<'_>) -> Result<P, Error> {
     let hex = t.next().ok_or(Error)?;
-    let mut buf = [0u8; 1024];
+    let mut buf = [0u8; 4096];
     let n = size_of::<P>();
     if hex.len() != 2 * n || n > buf.len() {
         return Err(Error);
