@@ -34,6 +34,10 @@ enum FeedforwardModel
    * Generalized Maxwell-slip (`gms`).
    */
   FEEDFORWARD_MODEL_GMS = 3,
+  /**
+   * Elastoplastic (`elastoplastic`).
+   */
+  FEEDFORWARD_MODEL_ELASTOPLASTIC = 4,
 };
 #ifndef __cplusplus
 typedef uint32_t FeedforwardModel;
@@ -760,6 +764,63 @@ typedef struct GmsParams_f64 {
 } GmsParams_f64;
 
 /**
+ * The transition's shape for one sliding deflection (niasa-core's `Transition`).
+ */
+typedef struct Transition_f64 {
+  /**
+   * Sliding deflection `z_max` [m].
+   */
+  double z_max;
+  /**
+   * `1 / z_max` [1/m].
+   */
+  double inv_z_max;
+  /**
+   * `z_ba / z_max` [-].
+   */
+  double beta;
+  /**
+   * `π / (1 - β)` [-].
+   */
+  double k;
+  /**
+   * `(1 + β) / 2` [-].
+   */
+  double mid;
+  /**
+   * `k²/2 + k` [-].
+   */
+  double curvature;
+} Transition_f64;
+
+/**
+ * Elastoplastic coefficients for one sample period.
+ */
+typedef struct ElastoplasticParams_f64 {
+  /**
+   * The LuGre part (its `g(v)`, `sigma0`, `sigma2` and period).
+   */
+  struct LuGreParams_f64 lugre;
+  /**
+   * Breakaway deflection `z_ba` [m].
+   */
+  double z_ba;
+  /**
+   * `sigma1 / h` [N/m].
+   */
+  double damping;
+  /**
+   * Whether the Stribeck curve is flat (`fs == fc`): then `flat` is every velocity's
+   * transition.
+   */
+  bool is_flat;
+  /**
+   * The transition at `g = fc` (used when `is_flat`).
+   */
+  struct Transition_f64 flat;
+} ElastoplasticParams_f64;
+
+/**
  * Friction feedforward coefficients.
  */
 typedef struct FrictionFeedforwardParams_f64 {
@@ -791,6 +852,10 @@ typedef struct FrictionFeedforwardParams_f64 {
    * The GMS model ([`FeedforwardModel::Gms`]).
    */
   struct GmsParams_f64 gms;
+  /**
+   * The elastoplastic model ([`FeedforwardModel::Elastoplastic`]).
+   */
+  struct ElastoplasticParams_f64 elastoplastic;
 } FrictionFeedforwardParams_f64;
 
 /**
@@ -872,6 +937,24 @@ typedef struct GmsState_f64 {
 } GmsState_f64;
 
 /**
+ * Elastoplastic state.
+ */
+typedef struct ElastoplasticState_f64 {
+  /**
+   * Bristle deflection z [m].
+   */
+  double z;
+  /**
+   * Friction force over the last sample (N).
+   */
+  double force;
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  double s;
+} ElastoplasticState_f64;
+
+/**
  * Friction feedforward state.
  */
 typedef struct FrictionFeedforwardState_f64 {
@@ -899,6 +982,10 @@ typedef struct FrictionFeedforwardState_f64 {
    * The GMS model's state ([`FeedforwardModel::Gms`]).
    */
   struct GmsState_f64 gms;
+  /**
+   * The elastoplastic model's state ([`FeedforwardModel::Elastoplastic`]).
+   */
+  struct ElastoplasticState_f64 elastoplastic;
   /**
    * The previous sample's reference (m, or counts for a counts reference; widened to f64,
    * exact) for the reference drive; NaN before the first sample.
@@ -1032,6 +1119,63 @@ typedef struct GmsParams_f32 {
 } GmsParams_f32;
 
 /**
+ * The transition's shape for one sliding deflection (niasa-core's `Transition`).
+ */
+typedef struct Transition_f32 {
+  /**
+   * Sliding deflection `z_max` [m].
+   */
+  float z_max;
+  /**
+   * `1 / z_max` [1/m].
+   */
+  float inv_z_max;
+  /**
+   * `z_ba / z_max` [-].
+   */
+  float beta;
+  /**
+   * `π / (1 - β)` [-].
+   */
+  float k;
+  /**
+   * `(1 + β) / 2` [-].
+   */
+  float mid;
+  /**
+   * `k²/2 + k` [-].
+   */
+  float curvature;
+} Transition_f32;
+
+/**
+ * Elastoplastic coefficients for one sample period.
+ */
+typedef struct ElastoplasticParams_f32 {
+  /**
+   * The LuGre part (its `g(v)`, `sigma0`, `sigma2` and period).
+   */
+  struct LuGreParams_f32 lugre;
+  /**
+   * Breakaway deflection `z_ba` [m].
+   */
+  float z_ba;
+  /**
+   * `sigma1 / h` [N/m].
+   */
+  float damping;
+  /**
+   * Whether the Stribeck curve is flat (`fs == fc`): then `flat` is every velocity's
+   * transition.
+   */
+  bool is_flat;
+  /**
+   * The transition at `g = fc` (used when `is_flat`).
+   */
+  struct Transition_f32 flat;
+} ElastoplasticParams_f32;
+
+/**
  * Friction feedforward coefficients.
  */
 typedef struct FrictionFeedforwardParams_f32 {
@@ -1063,6 +1207,10 @@ typedef struct FrictionFeedforwardParams_f32 {
    * The GMS model ([`FeedforwardModel::Gms`]).
    */
   struct GmsParams_f32 gms;
+  /**
+   * The elastoplastic model ([`FeedforwardModel::Elastoplastic`]).
+   */
+  struct ElastoplasticParams_f32 elastoplastic;
 } FrictionFeedforwardParams_f32;
 
 /**
@@ -1144,6 +1292,24 @@ typedef struct GmsState_f32 {
 } GmsState_f32;
 
 /**
+ * Elastoplastic state.
+ */
+typedef struct ElastoplasticState_f32 {
+  /**
+   * Bristle deflection z [m].
+   */
+  float z;
+  /**
+   * Friction force over the last sample (N).
+   */
+  float force;
+  /**
+   * Remembered direction of motion, ±1.
+   */
+  float s;
+} ElastoplasticState_f32;
+
+/**
  * Friction feedforward state.
  */
 typedef struct FrictionFeedforwardState_f32 {
@@ -1171,6 +1337,10 @@ typedef struct FrictionFeedforwardState_f32 {
    * The GMS model's state ([`FeedforwardModel::Gms`]).
    */
   struct GmsState_f32 gms;
+  /**
+   * The elastoplastic model's state ([`FeedforwardModel::Elastoplastic`]).
+   */
+  struct ElastoplasticState_f32 elastoplastic;
   /**
    * The previous sample's reference (m, or counts for a counts reference; widened to f64,
    * exact) for the reference drive; NaN before the first sample.
@@ -2309,6 +2479,29 @@ int32_t niasa_friction_feedforward_f64_init_gms(niasa_friction_feedforward_f64_p
                                                 double attraction);
 
 /**
+ * The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
+ * is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
+ * and `vs` [m/s] (as `niasa_friction_feedforward_f64_init_lugre`) and the breakaway
+ * deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+ * `niasa_friction_feedforward_f64_init_dahl`). Returns 0, or the status code of the first
+ * invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f64_init_elastoplastic(niasa_friction_feedforward_f64_params *out,
+                                                          const NiasaPidGains *gains,
+                                                          const NiasaLoop *lp,
+                                                          uint32_t drive,
+                                                          double sigma0,
+                                                          double sigma1,
+                                                          double sigma2,
+                                                          double fc,
+                                                          double fs,
+                                                          double vs,
+                                                          double z_ba);
+
+/**
  * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
  * `integral` (N), model friction `friction_model` (N). Returns 0 or a status code.
  *
@@ -2447,6 +2640,29 @@ int32_t niasa_friction_feedforward_f32_init_gms(niasa_friction_feedforward_f32_p
                                                 double vs,
                                                 double fs_ratio,
                                                 double attraction);
+
+/**
+ * The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
+ * is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
+ * and `vs` [m/s] (as `niasa_friction_feedforward_f32_init_lugre`) and the breakaway
+ * deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+ * `niasa_friction_feedforward_f32_init_dahl`). Returns 0, or the status code of the first
+ * invalid parameter.
+ *
+ * # Safety
+ * `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+ */
+int32_t niasa_friction_feedforward_f32_init_elastoplastic(niasa_friction_feedforward_f32_params *out,
+                                                          const NiasaPidGains *gains,
+                                                          const NiasaLoop *lp,
+                                                          uint32_t drive,
+                                                          double sigma0,
+                                                          double sigma1,
+                                                          double sigma2,
+                                                          double fc,
+                                                          double fs,
+                                                          double vs,
+                                                          double z_ba);
 
 /**
  * A fresh state: reference `reference_m` (m), reading `counts` (counts), integral

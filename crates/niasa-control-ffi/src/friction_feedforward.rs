@@ -1,8 +1,8 @@
 //! The C ABI of friction feedforward: f64 and f32.
 
 use niasa_control::{
-    FeedforwardDrive, FrictionFeedforwardParams, FrictionFeedforwardState, GmsModel,
-    InvalidParameter, LuGreModel, Real, Reference,
+    ElastoplasticModel, FeedforwardDrive, FrictionFeedforwardParams, FrictionFeedforwardState,
+    GmsModel, InvalidParameter, LuGreModel, Real, Reference,
 };
 
 use crate::friction_observer::elements_of;
@@ -92,6 +92,22 @@ unsafe fn init_gms<T: Real>(
     };
     init(out, gains, lp, |g, l| {
         FrictionFeedforwardParams::gms(g, l, drive_of(drive)?, elements, &model)
+    })
+}
+
+/// An elastoplastic model's coefficients through `out` (status as [`init`]).
+///
+/// # Safety
+/// As the `_init_elastoplastic` functions.
+unsafe fn init_elastoplastic<T: Real>(
+    out: *mut FrictionFeedforwardParams<T>,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    model: ElastoplasticModel,
+) -> i32 {
+    init(out, gains, lp, |g, l| {
+        FrictionFeedforwardParams::elastoplastic(g, l, drive_of(drive)?, &model)
     })
 }
 
@@ -218,6 +234,41 @@ pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_gms(
         (stiffness, slip_force, elements),
         model,
     )
+}
+
+/// The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
+/// is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
+/// and `vs` [m/s] (as `niasa_friction_feedforward_f64_init_lugre`) and the breakaway
+/// deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+/// `niasa_friction_feedforward_f64_init_dahl`). Returns 0, or the status code of the first
+/// invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_elastoplastic(
+    out: *mut niasa_friction_feedforward_f64_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    sigma0: f64,
+    sigma1: f64,
+    sigma2: f64,
+    fc: f64,
+    fs: f64,
+    vs: f64,
+    z_ba: f64,
+) -> i32 {
+    let lugre = LuGreModel {
+        sigma0,
+        sigma1,
+        sigma2,
+        fc,
+        fs,
+        vs,
+    };
+    init_elastoplastic(out, gains, lp, drive, ElastoplasticModel { lugre, z_ba })
 }
 
 /// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral
@@ -416,6 +467,41 @@ pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_gms(
         (stiffness, slip_force, elements),
         model,
     )
+}
+
+/// The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
+/// is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
+/// and `vs` [m/s] (as `niasa_friction_feedforward_f32_init_lugre`) and the breakaway
+/// deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+/// `niasa_friction_feedforward_f32_init_dahl`). Returns 0, or the status code of the first
+/// invalid parameter.
+///
+/// # Safety
+/// `out`, `gains` and `lp` must be null or point to valid, aligned structs.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_elastoplastic(
+    out: *mut niasa_friction_feedforward_f32_params,
+    gains: *const NiasaPidGains,
+    lp: *const NiasaLoop,
+    drive: u32,
+    sigma0: f64,
+    sigma1: f64,
+    sigma2: f64,
+    fc: f64,
+    fs: f64,
+    vs: f64,
+    z_ba: f64,
+) -> i32 {
+    let lugre = LuGreModel {
+        sigma0,
+        sigma1,
+        sigma2,
+        fc,
+        fs,
+        vs,
+    };
+    init_elastoplastic(out, gains, lp, drive, ElastoplasticModel { lugre, z_ba })
 }
 
 /// A fresh state: reference `reference_m` (m), reading `counts` (counts), integral

@@ -7,7 +7,8 @@
 //! * `niasa_<law>_<t>_init(params, gains, loop, ...)`: the per-sample coefficients from SI
 //!   gains; returns 0, or the code of the first invalid parameter
 //!   ([`niasa_control_parameter_name`] names it); friction feedforward has one init per model
-//!   it carries (`..._init_dahl`, `..._init_maxwell_slip`, `..._init_lugre`, `..._init_gms`);
+//!   it carries (`..._init_dahl`, `..._init_maxwell_slip`, `..._init_lugre`, `..._init_gms`,
+//!   `..._init_elastoplastic`);
 //! * `niasa_<law>_<t>_reset(params, state, reference_m, counts, integral, friction_model)` and
 //!   `..._reset_counts(..., reference_counts, ...)`: a fresh state; same return codes;
 //! * `niasa_<law>_<t>_update(params, state, reference_m, counts, vff, aff)` and
@@ -65,7 +66,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 /// Every parameter name a status code can name (code = index + 1; names are only ever
 /// appended, a code is never renumbered; `model` is no longer reported since friction
 /// feedforward has one init per model, its code stays).
-const NAMES: [&CStr; 48] = [
+const NAMES: [&CStr; 49] = [
     c"kp",
     c"ki",
     c"kd",
@@ -114,6 +115,7 @@ const NAMES: [&CStr; 48] = [
     c"vs",
     c"fs_ratio",
     c"attraction",
+    c"z_ba",
 ];
 
 /// A null pointer among the arguments.

@@ -3,10 +3,10 @@
 //! `LawState`, `Sensor::read_meters`), bit for bit.
 
 use niasa_control::{
-    update, DisturbanceObserverParams, DitherParams, FeedforwardDrive, FrictionFeedforwardParams,
-    FrictionObserverParams, GmsModel, HigsParams, ImpulsiveParams, Law, Loop, LuGreModel,
-    NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode, ResetPidParams, Start,
-    VariableGainParams,
+    update, DisturbanceObserverParams, DitherParams, ElastoplasticModel, FeedforwardDrive,
+    FrictionFeedforwardParams, FrictionObserverParams, GmsModel, HigsParams, ImpulsiveParams, Law,
+    Loop, LuGreModel, NiasaParams, NpidParams, PidGains, PidParams, Reference, ResetMode,
+    ResetPidParams, Start, VariableGainParams,
 };
 use niasa_core::control::{
     ControlLaw, ControlStart, ControlState, DisturbanceObserver, Dither, FeedforwardTiming,
@@ -254,13 +254,16 @@ fn compensators_match_core() {
     }
 }
 
-/// Fails if friction feedforward's model (Dahl of shapes 1 and 1.5, Maxwell-slip, LuGre, GMS), its drive
+/// Fails if friction feedforward's model (Dahl of shapes 1 and 1.5, Maxwell-slip, LuGre, GMS,
+/// elastoplastic), its drive
 /// (the measured or the reference increments, none at the first sample) or its sum with the
 /// PID differs from niasa-core's in any bit.
 #[test]
 fn friction_feedforward_matches_core() {
     use niasa_core::control::{Drive, FrictionFeedforward};
-    use niasa_core::friction::{Dahl, Friction, GeneralizedMaxwellSlip, LuGre, MaxwellSlip};
+    use niasa_core::friction::{
+        Dahl, Elastoplastic, Friction, GeneralizedMaxwellSlip, LuGre, MaxwellSlip,
+    };
     let (pid, g) = gains();
     let mut seed = 30;
     for drive in [Drive::Measured, Drive::Reference] {
@@ -325,6 +328,20 @@ fn friction_feedforward_matches_core() {
         let elements = (gms.elements.stiffness(), gms.elements.slip_force());
         let ours = FrictionFeedforwardParams::gms(&g, &LOOP, ours_drive, elements, &gm).unwrap();
         same_bits(core, ours, -0.7, seed);
+        seed += 1;
+        let em = ElastoplasticModel {
+            lugre: m,
+            z_ba: 3e-8,
+        };
+        let l = em.lugre;
+        let ep = Elastoplastic::new(l.sigma0, l.sigma1, l.sigma2, l.fc, l.fs, l.vs, em.z_ba);
+        let core = FrictionFeedforward {
+            pid,
+            model: Friction::Elastoplastic(ep.unwrap()),
+            drive,
+        };
+        let ours = FrictionFeedforwardParams::elastoplastic(&g, &LOOP, ours_drive, &em).unwrap();
+        same_bits(core, ours, 0.5, seed);
         seed += 1;
     }
 }

@@ -214,7 +214,23 @@ fn invalid_parameters_are_named() {
             (gms(|_| (), null()), "null pointer"),
             (gms(|_| (), [1e6, -5e5].as_ptr()), "stiffness"),
         ];
-        let cases = cases.into_iter().chain(lugre_cases).chain(gms_cases);
+        let ep = |z_ba: f64, fs: f64| {
+            let out = &mut Default::default();
+            niasa_friction_feedforward_f64_init_elastoplastic(
+                out, &GAINS, &LOOP, 1, 8.66e6, 4e3, 0.0, 0.6, fs, 1e-3, z_ba,
+            )
+        };
+        assert_eq!(ep(3e-8, 0.8), 0);
+        let ep_cases = [
+            (ep(7e-8, 0.8), "z_ba"),
+            (ep(-1e-9, 0.8), "z_ba"),
+            (ep(3e-8, 0.5), "fs"),
+        ];
+        let cases = cases
+            .into_iter()
+            .chain(lugre_cases)
+            .chain(gms_cases)
+            .chain(ep_cases);
         for (code, expected) in cases {
             assert_ne!(code, 0, "{expected} accepted");
             assert_eq!(name(code), expected);

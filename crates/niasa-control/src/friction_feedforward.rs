@@ -1,15 +1,17 @@
 //! Model-based friction feedforward: the PID's output plus an online copy of a friction model,
 //! `u[k] = PID[k] + F̂[k]` (niasa-core's `control/friction_feedforward.rs`, operation for
-//! operation, for the models this crate carries: Dahl, Maxwell-slip, LuGre and GMS).
+//! operation, for the models this crate carries: Dahl, Maxwell-slip, LuGre, GMS and
+//! elastoplastic).
 //!
 //! The model is advanced once per sample by the increment of its drive, before the PID:
 //! [`FeedforwardDrive::Measured`], the measured increment `x_m[k] - x_m[k-1]` (the sensor's);
 //! [`FeedforwardDrive::Reference`], the reference increment `r[k] - r[k-1]` (0 at the first
 //! sample), formed in integer counts when the reference comes in counts. Dahl and Maxwell-slip
-//! are rate-independent; LuGre and GMS hold the increment over the sample period (its
-//! velocity).
+//! are rate-independent; LuGre, GMS and elastoplastic hold the increment over the sample period
+//! (its velocity).
 
 use crate::dahl::{DahlParams, DahlState};
+use crate::elastoplastic::{ElastoplasticModel, ElastoplasticParams, ElastoplasticState};
 use crate::error::Result;
 use crate::gms::{GmsModel, GmsParams, GmsState};
 use crate::input::{Measurement, Sensor};
@@ -34,6 +36,8 @@ pub enum FeedforwardModel {
     LuGre = 2,
     /// Generalized Maxwell-slip (`gms`).
     Gms = 3,
+    /// Elastoplastic (`elastoplastic`).
+    Elastoplastic = 4,
 }
 
 /// What advances the model (a `uint32_t` in C, as [`FeedforwardModel`]).
@@ -70,6 +74,8 @@ pub struct FrictionFeedforwardParams<T> {
     pub lugre: LuGreParams<T>,
     /// The GMS model ([`FeedforwardModel::Gms`]).
     pub gms: GmsParams<T>,
+    /// The elastoplastic model ([`FeedforwardModel::Elastoplastic`]).
+    pub elastoplastic: ElastoplasticParams<T>,
 }
 
 /// Friction feedforward state.
@@ -88,6 +94,8 @@ pub struct FrictionFeedforwardState<T> {
     pub lugre: LuGreState<T>,
     /// The GMS model's state ([`FeedforwardModel::Gms`]).
     pub gms: GmsState<T>,
+    /// The elastoplastic model's state ([`FeedforwardModel::Elastoplastic`]).
+    pub elastoplastic: ElastoplasticState<T>,
     /// The previous sample's reference (m, or counts for a counts reference; widened to f64,
     /// exact) for the reference drive; NaN before the first sample.
     pub prev_reference: f64,
@@ -103,6 +111,7 @@ impl<T: Real> Default for FrictionFeedforwardParams<T> {
             maxwell_slip: MaxwellSlipParams::default(),
             lugre: LuGreParams::default(),
             gms: GmsParams::default(),
+            elastoplastic: ElastoplasticParams::default(),
         }
     }
 }
@@ -116,6 +125,7 @@ impl<T: Real> Default for FrictionFeedforwardState<T> {
             maxwell_slip: MaxwellSlipState::default(),
             lugre: LuGreState::default(),
             gms: GmsState::default(),
+            elastoplastic: ElastoplasticState::default(),
             prev_reference: f64::NAN,
         }
     }
@@ -194,6 +204,23 @@ impl<T: Real> FrictionFeedforwardParams<T> {
         })
     }
 
+    /// Feedforward of an elastoplastic model `model` (SI), advanced over the loop's period, on
+    /// `drive`.
+    pub fn elastoplastic(
+        gains: &PidGains,
+        lp: &Loop,
+        drive: FeedforwardDrive,
+        model: &ElastoplasticModel,
+    ) -> Result<Self> {
+        Ok(Self {
+            pid: PidParams::new(gains, lp)?,
+            model: FeedforwardModel::Elastoplastic,
+            drive,
+            elastoplastic: ElastoplasticParams::new(model, lp.period)?,
+            ..Self::default()
+        })
+    }
+
     /// The model friction F̂ (N) of `state`.
     #[inline(always)]
     pub fn model_force(&self, state: &FrictionFeedforwardState<T>) -> T {
@@ -202,6 +229,7 @@ impl<T: Real> FrictionFeedforwardParams<T> {
             FeedforwardModel::MaxwellSlip => self.maxwell_slip.force(&state.maxwell_slip),
             FeedforwardModel::LuGre => self.lugre.force(&state.lugre),
             FeedforwardModel::Gms => self.gms.force(&state.gms),
+            FeedforwardModel::Elastoplastic => self.elastoplastic.force(&state.elastoplastic),
         }
     }
 
@@ -240,6 +268,9 @@ impl<T: Real> Law<T> for FrictionFeedforwardParams<T> {
             }
             FeedforwardModel::LuGre => st.lugre = self.lugre.state(start.friction_model)?,
             FeedforwardModel::Gms => st.gms = self.gms.state(start.friction_model)?,
+            FeedforwardModel::Elastoplastic => {
+                st.elastoplastic = self.elastoplastic.state(start.friction_model)?
+            }
         }
         Ok(st)
     }
@@ -264,6 +295,7 @@ impl<T: Real> Law<T> for FrictionFeedforwardParams<T> {
             FeedforwardModel::MaxwellSlip => self.maxwell_slip.advance(&mut s.maxwell_slip, dx),
             FeedforwardModel::LuGre => self.lugre.advance(&mut s.lugre, dx),
             FeedforwardModel::Gms => self.gms.advance(&mut s.gms, dx),
+            FeedforwardModel::Elastoplastic => self.elastoplastic.advance(&mut s.elastoplastic, dx),
         }
         let e = m.error;
         self.pid.step(&mut s.pid, e, self.pid.ki_t, vff, aff, sff) + self.model_force(s)

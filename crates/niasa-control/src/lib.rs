@@ -9,8 +9,8 @@
 //! niasa-core runs its controllers through this crate (one source of truth: the simulator's
 //! f64 commands are this code's; its f32 build runs in the loop with
 //! `controller_precision="f32"`). Friction feedforward is here for the models this crate
-//! carries (Dahl, Maxwell-slip, LuGre and GMS, [`friction_feedforward`]); niasa-core keeps its
-//! own path for the simulator's elastoplastic model. The external law is itself a C ABI.
+//! carries (every friction model of the simulator: Dahl, Maxwell-slip, LuGre, GMS and
+//! elastoplastic, [`friction_feedforward`]). The external law is itself a C ABI.
 //!
 //! A law is an immutable parameter struct of per-sample coefficients (built from SI gains by
 //! its `new`, or filled by a drive from `niasa export`) and a mutable state ([`Law::start`]
@@ -29,6 +29,7 @@ mod law_parts;
 pub mod dahl;
 pub mod disturbance_observer;
 pub mod dither;
+pub mod elastoplastic;
 pub mod error;
 pub mod exp;
 pub mod friction_feedforward;
@@ -50,6 +51,7 @@ pub mod variable_gain;
 pub use dahl::{DahlParams, DahlState};
 pub use disturbance_observer::{DisturbanceObserverParams, DisturbanceObserverState};
 pub use dither::{DitherParams, DitherState};
+pub use elastoplastic::{ElastoplasticModel, ElastoplasticParams, ElastoplasticState};
 pub use error::{InvalidParameter, Result};
 pub use friction_feedforward::{
     FeedforwardDrive, FeedforwardModel, FrictionFeedforwardParams, FrictionFeedforwardState,

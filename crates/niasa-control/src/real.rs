@@ -31,6 +31,8 @@ pub trait Real:
     const ONE: Self;
     /// 2.
     const TWO: Self;
+    /// The machine epsilon (`f32::EPSILON`, `f64::EPSILON`).
+    const EPSILON: Self;
     /// The nearest value to `x` (exact for f64).
     fn from_f64(x: f64) -> Self;
     /// The value widened to f64 (exact).
@@ -65,12 +67,15 @@ pub trait Real:
     fn sin(self) -> Self;
     /// self^y.
     fn powf(self, y: Self) -> Self;
+    /// The smallest whole number `>= self` (exact).
+    fn ceil(self) -> Self;
 }
 
 impl Real for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const TWO: Self = 2.0;
+    const EPSILON: Self = f32::EPSILON;
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
         x as f32
@@ -115,12 +120,17 @@ impl Real for f32 {
     fn powf(self, y: Self) -> Self {
         libm::powf(self, y)
     }
+    #[inline(always)]
+    fn ceil(self) -> Self {
+        libm::ceilf(self)
+    }
 }
 
 impl Real for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const TWO: Self = 2.0;
+    const EPSILON: Self = f64::EPSILON;
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
         x
@@ -164,6 +174,10 @@ impl Real for f64 {
     #[inline(always)]
     fn powf(self, y: Self) -> Self {
         pow64(self, y)
+    }
+    #[inline(always)]
+    fn ceil(self) -> Self {
+        libm::ceil(self)
     }
 }
 

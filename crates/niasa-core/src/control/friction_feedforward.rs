@@ -7,25 +7,21 @@
 //! classic model-based compensation the paper argues "relies heavily on model accuracy"
 //! (Armstrong-Hélouvry, Dupont, Canudas de Wit, Automatica 30, 1994, section 5.1).
 //!
-//! For the models niasa-control carries (Dahl, Maxwell-slip, LuGre and GMS) the law runs
-//! through the crate's `friction_feedforward` (one source of truth, the code a drive runs; f32
-//! in the loop and the C ABI); for the other model of [`crate::friction`] (elastoplastic) it
-//! keeps its own f64 path here, on niasa-control's base PID, and `controller_precision="f32"`
-//! refuses them by the parameter `model`.
+//! The law runs through niasa-control's `friction_feedforward`, which carries every friction
+//! model of [`crate::friction`] (Dahl, Maxwell-slip, LuGre, GMS, elastoplastic): one source of
+//! truth, the code a drive runs (f32 in the loop and the C ABI). The tests hold the core's
+//! former own path, an online copy of the core's friction state, as the reference the port
+//! matches bit for bit.
 
 use niasa_control::{
-    FeedforwardDrive, FrictionFeedforwardParams, GmsModel, Loop, LuGreModel, PidCore, PidGains,
-    PidParams, Real,
+    ElastoplasticModel, FeedforwardDrive, FrictionFeedforwardParams, GmsModel, Loop, LuGreModel,
+    PidGains, Real,
 };
 
-use super::law_state::{control_loop, pid_start, refused, LawState, Precision};
-use super::{Compensator, ControlLaw, ControlStart, ControlState, Pid};
-use crate::error::{NiasaError, Result};
-use crate::friction::{AnyFrictionState, Friction};
-
-/// The friction models niasa-control's friction feedforward carries (as the Python layer
-/// names them).
-pub const ON_A_DRIVE: &str = "Dahl, MaxwellSlip, LuGre and GeneralizedMaxwellSlip";
+use super::law_state::refused;
+use super::{Compensator, ControlStart, Pid};
+use crate::error::Result;
+use crate::friction::{Friction, LuGre};
 
 crate::choice::choice! {
     /// What drives the online friction model.
@@ -50,88 +46,27 @@ pub struct FrictionFeedforward {
     pub drive: Drive,
 }
 
-impl FrictionFeedforward {
-    /// The law as niasa-control runs it, if it carries the model.
-    fn port(&self) -> Option<Port> {
-        let ported = matches!(
-            self.model,
-            Friction::Dahl(_)
-                | Friction::MaxwellSlip(_)
-                | Friction::LuGre(_)
-                | Friction::GeneralizedMaxwellSlip(_)
-        );
-        ported.then_some(Port(*self))
-    }
-
-    /// The refusal of a model niasa-control does not carry, for `what` (e.g. `"f32"`).
-    pub fn not_on_a_drive(&self, what: &str) -> NiasaError {
-        NiasaError::Inconsistent {
-            name: "model",
-            reason: format!(
-                "{what} runs friction feedforward on niasa-control, which carries the \
-                 {ON_A_DRIVE} models; this one is {}",
-                self.model.kind()
-            ),
-        }
+/// niasa-control's LuGre model of `m`.
+fn lugre_model(m: &LuGre) -> LuGreModel {
+    LuGreModel {
+        sigma0: m.sigma0,
+        sigma1: m.sigma1,
+        sigma2: m.sigma2,
+        fc: m.fc,
+        fs: m.fs,
+        vs: m.vs,
     }
 }
 
-impl ControlLaw for FrictionFeedforward {
-    type State = FrictionFeedforwardState;
-
-    fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
-        self.model.validate()
-    }
-
-    fn pid(&self) -> &Pid {
-        &self.pid
-    }
-
-    fn start(
-        &self,
-        period: f64,
-        force_limit: f64,
-        start: &ControlStart,
-    ) -> Result<FrictionFeedforwardState> {
-        self.validate()?;
-        if let Some(port) = self.port() {
-            let law = LawState::new(&port, period, force_limit, start)?;
-            return Ok(FrictionFeedforwardState(Inner::Port(law)));
-        }
-        if start.precision == Precision::F32 {
-            return Err(self.not_on_a_drive("controller_precision = \"f32\""));
-        }
-        let lp = control_loop(period, force_limit, start.resolution);
-        let params = PidParams::new(&self.pid.gains(), &lp)
-            .and_then(|p| p.snap(self.pid.ksff))
-            .map_err(refused)?;
-        Ok(FrictionFeedforwardState(Inner::Core(CoreState {
-            core: pid_start(&params, start)?,
-            params,
-            model: self.model.state(start.friction_model)?,
-            drive: self.drive,
-            period,
-            prev_measured: start.measured,
-            prev_reference: f64::NAN,
-        })))
-    }
-}
-
-/// Friction feedforward of a model niasa-control carries, as the crate's law (checked by the
-/// caller, [`FrictionFeedforward::port`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Port(FrictionFeedforward);
-
-impl Compensator for Port {
+impl Compensator for FrictionFeedforward {
     type Law<T: Real> = FrictionFeedforwardParams<T>;
 
     fn base(&self) -> &Pid {
-        &self.0.pid
+        &self.pid
     }
 
     fn check(&self) -> Result<()> {
-        self.0.model.validate()
+        self.model.validate()
     }
 
     fn law<T: Real>(
@@ -141,12 +76,12 @@ impl Compensator for Port {
         start: &ControlStart,
     ) -> Result<FrictionFeedforwardParams<T>> {
         // The core's own refusal of the start friction first (its name and value).
-        self.0.model.state(start.friction_model)?;
-        let drive = match self.0.drive {
+        self.model.state(start.friction_model)?;
+        let drive = match self.drive {
             Drive::Measured => FeedforwardDrive::Measured,
             Drive::Reference => FeedforwardDrive::Reference,
         };
-        match &self.0.model {
+        match &self.model {
             Friction::Dahl(d) => {
                 FrictionFeedforwardParams::dahl(gains, lp, drive, d.sigma, d.fc, d.shape)
             }
@@ -155,15 +90,7 @@ impl Compensator for Port {
                 FrictionFeedforwardParams::maxwell_slip(gains, lp, drive, k, f)
             }
             Friction::LuGre(m) => {
-                let model = LuGreModel {
-                    sigma0: m.sigma0,
-                    sigma1: m.sigma1,
-                    sigma2: m.sigma2,
-                    fc: m.fc,
-                    fs: m.fs,
-                    vs: m.vs,
-                };
-                FrictionFeedforwardParams::lugre(gains, lp, drive, &model)
+                FrictionFeedforwardParams::lugre(gains, lp, drive, &lugre_model(m))
             }
             Friction::GeneralizedMaxwellSlip(m) => {
                 let model = GmsModel {
@@ -176,103 +103,63 @@ impl Compensator for Port {
                 let elements = (m.elements.stiffness(), m.elements.slip_force());
                 FrictionFeedforwardParams::gms(gains, lp, drive, elements, &model)
             }
-            _ => return Err(self.0.not_on_a_drive("niasa-control")),
+            Friction::Elastoplastic(m) => {
+                let model = ElastoplasticModel {
+                    lugre: lugre_model(&m.lugre()),
+                    z_ba: m.z_ba,
+                };
+                FrictionFeedforwardParams::elastoplastic(gains, lp, drive, &model)
+            }
         }
         .map_err(refused)
-    }
-}
-
-/// Running state of friction feedforward.
-#[derive(Debug, Clone, Copy)]
-pub struct FrictionFeedforwardState(Inner);
-
-#[derive(Debug, Clone, Copy)]
-enum Inner {
-    /// niasa-control's law (Dahl, Maxwell-slip, LuGre, GMS), in f64 or f32.
-    Port(LawState<Port>),
-    /// The core's own f64 path (the other models).
-    Core(CoreState),
-}
-
-/// The core's own path: an online copy of any friction model of the family.
-#[derive(Debug, Clone, Copy)]
-struct CoreState {
-    params: PidParams<f64>,
-    core: PidCore<f64>,
-    model: AnyFrictionState,
-    drive: Drive,
-    period: f64,
-    prev_measured: f64,
-    prev_reference: f64,
-}
-
-impl ControlState for CoreState {
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        let dx = match self.drive {
-            Drive::Measured => measured - self.prev_measured,
-            Drive::Reference if self.prev_reference.is_nan() => 0.0,
-            Drive::Reference => reference - self.prev_reference,
-        };
-        self.prev_measured = measured;
-        self.prev_reference = reference;
-        self.model.advance(dx, self.period);
-        let (p, e) = (&self.params, reference - measured);
-        p.step(&mut self.core, e, p.ki_t, vff, aff, sff) + self.model.force()
-    }
-
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
-        self.params.feedforward(vff, aff, sff)
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        self.model.force()
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        self.core.integral
-    }
-}
-
-/// `$body` on the state inside, whichever path it runs.
-macro_rules! on_inner {
-    ($state:expr, |$s:ident| $body:expr) => {
-        match $state {
-            Inner::Port($s) => $body,
-            Inner::Core($s) => $body,
-        }
-    };
-}
-
-impl ControlState for FrictionFeedforwardState {
-    #[inline(always)]
-    fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
-        on_inner!(&mut self.0, |s| s.step(reference, vff, aff, sff, measured))
-    }
-
-    #[inline(always)]
-    fn feedforward(&self, vff: f64, aff: f64, sff: f64) -> f64 {
-        on_inner!(&self.0, |s| s.feedforward(vff, aff, sff))
-    }
-
-    #[inline(always)]
-    fn model_force(&self) -> f64 {
-        on_inner!(&self.0, |s| s.model_force())
-    }
-
-    #[inline(always)]
-    fn integral(&self) -> f64 {
-        on_inner!(&self.0, |s| s.integral())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::friction::{Dahl, Elastoplastic, GeneralizedMaxwellSlip, LuGre, MaxwellSlip};
+    use crate::control::law_state::{control_loop, pid_start, Precision};
+    use crate::control::{ControlLaw, ControlState};
+    use crate::friction::{
+        AnyFrictionState, Dahl, Elastoplastic, GeneralizedMaxwellSlip, MaxwellSlip,
+    };
+    use niasa_control::{PidCore, PidParams};
+
+    /// The core's own path before the port: an online copy of the core's friction state on
+    /// niasa-control's base PID (the reference the port must match bit for bit).
+    #[derive(Debug, Clone, Copy)]
+    struct CoreState {
+        params: PidParams<f64>,
+        core: PidCore<f64>,
+        model: AnyFrictionState,
+        drive: Drive,
+        period: f64,
+        prev_measured: f64,
+        prev_reference: f64,
+    }
+
+    impl CoreState {
+        fn step(&mut self, reference: f64, vff: f64, aff: f64, sff: f64, measured: f64) -> f64 {
+            let dx = match self.drive {
+                Drive::Measured => measured - self.prev_measured,
+                Drive::Reference if self.prev_reference.is_nan() => 0.0,
+                Drive::Reference => reference - self.prev_reference,
+            };
+            self.prev_measured = measured;
+            self.prev_reference = reference;
+            self.model.advance(dx, self.period);
+            let (p, e) = (&self.params, reference - measured);
+            p.step(&mut self.core, e, p.ki_t, vff, aff, sff) + self.model.force()
+        }
+
+        fn model_force(&self) -> f64 {
+            self.model.force()
+        }
+
+        fn integral(&self) -> f64 {
+            self.core.integral
+        }
+    }
 
     fn pid() -> Pid {
         Pid {
@@ -335,27 +222,32 @@ mod tests {
             .collect()
     }
 
-    fn models() -> [Friction; 4] {
+    fn models() -> [Friction; 6] {
         let dahl = Dahl::new(4e6, 0.6, 1.0).unwrap();
         let gms = GeneralizedMaxwellSlip::matching(&dahl, 8, 3e3, 0.5, 1e-3, 1.3, 600.0);
+        let ep = |fs| Elastoplastic::new(8.66e6, 4e3, 0.5, 0.6, fs, 1e-3, 3e-8).unwrap();
         [
             Friction::Dahl(dahl),
             Friction::MaxwellSlip(MaxwellSlip::matching(&dahl, 8).unwrap()),
             Friction::LuGre(LuGre::new(8.66e6, 4e3, 0.5, 0.6, 0.8, 1e-3).unwrap()),
             Friction::GeneralizedMaxwellSlip(gms.unwrap()),
+            // A Stribeck curve (a transition per velocity) and a flat one (fs == fc).
+            Friction::Elastoplastic(ep(0.8)),
+            Friction::Elastoplastic(ep(0.6)),
         ]
     }
 
     /// Fails if the port differs from the core's own path in any bit of any command, model
-    /// friction or integral, for Dahl (shapes 1 and 1.5), Maxwell-slip, LuGre and GMS on both
-    /// drives (an increment formed otherwise, the first reference sample, the model's start,
-    /// the snap feedforward, the period, an exponential, a sample without motion, GMS's
-    /// sticking and slipping elements and their reset at a reversal).
+    /// friction or integral, for Dahl (shapes 1 and 1.5), Maxwell-slip, LuGre, GMS and
+    /// elastoplastic (Stribeck and flat) on both drives (an increment formed otherwise, the
+    /// first reference sample, the model's start, the snap feedforward, the period, an
+    /// exponential, a sample without motion, GMS's sticking and slipping elements and their
+    /// reset at a reversal, the elastoplastic transition's implicit steps).
     #[test]
     fn the_port_is_the_cores_own_path_bit_for_bit() {
         let shaped = Friction::Dahl(Dahl::new(4e6, 0.6, 1.5).unwrap());
-        let [dahl, slip, lugre, gms] = models();
-        for model in [dahl, shaped, slip, lugre, gms] {
+        let [dahl, slip, lugre, gms, ep, flat] = models();
+        for model in [dahl, shaped, slip, lugre, gms, ep, flat] {
             for drive in [Drive::Measured, Drive::Reference] {
                 let ff = FrictionFeedforward {
                     pid: pid(),
@@ -363,7 +255,6 @@ mod tests {
                     drive,
                 };
                 let mut port = ff.start(1.25e-4, 8.0, &start(Precision::F64)).unwrap();
-                assert!(matches!(port.0, Inner::Port(_)), "{model:?} is ported");
                 let mut own = core_path(&ff, 1.25e-4, 8.0);
                 for (k, &[r, v, a, s, x]) in inputs().iter().enumerate() {
                     let (u, w) = (port.step(r, v, a, s, x), own.step(r, v, a, s, x));
@@ -378,8 +269,9 @@ mod tests {
     }
 
     /// Fails if the f32 build is not the one that runs, or strays from f64 by more than 1 %
-    /// of the largest command on the same inputs. LuGre and GMS on the reference drive get a
-    /// reference in whole counts: f32 takes the reference in counts, and their micro-damping
+    /// of the largest command on the same inputs. LuGre, GMS and elastoplastic on the reference
+    /// drive get a reference in whole counts: f32 takes the reference in counts, and their
+    /// micro-damping
     /// `sigma1 Δz / h` turns the rounding of a sub-count reference into a force (one count
     /// per sample is 32 mN at sigma1 = 4e3 N·s/m, 1 nm and 8 kHz): on this record's sub-count
     /// reference f32 strays 55 mN of a 0.91 N peak (6 %), a difference of inputs, not of
@@ -398,7 +290,9 @@ mod tests {
                 let (mut peak, mut worst, mut differ) = (0.0f64, 0.0f64, false);
                 let damped = matches!(
                     model,
-                    Friction::LuGre(_) | Friction::GeneralizedMaxwellSlip(_)
+                    Friction::LuGre(_)
+                        | Friction::GeneralizedMaxwellSlip(_)
+                        | Friction::Elastoplastic(_)
                 );
                 let whole = damped && drive == Drive::Reference;
                 for &[r, v, acc, s, x] in &inputs() {
@@ -414,29 +308,6 @@ mod tests {
                     "{model:?} {drive:?}: {worst} of {peak} N"
                 );
             }
-        }
-    }
-
-    /// Fails if f32 is run (or silently run in f64) for a model niasa-control does not carry,
-    /// or if the refusal does not name `model` and the models it carries.
-    #[test]
-    fn f32_refuses_a_model_without_a_port_by_name() {
-        let ep = Elastoplastic::new(8.66e6, 4e3, 0.0, 0.6, 0.8, 1e-3, 5e-8).unwrap();
-        let ff = FrictionFeedforward {
-            pid: pid(),
-            model: Friction::Elastoplastic(ep),
-            drive: Drive::Measured,
-        };
-        assert!(ff.start(1.25e-4, 8.0, &start(Precision::F64)).is_ok());
-        match ff.start(1.25e-4, 8.0, &start(Precision::F32)) {
-            Err(NiasaError::Inconsistent { name, reason }) => {
-                assert_eq!(name, "model");
-                assert!(
-                    reason.contains(ON_A_DRIVE) && reason.contains("Elastoplastic"),
-                    "{reason}"
-                );
-            }
-            other => panic!("not refused: {other:?}"),
         }
     }
 }

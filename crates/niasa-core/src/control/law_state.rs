@@ -266,7 +266,8 @@ pub fn only_f64(start: &ControlStart, why: &'static str) -> Result<()> {
 }
 
 /// A fresh base-PID state of `pid` at `start`, for a law outside niasa-control that runs the
-/// crate's PID (friction feedforward).
+/// crate's PID (the tests' reference path of friction feedforward).
+#[cfg(test)]
 pub fn pid_start(
     pid: &niasa_control::PidParams<f64>,
     start: &ControlStart,

@@ -32,7 +32,7 @@ mod variable_gain;
 pub use disturbance_observer::{DisturbanceObserver, MAX_DELAY, MAX_Q_ORDER};
 pub use dither::Dither;
 pub use external::{ExternalController, ExternalState, MAX_STATE_SIZE};
-pub use friction_feedforward::{Drive, FrictionFeedforward, FrictionFeedforwardState};
+pub use friction_feedforward::{Drive, FrictionFeedforward};
 pub use friction_observer::FrictionObserver;
 pub use higs::Higs;
 pub use impulsive::ImpulsiveControl;
@@ -86,9 +86,8 @@ pub trait ControlLaw:
     fn start(&self, period: f64, force_limit: f64, start: &ControlStart) -> Result<Self::State>;
 }
 
-/// A law whose per-sample arithmetic is niasa-control's (every member but the external law;
-/// friction feedforward for the models niasa-control carries, through a private
-/// compensator of its own): its SI parameters, their checks, and the conversion to the crate's
+/// A law whose per-sample arithmetic is niasa-control's (every member but the external law):
+/// its SI parameters, their checks, and the conversion to the crate's
 /// coefficients in either precision. [`ControlLaw`] follows from it once for every such member
 /// of the family: the
 /// base PID is checked first, then the law's own parameters; the state is the one adapter
