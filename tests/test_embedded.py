@@ -5,6 +5,7 @@ compensator; the same replay built for a Cortex-M4F runs under QEMU (``tests/qem
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -18,7 +19,8 @@ import numpy as np
 import pytest
 from ffi_build import ffi_artifact, target_dir
 from niasa import profiles, tunings
-from niasa.control.friction_feedforward import DRIVES, ON_A_DRIVE, ON_A_DRIVE_TEXT
+from niasa.control.friction_feedforward import DRIVES, ON_A_DRIVE
+from niasa.friction import MODELS
 from niasa.metrics import DEFAULT_TOLERANCES, tolerance_label
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,7 +64,6 @@ GMS = niasa.GeneralizedMaxwellSlip.matching(
     niasa.Dahl(4e6, 0.6), 8, sigma1=300.0, sigma2=0.5, fs_ratio=1.3, attraction=600.0
 )
 ELASTOPLASTIC = niasa.Elastoplastic(8.66e6, 4e3, 0.0, 0.64, 0.8, 1e-3, 5e-8)
-"""A model niasa-control's friction feedforward does not carry."""
 MOVE = profiles.point_to_point(1e-3, 1.0)
 DURATION = 0.15  # s
 
@@ -111,8 +112,10 @@ def law_and_args(c: Any) -> tuple[str, list[float]]:
         head = [float(ON_A_DRIVE.index(m.kind)), float(DRIVES.index(c.drive))]
         if isinstance(m, niasa.Dahl):
             return "friction_feedforward", [*head, m.sigma, m.fc, m.shape]
-        if isinstance(m, niasa.LuGre):
-            return "friction_feedforward", [*head, m.sigma0, m.sigma1, m.sigma2, m.fc, m.fs, m.vs]
+        if isinstance(m, niasa.LuGre | niasa.Elastoplastic):
+            bristles = [*head, m.sigma0, m.sigma1, m.sigma2, m.fc, m.fs, m.vs]
+            z_ba = [m.z_ba] if isinstance(m, niasa.Elastoplastic) else []
+            return "friction_feedforward", [*bristles, *z_ba]
         k, f = m.stiffness, m.slip_force
         elements = [*head, float(len(k)), *k, *f]
         if isinstance(m, niasa.GeneralizedMaxwellSlip):
@@ -194,6 +197,10 @@ def _controllers() -> dict[str, Any]:
         ),
         "ff_gms_measured": niasa.FrictionFeedforward(pid, GMS),
         "ff_gms_reference": niasa.FrictionFeedforward(aff, GMS, drive="reference"),
+        "ff_elastoplastic_measured": niasa.FrictionFeedforward(pid, ELASTOPLASTIC),
+        "ff_elastoplastic_reference": niasa.FrictionFeedforward(
+            aff, niasa.Elastoplastic(8.66e6, 4e3, 0.5, 0.64, 0.8, 1e-3, 5e-8), drive="reference"
+        ),
         "variable_gain": niasa.VariableGainIntegral(pid, band=20 * nm, gain=4.0),
         "npid": niasa.Npid(pid, band=20 * nm, gain=5.0),
         "higs": niasa.Higs(pid, omega_h=pid.ki / (0.5 * pid.kp), k_h=0.5 * pid.kp, band=30 * nm),
@@ -394,7 +401,7 @@ def test_exported_c_initialiser_is_the_c_abis_init(replay: Path, tmp_path: Path)
             c_args = [*arrays, f"{m}u", c_args[1 + 2 * m]]
         init = ""
         if law == "friction_feedforward":
-            init = "_" + ("dahl", "maxwell_slip", "lugre", "gms")[int(args[0])]
+            init = "_" + ("dahl", "maxwell_slip", "lugre", "gms", "elastoplastic")[int(args[0])]
             c_args = [f"{int(args[1])}u", *c_args[2:]]
             if init in ("_maxwell_slip", "_gms"):
                 m = int(args[2])
@@ -456,16 +463,16 @@ def test_export_command_writes_the_header_and_the_json(
     capsys.readouterr()
     assert main(args) == 0
     assert json.loads(capsys.readouterr().out) == export(pid, STAGE, "f64")
-    ff = niasa.FrictionFeedforward(pid, ELASTOPLASTIC)
-    ff.save(tmp_path / "ff.toml")
-    assert main(["export", "--controller", str(tmp_path / "ff.toml")]) == 2
-    assert "model" in capsys.readouterr().err
+    snap = dataclasses.replace(pid, ksff=1e-9)
+    snap.save(tmp_path / "snap.toml")
+    assert main(["export", "--controller", str(tmp_path / "snap.toml")]) == 2
+    assert "ksff" in capsys.readouterr().err
 
 
 def test_export_holds_each_law_niasa_control_holds() -> None:
-    """Fails if export takes what niasa-control does not hold (an object of no law, friction
-    feedforward of an elastoplastic model: refused by ``model``, naming the models it
-    carries), if its message leaves out a law it holds (each class gives its own fields,
+    """Fails if export takes what niasa-control does not hold (an object of no law), refuses
+    friction feedforward of a model of the family (or a model is added without a port), if its
+    message leaves out a law it holds (each class gives its own fields,
     ``_c_abi``), or if an impulsive pulse shorter than half the stage's period is exported (the
     C ABI's ``_init`` refuses a pulse of no sample)."""
     from niasa.export import export
@@ -478,12 +485,17 @@ def test_export_holds_each_law_niasa_control_holds() -> None:
     for name in ("Pid", "Niasa", "ResetPid", "ImpulsiveControl", "FrictionFeedforward"):
         assert name in held
     assert "ExternalController" not in held
-    with pytest.raises(niasa.ParameterError) as unported:
-        export(niasa.FrictionFeedforward(pid, ELASTOPLASTIC), STAGE)
-    assert unported.value.parameter == "model"
-    assert ON_A_DRIVE_TEXT in str(unported.value) and "GeneralizedMaxwellSlip" in str(
-        unported.value
-    )
+    # Friction feedforward of every friction model of the family, each as its C ABI model.
+    assert set(ON_A_DRIVE) == {cls.kind for cls in MODELS}
+    for model in (
+        STAGE.friction,
+        niasa.MaxwellSlip.matching(STAGE.friction),
+        LUGRE,
+        GMS,
+        ELASTOPLASTIC,
+    ):
+        coefficients = export(niasa.FrictionFeedforward(pid, model), STAGE)["coefficients"]
+        assert coefficients["model"] == ON_A_DRIVE.index(model.kind)
     period = 1.0 / STAGE.sample_rate
     short = niasa.ImpulsiveControl(pid, band=2e-8, pulse_width=0.4 * period, stiffness=1e6)
     with pytest.raises(niasa.ParameterError) as bad:
@@ -524,13 +536,14 @@ def test_a_duration_beyond_a_uint32_count_is_refused_by_name(field: str, law: An
 # 2.8e-4 N and 3.2e-3 N (peak 3.6 N); the bounds below leave a margin of 6x and 10x. Friction
 # feedforward (Dahl, measured drive; Maxwell-slip, reference drive): 9.5e-10 m and 1.2e-10 m,
 # 3.0e-3 N and 2.4e-3 N (peaks 3.4 and 2.7 N): margins of 2.1x and 17x in position, 11x in
-# command. LuGre and GMS on the reference drive: 1.3e-10 m and 1.4e-10 m, 2.5e-3 N and
-# 3.5e-3 N (peaks 3.0 and 2.7 N): margins of 15x and 14x in position, 12x and 7.6x in command.
-# LuGre and GMS on the measured drive are not here: it is positive position feedback of the
-# model's stiffness (LuGre's sigma1 > kd adds negative damping), the f64 loop itself does not
-# settle (LuGre: 675 nm of error after 0.25 s; GMS: 376 nm at the end of the move), and any
-# difference, f32's included, grows along the trajectory (LuGre 3.8e-9 m at 0.15 s, 1.1e-8 m
-# at 0.3 s; GMS 2.5e-9 m); their f32 commands are checked against the C and QEMU replays of the
+# command. LuGre, GMS and elastoplastic on the reference drive: 1.3e-10, 1.4e-10 and
+# 1.7e-10 m, 2.5e-3, 3.5e-3 and 2.4e-3 N (peaks 3.0, 2.7 and 3.6 N): margins of 15x, 14x and
+# 12x in position, 12x, 7.6x and 15x in command. Those three on the measured drive are not
+# here: it is positive position feedback of the model's stiffness (sigma1 > kd adds negative
+# damping), the f64 loop itself does not settle (LuGre: 675 nm of error after 0.25 s; GMS and
+# elastoplastic: 376 and 512 nm at the end of the move), and any difference, f32's included,
+# grows along the trajectory (LuGre 3.8e-9 m at 0.15 s, 1.1e-8 m at 0.3 s; GMS 2.5e-9 m;
+# elastoplastic 1.5e-6 m); their f32 commands are checked against the C and QEMU replays of the
 # same record instead. At 1 mm
 # an f32 error in metres (ulp 1.2e-10 m) would stay inside them too: the integer-count form
 # itself is checked by crates/niasa-control-ffi/tests/against_core.rs.
@@ -547,6 +560,7 @@ F32_POSITION_BOUND = 2e-9
         "ff_maxwell_slip_reference",
         "ff_lugre_reference",
         "ff_gms_reference",
+        "ff_elastoplastic_reference",
     ],
 )
 def test_f32_controller_in_the_loop_stays_near_f64(name: str) -> None:
@@ -577,12 +591,6 @@ def test_f32_controller_precision_errors_name_it() -> None:
     with pytest.raises(niasa.ParameterError) as missing:
         niasa.simulate(no_encoder, pid, MOVE, 0.01, controller_precision="f32")
     assert missing.value.parameter == "controller_precision"
-    ff = niasa.FrictionFeedforward(pid, ELASTOPLASTIC)
-    with pytest.raises(niasa.ParameterError) as unported:
-        niasa.simulate(STAGE, ff, MOVE, 0.01, controller_precision="f32")
-    assert unported.value.parameter == "model"
-    # The core's list of the models it carries is Python's (ON_A_DRIVE).
-    assert f"carries the {ON_A_DRIVE_TEXT} models;" in str(unported.value), unported.value
 
 
 def f32_against_f64(passes: int = 10, record: float = 1.0, traces: int = 10) -> dict[str, Any]:
@@ -640,19 +648,14 @@ def test_f32_campaign_settles_like_f64() -> None:
         assert diff <= 0.01 * r["mean_f64"][j], (tolerance_label(tol), diff, r["mean_f64"][j])
 
 
-def test_f32_campaign_refuses_what_has_no_f32_build() -> None:
-    """Fails if a campaign passes a bad precision to the core unchecked, or runs a law without
-    an f32 build (friction feedforward of an elastoplastic model) in f64 when f32 was asked, or
-    if an f32 campaign's settings (and so its checkpoint fingerprint) do not say it ran in f32."""
+def test_f32_campaign_refuses_a_bad_precision_and_says_f32() -> None:
+    """Fails if a campaign passes a bad precision to the core unchecked, or if an f32
+    campaign's settings (and so its checkpoint fingerprint) do not say it ran in f32."""
     pid = tunings.factory(STAGE)
     pattern = niasa.StepPattern(1, 1, 1)
     with pytest.raises(niasa.ParameterError) as bad:
         niasa.campaign(STAGE, {"PID": pid}, MOVE, pattern, controller_precision="f16")
     assert bad.value.parameter == "controller_precision"
-    ff = niasa.FrictionFeedforward(pid, ELASTOPLASTIC)
-    with pytest.raises(niasa.ParameterError) as unported:
-        niasa.campaign(STAGE, {"FF": ff}, MOVE, pattern, record=0.6, controller_precision="f32")
-    assert unported.value.parameter == "model"
     res = niasa.campaign(STAGE, {"PID": pid}, MOVE, pattern, record=0.6, controller_precision="f32")
     assert res.settings["controller_precision"] == "f32"
     f64 = niasa.campaign(STAGE, {"PID": pid}, MOVE, pattern, record=0.6)

@@ -122,6 +122,11 @@ def _laws() -> dict[str, tuple[str, Any, tuple[Extra, ...]]]:
     )
     g = gms.model
     rate_law = (g.sigma1, g.sigma2, g.vs, g.fs_ratio, g.attraction)
+    ep = niasa.FrictionFeedforward(
+        pid, niasa.Elastoplastic(8.66e6, 4e3, 0.5, 0.64, 0.8, 1e-3, 5e-8)
+    )
+    e = ep.model
+    bristles = (e.sigma0, e.sigma1, e.sigma2, e.fc, e.fs, e.vs, e.z_ba)
     return {
         "pid": ("pid", pid, ()),
         "pid_aff": ("pid", aff, ()),
@@ -142,6 +147,7 @@ def _laws() -> dict[str, tuple[str, Any, tuple[Extra, ...]]]:
             gms,
             (0, tuple(g.stiffness), tuple(g.slip_force), len(g.stiffness), *rate_law),
         ),
+        "ff_elastoplastic": ("friction_feedforward:elastoplastic", ep, (0, *bristles)),
     }
 
 

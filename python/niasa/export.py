@@ -39,6 +39,7 @@ _ENUM_NAMES = {
         "FEEDFORWARD_MODEL_MAXWELL_SLIP",
         "FEEDFORWARD_MODEL_LU_GRE",
         "FEEDFORWARD_MODEL_GMS",
+        "FEEDFORWARD_MODEL_ELASTOPLASTIC",
     ),
     "drive": ("FEEDFORWARD_DRIVE_MEASURED", "FEEDFORWARD_DRIVE_REFERENCE"),
 }
@@ -100,8 +101,8 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     ----------
     controller : ControlLaw
         The law (its gains in SI, at the stage's sample rate): any of the family that
-        niasa-control holds (each gives its struct's fields, ``ControlLaw._c_abi``): all but
-        ExternalController, and FrictionFeedforward of any model but the elastoplastic one.
+        niasa-control holds (each gives its struct's fields, ``ControlLaw._c_abi``): all
+        but ExternalController (FrictionFeedforward of any friction model).
     stage : Stage
         Gives the period [s], the force limit (force constant × current limit) [N], the
         encoder resolution [m/count] (must be > 0: the drive's inputs are counts) and the
@@ -120,8 +121,8 @@ def export(controller: Any, stage: Stage, precision: Precision = "f64") -> dict[
     Raises
     ------
     ParameterError
-        A law niasa-control does not hold (``controller``), friction feedforward of another
-        model (``model``), a bad precision, or a stage without quantisation.
+        A law niasa-control does not hold (``controller``), a bad precision, or a stage
+        without quantisation.
     """
     if precision not in ("f32", "f64"):
         raise ParameterError(

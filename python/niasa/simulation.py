@@ -116,8 +116,8 @@ def simulate(
         The arithmetic of the law in the loop. ``"f64"``: the simulator's own (the reference
         results). ``"f32"``: niasa-control's f32 build fed as a drive feeds it: the reference
         and the reading in whole encoder counts (the error formed in integers), the
-        feedforward inputs in f32 (needs an encoder; every law but ``FrictionFeedforward``
-        and ``ExternalController``).
+        feedforward inputs in f32 (needs an encoder; every law but ``ExternalController``,
+        which runs in its own precision).
 
     Returns
     -------

@@ -14,7 +14,8 @@
  *                                         sigma fc shape, 1 Maxwell-slip n, n stiffnesses, n
  *                                         slip forces, 2 LuGre sigma0 sigma1 sigma2 fc fs vs,
  *                                         3 GMS as Maxwell-slip then sigma1 sigma2 vs
- *                                         fs_ratio attraction)
+ *                                         fs_ratio attraction, 4 elastoplastic as LuGre
+ *                                         then z_ba)
  *   reference_m counts integral friction_model   the start
  *   n
  *   n lines: reference_m counts reference_counts vff aff
@@ -166,6 +167,9 @@ int main(int argc, char **argv) {
     BOTH_INIT(friction_feedforward, _maxwell_slip, (uint32_t)a[1], &a[3], &a[3 + m], (uint32_t)m);
   } else if (!strcmp(law, "friction_feedforward") && nargs == 8 && a[0] == 2) {
     BOTH_INIT(friction_feedforward, _lugre, (uint32_t)a[1], a[2], a[3], a[4], a[5], a[6], a[7]);
+  } else if (!strcmp(law, "friction_feedforward") && nargs == 9 && a[0] == 4) {
+    BOTH_INIT(friction_feedforward, _elastoplastic, (uint32_t)a[1], a[2], a[3], a[4], a[5], a[6],
+              a[7], a[8]);
   } else if (!strcmp(law, "friction_feedforward") && nargs >= 3 && a[0] == 3 && a[2] >= 1 &&
              a[2] <= 32 && 2 * a[2] + 8 == nargs) {
     int m = (int)a[2];

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
@@ -9,31 +10,26 @@ from niasa._params import instance_of, one_of, param
 from niasa.control._base import ControlLaw
 from niasa.control.friction_observer import maxwell_slip_fields
 from niasa.control.pid import Pid, base
-from niasa.errors import ParameterError
 from niasa.friction import (
     KINDS_TEXT,
     MODELS,
     Dahl,
+    Elastoplastic,
     FrictionModel,
     GeneralizedMaxwellSlip,
     LuGre,
     MaxwellSlip,
 )
 
-__all__ = ["DRIVES", "ON_A_DRIVE", "ON_A_DRIVE_TEXT", "FrictionFeedforward"]
+__all__ = ["DRIVES", "ON_A_DRIVE", "FrictionFeedforward"]
 
 DRIVES = ("measured", "reference")
 """What may advance the model (its index is the C ABI's ``drive``)."""
 
-ON_A_DRIVE = ("Dahl", "MaxwellSlip", "LuGre", "GeneralizedMaxwellSlip")
-"""The models niasa-control's friction feedforward carries (its index is the C ABI's
-``model``): these run with ``controller_precision="f32"`` and export; the others run in the
-simulator's f64 only. niasa-core's refusal lists the same (``ON_A_DRIVE`` in
-``control/friction_feedforward.rs``; tests/test_embedded.py checks the two agree)."""
-
-ON_A_DRIVE_TEXT = ", ".join(ON_A_DRIVE[:-1]) + " and " + ON_A_DRIVE[-1]
-""":data:`ON_A_DRIVE` as the refusals write it (``"Dahl, MaxwellSlip, LuGre and
-GeneralizedMaxwellSlip"``)."""
+ON_A_DRIVE = ("Dahl", "MaxwellSlip", "LuGre", "GeneralizedMaxwellSlip", "Elastoplastic")
+"""The models niasa-control's friction feedforward carries, every one of
+:data:`niasa.friction.MODELS` (its index is the C ABI's ``model``): each runs with
+``controller_precision="f32"`` and exports."""
 
 
 @dataclass(frozen=True, repr=False)
@@ -42,13 +38,12 @@ class FrictionFeedforward(ControlLaw):
 
     F̂ is the force of an online copy of ``model`` (any friction model of the family), advanced
     once per sample by its drive: the measured position increments (``"measured"``) or the
-    reference increments (``"reference"``). A Dahl, Maxwell-slip, LuGre or GMS model
-    (:data:`ON_A_DRIVE`) runs niasa-control's law: ``controller_precision="f32"`` and
-    :func:`niasa.export.export` take it; the elastoplastic model runs only in the simulator's
-    f64 (both refuse it, naming ``model``). A LuGre or GMS model holds each sample's
-    increment over the sample period (its velocity); with ``controller_precision="f32"`` the
-    reference drive sees the reference in whole counts, so its micro-damping ``sigma1`` acts
-    on count-quantised reference velocities. The classic
+    reference increments (``"reference"``). Every model runs niasa-control's law
+    (:data:`ON_A_DRIVE`): ``controller_precision="f32"`` and :func:`niasa.export.export`
+    take it. A LuGre, GMS or elastoplastic model holds each sample's increment over the sample
+    period (its velocity); with ``controller_precision="f32"`` the reference drive sees the
+    reference in whole counts, so its micro-damping ``sigma1`` acts on count-quantised
+    reference velocities. The classic
     compensation the paper says "relies heavily on model accuracy" (Armstrong-Hélouvry,
     Dupont, Canudas de Wit, Automatica 30, 1994, §5.1). The trace's ``friction_model``
     channel records F̂. A zero-stiffness model (``Dahl(0.0, fc)``) gives F̂ = 0 and the base
@@ -101,12 +96,6 @@ class FrictionFeedforward(ControlLaw):
         self, pid: dict[str, float], period: float, delay: int
     ) -> tuple[str, dict[str, Any]] | None:
         m = self.model
-        if not isinstance(m, Dahl | MaxwellSlip | LuGre | GeneralizedMaxwellSlip):
-            raise ParameterError(
-                f"invalid model = {m.kind}: niasa-control's friction feedforward carries the "
-                f"{ON_A_DRIVE_TEXT} models (the others run in the simulator's f64 only)",
-                "model",
-            )
         dahl = {"sigma": 0.0, "fc": 0.0, "shape": 0.0, "rate": 0.0, "unit_shape": False}
         if isinstance(m, Dahl):
             dahl = {
@@ -116,17 +105,17 @@ class FrictionFeedforward(ControlLaw):
                 "rate": m.sigma / m.fc,
                 "unit_shape": m.shape == 1.0,
             }
-        names = ("sigma0", "sigma1", "sigma2", "fc", "fs", "vs")
-        lugre = {name: getattr(m, name) if isinstance(m, LuGre) else 0.0 for name in names}
-        lugre["period"] = period if isinstance(m, LuGre) else 0.0
         fields: dict[str, Any] = {
             "pid": pid,
             "model": ON_A_DRIVE.index(m.kind),
             "drive": DRIVES.index(self.drive),
             "dahl": dahl,
             "maxwell_slip": maxwell_slip_fields(m if isinstance(m, MaxwellSlip) else None),
-            "lugre": lugre,
+            "lugre": _lugre_fields(m if isinstance(m, LuGre) else None, period),
             "gms": _gms_fields(m if isinstance(m, GeneralizedMaxwellSlip) else None, period),
+            "elastoplastic": _elastoplastic_fields(
+                m if isinstance(m, Elastoplastic) else None, period
+            ),
         }
         return "friction_feedforward", fields
 
@@ -150,4 +139,39 @@ def _gms_fields(m: GeneralizedMaxwellSlip | None, period: float) -> dict[str, An
         "inv_hvs": 1.0 / (period * m.vs),
         "rate_h": m.attraction / sum(m.slip_force) * period,
         "damping": m.sigma1 * inv_k / period,
+    }
+
+
+def _lugre_fields(m: LuGre | Elastoplastic | None, period: float) -> dict[str, float]:
+    """niasa-control's ``LuGreParams`` of ``m``'s bristles on ``period`` [s] (``None``: zeros)."""
+    names = ("sigma0", "sigma1", "sigma2", "fc", "fs", "vs")
+    fields = {name: getattr(m, name) if m is not None else 0.0 for name in names}
+    return {**fields, "period": period if m is not None else 0.0}
+
+
+def _elastoplastic_fields(m: Elastoplastic | None, period: float) -> dict[str, Any]:
+    """niasa-control's ``ElastoplasticParams`` of ``m`` on ``period`` [s] (``None``: the
+    struct's zeros), in f64, formed as ``ElastoplasticParams::new`` forms them (its flat
+    transition as ``Transition::new`` at ``g = fc``)."""
+    if m is None:
+        flat = dict.fromkeys(("z_max", "inv_z_max", "beta", "k", "mid", "curvature"), 0.0)
+        lugre = _lugre_fields(None, period)
+        return {"lugre": lugre, "z_ba": 0.0, "damping": 0.0, "is_flat": False, "flat": flat}
+    inv_z_max = m.sigma0 / m.fc
+    beta = m.z_ba * inv_z_max
+    k = math.pi / (1.0 - beta)
+    flat = {
+        "z_max": m.fc / m.sigma0,
+        "inv_z_max": inv_z_max,
+        "beta": beta,
+        "k": k,
+        "mid": 0.5 * (1.0 + beta),
+        "curvature": 0.5 * k * k + k,
+    }
+    return {
+        "lugre": _lugre_fields(m, period),
+        "z_ba": m.z_ba,
+        "damping": m.sigma1 / period,
+        "is_flat": m.fs == m.fc,
+        "flat": flat,
     }

@@ -6,7 +6,10 @@ use core::fmt::Write;
 
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
-use niasa_control::{update, Law, Loop, NiasaParams, PidGains, PidParams, Reference, Start};
+use niasa_control::{
+    update, ElastoplasticModel, FeedforwardDrive, FrictionFeedforwardParams, GmsModel, Law, Loop,
+    LuGreModel, NiasaParams, PidGains, PidParams, Reference, Start,
+};
 
 /// Virtual nanoseconds (instructions) per SysTick tick on mps2-an386.
 const NS_PER_TICK: u32 = 40;
@@ -120,5 +123,56 @@ pub fn run<W: Write>(out: &mut W) -> core::fmt::Result {
         out,
         "niasa f32 (count reference): {}",
         per_update(&n32, true, empty)
-    )
+    )?;
+    // Friction feedforward of each model in f32 on the measured drive (the settling record:
+    // nanometre increments, so the elastoplastic step takes its trapezoidal path).
+    let m = FeedforwardDrive::Measured;
+    let lugre = LuGreModel {
+        sigma0: 8.66e6,
+        sigma1: 4e3,
+        sigma2: 0.0,
+        fc: 0.64,
+        fs: 0.8,
+        vs: 1e-3,
+    };
+    let (k, f) = ([3e6, 2e6, 1e6, 5e5], [0.3, 0.2, 0.1, 0.04]);
+    let gms = GmsModel {
+        sigma1: 300.0,
+        sigma2: 0.0,
+        vs: 1e-3,
+        fs_ratio: 1.3,
+        attraction: 600.0,
+    };
+    let ep = ElastoplasticModel { lugre, z_ba: 3e-8 };
+    let laws = [
+        (
+            "dahl",
+            FrictionFeedforwardParams::<f32>::dahl(&gains, &lp, m, 4e6, 0.6, 1.0),
+        ),
+        (
+            "maxwell_slip (4)",
+            FrictionFeedforwardParams::maxwell_slip(&gains, &lp, m, &k, &f),
+        ),
+        (
+            "lugre",
+            FrictionFeedforwardParams::lugre(&gains, &lp, m, &lugre),
+        ),
+        (
+            "gms (4)",
+            FrictionFeedforwardParams::gms(&gains, &lp, m, (&k, &f), &gms),
+        ),
+        (
+            "elastoplastic",
+            FrictionFeedforwardParams::elastoplastic(&gains, &lp, m, &ep),
+        ),
+    ];
+    for (name, law) in laws {
+        let law = law.map_err(|_| core::fmt::Error)?;
+        writeln!(
+            out,
+            "friction feedforward {name} f32 (count reference): {}",
+            per_update(&law, true, empty)
+        )?;
+    }
+    Ok(())
 }
