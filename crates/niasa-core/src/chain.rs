@@ -11,6 +11,8 @@
 //! The noise stream is seeded once per chain, so every controller run on the same chain with the
 //! same seed sees the same noise and the same friction: comparisons are paired.
 
+use std::cell::Cell;
+
 use crate::control::{ControlLaw, Controller};
 use crate::error::{buffer, finite, positive, sample_count, NiasaError, Result};
 use crate::friction::{Friction, FrictionModel};
@@ -24,6 +26,54 @@ use crate::trace::ErrorRecord;
 /// Buffers of 8-byte values sized by a chain step's samples: the reference (4, its jerk
 /// included), its cached shape (4) and the error record.
 const STEP_CHANNELS: usize = 9;
+
+/// Most bytes of buffers a thread keeps for its next [`run_chains`] ([`Scratch`]); more (very
+/// long records) are freed at the end of the call.
+const RETAINED_BYTES: usize = 64 << 20;
+
+/// Most step shapes a thread keeps from one [`run_chains`] call to the next.
+const RETAINED_SHAPES: usize = 16;
+
+/// The buffers sized by a step's samples that a thread reuses from one [`run_chains`] call to
+/// the next: the lanes' references and error records, and the step shapes of the last batch's
+/// move. A campaign runs thousands of batches on each pool thread; allocated afresh each time,
+/// their few megabytes came back from the system page by page once the long-lived results of
+/// earlier batches fragmented the thread's heap (the allocator had returned the freed pages:
+/// from ~20 to ~500 page faults per batch over a 20 × 20 map). Reusing them changes no value.
+#[derive(Default)]
+struct Scratch {
+    references: Vec<Reference>,
+    records: Vec<ErrorRecord>,
+    shapes: Shapes,
+}
+
+impl Scratch {
+    /// Bytes held by the buffers.
+    fn bytes(&self) -> usize {
+        let f = std::mem::size_of::<f64>();
+        let reference = |r: &Reference| {
+            f * (r.position.capacity()
+                + r.velocity.capacity()
+                + r.acceleration.capacity()
+                + r.jerk.capacity()
+                + r.injection.capacity())
+                + 3 * f * r.lookahead.capacity()
+        };
+        self.references.iter().map(reference).sum::<usize>()
+            + self
+                .shapes
+                .entries
+                .iter()
+                .map(|(_, r)| reference(r))
+                .sum::<usize>()
+            + f * self.records.iter().map(|r| r.0.capacity()).sum::<usize>()
+    }
+}
+
+thread_local! {
+    /// This thread's [`Scratch`], taken for the length of a [`run_chains`] call.
+    static SCRATCH: Cell<Scratch> = Cell::new(Scratch::default());
+}
 
 /// Empties `record` and makes room for `n` samples, fallibly.
 fn ready(record: &mut ErrorRecord, n: usize) -> Result<()> {
@@ -162,6 +212,27 @@ pub fn run_chains(
         }
     }
     let friction = stage.friction.unwrap_or(Friction::Dahl(NO_FRICTION));
+    let mut scratch = SCRATCH.take();
+    let out = run_groups(stage, settings, lanes, friction, &groups, &mut scratch);
+    if scratch.bytes() <= RETAINED_BYTES {
+        SCRATCH.set(scratch);
+    }
+    out
+}
+
+/// [`run_chains`] of `lanes` in `groups` (indices into `lanes`, one controller kind each) on a
+/// stage whose friction is `friction`, with this thread's buffers `scratch`.
+fn run_groups(
+    stage: &Stage,
+    settings: &ChainSettings,
+    lanes: &[(Controller, &Chain, u64)],
+    friction: Friction,
+    groups: &[Vec<usize>],
+    scratch: &mut Scratch,
+) -> Result<Vec<Vec<StepMetrics>>> {
+    scratch
+        .shapes
+        .keep_for(settings.step_move, stage.sample_rate);
     let mut out: Vec<Vec<StepMetrics>> = vec![Vec::new(); lanes.len()];
     for group in groups {
         let results = crate::friction::with_friction!(
@@ -174,7 +245,7 @@ pub fn run_chains(
                         Ok((from_controller(first, c)?, *chain, *seed))
                     })
                     .collect::<Result<Vec<_>>>()?;
-                run_group(stage, settings, &model, &typed)?
+                run_group(stage, settings, &model, &typed, scratch)?
             })
         );
         for (&i, r) in group.iter().zip(results) {
@@ -198,14 +269,22 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
     settings: &ChainSettings,
     model: &M,
     lanes: &[(L, &Chain, u64)],
+    scratch: &mut Scratch,
 ) -> Result<Vec<Vec<StepMetrics>>> {
     let fs = stage.sample_rate;
     let period = stage.period();
     let mut prepared = lanes
         .iter()
-        .map(|(law, chain, seed)| Lane::new(stage, settings, model, law, chain, *seed))
+        .map(|(law, chain, seed)| {
+            let reference = scratch.references.pop().unwrap_or_default();
+            Lane::new(stage, settings, model, law, chain, *seed, reference)
+        })
         .collect::<Result<Vec<_>>>()?;
-    let mut shapes = Shapes::default();
+    let Scratch {
+        references,
+        records: spare_records,
+        shapes,
+    } = scratch;
     let together = match prepared.first() {
         Some(first) => {
             let sched = first.plan.schedule(fs);
@@ -213,41 +292,64 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
         }
         None => true,
     };
-    if !together {
-        for lane in &mut prepared {
-            lane.run_all(&mut shapes, fs, period)?;
-        }
-        return Ok(prepared.into_iter().map(|l| l.out).collect());
-    }
-    let steps = prepared.first().map_or(0, |l| l.plan.chain.steps.len());
-    let mut records = vec![ErrorRecord::default(); prepared.len()];
+    // A record per lane side by side; one, reused, for lanes run one after the other.
+    let mut records: Vec<ErrorRecord> = (0..if together { prepared.len() } else { 1 })
+        .map(|_| spare_records.pop().unwrap_or_default())
+        .collect();
+    let run = if together {
+        run_side_by_side(&mut prepared, &mut records, shapes, fs, period)
+    } else {
+        prepared
+            .iter_mut()
+            .try_for_each(|lane| lane.run_all(shapes, fs, period, &mut records[0]))
+    };
+    spare_records.append(&mut records);
+    references.extend(
+        prepared
+            .iter_mut()
+            .map(|l| std::mem::take(&mut l.reference)),
+    );
+    run?;
+    Ok(prepared.into_iter().map(|l| l.out).collect())
+}
+
+/// Runs `lanes` (the same sample count in every step) sample by sample side by side, step by
+/// step, recording lane `i`'s steps into `records[i]`.
+fn run_side_by_side<M: FrictionModel, L: ControlLaw>(
+    lanes: &mut [Lane<'_, M, L>],
+    records: &mut [ErrorRecord],
+    shapes: &mut Shapes,
+    fs: f64,
+    period: f64,
+) -> Result<()> {
+    let steps = lanes.first().map_or(0, |l| l.plan.chain.steps.len());
     for j in 0..steps {
-        for l in &mut prepared {
-            l.begin_step(&mut shapes, j, fs)?;
+        for l in lanes.iter_mut() {
+            l.begin_step(shapes, j, fs)?;
         }
         let mut servos: Vec<ServoLoop<M::State, L::State>> = Vec::new();
         // Move the loops out, run them side by side, and put them back.
-        for l in &mut prepared {
+        for l in lanes.iter_mut() {
             servos.push(l.servo.take().expect("loop present"));
         }
-        let n = prepared.first().map_or(0, |l| l.reference.position.len());
-        for r in &mut records {
+        let n = lanes.first().map_or(0, |l| l.reference.position.len());
+        for r in records.iter_mut() {
             ready(r, n)?;
         }
         let run = ServoLoop::run_lockstep(
             &mut servos,
-            &prepared.iter().map(|l| &l.reference).collect::<Vec<_>>(),
-            &mut records,
+            &lanes.iter().map(|l| &l.reference).collect::<Vec<_>>(),
+            records,
         );
-        for (l, servo) in prepared.iter_mut().zip(servos) {
+        for (l, servo) in lanes.iter_mut().zip(servos) {
             l.servo = Some(servo);
         }
         run?;
-        for (l, record) in prepared.iter_mut().zip(&records) {
+        for (l, record) in lanes.iter_mut().zip(records.iter()) {
             l.end_step(j, record, period);
         }
     }
-    Ok(prepared.into_iter().map(|l| l.out).collect())
+    Ok(())
 }
 
 /// One chain being run: its plan (the part that does not depend on the friction model or the
@@ -263,7 +365,8 @@ struct Lane<'a, M: FrictionModel, L: ControlLaw> {
 }
 
 impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
-    /// A lane of `chain`; `settings` are checked by [`run_chains`].
+    /// A lane of `chain` whose steps' references go into `reference`'s buffers; `settings` are
+    /// checked by [`run_chains`].
     fn new(
         stage: &Stage,
         settings: &'a ChainSettings,
@@ -271,6 +374,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         law: &L,
         chain: &'a Chain,
         seed: u64,
+        reference: Reference,
     ) -> Result<Self> {
         let Chain { start, ref steps } = *chain;
         finite("start", start, "m")?;
@@ -311,7 +415,7 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
             plan: Plan::new(chain, settings, lookahead, stage.sample_rate)?,
             servo: Some(servo),
             params,
-            reference: Reference::default(),
+            reference,
             direction: 0.0,
             out: Vec::with_capacity(steps.len()),
         })
@@ -334,40 +438,59 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         }
     }
 
-    /// Runs every step alone.
-    fn run_all(&mut self, shapes: &mut Shapes, fs: f64, period: f64) -> Result<()> {
-        let mut record = ErrorRecord::default();
+    /// Runs every step alone, recording each into `record`.
+    fn run_all(
+        &mut self,
+        shapes: &mut Shapes,
+        fs: f64,
+        period: f64,
+        record: &mut ErrorRecord,
+    ) -> Result<()> {
         for j in 0..self.plan.chain.steps.len() {
             self.begin_step(shapes, j, fs)?;
-            ready(&mut record, self.reference.position.len())?;
+            ready(record, self.reference.position.len())?;
             if let Some(servo) = self.servo.as_mut() {
-                servo.run(&self.reference, &mut record)?;
+                servo.run(&self.reference, record)?;
             }
-            self.end_step(j, &record, period);
+            self.end_step(j, record, period);
         }
         Ok(())
     }
 }
 
-/// Sampled profiles from position 0, by exact step distance, shared by the lanes of a group
-/// (their settings and sample rate are the same): each step only offsets one, the same
-/// `from + p` that sampling it would compute. A pattern's steps have a few distances (up and
-/// back, each within an ulp or two of the move's distance as the positions round).
+/// Sampled profiles from position 0, by exact step distance, shared by the lanes of a batch
+/// (their move and sample rate are the same) and kept for the thread's next batch of the same
+/// move ([`Scratch`]): each step only offsets one, the same `from + p` that sampling it would
+/// compute. A pattern's steps have a few distances (up and back, each within an ulp or two of
+/// the move's distance as the positions round).
 #[derive(Default)]
-struct Shapes(Vec<(f64, Reference)>);
+struct Shapes {
+    /// The move and sample rate \[Hz\] the shapes are of.
+    of: Option<(StepMove, f64)>,
+    entries: Vec<(f64, Reference)>,
+}
 
 impl Shapes {
+    /// Keeps the shapes if they are of `step_move` at `fs` \[Hz\] (and few), forgets them
+    /// otherwise.
+    fn keep_for(&mut self, step_move: StepMove, fs: f64) {
+        if self.of != Some((step_move, fs)) || self.entries.len() > RETAINED_SHAPES {
+            self.entries.clear();
+            self.of = Some((step_move, fs));
+        }
+    }
+
     /// The shape of a step of `distance` \[m\] (profile `p`, `n` samples at `fs` \[Hz\]).
     fn get(&mut self, distance: f64, p: &PointToPoint, n: usize, fs: f64) -> Result<&Reference> {
-        let k = match self.0.iter().position(|(d, _)| *d == distance) {
+        let k = match self.entries.iter().position(|(d, _)| *d == distance) {
             Some(k) => k,
             None => {
-                self.0
+                self.entries
                     .push((distance, Reference::point_to_point(p, 0.0, n, fs)?));
-                self.0.len() - 1
+                self.entries.len() - 1
             }
         };
-        Ok(&self.0[k].1)
+        Ok(&self.entries[k].1)
     }
 }
 
@@ -533,5 +656,84 @@ impl<'a> Plan<'a> {
                 &self.settings.metrics,
             )
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Precision;
+    use crate::Pid;
+
+    fn settings(accel: f64, record: f64) -> ChainSettings {
+        ChainSettings {
+            step_move: StepMove {
+                accel,
+                vmax: None,
+                jerk: None,
+                snap: None,
+                record,
+            },
+            tolerances: vec![3e-9, 100e-9],
+            metrics: MetricSettings {
+                in_position_tol: 3e-9,
+                in_position_window: 0.02,
+            },
+            controller_precision: Precision::F64,
+        }
+    }
+
+    /// Fails if a thread's reused buffers carry anything from one call to the next: a step
+    /// shape of another move or record kept, a record or reference not emptied, a buffer too
+    /// short for a longer step. Each batch must give, after any others in this thread, what it
+    /// gives on a fresh thread (no buffers yet), side by side and one lane after the other.
+    #[test]
+    fn reused_buffers_change_no_result() {
+        let stage = Stage::als130h();
+        let pid = Pid {
+            kp: 4.18e5,
+            ki: 4.18e7,
+            kd: 894.0,
+            derivative_cutoff: Some(500.0),
+            kvff: 0.0,
+            kaff: 0.0,
+            ksff: 0.0,
+            feedforward_timing: Default::default(),
+        };
+        let ctrl = Controller::niasa(pid, 0.01, 4e6, 0.6, 1.0).unwrap();
+        let steps = |targets: &[f64]| Chain {
+            start: 0.0,
+            steps: targets
+                .iter()
+                .map(|&target| ChainStep {
+                    target,
+                    friction: None,
+                    recorded: true,
+                })
+                .collect(),
+        };
+        let (up, long, other) = (steps(&[1e-3, 0.0]), steps(&[2e-3]), steps(&[-1e-3, 0.0]));
+        let batches: Vec<(ChainSettings, Vec<(Controller, &Chain, u64)>)> = vec![
+            (settings(1.0, 0.05), vec![(ctrl, &up, 1), (ctrl, &other, 2)]),
+            (settings(1.0, 0.08), vec![(ctrl, &up, 1), (ctrl, &long, 3)]),
+            (settings(4.0, 0.05), vec![(ctrl, &other, 2); 5]),
+            (settings(1.0, 0.05), vec![(ctrl, &long, 3)]),
+        ];
+        let fresh: Vec<String> = batches
+            .iter()
+            .map(|(s, lanes)| {
+                std::thread::scope(|t| {
+                    t.spawn(|| format!("{:?}", run_chains(&stage, s, lanes).unwrap()))
+                        .join()
+                        .unwrap()
+                })
+            })
+            .collect();
+        for _ in 0..2 {
+            for ((s, lanes), want) in batches.iter().zip(&fresh) {
+                let got = format!("{:?}", run_chains(&stage, s, lanes).unwrap());
+                assert_eq!(&got, want, "{s:?}");
+            }
+        }
     }
 }
