@@ -285,14 +285,16 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             servo.prime(reference);
         }
         let mut drive = vec![(0.0, 0.0, 0.0); m];
+        // Each group's plant (its first loop's), copied once: copied per sample, the ~300-byte
+        // struct was a memcpy call per sample and group.
+        let plants: Vec<Plant> = loops.chunks(LANES).map(|g| g[0].plant).collect();
         for j in 0..n {
             for l in 0..m {
                 drive[l] = loops[l].control(references[l], j, &mut recs[l]);
             }
             let mut lo = 0;
-            for group in loops.chunks_mut(LANES) {
+            for (group, plant) in loops.chunks_mut(LANES).zip(&plants) {
                 if let Ok(g) = <&mut [ServoLoop<S, C>; LANES]>::try_from(&mut *group) {
-                    let plant = g[0].plant;
                     let [a, b, c, d] = g;
                     let dr = &drive[lo..lo + LANES];
                     plant.advance_lanes(
