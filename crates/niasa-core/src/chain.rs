@@ -713,7 +713,8 @@ mod tests {
                 .collect(),
         };
         let (up, long, other) = (steps(&[1e-3, 0.0]), steps(&[2e-3]), steps(&[-1e-3, 0.0]));
-        let batches: Vec<(ChainSettings, Vec<(Controller, &Chain, u64)>)> = vec![
+        type Batch<'a> = (ChainSettings, Vec<(Controller, &'a Chain, u64)>);
+        let batches: Vec<Batch> = vec![
             (settings(1.0, 0.05), vec![(ctrl, &up, 1), (ctrl, &other, 2)]),
             (settings(1.0, 0.08), vec![(ctrl, &up, 1), (ctrl, &long, 3)]),
             (settings(4.0, 0.05), vec![(ctrl, &other, 2); 5]),
