@@ -60,26 +60,34 @@ pub struct LuGreState<T> {
     pub s: T,
 }
 
-impl<T: Real> LuGreParams<T> {
-    /// The coefficients of `model` advanced once per `period` (s), validated as niasa-core
-    /// validates them (`sigma0`, `fc`, `fs`, `vs` > 0, `sigma1`, `sigma2` >= 0, `fs >= fc`) and
-    /// rounded to `T`.
-    pub fn new(model: &LuGreModel, period: f64) -> Result<Self> {
-        positive("sigma0", model.sigma0, "N/m")?;
-        non_negative("sigma1", model.sigma1, "N*s/m")?;
-        non_negative("sigma2", model.sigma2, "N*s/m")?;
-        positive("fc", model.fc, "N")?;
-        positive("fs", model.fs, "N")?;
-        positive("vs", model.vs, "m/s")?;
-        positive("period", period, "s")?;
-        if model.fs < model.fc {
+impl LuGreModel {
+    /// Checks the model as niasa-core checks its `LuGre` (the one check of both): `sigma0`,
+    /// `fc`, `fs`, `vs` > 0, `sigma1`, `sigma2` >= 0, `fs >= fc`.
+    pub fn validate(&self) -> Result<()> {
+        positive("sigma0", self.sigma0, "N/m")?;
+        non_negative("sigma1", self.sigma1, "N*s/m")?;
+        non_negative("sigma2", self.sigma2, "N*s/m")?;
+        positive("fc", self.fc, "N")?;
+        positive("fs", self.fs, "N")?;
+        positive("vs", self.vs, "m/s")?;
+        if self.fs < self.fc {
             return Err(InvalidParameter {
                 name: "fs",
-                value: model.fs,
+                value: self.fs,
                 unit: "N",
                 reason: "the stiction level must be at least fc",
             });
         }
+        Ok(())
+    }
+}
+
+impl<T: Real> LuGreParams<T> {
+    /// The coefficients of `model` advanced once per `period` (s), validated
+    /// ([`LuGreModel::validate`], then `period` > 0) and rounded to `T`.
+    pub fn new(model: &LuGreModel, period: f64) -> Result<Self> {
+        model.validate()?;
+        positive("period", period, "s")?;
         Ok(Self {
             sigma0: T::from_f64(model.sigma0),
             sigma1: T::from_f64(model.sigma1),

@@ -16,9 +16,14 @@
 //! at 8 kHz the product is 0.14. Convergence in substeps and the comparison with scipy's Radau
 //! on a driven mass in closed loop are in the Python tests (`tests/test_lugre.py`).
 
+//!
+//! The arithmetic (the check, the Stribeck curve and `advance`) is niasa-control's
+//! (`lugre.rs`, generic over the float, run here in f64): one source for the plant's friction
+//! and the drive's feedforward.
+
 use super::{FrictionModel, FrictionState};
-use crate::error::{non_negative, positive, NiasaError, Result};
-use crate::exp::exp;
+use crate::error::{NiasaError, Result};
+use niasa_control::{LuGreModel, LuGreParams};
 
 /// Parameters of the LuGre model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,33 +58,48 @@ impl LuGre {
         Ok(m)
     }
 
-    /// `g(v)` \[N\]: the steady sliding friction at velocity `v` \[m/s\], Stribeck curve.
+    /// `g(v)` \[N\]: the steady sliding friction at velocity `v` \[m/s\], Stribeck curve
+    /// (niasa-control's `g`, which does not read the period).
     #[inline(always)]
     pub fn g(&self, v: f64) -> f64 {
-        let r = v / self.vs;
-        self.fc + (self.fs - self.fc) * exp(-r * r)
+        self.params(1.0).g(v)
+    }
+
+    /// The model as niasa-control's (the same numbers).
+    #[inline(always)]
+    fn control(&self) -> LuGreModel {
+        LuGreModel {
+            sigma0: self.sigma0,
+            sigma1: self.sigma1,
+            sigma2: self.sigma2,
+            fc: self.fc,
+            fs: self.fs,
+            vs: self.vs,
+        }
+    }
+
+    /// niasa-control's f64 coefficients of the model held over a substep of `h` \[s\] (the
+    /// same numbers, unchecked: the model is valid and `h` > 0 comes from the plant).
+    #[inline(always)]
+    fn params(&self, h: f64) -> LuGreParams<f64> {
+        LuGreParams {
+            sigma0: self.sigma0,
+            sigma1: self.sigma1,
+            sigma2: self.sigma2,
+            fc: self.fc,
+            fs: self.fs,
+            vs: self.vs,
+            period: h,
+        }
     }
 }
 
 impl FrictionModel for LuGre {
     type State = LuGreState;
 
+    /// niasa-control's check ([`LuGreModel::validate`]).
     fn validate(&self) -> Result<()> {
-        positive("sigma0", self.sigma0, "N/m")?;
-        non_negative("sigma1", self.sigma1, "N*s/m")?;
-        non_negative("sigma2", self.sigma2, "N*s/m")?;
-        positive("fc", self.fc, "N")?;
-        positive("fs", self.fs, "N")?;
-        positive("vs", self.vs, "m/s")?;
-        if self.fs < self.fc {
-            return Err(NiasaError::InvalidParameter {
-                name: "fs",
-                value: self.fs,
-                unit: "N",
-                reason: "the stiction level must be at least fc",
-            });
-        }
-        Ok(())
+        Ok(self.control().validate()?)
     }
 
     /// A state at rest with `z = f0 / sigma0` (the bristles hold `f0`), remembered direction
@@ -89,9 +109,7 @@ impl FrictionModel for LuGre {
         check_f0(f0, self.fs)?;
         Ok(LuGreState {
             model: *self,
-            z: f0 / self.sigma0,
-            force: f0,
-            s: if f0 < 0.0 { -1.0 } else { 1.0 },
+            st: self.params(1.0).state(f0)?,
         })
     }
 
@@ -132,18 +150,15 @@ pub(super) fn check_f0(f0: f64, fs: f64) -> Result<()> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LuGreState {
     model: LuGre,
-    /// Bristle deflection z \[m\].
-    z: f64,
-    /// Friction force over the last substep \[N\].
-    force: f64,
-    /// Remembered direction of motion, ±1.
-    s: f64,
+    /// niasa-control's state: bristle deflection z \[m\], friction force over the last substep
+    /// \[N\], remembered direction of motion ±1.
+    st: niasa_control::LuGreState<f64>,
 }
 
 impl LuGreState {
     /// Bristle deflection z \[m\].
     pub fn z(&self) -> f64 {
-        self.z
+        self.st.z
     }
 }
 
@@ -152,42 +167,33 @@ impl FrictionState for LuGreState {
 
     #[inline(always)]
     fn advance(&mut self, dx: f64, h: f64) {
-        let m = &self.model;
-        if dx == 0.0 {
-            self.force = m.sigma0 * self.z;
-            return;
-        }
-        let v = dx / h;
-        self.s = if dx < 0.0 { -1.0 } else { 1.0 };
-        let g = m.g(v);
-        let z_ss = self.s * g / m.sigma0;
-        let z0 = self.z;
-        self.z = z_ss + (z0 - z_ss) * exp(-m.sigma0 * dx.abs() / g);
-        self.force = m.sigma0 * self.z + m.sigma1 * (self.z - z0) / h + m.sigma2 * v;
+        self.model.params(h).advance(&mut self.st, dx);
     }
 
     #[inline(always)]
     fn force(&self) -> f64 {
-        self.force
+        self.st.force
     }
 
     /// `sigma0 (1 - s sigma0 z / fs)` for slow motion in the remembered direction `s`.
     #[inline(always)]
     fn slope(&self) -> f64 {
         let m = &self.model;
-        m.sigma0 * (1.0 - self.s * m.sigma0 * self.z / m.fs).max(0.0)
+        m.sigma0 * (1.0 - self.st.s * m.sigma0 * self.st.z / m.fs).max(0.0)
     }
 
     fn reparametrised(&self, model: &LuGre) -> Self {
         if *model == self.model {
             return *self;
         }
-        let f = (self.model.sigma0 * self.z).clamp(-model.fs, model.fs);
+        let f = (self.model.sigma0 * self.st.z).clamp(-model.fs, model.fs);
         Self {
             model: *model,
-            z: f / model.sigma0,
-            force: f,
-            s: self.s,
+            st: niasa_control::LuGreState {
+                z: f / model.sigma0,
+                force: f,
+                s: self.st.s,
+            },
         }
     }
 }
