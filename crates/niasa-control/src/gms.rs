@@ -93,6 +93,113 @@ impl<T: Real> Default for GmsState<T> {
     }
 }
 
+impl GmsModel {
+    /// Checks the rate law as niasa-core checks its `GeneralizedMaxwellSlip`'s (the one check
+    /// of both; the elements are checked apart): `sigma1`, `sigma2` >= 0, `vs`, `attraction`
+    /// > 0, `fs_ratio >= 1`.
+    pub fn validate(&self) -> Result<()> {
+        non_negative("sigma1", self.sigma1, "N*s/m")?;
+        non_negative("sigma2", self.sigma2, "N*s/m")?;
+        positive("vs", self.vs, "m/s")?;
+        positive("fs_ratio", self.fs_ratio, "")?;
+        positive("attraction", self.attraction, "N/s")?;
+        if self.fs_ratio < 1.0 {
+            return Err(InvalidParameter {
+                name: "fs_ratio",
+                value: self.fs_ratio,
+                unit: "",
+                reason: "the stiction level must be at least the Coulomb level (fs_ratio >= 1)",
+            });
+        }
+        Ok(())
+    }
+
+    /// The constants of a sample (or substep) of `h` (s): `1 / (h vs)` [1/m], `rate h` [-]
+    /// and `sigma1 inv_k / h` [-], for `rate = C / Σ f_i` [1/s] and `inv_k = 1 / Σ k_i` [m/N].
+    #[inline(always)]
+    pub fn per_sample(&self, rate: f64, inv_k: f64, h: f64) -> [f64; 3] {
+        [1.0 / (h * self.vs), rate * h, self.sigma1 * inv_k / h]
+    }
+}
+
+/// The constants of one sample (or substep) that [`step`] reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GmsStep<T> {
+    /// Stiction-to-Coulomb ratio [-].
+    pub fs_ratio: T,
+    /// Viscous friction `sigma2` [N·s/m].
+    pub sigma2: T,
+    /// The sample's duration `h` (s).
+    pub period: T,
+    /// `1 / (h vs)` [1/m], `(C / Σf) h` [-] and `sigma1 / (Σ k_i) / h` [-]
+    /// ([`GmsModel::per_sample`]).
+    pub per_sample: [T; 3],
+}
+
+/// The Stribeck factor `1 + (fs_ratio - 1) exp(-r²)` [-] at `r = v / vs` [-].
+#[inline(always)]
+pub fn stribeck_at<T: Real>(fs_ratio: T, r: T) -> T {
+    T::ONE + (fs_ratio - T::ONE) * (-r * r).exp()
+}
+
+/// Moves `st` along displacement `dx` (m) held over `c.period`: elements of stiffnesses `k`
+/// [N/m] and Coulomb slip forces `f` (N) (the same length, at most 32) under the rate law's
+/// constants `c` (the one GMS step of the drive and of niasa-core's plant).
+#[inline(always)]
+pub fn step<T: Real>(st: &mut GmsState<T>, k: &[T], f: &[T], c: &GmsStep<T>, dx: T) {
+    let before = st.elastic;
+    if dx == T::ZERO {
+        st.force = before;
+        return;
+    }
+    let s = if dx < T::ZERO { -T::ONE } else { T::ONE };
+    if s != st.s {
+        st.slipping = 0;
+        st.s = s;
+    }
+    let v = dx / c.period;
+    let [inv_hvs, rate_h, damping] = c.per_sample;
+    // The Stribeck factor and the relaxation, each evaluated once, when an element first
+    // needs it: an element that sticks below its Coulomb slip force keeps sticking whatever
+    // the factor (`factor >= 1`, so `s level_i = f_i factor >= f_i`), which is most of them
+    // in pre-sliding.
+    let (mut factor, mut decay) = (None, None);
+    let mut factor = || *factor.get_or_insert_with(|| stribeck_at(c.fs_ratio, dx * inv_hvs));
+    // exp(-C_i h / s_i) with C_i / s_i = (C / Σf) / factor, the same for every element.
+    let mut decay = |factor: T| *decay.get_or_insert_with(|| (-rate_h / factor).exp());
+    let n = k.len();
+    for i in 0..n {
+        let fi = &mut st.element_force[i];
+        if st.slipping & (1 << i) != 0 {
+            let factor = factor();
+            let level = s * f[i] * factor;
+            *fi = level + (*fi - level) * decay(factor);
+        } else {
+            let moved = *fi + k[i] * dx;
+            if s * moved < f[i] {
+                *fi = moved;
+                continue;
+            }
+            let factor = factor();
+            let level = s * f[i] * factor;
+            if s * moved >= s * level {
+                // Reaches its slip level within the sample (or has exceeded it): slips.
+                st.slipping |= 1 << i;
+                *fi = if s * *fi > s * level {
+                    level + (*fi - level) * decay(factor)
+                } else {
+                    level
+                };
+            } else {
+                *fi = moved;
+            }
+        }
+    }
+    let after: T = st.element_force[..n].iter().copied().sum();
+    st.elastic = after;
+    st.force = after + damping * (after - before) + c.sigma2 * v;
+}
+
 impl<T: Real> GmsParams<T> {
     /// The coefficients of elements `stiffness` [N/m] and `slip_force` (N) (1 to 32 of each,
     /// all > 0) with rate law `model`, advanced once per `period` (s): validated as niasa-core
@@ -105,20 +212,8 @@ impl<T: Real> GmsParams<T> {
         period: f64,
     ) -> Result<Self> {
         let elements = MaxwellSlipParams::new(stiffness, slip_force)?;
-        non_negative("sigma1", model.sigma1, "N*s/m")?;
-        non_negative("sigma2", model.sigma2, "N*s/m")?;
-        positive("vs", model.vs, "m/s")?;
-        positive("fs_ratio", model.fs_ratio, "")?;
-        positive("attraction", model.attraction, "N/s")?;
+        model.validate()?;
         positive("period", period, "s")?;
-        if model.fs_ratio < 1.0 {
-            return Err(InvalidParameter {
-                name: "fs_ratio",
-                value: model.fs_ratio,
-                unit: "",
-                reason: "the stiction level must be at least the Coulomb level (fs_ratio >= 1)",
-            });
-        }
         let mut static_force = [0.0; MAX_ELEMENTS];
         for (s, f) in static_force.iter_mut().zip(slip_force) {
             *s = f * model.fs_ratio;
@@ -127,16 +222,16 @@ impl<T: Real> GmsParams<T> {
         let total: f64 = slip_force.iter().sum();
         let inv_k = 1.0 / stiffness.iter().sum::<f64>();
         let rate = model.attraction / total;
-        let h = period;
+        let [inv_hvs, rate_h, damping] = model.per_sample(rate, inv_k, period);
         Ok(Self {
             elements,
             static_elements,
             sigma2: T::from_f64(model.sigma2),
             fs_ratio: T::from_f64(model.fs_ratio),
             period: T::from_f64(period),
-            inv_hvs: T::from_f64(1.0 / (h * model.vs)),
-            rate_h: T::from_f64(rate * h),
-            damping: T::from_f64(model.sigma1 * inv_k / h),
+            inv_hvs: T::from_f64(inv_hvs),
+            rate_h: T::from_f64(rate_h),
+            damping: T::from_f64(damping),
         })
     }
 
@@ -162,61 +257,23 @@ impl<T: Real> GmsParams<T> {
         })
     }
 
-    /// The Stribeck factor `1 + (fs_ratio - 1) exp(-r²)` at `r = v / vs` [-].
-    #[inline(always)]
-    fn stribeck_at(&self, r: T) -> T {
-        T::ONE + (self.fs_ratio - T::ONE) * (-r * r).exp()
-    }
-
-    /// Moves `st` along displacement `dx` (m) held over one period.
+    /// Moves `st` along displacement `dx` (m) held over one period ([`step`]).
     #[inline(always)]
     pub fn advance(&self, st: &mut GmsState<T>, dx: T) {
-        let (k, f) = (&self.elements.stiffness, &self.elements.slip_force);
-        let before = st.elastic;
-        if dx == T::ZERO {
-            st.force = before;
-            return;
-        }
-        let s = if dx < T::ZERO { -T::ONE } else { T::ONE };
-        if s != st.s {
-            st.slipping = 0;
-            st.s = s;
-        }
-        let v = dx / self.period;
-        // The factor and the relaxation, each evaluated once, when an element first needs it
-        // (the values do not depend on when).
-        let (mut factor, mut decay) = (None, None);
-        let mut factor = || *factor.get_or_insert_with(|| self.stribeck_at(dx * self.inv_hvs));
-        let mut decay = |factor: T| *decay.get_or_insert_with(|| (-self.rate_h / factor).exp());
-        for i in 0..self.n() {
-            let fi = &mut st.element_force[i];
-            if st.slipping & (1 << i) != 0 {
-                let factor = factor();
-                let level = s * f[i] * factor;
-                *fi = level + (*fi - level) * decay(factor);
-            } else {
-                let moved = *fi + k[i] * dx;
-                if s * moved < f[i] {
-                    *fi = moved;
-                    continue;
-                }
-                let factor = factor();
-                let level = s * f[i] * factor;
-                if s * moved >= s * level {
-                    st.slipping |= 1 << i;
-                    *fi = if s * *fi > s * level {
-                        level + (*fi - level) * decay(factor)
-                    } else {
-                        level
-                    };
-                } else {
-                    *fi = moved;
-                }
-            }
-        }
-        let after: T = st.element_force[..self.n()].iter().copied().sum();
-        st.elastic = after;
-        st.force = after + self.damping * (after - before) + self.sigma2 * v;
+        let n = self.n();
+        let c = GmsStep {
+            fs_ratio: self.fs_ratio,
+            sigma2: self.sigma2,
+            period: self.period,
+            per_sample: [self.inv_hvs, self.rate_h, self.damping],
+        };
+        step(
+            st,
+            &self.elements.stiffness[..n],
+            &self.elements.slip_force[..n],
+            &c,
+            dx,
+        );
     }
 
     /// Friction force (N) over the last sample.

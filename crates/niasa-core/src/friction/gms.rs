@@ -19,9 +19,15 @@
 //! `fs_ratio = 1` and no damping, the model is [`MaxwellSlip`] with the same elements, sample
 //! for sample (tested below).
 
+//!
+//! The arithmetic (the rate law's check, the per-substep constants, the Stribeck factor and
+//! the step) is niasa-control's (`gms.rs`, generic over the float, run here in f64): one
+//! source for the plant's friction and the drive's feedforward.
+
 use super::{Dahl, FrictionModel, FrictionState, MaxwellSlip, MAX_ELEMENTS};
-use crate::error::{non_negative, positive, NiasaError, Result};
-use crate::exp::exp;
+use crate::error::Result;
+use niasa_control::gms::{step, stribeck_at, GmsStep};
+use niasa_control::GmsModel;
 
 /// Parameters of a generalized Maxwell-slip model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,7 +104,19 @@ impl GeneralizedMaxwellSlip {
     /// The Stribeck factor at `r = v / vs` \[-\].
     #[inline(always)]
     fn stribeck_at(&self, r: f64) -> f64 {
-        1.0 + (self.fs_ratio - 1.0) * exp(-r * r)
+        stribeck_at(self.fs_ratio, r)
+    }
+
+    /// The rate law as niasa-control's (the same numbers).
+    #[inline(always)]
+    fn control(&self) -> GmsModel {
+        GmsModel {
+            sigma1: self.sigma1,
+            sigma2: self.sigma2,
+            vs: self.vs,
+            fs_ratio: self.fs_ratio,
+            attraction: self.attraction,
+        }
     }
 }
 
@@ -107,20 +125,7 @@ impl FrictionModel for GeneralizedMaxwellSlip {
 
     fn validate(&self) -> Result<()> {
         self.elements.validate()?;
-        non_negative("sigma1", self.sigma1, "N*s/m")?;
-        non_negative("sigma2", self.sigma2, "N*s/m")?;
-        positive("vs", self.vs, "m/s")?;
-        positive("fs_ratio", self.fs_ratio, "")?;
-        positive("attraction", self.attraction, "N/s")?;
-        if self.fs_ratio < 1.0 {
-            return Err(NiasaError::InvalidParameter {
-                name: "fs_ratio",
-                value: self.fs_ratio,
-                unit: "",
-                reason: "the stiction level must be at least the Coulomb level (fs_ratio >= 1)",
-            });
-        }
-        Ok(())
+        Ok(self.control().validate()?)
     }
 
     /// The quasi-static virgin-curve state holding `f0` \[N\], every element sticking: that of
@@ -136,11 +141,13 @@ impl FrictionModel for GeneralizedMaxwellSlip {
         let total: f64 = e.slip_force().iter().sum();
         Ok(GmsState {
             model: *self,
-            element_force: force,
-            slipping: 0,
-            s: if f0 < 0.0 { -1.0 } else { 1.0 },
-            force: force.iter().sum(),
-            elastic: force[..k.len()].iter().sum(),
+            st: niasa_control::GmsState {
+                element_force: force,
+                slipping: 0,
+                s: if f0 < 0.0 { -1.0 } else { 1.0 },
+                force: force.iter().sum(),
+                elastic: force[..k.len()].iter().sum(),
+            },
             per_substep: (f64::NAN, [0.0; 3]),
             inv_k: 1.0 / k.iter().sum::<f64>(),
             rate: self.attraction / total,
@@ -172,16 +179,10 @@ impl FrictionModel for GeneralizedMaxwellSlip {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GmsState {
     model: GeneralizedMaxwellSlip,
-    /// Element forces `F_i` \[N\].
-    element_force: [f64; MAX_ELEMENTS],
-    /// Bit `i` set: element `i` slips.
-    slipping: u32,
-    /// Remembered direction of motion, ±1.
-    s: f64,
-    /// Friction force over the last substep \[N\].
-    force: f64,
-    /// `Σ F_i` \[N\] (summed in element order).
-    elastic: f64,
+    /// niasa-control's state: element forces `F_i` \[N\], bit `i` of `slipping` set when
+    /// element `i` slips, remembered direction ±1, friction force over the last substep \[N\]
+    /// and `Σ F_i` \[N\] (summed in element order).
+    st: niasa_control::GmsState<f64>,
     /// `1 / Σ k_i` \[m/N\].
     inv_k: f64,
     /// `C / Σ f` \[1/s\]: `C_i / f_i`.
@@ -194,7 +195,7 @@ pub struct GmsState {
 impl GmsState {
     /// Sum of the element forces \[N\] (the force without the damping terms).
     pub fn elastic_force(&self) -> f64 {
-        self.elastic
+        self.st.elastic
     }
 }
 
@@ -204,66 +205,27 @@ impl FrictionState for GmsState {
     #[inline(always)]
     fn advance(&mut self, dx: f64, h: f64) {
         let m = &self.model;
-        let (k, f) = (m.elements.stiffness(), m.elements.slip_force());
-        let before = self.elastic;
-        if dx == 0.0 {
-            self.force = before;
-            return;
-        }
-        let s = if dx < 0.0 { -1.0 } else { 1.0 };
-        if s != self.s {
-            self.slipping = 0;
-            self.s = s;
-        }
-        let v = dx / h;
         if self.per_substep.0 != h {
-            let c = [1.0 / (h * m.vs), self.rate * h, m.sigma1 * self.inv_k / h];
-            self.per_substep = (h, c);
+            self.per_substep = (h, m.control().per_sample(self.rate, self.inv_k, h));
         }
-        let [inv_hvs, rate_h, damping] = self.per_substep.1;
-        // The Stribeck factor and the relaxation, each evaluated once, when an element first
-        // needs it: an element that sticks below its Coulomb slip force keeps sticking whatever
-        // the factor (`factor >= 1`, so `s level_i = f_i factor >= f_i`), which is most of them
-        // in pre-sliding.
-        let (mut factor, mut decay) = (None, None);
-        let mut factor = || *factor.get_or_insert_with(|| m.stribeck_at(dx * inv_hvs));
-        // exp(-C_i h / s_i) with C_i / s_i = (C / Σf) / factor, the same for every element.
-        let mut decay = |factor: f64| *decay.get_or_insert_with(|| exp(-rate_h / factor));
-        for i in 0..k.len() {
-            let fi = &mut self.element_force[i];
-            if self.slipping & (1 << i) != 0 {
-                let factor = factor();
-                let level = s * f[i] * factor;
-                *fi = level + (*fi - level) * decay(factor);
-            } else {
-                let moved = *fi + k[i] * dx;
-                if s * moved < f[i] {
-                    *fi = moved;
-                    continue;
-                }
-                let factor = factor();
-                let level = s * f[i] * factor;
-                if s * moved >= s * level {
-                    // Reaches its slip level within the substep (or has exceeded it): slips.
-                    self.slipping |= 1 << i;
-                    *fi = if s * *fi > s * level {
-                        level + (*fi - level) * decay(factor)
-                    } else {
-                        level
-                    };
-                } else {
-                    *fi = moved;
-                }
-            }
-        }
-        let after: f64 = self.element_force[..k.len()].iter().sum();
-        self.elastic = after;
-        self.force = after + damping * (after - before) + m.sigma2 * v;
+        let c = GmsStep {
+            fs_ratio: m.fs_ratio,
+            sigma2: m.sigma2,
+            period: h,
+            per_sample: self.per_substep.1,
+        };
+        step(
+            &mut self.st,
+            m.elements.stiffness(),
+            m.elements.slip_force(),
+            &c,
+            dx,
+        );
     }
 
     #[inline(always)]
     fn force(&self) -> f64 {
-        self.force
+        self.st.force
     }
 
     /// `Σ k_i` over the sticking elements still below their (zero-velocity) slip level.
@@ -272,7 +234,8 @@ impl FrictionState for GmsState {
         let (k, f) = (m.elements.stiffness(), m.elements.slip_force());
         (0..k.len())
             .filter(|&i| {
-                self.slipping & (1 << i) == 0 && self.s * self.element_force[i] < f[i] * m.fs_ratio
+                self.st.slipping & (1 << i) == 0
+                    && self.st.s * self.st.element_force[i] < f[i] * m.fs_ratio
             })
             .map(|i| k[i])
             .sum()
@@ -287,7 +250,7 @@ impl FrictionState for GmsState {
         let bound = model.force_bound();
         match model.state(self.elastic_force().clamp(-bound, bound)) {
             Ok(mut st) => {
-                st.s = self.s;
+                st.st.s = self.st.s;
                 st
             }
             Err(_) => *self,
