@@ -20,7 +20,7 @@ use crate::lugre::{LuGreModel, LuGreParams};
 use crate::Real;
 
 /// Largest implicit sub-interval of the transition, in units of `z_max` [-].
-const TRANSITION_STEP: f64 = 0.1;
+pub const TRANSITION_STEP: f64 = 0.1;
 /// Travel up to which the transition takes one trapezoidal step, in units of `z_max` [-].
 const TRAPEZOIDAL_TRAVEL: f64 = 0.02;
 /// Within this of the sliding value the transition is its exponential approach [-].
@@ -88,7 +88,7 @@ impl<T: Real> Transition<T> {
     /// For sliding force `g` (N), bristle stiffness `sigma0` [N/m] and breakaway deflection
     /// `z_ba` [m] < `g / sigma0`.
     #[inline(always)]
-    fn new(g: T, sigma0: T, z_ba: T) -> Self {
+    pub fn new(g: T, sigma0: T, z_ba: T) -> Self {
         let inv_z_max = sigma0 / g;
         let beta = z_ba * inv_z_max;
         let k = T::from_f64(core::f64::consts::PI) / (T::ONE - beta);
@@ -105,7 +105,7 @@ impl<T: Real> Transition<T> {
 
     /// `α(u)` and `dα/du`.
     #[inline(always)]
-    fn alpha(&self, u: T) -> (T, T) {
+    pub fn alpha(&self, u: T) -> (T, T) {
         let half = T::from_f64(0.5);
         if u <= self.beta {
             (T::ZERO, T::ZERO)
@@ -124,7 +124,7 @@ impl<T: Real> Transition<T> {
 
 /// `sin θ` for `|θ| <= π/2`, `y = θ²` (niasa-core's series, Estrin's scheme).
 #[inline(always)]
-fn sin_series<T: Real>(theta: T, y: T) -> T {
+pub fn sin_series<T: Real>(theta: T, y: T) -> T {
     let c = [
         -1.0 / 6.0,
         1.0 / 120.0,
@@ -147,7 +147,7 @@ fn sin_series<T: Real>(theta: T, y: T) -> T {
 
 /// `cos θ` for `|θ| <= π/2`, `y = θ²` (niasa-core's series).
 #[inline(always)]
-fn cos_series<T: Real>(y: T) -> T {
+pub fn cos_series<T: Real>(y: T) -> T {
     let c = [
         -1.0 / 2.0,
         1.0 / 24.0,
@@ -216,9 +216,10 @@ fn trapezoidal<T: Real>(u0: T, delta: T, tr: &Transition<T>) -> T {
     implicit(u0, delta, half * delta, T::ONE - at_u0.0 * u0, at_u0, tr)
 }
 
-/// The deflection in the direction of motion after travelling `d` (m) from `w` (m).
+/// The deflection in the direction of motion after travelling `d` (m) from `w` (m) in
+/// transition `tr` with breakaway deflection `z_ba` (m).
 #[inline(always)]
-fn travel<T: Real>(mut w: T, mut d: T, tr: &Transition<T>, z_ba: T) -> T {
+pub fn travel<T: Real>(mut w: T, mut d: T, tr: &Transition<T>, z_ba: T) -> T {
     let z_max = tr.z_max;
     if w < z_ba {
         let step = d.min(z_ba - w);
@@ -261,15 +262,13 @@ fn travel<T: Real>(mut w: T, mut d: T, tr: &Transition<T>, z_ba: T) -> T {
     u * z_max
 }
 
-impl<T: Real> ElastoplasticParams<T> {
-    /// The coefficients of `model` advanced once per `period` (s), validated as niasa-core
-    /// validates them (LuGre's, then `0 <= z_ba < fc / sigma0`); the per-sample constants
-    /// (`sigma1 / h`, the flat transition) computed in f64 as niasa-core computes them, and all
-    /// rounded to `T`.
-    pub fn new(model: &ElastoplasticModel, period: f64) -> Result<Self> {
-        let lugre = LuGreParams::<T>::new(&model.lugre, period)?;
-        let z_ba = non_negative("z_ba", model.z_ba, "m")?;
-        if z_ba >= model.lugre.fc / model.lugre.sigma0 {
+impl ElastoplasticModel {
+    /// Checks the model as niasa-core checks its `Elastoplastic` (the one check of both):
+    /// LuGre's ([`LuGreModel::validate`]), then `0 <= z_ba < fc / sigma0`.
+    pub fn validate(&self) -> Result<()> {
+        self.lugre.validate()?;
+        let z_ba = non_negative("z_ba", self.z_ba, "m")?;
+        if z_ba >= self.lugre.fc / self.lugre.sigma0 {
             return Err(InvalidParameter {
                 name: "z_ba",
                 value: z_ba,
@@ -277,6 +276,19 @@ impl<T: Real> ElastoplasticParams<T> {
                 reason: "the breakaway deflection must be below the sliding deflection fc/sigma0",
             });
         }
+        Ok(())
+    }
+}
+
+impl<T: Real> ElastoplasticParams<T> {
+    /// The coefficients of `model` advanced once per `period` (s), validated
+    /// ([`ElastoplasticModel::validate`], then `period` > 0); the per-sample constants
+    /// (`sigma1 / h`, the flat transition) computed in f64 as niasa-core computes them, and all
+    /// rounded to `T`.
+    pub fn new(model: &ElastoplasticModel, period: f64) -> Result<Self> {
+        model.validate()?;
+        let lugre = LuGreParams::<T>::new(&model.lugre, period)?;
+        let z_ba = model.z_ba;
         let (fc, sigma0) = (model.lugre.fc, model.lugre.sigma0);
         let flat = Transition::<f64>::new(fc, sigma0, z_ba);
         Ok(Self {
@@ -293,6 +305,15 @@ impl<T: Real> ElastoplasticParams<T> {
                 curvature: T::from_f64(flat.curvature),
             },
         })
+    }
+
+    /// The same coefficients advanced over `h` (s) instead: the period and `sigma1 / h`
+    /// formed in `T` (niasa-core's plant, whose substep is known only when it advances, runs
+    /// it in f64, where it is [`ElastoplasticParams::new`]'s arithmetic).
+    #[inline(always)]
+    pub fn set_period(&mut self, h: T) {
+        self.lugre.period = h;
+        self.damping = self.lugre.sigma1 / h;
     }
 
     /// A state at rest holding `f0` (N) (`|f0| <= fs`), as LuGre's.

@@ -31,30 +31,20 @@
 //! substep costs two evaluations of α (at `u₀` and once after); α's sine is its Taylor series
 //! (no argument reduction: the phase stays within ±π/2). With a flat Stribeck curve (`fs ==
 //! fc`, the matched model) `z_max` and α's constants are the state's, not the substep's.
+//!
+//! The arithmetic (the check, the transition, its series and solvers, `advance`) is
+//! niasa-control's (`elastoplastic.rs`, generic over the float, run here in f64): one source
+//! for the plant's friction and the drive's feedforward.
 
 use super::lugre::{check_f0, LuGre};
 use super::{FrictionModel, FrictionState};
-use crate::error::{non_negative, NiasaError, Result};
-use crate::exp::exp;
+use crate::error::Result;
+use niasa_control::elastoplastic::Transition;
+use niasa_control::{ElastoplasticModel, ElastoplasticParams};
 
-/// Largest implicit sub-interval of the transition, in units of `z_max` \[-\].
-pub const TRANSITION_STEP: f64 = 0.1;
-
-/// Travel up to which the transition takes one trapezoidal step instead of the extrapolated
-/// backward Euler, in units of `z_max` \[-\]: there `δ |f'| <= 0.1` (`|f'| < 5` for a breakaway
-/// share up to 0.5), far inside the trapezoidal rule's non-oscillating range `δ |f'| < 2`,
-/// and one implicit solve replaces three (the settling regime: nanometre substeps).
-const TRAPEZOIDAL_TRAVEL: f64 = 0.02;
-
-/// Within this of the sliding value, `1 - u <= NEAR_SLIDING` \[-\], the transition is the
-/// exponential approach `1 - u ← (1 - u) e^{-δ}` (exact to a relative `~10 (1 - u)` in the
-/// rate, as `α = 1 - O((1 - u)²)` there): steady sliding costs one exponential per substep.
-const NEAR_SLIDING: f64 = 1e-6;
-
-/// Most extrapolated sub-intervals per substep \[-\]: beyond `TRANSITION_STEP × this` of
-/// travel the state is within rounding of the sliding value anyway, and the remaining distance
-/// is taken as one backward-Euler (L-stable) interval.
-const TRANSITION_INTERVALS: usize = 20;
+/// Largest implicit sub-interval of the transition, in units of `z_max` \[-\]
+/// (niasa-control's).
+pub const TRANSITION_STEP: f64 = niasa_control::elastoplastic::TRANSITION_STEP;
 
 /// Parameters of the elastoplastic model (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,210 +109,15 @@ impl Elastoplastic {
             vs: self.vs,
         }
     }
-}
 
-/// The transition's shape for one sliding deflection: `z_max` and α's constants, computed
-/// once per substep (once per state when the Stribeck curve is flat, `fs == fc`, where
-/// `z_max = fc / sigma0` whatever the velocity).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Transition {
-    /// Sliding deflection `z_max` \[m\].
-    z_max: f64,
-    /// `1 / z_max` \[1/m\].
-    inv_z_max: f64,
-    /// `z_ba / z_max` \[-\], below 1.
-    beta: f64,
-    /// `π / (1 - β)` \[-\]: α's phase per unit of `u`.
-    k: f64,
-    /// `(1 + β) / 2` \[-\]: the `u` where α = ½.
-    mid: f64,
-    /// `k²/2 + k` \[-\]: a bound on `|f''|` over the transition, `f(u) = 1 - α(u) u`
-    /// (`|α''| <= k²/2`, `|α'| <= k/2`, `u <= 1`).
-    curvature: f64,
-}
-
-impl Transition {
-    /// For sliding force `g` \[N\] (`z_max = g / sigma0`), bristle stiffness `sigma0` \[N/m\]
-    /// and breakaway deflection `z_ba` \[m\] < `z_max`.
+    /// The model as niasa-control's (the same numbers).
     #[inline(always)]
-    fn new(g: f64, sigma0: f64, z_ba: f64) -> Self {
-        let inv_z_max = sigma0 / g;
-        let beta = z_ba * inv_z_max;
-        let k = std::f64::consts::PI / (1.0 - beta);
-        Self {
-            z_max: g / sigma0,
-            inv_z_max,
-            beta,
-            k,
-            mid: 0.5 * (1.0 + beta),
-            curvature: 0.5 * k * k + k,
+    fn control(&self) -> ElastoplasticModel {
+        ElastoplasticModel {
+            lugre: self.lugre().control(),
+            z_ba: self.z_ba,
         }
     }
-
-    /// `α(u)` and `dα/du` for `u = w / z_max` (the derivative to 6e-13 k: it only steers the
-    /// solvers' Newton steps).
-    #[inline(always)]
-    fn alpha(&self, u: f64) -> (f64, f64) {
-        if u <= self.beta {
-            (0.0, 0.0)
-        } else if u >= 1.0 {
-            (1.0, 0.0)
-        } else {
-            let theta = self.k * (u - self.mid);
-            let y = theta * theta;
-            (
-                0.5 * sin_series(theta, y) + 0.5,
-                0.5 * self.k * cos_series(y),
-            )
-        }
-    }
-}
-
-/// `sin θ` for `|θ| <= π/2` and `y = θ²`: its Taylor series to `θ²¹` (the remainder is below
-/// 2e-18; within 3 ulp of the correctly rounded sine), in Estrin's scheme (a short chain).
-/// α's phase never leaves this range, so no argument reduction is needed; plain arithmetic,
-/// so the same bits on every CPU.
-#[inline(always)]
-fn sin_series(theta: f64, y: f64) -> f64 {
-    const C: [f64; 10] = [
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5040.0,
-        1.0 / 362880.0,
-        -1.0 / 39916800.0,
-        1.0 / 6227020800.0,
-        -1.0 / 1307674368000.0,
-        1.0 / 355687428096000.0,
-        -1.0 / 121645100408832000.0,
-        1.0 / 51090942171709440000.0,
-    ];
-    let (y2, y4) = (y * y, y * y * (y * y));
-    let low = (C[0] + C[1] * y) + y2 * (C[2] + C[3] * y);
-    let high = (C[4] + C[5] * y) + y2 * (C[6] + C[7] * y);
-    let q = (low + y4 * high) + y4 * y4 * (C[8] + C[9] * y);
-    theta + theta * y * q
-}
-
-/// `cos θ` for `|θ| <= π/2` and `y = θ²`, to 6e-13 (its Taylor series to `θ¹⁶`).
-#[inline(always)]
-fn cos_series(y: f64) -> f64 {
-    const C: [f64; 8] = [
-        -1.0 / 2.0,
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40320.0,
-        -1.0 / 3628800.0,
-        1.0 / 479001600.0,
-        -1.0 / 87178291200.0,
-        1.0 / 20922789888000.0,
-    ];
-    let (y2, y4) = (y * y, y * y * (y * y));
-    let low = (C[0] + C[1] * y) + y2 * (C[2] + C[3] * y);
-    let high = (C[4] + C[5] * y) + y2 * (C[6] + C[7] * y);
-    1.0 + y * (low + y4 * high)
-}
-
-/// The implicit step of `du/dδ = f(u) = 1 - α(u) u` over an interval `δ` from `u0` in the
-/// transition: the root `u₁ ∈ [u₀, min(1, u₀ + δ)]` of `r(u₁) = u₁ - u₀ - w (g + f(u₁))`, which
-/// is backward Euler for `w = δ`, `g = 0` and the trapezoidal rule for `w = δ/2`, `g = f(u₀)`.
-/// `at_u0` is `(α, dα/du)` at `u₀`.
-///
-/// `r` is strictly increasing (`r' = 1 + w (α' u + α) >= 1`), so the root is bracketed, and
-/// `|r''| <= w M` with `M` = [`Transition::curvature`]. Newton from `u₀` (its first step is the
-/// linearised implicit step), safeguarded by bisection, stops once the error left after a step
-/// `c`, at most `(w M / 2) (1.01 c)²` (and the approximate derivative's share, below 1e-20
-/// there), is bounded four times over below an eighth of `u`'s ulp: the root to rounding,
-/// typically after one evaluation beyond `u₀` in the settling regime.
-#[inline(always)]
-fn implicit(u0: f64, delta: f64, w: f64, g: f64, at_u0: (f64, f64), tr: &Transition) -> f64 {
-    let residual =
-        |u: f64, (a, da): (f64, f64)| (u - u0 - w * (g + 1.0 - a * u), 1.0 + w * (da * u + a));
-    let settle = 2.0 * w * tr.curvature;
-    let (mut lo, mut hi) = (u0, (u0 + delta).min(1.0));
-    let mut u = u0;
-    let (mut r, mut dr) = residual(u0, at_u0);
-    for _ in 0..60 {
-        if r == 0.0 {
-            return u;
-        }
-        if r > 0.0 {
-            hi = u;
-        } else {
-            lo = u;
-        }
-        let c = r / dr;
-        let newton = u - c;
-        if settle * c * c <= 0.125 * f64::EPSILON * u || c.abs() <= 4.0 * f64::EPSILON * u {
-            return newton.clamp(lo, hi);
-        }
-        let next = if newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if hi - lo <= 4.0 * f64::EPSILON * hi {
-            return next;
-        }
-        u = next;
-        (r, dr) = residual(u, tr.alpha(u));
-    }
-    u
-}
-
-/// One backward-Euler interval `δ` from `u0` (`at_u0` = `(α, dα/du)` there; see [`implicit`]).
-#[inline(always)]
-fn backward_euler(u0: f64, delta: f64, at_u0: (f64, f64), tr: &Transition) -> f64 {
-    implicit(u0, delta, delta, 0.0, at_u0, tr)
-}
-
-/// One trapezoidal interval `δ` from `u0` (implicit, second order; see [`implicit`]).
-#[inline(always)]
-fn trapezoidal(u0: f64, delta: f64, tr: &Transition) -> f64 {
-    let at_u0 = tr.alpha(u0);
-    implicit(u0, delta, 0.5 * delta, 1.0 - at_u0.0 * u0, at_u0, tr)
-}
-
-/// The deflection in the direction of motion after travelling `d` \[m\] from `w` \[m\] in
-/// transition `tr` with breakaway deflection `z_ba` \[m\] (see the module's scheme).
-#[inline(always)]
-fn travel(mut w: f64, mut d: f64, tr: &Transition, z_ba: f64) -> f64 {
-    let z_max = tr.z_max;
-    if w < z_ba {
-        let step = d.min(z_ba - w);
-        w += step;
-        d -= step;
-        if d <= 0.0 {
-            return w;
-        }
-    }
-    if w >= z_max {
-        return z_max + (w - z_max) * exp(-d * tr.inv_z_max);
-    }
-    let (mut u, delta) = (w * tr.inv_z_max, d * tr.inv_z_max);
-    // (A travel up to TRAPEZOIDAL_TRAVEL < TRANSITION_STEP is one sub-interval.)
-    if delta <= TRAPEZOIDAL_TRAVEL && 1.0 - u > NEAR_SLIDING {
-        return trapezoidal(u, delta, tr) * z_max;
-    }
-    let n = ((delta / TRANSITION_STEP).ceil() as usize).clamp(1, TRANSITION_INTERVALS);
-    let step = (delta / n as f64).min(TRANSITION_STEP);
-    let mut left = delta;
-    for _ in 0..n {
-        if 1.0 - u <= NEAR_SLIDING {
-            return z_max * (1.0 - (1.0 - u) * exp(-left));
-        }
-        let at_u = tr.alpha(u);
-        let quarter = backward_euler(u, 0.5 * step, at_u, tr);
-        let half = backward_euler(quarter, 0.5 * step, tr.alpha(quarter), tr);
-        u = (2.0 * half - backward_euler(u, step, at_u, tr)).clamp(u, 1.0);
-        left -= step;
-    }
-    if left > 0.0 {
-        if 1.0 - u <= NEAR_SLIDING {
-            return z_max * (1.0 - (1.0 - u) * exp(-left));
-        }
-        u = backward_euler(u, left, tr.alpha(u), tr);
-    }
-    u * z_max
 }
 
 impl FrictionModel for Elastoplastic {
@@ -330,17 +125,7 @@ impl FrictionModel for Elastoplastic {
 
     /// LuGre's parameters (checked by LuGre's check), then the breakaway deflection's.
     fn validate(&self) -> Result<()> {
-        self.lugre().validate()?;
-        non_negative("z_ba", self.z_ba, "m")?;
-        if self.z_ba >= self.fc / self.sigma0 {
-            return Err(NiasaError::InvalidParameter {
-                name: "z_ba",
-                value: self.z_ba,
-                unit: "m",
-                reason: "the breakaway deflection must be below the sliding deflection fc/sigma0",
-            });
-        }
-        Ok(())
+        Ok(self.control().validate()?)
     }
 
     /// A state at rest with `z = f0 / sigma0`, remembered direction the sign of `f0`.
@@ -373,37 +158,39 @@ impl FrictionModel for Elastoplastic {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElastoplasticState {
     model: Elastoplastic,
-    /// Bristle deflection z \[m\].
-    z: f64,
-    /// Friction force over the last substep \[N\].
-    force: f64,
-    /// Remembered direction of motion, ±1.
-    s: f64,
-    /// The transition of every velocity when the Stribeck curve is flat (`fs == fc`).
-    flat: Option<Transition>,
-    /// The last substep's duration `h` \[s\] and `sigma1 / h` \[N/m\] (the micro-damping per
-    /// deflection over a substep; NaN before the first).
-    damping: (f64, f64),
+    /// niasa-control's coefficients, over the last substep's duration `h` \[s\] (NaN before
+    /// the first; `sigma1 / h` formed when `h` changes) and, when the Stribeck curve is flat
+    /// (`fs == fc`), with the transition of every velocity.
+    p: ElastoplasticParams<f64>,
+    /// niasa-control's state: bristle deflection z \[m\], friction force over the last
+    /// substep \[N\], remembered direction of motion ±1.
+    st: niasa_control::ElastoplasticState<f64>,
 }
 
 impl ElastoplasticState {
     fn new(model: Elastoplastic, z: f64, force: f64, s: f64) -> Self {
         // g(v) = fc + 0 · exp(-(v/vs)²) = fc exactly.
-        let flat =
-            (model.fs == model.fc).then(|| Transition::new(model.fc, model.sigma0, model.z_ba));
+        let is_flat = model.fs == model.fc;
         Self {
             model,
-            z,
-            force,
-            s,
-            flat,
-            damping: (f64::NAN, 0.0),
+            p: ElastoplasticParams {
+                lugre: model.lugre().params(f64::NAN),
+                z_ba: model.z_ba,
+                damping: f64::NAN,
+                is_flat,
+                flat: if is_flat {
+                    Transition::new(model.fc, model.sigma0, model.z_ba)
+                } else {
+                    Transition::default()
+                },
+            },
+            st: niasa_control::ElastoplasticState { z, force, s },
         }
     }
 
     /// Bristle deflection z \[m\].
     pub fn z(&self) -> f64 {
-        self.z
+        self.st.z
     }
 }
 
@@ -412,28 +199,15 @@ impl FrictionState for ElastoplasticState {
 
     #[inline(always)]
     fn advance(&mut self, dx: f64, h: f64) {
-        let m = &self.model;
-        if dx == 0.0 {
-            self.force = m.sigma0 * self.z;
-            return;
+        if self.p.lugre.period != h {
+            self.p.set_period(h);
         }
-        let v = dx / h;
-        self.s = if dx < 0.0 { -1.0 } else { 1.0 };
-        let tr = match self.flat {
-            Some(tr) => tr,
-            None => Transition::new(m.g(v), m.sigma0, m.z_ba),
-        };
-        if self.damping.0 != h {
-            self.damping = (h, m.sigma1 / h);
-        }
-        let z0 = self.z;
-        self.z = self.s * travel(self.s * z0, dx.abs(), &tr, m.z_ba);
-        self.force = m.sigma0 * self.z + self.damping.1 * (self.z - z0) + m.sigma2 * v;
+        self.p.advance(&mut self.st, dx);
     }
 
     #[inline(always)]
     fn force(&self) -> f64 {
-        self.force
+        self.st.force
     }
 
     /// `sigma0 (1 - α w / z_max)` at `z_max = fs / sigma0` (slow motion) in the remembered
@@ -441,7 +215,7 @@ impl FrictionState for ElastoplasticState {
     fn slope(&self) -> f64 {
         let m = &self.model;
         let tr = Transition::new(m.fs, m.sigma0, m.z_ba);
-        let u = self.s * self.z * tr.inv_z_max;
+        let u = self.st.s * self.st.z * tr.inv_z_max;
         m.sigma0 * (1.0 - tr.alpha(u).0 * u).max(0.0)
     }
 
@@ -449,14 +223,15 @@ impl FrictionState for ElastoplasticState {
         if *model == self.model {
             return *self;
         }
-        let f = (self.model.sigma0 * self.z).clamp(-model.fs, model.fs);
-        Self::new(*model, f / model.sigma0, f, self.s)
+        let f = (self.model.sigma0 * self.st.z).clamp(-model.fs, model.fs);
+        Self::new(*model, f / model.sigma0, f, self.st.s)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use niasa_control::elastoplastic::{cos_series, sin_series, travel};
 
     fn model() -> Elastoplastic {
         Elastoplastic::new(8.66e6, 0.0, 0.0, 0.64, 0.8, 1e-3, 0.5 * 0.64 / 8.66e6).unwrap()

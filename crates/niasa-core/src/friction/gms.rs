@@ -18,7 +18,6 @@
 //! exponentially in time, `F_i(h) = σ s_i + (F_i - σ s_i) exp(-C_i h / s_i)` (`σ = sgn(v)`). With
 //! `fs_ratio = 1` and no damping, the model is [`MaxwellSlip`] with the same elements, sample
 //! for sample (tested below).
-
 //!
 //! The arithmetic (the rate law's check, the per-substep constants, the Stribeck factor and
 //! the step) is niasa-control's (`gms.rs`, generic over the float, run here in f64): one

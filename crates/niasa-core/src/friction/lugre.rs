@@ -15,7 +15,6 @@
 //! while `2 sigma1 h / m < 2`: at `sigma1 = sqrt(sigma0 m)` ≈ 4,000 N·s/m, 1.8 kg and 4 substeps
 //! at 8 kHz the product is 0.14. Convergence in substeps and the comparison with scipy's Radau
 //! on a driven mass in closed loop are in the Python tests (`tests/test_lugre.py`).
-
 //!
 //! The arithmetic (the check, the Stribeck curve and `advance`) is niasa-control's
 //! (`lugre.rs`, generic over the float, run here in f64): one source for the plant's friction
@@ -67,7 +66,7 @@ impl LuGre {
 
     /// The model as niasa-control's (the same numbers).
     #[inline(always)]
-    fn control(&self) -> LuGreModel {
+    pub(super) fn control(&self) -> LuGreModel {
         LuGreModel {
             sigma0: self.sigma0,
             sigma1: self.sigma1,
@@ -81,7 +80,7 @@ impl LuGre {
     /// niasa-control's f64 coefficients of the model held over a substep of `h` \[s\] (the
     /// same numbers, unchecked: the model is valid and `h` > 0 comes from the plant).
     #[inline(always)]
-    fn params(&self, h: f64) -> LuGreParams<f64> {
+    pub(super) fn params(&self, h: f64) -> LuGreParams<f64> {
         LuGreParams {
             sigma0: self.sigma0,
             sigma1: self.sigma1,
