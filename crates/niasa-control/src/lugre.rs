@@ -80,6 +80,21 @@ impl LuGreModel {
         }
         Ok(())
     }
+
+    /// The coefficients held over `period` (s), rounded to `T`, unchecked
+    /// ([`LuGreParams::new`] checks first; niasa-core's plant forms them per substep).
+    #[inline(always)]
+    pub fn params<T: Real>(&self, period: f64) -> LuGreParams<T> {
+        LuGreParams {
+            sigma0: T::from_f64(self.sigma0),
+            sigma1: T::from_f64(self.sigma1),
+            sigma2: T::from_f64(self.sigma2),
+            fc: T::from_f64(self.fc),
+            fs: T::from_f64(self.fs),
+            vs: T::from_f64(self.vs),
+            period: T::from_f64(period),
+        }
+    }
 }
 
 impl<T: Real> LuGreParams<T> {
@@ -88,15 +103,7 @@ impl<T: Real> LuGreParams<T> {
     pub fn new(model: &LuGreModel, period: f64) -> Result<Self> {
         model.validate()?;
         positive("period", period, "s")?;
-        Ok(Self {
-            sigma0: T::from_f64(model.sigma0),
-            sigma1: T::from_f64(model.sigma1),
-            sigma2: T::from_f64(model.sigma2),
-            fc: T::from_f64(model.fc),
-            fs: T::from_f64(model.fs),
-            vs: T::from_f64(model.vs),
-            period: T::from_f64(period),
-        })
+        Ok(model.params(period))
     }
 
     /// A state at rest holding force `f0` (N) (`|f0| <= fs`): `z = f0 / sigma0`, the

@@ -81,15 +81,7 @@ impl LuGre {
     /// same numbers, unchecked: the model is valid and `h` > 0 comes from the plant).
     #[inline(always)]
     pub(super) fn params(&self, h: f64) -> LuGreParams<f64> {
-        LuGreParams {
-            sigma0: self.sigma0,
-            sigma1: self.sigma1,
-            sigma2: self.sigma2,
-            fc: self.fc,
-            fs: self.fs,
-            vs: self.vs,
-            period: h,
-        }
+        self.control().params(h)
     }
 }
 
