@@ -204,7 +204,8 @@ impl FrictionState for GmsState {
     #[inline(always)]
     fn advance(&mut self, dx: f64, h: f64) {
         let m = &self.model;
-        if self.per_substep.0 != h {
+        // (Not on a substep without motion, which reads no constant: most of a settled stage's.)
+        if dx != 0.0 && self.per_substep.0 != h {
             self.per_substep = (h, m.control().per_sample(self.rate, self.inv_k, h));
         }
         let c = GmsStep {
