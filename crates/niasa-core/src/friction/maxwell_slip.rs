@@ -9,14 +9,9 @@
 //!
 //! The elements live in a fixed-capacity array ([`MAX_ELEMENTS`]), so that a model is `Copy`
 //! and needs no allocation (as an embedded controller or a stage description needs).
-//!
-//! The state's arithmetic (the virgin-curve start, `advance`, the force) is niasa-control's
-//! (`maxwell_slip.rs`, generic over the float, run here in f64): one source for the plant's
-//! friction and the drive's friction observer and feedforward.
 
 use super::{Dahl, FrictionModel, FrictionState};
 use crate::error::{positive, NiasaError, Result};
-use niasa_control::MaxwellSlipParams;
 
 /// Capacity of a [`MaxwellSlip`] model \[elements\].
 pub const MAX_ELEMENTS: usize = 32;
@@ -143,15 +138,40 @@ impl FrictionModel for MaxwellSlip {
                 reason: "initial friction must satisfy |f0| <= the sum of the slip forces",
             });
         }
-        // niasa-control's coefficients (`w_i = f_i / k_i` formed once) and virgin-curve state:
-        // the displacement d along the virgin curve with Σ k_i min(d, w_i) = |f0|.
-        let p = MaxwellSlipParams::new(self.stiffness(), self.slip_force())?;
-        let st = p.state(f0)?;
-        Ok(MaxwellSlipState {
+        let s = if f0 < 0.0 { -1.0 } else { 1.0 };
+        let mut st = MaxwellSlipState {
             model: *self,
-            p,
-            st,
-        })
+            deflection: [0.0; MAX_ELEMENTS],
+            s,
+        };
+        // The displacement d along the virgin curve with Σ k_i min(d, w_i) = |f0|.
+        let target = f0.abs();
+        let mut w: Vec<(f64, f64)> = self
+            .stiffness()
+            .iter()
+            .zip(self.slip_force())
+            .map(|(&k, &f)| (f / k, k))
+            .collect();
+        w.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut force, mut slope, mut d) = (0.0, self.stiffness().iter().sum::<f64>(), 0.0);
+        for &(wi, ki) in &w {
+            let at = force + slope * (wi - d);
+            if at >= target {
+                break;
+            }
+            force = at;
+            d = wi;
+            slope -= ki;
+        }
+        if target >= bound {
+            d = f64::INFINITY; // every element slips
+        } else if slope > 0.0 {
+            d += (target - force) / slope;
+        }
+        for i in 0..self.len {
+            st.deflection[i] = s * d.min(self.slip_force[i] / self.stiffness[i]);
+        }
+        Ok(st)
     }
 
     fn force_bound(&self) -> f64 {
@@ -170,16 +190,14 @@ impl FrictionModel for MaxwellSlip {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MaxwellSlipState {
     model: MaxwellSlip,
-    /// niasa-control's f64 coefficients of `model`.
-    p: MaxwellSlipParams<f64>,
-    /// niasa-control's state: the element deflections \[m\] and the remembered direction ±1.
-    st: niasa_control::MaxwellSlipState<f64>,
+    deflection: [f64; MAX_ELEMENTS],
+    s: f64,
 }
 
 impl MaxwellSlipState {
     /// Deflection of element `i` \[m\].
     pub fn deflection(&self, i: usize) -> f64 {
-        self.st.deflection[i]
+        self.deflection[i]
     }
 }
 
@@ -188,19 +206,29 @@ impl FrictionState for MaxwellSlipState {
 
     #[inline(always)]
     fn advance(&mut self, dx: f64, _h: f64) {
-        self.p.advance(&mut self.st, dx);
+        if dx != 0.0 {
+            self.s = if dx < 0.0 { -1.0 } else { 1.0 };
+        }
+        let m = &self.model;
+        for i in 0..m.len {
+            let w = m.slip_force[i] / m.stiffness[i];
+            self.deflection[i] = (self.deflection[i] + dx).clamp(-w, w);
+        }
     }
 
     #[inline(always)]
     fn force(&self) -> f64 {
-        self.p.force(&self.st)
+        let m = &self.model;
+        (0..m.len)
+            .map(|i| m.stiffness[i] * self.deflection[i])
+            .sum()
     }
 
     /// `Σ k_i` over the elements that still deflect when moving on in the remembered direction.
     fn slope(&self) -> f64 {
         let m = &self.model;
         (0..m.len)
-            .filter(|&i| self.st.s * self.st.deflection[i] < self.p.w[i])
+            .filter(|&i| self.s * self.deflection[i] < m.slip_force[i] / m.stiffness[i])
             .map(|i| m.stiffness[i])
             .sum()
     }
@@ -215,7 +243,7 @@ impl FrictionState for MaxwellSlipState {
         let f = self.force().clamp(-bound, bound);
         match model.state(f) {
             Ok(mut st) => {
-                st.st.s = self.st.s;
+                st.s = self.s;
                 st
             }
             Err(_) => *self,
