@@ -768,7 +768,7 @@ typedef struct GmsParams_f64 {
  */
 typedef struct Transition_f64 {
   /**
-   * Sliding deflection `z_max` [m].
+   * Sliding deflection `z_max` (m).
    */
   double z_max;
   /**
@@ -802,7 +802,7 @@ typedef struct ElastoplasticParams_f64 {
    */
   struct LuGreParams_f64 lugre;
   /**
-   * Breakaway deflection `z_ba` [m].
+   * Breakaway deflection `z_ba` (m).
    */
   double z_ba;
   /**
@@ -897,7 +897,7 @@ typedef struct MaxwellSlipState_f64 {
  */
 typedef struct LuGreState_f64 {
   /**
-   * Bristle deflection z [m].
+   * Bristle deflection z (m).
    */
   double z;
   /**
@@ -941,7 +941,7 @@ typedef struct GmsState_f64 {
  */
 typedef struct ElastoplasticState_f64 {
   /**
-   * Bristle deflection z [m].
+   * Bristle deflection z (m).
    */
   double z;
   /**
@@ -1123,7 +1123,7 @@ typedef struct GmsParams_f32 {
  */
 typedef struct Transition_f32 {
   /**
-   * Sliding deflection `z_max` [m].
+   * Sliding deflection `z_max` (m).
    */
   float z_max;
   /**
@@ -1157,7 +1157,7 @@ typedef struct ElastoplasticParams_f32 {
    */
   struct LuGreParams_f32 lugre;
   /**
-   * Breakaway deflection `z_ba` [m].
+   * Breakaway deflection `z_ba` (m).
    */
   float z_ba;
   /**
@@ -1252,7 +1252,7 @@ typedef struct MaxwellSlipState_f32 {
  */
 typedef struct LuGreState_f32 {
   /**
-   * Bristle deflection z [m].
+   * Bristle deflection z (m).
    */
   float z;
   /**
@@ -1296,7 +1296,7 @@ typedef struct GmsState_f32 {
  */
 typedef struct ElastoplasticState_f32 {
   /**
-   * Bristle deflection z [m].
+   * Bristle deflection z (m).
    */
   float z;
   /**
@@ -2482,7 +2482,7 @@ int32_t niasa_friction_feedforward_f64_init_gms(niasa_friction_feedforward_f64_p
  * The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
  * is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
  * and `vs` [m/s] (as `niasa_friction_feedforward_f64_init_lugre`) and the breakaway
- * deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+ * deflection `z_ba` (m) (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
  * `niasa_friction_feedforward_f64_init_dahl`). Returns 0, or the status code of the first
  * invalid parameter.
  *
@@ -2645,7 +2645,7 @@ int32_t niasa_friction_feedforward_f32_init_gms(niasa_friction_feedforward_f32_p
  * The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
  * is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
  * and `vs` [m/s] (as `niasa_friction_feedforward_f32_init_lugre`) and the breakaway
- * deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+ * deflection `z_ba` (m) (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
  * `niasa_friction_feedforward_f32_init_dahl`). Returns 0, or the status code of the first
  * invalid parameter.
  *

@@ -239,7 +239,7 @@ pub unsafe extern "C" fn niasa_friction_feedforward_f64_init_gms(
 /// The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
 /// is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
 /// and `vs` [m/s] (as `niasa_friction_feedforward_f64_init_lugre`) and the breakaway
-/// deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+/// deflection `z_ba` (m) (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
 /// `niasa_friction_feedforward_f64_init_dahl`). Returns 0, or the status code of the first
 /// invalid parameter.
 ///
@@ -472,7 +472,7 @@ pub unsafe extern "C" fn niasa_friction_feedforward_f32_init_gms(
 /// The coefficients of an elastoplastic model from SI gains `gains` and loop `lp` (its period
 /// is the model's sample): LuGre's `sigma0` [N/m], `sigma1`, `sigma2` [N·s/m], `fc`, `fs` (N)
 /// and `vs` [m/s] (as `niasa_friction_feedforward_f32_init_lugre`) and the breakaway
-/// deflection `z_ba` [m] (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
+/// deflection `z_ba` (m) (`0 <= z_ba < fc / sigma0`), advanced by `drive` (as
 /// `niasa_friction_feedforward_f32_init_dahl`). Returns 0, or the status code of the first
 /// invalid parameter.
 ///

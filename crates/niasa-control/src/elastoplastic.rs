@@ -33,7 +33,7 @@ const TRANSITION_INTERVALS: usize = 20;
 pub struct ElastoplasticModel {
     /// The LuGre part (`sigma0`, `sigma1`, `sigma2`, `fc`, `fs`, `vs`).
     pub lugre: LuGreModel,
-    /// Breakaway deflection `z_ba` [m], `0 <= z_ba < fc / sigma0`.
+    /// Breakaway deflection `z_ba` (m), `0 <= z_ba < fc / sigma0`.
     pub z_ba: f64,
 }
 
@@ -41,7 +41,7 @@ pub struct ElastoplasticModel {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct Transition<T> {
-    /// Sliding deflection `z_max` [m].
+    /// Sliding deflection `z_max` (m).
     pub z_max: T,
     /// `1 / z_max` [1/m].
     pub inv_z_max: T,
@@ -61,7 +61,7 @@ pub struct Transition<T> {
 pub struct ElastoplasticParams<T> {
     /// The LuGre part (its `g(v)`, `sigma0`, `sigma2` and period).
     pub lugre: LuGreParams<T>,
-    /// Breakaway deflection `z_ba` [m].
+    /// Breakaway deflection `z_ba` (m).
     pub z_ba: T,
     /// `sigma1 / h` [N/m].
     pub damping: T,
@@ -76,7 +76,7 @@ pub struct ElastoplasticParams<T> {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct ElastoplasticState<T> {
-    /// Bristle deflection z [m].
+    /// Bristle deflection z (m).
     pub z: T,
     /// Friction force over the last sample (N).
     pub force: T,
@@ -86,7 +86,7 @@ pub struct ElastoplasticState<T> {
 
 impl<T: Real> Transition<T> {
     /// For sliding force `g` (N), bristle stiffness `sigma0` [N/m] and breakaway deflection
-    /// `z_ba` [m] < `g / sigma0`.
+    /// `z_ba` (m) < `g / sigma0`.
     #[inline(always)]
     pub fn new(g: T, sigma0: T, z_ba: T) -> Self {
         let inv_z_max = sigma0 / g;

@@ -52,7 +52,7 @@ pub struct LuGreParams<T> {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[repr(C)]
 pub struct LuGreState<T> {
-    /// Bristle deflection z [m].
+    /// Bristle deflection z (m).
     pub z: T,
     /// Friction force over the last sample (N).
     pub force: T,
