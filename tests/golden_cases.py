@@ -78,12 +78,17 @@ def _table_digest(df: pd.DataFrame) -> str:
     return h.hexdigest()
 
 
-def _campaign(controllers: dict[str, niasa.Pid | niasa.Niasa], move: object) -> str:
+def _campaign(
+    controllers: dict[str, niasa.Pid | niasa.Niasa],
+    move: object,
+    passes: int = 2,
+    stage: niasa.Stage = STAGE,
+) -> str:
     res = niasa.campaign(
-        STAGE,
+        stage,
         controllers,
         move,  # type: ignore[arg-type]
-        niasa.StepPattern(up=2, back=2, passes=2),
+        niasa.StepPattern(up=2, back=2, passes=passes),
         record=0.3,
         in_position_window=0.1,
         seed=5,
@@ -162,6 +167,17 @@ CASES: dict[str, Callable[[], str]] = {
     ),
     "campaign high-performance PID and PID+NIASA with sampled feedforward": lambda: _campaign(
         {"PID": SAMPLED, "PID+NIASA": niasa.tunings.niasa_for(SAMPLED)}, FAST
+    ),
+    # Four passes: each controller's chains run as one batch of four lanes in lock-step (the
+    # vector kernel of the "avx2" path); no quantisation, so that an ulp of a lane's position
+    # reaches the table. Recorded on the "portable" path (issue 25).
+    "campaign factory PID and PID+NIASA in four-lane batches without quantisation": lambda: (
+        _campaign(
+            {"PID": FACTORY, "PID+NIASA": niasa.tunings.niasa_for(FACTORY)},
+            FAST,
+            passes=4,
+            stage=STAGE.replace(encoder_resolution=0.0),
+        )
     ),
 }
 

@@ -30,6 +30,9 @@ __all__ = [
     "record_samples",
     "reference_from_positions",
     "run_chains",
+    "selected_simd",
+    "set_simd",
+    "simd_paths",
     "simulate",
     "trace_metrics",
     "truncated_normal_fit",
@@ -132,3 +135,12 @@ def truncated_normal_moments(
     loc: float, scale: float, low: float, high: float
 ) -> tuple[float, float]: ...
 def truncated_normal_sample(loc: float, scale: float, low: float, high: float, u: _F) -> _F: ...
+def set_simd(path: str | None = None) -> None:
+    """Force the lock-step lanes' instruction-set path (``"portable"``, ``"avx2"``) or, with
+    ``None``, back to the default; raises ParameterError naming ``simd``."""
+
+def selected_simd() -> str:
+    """The path the next campaign batch runs."""
+
+def simd_paths() -> list[str]:
+    """The paths this CPU runs, narrowest first."""

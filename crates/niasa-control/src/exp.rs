@@ -78,10 +78,10 @@ const fn dd_div(a: (f64, f64), n: f64) -> (f64, f64) {
     two_sum(q, (((a.0 - p) - e) + a.1) / n)
 }
 
-/// `2^(j/N)` as `(hi, lo / hi)` from a double-double `hi + lo`, `j = 0 … N − 1`: `2^(1/N) = e^(ln 2 / N)` by a
+/// `2^(j/N)` as `[hi, lo / hi]` from a double-double `hi + lo`, `j = 0 … N − 1`: `2^(1/N) = e^(ln 2 / N)` by a
 /// 16-term Taylor series in double-double (the last term below 1e-50), then successive products
 /// (accumulated error below 1e-29, far under the 1.1e-16 of an ulp).
-const TABLE: [(f64, f64); N] = {
+const TABLE: [[f64; 2]; N] = {
     let r = (core::f64::consts::LN_2 / N as f64, LN2_TAIL / N as f64);
     let mut step = (1.0, 0.0);
     let mut term = (1.0, 0.0);
@@ -91,13 +91,13 @@ const TABLE: [(f64, f64); N] = {
         step = dd_add(step, term);
         n += 1;
     }
-    let mut table = [(1.0, 0.0); N];
+    let mut table = [[1.0, 0.0]; N];
     let mut power = (1.0, 0.0);
     let mut j = 1;
     while j < N {
         power = dd_mul(power, step);
         // The tail relative to the head: `s · (1 + t_rel)` is the entry times `2^(k div N)`.
-        table[j] = (power.0, power.1 / power.0);
+        table[j] = [power.0, power.1 / power.0];
         j += 1;
     }
     table
@@ -139,7 +139,7 @@ pub fn exp(x: f64) -> f64 {
         return exp_far(x);
     }
     let (k, r) = reduce(x);
-    let (t_hi, t_rel) = TABLE[(k & (N as i64 - 1)) as usize];
+    let [t_hi, t_rel] = TABLE[(k & (N as i64 - 1)) as usize];
     // s = 2^(k div N) · 2^((k mod N)/N), exact: the power of two added to t_hi's exponent.
     let s = f64::from_bits((t_hi.to_bits() as i64).wrapping_add((k >> 7) << 52) as u64);
     s + s * ((t_rel + r) + beyond_linear(r))
@@ -153,11 +153,77 @@ fn exp_far(x: f64) -> f64 {
         return x;
     }
     let (k, r) = reduce(x.clamp(X_MIN, X_MAX));
-    let (t_hi, t_rel) = TABLE[(k & (N as i64 - 1)) as usize];
+    let [t_hi, t_rel] = TABLE[(k & (N as i64 - 1)) as usize];
     let y = t_hi + t_hi * ((t_rel + r) + beyond_linear(r));
     let e = k >> 7;
     let e1 = e >> 1;
     y * pow2(e1) * pow2(e - e1)
+}
+
+/// [`exp`] of four lanes with AVX2: the same IEEE operations in the same order on each lane,
+/// so each lane's result is [`exp`]'s, bit for bit. The integer `k` is read from the bits of
+/// the rounded `x · N / ln 2 + ROUNDER` (the same value as `kd as i64`), the table by a gather,
+/// and `(k div N) · 2^52` as `(k − k mod N) · 2^45` (the same bits: AVX2 has no 64-bit
+/// arithmetic shift). A lane at `|x| ≥ 708` or NaN sends all four to the scalar [`exp`].
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn exp_avx2(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__m256d {
+    use core::arch::x86_64::*;
+    let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+    let near = _mm256_cmp_pd::<_CMP_LT_OQ>(abs, _mm256_set1_pd(708.0));
+    if _mm256_movemask_pd(near) != 0b1111 {
+        let mut lanes = [0.0; 4];
+        // SAFETY: `lanes` holds four doubles; the store and load need no alignment.
+        unsafe {
+            _mm256_storeu_pd(lanes.as_mut_ptr(), x);
+            for l in lanes.iter_mut() {
+                *l = exp(*l);
+            }
+            return _mm256_loadu_pd(lanes.as_ptr());
+        }
+    }
+    let rounder = _mm256_set1_pd(ROUNDER);
+    let t = _mm256_add_pd(_mm256_mul_pd(x, _mm256_set1_pd(N_OVER_LN2)), rounder);
+    let kd = _mm256_sub_pd(t, rounder);
+    let r = _mm256_sub_pd(
+        _mm256_sub_pd(x, _mm256_mul_pd(kd, _mm256_set1_pd(LN2_HI / N as f64))),
+        _mm256_mul_pd(kd, _mm256_set1_pd(LN2_LO / N as f64)),
+    );
+    let k = _mm256_sub_epi64(
+        _mm256_castpd_si256(t),
+        _mm256_set1_epi64x(ROUNDER.to_bits() as i64),
+    );
+    let j = _mm256_and_si256(k, _mm256_set1_epi64x(N as i64 - 1));
+    let at = _mm256_slli_epi64::<1>(j);
+    let base = TABLE.as_ptr().cast::<f64>();
+    // SAFETY: `at` holds `2 j` with `0 ≤ j < N`: the offsets of `TABLE[j][0]` (and, one double
+    // on, `TABLE[j][1]`) in the `2 N` doubles of the table.
+    let (t_hi, t_rel) = unsafe {
+        (
+            _mm256_i64gather_pd::<8>(base, at),
+            _mm256_i64gather_pd::<8>(base.add(1), at),
+        )
+    };
+    let scale = _mm256_slli_epi64::<45>(_mm256_sub_epi64(k, j));
+    let s = _mm256_castsi256_pd(_mm256_add_epi64(_mm256_castpd_si256(t_hi), scale));
+    let r2 = _mm256_mul_pd(r, r);
+    let beyond = _mm256_mul_pd(
+        r2,
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_set1_pd(0.5), _mm256_mul_pd(r, _mm256_set1_pd(C3))),
+            _mm256_mul_pd(
+                r2,
+                _mm256_add_pd(_mm256_set1_pd(C4), _mm256_mul_pd(r, _mm256_set1_pd(C5))),
+            ),
+        ),
+    );
+    _mm256_add_pd(
+        s,
+        _mm256_mul_pd(s, _mm256_add_pd(_mm256_add_pd(t_rel, r), beyond)),
+    )
 }
 
 #[cfg(test)]
@@ -280,12 +346,12 @@ mod tests {
     /// and `2^(64/128)` must square to 2 within 1e-28 (64 double-double products).
     #[test]
     fn table_holds_the_powers_of_two() {
-        for (j, &(hi, rel)) in TABLE.iter().enumerate() {
+        for (j, &[hi, rel]) in TABLE.iter().enumerate() {
             let want = 2f64.powf(j as f64 / N as f64);
             assert!(ulps(hi, want) <= 1, "{j}: {hi:e} vs {want:e}");
             assert!(rel.abs() <= f64::EPSILON / 2.0, "{j}");
         }
-        let (hi, rel) = TABLE[64];
+        let [hi, rel] = TABLE[64];
         let lo = hi * rel;
         let sq = dd_mul((hi, lo), (hi, lo));
         assert!(((sq.0 - 2.0) + sq.1).abs() < 1e-28, "{sq:?}");
@@ -314,5 +380,53 @@ mod tests {
             );
         }
         assert_eq!(exp(1e-300), 1.0);
+    }
+
+    /// Fails if the AVX2 form differs from the scalar form in any bit on any lane: 4 million
+    /// arguments over the models' range (`−800 … 1`, each lane its own stream, one near zero), the far path
+    /// (a lane beyond ±708 among near ones), the reduction's ties and the specials.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_lanes_equal_the_scalar_bits() {
+        use core::arch::x86_64::*;
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            std::eprintln!("no AVX2 on this CPU: nothing to compare");
+            return;
+        }
+        let check = |x: [f64; 4]| {
+            let mut got = [0.0; 4];
+            // SAFETY: AVX2 is present (checked above); the arrays hold four doubles.
+            unsafe { _mm256_storeu_pd(got.as_mut_ptr(), exp_avx2(_mm256_loadu_pd(x.as_ptr()))) };
+            for l in 0..4 {
+                assert_eq!(got[l].to_bits(), exp(x[l]).to_bits(), "lane {l} of {x:?}");
+            }
+        };
+        let mut lanes = [
+            arguments(1_000_000, -800.0, 1.0, 11),
+            arguments(1_000_000, -800.0, 1.0, 12),
+            arguments(1_000_000, -800.0, 1.0, 13),
+            arguments(1_000_000, -1e-300, 1e-300, 14),
+        ];
+        for _ in 0..1_000_000 {
+            check(lanes.each_mut().map(|a| a.next().unwrap()));
+        }
+        let ln2_n = core::f64::consts::LN_2 / N as f64;
+        for k in -5000..5000 {
+            let tie = (k as f64 + 0.5) * ln2_n;
+            check([tie, -tie, f64::from_bits(tie.to_bits() + 1), -0.0]);
+        }
+        for far in [
+            708.0,
+            -708.0,
+            709.9,
+            -745.2,
+            -746.5,
+            1e308,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            check([far, -1.0, 0.0, f64::NEG_INFINITY]);
+            check([-0.5, far, -1e-9, 2.0]);
+        }
     }
 }

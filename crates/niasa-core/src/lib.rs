@@ -27,6 +27,7 @@ pub mod mode;
 pub mod plant;
 pub mod profile;
 pub mod sim;
+pub mod simd;
 pub mod stage;
 pub mod trace;
 pub mod truncated_normal;

@@ -18,6 +18,7 @@
 
 use crate::friction::{Dahl, DahlState, FrictionState};
 use crate::mode::ModeDiscretisation;
+use crate::simd::Simd;
 use crate::stage::Stage;
 
 /// State of the mechanics, with friction state `S`.
@@ -178,15 +179,17 @@ impl Plant {
     /// [`Plant::advance`] for `LANES` independent states at once, each with its own current
     /// command and force disturbance. Each lane does exactly the arithmetic of
     /// [`Plant::advance`] (bit-for-bit the same result); a model's fused kernel
-    /// ([`FrictionState::advance_fused_lanes`]) may interleave the lanes' substeps.
+    /// ([`FrictionState::advance_fused_lanes`]) may interleave the lanes' substeps, or run them
+    /// in one vector register on the instruction-set path `simd`.
     #[inline(always)]
     pub fn advance_lanes<S: FrictionState, const LANES: usize>(
         &self,
         mut st: [&mut PlantState<S>; LANES],
         i_cmd: [f64; LANES],
         f_noise: [f64; LANES],
+        simd: Simd,
     ) {
-        if self.mode.is_none() && S::advance_fused_lanes(self, &mut st, i_cmd, f_noise) {
+        if self.mode.is_none() && S::advance_fused_lanes(self, &mut st, i_cmd, f_noise, simd) {
             return;
         }
         for (l, s) in st.into_iter().enumerate() {

@@ -288,6 +288,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         // Each group's plant (its first loop's), copied once: copied per sample, the ~300-byte
         // struct was a memcpy call per sample and group.
         let plants: Vec<Plant> = loops.chunks(LANES).map(|g| g[0].plant).collect();
+        let simd = crate::simd::selected()?;
         for j in 0..n {
             for l in 0..m {
                 drive[l] = loops[l].control(references[l], j, &mut recs[l]);
@@ -301,6 +302,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
                         [&mut a.ps, &mut b.ps, &mut c.ps, &mut d.ps],
                         [dr[0].0, dr[1].0, dr[2].0, dr[3].0],
                         [dr[0].1, dr[1].1, dr[2].1, dr[3].1],
+                        simd,
                     );
                 } else {
                     for (l, servo) in group.iter_mut().enumerate() {

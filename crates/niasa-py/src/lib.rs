@@ -2,7 +2,7 @@
 //!
 //! One file per concept: `errors` maps core errors (one `From`) and guards against panics,
 //! `convert` turns the Python layer's objects into core structs (family members dispatched
-//! on their declared `kind`), and `friction`, `profiles`, `simulate`, `campaign`, `linear`, `variation` hold
+//! on their declared `kind`), and `friction`, `profiles`, `simulate`, `campaign`, `linear`, `simd`, `variation` hold
 //! the functions. Inputs are converted first, the core runs with the interpreter detached, and
 //! outputs are moved into numpy arrays without copying.
 
@@ -12,6 +12,7 @@ mod errors;
 mod friction;
 mod linear;
 mod profiles;
+mod simd;
 mod simulate;
 mod variation;
 
@@ -61,6 +62,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::trace_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::run_chains, m)?)?;
+    m.add_function(wrap_pyfunction!(simd::set_simd, m)?)?;
+    m.add_function(wrap_pyfunction!(simd::selected_simd, m)?)?;
+    m.add_function(wrap_pyfunction!(simd::simd_paths, m)?)?;
     m.add_function(wrap_pyfunction!(linear::plant_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(linear::plant_response, m)?)?;
     m.add_function(wrap_pyfunction!(linear::controller_response, m)?)?;

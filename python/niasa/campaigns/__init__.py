@@ -12,6 +12,7 @@ from niasa.campaigns.pattern import StepPattern
 from niasa.campaigns.result import CampaignResult
 from niasa.campaigns.run import campaign
 from niasa.campaigns.shootout import ShootoutResult, shootout
+from niasa.campaigns.simd import set_simd, simd, simd_paths
 from niasa.campaigns.sweep import SweepResult, sweep
 from niasa.campaigns.tune import TuningResult, tune
 from niasa.metrics import DEFAULT_TOLERANCES
@@ -24,7 +25,10 @@ __all__ = [
     "SweepResult",
     "TuningResult",
     "campaign",
+    "set_simd",
     "shootout",
+    "simd",
+    "simd_paths",
     "sweep",
     "tune",
 ]

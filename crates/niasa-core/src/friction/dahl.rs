@@ -17,6 +17,7 @@ use super::{FrictionModel, FrictionState};
 use crate::error::{non_negative, positive, NiasaError, Result};
 use crate::exp::exp;
 use crate::plant::{Plant, PlantState};
+use crate::simd::Simd;
 
 /// Parameters of the Dahl model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -300,17 +301,33 @@ impl FrictionState for DahlState {
     }
 
     /// The lanes' substeps interleaved, so that their exponentials overlap in the processor;
-    /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`].
+    /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`]. Four lanes
+    /// on the AVX2 path run in one vector register (`advance_four_avx2`), the same bits.
     #[inline(always)]
     fn advance_fused_lanes<const LANES: usize>(
         plant: &Plant,
         st: &mut [&mut PlantState<Self>; LANES],
         i_cmd: [f64; LANES],
         f_noise: [f64; LANES],
+        simd: Simd,
     ) -> bool {
         if !st.iter().all(|s| s.friction.unit_shape) {
             return false;
         }
+        #[cfg(target_arch = "x86_64")]
+        if simd == Simd::Avx2 {
+            if let (Ok(four), Ok(i4), Ok(f4)) = (
+                <&mut [&mut PlantState<Self>; 4]>::try_from(&mut st[..]),
+                <[f64; 4]>::try_from(&i_cmd[..]),
+                <[f64; 4]>::try_from(&f_noise[..]),
+            ) {
+                // SAFETY: the AVX2 path is chosen only when the CPU has AVX2
+                // (`Simd::available`, checked by `crate::simd`).
+                unsafe { advance_four_avx2(plant, four, i4, f4) };
+                return true;
+            }
+        }
+        let _ = simd;
         let p = plant;
         let mut a_ext = [0.0; LANES];
         let (mut x, mut v, mut i) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
@@ -351,6 +368,72 @@ impl FrictionState for DahlState {
             st.friction.y = y[l];
         }
         true
+    }
+}
+
+/// [`FrictionState::advance_fused_lanes`] of four shape-1 lanes with AVX2: each lane's value in
+/// one element of a 256-bit register, the operations of [`FrictionState::advance_fused`] in
+/// the same order (no FMA), the exponential [`crate::exp::exp_avx2`]: each lane's bits are
+/// those of the scalar kernel.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn advance_four_avx2(
+    p: &Plant,
+    st: &mut [&mut PlantState<DahlState>; 4],
+    i_cmd: [f64; 4],
+    f_noise: [f64; 4],
+) {
+    use core::arch::x86_64::*;
+    let lanes = |f: &dyn Fn(&PlantState<DahlState>) -> f64| {
+        _mm256_setr_pd(f(st[0]), f(st[1]), f(st[2]), f(st[3]))
+    };
+    let all = _mm256_set1_pd;
+    let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+    let sign = all(-0.0);
+    let (bias_m, inv_m, h) = (all(p.bias_m), all(p.inv_m), all(p.h));
+    let f_noise = _mm256_loadu_pd(f_noise.as_ptr());
+    let i_cmd = _mm256_loadu_pd(i_cmd.as_ptr());
+    let a_ext = add(bias_m, mul(f_noise, inv_m));
+    let (mut x, mut v, mut i) = (lanes(&|s| s.x), lanes(&|s| s.v), lanes(&|s| s.current));
+    let (mut s, mut y) = (lanes(&|s| s.friction.s), lanes(&|s| s.friction.y));
+    let fc_m = mul(lanes(&|s| s.friction.fc), inv_m);
+    let neg_rate_h = mul(_mm256_xor_pd(lanes(&|s| s.friction.rate), sign), h);
+    let (c_m, kf_m, lag) = (all(p.c_m), all(p.kf_m), all(p.lag));
+    let kick_step = |v, i, s, y, k| {
+        let ks = mul(mul(k, fc_m), s);
+        let decay = sub(all(1.0), mul(k, c_m));
+        add(
+            sub(add(mul(v, decay), mul(k, add(a_ext, mul(kf_m, i)))), ks),
+            mul(ks, y),
+        )
+    };
+    v = kick_step(v, i, s, y, all(p.half_h));
+    for j in 0..p.substeps {
+        let k = all(if j + 1 == p.substeps { p.half_h } else { p.h });
+        x = add(x, mul(h, v));
+        let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v, s), _mm256_setzero_pd());
+        s = _mm256_blendv_pd(s, _mm256_xor_pd(s, sign), flip);
+        y = _mm256_blendv_pd(y, sub(all(2.0), y), flip);
+        y = mul(
+            y,
+            crate::exp::exp_avx2(mul(neg_rate_h, _mm256_andnot_pd(sign, v))),
+        );
+        i = add(i_cmd, mul(sub(i, i_cmd), lag));
+        v = kick_step(v, i, s, y, k);
+    }
+    let mut out = [[0.0; 4]; 5];
+    for (o, r) in out.iter_mut().zip([x, v, i, s, y]) {
+        _mm256_storeu_pd(o.as_mut_ptr(), r);
+    }
+    for (l, st) in st.iter_mut().enumerate() {
+        st.x = out[0][l];
+        st.v = out[1][l];
+        st.current = out[2][l];
+        st.friction.s = out[3][l];
+        st.friction.y = out[4][l];
     }
 }
 
@@ -461,5 +544,61 @@ mod tests {
         assert!((costs[1].0 - sse).abs() <= 1e-12 * sse && (costs[1].1 - b).abs() < 1e-12);
         assert!(fit_costs(&path, &target[1..], &[[1.0, 1.0, 1.0, 0.0]]).is_err());
         assert!(fit_costs(&path, &target, &[[1.0, 1.0, 1.0, 2.0]]).is_err());
+    }
+
+    /// Fails if the AVX2 four-lane kernel differs in any bit of any lane's state from the
+    /// portable one (itself the scalar kernel's arithmetic per lane): 20 000 periods of four
+    /// lanes with random commands and disturbances, each lane its own friction (one stiff and
+    /// weak enough to take the exponential's far path while sliding), reversals included.
+    #[test]
+    fn avx2_lanes_equal_portable_lanes_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        if !Simd::Avx2.available() {
+            return;
+        }
+        let plant = Plant::new(&crate::Stage::als130h());
+        let frictions = [
+            Dahl::new(8.66e6, 0.64, 1.0).unwrap(),
+            Dahl::new(3e6, 0.3, 1.0).unwrap(),
+            Dahl::new(3e7, 0.02, 1.0).unwrap(),
+            Dahl::new(1e7, 1.5, 1.0).unwrap(),
+        ];
+        let start = |d: &Dahl, l: usize| PlantState {
+            x: 1e-3 * l as f64,
+            v: 0.0,
+            deflection: 0.0,
+            deflection_rate: 0.0,
+            current: 0.0,
+            friction: d.state(0.1 * d.fc).unwrap(),
+        };
+        let mut a: Vec<PlantState> = frictions
+            .iter()
+            .enumerate()
+            .map(|(l, d)| start(d, l))
+            .collect();
+        let mut b = a.clone();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let mut flips = 0;
+        for _ in 0..20_000 {
+            let i_cmd: [f64; 4] = core::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            let f_noise: [f64; 4] = core::array::from_fn(|_| rng.random_range(-0.5..0.5));
+            let before = a[0].friction.s;
+            let [a0, a1, a2, a3] = &mut a[..] else {
+                unreachable!()
+            };
+            plant.advance_lanes([a0, a1, a2, a3], i_cmd, f_noise, Simd::Portable);
+            let [b0, b1, b2, b3] = &mut b[..] else {
+                unreachable!()
+            };
+            plant.advance_lanes([b0, b1, b2, b3], i_cmd, f_noise, Simd::Avx2);
+            flips += usize::from(a[0].friction.s != before);
+            for (p, q) in a.iter().zip(&b) {
+                let bits = |s: &PlantState| {
+                    [s.x, s.v, s.current, s.friction.s, s.friction.y].map(f64::to_bits)
+                };
+                assert_eq!(bits(p), bits(q));
+            }
+        }
+        assert!(flips > 100, "only {flips} reversals");
     }
 }

@@ -30,6 +30,7 @@ pub use maxwell_slip::{MaxwellSlip, MaxwellSlipState, MAX_ELEMENTS};
 use crate::error::{NiasaError, Result};
 use crate::family::Member;
 use crate::plant::{Plant, PlantState};
+use crate::simd::Simd;
 
 /// Parameters of one friction model of the family.
 pub trait FrictionModel:
@@ -128,13 +129,15 @@ pub trait FrictionState: Copy + std::fmt::Debug + Send + Sync {
     }
 
     /// [`FrictionState::advance_fused`] for `LANES` states at once, when every lane has the
-    /// fused kernel (`false` leaves every lane untouched).
+    /// fused kernel (`false` leaves every lane untouched), in the instruction set `simd` where
+    /// the model has a vector form (the same bits on every path).
     #[inline(always)]
     fn advance_fused_lanes<const LANES: usize>(
         _plant: &Plant,
         _st: &mut [&mut PlantState<Self>; LANES],
         _i_cmd: [f64; LANES],
         _f_noise: [f64; LANES],
+        _simd: Simd,
     ) -> bool {
         false
     }

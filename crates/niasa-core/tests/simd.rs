@@ -1,0 +1,97 @@
+//! Every instruction-set path of the lock-step lanes gives the bits of a chain run alone.
+
+use niasa_core::control::Precision;
+use niasa_core::metrics::MetricSettings;
+use niasa_core::simd::{selected, set_simd, Simd};
+use niasa_core::{run_chain, run_chains, Chain, ChainSettings, ChainStep, Controller, Dahl};
+use niasa_core::{Friction, Stage};
+
+mod common;
+
+/// Steps up and back, each with its own Dahl friction: the default's, a softer one, and a
+/// stiff, weak one whose exponent reaches beyond −708 while the stage slides (the vector
+/// exponential's far path).
+fn chain(sign: f64) -> Chain {
+    let frictions = [
+        Dahl::new(8.66e6, 0.64, 1.0),
+        Dahl::new(3e6, 0.3, 1.0),
+        Dahl::new(3e7, 0.02, 1.0),
+    ];
+    Chain {
+        start: 0.0,
+        steps: frictions
+            .iter()
+            .enumerate()
+            .map(|(j, d)| ChainStep {
+                target: if j % 2 == 0 { sign * 5e-3 } else { 0.0 },
+                friction: Some(Friction::Dahl(d.clone().unwrap())),
+                recorded: true,
+            })
+            .collect(),
+    }
+}
+
+fn settings() -> ChainSettings {
+    ChainSettings {
+        step_move: niasa_core::StepMove {
+            accel: 20.0,
+            vmax: None,
+            jerk: None,
+            snap: None,
+            record: 0.05,
+        },
+        tolerances: vec![3e-9, 1e-7],
+        metrics: MetricSettings {
+            in_position_tol: 3e-9,
+            in_position_window: 0.01,
+        },
+        controller_precision: Precision::F64,
+    }
+}
+
+/// Fails if a lane of a batch (two groups of four and a lone lane) differs from its chain run
+/// alone in any bit on any path this CPU runs, forced with `set_simd` — e.g. an AVX2 kernel
+/// whose operations are not the scalar kernel's in the same order, or a path that is never
+/// reached (the forced path is read back).
+#[test]
+fn every_path_gives_the_bits_of_a_chain_alone() {
+    // Without quantisation: an ulp in a lane's position reaches the controller and the metrics.
+    let stage = Stage {
+        encoder_resolution: 0.0,
+        ..Stage::als130h()
+    };
+    let niasa = Controller::niasa(common::factory(), 0.01, 4e6, 0.6, 1.0).unwrap();
+    let (up, down) = (chain(1.0), chain(-1.0));
+    let lanes: Vec<(Controller, &Chain, u64)> = (0..9)
+        .map(|k| (niasa, if k % 3 == 0 { &down } else { &up }, 100 + k as u64))
+        .collect();
+    let alone: Vec<String> = lanes
+        .iter()
+        .map(|(c, ch, seed)| {
+            format!(
+                "{:?}",
+                run_chain(&stage, &settings(), c, ch, *seed).unwrap()
+            )
+        })
+        .collect();
+    let paths: Vec<Simd> = Simd::ALL.into_iter().filter(|p| p.available()).collect();
+    assert!(paths.contains(&Simd::Portable));
+    for path in paths {
+        set_simd(Some(path)).unwrap();
+        assert_eq!(selected().unwrap(), path);
+        let together = run_chains(&stage, &settings(), &lanes).unwrap();
+        for (k, got) in together.iter().enumerate() {
+            assert_eq!(alone[k], format!("{got:?}"), "lane {k} on {path:?}");
+        }
+    }
+    set_simd(None).unwrap();
+}
+
+/// Fails if forcing a path this CPU cannot run is accepted instead of an error naming `simd`.
+#[test]
+fn an_unavailable_path_is_refused() {
+    for path in Simd::ALL.into_iter().filter(|p| !p.available()) {
+        let e = set_simd(Some(path)).unwrap_err().to_string();
+        assert!(e.contains("simd") && e.contains(path.name()), "{e}");
+    }
+}

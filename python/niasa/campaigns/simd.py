@@ -1,0 +1,46 @@
+"""The instruction-set path of a campaign's lock-step lanes: force one, read the one in use.
+
+A campaign batch runs its chains in lock-step, four at a time; on the ``"avx2"`` path the plant
+substeps of four shape-1 Dahl lanes (the default stage's friction) run in one 256-bit register,
+on ``"portable"`` lane by lane. Both paths give the same bits (the tests compare them), so the
+choice changes only the speed. The default is the widest path the CPU runs, or the one the
+environment variable ``NIASA_SIMD`` names (read once per process: the way to set the path of
+Dask workers, which are other processes).
+
+>>> import niasa
+>>> niasa.simd() in niasa.simd_paths()
+True
+>>> niasa.set_simd("portable")
+>>> niasa.simd()
+'portable'
+>>> niasa.set_simd(None)  # back to the default
+"""
+
+from __future__ import annotations
+
+from niasa import _core
+
+
+def set_simd(path: str | None) -> None:
+    """Force every later campaign batch of this process onto ``path`` (``"portable"`` or
+    ``"avx2"``), or back to the default with ``None``.
+
+    Raises :class:`~niasa.ParameterError` naming ``simd`` for an unknown path or one this CPU
+    cannot run (see :func:`simd_paths`). Process-wide (every thread); results do not depend on
+    it.
+    """
+    _core.set_simd(path)
+
+
+def simd() -> str:
+    """The name of the path the next campaign batch runs.
+
+    Raises :class:`~niasa.ParameterError` naming ``NIASA_SIMD`` when that variable names no
+    path or one this CPU cannot run.
+    """
+    return _core.selected_simd()
+
+
+def simd_paths() -> tuple[str, ...]:
+    """The paths this CPU runs, narrowest first (``"portable"`` always)."""
+    return tuple(_core.simd_paths())
