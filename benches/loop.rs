@@ -8,6 +8,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use niasa_core::control::Precision;
 use niasa_core::friction::Friction;
 use niasa_core::metrics::MetricSettings;
+use niasa_core::simd::{set_simd, Simd};
 use niasa_core::{
     run_chains, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl, Elastoplastic,
     GeneralizedMaxwellSlip, LuGre, MaxwellSlip, PointToPoint, Reference, Stage, Start, StepMove,
@@ -57,8 +58,41 @@ fn bench_loop(c: &mut Criterion) {
     group.finish();
 }
 
-/// Chains of steps (a campaign's unit: 5 mm up then back at 10 m/s², 0.25 s record each, all
-/// metrics) run alone or `lanes` at a time in lock-step in one thread.
+/// The yardstick: a minimal scalar loop of the campaign's arithmetic — a PID on the
+/// exact position, Euler on `substeps` substeps, shape-1 Dahl friction with one `exp` per
+/// substep; no noise, no quantisation, no delay, no metrics — over `reference` \[m\]. Returns
+/// the final position (kept by the benchmark so that nothing is optimised away).
+fn minimal_loop(stage: &Stage, dahl: &Dahl, pid: &niasa_core::Pid, reference: &[f64]) -> f64 {
+    let period = 1.0 / stage.sample_rate;
+    let h = period / stage.substeps as f64;
+    let (inv_m, kf) = (1.0 / stage.mass, stage.force_constant);
+    let neg_rate = -dahl.sigma / dahl.fc;
+    let (mut x, mut v, mut s, mut y, mut integral) = (0.0f64, 0.0f64, 1.0f64, 1.0f64, 0.0f64);
+    for &r in reference {
+        let e = r - x;
+        integral += e * period;
+        let i = (pid.kp * e + pid.ki * integral - pid.kd * v) / kf;
+        for _ in 0..stage.substeps {
+            let friction = s * dahl.fc * (1.0 - y);
+            v += h * (kf * i - friction - stage.viscous * v) * inv_m;
+            let dx = h * v;
+            x += dx;
+            if dx * s < 0.0 {
+                s = -s;
+                y = 2.0 - y;
+            }
+            y *= niasa_core::exp::exp(neg_rate * dx.abs());
+        }
+    }
+    x
+}
+
+/// A campaign's unit — chains of steps (5 mm up then back at 10 m/s², 0.25 s record each, all
+/// metrics; PID + NIASA on the default stage with every feature on: noise, quantisation, the
+/// one-sample delay, 4 substeps) — in batches of 1, 4 and 8 chains run in lock-step in one
+/// thread, on each instruction-set path this CPU runs (`simd/<path>/<chains>`); and, in the
+/// same group (the same run), the minimal scalar loop of the same arithmetic over the same
+/// number of samples, so that the ratio campaign / minimal loop is read from one run.
 fn bench_lanes(c: &mut Criterion) {
     let stage = Stage::als130h();
     let controller =
@@ -89,27 +123,44 @@ fn bench_lanes(c: &mut Criterion) {
         },
         controller_precision: Precision::F64,
     };
-    let per_chain: u64 = 2
-        * ((PointToPoint::new(5e-3, 10.0, None, None)
-            .unwrap()
-            .duration()
-            + 0.25)
-            * 8000.0)
-            .round() as u64;
+    let move_ = PointToPoint::new(5e-3, 10.0, None, None).unwrap();
+    let per_step = ((move_.duration() + 0.25) * 8000.0).round() as usize;
+    let per_chain = 2 * per_step as u64;
     let mut group = c.benchmark_group("chains_lockstep");
-    for lanes in [1usize, 2, 4, 8] {
-        group.throughput(Throughput::Elements(per_chain * lanes as u64));
-        group.bench_with_input(BenchmarkId::new("lanes", lanes), &lanes, |b, &lanes| {
-            let mut seed = 0u64;
-            b.iter(|| {
-                seed += 1;
-                let batch: Vec<_> = (0..lanes)
-                    .map(|k| (controller, &chain, seed * 16 + k as u64))
-                    .collect();
-                run_chains(&stage, &settings, &batch).expect("runs")
-            })
-        });
+    for path in Simd::ALL.into_iter().filter(|p| p.available()) {
+        set_simd(Some(path)).expect("available");
+        for lanes in [1usize, 4, 8] {
+            group.throughput(Throughput::Elements(per_chain * lanes as u64));
+            let id = BenchmarkId::new(format!("simd/{}", path.name()), lanes);
+            group.bench_with_input(id, &lanes, |b, &lanes| {
+                let mut seed = 0u64;
+                b.iter(|| {
+                    seed += 1;
+                    let batch: Vec<_> = (0..lanes)
+                        .map(|k| (controller, &chain, seed * 16 + k as u64))
+                        .collect();
+                    run_chains(&stage, &settings, &batch).expect("runs")
+                })
+            });
+        }
     }
+    set_simd(None).expect("the default");
+    let up = Reference::sample(|t| move_.sample(t), 0.0, per_step, 8000.0, move_.duration())
+        .unwrap()
+        .position;
+    let reference: Vec<f64> = up
+        .iter()
+        .copied()
+        .chain(up.iter().map(|p| 5e-3 - p))
+        .collect();
+    let Some(Friction::Dahl(dahl)) = stage.friction else {
+        panic!("the default stage has Dahl friction");
+    };
+    let pid = factory_pid();
+    group.throughput(Throughput::Elements(per_chain));
+    group.bench_function("minimal_scalar_loop", |b| {
+        b.iter(|| minimal_loop(&stage, &dahl, &pid, std::hint::black_box(&reference)))
+    });
     group.finish();
 }
 

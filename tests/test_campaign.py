@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 
 import niasa
 import numpy as np
@@ -230,3 +231,27 @@ def test_default_distribution_has_the_papers_moments():
     assert fc.min() >= 0.39 and fc.max() <= 2.13
     with pytest.raises(niasa.ParameterError):
         niasa.variation.TruncatedNormal(0.5, 0.5, 0.4, 0.6)
+
+
+def test_batches_fill_their_lanes_across_controllers_of_one_kind():
+    """Fails if a campaign's executor tasks split chains of one controller kind into partly
+    empty batches (a map's points of ten passes each as 8 + 2 chains, the two run without lane
+    groups) or mix two kinds in one batch (niasa-core would split its lanes), or lose a chain.
+    """
+    from niasa.campaigns.run import _BATCH, _batches, _ChainTask
+
+    pid = niasa.tunings.factory(niasa.Stage.als130h())
+    controllers = {f"p{i}": niasa.tunings.niasa_for(pid) for i in range(3)} | {"PID": pid}
+    fields = [f.name for f in dataclasses.fields(_ChainTask)][4:]
+    todo = [
+        _ChainTask(name, k, None, c, **dict.fromkeys(fields))  # type: ignore[arg-type]
+        for name, c in controllers.items()
+        for k in range(10)
+    ]
+    batches = _batches(todo)
+    assert sorted((t.name, t.pass_index) for b in batches for t in b) == sorted(
+        (t.name, t.pass_index) for t in todo
+    )
+    assert all(len({type(t.controller).kind for t in b}) == 1 for b in batches)
+    assert _BATCH == 8
+    assert [len(b) for b in batches] == [8, 8, 8, 6, 8, 2]

@@ -170,6 +170,7 @@ fn exp_far(x: f64) -> f64 {
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
+#[inline]
 pub unsafe fn exp_avx2(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__m256d {
     use core::arch::x86_64::*;
     let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);

@@ -137,9 +137,6 @@ fn check_travel(stage: &Stage, reference: &Reference, start: &Start) -> Result<(
     Ok(())
 }
 
-/// Loops whose plant substeps [`ServoLoop::run_lockstep`] interleaves.
-pub(crate) const LANES: usize = 4;
-
 /// The running servo loop: plant (friction state `S`), controller (state `C`), delay line and
 /// noise generator, advanced sample by sample along successive references. The sample count (and
 /// so the time) runs on across references, which is how a chain of steps carries its state from
@@ -268,11 +265,13 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         Ok(())
     }
 
-    /// Runs `loops` side by side, sample by sample, each along its own reference (all of the
-    /// same length) into its own recorder. Every loop does exactly the arithmetic it would do
-    /// alone — results are bit for bit those of [`ServoLoop::run`] — but the plant substeps of
-    /// groups of [`LANES`] loops are interleaved ([`Plant::advance_lanes`]) so that their
-    /// independent dependency chains (one `exp` per substep) overlap in the processor.
+    /// Runs `loops` (all of one stage) side by side, sample by sample, each along its own
+    /// reference (all of the same length) into its own recorder. Every loop does exactly the
+    /// arithmetic it would do alone — results are bit for bit those of [`ServoLoop::run`] — but
+    /// the plant substeps of groups of eight loops, then of four, are interleaved
+    /// ([`Plant::advance_lanes`], on the instruction-set path [`crate::simd::selected`]) so that
+    /// their independent dependency chains (one `exp` per substep) overlap in the processor;
+    /// fewer than four left over run one by one.
     pub(crate) fn run_lockstep<R: Recorder>(
         loops: &mut [ServoLoop<S, C>],
         references: &[&Reference],
@@ -285,32 +284,41 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             servo.prime(reference);
         }
         let mut drive = vec![(0.0, 0.0, 0.0); m];
-        // Each group's plant (its first loop's), copied once: copied per sample, the ~300-byte
+        // The plant (every loop's: one stage), copied once: copied per sample, the ~300-byte
         // struct was a memcpy call per sample and group.
-        let plants: Vec<Plant> = loops.chunks(LANES).map(|g| g[0].plant).collect();
+        let Some(plant) = loops.first().map(|l| l.plant) else {
+            return Ok(());
+        };
         let simd = crate::simd::selected()?;
         for j in 0..n {
             for l in 0..m {
                 drive[l] = loops[l].control(references[l], j, &mut recs[l]);
             }
             let mut lo = 0;
-            for (group, plant) in loops.chunks_mut(LANES).zip(&plants) {
-                if let Ok(g) = <&mut [ServoLoop<S, C>; LANES]>::try_from(&mut *group) {
-                    let [a, b, c, d] = g;
-                    let dr = &drive[lo..lo + LANES];
+            while lo < m {
+                let width = if m - lo >= 8 { 8 } else { (m - lo).min(4) };
+                let group = &mut loops[lo..lo + width];
+                let dr = &drive[lo..lo + width];
+                if let Ok(g) = <&mut [ServoLoop<S, C>; 8]>::try_from(&mut *group) {
                     plant.advance_lanes(
-                        [&mut a.ps, &mut b.ps, &mut c.ps, &mut d.ps],
-                        [dr[0].0, dr[1].0, dr[2].0, dr[3].0],
-                        [dr[0].1, dr[1].1, dr[2].1, dr[3].1],
+                        g.each_mut().map(|s| &mut s.ps),
+                        core::array::from_fn(|l| dr[l].0),
+                        core::array::from_fn(|l| dr[l].1),
+                        simd,
+                    );
+                } else if let Ok(g) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) {
+                    plant.advance_lanes(
+                        g.each_mut().map(|s| &mut s.ps),
+                        core::array::from_fn(|l| dr[l].0),
+                        core::array::from_fn(|l| dr[l].1),
                         simd,
                     );
                 } else {
-                    for (l, servo) in group.iter_mut().enumerate() {
-                        let (i_cmd, noise_f, _) = drive[lo + l];
-                        servo.plant.advance(&mut servo.ps, i_cmd, noise_f);
+                    for (servo, &(i_cmd, noise_f, _)) in group.iter_mut().zip(dr) {
+                        plant.advance(&mut servo.ps, i_cmd, noise_f);
                     }
                 }
-                lo += group.len();
+                lo += width;
             }
             for l in 0..m {
                 loops[l].finish_sample(drive[l].2)?;

@@ -61,10 +61,25 @@ class _ChainTask:
     controller_precision: str
 
 
-_BATCH = 4
-"""Chains per executor task, all of one controller: niasa-core runs a batch's chains in lock-step
-in one thread, interleaving their plant substeps (bit-for-bit the results of one chain at a
-time)."""
+_BATCH = 8
+"""Chains per executor task, all of one controller kind: niasa-core runs a batch's chains in
+lock-step in one thread, their plant substeps in groups of eight, then four, interleaved or in
+vector registers (bit-for-bit the results of one chain at a time)."""
+
+
+def _batches(todo: list[_ChainTask]) -> list[list[_ChainTask]]:
+    """``todo`` in executor tasks of up to :data:`_BATCH` chains of one controller kind (the
+    controllers in order of first appearance, each one's chains together): niasa-core runs a
+    kind's chains in one lock-step group, so a batch that mixed kinds would split its lanes,
+    and one batch per controller would leave lanes empty where a controller's chains are not a
+    multiple of the group (a map's points of ten passes each)."""
+    rank = {name: k for k, name in enumerate(dict.fromkeys(t.name for t in todo))}
+    by_kind: dict[str, list[_ChainTask]] = {}
+    for task in sorted(todo, key=lambda t: rank[t.name]):
+        by_kind.setdefault(type(task.controller).kind, []).append(task)
+    return [
+        tasks[k : k + _BATCH] for tasks in by_kind.values() for k in range(0, len(tasks), _BATCH)
+    ]
 
 
 def _run_batch(batch: list[_ChainTask]) -> list[dict[str, np.ndarray]]:
@@ -405,13 +420,9 @@ def _execute(
             if store is not None:
                 store.write((task.name, task.pass_index), result)
 
-    # A batch holds chains of one controller: niasa-core runs each controller kind's chains in
-    # its own lock-step group, so mixing kinds in a batch would halve the lanes per group.
-    rank = {name: k for k, name in enumerate(dict.fromkeys(t.name for t in todo))}
-    ordered = sorted(todo, key=lambda t: rank[t.name])
     run_parallel(
         _run_batch,
-        [ordered[k : k + _BATCH] for k in range(0, len(ordered), _BATCH)],
+        _batches(todo),
         workers=workers,
         executor=executor,
         progress=progress,
