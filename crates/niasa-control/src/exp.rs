@@ -166,11 +166,15 @@ fn exp_far(x: f64) -> f64 {
 /// and `(k div N) · 2^52` as `(k − k mod N) · 2^45` (the same bits: AVX2 has no 64-bit
 /// arithmetic shift). A lane at `|x| ≥ 708` or NaN sends all four to the scalar [`exp`].
 ///
+/// Call it from a function compiled with AVX2 (`#[target_feature(enable = "avx2")]`): it is
+/// `#[inline(always)]` without a target feature of its own (a function with one is inlined
+/// only when the compiler judges it cheap, and a call per substep costs a tenth of the loop),
+/// so that its intrinsics are compiled into the caller with the caller's AVX2.
+///
 /// # Safety
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline]
+#[inline(always)]
 pub unsafe fn exp_avx2(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__m256d {
     use core::arch::x86_64::*;
     let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);

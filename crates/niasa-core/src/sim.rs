@@ -268,10 +268,10 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     /// Runs `loops` (all of one stage) side by side, sample by sample, each along its own
     /// reference (all of the same length) into its own recorder. Every loop does exactly the
     /// arithmetic it would do alone — results are bit for bit those of [`ServoLoop::run`] — but
-    /// the plant substeps of groups of eight loops, then of four, are interleaved
-    /// ([`Plant::advance_lanes`], on the instruction-set path [`crate::simd::selected`]) so that
-    /// their independent dependency chains (one `exp` per substep) overlap in the processor;
-    /// fewer than four left over run one by one.
+    /// the plant substeps of groups of four loops are interleaved, or on the AVX2 path run in
+    /// one vector register ([`Plant::advance_lanes`], on the instruction-set path
+    /// [`crate::simd::selected`]), so that their independent dependency chains (one `exp` per
+    /// substep) overlap in the processor; fewer than four left over run one by one.
     pub(crate) fn run_lockstep<R: Recorder>(
         loops: &mut [ServoLoop<S, C>],
         references: &[&Reference],
@@ -294,19 +294,8 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             for l in 0..m {
                 drive[l] = loops[l].control(references[l], j, &mut recs[l]);
             }
-            let mut lo = 0;
-            while lo < m {
-                let width = if m - lo >= 8 { 8 } else { (m - lo).min(4) };
-                let group = &mut loops[lo..lo + width];
-                let dr = &drive[lo..lo + width];
-                if let Ok(g) = <&mut [ServoLoop<S, C>; 8]>::try_from(&mut *group) {
-                    plant.advance_lanes(
-                        g.each_mut().map(|s| &mut s.ps),
-                        core::array::from_fn(|l| dr[l].0),
-                        core::array::from_fn(|l| dr[l].1),
-                        simd,
-                    );
-                } else if let Ok(g) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) {
+            for (group, dr) in loops.chunks_mut(4).zip(drive.chunks(4)) {
+                if let Ok(g) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) {
                     plant.advance_lanes(
                         g.each_mut().map(|s| &mut s.ps),
                         core::array::from_fn(|l| dr[l].0),
@@ -318,7 +307,6 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
                         plant.advance(&mut servo.ps, i_cmd, noise_f);
                     }
                 }
-                lo += width;
             }
             for l in 0..m {
                 loops[l].finish_sample(drive[l].2)?;

@@ -301,9 +301,8 @@ impl FrictionState for DahlState {
     }
 
     /// The lanes' substeps interleaved, so that their exponentials overlap in the processor;
-    /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`]. Four or eight
-    /// lanes on the AVX2 path run in one or two vector registers (`advance_avx2`), the same
-    /// bits.
+    /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`]. Four lanes
+    /// on the AVX2 path run in one vector register (`advance_four_avx2`), the same bits.
     #[inline(always)]
     fn advance_fused_lanes<const LANES: usize>(
         plant: &Plant,
@@ -316,17 +315,17 @@ impl FrictionState for DahlState {
             return false;
         }
         #[cfg(target_arch = "x86_64")]
-        if simd == Simd::Avx2 && (LANES == 4 || LANES == 8) {
-            // SAFETY: the AVX2 path is chosen only when the CPU has AVX2
-            // (`Simd::available`, checked by `crate::simd`); the slices hold `LANES` lanes.
-            unsafe {
-                if LANES == 8 {
-                    advance_avx2::<2>(plant, &mut st[..], &i_cmd, &f_noise);
-                } else {
-                    advance_avx2::<1>(plant, &mut st[..], &i_cmd, &f_noise);
-                }
+        if simd == Simd::Avx2 {
+            if let (Ok(four), Ok(i4), Ok(f4)) = (
+                <&mut [&mut PlantState<Self>; 4]>::try_from(&mut st[..]),
+                <[f64; 4]>::try_from(&i_cmd[..]),
+                <[f64; 4]>::try_from(&f_noise[..]),
+            ) {
+                // SAFETY: the AVX2 path is chosen only when the CPU has AVX2
+                // (`Simd::available`, checked by `crate::simd`).
+                unsafe { advance_four_avx2(plant, four, i4, f4) };
+                return true;
             }
-            return true;
         }
         let _ = simd;
         let p = plant;
@@ -372,82 +371,69 @@ impl FrictionState for DahlState {
     }
 }
 
-/// [`FrictionState::advance_fused_lanes`] of `4 V` shape-1 lanes with AVX2: lane `4 r + e` in
-/// element `e` of register `r` (the `V` registers' dependency chains interleaved, so that they
-/// overlap in the processor), the operations of [`FrictionState::advance_fused`] in the same
-/// order (no FMA), the exponential [`crate::exp::exp_avx2`]: each lane's bits are those of the
-/// scalar kernel. `st`, `i_cmd` and `f_noise` hold `4 V` lanes.
+/// [`FrictionState::advance_fused_lanes`] of four shape-1 lanes with AVX2: each lane's value in
+/// one element of a 256-bit register, the operations of [`FrictionState::advance_fused`] in
+/// the same order (no FMA), the exponential [`crate::exp::exp_avx2`]: each lane's bits are
+/// those of the scalar kernel.
 ///
 /// # Safety
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn advance_avx2<const V: usize>(
+unsafe fn advance_four_avx2(
     p: &Plant,
-    st: &mut [&mut PlantState<DahlState>],
-    i_cmd: &[f64],
-    f_noise: &[f64],
+    st: &mut [&mut PlantState<DahlState>; 4],
+    i_cmd: [f64; 4],
+    f_noise: [f64; 4],
 ) {
     use core::arch::x86_64::*;
-    assert!(st.len() == 4 * V && i_cmd.len() == 4 * V && f_noise.len() == 4 * V);
-    let regs = |f: &dyn Fn(&PlantState<DahlState>) -> f64| -> [__m256d; V] {
-        core::array::from_fn(|r| {
-            let q = &st[4 * r..4 * r + 4];
-            _mm256_setr_pd(f(q[0]), f(q[1]), f(q[2]), f(q[3]))
-        })
+    let lanes = |f: &dyn Fn(&PlantState<DahlState>) -> f64| {
+        _mm256_setr_pd(f(st[0]), f(st[1]), f(st[2]), f(st[3]))
     };
     let all = _mm256_set1_pd;
     let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
     let sign = all(-0.0);
     let (bias_m, inv_m, h) = (all(p.bias_m), all(p.inv_m), all(p.h));
+    let f_noise = _mm256_loadu_pd(f_noise.as_ptr());
+    let i_cmd = _mm256_loadu_pd(i_cmd.as_ptr());
+    let a_ext = add(bias_m, mul(f_noise, inv_m));
+    let (mut x, mut v, mut i) = (lanes(&|s| s.x), lanes(&|s| s.v), lanes(&|s| s.current));
+    let (mut s, mut y) = (lanes(&|s| s.friction.s), lanes(&|s| s.friction.y));
+    let fc_m = mul(lanes(&|s| s.friction.fc), inv_m);
+    let neg_rate_h = mul(_mm256_xor_pd(lanes(&|s| s.friction.rate), sign), h);
     let (c_m, kf_m, lag) = (all(p.c_m), all(p.kf_m), all(p.lag));
-    let i_cmd: [__m256d; V] = core::array::from_fn(|r| _mm256_loadu_pd(i_cmd[4 * r..].as_ptr()));
-    let a_ext: [__m256d; V] = core::array::from_fn(|r| {
-        add(
-            bias_m,
-            mul(_mm256_loadu_pd(f_noise[4 * r..].as_ptr()), inv_m),
-        )
-    });
-    let (mut x, mut v, mut i) = (regs(&|s| s.x), regs(&|s| s.v), regs(&|s| s.current));
-    let (mut s, mut y) = (regs(&|s| s.friction.s), regs(&|s| s.friction.y));
-    let fc_m = regs(&|s| s.friction.fc).map(|fc| mul(fc, inv_m));
-    let neg_rate_h = regs(&|s| s.friction.rate).map(|rate| mul(_mm256_xor_pd(rate, sign), h));
-    let kick_step = |r: usize, v, i, s, y, k| {
-        let ks = mul(mul(k, fc_m[r]), s);
+    let kick_step = |v, i, s, y, k| {
+        let ks = mul(mul(k, fc_m), s);
         let decay = sub(all(1.0), mul(k, c_m));
         add(
-            sub(add(mul(v, decay), mul(k, add(a_ext[r], mul(kf_m, i)))), ks),
+            sub(add(mul(v, decay), mul(k, add(a_ext, mul(kf_m, i)))), ks),
             mul(ks, y),
         )
     };
-    for r in 0..V {
-        v[r] = kick_step(r, v[r], i[r], s[r], y[r], all(p.half_h));
-    }
+    v = kick_step(v, i, s, y, all(p.half_h));
     for j in 0..p.substeps {
         let k = all(if j + 1 == p.substeps { p.half_h } else { p.h });
-        for r in 0..V {
-            x[r] = add(x[r], mul(h, v[r]));
-            let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v[r], s[r]), _mm256_setzero_pd());
-            s[r] = _mm256_blendv_pd(s[r], _mm256_xor_pd(s[r], sign), flip);
-            y[r] = _mm256_blendv_pd(y[r], sub(all(2.0), y[r]), flip);
-            let decay = crate::exp::exp_avx2(mul(neg_rate_h[r], _mm256_andnot_pd(sign, v[r])));
-            y[r] = mul(y[r], decay);
-            i[r] = add(i_cmd[r], mul(sub(i[r], i_cmd[r]), lag));
-            v[r] = kick_step(r, v[r], i[r], s[r], y[r], k);
-        }
+        x = add(x, mul(h, v));
+        let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v, s), _mm256_setzero_pd());
+        s = _mm256_blendv_pd(s, _mm256_xor_pd(s, sign), flip);
+        y = _mm256_blendv_pd(y, sub(all(2.0), y), flip);
+        y = mul(
+            y,
+            crate::exp::exp_avx2(mul(neg_rate_h, _mm256_andnot_pd(sign, v))),
+        );
+        i = add(i_cmd, mul(sub(i, i_cmd), lag));
+        v = kick_step(v, i, s, y, k);
     }
-    for r in 0..V {
-        let mut out = [[0.0; 4]; 5];
-        for (o, reg) in out.iter_mut().zip([x[r], v[r], i[r], s[r], y[r]]) {
-            _mm256_storeu_pd(o.as_mut_ptr(), reg);
-        }
-        for (e, st) in st[4 * r..4 * r + 4].iter_mut().enumerate() {
-            st.x = out[0][e];
-            st.v = out[1][e];
-            st.current = out[2][e];
-            st.friction.s = out[3][e];
-            st.friction.y = out[4][e];
-        }
+    let mut out = [[0.0; 4]; 5];
+    for (o, r) in out.iter_mut().zip([x, v, i, s, y]) {
+        _mm256_storeu_pd(o.as_mut_ptr(), r);
+    }
+    for (l, st) in st.iter_mut().enumerate() {
+        st.x = out[0][l];
+        st.v = out[1][l];
+        st.current = out[2][l];
+        st.friction.s = out[3][l];
+        st.friction.y = out[4][l];
     }
 }
 
@@ -560,10 +546,9 @@ mod tests {
         assert!(fit_costs(&path, &target, &[[1.0, 1.0, 1.0, 2.0]]).is_err());
     }
 
-    /// Fails if the AVX2 kernel of four lanes (one register) or of eight (two registers)
-    /// differs in any bit of any lane's state from the portable one (itself the scalar
-    /// kernel's arithmetic per lane): 20 000 periods of twelve lanes (a group of eight and one
-    /// of four) with random commands and disturbances, each lane its own friction (one stiff
+    /// Fails if the AVX2 kernel of four lanes (one register) differs in any bit of any lane's
+    /// state from the portable one (itself the scalar kernel's arithmetic per lane): 20 000
+    /// periods of twelve lanes (three groups of four) with random commands and disturbances, each lane its own friction (one stiff
     /// and weak enough to take the exponential's far path while sliding), reversals included.
     #[test]
     fn avx2_lanes_equal_portable_lanes_bit_for_bit() {
@@ -598,17 +583,15 @@ mod tests {
             let f_noise: [f64; 12] = core::array::from_fn(|_| rng.random_range(-0.5..0.5));
             let before = a[0].friction.s;
             for (states, simd) in [(&mut a, Simd::Portable), (&mut b, Simd::Avx2)] {
-                let (eight, four) = states.split_at_mut(8);
-                let eight: &mut [PlantState; 8] = eight.try_into().unwrap();
-                let four: &mut [PlantState; 4] = four.try_into().unwrap();
-                let (i8, i4) = i_cmd.split_at(8);
-                let (f8, f4) = f_noise.split_at(8);
-                let (i8, f8): ([f64; 8], [f64; 8]) =
-                    (i8.try_into().unwrap(), f8.try_into().unwrap());
-                let (i4, f4): ([f64; 4], [f64; 4]) =
-                    (i4.try_into().unwrap(), f4.try_into().unwrap());
-                plant.advance_lanes(eight.each_mut(), i8, f8, simd);
-                plant.advance_lanes(four.each_mut(), i4, f4, simd);
+                for ((four, i4), f4) in states
+                    .chunks_mut(4)
+                    .zip(i_cmd.chunks(4))
+                    .zip(f_noise.chunks(4))
+                {
+                    let four: &mut [PlantState; 4] = four.try_into().unwrap();
+                    let (i4, f4) = (i4.try_into().unwrap(), f4.try_into().unwrap());
+                    plant.advance_lanes(four.each_mut(), i4, f4, simd);
+                }
             }
             flips += usize::from(a[0].friction.s != before);
             for (l, (p, q)) in a.iter().zip(&b).enumerate() {
