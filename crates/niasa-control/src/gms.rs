@@ -142,23 +142,34 @@ pub fn stribeck_at<T: Real>(fs_ratio: T, r: T) -> T {
     T::ONE + (fs_ratio - T::ONE) * (-r * r).exp()
 }
 
-/// Moves `st` along displacement `dx` (m) held over `c.period`: elements of stiffnesses `k`
+/// Moves `st` along displacement `dx` (m) held over the sample: elements of stiffnesses `k`
 /// [N/m] and Coulomb slip forces `f` (N) (the same length, at most 32) under the rate law's
-/// constants `c` (the one GMS step of the drive and of niasa-core's plant).
+/// constants that `constants` gives (the one GMS step of the drive and of niasa-core's plant).
+///
+/// `constants` is called only on a sample with motion (a sample without motion reads none),
+/// and its constants are read from where it points, when first needed: niasa-core's plant
+/// refreshes its per-substep cache in it, and a copy of the constants per substep (or a
+/// second test of `dx`) costs more than the step's sticking elements.
 #[inline(always)]
-pub fn step<T: Real>(st: &mut GmsState<T>, k: &[T], f: &[T], c: &GmsStep<T>, dx: T) {
+pub fn step<'c, T: Real + 'c>(
+    st: &mut GmsState<T>,
+    k: &[T],
+    f: &[T],
+    dx: T,
+    constants: impl FnOnce() -> &'c GmsStep<T>,
+) {
     let before = st.elastic;
     if dx == T::ZERO {
         st.force = before;
         return;
     }
+    let c = constants();
     let s = if dx < T::ZERO { -T::ONE } else { T::ONE };
     if s != st.s {
         st.slipping = 0;
         st.s = s;
     }
-    let v = dx / c.period;
-    let [inv_hvs, rate_h, damping] = c.per_sample;
+    let [inv_hvs, rate_h, _] = c.per_sample;
     // The Stribeck factor and the relaxation, each evaluated once, when an element first
     // needs it: an element that sticks below its Coulomb slip force keeps sticking whatever
     // the factor (`factor >= 1`, so `s level_i = f_i factor >= f_i`), which is most of them
@@ -197,6 +208,8 @@ pub fn step<T: Real>(st: &mut GmsState<T>, k: &[T], f: &[T], c: &GmsStep<T>, dx:
     }
     let after: T = st.element_force[..n].iter().copied().sum();
     st.elastic = after;
+    // The damping terms read here, after the loop (read before it, they only take registers).
+    let (damping, v) = (c.per_sample[2], dx / c.period);
     st.force = after + damping * (after - before) + c.sigma2 * v;
 }
 
@@ -271,8 +284,8 @@ impl<T: Real> GmsParams<T> {
             st,
             &self.elements.stiffness[..n],
             &self.elements.slip_force[..n],
-            &c,
             dx,
+            || &c,
         );
     }
 

@@ -106,6 +106,23 @@ impl GeneralizedMaxwellSlip {
         stribeck_at(self.fs_ratio, r)
     }
 
+    /// The constants of niasa-control's step for a substep of `h` \[s\], with `rate = C / Σ f`
+    /// \[1/s\] (`C_i / f_i`) and `inv_k = 1 / Σ k_i` \[m/N\]. Out of line and cold: formed once
+    /// per substep duration, so that the substep loop carries none of it.
+    #[cold]
+    #[inline(never)]
+    fn step_constants(&self, h: f64) -> GmsStep<f64> {
+        let (k, f) = (self.elements.stiffness(), self.elements.slip_force());
+        let inv_k = 1.0 / k.iter().sum::<f64>();
+        let rate = self.attraction / f.iter().sum::<f64>();
+        GmsStep {
+            fs_ratio: self.fs_ratio,
+            sigma2: self.sigma2,
+            period: h,
+            per_sample: self.control().per_sample(rate, inv_k, h),
+        }
+    }
+
     /// The rate law as niasa-control's (the same numbers).
     #[inline(always)]
     fn control(&self) -> GmsModel {
@@ -132,12 +149,11 @@ impl FrictionModel for GeneralizedMaxwellSlip {
     fn state(&self, f0: f64) -> Result<GmsState> {
         self.validate()?;
         let st = self.elements.scaled(1.0, self.fs_ratio)?.state(f0)?;
-        let (e, k) = (&self.elements, self.elements.stiffness());
+        let k = self.elements.stiffness();
         let mut force = [0.0; MAX_ELEMENTS];
         for (i, f) in force.iter_mut().enumerate().take(k.len()) {
             *f = k[i] * st.deflection(i);
         }
-        let total: f64 = e.slip_force().iter().sum();
         Ok(GmsState {
             model: *self,
             st: niasa_control::GmsState {
@@ -147,9 +163,8 @@ impl FrictionModel for GeneralizedMaxwellSlip {
                 force: force.iter().sum(),
                 elastic: force[..k.len()].iter().sum(),
             },
-            per_substep: (f64::NAN, [0.0; 3]),
-            inv_k: 1.0 / k.iter().sum::<f64>(),
-            rate: self.attraction / total,
+            // Formed again on the first substep with motion (a NaN duration equals none).
+            per_substep: self.step_constants(f64::NAN),
         })
     }
 
@@ -182,13 +197,10 @@ pub struct GmsState {
     /// element `i` slips, remembered direction ±1, friction force over the last substep \[N\]
     /// and `Σ F_i` \[N\] (summed in element order).
     st: niasa_control::GmsState<f64>,
-    /// `1 / Σ k_i` \[m/N\].
-    inv_k: f64,
-    /// `C / Σ f` \[1/s\]: `C_i / f_i`.
-    rate: f64,
-    /// The last substep's duration `h` \[s\] and, for it, `1 / (h vs)` \[1/m\], `rate h` \[-\]
-    /// and `sigma1 / (Σ k_i h)` \[-\] (NaN before the first).
-    per_substep: (f64, [f64; 3]),
+    /// The constants of the last substep with motion, read by niasa-control's step where
+    /// they lie: its duration `h` \[s\] (NaN before the first) and, for it, `1 / (h vs)`
+    /// \[1/m\], `rate h` \[-\] and `sigma1 / (Σ k_i h)` \[-\], with `fs_ratio` and `sigma2`.
+    per_substep: GmsStep<f64>,
 }
 
 impl GmsState {
@@ -203,23 +215,22 @@ impl FrictionState for GmsState {
 
     #[inline(always)]
     fn advance(&mut self, dx: f64, h: f64) {
-        let m = &self.model;
-        // (Not on a substep without motion, which reads no constant: most of a settled stage's.)
-        if dx != 0.0 && self.per_substep.0 != h {
-            self.per_substep = (h, m.control().per_sample(self.rate, self.inv_k, h));
-        }
-        let c = GmsStep {
-            fs_ratio: m.fs_ratio,
-            sigma2: m.sigma2,
-            period: h,
-            per_sample: self.per_substep.1,
+        let (m, cache) = (&self.model, &mut self.per_substep);
+        // Refreshed only on a substep with motion (one without reads no constant: most of a
+        // settled stage's), in place: the step reads the constants from the state.
+        let constants = move || {
+            let cache = cache; // moved in: the closure is FnOnce, the reference outlives it
+            if cache.period != h {
+                *cache = m.step_constants(h);
+            }
+            &*cache
         };
         step(
             &mut self.st,
             m.elements.stiffness(),
             m.elements.slip_force(),
-            &c,
             dx,
+            constants,
         );
     }
 
