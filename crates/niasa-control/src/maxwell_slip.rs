@@ -143,23 +143,43 @@ impl<T: Real> MaxwellSlipParams<T> {
         Ok(st)
     }
 
-    /// Moves `st` along `dx` (m).
+    /// Moves `st` along `dx` (m) ([`step`]).
     #[inline(always)]
     pub fn advance(&self, st: &mut MaxwellSlipState<T>, dx: T) {
-        if dx != T::ZERO {
-            st.s = if dx < T::ZERO { -T::ONE } else { T::ONE };
-        }
-        for i in 0..self.n() {
-            let w = self.w[i];
-            st.deflection[i] = (st.deflection[i] + dx).clamp(-w, w);
-        }
+        let n = self.n();
+        step(
+            &mut st.deflection[..n],
+            &mut st.s,
+            dx,
+            self.w[..n].iter().copied(),
+        );
     }
 
-    /// Friction force (N).
+    /// Friction force (N) ([`force`]).
     #[inline(always)]
     pub fn force(&self, st: &MaxwellSlipState<T>) -> T {
-        (0..self.n())
-            .map(|i| self.stiffness[i] * st.deflection[i])
-            .sum()
+        force(&self.stiffness[..self.n()], &st.deflection)
     }
+}
+
+/// Moves the element deflections `deflection` (m) along `dx` (m), each clamped to `±w_i` for
+/// the deflection limits `w` (m, `f_i / k_i`, in element order), and sets the remembered
+/// direction `s` to that of a nonzero `dx`: the one Maxwell-slip step of the drive (its `w`
+/// formed once) and of niasa-core's plant (its `w` formed as it goes, so that its state stays
+/// the compact elements).
+#[inline(always)]
+pub fn step<T: Real>(deflection: &mut [T], s: &mut T, dx: T, w: impl IntoIterator<Item = T>) {
+    if dx != T::ZERO {
+        *s = if dx < T::ZERO { -T::ONE } else { T::ONE };
+    }
+    for (d, w) in deflection.iter_mut().zip(w) {
+        *d = (*d + dx).clamp(-w, w);
+    }
+}
+
+/// The friction force `Σ k_i δ_i` (N) of elements of stiffnesses `k` [N/m] at deflections
+/// `deflection` (m), summed in element order (over the shorter of the two).
+#[inline(always)]
+pub fn force<T: Real>(k: &[T], deflection: &[T]) -> T {
+    k.iter().zip(deflection).map(|(&k, &d)| k * d).sum()
 }

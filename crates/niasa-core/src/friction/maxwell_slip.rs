@@ -9,9 +9,17 @@
 //!
 //! The elements live in a fixed-capacity array ([`MAX_ELEMENTS`]), so that a model is `Copy`
 //! and needs no allocation (as an embedded controller or a stage description needs).
+//!
+//! The state's arithmetic (the virgin-curve start, the step, the force) is niasa-control's
+//! (`maxwell_slip.rs`, generic over the float, run here in f64): one source for the plant's
+//! friction and the drive's friction observer and feedforward. The state keeps the model's
+//! compact elements (no copy of niasa-control's coefficients): the step forms `w_i = f_i /
+//! k_i` as it goes.
 
 use super::{Dahl, FrictionModel, FrictionState};
 use crate::error::{positive, NiasaError, Result};
+use niasa_control::maxwell_slip::{force, step};
+use niasa_control::MaxwellSlipParams;
 
 /// Capacity of a [`MaxwellSlip`] model \[elements\].
 pub const MAX_ELEMENTS: usize = 32;
@@ -138,40 +146,14 @@ impl FrictionModel for MaxwellSlip {
                 reason: "initial friction must satisfy |f0| <= the sum of the slip forces",
             });
         }
-        let s = if f0 < 0.0 { -1.0 } else { 1.0 };
-        let mut st = MaxwellSlipState {
+        // niasa-control's virgin-curve state (its coefficients formed for it only): the
+        // displacement d along the virgin curve with Σ k_i min(d, w_i) = |f0|.
+        let st = MaxwellSlipParams::new(self.stiffness(), self.slip_force())?.state(f0)?;
+        Ok(MaxwellSlipState {
             model: *self,
-            deflection: [0.0; MAX_ELEMENTS],
-            s,
-        };
-        // The displacement d along the virgin curve with Σ k_i min(d, w_i) = |f0|.
-        let target = f0.abs();
-        let mut w: Vec<(f64, f64)> = self
-            .stiffness()
-            .iter()
-            .zip(self.slip_force())
-            .map(|(&k, &f)| (f / k, k))
-            .collect();
-        w.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (mut force, mut slope, mut d) = (0.0, self.stiffness().iter().sum::<f64>(), 0.0);
-        for &(wi, ki) in &w {
-            let at = force + slope * (wi - d);
-            if at >= target {
-                break;
-            }
-            force = at;
-            d = wi;
-            slope -= ki;
-        }
-        if target >= bound {
-            d = f64::INFINITY; // every element slips
-        } else if slope > 0.0 {
-            d += (target - force) / slope;
-        }
-        for i in 0..self.len {
-            st.deflection[i] = s * d.min(self.slip_force[i] / self.stiffness[i]);
-        }
-        Ok(st)
+            deflection: st.deflection,
+            s: st.s,
+        })
     }
 
     fn force_bound(&self) -> f64 {
@@ -206,22 +188,14 @@ impl FrictionState for MaxwellSlipState {
 
     #[inline(always)]
     fn advance(&mut self, dx: f64, _h: f64) {
-        if dx != 0.0 {
-            self.s = if dx < 0.0 { -1.0 } else { 1.0 };
-        }
         let m = &self.model;
-        for i in 0..m.len {
-            let w = m.slip_force[i] / m.stiffness[i];
-            self.deflection[i] = (self.deflection[i] + dx).clamp(-w, w);
-        }
+        let w = m.slip_force().iter().zip(m.stiffness()).map(|(f, k)| f / k);
+        step(&mut self.deflection[..m.len], &mut self.s, dx, w);
     }
 
     #[inline(always)]
     fn force(&self) -> f64 {
-        let m = &self.model;
-        (0..m.len)
-            .map(|i| m.stiffness[i] * self.deflection[i])
-            .sum()
+        force(self.model.stiffness(), &self.deflection)
     }
 
     /// `Σ k_i` over the elements that still deflect when moving on in the remembered direction.
