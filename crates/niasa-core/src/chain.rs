@@ -13,9 +13,9 @@
 
 use std::cell::Cell;
 
-use crate::control::{ControlLaw, Controller};
+use crate::control::{ControlLaw, ControlState, Controller};
 use crate::error::{buffer, finite, positive, sample_count, NiasaError, Result};
-use crate::friction::{Friction, FrictionModel};
+use crate::friction::{Friction, FrictionModel, FrictionState};
 use crate::metrics::{MetricSettings, StepMetrics};
 use crate::plant::NO_FRICTION;
 use crate::profile::{PointToPoint, Reference};
@@ -187,12 +187,14 @@ pub fn run_chain(
 }
 
 /// Runs several chains — each `(controller, chain, seed)`, all with `settings` — in lock-step in
-/// one thread and
-/// returns each chain's metrics, bit for bit what [`run_chain`] returns for it alone.
+/// one thread and returns each chain's metrics, bit for bit what [`run_chain`] returns for it
+/// alone.
 ///
-/// Chains whose steps have the same sample counts (e.g. every pass of a campaign) advance
-/// sample by sample side by side, which lets the processor overlap their independent
-/// dependency chains; the others run one after the other.
+/// The chains of each controller kind advance sample by sample side by side, up to eight at
+/// once, which lets the processor overlap their independent dependency chains (and, on the
+/// AVX2 path, run four plants in one vector register). Chains of unequal steps or lengths run
+/// side by side as well: a step that ends before the others' begins the next at once, and a
+/// chain that ends leaves its place to the next chain waiting.
 pub fn run_chains(
     stage: &Stage,
     settings: &ChainSettings,
@@ -271,90 +273,174 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
     lanes: &[(L, &Chain, u64)],
     scratch: &mut Scratch,
 ) -> Result<Vec<Vec<StepMetrics>>> {
-    let fs = stage.sample_rate;
-    let period = stage.period();
     let mut prepared = lanes
         .iter()
-        .map(|(law, chain, seed)| {
-            let reference = scratch.references.pop().unwrap_or_default();
-            Lane::new(stage, settings, model, law, chain, *seed, reference)
-        })
+        .map(|(law, chain, seed)| Lane::new(stage, settings, model, law, chain, *seed))
         .collect::<Result<Vec<_>>>()?;
-    let Scratch {
-        references,
-        records: spare_records,
-        shapes,
-    } = scratch;
-    let together = match prepared.first() {
-        Some(first) => {
-            let sched = first.plan.schedule(fs);
-            prepared.iter().all(|l| l.plan.schedule(fs) == sched)
-        }
-        None => true,
-    };
-    // A record per lane side by side; one, reused, for lanes run one after the other.
-    let mut records: Vec<ErrorRecord> = (0..if together { prepared.len() } else { 1 })
-        .map(|_| spare_records.pop().unwrap_or_default())
-        .collect();
-    let run = if together {
-        run_side_by_side(&mut prepared, &mut records, shapes, fs, period)
-    } else {
-        prepared
-            .iter_mut()
-            .try_for_each(|lane| lane.run_all(shapes, fs, period, &mut records[0]))
-    };
-    spare_records.append(&mut records);
-    references.extend(
-        prepared
-            .iter_mut()
-            .map(|l| std::mem::take(&mut l.reference)),
-    );
+    let mut places = Places::default();
+    let run = places.run(&mut prepared, scratch, stage.sample_rate, stage.period());
+    places.release(&mut prepared, scratch);
     run?;
     Ok(prepared.into_iter().map(|l| l.out).collect())
 }
 
-/// Runs `lanes` (the same sample count in every step) sample by sample side by side, step by
-/// step, recording lane `i`'s steps into `records[i]`.
-fn run_side_by_side<M: FrictionModel, L: ControlLaw>(
-    lanes: &mut [Lane<'_, M, L>],
-    records: &mut [ErrorRecord],
-    shapes: &mut Shapes,
-    fs: f64,
-    period: f64,
-) -> Result<()> {
-    let steps = lanes.first().map_or(0, |l| l.plan.chain.steps.len());
-    for j in 0..steps {
-        for l in lanes.iter_mut() {
-            l.begin_step(shapes, j, fs)?;
-        }
-        let mut servos: Vec<ServoLoop<M::State, L::State>> = Vec::new();
-        // Move the loops out, run them side by side, and put them back.
-        for l in lanes.iter_mut() {
-            servos.push(l.servo.take().expect("loop present"));
-        }
-        let n = lanes.first().map_or(0, |l| l.reference.position.len());
-        for r in records.iter_mut() {
-            ready(r, n)?;
-        }
-        let run = ServoLoop::run_lockstep(
-            &mut servos,
-            &lanes.iter().map(|l| &l.reference).collect::<Vec<_>>(),
-            records,
-        );
-        for (l, servo) in lanes.iter_mut().zip(servos) {
-            l.servo = Some(servo);
-        }
-        run?;
-        for (l, record) in lanes.iter_mut().zip(records.iter()) {
-            l.end_step(j, record, period);
+/// Most chains of a group that run side by side: two groups of four lanes for
+/// [`ServoLoop::run_lockstep`]. The others wait, each taking the place of a chain that ends.
+const LANES_AT_ONCE: usize = 8;
+
+/// Where a chain stands in its place: its lane, the next step to begin, and the samples of
+/// its current step (`len`) and how many of them have run (`done`).
+#[derive(Debug, Clone, Copy)]
+struct Place {
+    lane: usize,
+    next: usize,
+    done: usize,
+    len: usize,
+}
+
+/// The chains running side by side, in one order in three vectors (the loops contiguous, as
+/// [`ServoLoop::run_lockstep`] takes them): where each stands, its loop, its step's record.
+struct Places<S: FrictionState, C: ControlState> {
+    at: Vec<Place>,
+    servos: Vec<ServoLoop<S, C>>,
+    records: Vec<ErrorRecord>,
+}
+
+impl<S: FrictionState, C: ControlState> Default for Places<S, C> {
+    fn default() -> Self {
+        Self {
+            at: Vec::with_capacity(LANES_AT_ONCE),
+            servos: Vec::with_capacity(LANES_AT_ONCE),
+            records: Vec::with_capacity(LANES_AT_ONCE),
         }
     }
-    Ok(())
+}
+
+impl<S: FrictionState, C: ControlState> Places<S, C> {
+    /// Runs every chain of `lanes`, in order of entry, up to [`LANES_AT_ONCE`] side by side:
+    /// each segment runs, in lock-step, as many samples as the place nearest the end of its
+    /// step has left; then every step that has run all its samples ends (its metrics taken),
+    /// its chain's next step begins, and a chain that has no next step leaves its place to the
+    /// next waiting chain. Chains of unequal steps or lengths so keep the places full; each
+    /// chain's arithmetic is that of the chain alone, wherever and beside whatever it runs.
+    fn run<M: FrictionModel<State = S>, L: ControlLaw<State = C>>(
+        &mut self,
+        lanes: &mut [Lane<'_, M, L>],
+        scratch: &mut Scratch,
+        fs: f64,
+        period: f64,
+    ) -> Result<()> {
+        let mut waiting = 0..lanes.len();
+        loop {
+            // Fill the places, again while chains leave them at once (no steps left).
+            loop {
+                while self.at.len() < LANES_AT_ONCE {
+                    let Some(i) = waiting.next() else { break };
+                    self.enter(&mut lanes[i], i, scratch);
+                }
+                self.turn_steps(lanes, scratch, fs, period)?;
+                if self.at.len() == LANES_AT_ONCE || waiting.is_empty() {
+                    break;
+                }
+            }
+            let Some(n) = self.at.iter().map(|p| p.len - p.done).min() else {
+                return Ok(());
+            };
+            let references: Vec<(&Reference, usize)> = self
+                .at
+                .iter()
+                .map(|p| (&lanes[p.lane].reference, p.done))
+                .collect();
+            ServoLoop::run_lockstep(&mut self.servos, &references, n, &mut self.records)?;
+            for p in &mut self.at {
+                p.done += n;
+            }
+        }
+    }
+
+    /// Gives lane `i` a place (its loop, a reference buffer and a record from `scratch`),
+    /// before its first step.
+    fn enter<M: FrictionModel<State = S>, L: ControlLaw<State = C>>(
+        &mut self,
+        lane: &mut Lane<'_, M, L>,
+        i: usize,
+        scratch: &mut Scratch,
+    ) {
+        let Some(servo) = lane.servo.take() else {
+            return;
+        };
+        lane.reference = scratch.references.pop().unwrap_or_default();
+        self.servos.push(servo);
+        self.records.push(scratch.records.pop().unwrap_or_default());
+        self.at.push(Place {
+            lane: i,
+            next: 0,
+            done: 0,
+            len: 0,
+        });
+    }
+
+    /// In every place whose step has run all its samples: ends that step, begins the next
+    /// (again, while they have no samples), or, after the chain's last, empties the place.
+    fn turn_steps<M: FrictionModel<State = S>, L: ControlLaw<State = C>>(
+        &mut self,
+        lanes: &mut [Lane<'_, M, L>],
+        scratch: &mut Scratch,
+        fs: f64,
+        period: f64,
+    ) -> Result<()> {
+        let mut k = 0;
+        while k < self.at.len() {
+            let p = &mut self.at[k];
+            if p.done < p.len {
+                k += 1;
+                continue;
+            }
+            let lane = &mut lanes[p.lane];
+            if p.next > 0 {
+                lane.end_step(p.next - 1, &self.records[k], period);
+            }
+            if p.next < lane.plan.chain.steps.len() {
+                lane.begin_step(&mut self.servos[k], &mut scratch.shapes, p.next, fs)?;
+                (p.next, p.done, p.len) = (p.next + 1, 0, lane.reference.position.len());
+                ready(&mut self.records[k], p.len)?;
+            } else {
+                self.leave(k, lane, scratch);
+            }
+        }
+        Ok(())
+    }
+
+    /// Empties place `k` (of `lane`), its buffers back to `scratch`.
+    fn leave<M: FrictionModel<State = S>, L: ControlLaw<State = C>>(
+        &mut self,
+        k: usize,
+        lane: &mut Lane<'_, M, L>,
+        scratch: &mut Scratch,
+    ) {
+        self.at.swap_remove(k);
+        self.servos.swap_remove(k);
+        scratch.records.push(self.records.swap_remove(k));
+        scratch.references.push(std::mem::take(&mut lane.reference));
+    }
+
+    /// Empties every place (after an error: the buffers go back to `scratch` all the same).
+    fn release<M: FrictionModel<State = S>, L: ControlLaw<State = C>>(
+        &mut self,
+        lanes: &mut [Lane<'_, M, L>],
+        scratch: &mut Scratch,
+    ) {
+        while let Some(p) = self.at.last() {
+            let lane = p.lane;
+            self.leave(self.at.len() - 1, &mut lanes[lane], scratch);
+        }
+    }
 }
 
 /// One chain being run: its plan (the part that does not depend on the friction model or the
-/// law, compiled once), its loop, its validated friction per step, the reference and direction
-/// of its current step (the buffers reused from step to step), its results so far.
+/// law, compiled once), its loop (until it takes a place: [`Places`]), its validated friction
+/// per step, the reference and direction of its current step (the buffers reused from step to
+/// step), its results so far.
 struct Lane<'a, M: FrictionModel, L: ControlLaw> {
     plan: Plan<'a>,
     servo: Option<ServoLoop<M::State, L::State>>,
@@ -365,7 +451,7 @@ struct Lane<'a, M: FrictionModel, L: ControlLaw> {
 }
 
 impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
-    /// A lane of `chain` whose steps' references go into `reference`'s buffers; `settings` are
+    /// A lane of `chain` (its reference buffer given when it takes a place); `settings` are
     /// checked by [`run_chains`].
     fn new(
         stage: &Stage,
@@ -374,7 +460,6 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         law: &L,
         chain: &'a Chain,
         seed: u64,
-        reference: Reference,
     ) -> Result<Self> {
         let Chain { start, ref steps } = *chain;
         finite("start", start, "m")?;
@@ -415,18 +500,23 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
             plan: Plan::new(chain, settings, lookahead, stage.sample_rate)?,
             servo: Some(servo),
             params,
-            reference,
+            reference: Reference::default(),
             direction: 0.0,
             out: Vec::with_capacity(steps.len()),
         })
     }
 
-    /// Sets the friction for step `j` and makes its reference and direction current.
-    fn begin_step(&mut self, shapes: &mut Shapes, j: usize, fs: f64) -> Result<()> {
+    /// Sets `servo`'s friction (the loop of this lane) for step `j` and makes the step's
+    /// reference and direction current.
+    fn begin_step(
+        &mut self,
+        servo: &mut ServoLoop<M::State, L::State>,
+        shapes: &mut Shapes,
+        j: usize,
+        fs: f64,
+    ) -> Result<()> {
         self.direction = self.plan.reference(shapes, j, fs, &mut self.reference)?;
-        if let Some(servo) = self.servo.as_mut() {
-            servo.set_friction(&self.params[j]);
-        }
+        servo.set_friction(&self.params[j]);
         Ok(())
     }
 
@@ -436,25 +526,6 @@ impl<'a, M: FrictionModel, L: ControlLaw> Lane<'a, M, L> {
         if let Some(m) = self.plan.metrics(j, reference, direction, record, period) {
             self.out.push(m);
         }
-    }
-
-    /// Runs every step alone, recording each into `record`.
-    fn run_all(
-        &mut self,
-        shapes: &mut Shapes,
-        fs: f64,
-        period: f64,
-        record: &mut ErrorRecord,
-    ) -> Result<()> {
-        for j in 0..self.plan.chain.steps.len() {
-            self.begin_step(shapes, j, fs)?;
-            ready(record, self.reference.position.len())?;
-            if let Some(servo) = self.servo.as_mut() {
-                servo.run(&self.reference, record)?;
-            }
-            self.end_step(j, record, period);
-        }
-        Ok(())
     }
 }
 
@@ -540,14 +611,6 @@ impl<'a> Plan<'a> {
     fn profile(&self, from: f64, to: f64) -> Option<PointToPoint> {
         // Limits validated by the settings; a non-zero finite distance cannot fail.
         (to != from).then(|| self.settings.step_move.profile(to - from).ok())?
-    }
-
-    /// The sample count of every step at `fs` \[Hz\], in order.
-    #[inline(never)]
-    fn schedule(&self, fs: f64) -> Vec<usize> {
-        (0..self.chain.steps.len())
-            .map(|j| self.step_samples(self.from(j), self.chain.steps[j].target, fs))
-            .collect()
     }
 
     /// Samples in a step from `from` to `to` \[m\] at `fs` \[Hz\].
@@ -656,85 +719,5 @@ impl<'a> Plan<'a> {
                 &self.settings.metrics,
             )
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::control::Precision;
-    use crate::Pid;
-
-    fn settings(accel: f64, record: f64) -> ChainSettings {
-        ChainSettings {
-            step_move: StepMove {
-                accel,
-                vmax: None,
-                jerk: None,
-                snap: None,
-                record,
-            },
-            tolerances: vec![3e-9, 100e-9],
-            metrics: MetricSettings {
-                in_position_tol: 3e-9,
-                in_position_window: 0.02,
-            },
-            controller_precision: Precision::F64,
-        }
-    }
-
-    /// Fails if a thread's reused buffers carry anything from one call to the next: a step
-    /// shape of another move or record kept, a record or reference not emptied, a buffer too
-    /// short for a longer step. Each batch must give, after any others in this thread, what it
-    /// gives on a fresh thread (no buffers yet), side by side and one lane after the other.
-    #[test]
-    fn reused_buffers_change_no_result() {
-        let stage = Stage::als130h();
-        let pid = Pid {
-            kp: 4.18e5,
-            ki: 4.18e7,
-            kd: 894.0,
-            derivative_cutoff: Some(500.0),
-            kvff: 0.0,
-            kaff: 0.0,
-            ksff: 0.0,
-            feedforward_timing: Default::default(),
-        };
-        let ctrl = Controller::niasa(pid, 0.01, 4e6, 0.6, 1.0).unwrap();
-        let steps = |targets: &[f64]| Chain {
-            start: 0.0,
-            steps: targets
-                .iter()
-                .map(|&target| ChainStep {
-                    target,
-                    friction: None,
-                    recorded: true,
-                })
-                .collect(),
-        };
-        let (up, long, other) = (steps(&[1e-3, 0.0]), steps(&[2e-3]), steps(&[-1e-3, 0.0]));
-        type Batch<'a> = (ChainSettings, Vec<(Controller, &'a Chain, u64)>);
-        let batches: Vec<Batch> = vec![
-            (settings(1.0, 0.05), vec![(ctrl, &up, 1), (ctrl, &other, 2)]),
-            (settings(1.0, 0.08), vec![(ctrl, &up, 1), (ctrl, &long, 3)]),
-            (settings(4.0, 0.05), vec![(ctrl, &other, 2); 5]),
-            (settings(1.0, 0.05), vec![(ctrl, &long, 3)]),
-        ];
-        let fresh: Vec<String> = batches
-            .iter()
-            .map(|(s, lanes)| {
-                std::thread::scope(|t| {
-                    t.spawn(|| format!("{:?}", run_chains(&stage, s, lanes).unwrap()))
-                        .join()
-                        .unwrap()
-                })
-            })
-            .collect();
-        for _ in 0..2 {
-            for ((s, lanes), want) in batches.iter().zip(&fresh) {
-                let got = format!("{:?}", run_chains(&stage, s, lanes).unwrap());
-                assert_eq!(&got, want, "{s:?}");
-            }
-        }
     }
 }

@@ -265,22 +265,26 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         Ok(())
     }
 
-    /// Runs `loops` (all of one stage) side by side, sample by sample, each along its own
-    /// reference (all of the same length) into its own recorder. Every loop does exactly the
-    /// arithmetic it would do alone — results are bit for bit those of [`ServoLoop::run`] — but
-    /// the plant substeps of groups of four loops are interleaved, or on the AVX2 path run in
-    /// one vector register ([`Plant::advance_lanes`], on the instruction-set path
-    /// [`crate::simd::selected`]), so that their independent dependency chains (one `exp` per
-    /// substep) overlap in the processor; fewer than four left over run one by one.
+    /// Runs `loops` (all of one stage) side by side for `n` samples, each along its own
+    /// reference from its own first sample (`references[i]`: the reference and the index of its
+    /// first sample to run; every reference has at least `n` samples from there) into its own
+    /// recorder. Every loop does exactly the arithmetic it would do alone — results are bit
+    /// for bit those of [`ServoLoop::run`] — but the plant substeps of groups of four loops are
+    /// interleaved, or on the AVX2 path run in one vector register ([`Plant::advance_lanes`],
+    /// on the instruction-set path [`crate::simd::selected`]), so that their independent
+    /// dependency chains (one `exp` per substep) overlap in the processor; fewer than four left
+    /// over run one by one.
     pub(crate) fn run_lockstep<R: Recorder>(
         loops: &mut [ServoLoop<S, C>],
-        references: &[&Reference],
+        references: &[(&Reference, usize)],
+        n: usize,
         recs: &mut [R],
     ) -> Result<()> {
-        let n = references.first().map_or(0, |r| r.position.len());
-        debug_assert!(references.iter().all(|r| r.position.len() == n));
+        debug_assert!(references
+            .iter()
+            .all(|(r, first)| first + n <= r.position.len()));
         let m = loops.len();
-        for (servo, reference) in loops.iter_mut().zip(references) {
+        for (servo, (reference, _)) in loops.iter_mut().zip(references) {
             servo.prime(reference);
         }
         let mut drive = vec![(0.0, 0.0, 0.0); m];
@@ -292,7 +296,8 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         let simd = crate::simd::selected()?;
         for j in 0..n {
             for l in 0..m {
-                drive[l] = loops[l].control(references[l], j, &mut recs[l]);
+                let (reference, first) = references[l];
+                drive[l] = loops[l].control(reference, first + j, &mut recs[l]);
             }
             for (group, dr) in loops.chunks_mut(4).zip(drive.chunks(4)) {
                 if let Ok(g) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) {

@@ -193,10 +193,68 @@ fn lockstep_lanes_equal_single_chains_bit_for_bit() {
             "lane {k}"
         );
     }
-    // Different schedules (another move length) fall back to one after the other.
+    // A step of another length runs beside them all the same.
     let c = chain(&[3e-3], &stage);
     let mixed =
         niasa_core::run_chains(&stage, &settings(), &[(niasa, &a, 1), (niasa, &c, 1)]).unwrap();
     assert_eq!(format!("{:?}", mixed[0]), format!("{:?}", together[0]));
     assert_eq!(mixed[1].len(), 1);
+}
+
+/// Settings of `accel` \[m/s²\] moves and `record` \[s\] records, two tolerances.
+fn settings_of(accel: f64, record: f64) -> ChainSettings {
+    let mut s = settings();
+    s.step_move.accel = accel;
+    s.step_move.record = record;
+    s.tolerances = vec![3e-9, 100e-9];
+    s.metrics.in_position_window = 0.02;
+    s
+}
+
+/// Fails if a thread's reused buffers carry anything from one call to the next: a step
+/// shape of another move or record kept, a record or reference not emptied, a buffer too
+/// short for a longer step. Each batch must give, after any others in this thread, what it
+/// gives on a fresh thread (no buffers yet), whether its chains' steps are of one length or
+/// not.
+#[test]
+fn reused_buffers_change_no_result() {
+    let stage = Stage::als130h();
+    let ctrl = pid();
+    let bare = |targets: &[f64]| {
+        let mut c = chain(targets, &stage);
+        for s in &mut c.steps {
+            s.friction = None;
+        }
+        c
+    };
+    let (up, long, other) = (bare(&[1e-3, 0.0]), bare(&[2e-3]), bare(&[-1e-3, 0.0]));
+    type Batch<'a> = (ChainSettings, Vec<(Controller, &'a Chain, u64)>);
+    let batches: Vec<Batch> = vec![
+        (
+            settings_of(1.0, 0.05),
+            vec![(ctrl, &up, 1), (ctrl, &other, 2)],
+        ),
+        (
+            settings_of(1.0, 0.08),
+            vec![(ctrl, &up, 1), (ctrl, &long, 3)],
+        ),
+        (settings_of(4.0, 0.05), vec![(ctrl, &other, 2); 5]),
+        (settings_of(1.0, 0.05), vec![(ctrl, &long, 3)]),
+    ];
+    let fresh: Vec<String> = batches
+        .iter()
+        .map(|(s, lanes)| {
+            std::thread::scope(|t| {
+                t.spawn(|| format!("{:?}", niasa_core::run_chains(&stage, s, lanes).unwrap()))
+                    .join()
+                    .unwrap()
+            })
+        })
+        .collect();
+    for _ in 0..2 {
+        for ((s, lanes), want) in batches.iter().zip(&fresh) {
+            let got = format!("{:?}", niasa_core::run_chains(&stage, s, lanes).unwrap());
+            assert_eq!(&got, want, "{s:?}");
+        }
+    }
 }

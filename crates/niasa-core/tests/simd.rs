@@ -1,4 +1,7 @@
-//! Every instruction-set path of the lock-step lanes gives the bits of a chain run alone.
+//! Every instruction-set path of the lock-step lanes gives the bits of a chain run alone,
+//! whatever the chains beside it.
+
+use std::sync::Mutex;
 
 use niasa_core::control::Precision;
 use niasa_core::metrics::MetricSettings;
@@ -7,6 +10,45 @@ use niasa_core::{run_chain, run_chains, Chain, ChainSettings, ChainStep, Control
 use niasa_core::{Friction, Stage};
 
 mod common;
+
+/// Held by a test while it forces paths (the choice is the process's; tests run in threads).
+static PATHS: Mutex<()> = Mutex::new(());
+
+/// The paths this CPU runs, the portable one among them.
+fn paths() -> Vec<Simd> {
+    let paths: Vec<Simd> = Simd::ALL.into_iter().filter(|p| p.available()).collect();
+    assert!(paths.contains(&Simd::Portable));
+    paths
+}
+
+/// Fails unless each of `lanes` run together in one call, on every path, gives in every bit
+/// what it gives alone (the forced path read back).
+fn assert_lanes_alone(stage: &Stage, lanes: &[(Controller, &Chain, u64)]) {
+    let _paths = PATHS.lock().unwrap_or_else(|e| e.into_inner());
+    let alone: Vec<String> = lanes
+        .iter()
+        .map(|(c, ch, seed)| format!("{:?}", run_chain(stage, &settings(), c, ch, *seed).unwrap()))
+        .collect();
+    for path in paths() {
+        set_simd(Some(path)).unwrap();
+        assert_eq!(selected().unwrap(), path);
+        let together = run_chains(stage, &settings(), lanes).unwrap();
+        assert_eq!(together.len(), lanes.len());
+        for (k, got) in together.iter().enumerate() {
+            assert_eq!(alone[k], format!("{got:?}"), "lane {k} on {path:?}");
+        }
+    }
+    set_simd(None).unwrap();
+}
+
+/// The unquantised default stage: an ulp in a lane's position reaches the controller and the
+/// metrics.
+fn unquantised() -> Stage {
+    Stage {
+        encoder_resolution: 0.0,
+        ..Stage::als130h()
+    }
+}
 
 /// Steps up and back, each with its own Dahl friction: the default's, a softer one, and a
 /// stiff, weak one whose exponent reaches beyond −708 while the stage slides (the vector
@@ -49,42 +91,63 @@ fn settings() -> ChainSettings {
     }
 }
 
-/// Fails if a lane of a batch (two groups of four and a lone lane) differs from its chain run
-/// alone in any bit on any path this CPU runs, forced with `set_simd` — e.g. an AVX2 kernel
-/// whose operations are not the scalar kernel's in the same order, or a path that is never
-/// reached (the forced path is read back).
+/// Fails if a lane of a batch (two groups of four, and a ninth that waits for a place)
+/// differs from its chain run alone in any bit on any path this CPU runs, forced with
+/// `set_simd` — e.g. an AVX2 kernel whose operations are not the scalar kernel's in the same
+/// order, or a path that is never reached (the forced path is read back).
 #[test]
 fn every_path_gives_the_bits_of_a_chain_alone() {
-    // Without quantisation: an ulp in a lane's position reaches the controller and the metrics.
-    let stage = Stage {
-        encoder_resolution: 0.0,
-        ..Stage::als130h()
-    };
     let niasa = Controller::niasa(common::factory(), 0.01, 4e6, 0.6, 1.0).unwrap();
     let (up, down) = (chain(1.0), chain(-1.0));
     let lanes: Vec<(Controller, &Chain, u64)> = (0..9)
         .map(|k| (niasa, if k % 3 == 0 { &down } else { &up }, 100 + k as u64))
         .collect();
-    let alone: Vec<String> = lanes
+    assert_lanes_alone(&unquantised(), &lanes);
+}
+
+/// Fails if chains of unequal steps lose a bit or a step side by side: steps of other
+/// lengths (so a lane's step ends while the others' run on, and it begins its next at once),
+/// a hold (a step to where the chain stands), a chain of no steps and one of a single step
+/// (their places refilled at once), more chains than places (the waiting ones refilled where
+/// chains end), two controller kinds, a step whose metrics are not kept — e.g. a lane that
+/// restarts its step's record or reference mid-step, a place refilled with another lane's
+/// loop or buffers left over, or a chain that never gets a place.
+#[test]
+fn unequal_chains_run_side_by_side_with_the_bits_of_each_alone() {
+    let niasa = Controller::niasa(common::factory(), 0.01, 4e6, 0.6, 1.0).unwrap();
+    let pid = Controller::pid(common::factory());
+    let targets: [&[f64]; 6] = [
+        &[5e-3, 0.0, 2e-3],
+        &[1e-3],
+        &[],
+        &[2.5e-3, 2.5e-3, -1e-3, 4e-3],
+        &[-3e-3, 0.0],
+        &[0.0, 1.5e-3],
+    ];
+    let chains: Vec<Chain> = targets
         .iter()
-        .map(|(c, ch, seed)| {
-            format!(
-                "{:?}",
-                run_chain(&stage, &settings(), c, ch, *seed).unwrap()
-            )
+        .enumerate()
+        .map(|(i, t)| Chain {
+            start: 0.0,
+            steps: t
+                .iter()
+                .enumerate()
+                .map(|(j, &target)| ChainStep {
+                    target,
+                    friction: None,
+                    recorded: (i + j) % 4 != 3,
+                })
+                .collect(),
         })
         .collect();
-    let paths: Vec<Simd> = Simd::ALL.into_iter().filter(|p| p.available()).collect();
-    assert!(paths.contains(&Simd::Portable));
-    for path in paths {
-        set_simd(Some(path)).unwrap();
-        assert_eq!(selected().unwrap(), path);
-        let together = run_chains(&stage, &settings(), &lanes).unwrap();
-        for (k, got) in together.iter().enumerate() {
-            assert_eq!(alone[k], format!("{got:?}"), "lane {k} on {path:?}");
-        }
-    }
-    set_simd(None).unwrap();
+    let lanes: Vec<(Controller, &Chain, u64)> = (0..13)
+        .map(|k| {
+            let c = if k % 5 == 2 { pid } else { niasa };
+            (c, &chains[k % chains.len()], 7 + k as u64)
+        })
+        .collect();
+    assert_lanes_alone(&unquantised(), &lanes);
+    assert_lanes_alone(&Stage::als130h(), &lanes[..3]);
 }
 
 /// Fails if forcing a path this CPU cannot run is accepted instead of an error naming `simd`.
