@@ -4,11 +4,12 @@ What it measures
 ----------------
 The work of one point of ``bench_map.py``'s map (PID+NIASA on the default stage, factory PID,
 the 5 mm move at 1 m/s², friction drawn per step, 1 s record) as its campaign runs it: chains
-of one controller in batches of four, in lock-step (the four-lane plant kernel, which a
-campaign of one or two passes per controller never reaches). Run it under valgrind for ``N``
-and ``2N`` batches; the difference of the instruction counts over the difference of control
-samples (``4 N`` chains of 11 steps of 9131 samples) is the build's instructions per sample of
-a map (the interpreter's start-up, the imports and the set-up cancel)::
+of one controller, ``4 N`` of them, in executor batches of up to eight run in lock-step (the
+four-lane plant kernel, which a campaign of one or two passes per controller never reaches).
+Run it under valgrind for ``N`` and ``2N``; the difference of the instruction counts over the
+difference of control samples (``4 N`` chains of 11 steps of 9131 samples) is the build's
+instructions per sample of a map (the interpreter's start-up, the imports and the set-up
+cancel)::
 
     valgrind --tool=callgrind --branch-sim=yes python benches/icount_map.py 1
     valgrind --tool=callgrind --branch-sim=yes python benches/icount_map.py 2
@@ -34,7 +35,7 @@ from niasa.campaigns.laws import tunable
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("batches", type=int, help="batches of four chains (10 steps + warm-up)")
+    p.add_argument("batches", type=int, help="N: 4 N chains (10 steps + warm-up each)")
     p.add_argument("--sigma-ratio", type=float, default=0.91461, help="sigma_hat / sigma [-]")
     p.add_argument("--tau-d", type=float, default=0.013797, help="design time constant [s]")
     args = p.parse_args()
