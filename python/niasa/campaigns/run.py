@@ -62,9 +62,9 @@ class _ChainTask:
 
 
 _BATCH = 8
-"""Chains per executor task, all of one controller kind: niasa-core runs a batch's chains in
-lock-step in one thread, their plant substeps in groups of eight, then four, interleaved or in
-vector registers (bit-for-bit the results of one chain at a time)."""
+"""Chains per executor task, all of one controller kind: niasa-core runs a batch's chains side
+by side in lock-step in one thread (up to eight at once), their plant substeps in groups of
+four, interleaved or in vector registers (bit-for-bit the results of one chain at a time)."""
 
 
 def _batches(todo: list[_ChainTask]) -> list[list[_ChainTask]]:
