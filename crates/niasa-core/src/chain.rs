@@ -277,8 +277,8 @@ fn run_group<M: FrictionModel, L: ControlLaw>(
         .iter()
         .map(|(law, chain, seed)| Lane::new(stage, settings, model, law, chain, *seed))
         .collect::<Result<Vec<_>>>()?;
-    let mut places = Places::default();
-    let run = places.run(&mut prepared, scratch, stage.sample_rate, stage.period());
+    let mut places = Places::new(stage.sample_rate, stage.period());
+    let run = places.run(&mut prepared, scratch);
     places.release(&mut prepared, scratch);
     run?;
     Ok(prepared.into_iter().map(|l| l.out).collect())
@@ -299,24 +299,28 @@ struct Place {
 }
 
 /// The chains running side by side, in one order in three vectors (the loops contiguous, as
-/// [`ServoLoop::run_lockstep`] takes them): where each stands, its loop, its step's record.
+/// [`ServoLoop::run_lockstep`] takes them): where each stands, its loop, its step's record;
+/// and the stage's sample rate `fs` \[Hz\] and period \[s\].
 struct Places<S: FrictionState, C: ControlState> {
     at: Vec<Place>,
     servos: Vec<ServoLoop<S, C>>,
     records: Vec<ErrorRecord>,
+    fs: f64,
+    period: f64,
 }
 
-impl<S: FrictionState, C: ControlState> Default for Places<S, C> {
-    fn default() -> Self {
+impl<S: FrictionState, C: ControlState> Places<S, C> {
+    /// No chain yet, on a stage of sample rate `fs` \[Hz\] and period `period` \[s\].
+    fn new(fs: f64, period: f64) -> Self {
         Self {
             at: Vec::with_capacity(LANES_AT_ONCE),
             servos: Vec::with_capacity(LANES_AT_ONCE),
             records: Vec::with_capacity(LANES_AT_ONCE),
+            fs,
+            period,
         }
     }
-}
 
-impl<S: FrictionState, C: ControlState> Places<S, C> {
     /// Runs every chain of `lanes`, in order of entry, up to [`LANES_AT_ONCE`] side by side:
     /// each segment runs, in lock-step, as many samples as the place nearest the end of its
     /// step has left; then every step that has run all its samples ends (its metrics taken),
@@ -327,8 +331,6 @@ impl<S: FrictionState, C: ControlState> Places<S, C> {
         &mut self,
         lanes: &mut [Lane<'_, M, L>],
         scratch: &mut Scratch,
-        fs: f64,
-        period: f64,
     ) -> Result<()> {
         let mut waiting = 0..lanes.len();
         loop {
@@ -338,7 +340,7 @@ impl<S: FrictionState, C: ControlState> Places<S, C> {
                     let Some(i) = waiting.next() else { break };
                     self.enter(&mut lanes[i], i, scratch);
                 }
-                self.turn_steps(lanes, scratch, fs, period)?;
+                self.turn_steps(lanes, scratch)?;
                 if self.at.len() == LANES_AT_ONCE || waiting.is_empty() {
                     break;
                 }
@@ -386,8 +388,6 @@ impl<S: FrictionState, C: ControlState> Places<S, C> {
         &mut self,
         lanes: &mut [Lane<'_, M, L>],
         scratch: &mut Scratch,
-        fs: f64,
-        period: f64,
     ) -> Result<()> {
         let mut k = 0;
         while k < self.at.len() {
@@ -398,10 +398,10 @@ impl<S: FrictionState, C: ControlState> Places<S, C> {
             }
             let lane = &mut lanes[p.lane];
             if p.next > 0 {
-                lane.end_step(p.next - 1, &self.records[k], period);
+                lane.end_step(p.next - 1, &self.records[k], self.period);
             }
             if p.next < lane.plan.chain.steps.len() {
-                lane.begin_step(&mut self.servos[k], &mut scratch.shapes, p.next, fs)?;
+                lane.begin_step(&mut self.servos[k], &mut scratch.shapes, p.next, self.fs)?;
                 (p.next, p.done, p.len) = (p.next + 1, 0, lane.reference.position.len());
                 ready(&mut self.records[k], p.len)?;
             } else {
