@@ -29,13 +29,18 @@ fn factory_pid() -> niasa_core::Pid {
     }
 }
 
+/// PID + NIASA of every benchmark: the factory PID, tau_d 0.01 s, the model's sigma 4e6 N/m,
+/// fc 0.6 N and shape 1.
+fn pid_niasa() -> Controller {
+    Controller::niasa(factory_pid(), 0.01, 4e6, 0.6, 1.0).expect("valid controller")
+}
+
 fn bench_loop(c: &mut Criterion) {
     let move_ = PointToPoint::new(5e-3, 1.0, None, None).expect("valid move");
     let n = 8000; // one second at 8 kHz
     let reference =
         Reference::sample(|t| move_.sample(t), 0.0, n, 8000.0, move_.duration()).unwrap();
-    let controller =
-        Controller::niasa(factory_pid(), 0.01, 4e6, 0.6, 1.0).expect("valid controller");
+    let controller = pid_niasa();
     let mut group = c.benchmark_group("pid_niasa_default_stage");
     group.throughput(Throughput::Elements(n as u64));
     for substeps in [4usize, 8] {
@@ -88,66 +93,110 @@ fn minimal_loop(stage: &Stage, dahl: &Dahl, pid: &niasa_core::Pid, reference: &[
 }
 
 /// A campaign's unit — chains of steps (5 mm up then back at 10 m/s², 0.25 s record each, all
-/// metrics; PID + NIASA on the default stage with every feature on: noise, quantisation, the
-/// one-sample delay, 4 substeps) — in batches of 1, 4 and 8 chains run in lock-step in one
-/// thread, on each instruction-set path this CPU runs (`simd/<path>/<chains>`); and, in the
-/// same group (the same run), the minimal scalar loop of the same arithmetic over the same
+/// metrics; PID + NIASA with every feature of the stage on: noise, quantisation, the one-sample
+/// delay, 4 substeps) — as `bench_lanes` and `bench_lanes_friction` run it.
+struct CampaignUnit {
+    controller: Controller,
+    chain: Chain,
+    settings: ChainSettings,
+    /// The move of one step.
+    move_: PointToPoint,
+    /// Control samples of one step.
+    per_step: usize,
+}
+
+impl CampaignUnit {
+    fn new() -> CampaignUnit {
+        let move_ = PointToPoint::new(5e-3, 10.0, None, None).unwrap();
+        let record = 0.25;
+        let per_step = ((move_.duration() + record) * 8000.0).round() as usize;
+        CampaignUnit {
+            controller: pid_niasa(),
+            chain: Chain {
+                start: 0.0,
+                steps: [5e-3, 0.0]
+                    .iter()
+                    .map(|&target| ChainStep {
+                        target,
+                        friction: None,
+                        recorded: true,
+                    })
+                    .collect(),
+            },
+            settings: ChainSettings {
+                step_move: StepMove {
+                    accel: 10.0,
+                    vmax: None,
+                    jerk: None,
+                    snap: None,
+                    record,
+                },
+                tolerances: vec![3e-9, 5e-9, 10e-9, 20e-9, 50e-9, 100e-9],
+                metrics: MetricSettings {
+                    in_position_tol: 3e-9,
+                    in_position_window: 0.1,
+                },
+                controller_precision: Precision::F64,
+            },
+            move_,
+            per_step,
+        }
+    }
+
+    /// Control samples of one chain (its two steps).
+    fn per_chain(&self) -> u64 {
+        2 * self.per_step as u64
+    }
+
+    /// Benchmarks `id`: batches of `lanes` chains on `stage` run in lock-step in one thread
+    /// (on the path `set_simd` selects), throughput in control samples.
+    fn bench<M: criterion::measurement::Measurement>(
+        &self,
+        group: &mut criterion::BenchmarkGroup<'_, M>,
+        id: BenchmarkId,
+        stage: &Stage,
+        lanes: usize,
+    ) {
+        group.throughput(Throughput::Elements(self.per_chain() * lanes as u64));
+        group.bench_with_input(id, &lanes, |b, &lanes| {
+            let mut seed = 0u64;
+            b.iter(|| {
+                seed += 1;
+                let batch: Vec<_> = (0..lanes)
+                    .map(|k| (self.controller, &self.chain, seed * 16 + k as u64))
+                    .collect();
+                run_chains(stage, &self.settings, &batch).expect("runs")
+            })
+        });
+    }
+}
+
+/// The campaign unit in batches of 1, 4 and 8 chains run in lock-step in one thread on the
+/// default stage, on each instruction-set path this CPU runs (`simd/<path>/<chains>`); and, in
+/// the same group (the same run), the minimal scalar loop of the same arithmetic over the same
 /// number of samples, so that the ratio campaign / minimal loop is read from one run.
 fn bench_lanes(c: &mut Criterion) {
     let stage = Stage::als130h();
-    let controller =
-        Controller::niasa(factory_pid(), 0.01, 4e6, 0.6, 1.0).expect("valid controller");
-    let chain = Chain {
-        start: 0.0,
-        steps: [5e-3, 0.0]
-            .iter()
-            .map(|&target| ChainStep {
-                target,
-                friction: None,
-                recorded: true,
-            })
-            .collect(),
-    };
-    let settings = ChainSettings {
-        step_move: StepMove {
-            accel: 10.0,
-            vmax: None,
-            jerk: None,
-            snap: None,
-            record: 0.25,
-        },
-        tolerances: vec![3e-9, 5e-9, 10e-9, 20e-9, 50e-9, 100e-9],
-        metrics: MetricSettings {
-            in_position_tol: 3e-9,
-            in_position_window: 0.1,
-        },
-        controller_precision: Precision::F64,
-    };
-    let move_ = PointToPoint::new(5e-3, 10.0, None, None).unwrap();
-    let per_step = ((move_.duration() + 0.25) * 8000.0).round() as usize;
-    let per_chain = 2 * per_step as u64;
+    let unit = CampaignUnit::new();
     let mut group = c.benchmark_group("chains_lockstep");
     for path in Simd::ALL.into_iter().filter(|p| p.available()) {
         set_simd(Some(path)).expect("available");
         for lanes in [1usize, 4, 8] {
-            group.throughput(Throughput::Elements(per_chain * lanes as u64));
             let id = BenchmarkId::new(format!("simd/{}", path.name()), lanes);
-            group.bench_with_input(id, &lanes, |b, &lanes| {
-                let mut seed = 0u64;
-                b.iter(|| {
-                    seed += 1;
-                    let batch: Vec<_> = (0..lanes)
-                        .map(|k| (controller, &chain, seed * 16 + k as u64))
-                        .collect();
-                    run_chains(&stage, &settings, &batch).expect("runs")
-                })
-            });
+            unit.bench(&mut group, id, &stage, lanes);
         }
     }
     set_simd(None).expect("the default");
-    let up = Reference::sample(|t| move_.sample(t), 0.0, per_step, 8000.0, move_.duration())
-        .unwrap()
-        .position;
+    let move_ = &unit.move_;
+    let up = Reference::sample(
+        |t| move_.sample(t),
+        0.0,
+        unit.per_step,
+        8000.0,
+        move_.duration(),
+    )
+    .unwrap()
+    .position;
     let reference: Vec<f64> = up
         .iter()
         .copied()
@@ -157,26 +206,19 @@ fn bench_lanes(c: &mut Criterion) {
         panic!("the default stage has Dahl friction");
     };
     let pid = factory_pid();
-    group.throughput(Throughput::Elements(per_chain));
+    group.throughput(Throughput::Elements(unit.per_chain()));
     group.bench_function("minimal_scalar_loop", |b| {
         b.iter(|| minimal_loop(&stage, &dahl, &pid, std::hint::black_box(&reference)))
     });
     group.finish();
 }
 
-/// Per-sample cost of each friction model and of the structural mode: the loop of
-/// `bench_loop` (4 substeps) on the default stage with each model (matched to the default Dahl
-/// as in the report's section 14), rigid and with the flexible default's mode.
-fn bench_models(c: &mut Criterion) {
-    let move_ = PointToPoint::new(5e-3, 1.0, None, None).expect("valid move");
-    let n = 8000;
-    let reference =
-        Reference::sample(|t| move_.sample(t), 0.0, n, 8000.0, move_.duration()).unwrap();
-    let controller =
-        Controller::niasa(factory_pid(), 0.01, 4e6, 0.6, 1.0).expect("valid controller");
+/// The friction family, each model matched to the default stage's Dahl friction (as in the
+/// report's section 14): `(name, model)`, the default Dahl first.
+fn friction_family() -> Vec<(&'static str, Friction)> {
     let dahl = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
     let sigma0 = 0.65 * dahl.sigma;
-    let models = [
+    vec![
         ("Dahl", Friction::Dahl(dahl)),
         (
             "LuGre",
@@ -199,7 +241,42 @@ fn bench_models(c: &mut Criterion) {
                 GeneralizedMaxwellSlip::matching(&dahl, 8, 3948.0, 0.0, 1e-3, 1.5, 640.0).unwrap(),
             ),
         ),
-    ];
+    ]
+}
+
+/// The campaign unit in batches of 1 and 4 chains in lock-step on the path selected (the best
+/// this CPU runs, unless `NIASA_SIMD` forces one), on the default stage with each friction
+/// model of the family (`<model>/<chains>`), Dahl of shape 2 included: on the AVX2 path only
+/// shape-1 Dahl's four lanes are vector code, every other model runs its lanes scalar.
+fn bench_lanes_friction(c: &mut Criterion) {
+    set_simd(None).expect("the default");
+    let unit = CampaignUnit::new();
+    let shape2 = Dahl::new(8.66e6, 0.64, 2.0).unwrap();
+    let mut family = friction_family();
+    family.insert(1, ("Dahl_shape2", Friction::Dahl(shape2)));
+    let mut group = c.benchmark_group("chains_lockstep_friction");
+    for (name, friction) in family {
+        let stage = Stage {
+            friction: Some(friction),
+            ..Stage::als130h()
+        };
+        for lanes in [1usize, 4] {
+            unit.bench(&mut group, BenchmarkId::new(name, lanes), &stage, lanes);
+        }
+    }
+    group.finish();
+}
+
+/// Per-sample cost of each friction model and of the structural mode: the loop of
+/// `bench_loop` (4 substeps) on the default stage with each model of [`friction_family`],
+/// rigid and with the flexible default's mode.
+fn bench_models(c: &mut Criterion) {
+    let move_ = PointToPoint::new(5e-3, 1.0, None, None).expect("valid move");
+    let n = 8000;
+    let reference =
+        Reference::sample(|t| move_.sample(t), 0.0, n, 8000.0, move_.duration()).unwrap();
+    let controller = pid_niasa();
+    let models = friction_family();
     let mut group = c.benchmark_group("friction_models");
     group.throughput(Throughput::Elements(n as u64));
     for (name, friction) in models {
@@ -223,5 +300,11 @@ fn bench_models(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_loop, bench_lanes, bench_models);
+criterion_group!(
+    benches,
+    bench_loop,
+    bench_lanes,
+    bench_lanes_friction,
+    bench_models
+);
 criterion_main!(benches);
