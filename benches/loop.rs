@@ -112,17 +112,7 @@ impl CampaignUnit {
         let per_step = ((move_.duration() + record) * 8000.0).round() as usize;
         CampaignUnit {
             controller: pid_niasa(),
-            chain: Chain {
-                start: 0.0,
-                steps: [5e-3, 0.0]
-                    .iter()
-                    .map(|&target| ChainStep {
-                        target,
-                        friction: None,
-                        recorded: true,
-                    })
-                    .collect(),
-            },
+            chain: up_and_back(5e-3),
             settings: ChainSettings {
                 step_move: StepMove {
                     accel: 10.0,
@@ -157,17 +147,48 @@ impl CampaignUnit {
         stage: &Stage,
         lanes: usize,
     ) {
-        group.throughput(Throughput::Elements(self.per_chain() * lanes as u64));
-        group.bench_with_input(id, &lanes, |b, &lanes| {
+        let chains = vec![&self.chain; lanes];
+        self.bench_batch(group, id, stage, &chains, self.per_chain() * lanes as u64);
+    }
+
+    /// Benchmarks `id`: the batch `chains` (`samples` control samples in all) on `stage` run in
+    /// lock-step in one thread, a new noise seed for each lane every iteration.
+    fn bench_batch<M: criterion::measurement::Measurement>(
+        &self,
+        group: &mut criterion::BenchmarkGroup<'_, M>,
+        id: BenchmarkId,
+        stage: &Stage,
+        chains: &[&Chain],
+        samples: u64,
+    ) {
+        group.throughput(Throughput::Elements(samples));
+        group.bench_function(id, |b| {
             let mut seed = 0u64;
             b.iter(|| {
                 seed += 1;
-                let batch: Vec<_> = (0..lanes)
-                    .map(|k| (self.controller, &self.chain, seed * 16 + k as u64))
+                let batch: Vec<_> = chains
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &c)| (self.controller, c, seed * 16 + k as u64))
                     .collect();
                 run_chains(stage, &self.settings, &batch).expect("runs")
             })
         });
+    }
+}
+
+/// A chain of two steps: `distance` \[m\] from 0 and back, in the stage's own friction.
+fn up_and_back(distance: f64) -> Chain {
+    Chain {
+        start: 0.0,
+        steps: [distance, 0.0]
+            .iter()
+            .map(|&target| ChainStep {
+                target,
+                friction: None,
+                recorded: true,
+            })
+            .collect(),
     }
 }
 
@@ -187,6 +208,7 @@ fn bench_lanes(c: &mut Criterion) {
         }
     }
     set_simd(None).expect("the default");
+    unequal_chains(&mut group, &unit, &stage);
     let move_ = &unit.move_;
     let up = Reference::sample(
         |t| move_.sample(t),
@@ -211,6 +233,37 @@ fn bench_lanes(c: &mut Criterion) {
         b.iter(|| minimal_loop(&stage, &dahl, &pid, std::hint::black_box(&reference)))
     });
     group.finish();
+}
+
+/// Batches of 4 and 8 chains whose steps all differ in length (chain k moves
+/// `5 mm × (0.6 + 0.1 k)` and back, so no two lanes' steps end together) on the default path
+/// (`unequal/<chains>`): a lane whose step ends begins its next at once, beside the others.
+/// Before lanes kept their places, such chains ran one after the other (the `simd/*/1` figure).
+fn unequal_chains<M: criterion::measurement::Measurement>(
+    group: &mut criterion::BenchmarkGroup<'_, M>,
+    unit: &CampaignUnit,
+    stage: &Stage,
+) {
+    let chains: Vec<Chain> = (0..8)
+        .map(|k| up_and_back(5e-3 * (0.6 + 0.1 * k as f64)))
+        .collect();
+    let record = unit.settings.step_move.record;
+    let samples = |c: &Chain| -> u64 {
+        let d = c.steps[0].target;
+        let n = unit.settings.step_move.profile(d).unwrap().duration() + record;
+        2 * (n * stage.sample_rate).round() as u64
+    };
+    for lanes in [4usize, 8] {
+        let batch: Vec<&Chain> = chains[..lanes].iter().collect();
+        let total = batch.iter().map(|c| samples(c)).sum();
+        unit.bench_batch(
+            group,
+            BenchmarkId::new("unequal", lanes),
+            stage,
+            &batch,
+            total,
+        );
+    }
 }
 
 /// The friction family, each model matched to the default stage's Dahl friction (as in the
