@@ -24,6 +24,7 @@ pub mod friction;
 pub mod linear;
 pub mod metrics;
 pub mod mode;
+mod noise;
 pub mod plant;
 pub mod profile;
 pub mod sim;
