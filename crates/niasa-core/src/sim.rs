@@ -23,15 +23,12 @@
 //! non-zero), so the same seed gives the same noise whatever the controller: comparisons are
 //! paired.
 
-use rand::SeedableRng;
-use rand_distr::{Distribution, StandardNormal};
-use rand_xoshiro::Xoshiro256PlusPlus;
-
 use crate::amplifier::Amplifier;
 use crate::control::{ControlLaw, ControlStart, ControlState, Controller};
 use crate::encoder::Quantiser;
 use crate::error::{finite, NiasaError, Result};
 use crate::friction::{Friction, FrictionModel, FrictionState};
+use crate::noise::{normals_four, NoiseRng};
 use crate::plant::{Plant, PlantState, NO_FRICTION};
 use crate::profile::Reference;
 use crate::stage::Stage;
@@ -56,12 +53,6 @@ pub struct Start {
     /// `simulate(..., controller_precision=...)`).
     #[cfg_attr(feature = "serde", serde(skip))]
     pub controller_precision: crate::control::Precision,
-}
-
-/// One standard-normal draw.
-#[inline(always)]
-fn normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
-    StandardNormal.sample(rng)
 }
 
 /// Checks that a reference's channels (and its injection, if any) agree in length and are
@@ -146,7 +137,7 @@ pub(crate) struct ServoLoop<S: FrictionState, C: ControlState> {
     amp: Amplifier,
     inv_kf: f64,
     quantiser: Quantiser,
-    rng: Xoshiro256PlusPlus,
+    rng: NoiseRng,
     sensor_noise: f64,
     force_noise: f64,
     limit: f64,
@@ -218,7 +209,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             amp,
             inv_kf: 1.0 / amp.force_constant,
             quantiser,
-            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            rng: NoiseRng::seed_from_u64(seed),
             sensor_noise: stage.sensor_noise,
             force_noise: stage.force_noise,
             limit: 10.0 * stage.travel,
@@ -294,10 +285,26 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             return Ok(());
         };
         let simd = crate::simd::selected()?;
+        // One stage, so one noise level: every loop draws the same count a sample.
+        let draws = loops.first().map_or(0, |l| l.draws());
+        debug_assert!(loops.iter().all(|l| l.draws() == draws));
         for j in 0..n {
-            for l in 0..m {
-                let (reference, first) = references[l];
-                drive[l] = loops[l].control(reference, first + j, &mut recs[l]);
+            for (g, group) in loops.chunks_mut(4).enumerate() {
+                let Ok(four) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) else {
+                    for (k, servo) in group.iter_mut().enumerate() {
+                        let l = 4 * g + k;
+                        let (reference, first) = references[l];
+                        drive[l] = servo.control(reference, first + j, &mut recs[l]);
+                    }
+                    continue;
+                };
+                let normals = normals_four(four.each_mut().map(|s| &mut s.rng), draws, simd);
+                for (k, servo) in four.iter_mut().enumerate() {
+                    let l = 4 * g + k;
+                    let (reference, first) = references[l];
+                    let noise = servo.noise_of([normals[0][k], normals[1][k]]);
+                    drive[l] = servo.control_with(reference, first + j, noise, &mut recs[l]);
+                }
             }
             for (group, dr) in loops.chunks_mut(4).zip(drive.chunks(4)) {
                 if let Ok(g) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) {
@@ -328,9 +335,28 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         self.finish_sample(u)
     }
 
-    /// The first part of sample `j`: noise, measurement, controller, delay line, amplifier,
-    /// record. Returns the current command \[A\], the force disturbance \[N\] and the controller
-    /// output \[N\] for the plant step that follows.
+    /// The standard-normal draws a sample takes from the noise stream: the sensor's, then the
+    /// force's, each when its level is not zero (a draw of a zero level would still move the
+    /// stream).
+    fn draws(&self) -> usize {
+        usize::from(self.sensor_noise > 0.0) + usize::from(self.force_noise > 0.0)
+    }
+
+    /// Sample `j`'s noise: the sensor noise \[m\] and the force disturbance \[N\] from
+    /// `normals`, this sample's [`ServoLoop::draws`] draws in order.
+    #[inline(always)]
+    fn noise_of(&self, normals: [f64; 2]) -> (f64, f64) {
+        let (sn, fnz) = (self.sensor_noise, self.force_noise);
+        let noise_x = if sn > 0.0 { sn * normals[0] } else { 0.0 };
+        let noise_f = if fnz > 0.0 {
+            fnz * normals[usize::from(sn > 0.0)]
+        } else {
+            0.0
+        };
+        (noise_x, noise_f)
+    }
+
+    /// The first part of sample `j`: noise (this loop's draws), then [`ServoLoop::control_with`].
     #[inline(always)]
     fn control<R: Recorder>(
         &mut self,
@@ -338,18 +364,26 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         j: usize,
         rec: &mut R,
     ) -> (f64, f64, f64) {
-        let (sn, fnz) = (self.sensor_noise, self.force_noise);
+        let mut normals = [0.0; 2];
+        for n in normals.iter_mut().take(self.draws()) {
+            *n = self.rng.normal();
+        }
+        let noise = self.noise_of(normals);
+        self.control_with(reference, j, noise, rec)
+    }
+
+    /// Sample `j` after its noise `(sensor [m], force [N])`: measurement, controller, delay
+    /// line, amplifier, record. Returns the current command \[A\], the force disturbance \[N\]
+    /// and the controller output \[N\] for the plant step that follows.
+    #[inline(always)]
+    fn control_with<R: Recorder>(
+        &mut self,
+        reference: &Reference,
+        j: usize,
+        (noise_x, noise_f): (f64, f64),
+        rec: &mut R,
+    ) -> (f64, f64, f64) {
         let delay = self.pending.len();
-        let noise_x = if sn > 0.0 {
-            sn * normal(&mut self.rng)
-        } else {
-            0.0
-        };
-        let noise_f = if fnz > 0.0 {
-            fnz * normal(&mut self.rng)
-        } else {
-            0.0
-        };
         let measured = self.quantiser.measure(self.ps.x + noise_x);
         let r = reference.position[j];
         let (vff, aff, sff) = if self.interval_ff {
