@@ -109,25 +109,22 @@ unsafe fn normals_four_avx2(rngs: [&mut NoiseRng; 4], draws: usize) -> [[f64; 4]
             }
         }
     };
-    let rotl = |x: __m256i, k: i32| -> __m256i {
-        // Shift counts as registers: the immediates' const generics cannot take `k`.
-        let (l, r) = (_mm_cvtsi32_si128(k), _mm_cvtsi32_si128(64 - k));
-        _mm256_or_si256(_mm256_sll_epi64(x, l), _mm256_srl_epi64(x, r))
-    };
     let mut rngs = rngs;
     let mut s = load(&rngs);
     let mut out = [[0.0; 4]; 2];
     let table = ZIG_NORM_X.as_ptr();
     for row in out.iter_mut().take(draws) {
         let saved = s;
-        let bits = _mm256_add_epi64(rotl(_mm256_add_epi64(s[0], s[3]), 23), s[0]);
+        let sum = _mm256_add_epi64(s[0], s[3]);
+        let rotated = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
+        let bits = _mm256_add_epi64(rotated, s[0]);
         let t = _mm256_slli_epi64::<17>(s[1]);
         s[2] = _mm256_xor_si256(s[2], s[0]);
         s[3] = _mm256_xor_si256(s[3], s[1]);
         s[1] = _mm256_xor_si256(s[1], s[2]);
         s[0] = _mm256_xor_si256(s[0], s[3]);
         s[2] = _mm256_xor_si256(s[2], t);
-        s[3] = rotl(s[3], 45);
+        s[3] = _mm256_or_si256(_mm256_slli_epi64::<45>(s[3]), _mm256_srli_epi64::<19>(s[3]));
         let i = _mm256_and_si256(bits, _mm256_set1_epi64x(0xff));
         let xi = _mm256_i64gather_pd::<8>(table, i);
         let xi1 = _mm256_i64gather_pd::<8>(table.add(1), i);
