@@ -9,9 +9,11 @@
 //! machines have no AVX-512 CPU to prove one on; an AVX-512 CPU runs the AVX2 path.
 //!
 //! What is vector code: the plant substeps of four shape-1 Dahl lanes without a structural mode
-//! (the campaigns' default stage). Other friction models, a Dahl shape other than 1, a stage
-//! with a structural mode, a group of fewer than four lanes, every controller, noise draw and
-//! recorder run lane by lane (the portable code) on either path.
+//! (the campaigns' default stage), and the noise draws of every group of four lanes (the
+//! streams' xoshiro256++ step and the ziggurat's common case, `crate::noise`). Other friction
+//! models, a Dahl shape other than 1, a stage with a structural mode, a group of fewer than
+//! four lanes, every controller and recorder run lane by lane (the portable code) on either
+//! path.
 //!
 //! The choice: [`Simd::best`] (the widest path the CPU has), unless the environment variable
 //! `NIASA_SIMD` (`portable` or `avx2`; read once per process) or [`set_simd`] forces one.
