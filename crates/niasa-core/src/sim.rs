@@ -19,7 +19,8 @@
 //! at rest starts with its delay line holding the feedforward of the first d intervals (added to
 //! the held integral), as a trajectory generator issues it ahead of the move. `Sampled` uses
 //! `kvff v_ref[k] + kaff a_ref[k]` and delays it with the feedback. Noise comes from one seeded
-//! `Xoshiro256PlusPlus` stream, drawn in a fixed order (sensor, then force, each when its level is
+//! xoshiro256++ stream (`crate::noise`: `rand_xoshiro`'s `Xoshiro256PlusPlus`, word for word),
+//! drawn in a fixed order (sensor, then force, each when its level is
 //! non-zero), so the same seed gives the same noise whatever the controller: comparisons are
 //! paired.
 
@@ -263,8 +264,9 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     /// for bit those of [`ServoLoop::run`] — but the plant substeps of groups of four loops are
     /// interleaved, or on the AVX2 path run in one vector register ([`Plant::advance_lanes`],
     /// on the instruction-set path [`crate::simd::selected`]), so that their independent
-    /// dependency chains (one `exp` per substep) overlap in the processor; fewer than four left
-    /// over run one by one.
+    /// dependency chains (one `exp` per substep) overlap in the processor; the noise draws of
+    /// a group of four come from their four streams at once (`crate::noise::normals_four`);
+    /// fewer than four left over run one by one.
     pub(crate) fn run_lockstep<R: Recorder>(
         loops: &mut [ServoLoop<S, C>],
         references: &[(&Reference, usize)],
