@@ -6,6 +6,7 @@ Each test pins one case of the issue: no abort, no silent loss, no false precisi
 from __future__ import annotations
 
 import _thread
+import gc
 import os
 import subprocess
 import sys
@@ -276,7 +277,11 @@ def test_decaying_sine_start_nan_is_refused():
 def test_ctrl_c_during_a_study_cancels_the_queued_work():
     """Ctrl-C (here: raised once the fourth task starts) stops the study: the tasks in flight
     finish, none of the queued ones ever starts. Fails if the queued tasks still run after
-    the interrupt (e.g. futures not cancelled: all 200 run in the background)."""
+    the interrupt (e.g. futures not cancelled: all 200 run in the background).
+
+    The garbage collector is off meanwhile: a collection's callbacks (hypothesis installs one)
+    run Python code in the main thread, and an interrupt that lands in one is reported as
+    unraisable and lost (seen once in CI: "DID NOT RAISE", then the error at teardown)."""
     started: list[int] = []
     lock = threading.Lock()
 
@@ -288,8 +293,14 @@ def test_ctrl_c_during_a_study_cancels_the_queued_work():
         time.sleep(0.02)  # a unit of work; completions also wake the waiting main thread
         return j
 
-    with pytest.raises(KeyboardInterrupt):
-        run_parallel(task, range(200), workers=2, desc="study")
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_parallel(task, range(200), workers=2, desc="study")
+    finally:
+        if collecting:
+            gc.enable()
     for thread in threading.enumerate():  # the pool's threads finish their task and exit
         if thread.name.startswith("niasa"):
             thread.join(timeout=120)
