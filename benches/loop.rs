@@ -6,8 +6,9 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use niasa_core::control::Precision;
-use niasa_core::friction::Friction;
+use niasa_core::friction::{Friction, FrictionModel};
 use niasa_core::metrics::MetricSettings;
+use niasa_core::plant::{Plant, PlantState};
 use niasa_core::simd::{set_simd, Simd};
 use niasa_core::{
     run_chains, simulate, Chain, ChainSettings, ChainStep, Controller, Dahl, Elastoplastic,
@@ -353,11 +354,63 @@ fn bench_models(c: &mut Criterion) {
     group.finish();
 }
 
+/// The plant kernel alone (shape-1 Dahl, the default stage's substeps), eight lanes a period:
+/// in one call (`eight`: on AVX2 two vector registers a quantity, two independent chains side
+/// by side) or in two calls of four (`four_twice`: one chain, then the other), on each
+/// instruction-set path this CPU runs (`<path>/<form>`); throughput in lane-periods.
+fn bench_plant_lanes(c: &mut Criterion) {
+    let stage = Stage::als130h();
+    let plant = Plant::new(&stage);
+    let Some(Friction::Dahl(dahl)) = stage.friction else {
+        panic!("the default stage has Dahl friction");
+    };
+    let start = |l: usize| PlantState {
+        x: 0.0,
+        v: 1e-3 * (l as f64 + 1.0),
+        deflection: 0.0,
+        deflection_rate: 0.0,
+        current: 0.0,
+        friction: dahl.state(0.1).expect("within fc"),
+    };
+    let periods = 1000;
+    let mut group = c.benchmark_group("plant_lanes");
+    group.throughput(Throughput::Elements(8 * periods));
+    for path in Simd::ALL.into_iter().filter(|p| p.available()) {
+        for form in ["eight", "four_twice"] {
+            group.bench_function(format!("{}/{form}", path.name()), |b| {
+                let mut states: [PlantState<_>; 8] = core::array::from_fn(start);
+                b.iter(|| {
+                    for k in 0..periods {
+                        let i_cmd: [f64; 8] = core::array::from_fn(|l| {
+                            std::hint::black_box(((k as usize + l) % 7) as f64 * 0.1 - 0.3)
+                        });
+                        if form == "eight" {
+                            plant.advance_lanes(states.each_mut(), i_cmd, [0.0; 8], path);
+                        } else {
+                            let (lo, hi) = states.split_at_mut(4);
+                            for (half, i) in [lo, hi].into_iter().zip([0, 4]) {
+                                let Ok(four) = <&mut [PlantState<_>; 4]>::try_from(half) else {
+                                    unreachable!("halves of eight");
+                                };
+                                let i_cmd = core::array::from_fn(|l| i_cmd[i + l]);
+                                plant.advance_lanes(four.each_mut(), i_cmd, [0.0; 4], path);
+                            }
+                        }
+                    }
+                    std::hint::black_box(&states);
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench_loop,
     bench_lanes,
     bench_lanes_friction,
+    bench_plant_lanes,
     bench_models
 );
 criterion_main!(benches);

@@ -65,7 +65,7 @@ fn settle_index(
     while k < error.len() && time(k) < move_end {
         k += 1;
     }
-    Some(k.min(error.len() - 1))
+    Some(k.min(error.len().saturating_sub(1)))
 }
 
 /// Time \[s\] from `move_end` until `|error|` stays within `tol` \[m\] for the rest of the record,
@@ -103,9 +103,51 @@ pub fn entry_time(
     move_end: f64,
     tol: f64,
 ) -> Option<f64> {
-    (0..error.len())
-        .find(|&k| time(k) >= move_end && inside(error[k], tol))
-        .map(|k| time(k) - move_end)
+    let from = move_end_index(&time, error.len(), move_end)?;
+    first_entries(error, from, &[tol])[0].map(|k| time(k) - move_end)
+}
+
+/// The first sample at or after `move_end` \[s\] (`error.len()` when none is), found by
+/// bisection: sample times rise with `k`. `None` when `move_end` is NaN (no sample is before
+/// it, none at or after it).
+fn move_end_index(time: impl Fn(usize) -> f64, n: usize, move_end: f64) -> Option<usize> {
+    if move_end.is_nan() {
+        return None;
+    }
+    let (mut lo, mut hi) = (0, n);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if time(mid) < move_end {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(lo)
+}
+
+/// The first sample from `from` on inside each band of `tols` (each a number, not NaN), in one
+/// forward pass over `error`: taken from the widest band down, a sample inside a band is inside
+/// every wider one, so each band is entered no later than every narrower one.
+fn first_entries(error: &[f64], from: usize, tols: &[f64]) -> Vec<Option<usize>> {
+    let mut order: Vec<usize> = (0..tols.len()).collect();
+    order.sort_by(|&a, &b| tols[b].total_cmp(&tols[a]));
+    let mut first = vec![None; tols.len()];
+    // `order[found..]`: the bands not yet entered.
+    let mut found = 0;
+    for (k, &e) in error.iter().enumerate().skip(from) {
+        while let Some(&i) = order.get(found) {
+            if !inside(e, tols[i]) {
+                break;
+            }
+            first[i] = Some(k);
+            found += 1;
+        }
+        if found == order.len() {
+            break;
+        }
+    }
+    first
 }
 
 /// RMS error \[m\] over `window` \[s\] (`round(window/period)` samples) starting where the error
@@ -147,19 +189,15 @@ fn noise_from(
 /// Largest excursion \[m\] past the target after `move_end` for a move in `direction` (±1; 0 gives
 /// 0): `max(0, max(-direction·e))`, since `e = reference - measured`.
 pub fn overshoot(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64, direction: f64) -> f64 {
+    let from = move_end_index(time, error.len(), move_end).unwrap_or(error.len());
     let d = direction.signum() * (direction != 0.0) as u8 as f64;
-    (0..error.len())
-        .filter(|&k| time(k) >= move_end)
-        .map(|k| -d * error[k])
-        .fold(0.0, f64::max)
+    error[from..].iter().map(|&e| -d * e).fold(0.0, f64::max)
 }
 
 /// Largest `|error|` \[m\] while the move runs (`time < move_end`); 0 for an empty move.
 pub fn peak_error(time: impl Fn(usize) -> f64, error: &[f64], move_end: f64) -> f64 {
-    (0..error.len())
-        .take_while(|&k| time(k) < move_end)
-        .map(|k| error[k].abs())
-        .fold(0.0, f64::max)
+    let end = move_end_index(time, error.len(), move_end).unwrap_or(0);
+    error[..end].iter().map(|e| e.abs()).fold(0.0, f64::max)
 }
 
 /// What a campaign measures on each step.
@@ -209,10 +247,13 @@ impl StepMetrics {
                 .into_iter()
                 .map(|k| nan(settling_from(time, move_end, k)))
                 .collect(),
-            entry: tolerances
-                .iter()
-                .map(|&tol| nan(entry_time(time, error, move_end, tol)))
-                .collect(),
+            entry: match move_end_index(time, error.len(), move_end) {
+                Some(from) => first_entries(error, from, tolerances)
+                    .into_iter()
+                    .map(|k| nan(k.map(|k| time(k) - move_end)))
+                    .collect(),
+                None => vec![f64::NAN; tolerances.len()],
+            },
             in_position_noise: nan(noise_from(
                 time,
                 period,
@@ -279,6 +320,90 @@ mod tests {
                 let got = final_entries(&e[..n], tols);
                 let want: Vec<_> = tols.iter().map(|&t| alone(&e[..n], t)).collect();
                 assert_eq!(got, want, "{n} samples, bands {tols:?}");
+            }
+        }
+    }
+
+    /// Fails if the bisection for the move's end or the one forward pass over the bands gives
+    /// any step another entry time, overshoot or peak error than a scan of every sample, as
+    /// the metrics were first written (a move ending before the record, inside it, on a sample,
+    /// after it, or NaN; bands in any order, repeated; NaN samples; empty records).
+    #[test]
+    fn one_pass_entries_overshoot_and_peak_are_the_scans() {
+        let scan_entry = |err: &[f64], move_end: f64, tol: f64| {
+            (0..err.len())
+                .find(|&k| k as f64 * 0.5 >= move_end && inside(err[k], tol))
+                .map(|k| k as f64 * 0.5 - move_end)
+        };
+        let scan_overshoot = |err: &[f64], move_end: f64, direction: f64| {
+            let d = direction.signum() * (direction != 0.0) as u8 as f64;
+            (0..err.len())
+                .filter(|&k| k as f64 * 0.5 >= move_end)
+                .map(|k| -d * err[k])
+                .fold(0.0, f64::max)
+        };
+        let scan_peak = |err: &[f64], move_end: f64| {
+            (0..err.len())
+                .take_while(|&k| (k as f64 * 0.5) < move_end)
+                .map(|k| err[k].abs())
+                .fold(0.0, f64::max)
+        };
+        let e = [
+            5.0,
+            -0.2,
+            3.0,
+            0.05,
+            f64::NAN,
+            0.5,
+            -0.04,
+            0.3,
+            0.01,
+            -0.02,
+            0.6,
+            -0.0,
+        ];
+        let time = |k: usize| k as f64 * 0.5;
+        let bands = [0.5, 0.03, 10.0, 0.25, 0.5, 1e-3, 0.7, 0.3];
+        let ends = [-1.0, 0.0, 0.25, 1.0, 2.5, 2.75, 5.5, 6.0, 100.0, f64::NAN];
+        for n in 0..=e.len() {
+            let err = &e[..n];
+            for move_end in ends {
+                for tols in [&bands[..], &bands[..1], &bands[2..5]] {
+                    let m = StepMetrics::of(
+                        time,
+                        err,
+                        0.5,
+                        move_end,
+                        1.0,
+                        tols,
+                        &MetricSettings {
+                            in_position_tol: 0.3,
+                            in_position_window: 1.0,
+                        },
+                    );
+                    for (got, &tol) in m.entry.iter().zip(tols) {
+                        let want = scan_entry(err, move_end, tol).unwrap_or(f64::NAN);
+                        assert_eq!(got.to_bits(), want.to_bits(), "{n} {move_end} {tol}");
+                    }
+                    let tol = tols[0];
+                    let alone = entry_time(time, err, move_end, tol);
+                    assert_eq!(
+                        alone,
+                        scan_entry(err, move_end, tol),
+                        "{n} {move_end} {tol}"
+                    );
+                }
+                for direction in [1.0, -1.0, 0.0] {
+                    let got = overshoot(time, err, move_end, direction);
+                    let want = scan_overshoot(err, move_end, direction);
+                    assert_eq!(got.to_bits(), want.to_bits(), "{n} {move_end} {direction}");
+                }
+                let got = peak_error(time, err, move_end);
+                assert_eq!(
+                    got.to_bits(),
+                    scan_peak(err, move_end).to_bits(),
+                    "{n} {move_end}"
+                );
             }
         }
     }

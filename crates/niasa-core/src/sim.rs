@@ -308,25 +308,44 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
                     drive[l] = servo.control_with(reference, first + j, noise, &mut recs[l]);
                 }
             }
-            for (group, dr) in loops.chunks_mut(4).zip(drive.chunks(4)) {
-                if let Ok(g) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) {
-                    plant.advance_lanes(
-                        g.each_mut().map(|s| &mut s.ps),
-                        core::array::from_fn(|l| dr[l].0),
-                        core::array::from_fn(|l| dr[l].1),
-                        simd,
-                    );
-                } else {
-                    for (servo, &(i_cmd, noise_f, _)) in group.iter_mut().zip(dr) {
-                        plant.advance(&mut servo.ps, i_cmd, noise_f);
-                    }
-                }
+            // Groups of eight (two vector registers a quantity), then of four, then one by one.
+            let mut l = 0;
+            while l + 8 <= m {
+                Self::advance_group::<8>(&plant, &mut loops[l..l + 8], &drive[l..], simd);
+                l += 8;
+            }
+            if l + 4 <= m {
+                Self::advance_group::<4>(&plant, &mut loops[l..l + 4], &drive[l..], simd);
+                l += 4;
+            }
+            for (servo, &(i_cmd, noise_f, _)) in loops[l..].iter_mut().zip(&drive[l..]) {
+                plant.advance(&mut servo.ps, i_cmd, noise_f);
             }
             for l in 0..m {
                 loops[l].finish_sample(drive[l].2)?;
             }
         }
         Ok(())
+    }
+
+    /// The plant step of `N` loops side by side ([`Plant::advance_lanes`]), each under its
+    /// current command and force disturbance in `drive` (from [`ServoLoop::control_with`]).
+    #[inline(always)]
+    fn advance_group<const N: usize>(
+        plant: &Plant,
+        group: &mut [ServoLoop<S, C>],
+        drive: &[(f64, f64, f64)],
+        simd: crate::simd::Simd,
+    ) {
+        debug_assert_eq!(group.len(), N);
+        if let Ok(group) = <&mut [ServoLoop<S, C>; N]>::try_from(group) {
+            plant.advance_lanes(
+                group.each_mut().map(|s| &mut s.ps),
+                core::array::from_fn(|l| drive[l].0),
+                core::array::from_fn(|l| drive[l].1),
+                simd,
+            );
+        }
     }
 
     /// Sample `j` of `reference`.

@@ -302,7 +302,7 @@ impl FrictionState for DahlState {
 
     /// The lanes' substeps interleaved, so that their exponentials overlap in the processor;
     /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`]. Four lanes
-    /// on the AVX2 path run in one vector register (`advance_four_avx2`), the same bits.
+    /// on the AVX2 path run in one vector register, eight in two (`advance_avx2`), the same bits.
     #[inline(always)]
     fn advance_fused_lanes<const LANES: usize>(
         plant: &Plant,
@@ -316,15 +316,12 @@ impl FrictionState for DahlState {
         }
         #[cfg(target_arch = "x86_64")]
         if simd == Simd::Avx2 {
-            if let (Ok(four), Ok(i4), Ok(f4)) = (
-                <&mut [&mut PlantState<Self>; 4]>::try_from(&mut st[..]),
-                <[f64; 4]>::try_from(&i_cmd[..]),
-                <[f64; 4]>::try_from(&f_noise[..]),
-            ) {
-                // SAFETY: the AVX2 path is chosen only when the CPU has AVX2
-                // (`Simd::available`, checked by `crate::simd`).
-                unsafe { advance_four_avx2(plant, four, i4, f4) };
-                return true;
+            // SAFETY: the AVX2 path is chosen only when the CPU has AVX2 (`Simd::available`,
+            // checked by `crate::simd`).
+            match LANES {
+                4 => return unsafe { advance_avx2::<1, LANES>(plant, st, i_cmd, f_noise) },
+                8 => return unsafe { advance_avx2::<2, LANES>(plant, st, i_cmd, f_noise) },
+                _ => {}
             }
         }
         let _ = simd;
@@ -371,62 +368,71 @@ impl FrictionState for DahlState {
     }
 }
 
-/// [`FrictionState::advance_fused_lanes`] of four shape-1 lanes with AVX2: each lane's value in
-/// one element of a 256-bit register, the operations of [`FrictionState::advance_fused`] in
-/// the same order (no FMA), the exponential [`crate::exp::exp_avx2`]: each lane's bits are
-/// those of the scalar kernel.
+/// [`FrictionState::advance_fused_lanes`] of `LANES = 4 G` shape-1 lanes with AVX2: each lane's
+/// value in one element of a 256-bit register (`G` registers a quantity, lanes `4g..4g+4` in
+/// the `g`-th), the operations of [`FrictionState::advance_fused`] in the same order (no FMA),
+/// the exponential [`crate::exp::exp_avx2`]: each lane's bits are those of the scalar kernel.
+/// With `G = 2` the two groups' substeps are independent chains side by side, so that one
+/// group's exponential runs while the other's waits on its own.
 ///
 /// # Safety
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn advance_four_avx2(
+unsafe fn advance_avx2<const G: usize, const LANES: usize>(
     p: &Plant,
-    st: &mut [&mut PlantState<DahlState>; 4],
-    i_cmd: [f64; 4],
-    f_noise: [f64; 4],
-) {
+    st: &mut [&mut PlantState<DahlState>; LANES],
+    i_cmd: [f64; LANES],
+    f_noise: [f64; LANES],
+) -> bool {
     use core::arch::x86_64::*;
-    let lanes = |f: &dyn Fn(&PlantState<DahlState>) -> f64| {
-        _mm256_setr_pd(f(st[0]), f(st[1]), f(st[2]), f(st[3]))
+    debug_assert_eq!(LANES, 4 * G);
+    let groups = |f: &dyn Fn(usize) -> f64| -> [__m256d; G] {
+        core::array::from_fn(|g| _mm256_setr_pd(f(4 * g), f(4 * g + 1), f(4 * g + 2), f(4 * g + 3)))
     };
     let all = _mm256_set1_pd;
     let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
     let sign = all(-0.0);
     let (bias_m, inv_m, h) = (all(p.bias_m), all(p.inv_m), all(p.h));
-    let f_noise = _mm256_loadu_pd(f_noise.as_ptr());
-    let i_cmd = _mm256_loadu_pd(i_cmd.as_ptr());
-    let a_ext = add(bias_m, mul(f_noise, inv_m));
-    let (mut x, mut v, mut i) = (lanes(&|s| s.x), lanes(&|s| s.v), lanes(&|s| s.current));
-    let (mut s, mut y) = (lanes(&|s| s.friction.s), lanes(&|s| s.friction.y));
-    let fc_m = mul(lanes(&|s| s.friction.fc), inv_m);
-    let neg_rate_h = mul(_mm256_xor_pd(lanes(&|s| s.friction.rate), sign), h);
+    let i_cmd = groups(&|l| i_cmd[l]);
+    let a_ext = groups(&|l| f_noise[l]).map(|f| add(bias_m, mul(f, inv_m)));
+    let (mut x, mut v) = (groups(&|l| st[l].x), groups(&|l| st[l].v));
+    let mut i = groups(&|l| st[l].current);
+    let (mut s, mut y) = (groups(&|l| st[l].friction.s), groups(&|l| st[l].friction.y));
+    let fc_m = groups(&|l| st[l].friction.fc).map(|fc| mul(fc, inv_m));
+    let neg_rate_h = groups(&|l| st[l].friction.rate).map(|r| mul(_mm256_xor_pd(r, sign), h));
     let (c_m, kf_m, lag) = (all(p.c_m), all(p.kf_m), all(p.lag));
-    let kick_step = |v, i, s, y, k| {
-        let ks = mul(mul(k, fc_m), s);
+    let kick_step = |g: usize, v, i, s, y, k| {
+        let ks = mul(mul(k, fc_m[g]), s);
         let decay = sub(all(1.0), mul(k, c_m));
         add(
-            sub(add(mul(v, decay), mul(k, add(a_ext, mul(kf_m, i)))), ks),
+            sub(add(mul(v, decay), mul(k, add(a_ext[g], mul(kf_m, i)))), ks),
             mul(ks, y),
         )
     };
-    v = kick_step(v, i, s, y, all(p.half_h));
+    for g in 0..G {
+        v[g] = kick_step(g, v[g], i[g], s[g], y[g], all(p.half_h));
+    }
     for j in 0..p.substeps {
         let k = all(if j + 1 == p.substeps { p.half_h } else { p.h });
-        x = add(x, mul(h, v));
-        let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v, s), _mm256_setzero_pd());
-        s = _mm256_blendv_pd(s, _mm256_xor_pd(s, sign), flip);
-        y = _mm256_blendv_pd(y, sub(all(2.0), y), flip);
-        y = mul(
-            y,
-            crate::exp::exp_avx2(mul(neg_rate_h, _mm256_andnot_pd(sign, v))),
-        );
-        i = add(i_cmd, mul(sub(i, i_cmd), lag));
-        v = kick_step(v, i, s, y, k);
+        for g in 0..G {
+            x[g] = add(x[g], mul(h, v[g]));
+            let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v[g], s[g]), _mm256_setzero_pd());
+            s[g] = _mm256_blendv_pd(s[g], _mm256_xor_pd(s[g], sign), flip);
+            y[g] = _mm256_blendv_pd(y[g], sub(all(2.0), y[g]), flip);
+            y[g] = mul(
+                y[g],
+                crate::exp::exp_avx2(mul(neg_rate_h[g], _mm256_andnot_pd(sign, v[g]))),
+            );
+            i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
+            v[g] = kick_step(g, v[g], i[g], s[g], y[g], k);
+        }
     }
-    let mut out = [[0.0; 4]; 5];
+    let mut out = [[0.0; LANES]; 5];
     for (o, r) in out.iter_mut().zip([x, v, i, s, y]) {
-        _mm256_storeu_pd(o.as_mut_ptr(), r);
+        for (g, r) in r.into_iter().enumerate() {
+            _mm256_storeu_pd(o[4 * g..].as_mut_ptr(), r);
+        }
     }
     for (l, st) in st.iter_mut().enumerate() {
         st.x = out[0][l];
@@ -435,6 +441,7 @@ unsafe fn advance_four_avx2(
         st.friction.s = out[3][l];
         st.friction.y = out[4][l];
     }
+    true
 }
 
 /// Exact solution of `dy/du = -y^i` over `u >= 0` for `i != 1`.
