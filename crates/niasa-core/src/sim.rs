@@ -262,11 +262,12 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     /// first sample to run; every reference has at least `n` samples from there) into its own
     /// recorder. Every loop does exactly the arithmetic it would do alone — results are bit
     /// for bit those of [`ServoLoop::run`] — but the plant substeps of groups of four loops are
-    /// interleaved, or on the AVX2 path run in one vector register ([`Plant::advance_lanes`],
-    /// on the instruction-set path [`crate::simd::selected`]), so that their independent
-    /// dependency chains (one `exp` per substep) overlap in the processor; the noise draws of
-    /// a group of four come from their four streams at once (`crate::noise::normals_four`);
-    /// fewer than four left over run one by one.
+    /// interleaved, or on the AVX2 path run in one vector register, and groups of eight in two
+    /// ([`Plant::advance_lanes`], [`crate::simd::Simd::plant_group`], on the instruction-set
+    /// path [`crate::simd::selected`]), so that their independent dependency chains (one `exp`
+    /// per substep) overlap in the processor; the noise draws of a group of four come from
+    /// their four streams at once (`crate::noise::normals_four`); fewer than four left over
+    /// run one by one.
     pub(crate) fn run_lockstep<R: Recorder>(
         loops: &mut [ServoLoop<S, C>],
         references: &[(&Reference, usize)],
@@ -308,13 +309,14 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
                     drive[l] = servo.control_with(reference, first + j, noise, &mut recs[l]);
                 }
             }
-            // Groups of eight (two vector registers a quantity), then of four, then one by one.
+            // Groups of eight where the path runs them in one call, then of four, then one by
+            // one.
             let mut l = 0;
-            while l + 8 <= m {
+            while simd.plant_group() == 8 && l + 8 <= m {
                 Self::advance_group::<8>(&plant, &mut loops[l..l + 8], &drive[l..], simd);
                 l += 8;
             }
-            if l + 4 <= m {
+            while l + 4 <= m {
                 Self::advance_group::<4>(&plant, &mut loops[l..l + 4], &drive[l..], simd);
                 l += 4;
             }

@@ -9,7 +9,8 @@
 //! machines have no AVX-512 CPU to prove one on; an AVX-512 CPU runs the AVX2 path.
 //!
 //! What is vector code: the plant substeps of four shape-1 Dahl lanes without a structural mode
-//! (the campaigns' default stage), and the noise draws of every group of four lanes (the
+//! (the campaigns' default stage) in one 256-bit register, of eight in two
+//! ([`Simd::plant_group`]), and the noise draws of every group of four lanes (the
 //! streams' xoshiro256++ step and the ziggurat's common case, `crate::noise`). Other friction
 //! models, a Dahl shape other than 1, a stage with a structural mode, a group of fewer than
 //! four lanes, every controller and recorder run lane by lane (the portable code) on either
@@ -88,6 +89,17 @@ impl Simd {
                     self.name()
                 ),
             })
+        }
+    }
+
+    /// How many lanes the plant kernel advances in one call at most: on AVX2 eight (two
+    /// vector registers a quantity, two independent chains side by side: measured faster than
+    /// two calls of four, `cargo bench --bench loop -- plant_lanes`); on the portable path four
+    /// (eight interleaved scalar lanes spill registers: measured slower than two calls of four).
+    pub fn plant_group(self) -> usize {
+        match self {
+            Simd::Portable => 4,
+            Simd::Avx2 => 8,
         }
     }
 
