@@ -272,6 +272,26 @@ impl StepMetrics {
 mod tests {
     use super::*;
 
+    /// An error record for the one-pass tests: samples in and out of the bands, a NaN, a
+    /// negative zero at the end.
+    const RECORD: [f64; 12] = [
+        5.0,
+        -0.2,
+        3.0,
+        0.05,
+        f64::NAN,
+        0.5,
+        -0.04,
+        0.3,
+        0.01,
+        -0.02,
+        0.6,
+        -0.0,
+    ];
+
+    /// Bands \[m\] in no order, one repeated.
+    const BANDS: [f64; 8] = [0.5, 0.03, 10.0, 0.25, 0.5, 1e-3, 0.7, 0.3];
+
     #[test]
     fn settling_edge_cases() {
         let t: Vec<f64> = (0..10).map(|k| k as f64).collect();
@@ -296,25 +316,13 @@ mod tests {
         // Fails if the backward pass over several bands gives any band another final entry
         // than a scan for that band alone (bands in any order, repeated, NaN samples, a record
         // ending outside some bands, an empty record).
-        let e = [
-            5.0,
-            -0.2,
-            3.0,
-            0.05,
-            f64::NAN,
-            0.5,
-            -0.04,
-            0.3,
-            0.01,
-            -0.02,
-            0.6,
-        ];
+        let e = RECORD;
         let alone = |err: &[f64], tol: f64| match err.iter().rposition(|&x| !inside(x, tol)) {
             None => Some(0),
             Some(k) if k + 1 >= err.len() => None,
             Some(k) => Some(k + 1),
         };
-        let bands = [0.5, 0.03, 10.0, 0.25, 0.5, 1e-3, 0.7, 0.3];
+        let bands = BANDS;
         for n in 0..=e.len() {
             for tols in [&bands[..], &bands[..1], &bands[2..5], &[]] {
                 let got = final_entries(&e[..n], tols);
@@ -348,22 +356,9 @@ mod tests {
                 .map(|k| err[k].abs())
                 .fold(0.0, f64::max)
         };
-        let e = [
-            5.0,
-            -0.2,
-            3.0,
-            0.05,
-            f64::NAN,
-            0.5,
-            -0.04,
-            0.3,
-            0.01,
-            -0.02,
-            0.6,
-            -0.0,
-        ];
+        let e = RECORD;
         let time = |k: usize| k as f64 * 0.5;
-        let bands = [0.5, 0.03, 10.0, 0.25, 0.5, 1e-3, 0.7, 0.3];
+        let bands = BANDS;
         let ends = [-1.0, 0.0, 0.25, 1.0, 2.5, 2.75, 5.5, 6.0, 100.0, f64::NAN];
         for n in 0..=e.len() {
             let err = &e[..n];
