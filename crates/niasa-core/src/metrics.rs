@@ -103,8 +103,23 @@ pub fn entry_time(
     move_end: f64,
     tol: f64,
 ) -> Option<f64> {
-    let from = move_end_index(&time, error.len(), move_end)?;
-    first_entries(error, from, &[tol])[0].map(|k| time(k) - move_end)
+    entry_times(time, error, move_end, &[tol])[0]
+}
+
+/// [`entry_time`] of each band of `tols` \[m\] (each a number, not NaN), in one pass.
+fn entry_times(
+    time: impl Fn(usize) -> f64,
+    error: &[f64],
+    move_end: f64,
+    tols: &[f64],
+) -> Vec<Option<f64>> {
+    match move_end_index(&time, error.len(), move_end) {
+        Some(from) => first_entries(error, from, tols)
+            .into_iter()
+            .map(|k| k.map(|k| time(k) - move_end))
+            .collect(),
+        None => vec![None; tols.len()],
+    }
 }
 
 /// The first sample at or after `move_end` \[s\] (`error.len()` when none is), found by
@@ -247,13 +262,10 @@ impl StepMetrics {
                 .into_iter()
                 .map(|k| nan(settling_from(time, move_end, k)))
                 .collect(),
-            entry: match move_end_index(time, error.len(), move_end) {
-                Some(from) => first_entries(error, from, tolerances)
-                    .into_iter()
-                    .map(|k| nan(k.map(|k| time(k) - move_end)))
-                    .collect(),
-                None => vec![f64::NAN; tolerances.len()],
-            },
+            entry: entry_times(time, error, move_end, tolerances)
+                .into_iter()
+                .map(nan)
+                .collect(),
             in_position_noise: nan(noise_from(
                 time,
                 period,

@@ -291,6 +291,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         // One stage, so one noise level: every loop draws the same count a sample.
         let draws = loops.first().map_or(0, |l| l.draws());
         debug_assert!(loops.iter().all(|l| l.draws() == draws));
+        let eights = simd.plant_group() == 8;
         for j in 0..n {
             for (g, group) in loops.chunks_mut(4).enumerate() {
                 let Ok(four) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) else {
@@ -312,7 +313,7 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
             // Groups of eight where the path runs them in one call, then of four, then one by
             // one.
             let mut l = 0;
-            while simd.plant_group() == 8 && l + 8 <= m {
+            while eights && l + 8 <= m {
                 Self::advance_group::<8>(&plant, &mut loops[l..l + 8], &drive[l..], simd);
                 l += 8;
             }

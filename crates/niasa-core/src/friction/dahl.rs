@@ -319,8 +319,14 @@ impl FrictionState for DahlState {
             // SAFETY: the AVX2 path is chosen only when the CPU has AVX2 (`Simd::available`,
             // checked by `crate::simd`).
             match LANES {
-                4 => return unsafe { advance_avx2::<1, LANES>(plant, st, i_cmd, f_noise) },
-                8 => return unsafe { advance_avx2::<2, LANES>(plant, st, i_cmd, f_noise) },
+                4 => {
+                    unsafe { advance_avx2::<1, LANES>(plant, st, i_cmd, f_noise) };
+                    return true;
+                }
+                8 => {
+                    unsafe { advance_avx2::<2, LANES>(plant, st, i_cmd, f_noise) };
+                    return true;
+                }
                 _ => {}
             }
         }
@@ -384,7 +390,7 @@ unsafe fn advance_avx2<const G: usize, const LANES: usize>(
     st: &mut [&mut PlantState<DahlState>; LANES],
     i_cmd: [f64; LANES],
     f_noise: [f64; LANES],
-) -> bool {
+) {
     use core::arch::x86_64::*;
     debug_assert_eq!(LANES, 4 * G);
     let groups = |f: &dyn Fn(usize) -> f64| -> [__m256d; G] {
@@ -441,7 +447,6 @@ unsafe fn advance_avx2<const G: usize, const LANES: usize>(
         st.friction.s = out[3][l];
         st.friction.y = out[4][l];
     }
-    true
 }
 
 /// Exact solution of `dy/du = -y^i` over `u >= 0` for `i != 1`.
