@@ -3,11 +3,11 @@
 
 use std::sync::Mutex;
 
-use niasa_core::control::Precision;
+use niasa_core::control::{Drive, FrictionFeedforward, Precision};
 use niasa_core::metrics::MetricSettings;
 use niasa_core::simd::{selected, set_simd, Simd};
 use niasa_core::{run_chain, run_chains, Chain, ChainSettings, ChainStep, Controller, Dahl};
-use niasa_core::{Friction, Stage};
+use niasa_core::{Friction, MaxwellSlip, Stage};
 
 mod common;
 
@@ -24,15 +24,24 @@ fn paths() -> Vec<Simd> {
 /// Fails unless each of `lanes` run together in one call, on every path, gives in every bit
 /// what it gives alone (the forced path read back).
 fn assert_lanes_alone(stage: &Stage, lanes: &[(Controller, &Chain, u64)]) {
+    assert_lanes_alone_in(stage, lanes, Precision::F64);
+}
+
+/// [`assert_lanes_alone`] with the controllers in `precision`.
+fn assert_lanes_alone_in(stage: &Stage, lanes: &[(Controller, &Chain, u64)], precision: Precision) {
     let _paths = PATHS.lock().unwrap_or_else(|e| e.into_inner());
+    let settings = ChainSettings {
+        controller_precision: precision,
+        ..settings()
+    };
     let alone: Vec<String> = lanes
         .iter()
-        .map(|(c, ch, seed)| format!("{:?}", run_chain(stage, &settings(), c, ch, *seed).unwrap()))
+        .map(|(c, ch, seed)| format!("{:?}", run_chain(stage, &settings, c, ch, *seed).unwrap()))
         .collect();
     for path in paths() {
         set_simd(Some(path)).unwrap();
         assert_eq!(selected().unwrap(), path);
-        let together = run_chains(stage, &settings(), lanes).unwrap();
+        let together = run_chains(stage, &settings, lanes).unwrap();
         assert_eq!(together.len(), lanes.len());
         for (k, got) in together.iter().enumerate() {
             assert_eq!(alone[k], format!("{got:?}"), "lane {k} on {path:?}");
@@ -148,6 +157,47 @@ fn unequal_chains_run_side_by_side_with_the_bits_of_each_alone() {
         .collect();
     assert_lanes_alone(&unquantised(), &lanes);
     assert_lanes_alone(&Stage::als130h(), &lanes[..3]);
+}
+
+/// Fails if lanes of one controller kind but each with its own parameters, or controllers
+/// in f32, lose a bit side by side: NIASA lanes in one group of four whose models take the
+/// common exponent, one beyond −708 while the stage slides (the exponential's far path), none
+/// (`sigma_hat = 0`) and a shaped move (shape 1.5), in f64 and in f32, then friction
+/// feedforward's Dahl model beside its Maxwell-slip one — e.g. every lane of a group (the
+/// lanes of one kind) run with its first lane's law, which the tests of one law per kind
+/// cannot see.
+#[test]
+fn lanes_of_one_kind_keep_their_own_laws_and_precision() {
+    let niasa = |tau_d, sigma_hat, fc_hat, shape| {
+        Controller::niasa(common::factory(), tau_d, sigma_hat, fc_hat, shape).unwrap()
+    };
+    let laws = [
+        niasa(0.01, 4e6, 0.6, 1.0),
+        niasa(1.0, 4e7, 0.02, 1.0),
+        niasa(0.01, 0.0, 0.6, 1.0),
+        niasa(0.01, 4e6, 0.6, 1.5),
+    ];
+    let (up, down) = (chain(1.0), chain(-1.0));
+    let lanes: Vec<(Controller, &Chain, u64)> = (0..8)
+        .map(|k| (laws[k % 4], if k < 4 { &up } else { &down }, 40 + k as u64))
+        .collect();
+    assert_lanes_alone(&unquantised(), &lanes);
+    assert_lanes_alone_in(&Stage::als130h(), &lanes[..5], Precision::F32);
+    let feedforward = |model| {
+        Controller::FrictionFeedforward(FrictionFeedforward {
+            pid: common::factory(),
+            model,
+            drive: Drive::Measured,
+        })
+    };
+    let dahl = feedforward(Friction::Dahl(Dahl::new(8e6, 0.6, 1.0).unwrap()));
+    let slip = feedforward(Friction::MaxwellSlip(
+        MaxwellSlip::new(&[2e6, 4e6], &[0.2, 0.4]).unwrap(),
+    ));
+    let lanes: Vec<(Controller, &Chain, u64)> = (0..4)
+        .map(|k| ([dahl, slip][k % 2], &up, 60 + k as u64))
+        .collect();
+    assert_lanes_alone(&unquantised(), &lanes);
 }
 
 /// Fails if forcing a path this CPU cannot run is accepted instead of an error naming `simd`.
