@@ -405,12 +405,69 @@ fn bench_plant_lanes(c: &mut Criterion) {
     group.finish();
 }
 
+/// The exponential of the lanes' kernels, four lanes a call: the scalar form
+/// (`niasa_core::exp::exp` on each lane) and the AVX2 form (`exp_avx2`), in one dependency
+/// chain (`/1`: its latency) and in eight independent ones (`/8`: its throughput, as the
+/// lanes' kernels interleave them). An element is one lane's exponential, `y ← exp(-0.7 y)`
+/// (the near path, as the plant's substeps take it).
+fn bench_exp_lanes(c: &mut Criterion) {
+    let calls = 1000u64;
+    let mut group = c.benchmark_group("exp_lanes");
+    for chains in [1usize, 8] {
+        group.throughput(Throughput::Elements(4 * chains as u64 * calls));
+        group.bench_function(format!("scalar/{chains}"), |b| {
+            let mut y = [[0.5f64; 4]; 8];
+            b.iter(|| {
+                for _ in 0..calls {
+                    for lanes in y.iter_mut().take(chains) {
+                        *lanes = lanes.map(|v| niasa_core::exp::exp(-0.7 * v));
+                    }
+                }
+                std::hint::black_box(&y);
+            })
+        });
+        #[cfg(target_arch = "x86_64")]
+        if Simd::Avx2.available() {
+            group.bench_function(format!("avx2/{chains}"), |b| {
+                let mut y = [[0.5f64; 4]; 8];
+                // SAFETY: the CPU has AVX2 (checked above).
+                b.iter(|| unsafe { exp_avx2_chains(std::hint::black_box(&mut y), chains, calls) })
+            });
+        }
+    }
+    group.finish();
+}
+
+/// `calls` times `y ← exp(-0.7 y)` on the first `chains` rows of `y`, four lanes a call.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn exp_avx2_chains(y: &mut [[f64; 4]; 8], chains: usize, calls: u64) {
+    use core::arch::x86_64::*;
+    // SAFETY: every row holds four doubles; the loads and stores need no alignment.
+    let mut r: [__m256d; 8] = core::array::from_fn(|k| unsafe { _mm256_loadu_pd(y[k].as_ptr()) });
+    let c = _mm256_set1_pd(-0.7);
+    for _ in 0..calls {
+        for v in r.iter_mut().take(chains) {
+            // SAFETY: the caller's CPU has AVX2.
+            *v = unsafe { niasa_core::exp::exp_avx2(_mm256_mul_pd(*v, c)) };
+        }
+    }
+    for (row, v) in y.iter_mut().zip(r) {
+        // SAFETY: as for the loads.
+        unsafe { _mm256_storeu_pd(row.as_mut_ptr(), v) };
+    }
+}
+
 criterion_group!(
     benches,
     bench_loop,
     bench_lanes,
     bench_lanes_friction,
     bench_plant_lanes,
+    bench_exp_lanes,
     bench_models
 );
 criterion_main!(benches);

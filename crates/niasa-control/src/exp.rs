@@ -4,7 +4,7 @@
 //! same binary then gives results one ulp apart on two machines, and a seed no longer fixes the
 //! bits. [`exp`] is written with IEEE additions and multiplications only (Rust never fuses them
 //! into an FMA) and one table read, so that the scalar form here and any vector form written from
-//! the same steps (a gather for the table, a select for the far path) perform the same operations
+//! the same steps (a load a lane for the table, a select for the far path) perform the same operations
 //! in the same order and round the same way everywhere.
 //!
 //! The method is the table-driven one of today's C libraries (Tang 1989; Szabolcs Nagy's exp of
@@ -162,7 +162,8 @@ fn exp_far(x: f64) -> f64 {
 
 /// [`exp`] of four lanes with AVX2: the same IEEE operations in the same order on each lane,
 /// so each lane's result is [`exp`]'s, bit for bit. The integer `k` is read from the bits of
-/// the rounded `x · N / ln 2 + ROUNDER` (the same value as `kd as i64`), the table by a gather,
+/// the rounded `x · N / ln 2 + ROUNDER` (the same value as `kd as i64`), the table by one load
+/// a lane (`table_pairs`),
 /// and `(k div N) · 2^52` as `(k − k mod N) · 2^45` (the same bits: AVX2 has no 64-bit
 /// arithmetic shift). A lane at `|x| ≥ 708` or NaN sends all four to the scalar [`exp`].
 ///
@@ -202,16 +203,7 @@ pub unsafe fn exp_avx2(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__
         _mm256_set1_epi64x(ROUNDER.to_bits() as i64),
     );
     let j = _mm256_and_si256(k, _mm256_set1_epi64x(N as i64 - 1));
-    let at = _mm256_slli_epi64::<1>(j);
-    let base = TABLE.as_ptr().cast::<f64>();
-    // SAFETY: `at` holds `2 j` with `0 ≤ j < N`: the offsets of `TABLE[j][0]` (and, one double
-    // on, `TABLE[j][1]`) in the `2 N` doubles of the table.
-    let (t_hi, t_rel) = unsafe {
-        (
-            _mm256_i64gather_pd::<8>(base, at),
-            _mm256_i64gather_pd::<8>(base.add(1), at),
-        )
-    };
+    let (t_hi, t_rel) = table_pairs(j);
     let scale = _mm256_slli_epi64::<45>(_mm256_sub_epi64(k, j));
     let s = _mm256_castsi256_pd(_mm256_add_epi64(_mm256_castpd_si256(t_hi), scale));
     let r2 = _mm256_mul_pd(r, r);
@@ -228,6 +220,34 @@ pub unsafe fn exp_avx2(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__
     _mm256_add_pd(
         s,
         _mm256_mul_pd(s, _mm256_add_pd(_mm256_add_pd(t_rel, r), beyond)),
+    )
+}
+
+/// `(TABLE[j[l]][0], TABLE[j[l]][1])` of the four lanes of `j` (each in `[0, N)`): each pair
+/// one 128-bit load, the four paired up by unpacking: the same values as two `vgatherqpd`
+/// gathers, which are slow on the AMD Zen 3 this project measures on (eight independent
+/// chains of the exponential: ~33 cycles a call with the gathers, ~21 with these loads,
+/// alternating builds; `cargo bench --bench loop -- exp_lanes`).
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn table_pairs(
+    j: core::arch::x86_64::__m256i,
+) -> (core::arch::x86_64::__m256d, core::arch::x86_64::__m256d) {
+    use core::arch::x86_64::*;
+    let mut at = [0u64; 4];
+    // SAFETY: `at` holds four 64-bit words; the store needs no alignment.
+    unsafe { _mm256_storeu_si256(at.as_mut_ptr().cast(), j) };
+    let pair = |l: usize| {
+        let [hi, rel] = &TABLE[at[l] as usize & (N - 1)];
+        _mm_set_pd(*rel, *hi)
+    };
+    let (p0, p1, p2, p3) = (pair(0), pair(1), pair(2), pair(3));
+    (
+        _mm256_set_m128d(_mm_unpacklo_pd(p2, p3), _mm_unpacklo_pd(p0, p1)),
+        _mm256_set_m128d(_mm_unpackhi_pd(p2, p3), _mm_unpackhi_pd(p0, p1)),
     )
 }
 
