@@ -226,8 +226,9 @@ pub unsafe fn exp_avx2(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__
 /// `(TABLE[j[l]][0], TABLE[j[l]][1])` of the four lanes of `j` (each in `[0, N)`): each pair
 /// one 128-bit load, the four paired up by unpacking: the same values as two `vgatherqpd`
 /// gathers, which are slow on the AMD Zen 3 this project measures on (eight independent
-/// chains of the exponential: ~33 cycles a call with the gathers, ~21 with these loads,
-/// alternating builds; `cargo bench --bench loop -- exp_lanes`).
+/// chains, `cargo bench --bench loop -- exp_lanes`, `avx2/8`: 312 M lane-exponentials/s with
+/// the gathers, 404 with these loads, back to back). The mask keeps the index in the table
+/// (it is already) so that no bounds check is compiled.
 ///
 /// # Safety
 /// The CPU must have AVX2.
