@@ -33,8 +33,8 @@ impl Encoder {
 /// Rounds positions to the nearest whole count.
 #[derive(Debug, Clone, Copy)]
 pub struct Quantiser {
-    resolution: f64,
-    inv: f64,
+    pub(crate) resolution: f64,
+    pub(crate) inv: f64,
 }
 
 impl Quantiser {
@@ -50,15 +50,20 @@ impl Quantiser {
     }
 }
 
+/// 1.5·2^52: for |c| < [`SMALL_COUNTS`], `(c + ROUND_MAGIC) - ROUND_MAGIC` is `c` rounded to the
+/// nearest integer, ties to even.
+pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// 2^51: the counts below which [`ROUND_MAGIC`] rounds.
+pub(crate) const SMALL_COUNTS: f64 = 2_251_799_813_685_248.0;
+
 /// Rounds to the nearest integer, ties to even. For |c| < 2^51, adding and subtracting 1.5·2^52
 /// leaves no fractional bits: plain SSE2 arithmetic, unlike `f64::round`, which is a library call
 /// on baseline x86-64. Larger counts (never met on a stage) take the library path.
 #[inline(always)]
 fn round_to_integer(c: f64) -> f64 {
-    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
-    if c.abs() < 2_251_799_813_685_248.0 {
-        // 2^51
-        (c + MAGIC) - MAGIC
+    if c.abs() < SMALL_COUNTS {
+        (c + ROUND_MAGIC) - ROUND_MAGIC
     } else {
         c.round_ties_even()
     }

@@ -81,40 +81,82 @@ pub(crate) fn normals_four(rngs: [&mut NoiseRng; 4], draws: usize, simd: Simd) -
     out
 }
 
-/// [`normals_four`] on AVX2: the four streams' words in four registers, the xoshiro256++ step
-/// and the ziggurat's first test (`|u x[i]| < x[i+1]`, with `u` from the draw's top 52 bits in
-/// `[-1, 1)` and `i` its low byte) four lanes at once; a lane that fails the test gets its
-/// state back and the scalar sampler draws again from it (the same first word, then the
-/// sampler's own rejection path).
+/// [`normals_four`] on AVX2: the four streams' words loaded into [`FourStreams`], drawn
+/// from together, stored back.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn normals_four_avx2(rngs: [&mut NoiseRng; 4], draws: usize) -> [[f64; 4]; 2] {
-    use core::arch::x86_64::*;
-    let load = |rngs: &[&mut NoiseRng; 4]| {
-        [0, 1, 2, 3].map(|w| {
-            _mm256_set_epi64x(
-                rngs[3].s[w] as i64,
-                rngs[2].s[w] as i64,
-                rngs[1].s[w] as i64,
-                rngs[0].s[w] as i64,
-            )
-        })
-    };
-    let store = |rngs: &mut [&mut NoiseRng; 4], s: &[__m256i; 4]| {
-        for (w, word) in s.iter().enumerate() {
-            let mut lanes = [0u64; 4];
-            _mm256_storeu_si256(lanes.as_mut_ptr().cast(), *word);
-            for (rng, v) in rngs.iter_mut().zip(lanes) {
-                rng.s[w] = v;
-            }
-        }
-    };
-    let mut rngs = rngs;
-    let mut s = load(&rngs);
+    use core::arch::x86_64::_mm256_storeu_pd;
+    let [a, b, c, d] = rngs;
+    let mut streams = FourStreams::load([&*a, &*b, &*c, &*d]);
     let mut out = [[0.0; 4]; 2];
-    let table = ZIG_NORM_X.as_ptr();
     for row in out.iter_mut().take(draws) {
-        let saved = s;
+        // SAFETY: `row` holds four doubles; the store needs no alignment.
+        unsafe { _mm256_storeu_pd(row.as_mut_ptr(), streams.normal()) };
+    }
+    streams.store([a, b, c, d]);
+    out
+}
+
+/// Four noise streams' xoshiro256++ words in four AVX2 registers (element `l` of word `w`:
+/// stream `l`'s `s[w]`), drawn from together ([`FourStreams::normal`]): the lock-step lanes
+/// keep their streams so for as long as they run side by side.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct FourStreams {
+    s: [core::arch::x86_64::__m256i; 4],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl FourStreams {
+    /// The words of `rngs` (stream `l` in element `l`).
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn load(rngs: [&NoiseRng; 4]) -> Self {
+        use core::arch::x86_64::_mm256_set_epi64x;
+        Self {
+            s: [0, 1, 2, 3].map(|w| {
+                _mm256_set_epi64x(
+                    rngs[3].s[w] as i64,
+                    rngs[2].s[w] as i64,
+                    rngs[1].s[w] as i64,
+                    rngs[0].s[w] as i64,
+                )
+            }),
+        }
+    }
+
+    /// Each stream's words, by stream: `[l][w]`.
+    #[target_feature(enable = "avx2")]
+    fn words(&self) -> [[u64; 4]; 4] {
+        use core::arch::x86_64::_mm256_storeu_si256;
+        let mut by_word = [[0u64; 4]; 4];
+        for (w, word) in self.s.iter().enumerate() {
+            // SAFETY: `by_word[w]` holds four 64-bit words; the store needs no alignment.
+            unsafe { _mm256_storeu_si256(by_word[w].as_mut_ptr().cast(), *word) };
+        }
+        core::array::from_fn(|l| core::array::from_fn(|w| by_word[w][l]))
+    }
+
+    /// Stores the words back into `rngs`.
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn store(&self, rngs: [&mut NoiseRng; 4]) {
+        for (rng, words) in rngs.into_iter().zip(self.words()) {
+            rng.s = words;
+        }
+    }
+
+    /// One standard-normal draw of each stream, element `l` bit for bit [`NoiseRng::normal`]
+    /// on stream `l` alone: the xoshiro256++ step and the ziggurat's first test (`|u x[i]| <
+    /// x[i+1]`, with `u` from the draw's top 52 bits in `[-1, 1)` and `i` its low byte) four
+    /// lanes at once, each lane's table pair `(x[i], x[i+1])` by one 128-bit load; a lane
+    /// that fails the test gets its words back and the scalar sampler draws again from them
+    /// (the same first word, then the sampler's own rejection path).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(crate) fn normal(&mut self) -> core::arch::x86_64::__m256d {
+        use core::arch::x86_64::*;
+        let s = &mut self.s;
+        let saved = *s;
         let sum = _mm256_add_epi64(s[0], s[3]);
         let rotated = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
         let bits = _mm256_add_epi64(rotated, s[0]);
@@ -125,9 +167,18 @@ unsafe fn normals_four_avx2(rngs: [&mut NoiseRng; 4], draws: usize) -> [[f64; 4]
         s[0] = _mm256_xor_si256(s[0], s[3]);
         s[2] = _mm256_xor_si256(s[2], t);
         s[3] = _mm256_or_si256(_mm256_slli_epi64::<45>(s[3]), _mm256_srli_epi64::<19>(s[3]));
-        let i = _mm256_and_si256(bits, _mm256_set1_epi64x(0xff));
-        let xi = _mm256_i64gather_pd::<8>(table, i);
-        let xi1 = _mm256_i64gather_pd::<8>(table.add(1), i);
+        let mut at = [0u64; 4];
+        // SAFETY: `at` holds four 64-bit words; the store needs no alignment.
+        unsafe { _mm256_storeu_si256(at.as_mut_ptr().cast(), bits) };
+        // Lane l's `(x[i], x[i+1])`, `i` its low byte (so `i + 1 <= 256`, inside the table).
+        let pair = |l: usize| {
+            let i = (at[l] & 0xff) as usize;
+            let [lo, hi] = [ZIG_NORM_X[i], ZIG_NORM_X[i + 1]];
+            _mm_set_pd(hi, lo)
+        };
+        let (p0, p1, p2, p3) = (pair(0), pair(1), pair(2), pair(3));
+        let xi = _mm256_set_m128d(_mm_unpacklo_pd(p2, p3), _mm_unpacklo_pd(p0, p1));
+        let xi1 = _mm256_set_m128d(_mm_unpackhi_pd(p2, p3), _mm_unpackhi_pd(p0, p1));
         let exponent = _mm256_set1_epi64x((1024i64) << 52);
         let u = _mm256_sub_pd(
             _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(bits), exponent)),
@@ -136,26 +187,37 @@ unsafe fn normals_four_avx2(rngs: [&mut NoiseRng; 4], draws: usize) -> [[f64; 4]
         let x = _mm256_mul_pd(u, xi);
         let ax = _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
         let accepted = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(ax, xi1));
-        _mm256_storeu_pd(row.as_mut_ptr(), x);
-        if accepted != 0b1111 {
-            store(&mut rngs, &s);
-            let mut before = [[0u64; 4]; 4];
-            for (w, word) in saved.iter().enumerate() {
-                let mut lanes = [0u64; 4];
-                _mm256_storeu_si256(lanes.as_mut_ptr().cast(), *word);
-                for (l, v) in lanes.into_iter().enumerate() {
-                    before[l][w] = v;
-                }
-            }
-            for l in (0..4).filter(|l| accepted & (1 << l) == 0) {
-                rngs[l].s = before[l];
-                row[l] = rngs[l].normal();
-            }
-            s = load(&rngs);
+        if accepted == 0b1111 {
+            return x;
         }
+        self.redraw(saved, x, accepted)
     }
-    store(&mut rngs, &s);
-    out
+
+    /// The draw `x` with the lanes not in the mask `accepted` drawn again by the scalar
+    /// sampler from their words `saved` (before the draw); the streams move on accordingly.
+    #[target_feature(enable = "avx2")]
+    #[inline(never)]
+    fn redraw(
+        &mut self,
+        saved: [core::arch::x86_64::__m256i; 4],
+        x: core::arch::x86_64::__m256d,
+        accepted: i32,
+    ) -> core::arch::x86_64::__m256d {
+        use core::arch::x86_64::{_mm256_loadu_pd, _mm256_storeu_pd};
+        let mut row = [0.0; 4];
+        // SAFETY: `row` holds four doubles; the store needs no alignment.
+        unsafe { _mm256_storeu_pd(row.as_mut_ptr(), x) };
+        let before = Self { s: saved }.words();
+        let mut rngs = self.words().map(|s| NoiseRng { s });
+        for l in (0..4).filter(|l| accepted & (1 << l) == 0) {
+            rngs[l].s = before[l];
+            row[l] = rngs[l].normal();
+        }
+        let [a, b, c, d] = &rngs;
+        *self = Self::load([a, b, c, d]);
+        // SAFETY: `row` holds four doubles; the load needs no alignment.
+        unsafe { _mm256_loadu_pd(row.as_ptr()) }
+    }
 }
 
 /// `rand_distr` 0.5's ziggurat table of the standard normal, `x[i]` (`ZIG_NORM_X`, MIT or

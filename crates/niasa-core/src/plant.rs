@@ -85,6 +85,12 @@ impl Plant {
         }
     }
 
+    /// Whether the stage has a structural mode.
+    #[cfg(target_arch = "x86_64")]
+    pub(crate) fn has_mode(&self) -> bool {
+        self.mode.is_some()
+    }
+
     /// Gives `st`'s friction new parameters `model`, keeping its force (clipped to the new
     /// bound) and its remembered direction.
     pub fn set_friction<S: FrictionState>(&self, st: &mut PlantState<S>, model: &S::Model) {

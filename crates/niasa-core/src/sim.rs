@@ -24,6 +24,9 @@
 //! non-zero), so the same seed gives the same noise whatever the controller: comparisons are
 //! paired.
 
+#[cfg(target_arch = "x86_64")]
+mod lanes;
+
 use crate::amplifier::Amplifier;
 use crate::control::{ControlLaw, ControlStart, ControlState, Controller};
 use crate::encoder::Quantiser;
@@ -292,7 +295,16 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
         let draws = loops.first().map_or(0, |l| l.draws());
         debug_assert!(loops.iter().all(|l| l.draws() == draws));
         let eights = simd.plant_group() == 8;
-        for j in 0..n {
+        // The whole-sample kernel where it has a form of these loops, then (for every other
+        // case, or after a sample it could not tell from a divergence) lane by lane.
+        #[cfg(target_arch = "x86_64")]
+        let from = match lanes::run(loops, references, n, recs, simd) {
+            Some(ran) => ran?,
+            None => 0,
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let from = 0;
+        for j in from..n {
             for (g, group) in loops.chunks_mut(4).enumerate() {
                 let Ok(four) = <&mut [ServoLoop<S, C>; 4]>::try_from(&mut *group) else {
                     for (k, servo) in group.iter_mut().enumerate() {

@@ -153,6 +153,38 @@ pub fn selected() -> Result<Simd> {
     Ok(from_environment()?.unwrap_or_else(Simd::best))
 }
 
+/// `G` registers of four lanes' values, lane `4g + k` in element `k` of the `g`-th, lane `l`'s
+/// value `f(l)`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) fn lanes_of<const G: usize>(
+    f: impl Fn(usize) -> f64,
+) -> [core::arch::x86_64::__m256d; G] {
+    use core::arch::x86_64::_mm256_setr_pd;
+    core::array::from_fn(|g| _mm256_setr_pd(f(4 * g), f(4 * g + 1), f(4 * g + 2), f(4 * g + 3)))
+}
+
+/// The elements of `G` registers of four lanes (lane `4g + k`: element `k` of the `g`-th),
+/// handed to `f(lane, value)` lane by lane.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) fn each_lane<const G: usize>(
+    r: &[core::arch::x86_64::__m256d; G],
+    mut f: impl FnMut(usize, f64),
+) {
+    use core::arch::x86_64::_mm256_storeu_pd;
+    for (g, r) in r.iter().enumerate() {
+        let mut e = [0.0; 4];
+        // SAFETY: `e` holds four doubles; the store needs no alignment.
+        unsafe { _mm256_storeu_pd(e.as_mut_ptr(), *r) };
+        for (k, e) in e.into_iter().enumerate() {
+            f(4 * g + k, e);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

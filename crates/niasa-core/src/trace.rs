@@ -93,6 +93,13 @@ pub struct Sample {
 pub trait Recorder {
     /// Records one sample.
     fn record(&mut self, s: &Sample);
+
+    /// The record's errors `reference - measured` \[m\], if it keeps only those (the vector
+    /// lanes push them themselves); `None` (the default) for a record that keeps more.
+    #[inline(always)]
+    fn errors(&mut self) -> Option<&mut Vec<f64>> {
+        None
+    }
 }
 
 impl Recorder for Trace {
@@ -120,5 +127,10 @@ impl Recorder for ErrorRecord {
     #[inline(always)]
     fn record(&mut self, s: &Sample) {
         self.0.push(s.reference - s.measured);
+    }
+
+    #[inline(always)]
+    fn errors(&mut self) -> Option<&mut Vec<f64>> {
+        Some(&mut self.0)
     }
 }

@@ -8,7 +8,10 @@
 //! increment `measured - previous`, the operations and order of niasa-core's laws before they
 //! moved, so results are bit for bit those of the laws written here (the golden digests hold).
 
-use niasa_control::{InvalidParameter, Law, Loop, PidCore, Real, Reference, Start};
+use niasa_control::{
+    InvalidParameter, Law, Loop, NiasaParams, NiasaState, PidCore, PidParams, PidState, Real,
+    Reference, Start,
+};
 
 use super::{Compensator, ControlStart, ControlState};
 use crate::error::{NiasaError, Result};
@@ -25,6 +28,17 @@ crate::choice::choice! {
         /// feedforward inputs rounded to f32, the command widened back to f64. Needs an encoder.
         F32 = "f32",
     }
+}
+
+/// A law's f64 coefficients and state as the vector lanes run them (`crate::sim`'s lanes
+/// engine, which has a whole-sample form of these two laws only; every other law, and these
+/// in f32, runs on the loop's scalar lanes).
+#[derive(Debug)]
+pub enum VectorLaw<'a> {
+    /// A plain PID.
+    Pid(&'a PidParams<f64>, &'a mut PidState<f64>),
+    /// PID + NIASA.
+    Niasa(&'a NiasaParams<f64>, &'a mut NiasaState<f64>),
 }
 
 /// The f64 state of `C`'s law in niasa-control.
@@ -189,6 +203,14 @@ impl<C: Compensator> ControlState for LawState<C> {
         match self {
             Self::F64 { law, state } => law.model_force(state),
             Self::F32 { law, state, .. } => f64::from(law.model_force(state)),
+        }
+    }
+
+    #[inline(always)]
+    fn vector_law(&mut self) -> Option<VectorLaw<'_>> {
+        match self {
+            Self::F64 { law, state } => C::vector_law(law, state),
+            Self::F32 { .. } => None,
         }
     }
 

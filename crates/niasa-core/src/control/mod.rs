@@ -36,7 +36,7 @@ pub use friction_feedforward::{Drive, FrictionFeedforward};
 pub use friction_observer::FrictionObserver;
 pub use higs::Higs;
 pub use impulsive::ImpulsiveControl;
-pub use law_state::{LawState, Precision};
+pub use law_state::{LawState, Precision, VectorLaw};
 pub use niasa::Niasa;
 pub use npid::Npid;
 pub use pid::{FeedforwardTiming, Pid};
@@ -115,6 +115,17 @@ pub trait Compensator: Copy + std::fmt::Debug + PartialEq + Send + Sync {
         lp: &niasa_control::Loop,
         start: &ControlStart,
     ) -> Result<Self::Law<T>>;
+
+    /// The f64 law and its state as the vector lanes run them, for a law they have a form of
+    /// ([`VectorLaw`]); `None` (the default) for every other.
+    #[inline(always)]
+    fn vector_law<'a>(
+        law: &'a Self::Law<f64>,
+        state: &'a mut law_state::State64<Self>,
+    ) -> Option<VectorLaw<'a>> {
+        let _ = (law, state);
+        None
+    }
 }
 
 impl<L: Compensator + Member<Controller>> ControlLaw for L {
@@ -155,6 +166,13 @@ pub trait ControlState: Copy + std::fmt::Debug + Send + Sync {
 
     /// The integral term \[N\].
     fn integral(&self) -> f64;
+
+    /// The law's coefficients and state as the vector lanes run them, if they have a form of
+    /// this law in this precision ([`VectorLaw`]); `None` (the default) for every other.
+    #[inline(always)]
+    fn vector_law(&mut self) -> Option<VectorLaw<'_>> {
+        None
+    }
 }
 
 crate::family::family! { $

@@ -9,10 +9,10 @@
 //! `sigma_hat = 0` the law runs the base PID's arithmetic and reproduces it bit for bit. The
 //! per-sample arithmetic is niasa-control's (`niasa_control::niasa`).
 
-use niasa_control::{Loop, NiasaParams, PidGains, Real};
+use niasa_control::{Loop, NiasaParams, NiasaState, PidGains, Real};
 
 use super::law_state::refused;
-use super::{Compensator, ControlLaw, ControlStart, Pid};
+use super::{Compensator, ControlLaw, ControlStart, Pid, VectorLaw};
 use crate::error::{positive, Result};
 use crate::friction::Dahl;
 
@@ -91,5 +91,13 @@ impl Compensator for Niasa {
             self.shape,
         )
         .map_err(refused)
+    }
+
+    #[inline(always)]
+    fn vector_law<'a>(
+        law: &'a NiasaParams<f64>,
+        state: &'a mut NiasaState<f64>,
+    ) -> Option<VectorLaw<'a>> {
+        Some(VectorLaw::Niasa(law, state))
     }
 }

@@ -15,10 +15,10 @@
 //!   default the mean reference velocity, acceleration and snap over the hold interval in which
 //!   the command will act (see [`crate::sim`] for the rule and its delay).
 
-use niasa_control::{Loop, PidGains, PidParams, Real};
+use niasa_control::{Loop, PidGains, PidParams, PidState, Real};
 
 use super::law_state::refused;
-use super::{Compensator, ControlStart};
+use super::{Compensator, ControlStart, VectorLaw};
 use crate::error::{finite, non_negative, positive, NiasaError, Result};
 
 crate::choice::choice! {
@@ -136,5 +136,13 @@ impl Compensator for Pid {
         _start: &ControlStart,
     ) -> Result<PidParams<T>> {
         PidParams::new(gains, lp).map_err(refused)
+    }
+
+    #[inline(always)]
+    fn vector_law<'a>(
+        law: &'a PidParams<f64>,
+        state: &'a mut PidState<f64>,
+    ) -> Option<VectorLaw<'a>> {
+        Some(VectorLaw::Pid(law, state))
     }
 }

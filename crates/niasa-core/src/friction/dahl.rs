@@ -300,6 +300,11 @@ impl FrictionState for DahlState {
         true
     }
 
+    #[inline(always)]
+    fn unit_dahl(st: &mut PlantState<Self>) -> Option<&mut PlantState<DahlState>> {
+        st.friction.unit_shape.then_some(st)
+    }
+
     /// The lanes' substeps interleaved, so that their exponentials overlap in the processor;
     /// each lane does exactly the arithmetic of [`FrictionState::advance_fused`]. Four lanes
     /// on the AVX2 path run in one vector register, eight in two (`advance_avx2`), the same bits.
@@ -374,12 +379,8 @@ impl FrictionState for DahlState {
     }
 }
 
-/// [`FrictionState::advance_fused_lanes`] of `LANES = 4 G` shape-1 lanes with AVX2: each lane's
-/// value in one element of a 256-bit register (`G` registers a quantity, lanes `4g..4g+4` in
-/// the `g`-th), the operations of [`FrictionState::advance_fused`] in the same order (no FMA),
-/// the exponential [`crate::exp::exp_avx2`]: each lane's bits are those of the scalar kernel.
-/// With `G = 2` the two groups' substeps are independent chains side by side, so that one
-/// group's exponential runs while the other's waits on its own.
+/// [`FrictionState::advance_fused_lanes`] of `LANES = 4 G` shape-1 lanes with AVX2: the
+/// lanes loaded into [`DahlLanes`], advanced, stored back.
 ///
 /// # Safety
 /// The CPU must have AVX2.
@@ -391,61 +392,138 @@ unsafe fn advance_avx2<const G: usize, const LANES: usize>(
     i_cmd: [f64; LANES],
     f_noise: [f64; LANES],
 ) {
-    use core::arch::x86_64::*;
+    use crate::simd::lanes_of;
     debug_assert_eq!(LANES, 4 * G);
-    let groups = |f: &dyn Fn(usize) -> f64| -> [__m256d; G] {
-        core::array::from_fn(|g| _mm256_setr_pd(f(4 * g), f(4 * g + 1), f(4 * g + 2), f(4 * g + 3)))
-    };
-    let all = _mm256_set1_pd;
-    let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
-    let sign = all(-0.0);
-    let (bias_m, inv_m, h) = (all(p.bias_m), all(p.inv_m), all(p.h));
-    let i_cmd = groups(&|l| i_cmd[l]);
-    let a_ext = groups(&|l| f_noise[l]).map(|f| add(bias_m, mul(f, inv_m)));
-    let (mut x, mut v) = (groups(&|l| st[l].x), groups(&|l| st[l].v));
-    let mut i = groups(&|l| st[l].current);
-    let (mut s, mut y) = (groups(&|l| st[l].friction.s), groups(&|l| st[l].friction.y));
-    let fc_m = groups(&|l| st[l].friction.fc).map(|fc| mul(fc, inv_m));
-    let neg_rate_h = groups(&|l| st[l].friction.rate).map(|r| mul(_mm256_xor_pd(r, sign), h));
-    let (c_m, kf_m, lag) = (all(p.c_m), all(p.kf_m), all(p.lag));
-    let kick_step = |g: usize, v, i, s, y, k| {
-        let ks = mul(mul(k, fc_m[g]), s);
-        let decay = sub(all(1.0), mul(k, c_m));
-        add(
-            sub(add(mul(v, decay), mul(k, add(a_ext[g], mul(kf_m, i)))), ks),
-            mul(ks, y),
-        )
-    };
-    for g in 0..G {
-        v[g] = kick_step(g, v[g], i[g], s[g], y[g], all(p.half_h));
+    let mut lanes = DahlLanes::<G>::load(p, |l| &*st[l]);
+    lanes.advance(p, lanes_of(|l| i_cmd[l]), lanes_of(|l| f_noise[l]));
+    lanes.store(|l, x, v, i, s, y| {
+        let st = &mut st[l];
+        (st.x, st.v, st.current, st.friction.s, st.friction.y) = (x, v, i, s, y);
+    });
+}
+
+/// The plant state of `4 G` shape-1 Dahl lanes without a structural mode in AVX2 registers
+/// (lane `4g + k` in element `k` of the `g`-th register of each quantity): position \[m\],
+/// velocity \[m/s\], current \[A\], the friction's direction and `y`, and each lane's constants
+/// `fc/m` \[m/s²\] and `-rate h` \[s/m\]. [`DahlLanes::advance`] is
+/// [`FrictionState::advance_fused`] on each lane, the same operations in the same order (no
+/// FMA), the exponential [`crate::exp::exp_avx2`]: each lane's bits are those of the scalar
+/// kernel. With `G = 2` the two groups' substeps are independent chains side by side, so that
+/// one group's exponential runs while the other's waits on its own.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct DahlLanes<const G: usize> {
+    /// Position \[m\].
+    pub(crate) x: [core::arch::x86_64::__m256d; G],
+    /// Velocity \[m/s\].
+    pub(crate) v: [core::arch::x86_64::__m256d; G],
+    /// Coil current \[A\].
+    pub(crate) i: [core::arch::x86_64::__m256d; G],
+    s: [core::arch::x86_64::__m256d; G],
+    y: [core::arch::x86_64::__m256d; G],
+    fc_m: [core::arch::x86_64::__m256d; G],
+    neg_rate_h: [core::arch::x86_64::__m256d; G],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<const G: usize> DahlLanes<G> {
+    /// The lanes' states (`lane(l)`: lane `l`'s, shape 1) on plant `p`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(crate) fn load<'a>(p: &Plant, lane: impl Fn(usize) -> &'a PlantState<DahlState>) -> Self {
+        use crate::simd::lanes_of;
+        use core::arch::x86_64::*;
+        let (sign, inv_m, h) = (
+            _mm256_set1_pd(-0.0),
+            _mm256_set1_pd(p.inv_m),
+            _mm256_set1_pd(p.h),
+        );
+        Self {
+            x: lanes_of(|l| lane(l).x),
+            v: lanes_of(|l| lane(l).v),
+            i: lanes_of(|l| lane(l).current),
+            s: lanes_of(|l| lane(l).friction.s),
+            y: lanes_of(|l| lane(l).friction.y),
+            fc_m: lanes_of(|l| lane(l).friction.fc).map(|fc| _mm256_mul_pd(fc, inv_m)),
+            neg_rate_h: lanes_of(|l| lane(l).friction.rate)
+                .map(|r| _mm256_mul_pd(_mm256_xor_pd(r, sign), h)),
+        }
     }
-    for j in 0..p.substeps {
-        let k = all(if j + 1 == p.substeps { p.half_h } else { p.h });
+
+    /// Hands each lane's state to `f(lane, x, v, current, s, y)`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(crate) fn store(&self, mut f: impl FnMut(usize, f64, f64, f64, f64, f64)) {
+        use core::arch::x86_64::_mm256_storeu_pd;
         for g in 0..G {
-            x[g] = add(x[g], mul(h, v[g]));
-            let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v[g], s[g]), _mm256_setzero_pd());
-            s[g] = _mm256_blendv_pd(s[g], _mm256_xor_pd(s[g], sign), flip);
-            y[g] = _mm256_blendv_pd(y[g], sub(all(2.0), y[g]), flip);
-            y[g] = mul(
-                y[g],
-                crate::exp::exp_avx2(mul(neg_rate_h[g], _mm256_andnot_pd(sign, v[g]))),
-            );
-            i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
-            v[g] = kick_step(g, v[g], i[g], s[g], y[g], k);
+            let mut by_quantity = [[0.0; 4]; 5];
+            for (o, r) in by_quantity
+                .iter_mut()
+                .zip([self.x, self.v, self.i, self.s, self.y])
+            {
+                // SAFETY: `o` holds four doubles; the store needs no alignment.
+                unsafe { _mm256_storeu_pd(o.as_mut_ptr(), r[g]) };
+            }
+            let [x, v, i, s, y] = by_quantity;
+            for k in 0..4 {
+                f(4 * g + k, x[k], v[k], i[k], s[k], y[k]);
+            }
         }
     }
-    let mut out = [[0.0; LANES]; 5];
-    for (o, r) in out.iter_mut().zip([x, v, i, s, y]) {
-        for (g, r) in r.into_iter().enumerate() {
-            _mm256_storeu_pd(o[4 * g..].as_mut_ptr(), r);
+
+    /// One control period of every lane on plant `p` under its current command `i_cmd` \[A\]
+    /// and force disturbance `f_noise` \[N\].
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(crate) fn advance(
+        &mut self,
+        p: &Plant,
+        i_cmd: [core::arch::x86_64::__m256d; G],
+        f_noise: [core::arch::x86_64::__m256d; G],
+    ) {
+        use core::arch::x86_64::*;
+        let all = _mm256_set1_pd;
+        let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+        let sign = all(-0.0);
+        let (bias_m, inv_m, h) = (all(p.bias_m), all(p.inv_m), all(p.h));
+        let a_ext = f_noise.map(|f| add(bias_m, mul(f, inv_m)));
+        let Self {
+            x,
+            v,
+            i,
+            s,
+            y,
+            fc_m,
+            neg_rate_h,
+        } = self;
+        let (c_m, kf_m, lag) = (all(p.c_m), all(p.kf_m), all(p.lag));
+        let kick_step = |g: usize, v, i, s, y, k| {
+            let ks = mul(mul(k, fc_m[g]), s);
+            let decay = sub(all(1.0), mul(k, c_m));
+            add(
+                sub(add(mul(v, decay), mul(k, add(a_ext[g], mul(kf_m, i)))), ks),
+                mul(ks, y),
+            )
+        };
+        for g in 0..G {
+            v[g] = kick_step(g, v[g], i[g], s[g], y[g], all(p.half_h));
         }
-    }
-    for (l, st) in st.iter_mut().enumerate() {
-        st.x = out[0][l];
-        st.v = out[1][l];
-        st.current = out[2][l];
-        st.friction.s = out[3][l];
-        st.friction.y = out[4][l];
+        for j in 0..p.substeps {
+            let k = all(if j + 1 == p.substeps { p.half_h } else { p.h });
+            for g in 0..G {
+                x[g] = add(x[g], mul(h, v[g]));
+                let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v[g], s[g]), _mm256_setzero_pd());
+                s[g] = _mm256_blendv_pd(s[g], _mm256_xor_pd(s[g], sign), flip);
+                y[g] = _mm256_blendv_pd(y[g], sub(all(2.0), y[g]), flip);
+                // SAFETY: this function runs only where the CPU has AVX2.
+                let decay = unsafe {
+                    crate::exp::exp_avx2(mul(neg_rate_h[g], _mm256_andnot_pd(sign, v[g])))
+                };
+                y[g] = mul(y[g], decay);
+                i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
+                v[g] = kick_step(g, v[g], i[g], s[g], y[g], k);
+            }
+        }
     }
 }
 

@@ -21,6 +21,8 @@ mod gms;
 mod lugre;
 mod maxwell_slip;
 
+#[cfg(target_arch = "x86_64")]
+pub(crate) use dahl::DahlLanes;
 pub use dahl::{fit_costs, Dahl, DahlState};
 pub use elastoplastic::{Elastoplastic, ElastoplasticState, TRANSITION_STEP};
 pub use gms::{GeneralizedMaxwellSlip, GmsState};
@@ -140,6 +142,14 @@ pub trait FrictionState: Copy + std::fmt::Debug + Send + Sync {
         _simd: Simd,
     ) -> bool {
         false
+    }
+
+    /// `st` as the plant state of a shape-1 Dahl model, if it is one (the model the vector
+    /// lanes' whole-sample kernel runs: `crate::sim`'s lanes engine); `None` for every other.
+    #[inline(always)]
+    fn unit_dahl(st: &mut PlantState<Self>) -> Option<&mut PlantState<DahlState>> {
+        let _ = st;
+        None
     }
 }
 
