@@ -29,19 +29,28 @@ fn assert_lanes_alone(stage: &Stage, lanes: &[(Controller, &Chain, u64)]) {
 
 /// [`assert_lanes_alone`] with the controllers in `precision`.
 fn assert_lanes_alone_in(stage: &Stage, lanes: &[(Controller, &Chain, u64)], precision: Precision) {
-    let _paths = PATHS.lock().unwrap_or_else(|e| e.into_inner());
     let settings = ChainSettings {
         controller_precision: precision,
         ..settings()
     };
+    assert_lanes_alone_with(stage, lanes, &settings);
+}
+
+/// [`assert_lanes_alone`] with the chains' `settings`.
+fn assert_lanes_alone_with(
+    stage: &Stage,
+    lanes: &[(Controller, &Chain, u64)],
+    settings: &ChainSettings,
+) {
+    let _paths = PATHS.lock().unwrap_or_else(|e| e.into_inner());
     let alone: Vec<String> = lanes
         .iter()
-        .map(|(c, ch, seed)| format!("{:?}", run_chain(stage, &settings, c, ch, *seed).unwrap()))
+        .map(|(c, ch, seed)| format!("{:?}", run_chain(stage, settings, c, ch, *seed).unwrap()))
         .collect();
     for path in paths() {
         set_simd(Some(path)).unwrap();
         assert_eq!(selected().unwrap(), path);
-        let together = run_chains(stage, &settings, lanes).unwrap();
+        let together = run_chains(stage, settings, lanes).unwrap();
         assert_eq!(together.len(), lanes.len());
         for (k, got) in together.iter().enumerate() {
             assert_eq!(alone[k], format!("{got:?}"), "lane {k} on {path:?}");
@@ -198,6 +207,125 @@ fn lanes_of_one_kind_keep_their_own_laws_and_precision() {
         .map(|k| ([dahl, slip][k % 2], &up, 60 + k as u64))
         .collect();
     assert_lanes_alone(&unquantised(), &lanes);
+}
+
+/// Fails if the vector lanes' whole-sample kernel breaks a rule of the loop that the default
+/// stage never meets, in groups it runs (four or eight lanes of a plain PID or of NIASA with
+/// shape-1 models): no delay, a current loop of finite bandwidth and an amplifier that
+/// saturates (the integral at its clamp); three samples of delay
+/// (each lane's delay line from its own slot); counts beyond 2^51 (the quantiser's library
+/// rounding); sensor noise only, force noise only, none; a model of zero stiffness, a stiff
+/// one (the exponential's far path); feedforward on the interval with its snap term, and on
+/// the samples; and a lane that diverges, whose error must be the one it gives alone (the
+/// same sample, state and reason).
+#[test]
+fn the_vector_lanes_keep_every_rule_of_the_loop() {
+    let niasa = |tau_d, sigma_hat, fc_hat| {
+        Controller::niasa(common::factory(), tau_d, sigma_hat, fc_hat, 1.0).unwrap()
+    };
+    let laws = [
+        niasa(0.01, 4e6, 0.6),
+        niasa(1.0, 4e7, 0.02),
+        niasa(0.01, 0.0, 0.6),
+        niasa(0.003, 8e6, 0.7),
+    ];
+    let (up, down) = (chain(1.0), chain(-1.0));
+    let niasa_lanes: Vec<(Controller, &Chain, u64)> = (0..8)
+        .map(|k| {
+            (
+                laws[k % 4],
+                if k % 3 == 1 { &down } else { &up },
+                500 + k as u64,
+            )
+        })
+        .collect();
+    let period = 1.0 / Stage::als130h().sample_rate;
+    let with = |f: &dyn Fn(&mut niasa_core::Pid)| {
+        let mut p = common::factory();
+        f(&mut p);
+        Controller::pid(p)
+    };
+    let pids = [
+        with(&|_| {}),
+        with(&|p| {
+            p.kvff = 12.0;
+            p.kaff = 2.3;
+            p.ksff = -2.3 * period * period / 12.0;
+        }),
+        with(&|p| {
+            p.kvff = 12.0;
+            p.kaff = 2.3;
+            p.feedforward_timing = niasa_core::FeedforwardTiming::Sampled;
+        }),
+        with(&|p| {
+            p.kp *= 0.5;
+            p.derivative_cutoff = None;
+        }),
+    ];
+    let pid_lanes: Vec<(Controller, &Chain, u64)> = (0..8)
+        .map(|k| {
+            (
+                pids[k % 4],
+                if k % 2 == 1 { &down } else { &up },
+                900 + k as u64,
+            )
+        })
+        .collect();
+    let base = Stage::als130h();
+    let stages = [
+        Stage {
+            delay_samples: 0,
+            current_bandwidth: Some(3000.0),
+            sensor_noise: 0.0,
+            current_limit: 0.5,
+            ..base
+        },
+        Stage {
+            delay_samples: 3,
+            encoder_resolution: 1e-18,
+            force_noise: 0.0,
+            ..base
+        },
+        Stage {
+            sensor_noise: 0.0,
+            force_noise: 0.0,
+            ..unquantised()
+        },
+        base,
+    ];
+    let jerk = ChainSettings {
+        step_move: niasa_core::StepMove {
+            jerk: Some(4000.0),
+            ..settings().step_move
+        },
+        ..settings()
+    };
+    for stage in &stages {
+        assert_lanes_alone(stage, &niasa_lanes);
+        assert_lanes_alone(stage, &niasa_lanes[..4]);
+        assert_lanes_alone_with(stage, &pid_lanes, &jerk);
+    }
+    // One lane of eight diverges (a proportional gain far past stability, an amplifier that
+    // never saturates): the batch's error is that lane's own, on every path.
+    let mut lanes = pid_lanes.clone();
+    lanes[5].0 = with(&|p| p.kp = 4e10);
+    let base = Stage {
+        current_limit: 1e12,
+        ..base
+    };
+    let _paths = PATHS.lock().unwrap_or_else(|e| e.into_inner());
+    let (c, ch, seed) = lanes[5];
+    let alone = run_chain(&base, &jerk, &c, ch, seed).unwrap_err();
+    assert!(
+        matches!(alone, niasa_core::NiasaError::Diverged { .. }),
+        "{alone}"
+    );
+    for path in paths() {
+        set_simd(Some(path)).unwrap();
+        let together = run_chains(&base, &jerk, &lanes).unwrap_err();
+        assert_eq!(format!("{together:?}"), format!("{alone:?}"), "{path:?}");
+    }
+    set_simd(None).unwrap();
 }
 
 /// Fails if forcing a path this CPU cannot run is accepted instead of an error naming `simd`.

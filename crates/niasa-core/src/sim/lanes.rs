@@ -14,8 +14,8 @@
 //! scalar lanes'. On a divergence the states go back at the sample that diverged and the
 //! loops' own [`ServoLoop::finish_sample`] reports it, the same error at the same sample and
 //! lane. Every other case (another friction model or law, f32, a structural mode, a full
-//! trace, a group that is not four or eight loops, the portable path) runs on the scalar
-//! lanes: [`run`] returns `None` for it and touches nothing.
+//! trace, an injected force, a group that is not four or eight loops, the portable path) runs
+//! on the scalar lanes: [`run`] returns `None` for it and touches nothing.
 
 use core::arch::x86_64::*;
 
@@ -103,6 +103,11 @@ pub(super) fn run<S: FrictionState, C: ControlState, R: Recorder>(
     }
     let niasa = laws[0].model.is_some();
     if laws.iter().any(|l| l.model.is_some() != niasa) {
+        return None;
+    }
+    // A chain's references inject nothing (`Reference::injection` is for a loop transmission's
+    // test signal, which a whole trace records).
+    if references.iter().any(|(r, _)| !r.injection.is_empty()) {
         return None;
     }
     let mut errors = Vec::with_capacity(m);
@@ -277,24 +282,21 @@ impl<const G: usize> LawLanes<G> {
 }
 
 /// A lane's inputs at one sample: reference \[m\], feedforward velocity \[m/s\], acceleration
-/// \[m/s²\] and snap \[m/s⁴\] (by the loop's timing rule), and the injected force \[N\], if any.
+/// \[m/s²\] and snap \[m/s⁴\] (by the loop's timing rule).
 #[inline(always)]
 fn inputs<S: FrictionState, C: ControlState>(
     servo: &ServoLoop<S, C>,
     reference: &Reference,
     j: usize,
     delay: usize,
-) -> ([f64; 4], Option<f64>) {
+) -> [f64; 4] {
     let (vff, aff, sff) = if servo.interval_ff {
         let (vff, aff) = reference.interval_mean(j + delay, servo.period);
         (vff, aff, reference.interval_snap(j + delay, servo.period))
     } else {
         (reference.velocity[j], reference.acceleration[j], 0.0)
     };
-    (
-        [reference.position[j], vff, aff, sff],
-        reference.injection.get(j).copied(),
-    )
+    [reference.position[j], vff, aff, sff]
 }
 
 /// [`run`]'s kernel for `4 G` lanes, a plain PID or (`NIASA`) PID + NIASA: `plants` and `laws`
@@ -333,7 +335,6 @@ fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: ControlState>(
         .map(|q| lanes_of(|l| loops[l].pending[(loops[l].slot + q) % delay]))
         .collect();
     let mut t = 0;
-    let any_injection = references.iter().any(|(r, _)| !r.injection.is_empty());
     let zero = _mm256_setzero_pd();
     let mut done = n;
     let mut u_last = [zero; G];
@@ -366,35 +367,24 @@ fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: ControlState>(
             } else {
                 xm
             };
-            let mut input = [[0.0; 4]; 5];
-            let mut injected = [(0.0, false); 4];
+            let mut input = [[0.0; 4]; 4];
             for k in 0..4 {
                 let l = 4 * g + k;
                 let (reference, from) = references[l];
-                let (values, inj) = inputs(&loops[l], reference, from + j, delay);
+                let values = inputs(&loops[l], reference, from + j, delay);
                 for (row, v) in input.iter_mut().zip(values) {
                     row[k] = v;
-                }
-                if any_injection {
-                    injected[k] = inj.map_or((0.0, false), |d| (d, true));
                 }
             }
             // SAFETY: each row holds four doubles; the load needs no alignment.
             let [r, vff, aff, sff] =
                 core::array::from_fn(|k| unsafe { _mm256_loadu_pd(input[k].as_ptr()) });
             let u = law.step::<NIASA>(g, [r, vff, aff, sff, measured]);
-            let out = if any_injection {
-                let d = _mm256_setr_pd(injected[0].0, injected[1].0, injected[2].0, injected[3].0);
-                let on = mask_of::<1>(|k| injected[k].1)[0];
-                _mm256_blendv_pd(u, add(u, d), on)
-            } else {
-                u
-            };
             let applied = if delay == 0 {
-                out
+                u
             } else {
                 let a = ring[t][g];
-                ring[t][g] = out;
+                ring[t][g] = u;
                 a
             };
             i_cmd[g] = clamp(mul(applied, inv_kf), neg_i_limit, i_limit);
