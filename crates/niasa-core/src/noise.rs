@@ -151,9 +151,11 @@ impl FourStreams {
     /// lanes at once, each lane's table pair `(x[i], x[i+1])` by one 128-bit load; a lane
     /// that fails the test gets its words back and the scalar sampler draws again from them
     /// (the same first word, then the sampler's own rejection path).
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    pub(crate) fn normal(&mut self) -> core::arch::x86_64::__m256d {
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (inlined into its caller's AVX2 code).
+    #[inline(always)]
+    pub(crate) unsafe fn normal(&mut self) -> core::arch::x86_64::__m256d {
         use core::arch::x86_64::*;
         let s = &mut self.s;
         let saved = *s;

@@ -8,13 +8,17 @@
 //! which the tests check with each path forced. There is no AVX-512 path: this project's
 //! machines have no AVX-512 CPU to prove one on; an AVX-512 CPU runs the AVX2 path.
 //!
-//! What is vector code: the plant substeps of four shape-1 Dahl lanes without a structural mode
-//! (the campaigns' default stage) in one 256-bit register, of eight in two
-//! ([`Simd::plant_group`]), and the noise draws of every group of four lanes (the
-//! streams' xoshiro256++ step and the ziggurat's common case, `crate::noise`). Other friction
-//! models, a Dahl shape other than 1, a stage with a structural mode, a group of fewer than
-//! four lanes, every controller and recorder run lane by lane (the portable code) on either
-//! path.
+//! What is vector code: on AVX2, a lock-step segment of four or eight loops whose plants are
+//! shape-1 Dahl without a structural mode and whose laws are a plain PID or PID + NIASA
+//! (shape-1 model) in f64, recording the error only (a campaign's chains on its default stage),
+//! runs whole samples in 256-bit registers, each quantity of four lanes in one
+//! (`crate::sim`'s lanes engine: noise, quantiser, controller, delay line, amplifier, plant,
+//! divergence test). Otherwise the plant substeps of four shape-1 Dahl lanes without a mode
+//! run in one register, of eight in two ([`Simd::plant_group`]), and the noise draws of every
+//! group of four lanes (the streams' xoshiro256++ step and the ziggurat's common case,
+//! `crate::noise`); other friction models, a Dahl shape other than 1, a stage with a
+//! structural mode, a group of fewer than four lanes, every other controller and recorder run
+//! lane by lane (the portable code) on either path.
 //!
 //! The choice: [`Simd::best`] (the widest path the CPU has), unless the environment variable
 //! `NIASA_SIMD` (`portable` or `avx2`; read once per process) or [`set_simd`] forces one.

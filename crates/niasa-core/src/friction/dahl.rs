@@ -473,9 +473,11 @@ impl<const G: usize> DahlLanes<G> {
 
     /// One control period of every lane on plant `p` under its current command `i_cmd` \[A\]
     /// and force disturbance `f_noise` \[N\].
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    pub(crate) fn advance(
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (inlined into its caller's AVX2 code).
+    #[inline(always)]
+    pub(crate) unsafe fn advance(
         &mut self,
         p: &Plant,
         i_cmd: [core::arch::x86_64::__m256d; G],
@@ -515,10 +517,7 @@ impl<const G: usize> DahlLanes<G> {
                 let flip = _mm256_cmp_pd::<_CMP_LT_OQ>(mul(v[g], s[g]), _mm256_setzero_pd());
                 s[g] = _mm256_blendv_pd(s[g], _mm256_xor_pd(s[g], sign), flip);
                 y[g] = _mm256_blendv_pd(y[g], sub(all(2.0), y[g]), flip);
-                // SAFETY: this function runs only where the CPU has AVX2.
-                let decay = unsafe {
-                    crate::exp::exp_avx2(mul(neg_rate_h[g], _mm256_andnot_pd(sign, v[g])))
-                };
+                let decay = crate::exp::exp_avx2(mul(neg_rate_h[g], _mm256_andnot_pd(sign, v[g])));
                 y[g] = mul(y[g], decay);
                 i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
                 v[g] = kick_step(g, v[g], i[g], s[g], y[g], k);

@@ -168,9 +168,11 @@ fn mask_of<const G: usize>(on: impl Fn(usize) -> bool) -> [__m256d; G] {
 }
 
 /// `f64::clamp` / `Real::clamp`: `lo` below `lo`, then `hi` above `hi` (NaN stays NaN).
-#[target_feature(enable = "avx2")]
-#[inline]
-fn clamp(x: __m256d, lo: __m256d, hi: __m256d) -> __m256d {
+///
+/// # Safety
+/// The CPU must have AVX2 (inlined into its caller's AVX2 code).
+#[inline(always)]
+unsafe fn clamp(x: __m256d, lo: __m256d, hi: __m256d) -> __m256d {
     let x = _mm256_blendv_pd(x, lo, _mm256_cmp_pd::<_CMP_LT_OQ>(x, lo));
     _mm256_blendv_pd(x, hi, _mm256_cmp_pd::<_CMP_GT_OQ>(x, hi))
 }
@@ -231,9 +233,11 @@ impl<const G: usize> LawLanes<G> {
     /// `vff` \[m/s\], `aff` \[m/s²\], `sff` \[m/s⁴\] and measured positions `measured` \[m\]:
     /// the metre-fed measurement (`Sensor::read_meters`), NIASA's model moved by the
     /// increment and its integral gain (`NiasaParams::step`), the PID (`PidParams::step`).
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    fn step<const NIASA: bool>(
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (inlined into its caller's AVX2 code).
+    #[inline(always)]
+    unsafe fn step<const NIASA: bool>(
         &mut self,
         g: usize,
         [r, vff, aff, sff, measured]: [__m256d; 5],
@@ -250,10 +254,7 @@ impl<const G: usize> LawLanes<G> {
             let ms = _mm256_blendv_pd(ms, _mm256_xor_pd(ms, sign), flip);
             let my = _mm256_blendv_pd(my, sub(all(2.0), my), flip);
             let d = _mm256_andnot_pd(sign, step);
-            // SAFETY: this function runs only where the CPU has AVX2.
-            let moved = mul(my, unsafe {
-                crate::exp::exp_avx2(mul(self.neg_rate[g], d))
-            });
+            let moved = mul(my, crate::exp::exp_avx2(mul(self.neg_rate[g], d)));
             let my = _mm256_blendv_pd(moved, my, self.still[g]);
             (self.ms[g], self.my[g]) = (ms, my);
             add(self.ki_t[g], mul(self.slope_t[g], mul(self.sigma[g], my)))
@@ -281,18 +282,27 @@ impl<const G: usize> LawLanes<G> {
     }
 }
 
-/// A lane's inputs at one sample: reference \[m\], feedforward velocity \[m/s\], acceleration
-/// \[m/s²\] and snap \[m/s⁴\] (by the loop's timing rule).
+/// A lane's inputs at sample `j` of `reference`: reference \[m\], feedforward velocity
+/// \[m/s\], acceleration \[m/s²\] and snap \[m/s⁴\], by the loop's timing rule (`interval`:
+/// the interval `delay` samples on, of period `period` \[s\]); the snap only where the law
+/// reads it (`snap`: a snap feedforward; without one the command is the sum without it, so
+/// 0 stands in).
 #[inline(always)]
-fn inputs<S: FrictionState, C: ControlState>(
-    servo: &ServoLoop<S, C>,
+fn inputs(
     reference: &Reference,
     j: usize,
     delay: usize,
+    period: f64,
+    (interval, snap): (bool, bool),
 ) -> [f64; 4] {
-    let (vff, aff, sff) = if servo.interval_ff {
-        let (vff, aff) = reference.interval_mean(j + delay, servo.period);
-        (vff, aff, reference.interval_snap(j + delay, servo.period))
+    let (vff, aff, sff) = if interval {
+        let (vff, aff) = reference.interval_mean(j + delay, period);
+        let sff = if snap {
+            reference.interval_snap(j + delay, period)
+        } else {
+            0.0
+        };
+        (vff, aff, sff)
     } else {
         (reference.velocity[j], reference.acceleration[j], 0.0)
     };
@@ -302,8 +312,11 @@ fn inputs<S: FrictionState, C: ControlState>(
 /// [`run`]'s kernel for `4 G` lanes, a plain PID or (`NIASA`) PID + NIASA: `plants` and `laws`
 /// are the loops' states as read, `errors` their records. The samples run, or the error of
 /// the one that diverged.
+///
+/// # Safety
+/// The CPU must have AVX2.
 #[target_feature(enable = "avx2")]
-fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: ControlState>(
+unsafe fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: ControlState>(
     loops: &mut [ServoLoop<S, C>],
     plants: &mut [PlantState<DahlState>],
     laws: &mut [LaneLaw],
@@ -324,6 +337,13 @@ fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: ControlState>(
     let neg_i_limit = _mm256_xor_pd(i_limit, sign);
     let travel_limit = all(first.limit);
     let delay = first.pending.len();
+    let period = first.period;
+    // Each lane's feedforward timing and whether its law reads the snap.
+    let rules: Vec<(bool, bool)> = loops
+        .iter()
+        .zip(laws.iter())
+        .map(|(servo, law)| (servo.interval_ff, law.pid.ksff != 0.0))
+        .collect();
     let mut streams: [FourStreams; G] = core::array::from_fn(|g| {
         FourStreams::load(core::array::from_fn(|k| &loops[4 * g + k].rng))
     });
@@ -371,7 +391,7 @@ fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: ControlState>(
             for k in 0..4 {
                 let l = 4 * g + k;
                 let (reference, from) = references[l];
-                let values = inputs(&loops[l], reference, from + j, delay);
+                let values = inputs(reference, from + j, delay, period, rules[l]);
                 for (row, v) in input.iter_mut().zip(values) {
                     row[k] = v;
                 }
