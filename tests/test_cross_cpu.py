@@ -96,3 +96,22 @@ def test_aarch64_gives_the_same_bits_as_the_host() -> None:
     assert _digests(["qemu-aarch64", "-L", str(SYSROOT), str(arm)], env) == _digests(
         [str(HOST)], env
     )
+
+
+def test_the_extension_imports_no_platform_exp_or_log() -> None:
+    """Fails if the built extension links the platform's exp, log or pow (glibc picks an FMA or
+    a non-FMA variant of each by CPU): e.g. a sampler or model calling `f64::exp` or `ln`, or
+    rand_distr's normal sampler, whose exp and ln go through num-traits to glibc whenever
+    another crate of the build turns num-traits' `std` on (nalgebra does). The binding's
+    decaying-sine profile imports sin and cos (a test input built before the loop runs)."""
+    objdump = shutil.which("objdump")
+    if objdump is None:
+        pytest.skip("no objdump (Debian: binutils)")
+    import niasa._core
+
+    table = subprocess.run(
+        [objdump, "-T", niasa._core.__file__], capture_output=True, text=True, check=True
+    ).stdout
+    imported = {line.split()[-1] for line in table.splitlines() if "*UND*" in line}
+    platform = {"exp", "exp2", "exp10", "expm1", "log", "log2", "log10", "log1p", "pow"}
+    assert not imported & platform, sorted(imported & platform)
