@@ -434,17 +434,22 @@ unsafe fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: Control
         }
     }
     // Back into the loops: after `done` whole samples, and the one that diverged if any.
-    for g in 0..G {
-        let [a, b, c, d] = &mut loops[4 * g..4 * g + 4] else {
-            unreachable!("four lanes a group")
-        };
-        streams[g].store([&mut a.rng, &mut b.rng, &mut c.rng, &mut d.rng]);
+    for (group, streams) in loops.chunks_exact_mut(4).zip(&streams) {
+        if let [a, b, c, d] = group {
+            streams.store([&mut a.rng, &mut b.rng, &mut c.rng, &mut d.rng]);
+        }
     }
     plant.store(|l, x, v, i, s, y| {
         let ps = &mut plants[l];
         (ps.x, ps.v, ps.current, ps.friction.s, ps.friction.y) = (x, v, i, s, y);
     });
     law.store(laws);
+    for (q, held) in ring.iter().enumerate() {
+        each_lane(held, |l, e| {
+            let servo = &mut loops[l];
+            servo.pending[(servo.slot + q) % delay] = e;
+        });
+    }
     let ran = if done < n { done + 1 } else { n };
     for (l, servo) in loops.iter_mut().enumerate() {
         if let Some(ps) = S::unit_dahl(&mut servo.ps) {
@@ -453,16 +458,8 @@ unsafe fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: Control
         if let Some(cs) = servo.cs.vector_law() {
             laws[l].write(cs);
         }
-        let slot = servo.slot;
-        for (q, held) in ring.iter().enumerate() {
-            each_lane(held, |k, e| {
-                if k == l {
-                    servo.pending[(slot + q) % delay] = e;
-                }
-            });
-        }
         if delay > 0 {
-            servo.slot = (slot + ran) % delay;
+            servo.slot = (servo.slot + ran) % delay;
         }
     }
     if done < n {
