@@ -187,9 +187,10 @@ impl FourStreams {
         core::array::from_fn(|l| core::array::from_fn(|w| by_word[w][l]))
     }
 
-    /// Stores the words back into `rngs`.
+    /// Stores the words back into `rngs` (stream `l` into the `l`-th; fewer than four take the
+    /// first streams).
     #[target_feature(enable = "avx2")]
-    pub(crate) fn store(&self, rngs: [&mut NoiseRng; 4]) {
+    pub(crate) fn store<'a>(&self, rngs: impl IntoIterator<Item = &'a mut NoiseRng>) {
         for (rng, words) in rngs.into_iter().zip(self.words()) {
             rng.s = words;
         }

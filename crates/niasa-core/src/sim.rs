@@ -270,8 +270,9 @@ impl<S: FrictionState, C: ControlState> ServoLoop<S, C> {
     /// path [`crate::simd::selected`]), so that their independent dependency chains (one `exp`
     /// per substep) overlap in the processor; the noise draws of a group of four come from
     /// their four streams at once (`crate::noise::normals_four`); fewer than four left over
-    /// run one by one. On the AVX2 path, four or eight loops of the campaigns' common case run
-    /// whole samples in vector registers instead (`lanes`: the same bits).
+    /// run one by one. On the AVX2 path, two to eight loops of the campaigns' common case run
+    /// whole samples in vector registers instead (`lanes`, as four or eight lanes: the same
+    /// bits).
     pub(crate) fn run_lockstep<R: Recorder>(
         loops: &mut [ServoLoop<S, C>],
         references: &[(&Reference, usize)],

@@ -8,7 +8,7 @@
 //! which the tests check with each path forced. There is no AVX-512 path: this project's
 //! machines have no AVX-512 CPU to prove one on; an AVX-512 CPU runs the AVX2 path.
 //!
-//! What is vector code: on AVX2, a lock-step segment of four or eight loops whose plants are
+//! What is vector code: on AVX2, a lock-step segment of two to eight loops whose plants are
 //! shape-1 Dahl without a structural mode and whose laws are a plain PID or PID + NIASA
 //! (shape-1 model) in f64, recording the error only (a campaign's chains on its default stage),
 //! runs whole samples in 256-bit registers, each quantity of four lanes in one

@@ -328,6 +328,67 @@ fn the_vector_lanes_keep_every_rule_of_the_loop() {
     set_simd(None).unwrap();
 }
 
+/// Fails if a group of two, three or five to seven chains (a batch's last, a batch whose
+/// chains have left) loses a bit in the vector lanes, which run it as four or eight lanes with
+/// copies of its first loop beyond it: e.g. the noise streams or delay lines of a part-filled
+/// group of four left unstored after a segment (the next step's samples then draw other
+/// noise), a copy's record or state written into a loop, or a divergence of the first loop (so
+/// of its copies too) reported as another lane's or not at all.
+#[test]
+fn part_filled_groups_keep_the_bits_of_each_chain_alone() {
+    let laws = [
+        Controller::niasa(common::factory(), 0.01, 4e6, 0.6, 1.0).unwrap(),
+        Controller::niasa(common::factory(), 0.003, 8e6, 0.7, 1.0).unwrap(),
+    ];
+    let (up, down) = (chain(1.0), chain(-1.0));
+    let lanes: Vec<(Controller, &Chain, u64)> = (0..7)
+        .map(|k| {
+            (
+                laws[k % 2],
+                if k % 3 == 1 { &down } else { &up },
+                300 + k as u64,
+            )
+        })
+        .collect();
+    let base = Stage::als130h();
+    let delayed = Stage {
+        delay_samples: 3,
+        ..base
+    };
+    for m in [2, 3, 5, 6, 7] {
+        assert_lanes_alone(&base, &lanes[..m]);
+        assert_lanes_alone(&delayed, &lanes[..m]);
+    }
+    // The first loop of a group of six diverges, then the third of a group of three.
+    let mut wild = common::factory();
+    wild.kp = 4e10;
+    let wild = Controller::pid(wild);
+    let pids: Vec<(Controller, &Chain, u64)> = (0..6)
+        .map(|k| (Controller::pid(common::factory()), &up, 40 + k as u64))
+        .collect();
+    let base = Stage {
+        current_limit: 1e12,
+        ..base
+    };
+    let _paths = PATHS.lock().unwrap_or_else(|e| e.into_inner());
+    for (group, wild_at) in [(6, 0), (3, 2)] {
+        let mut lanes = pids[..group].to_vec();
+        lanes[wild_at].0 = wild;
+        let (c, ch, seed) = lanes[wild_at];
+        let alone = run_chain(&base, &settings(), &c, ch, seed).unwrap_err();
+        assert!(
+            matches!(alone, niasa_core::NiasaError::Diverged { .. }),
+            "{alone}"
+        );
+        for path in paths() {
+            set_simd(Some(path)).unwrap();
+            let together = run_chains(&base, &settings(), &lanes).unwrap_err();
+            assert_eq!(format!("{together:?}"), format!("{alone:?}"), "{path:?}");
+        }
+    }
+    set_simd(None).unwrap();
+}
+
 /// Fails if forcing a path this CPU cannot run is accepted instead of an error naming `simd`.
 #[test]
 fn an_unavailable_path_is_refused() {

@@ -64,8 +64,9 @@ class _ChainTask:
 _BATCH = 8
 """Chains per executor task, all of one controller kind: niasa-core runs a batch's chains side
 by side in lock-step in one thread (up to eight at once), on the AVX2 path whole samples of
-four or eight lanes in vector registers where the plant and law have that form, else their
-plant substeps in groups of four (bit-for-bit the results of one chain at a time)."""
+four or eight lanes (two to eight chains) in vector registers where the plant and law have
+that form, else their plant substeps in groups of four (bit-for-bit the results of one chain
+at a time)."""
 
 
 def _batches(todo: list[_ChainTask]) -> list[list[_ChainTask]]:

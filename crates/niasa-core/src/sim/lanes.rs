@@ -13,9 +13,12 @@
 //! [`crate::exp::exp_avx2`], the scalar one's bits), so every result is bit for bit the
 //! scalar lanes'. On a divergence the states go back at the sample that diverged and the
 //! loops' own [`ServoLoop::finish_sample`] reports it, the same error at the same sample and
-//! lane. Every other case (another friction model or law, f32, a structural mode, a full
-//! trace, an injected force, a group that is not four or eight loops, the portable path) runs
-//! on the scalar lanes: [`run`] returns `None` for it and touches nothing.
+//! lane. A group of two or three loops runs as four lanes, of five to seven as eight: the lanes
+//! beyond the group are copies of its first loop (each lane's arithmetic is its own, so a copy
+//! changes no other lane's bits, and it diverges exactly when the first loop does), run and then
+//! dropped. Every other case (another friction model or law, f32, a structural mode, a full
+//! trace, an injected force, a group of one loop, the portable path) runs on the scalar lanes:
+//! [`run`] returns `None` for it and touches nothing.
 
 use core::arch::x86_64::*;
 
@@ -92,15 +95,20 @@ pub(super) fn run<S: FrictionState, C: ControlState, R: Recorder>(
     simd: Simd,
 ) -> Option<Result<usize>> {
     let m = loops.len();
-    if simd != Simd::Avx2 || !(m == 4 || m == 8) || loops[0].plant.has_mode() {
+    // One loop runs faster alone than as one of four lanes.
+    if simd != Simd::Avx2 || !(2..=8).contains(&m) || loops[0].plant.has_mode() {
         return None;
     }
-    let mut plants = Vec::with_capacity(m);
-    let mut laws = Vec::with_capacity(m);
+    let lanes = if m <= 4 { 4 } else { 8 };
+    let mut plants = Vec::with_capacity(lanes);
+    let mut laws = Vec::with_capacity(lanes);
     for servo in loops.iter_mut() {
         plants.push(*S::unit_dahl(&mut servo.ps)?);
         laws.push(LaneLaw::read(servo.cs.vector_law()?)?);
     }
+    // The padding lanes: copies of the first loop.
+    plants.resize(lanes, plants[0]);
+    laws.resize(lanes, laws[0]);
     let niasa = laws[0].model.is_some();
     if laws.iter().any(|l| l.model.is_some() != niasa) {
         return None;
@@ -110,13 +118,18 @@ pub(super) fn run<S: FrictionState, C: ControlState, R: Recorder>(
     if references.iter().any(|(r, _)| !r.injection.is_empty()) {
         return None;
     }
-    let mut errors = Vec::with_capacity(m);
+    let mut padding = vec![Vec::with_capacity(n); lanes - m];
+    let mut errors = Vec::with_capacity(lanes);
     for rec in recs.iter_mut() {
         errors.push(rec.errors()?);
     }
+    errors.extend(padding.iter_mut());
+    let mut references = references.to_vec();
+    references.resize(lanes, references[0]);
+    let references = &references[..];
     // SAFETY: the AVX2 path is chosen only where the CPU has AVX2 (`Simd::available`).
     Some(unsafe {
-        match (m, niasa) {
+        match (lanes, niasa) {
             (4, false) => {
                 kernel::<1, false, S, C>(loops, &mut plants, &mut laws, references, n, &mut errors)
             }
@@ -339,20 +352,21 @@ unsafe fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: Control
     let delay = first.pending.len();
     let period = first.period;
     // Each lane's feedforward timing and whether its law reads the snap.
-    let rules: Vec<(bool, bool)> = loops
-        .iter()
-        .zip(laws.iter())
-        .map(|(servo, law)| (servo.interval_ff, law.pid.ksff != 0.0))
+    // Lane `l`'s loop: the first beyond the group (a padding lane).
+    let m = loops.len();
+    let of = |l: usize| if l < m { l } else { 0 };
+    let rules: Vec<(bool, bool)> = (0..4 * G)
+        .map(|l| (loops[of(l)].interval_ff, laws[l].pid.ksff != 0.0))
         .collect();
     let mut streams: [FourStreams; G] = core::array::from_fn(|g| {
-        FourStreams::load(core::array::from_fn(|k| &loops[4 * g + k].rng))
+        FourStreams::load(core::array::from_fn(|k| &loops[of(4 * g + k)].rng))
     });
     let mut plant = DahlLanes::<G>::load(&p, |l| &plants[l]);
     let mut law = LawLanes::<G>::load(laws);
     // The delay lines from each lane's slot on: `ring[q]` holds what lane l's line holds at
     // `(slot + q) mod delay`; `t` is the kernel's slot.
     let mut ring: Vec<[__m256d; G]> = (0..delay)
-        .map(|q| lanes_of(|l| loops[l].pending[(loops[l].slot + q) % delay]))
+        .map(|q| lanes_of(|l| loops[of(l)].pending[(loops[of(l)].slot + q) % delay]))
         .collect();
     let mut t = 0;
     let zero = _mm256_setzero_pd();
@@ -434,10 +448,8 @@ unsafe fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: Control
         }
     }
     // Back into the loops: after `done` whole samples, and the one that diverged if any.
-    for (group, streams) in loops.chunks_exact_mut(4).zip(&streams) {
-        if let [a, b, c, d] = group {
-            streams.store([&mut a.rng, &mut b.rng, &mut c.rng, &mut d.rng]);
-        }
+    for (group, streams) in loops.chunks_mut(4).zip(&streams) {
+        streams.store(group.iter_mut().map(|servo| &mut servo.rng));
     }
     plant.store(|l, x, v, i, s, y| {
         let ps = &mut plants[l];
@@ -446,8 +458,9 @@ unsafe fn kernel<const G: usize, const NIASA: bool, S: FrictionState, C: Control
     law.store(laws);
     for (q, held) in ring.iter().enumerate() {
         each_lane(held, |l, e| {
-            let servo = &mut loops[l];
-            servo.pending[(servo.slot + q) % delay] = e;
+            if let Some(servo) = loops.get_mut(l) {
+                servo.pending[(servo.slot + q) % delay] = e;
+            }
         });
     }
     let ran = if done < n { done + 1 } else { n };
