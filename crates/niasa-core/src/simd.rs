@@ -13,10 +13,10 @@
 //! (shape-1 model) in f64, recording the error only (a campaign's chains on its default stage),
 //! runs whole samples in 256-bit registers, each quantity of four lanes in one
 //! (`crate::sim`'s lanes engine: noise, quantiser, controller, delay line, amplifier, plant,
-//! divergence test). Otherwise the plant substeps of four shape-1 Dahl lanes without a mode
-//! run in one register, of eight in two ([`Simd::plant_group`]), and the noise draws of every
+//! divergence test). Otherwise the plant substeps of four shape-1 Dahl or LuGre lanes without a
+//! mode run in one register, of eight in two ([`Simd::plant_group`]), and the noise draws of every
 //! group of four lanes (the streams' xoshiro256++ step and the ziggurat's common case,
-//! `crate::noise`); other friction models, a Dahl shape other than 1, a stage with a
+//! `crate::noise`); the other friction models, a Dahl shape other than 1, a stage with a
 //! structural mode, a group of fewer than four lanes, every other controller and recorder run
 //! lane by lane (the portable code) on either path.
 //!

@@ -22,6 +22,8 @@
 
 use super::{FrictionModel, FrictionState};
 use crate::error::{NiasaError, Result};
+use crate::plant::{Plant, PlantState};
+use crate::simd::Simd;
 use niasa_control::{LuGreModel, LuGreParams};
 
 /// Parameters of the LuGre model (SI units).
@@ -173,6 +175,36 @@ impl FrictionState for LuGreState {
         m.sigma0 * (1.0 - self.st.s * m.sigma0 * self.st.z / m.fs).max(0.0)
     }
 
+    /// Four lanes on the AVX2 path in one vector register, eight in two (`advance_avx2`): each
+    /// lane the operations of the plant's general substep with [`FrictionState::advance`], in
+    /// order, so its bits. Elsewhere (and for other counts) the lanes run one by one.
+    #[inline(always)]
+    fn advance_fused_lanes<const LANES: usize>(
+        plant: &Plant,
+        st: &mut [&mut PlantState<Self>; LANES],
+        i_cmd: [f64; LANES],
+        f_noise: [f64; LANES],
+        simd: Simd,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if simd == Simd::Avx2 {
+            // SAFETY: the AVX2 path is chosen only when the CPU has AVX2 (`Simd::available`).
+            match LANES {
+                4 => {
+                    unsafe { advance_avx2::<1, LANES>(plant, st, i_cmd, f_noise) };
+                    return true;
+                }
+                8 => {
+                    unsafe { advance_avx2::<2, LANES>(plant, st, i_cmd, f_noise) };
+                    return true;
+                }
+                _ => {}
+            }
+        }
+        let _ = (plant, st, i_cmd, f_noise, simd);
+        false
+    }
+
     fn reparametrised(&self, model: &LuGre) -> Self {
         if *model == self.model {
             return *self;
@@ -187,6 +219,105 @@ impl FrictionState for LuGreState {
             },
         }
     }
+}
+
+/// [`FrictionState::advance_fused_lanes`] of `LANES = 4 G` LuGre lanes without a structural
+/// mode with AVX2, lane `4g + k` in element `k` of the `g`-th register of each quantity: the
+/// plant's general substep (`Plant::advance_general`: half kick, then per substep the drift,
+/// [`LuGreParams::advance`] over it, the current's lag and a kick) with the same IEEE
+/// operations in the same order on each lane (no FMA; the displacement's zero and sign tests
+/// as blends; the exponentials [`crate::exp::exp_avx2`], the scalar one's bits), so each lane's
+/// bits are the scalar kernel's. The `G` groups' substeps are independent chains side by side.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn advance_avx2<const G: usize, const LANES: usize>(
+    p: &Plant,
+    st: &mut [&mut PlantState<LuGreState>; LANES],
+    i_cmd: [f64; LANES],
+    f_noise: [f64; LANES],
+) {
+    use crate::exp::exp_avx2;
+    use crate::simd::{each_lane, lanes_of};
+    use core::arch::x86_64::*;
+    debug_assert_eq!(LANES, 4 * G);
+    let all = _mm256_set1_pd;
+    let (add, sub, mul, div) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
+    let sign = all(-0.0);
+    let model = |f: fn(&LuGre) -> f64| lanes_of::<G>(|l| f(&st[l].friction.model));
+    let (sigma0, sigma1, sigma2) = (
+        model(|m| m.sigma0),
+        model(|m| m.sigma1),
+        model(|m| m.sigma2),
+    );
+    let (fc, fs, vs) = (model(|m| m.fc), model(|m| m.fs), model(|m| m.vs));
+    let mut x = lanes_of::<G>(|l| st[l].x);
+    let mut v = lanes_of::<G>(|l| st[l].v);
+    let mut i = lanes_of::<G>(|l| st[l].current);
+    let mut z = lanes_of::<G>(|l| st[l].friction.st.z);
+    let mut force = lanes_of::<G>(|l| st[l].friction.st.force);
+    let mut s = lanes_of::<G>(|l| st[l].friction.st.s);
+    let i_cmd = lanes_of::<G>(|l| i_cmd[l]);
+    let f_noise = lanes_of::<G>(|l| f_noise[l]);
+    let (bias_m, inv_m, kf_m, c_m) = (all(p.bias_m), all(p.inv_m), all(p.kf_m), all(p.c_m));
+    let (h, lag, zero, one) = (all(p.h), all(p.lag), _mm256_setzero_pd(), all(1.0));
+    let mut a_ext = [zero; G];
+    for g in 0..G {
+        a_ext[g] = add(bias_m, mul(f_noise[g], inv_m));
+    }
+    // `a_ext + kf_m i - F inv_m - c_m v`, left to right.
+    let accel = |g: usize, i, force, v| {
+        sub(
+            sub(add(a_ext[g], mul(kf_m, i)), mul(force, inv_m)),
+            mul(c_m, v),
+        )
+    };
+    for g in 0..G {
+        v[g] = add(v[g], mul(all(p.half_h), accel(g, i[g], force[g], v[g])));
+    }
+    for j in 0..p.substeps {
+        let k = all(if j + 1 == p.substeps { p.half_h } else { p.h });
+        for g in 0..G {
+            let dx = mul(h, v[g]);
+            x[g] = add(x[g], dx);
+            // LuGreParams::advance; a lane that did not move keeps z and s, its force
+            // `sigma0 z`.
+            let still = _mm256_cmp_pd::<_CMP_EQ_OQ>(dx, zero);
+            let vel = div(dx, h);
+            let back = _mm256_cmp_pd::<_CMP_LT_OQ>(dx, zero);
+            let s_new = _mm256_blendv_pd(one, all(-1.0), back);
+            let r = div(vel, vs[g]);
+            let stribeck = exp_avx2(mul(_mm256_xor_pd(r, sign), r));
+            let gv = add(fc[g], mul(sub(fs[g], fc[g]), stribeck));
+            let z_ss = div(mul(s_new, gv), sigma0[g]);
+            let z0 = z[g];
+            let decay = exp_avx2(div(
+                mul(_mm256_xor_pd(sigma0[g], sign), _mm256_andnot_pd(sign, dx)),
+                gv,
+            ));
+            let z_new = add(z_ss, mul(sub(z0, z_ss), decay));
+            let f_new = add(
+                add(
+                    mul(sigma0[g], z_new),
+                    div(mul(sigma1[g], sub(z_new, z0)), h),
+                ),
+                mul(sigma2[g], vel),
+            );
+            z[g] = _mm256_blendv_pd(z_new, z0, still);
+            s[g] = _mm256_blendv_pd(s_new, s[g], still);
+            force[g] = _mm256_blendv_pd(f_new, mul(sigma0[g], z0), still);
+            i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
+            v[g] = add(v[g], mul(k, accel(g, i[g], force[g], v[g])));
+        }
+    }
+    each_lane(&x, |l, e| st[l].x = e);
+    each_lane(&v, |l, e| st[l].v = e);
+    each_lane(&i, |l, e| st[l].current = e);
+    each_lane(&z, |l, e| st[l].friction.st.z = e);
+    each_lane(&force, |l, e| st[l].friction.st.force = e);
+    each_lane(&s, |l, e| st[l].friction.st.s = e);
 }
 
 #[cfg(test)]
@@ -235,6 +366,96 @@ mod tests {
             "{} vs {z}",
             st.z()
         );
+    }
+
+    /// Fails if an AVX2 lane of the plant with LuGre friction differs in any bit from the
+    /// scalar plant (the portable path, lane by lane): 2,000 periods of eight lanes in one call
+    /// (two registers) and of four, random commands and disturbances, each lane its own model
+    /// — one with viscous friction, one whose Stribeck velocity is so small that sliding sends
+    /// the exponential to its far path, a stiff one — and one lane that never moves (the
+    /// zero-displacement rule: its force `sigma0 z`, its direction kept), reversals included.
+    /// Catches e.g. a reordered sum (no FMA), a missing blend of the still lane, or the
+    /// direction's sign test on the velocity instead of the displacement.
+    #[test]
+    fn avx2_lanes_equal_portable_lanes_bit_for_bit() {
+        use crate::plant::{Plant, PlantState};
+        use crate::simd::Simd;
+        use rand::{Rng, SeedableRng};
+        if !Simd::Avx2.available() {
+            return;
+        }
+        let stage = crate::Stage {
+            bias_force: 0.0,
+            ..crate::Stage::als130h()
+        };
+        let plant = Plant::new(&stage);
+        let models = [
+            model(),
+            LuGre::new(8.66e6, 3948.0, 12.0, 0.64, 0.96, 1e-3).unwrap(),
+            LuGre::new(4e6, 500.0, 0.0, 0.3, 0.5, 1e-6).unwrap(),
+            LuGre::new(3e7, 8000.0, 1.0, 1.2, 1.5, 5e-3).unwrap(),
+        ];
+        // Lane 7 holds a deflection against a disturbance equal to its force (so its
+        // acceleration is exactly 0) with its remembered direction negative.
+        let (z7, s7) = (1e-8, -1.0);
+        let f7 = models[3].sigma0 * z7;
+        let start = |l: usize| {
+            let m = models[l % 4];
+            let mut friction = m.state((0.3 - 0.1 * l as f64) * m.fc).unwrap();
+            if l == 7 {
+                friction.st = niasa_control::LuGreState {
+                    z: z7,
+                    force: f7,
+                    s: s7,
+                };
+            }
+            PlantState {
+                x: 1e-3 * l as f64,
+                v: 0.0,
+                deflection: 0.0,
+                deflection_rate: 0.0,
+                current: 0.0,
+                friction,
+            }
+        };
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+        let mut flips = 0;
+        for lanes in [8usize, 4] {
+            let mut a: Vec<PlantState<LuGreState>> = (0..lanes).map(start).collect();
+            let mut b = a.clone();
+            for _ in 0..2_000 {
+                let mut i_cmd: [f64; 8] = core::array::from_fn(|_| rng.random_range(-3.0..3.0));
+                let mut f_noise: [f64; 8] = core::array::from_fn(|_| rng.random_range(-0.5..0.5));
+                (i_cmd[7], f_noise[7]) = (0.0, f7);
+                let before = a[0].friction.st.s;
+                for (states, simd) in [(&mut a, Simd::Portable), (&mut b, Simd::Avx2)] {
+                    if lanes == 8 {
+                        let eight: &mut [PlantState<LuGreState>; 8] =
+                            states.as_mut_slice().try_into().unwrap();
+                        plant.advance_lanes(eight.each_mut(), i_cmd, f_noise, simd);
+                    } else {
+                        let four: &mut [PlantState<LuGreState>; 4] =
+                            states.as_mut_slice().try_into().unwrap();
+                        let (i4, f4) = (i_cmd[..4].try_into(), f_noise[..4].try_into());
+                        plant.advance_lanes(four.each_mut(), i4.unwrap(), f4.unwrap(), simd);
+                    }
+                }
+                flips += usize::from(a[0].friction.st.s != before);
+                for (l, (p, q)) in a.iter().zip(&b).enumerate() {
+                    let bits = |s: &PlantState<LuGreState>| {
+                        [s.x, s.v, s.current, s.friction.st.z, s.friction.st.force]
+                            .map(f64::to_bits)
+                    };
+                    assert_eq!(bits(p), bits(q), "lane {l} of {lanes}");
+                    assert_eq!(p.friction.st.s, q.friction.st.s, "lane {l} of {lanes}");
+                }
+            }
+            if lanes == 8 {
+                let still = b[7].friction.st;
+                assert!(b[7].v == 0.0 && (still.z, still.force, still.s) == (z7, f7, s7));
+            }
+        }
+        assert!(flips > 100, "only {flips} reversals");
     }
 
     #[test]
