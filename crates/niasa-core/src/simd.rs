@@ -13,12 +13,12 @@
 //! (shape-1 model) in f64, recording the error only (a campaign's chains on its default stage),
 //! runs whole samples in 256-bit registers, each quantity of four lanes in one
 //! (`crate::sim`'s lanes engine: noise, quantiser, controller, delay line, amplifier, plant,
-//! divergence test). Otherwise the plant substeps of four shape-1 Dahl or LuGre lanes without a
-//! mode run in one register, of eight in two ([`Simd::plant_group`]), and the noise draws of every
-//! group of four lanes (the streams' xoshiro256++ step and the ziggurat's common case,
-//! `crate::noise`); the other friction models, a Dahl shape other than 1, a stage with a
-//! structural mode, a group of fewer than four lanes, every other controller and recorder run
-//! lane by lane (the portable code) on either path.
+//! divergence test). Otherwise the plant substeps of four shape-1 Dahl, LuGre or Maxwell-slip
+//! lanes without a mode run in one register, of eight in two ([`Simd::plant_group`]), and the
+//! noise draws of every group of four lanes (the streams' xoshiro256++ step and the ziggurat's
+//! common case, `crate::noise`); the other friction models (elastoplastic, GMS), a Dahl shape
+//! other than 1, a stage with a structural mode, a group of fewer than four lanes, every other
+//! controller and recorder run lane by lane (the portable code) on either path.
 //!
 //! The choice: [`Simd::best`] (the widest path the CPU has), unless the environment variable
 //! `NIASA_SIMD` (`portable` or `avx2`; read once per process) or [`set_simd`] forces one.
@@ -155,6 +155,23 @@ pub fn selected() -> Result<Simd> {
         return Ok(p);
     }
     Ok(from_environment()?.unwrap_or_else(Simd::best))
+}
+
+/// `f64::clamp` / `Real::clamp` of four lanes: `lo` below `lo`, then `hi` above `hi` (NaN
+/// stays NaN).
+///
+/// # Safety
+/// The CPU must have AVX2 (inlined into its caller's AVX2 code).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn clamp(
+    x: core::arch::x86_64::__m256d,
+    lo: core::arch::x86_64::__m256d,
+    hi: core::arch::x86_64::__m256d,
+) -> core::arch::x86_64::__m256d {
+    use core::arch::x86_64::*;
+    let x = _mm256_blendv_pd(x, lo, _mm256_cmp_pd::<_CMP_LT_OQ>(x, lo));
+    _mm256_blendv_pd(x, hi, _mm256_cmp_pd::<_CMP_GT_OQ>(x, hi))
 }
 
 /// `G` registers of four lanes' values, lane `4g + k` in element `k` of the `g`-th, lane `l`'s

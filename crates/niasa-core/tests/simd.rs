@@ -328,41 +328,47 @@ fn the_vector_lanes_keep_every_rule_of_the_loop() {
     set_simd(None).unwrap();
 }
 
-/// Fails if a lane of a LuGre stage (on AVX2 the plant substeps of four or eight lanes in
-/// vector registers) differs from its chain run alone in any bit on any path: steps of the
-/// stage's model and of one whose Stribeck velocity sends the exponential to its far path
-/// while sliding, in a group of eight and one of four.
+/// Fails if a lane of a LuGre or a Maxwell-slip stage (on AVX2 the plant substeps of four or
+/// eight lanes in vector registers) differs from its chain run alone in any bit on any path:
+/// steps of the stage's model and of another (for LuGre one whose Stribeck velocity sends the
+/// exponential to its far path while sliding), in a group of eight and one of four.
 #[test]
-fn lugre_lanes_keep_the_bits_of_each_chain_alone() {
+fn lugre_and_maxwell_slip_lanes_keep_the_bits_of_each_chain_alone() {
     let lugre =
         |sigma1, vs| Friction::LuGre(LuGre::new(8.66e6, sigma1, 0.0, 0.64, 0.96, vs).unwrap());
-    let stage = Stage {
-        friction: Some(lugre(3948.0, 1e-3)),
-        ..unquantised()
+    let slip = |sigma, fc| {
+        let dahl = Dahl::new(sigma, fc, 1.0).unwrap();
+        Friction::MaxwellSlip(MaxwellSlip::matching(&dahl, 8).unwrap())
     };
-    let chain = |sign: f64| Chain {
-        start: 0.0,
-        steps: [
-            lugre(3948.0, 1e-3),
-            lugre(1000.0, 1e-6),
-            lugre(3948.0, 1e-3),
-        ]
-        .iter()
-        .enumerate()
-        .map(|(j, &f)| ChainStep {
-            target: if j % 2 == 0 { sign * 5e-3 } else { 0.0 },
-            friction: Some(f),
-            recorded: true,
-        })
-        .collect(),
-    };
+    let families = [
+        [lugre(3948.0, 1e-3), lugre(1000.0, 1e-6)],
+        [slip(8.66e6, 0.64), slip(3e7, 0.2)],
+    ];
     let niasa = Controller::niasa(common::factory(), 0.01, 4e6, 0.6, 1.0).unwrap();
-    let (up, down) = (chain(1.0), chain(-1.0));
-    let lanes: Vec<(Controller, &Chain, u64)> = (0..8)
-        .map(|k| (niasa, if k % 3 == 0 { &down } else { &up }, 70 + k as u64))
-        .collect();
-    assert_lanes_alone(&stage, &lanes);
-    assert_lanes_alone(&stage, &lanes[..4]);
+    for [own, other] in families {
+        let stage = Stage {
+            friction: Some(own),
+            ..unquantised()
+        };
+        let chain = |sign: f64| Chain {
+            start: 0.0,
+            steps: [own, other, own]
+                .iter()
+                .enumerate()
+                .map(|(j, &f)| ChainStep {
+                    target: if j % 2 == 0 { sign * 5e-3 } else { 0.0 },
+                    friction: Some(f),
+                    recorded: true,
+                })
+                .collect(),
+        };
+        let (up, down) = (chain(1.0), chain(-1.0));
+        let lanes: Vec<(Controller, &Chain, u64)> = (0..8)
+            .map(|k| (niasa, if k % 3 == 0 { &down } else { &up }, 70 + k as u64))
+            .collect();
+        assert_lanes_alone(&stage, &lanes);
+        assert_lanes_alone(&stage, &lanes[..4]);
+    }
 }
 
 /// Fails if a group of two, three or five to seven chains (a batch's last, a batch whose

@@ -1,9 +1,10 @@
 """The instruction-set path of a campaign's lock-step lanes: force one, read the one in use.
 
-A campaign batch runs its chains side by side in lock-step; on the ``"avx2"`` path four or
+A campaign batch runs its chains side by side in lock-step; on the ``"avx2"`` path two to
 eight lanes of a shape-1 Dahl plant (the default stage's friction) under a plain PID or
 PID + NIASA in f64 run whole samples four to a 256-bit register (noise, quantiser, controller,
-delay line, amplifier, plant), and other lanes' plant substeps and noise draws run so; on
+delay line, amplifier, plant), and other lanes' noise draws and plant substeps (of a shape-1
+Dahl, LuGre or Maxwell-slip plant) run so; on
 ``"portable"`` lane by lane, in groups of four. Both paths give the same bits (the tests
 compare them), so the choice changes only the speed. The default is the widest path the
 CPU runs, or the one the environment variable ``NIASA_SIMD`` names (read once per process: the

@@ -32,7 +32,7 @@ use crate::friction::{DahlLanes, DahlState, FrictionState};
 use crate::noise::FourStreams;
 use crate::plant::{Plant, PlantState};
 use crate::profile::Reference;
-use crate::simd::{each_lane, lanes_of, Simd};
+use crate::simd::{clamp, each_lane, lanes_of, Simd};
 use crate::trace::Recorder;
 
 /// NIASA's model in one lane: `T/tau_d` \[-\], the model, its state.
@@ -178,16 +178,6 @@ struct LawLanes<const G: usize> {
 #[inline]
 fn mask_of<const G: usize>(on: impl Fn(usize) -> bool) -> [__m256d; G] {
     lanes_of(|l| if on(l) { f64::from_bits(u64::MAX) } else { 0.0 })
-}
-
-/// `f64::clamp` / `Real::clamp`: `lo` below `lo`, then `hi` above `hi` (NaN stays NaN).
-///
-/// # Safety
-/// The CPU must have AVX2 (inlined into its caller's AVX2 code).
-#[inline(always)]
-unsafe fn clamp(x: __m256d, lo: __m256d, hi: __m256d) -> __m256d {
-    let x = _mm256_blendv_pd(x, lo, _mm256_cmp_pd::<_CMP_LT_OQ>(x, lo));
-    _mm256_blendv_pd(x, hi, _mm256_cmp_pd::<_CMP_GT_OQ>(x, hi))
 }
 
 impl<const G: usize> LawLanes<G> {
