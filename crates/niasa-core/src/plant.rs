@@ -203,3 +203,131 @@ impl Plant {
         }
     }
 }
+
+/// The friction of `4 G` lanes in AVX2 registers (lane `4g + k` in element `k` of group `g`),
+/// as [`Plant::advance_general_avx2`] moves it: each method the operations of the scalar
+/// [`FrictionState`]'s on each lane, in order, so its bits.
+#[cfg(target_arch = "x86_64")]
+pub(crate) trait FrictionLanes<const G: usize> {
+    /// Group `g`'s friction force \[N\] ([`FrictionState::force`]).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (inlined into the caller's AVX2 code).
+    unsafe fn force(&self, g: usize) -> core::arch::x86_64::__m256d;
+
+    /// Moves group `g` over a substep with displacement `dx` \[m\]
+    /// ([`FrictionState::advance`], the substep the plant's).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (inlined into the caller's AVX2 code).
+    unsafe fn advance(&mut self, g: usize, dx: core::arch::x86_64::__m256d);
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Plant {
+    /// [`Plant::advance_general`] of `LANES = 4 G` lanes without a structural mode in AVX2
+    /// registers, their friction `fr` (loaded from and stored back into `st` by the caller):
+    /// half kick, then per substep the drift, the friction moved over it, the current's lag and
+    /// a kick, each lane the scalar scheme's IEEE operations in the same order (no FMA), so
+    /// its bits. The `G` groups' substeps are independent chains side by side.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(crate) unsafe fn advance_general_avx2<
+        S: FrictionState,
+        const G: usize,
+        const LANES: usize,
+    >(
+        &self,
+        st: &mut [&mut PlantState<S>; LANES],
+        fr: &mut impl FrictionLanes<G>,
+        i_cmd: [f64; LANES],
+        f_noise: [f64; LANES],
+    ) {
+        use crate::simd::{each_lane, lanes_of};
+        use core::arch::x86_64::*;
+        debug_assert_eq!(LANES, 4 * G);
+        let all = _mm256_set1_pd;
+        let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+        let mut x = lanes_of::<G>(|l| st[l].x);
+        let mut v = lanes_of::<G>(|l| st[l].v);
+        let mut i = lanes_of::<G>(|l| st[l].current);
+        let i_cmd = lanes_of::<G>(|l| i_cmd[l]);
+        let f_noise = lanes_of::<G>(|l| f_noise[l]);
+        let (inv_m, kf_m, c_m) = (all(self.inv_m), all(self.kf_m), all(self.c_m));
+        let (h, lag) = (all(self.h), all(self.lag));
+        let mut a_ext = [_mm256_setzero_pd(); G];
+        for g in 0..G {
+            a_ext[g] = add(all(self.bias_m), mul(f_noise[g], inv_m));
+        }
+        // `a_ext + kf_m i - F inv_m - c_m v`, left to right.
+        let accel =
+            |g: usize, i, f, v| sub(sub(add(a_ext[g], mul(kf_m, i)), mul(f, inv_m)), mul(c_m, v));
+        for g in 0..G {
+            v[g] = add(
+                v[g],
+                mul(all(self.half_h), accel(g, i[g], fr.force(g), v[g])),
+            );
+        }
+        for j in 0..self.substeps {
+            let k = all(if j + 1 == self.substeps {
+                self.half_h
+            } else {
+                self.h
+            });
+            for g in 0..G {
+                let dx = mul(h, v[g]);
+                x[g] = add(x[g], dx);
+                fr.advance(g, dx);
+                i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
+                v[g] = add(v[g], mul(k, accel(g, i[g], fr.force(g), v[g])));
+            }
+        }
+        each_lane(&x, |l, e| st[l].x = e);
+        each_lane(&v, |l, e| st[l].v = e);
+        each_lane(&i, |l, e| st[l].current = e);
+    }
+}
+
+/// The check of a model's AVX2 plant lanes: `periods` control periods of the lanes `start`
+/// (four or eight, in one call), random currents in ±3 A and disturbances in ±0.5 N (seeded
+/// `seed`) except lane `held.0`'s, held at `(held.1, held.2)`, on the portable path and on the
+/// AVX2 path side by side; fails unless `bits` of every lane agree after every period. The
+/// AVX2 lanes' end states, and the periods in which lane 0's `direction` changed.
+#[cfg(test)]
+pub(crate) fn avx2_against_portable<S: FrictionState>(
+    plant: &Plant,
+    start: &[PlantState<S>],
+    periods: usize,
+    seed: u64,
+    held: (usize, f64, f64),
+    bits: impl Fn(&PlantState<S>) -> Vec<u64>,
+    direction: impl Fn(&PlantState<S>) -> f64,
+) -> (Vec<PlantState<S>>, usize) {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let (mut a, mut b) = (start.to_vec(), start.to_vec());
+    let mut flips = 0;
+    for _ in 0..periods {
+        let mut i_cmd: [f64; 8] = core::array::from_fn(|_| rng.random_range(-3.0..3.0));
+        let mut f_noise: [f64; 8] = core::array::from_fn(|_| rng.random_range(-0.5..0.5));
+        (i_cmd[held.0], f_noise[held.0]) = (held.1, held.2);
+        let before = direction(&a[0]);
+        for (states, simd) in [(&mut a, Simd::Portable), (&mut b, Simd::Avx2)] {
+            if let Ok(eight) = <&mut [PlantState<S>; 8]>::try_from(states.as_mut_slice()) {
+                plant.advance_lanes(eight.each_mut(), i_cmd, f_noise, simd);
+            } else if let Ok(four) = <&mut [PlantState<S>; 4]>::try_from(states.as_mut_slice()) {
+                let (i4, f4) = (i_cmd[..4].try_into(), f_noise[..4].try_into());
+                plant.advance_lanes(four.each_mut(), i4.unwrap(), f4.unwrap(), simd);
+            } else {
+                panic!("four or eight lanes, not {}", start.len());
+            }
+        }
+        flips += usize::from(direction(&a[0]) != before);
+        for (l, (p, q)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(bits(p), bits(q), "lane {l} of {}", start.len());
+        }
+    }
+    (b, flips)
+}

@@ -319,22 +319,7 @@ impl FrictionState for DahlState {
         if !st.iter().all(|s| s.friction.unit_shape) {
             return false;
         }
-        #[cfg(target_arch = "x86_64")]
-        if simd == Simd::Avx2 {
-            // SAFETY: the AVX2 path is chosen only when the CPU has AVX2 (`Simd::available`,
-            // checked by `crate::simd`).
-            match LANES {
-                4 => {
-                    unsafe { advance_avx2::<1, LANES>(plant, st, i_cmd, f_noise) };
-                    return true;
-                }
-                8 => {
-                    unsafe { advance_avx2::<2, LANES>(plant, st, i_cmd, f_noise) };
-                    return true;
-                }
-                _ => {}
-            }
-        }
+        avx2_lanes!(advance_avx2::<LANES>, simd, plant, st, i_cmd, f_noise);
         let _ = simd;
         let p = plant;
         let mut a_ext = [0.0; LANES];

@@ -186,21 +186,7 @@ impl FrictionState for LuGreState {
         f_noise: [f64; LANES],
         simd: Simd,
     ) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if simd == Simd::Avx2 {
-            // SAFETY: the AVX2 path is chosen only when the CPU has AVX2 (`Simd::available`).
-            match LANES {
-                4 => {
-                    unsafe { advance_avx2::<1, LANES>(plant, st, i_cmd, f_noise) };
-                    return true;
-                }
-                8 => {
-                    unsafe { advance_avx2::<2, LANES>(plant, st, i_cmd, f_noise) };
-                    return true;
-                }
-                _ => {}
-            }
-        }
+        avx2_lanes!(advance_avx2::<LANES>, simd, plant, st, i_cmd, f_noise);
         let _ = (plant, st, i_cmd, f_noise, simd);
         false
     }
@@ -222,12 +208,8 @@ impl FrictionState for LuGreState {
 }
 
 /// [`FrictionState::advance_fused_lanes`] of `LANES = 4 G` LuGre lanes without a structural
-/// mode with AVX2, lane `4g + k` in element `k` of the `g`-th register of each quantity: the
-/// plant's general substep (`Plant::advance_general`: half kick, then per substep the drift,
-/// [`LuGreParams::advance`] over it, the current's lag and a kick) with the same IEEE
-/// operations in the same order on each lane (no FMA; the displacement's zero and sign tests
-/// as blends; the exponentials [`crate::exp::exp_avx2`], the scalar one's bits), so each lane's
-/// bits are the scalar kernel's. The `G` groups' substeps are independent chains side by side.
+/// mode with AVX2: the plant's general substep in registers ([`Plant::advance_general_avx2`])
+/// with [`LuGreLanes`].
 ///
 /// # Safety
 /// The CPU must have AVX2.
@@ -239,85 +221,89 @@ unsafe fn advance_avx2<const G: usize, const LANES: usize>(
     i_cmd: [f64; LANES],
     f_noise: [f64; LANES],
 ) {
-    use crate::exp::exp_avx2;
     use crate::simd::{each_lane, lanes_of};
-    use core::arch::x86_64::*;
-    debug_assert_eq!(LANES, 4 * G);
-    let all = _mm256_set1_pd;
-    let (add, sub, mul, div) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
-    let sign = all(-0.0);
     let model = |f: fn(&LuGre) -> f64| lanes_of::<G>(|l| f(&st[l].friction.model));
-    let (sigma0, sigma1, sigma2) = (
-        model(|m| m.sigma0),
-        model(|m| m.sigma1),
-        model(|m| m.sigma2),
-    );
-    let (fc, fs, vs) = (model(|m| m.fc), model(|m| m.fs), model(|m| m.vs));
-    let mut x = lanes_of::<G>(|l| st[l].x);
-    let mut v = lanes_of::<G>(|l| st[l].v);
-    let mut i = lanes_of::<G>(|l| st[l].current);
-    let mut z = lanes_of::<G>(|l| st[l].friction.st.z);
-    let mut force = lanes_of::<G>(|l| st[l].friction.st.force);
-    let mut s = lanes_of::<G>(|l| st[l].friction.st.s);
-    let i_cmd = lanes_of::<G>(|l| i_cmd[l]);
-    let f_noise = lanes_of::<G>(|l| f_noise[l]);
-    let (bias_m, inv_m, kf_m, c_m) = (all(p.bias_m), all(p.inv_m), all(p.kf_m), all(p.c_m));
-    let (h, lag, zero, one) = (all(p.h), all(p.lag), _mm256_setzero_pd(), all(1.0));
-    let mut a_ext = [zero; G];
-    for g in 0..G {
-        a_ext[g] = add(bias_m, mul(f_noise[g], inv_m));
-    }
-    // `a_ext + kf_m i - F inv_m - c_m v`, left to right.
-    let accel = |g: usize, i, force, v| {
-        sub(
-            sub(add(a_ext[g], mul(kf_m, i)), mul(force, inv_m)),
-            mul(c_m, v),
-        )
+    let mut fr = LuGreLanes {
+        sigma0: model(|m| m.sigma0),
+        sigma1: model(|m| m.sigma1),
+        sigma2: model(|m| m.sigma2),
+        fc: model(|m| m.fc),
+        fs: model(|m| m.fs),
+        vs: model(|m| m.vs),
+        h: core::arch::x86_64::_mm256_set1_pd(p.h),
+        z: lanes_of(|l| st[l].friction.st.z),
+        force: lanes_of(|l| st[l].friction.st.force),
+        s: lanes_of(|l| st[l].friction.st.s),
     };
-    for g in 0..G {
-        v[g] = add(v[g], mul(all(p.half_h), accel(g, i[g], force[g], v[g])));
+    // SAFETY: this function's CPU has AVX2.
+    unsafe { p.advance_general_avx2(st, &mut fr, i_cmd, f_noise) };
+    each_lane(&fr.z, |l, e| st[l].friction.st.z = e);
+    each_lane(&fr.force, |l, e| st[l].friction.st.force = e);
+    each_lane(&fr.s, |l, e| st[l].friction.st.s = e);
+}
+
+/// LuGre's parameters and state of `4 G` lanes in AVX2 registers, and the plant's substep `h`
+/// \[s\]: [`LuGreParams::advance`] on each lane with the same IEEE operations in the same
+/// order (the displacement's zero and sign tests as blends; the exponentials
+/// [`crate::exp::exp_avx2`], the scalar one's bits).
+#[cfg(target_arch = "x86_64")]
+struct LuGreLanes<const G: usize> {
+    sigma0: [core::arch::x86_64::__m256d; G],
+    sigma1: [core::arch::x86_64::__m256d; G],
+    sigma2: [core::arch::x86_64::__m256d; G],
+    fc: [core::arch::x86_64::__m256d; G],
+    fs: [core::arch::x86_64::__m256d; G],
+    vs: [core::arch::x86_64::__m256d; G],
+    h: core::arch::x86_64::__m256d,
+    z: [core::arch::x86_64::__m256d; G],
+    force: [core::arch::x86_64::__m256d; G],
+    s: [core::arch::x86_64::__m256d; G],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<const G: usize> crate::plant::FrictionLanes<G> for LuGreLanes<G> {
+    #[inline(always)]
+    unsafe fn force(&self, g: usize) -> core::arch::x86_64::__m256d {
+        self.force[g]
     }
-    for j in 0..p.substeps {
-        let k = all(if j + 1 == p.substeps { p.half_h } else { p.h });
-        for g in 0..G {
-            let dx = mul(h, v[g]);
-            x[g] = add(x[g], dx);
-            // LuGreParams::advance; a lane that did not move keeps z and s, its force
-            // `sigma0 z`.
-            let still = _mm256_cmp_pd::<_CMP_EQ_OQ>(dx, zero);
-            let vel = div(dx, h);
-            let back = _mm256_cmp_pd::<_CMP_LT_OQ>(dx, zero);
-            let s_new = _mm256_blendv_pd(one, all(-1.0), back);
-            let r = div(vel, vs[g]);
-            let stribeck = exp_avx2(mul(_mm256_xor_pd(r, sign), r));
-            let gv = add(fc[g], mul(sub(fs[g], fc[g]), stribeck));
-            let z_ss = div(mul(s_new, gv), sigma0[g]);
-            let z0 = z[g];
-            let decay = exp_avx2(div(
-                mul(_mm256_xor_pd(sigma0[g], sign), _mm256_andnot_pd(sign, dx)),
-                gv,
-            ));
-            let z_new = add(z_ss, mul(sub(z0, z_ss), decay));
-            let f_new = add(
-                add(
-                    mul(sigma0[g], z_new),
-                    div(mul(sigma1[g], sub(z_new, z0)), h),
-                ),
-                mul(sigma2[g], vel),
-            );
-            z[g] = _mm256_blendv_pd(z_new, z0, still);
-            s[g] = _mm256_blendv_pd(s_new, s[g], still);
-            force[g] = _mm256_blendv_pd(f_new, mul(sigma0[g], z0), still);
-            i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
-            v[g] = add(v[g], mul(k, accel(g, i[g], force[g], v[g])));
-        }
+
+    /// A lane that did not move keeps `z` and its direction, its force `sigma0 z`.
+    #[inline(always)]
+    unsafe fn advance(&mut self, g: usize, dx: core::arch::x86_64::__m256d) {
+        use crate::exp::exp_avx2;
+        use core::arch::x86_64::*;
+        let all = _mm256_set1_pd;
+        let (add, sub, mul, div) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd);
+        let (sign, zero, h) = (all(-0.0), _mm256_setzero_pd(), self.h);
+        let (sigma0, fc) = (self.sigma0[g], self.fc[g]);
+        let still = _mm256_cmp_pd::<_CMP_EQ_OQ>(dx, zero);
+        let vel = div(dx, h);
+        let back = _mm256_cmp_pd::<_CMP_LT_OQ>(dx, zero);
+        let s_new = _mm256_blendv_pd(all(1.0), all(-1.0), back);
+        let r = div(vel, self.vs[g]);
+        // SAFETY: the caller's CPU has AVX2.
+        let stribeck = unsafe { exp_avx2(mul(_mm256_xor_pd(r, sign), r)) };
+        let gv = add(fc, mul(sub(self.fs[g], fc), stribeck));
+        let z_ss = div(mul(s_new, gv), sigma0);
+        let z0 = self.z[g];
+        let arg = div(
+            mul(_mm256_xor_pd(sigma0, sign), _mm256_andnot_pd(sign, dx)),
+            gv,
+        );
+        // SAFETY: the caller's CPU has AVX2.
+        let decay = unsafe { exp_avx2(arg) };
+        let z_new = add(z_ss, mul(sub(z0, z_ss), decay));
+        let f_new = add(
+            add(
+                mul(sigma0, z_new),
+                div(mul(self.sigma1[g], sub(z_new, z0)), h),
+            ),
+            mul(self.sigma2[g], vel),
+        );
+        self.z[g] = _mm256_blendv_pd(z_new, z0, still);
+        self.s[g] = _mm256_blendv_pd(s_new, self.s[g], still);
+        self.force[g] = _mm256_blendv_pd(f_new, mul(sigma0, z0), still);
     }
-    each_lane(&x, |l, e| st[l].x = e);
-    each_lane(&v, |l, e| st[l].v = e);
-    each_lane(&i, |l, e| st[l].current = e);
-    each_lane(&z, |l, e| st[l].friction.st.z = e);
-    each_lane(&force, |l, e| st[l].friction.st.force = e);
-    each_lane(&s, |l, e| st[l].friction.st.s = e);
 }
 
 #[cfg(test)]
@@ -369,18 +355,17 @@ mod tests {
     }
 
     /// Fails if an AVX2 lane of the plant with LuGre friction differs in any bit from the
-    /// scalar plant (the portable path, lane by lane): 2,000 periods of eight lanes in one call
+    /// scalar plant (the portable path, lane by lane): 4,000 periods of eight lanes in one call
     /// (two registers) and of four, random commands and disturbances, each lane its own model
     /// — one with viscous friction, one whose Stribeck velocity is so small that sliding sends
     /// the exponential to its far path, a stiff one — and one lane that never moves (the
     /// zero-displacement rule: its force `sigma0 z`, its direction kept), reversals included.
-    /// Catches e.g. a reordered sum (no FMA), a missing blend of the still lane, or the
-    /// direction's sign test on the velocity instead of the displacement.
+    /// Catches e.g. a reordered sum (no FMA), a missing blend of the still lane, or a quotient
+    /// formed by a reciprocal.
     #[test]
     fn avx2_lanes_equal_portable_lanes_bit_for_bit() {
         use crate::plant::{Plant, PlantState};
         use crate::simd::Simd;
-        use rand::{Rng, SeedableRng};
         if !Simd::Avx2.available() {
             return;
         }
@@ -418,41 +403,27 @@ mod tests {
                 friction,
             }
         };
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
         let mut flips = 0;
         for lanes in [8usize, 4] {
-            let mut a: Vec<PlantState<LuGreState>> = (0..lanes).map(start).collect();
-            let mut b = a.clone();
-            for _ in 0..2_000 {
-                let mut i_cmd: [f64; 8] = core::array::from_fn(|_| rng.random_range(-3.0..3.0));
-                let mut f_noise: [f64; 8] = core::array::from_fn(|_| rng.random_range(-0.5..0.5));
-                (i_cmd[7], f_noise[7]) = (0.0, f7);
-                let before = a[0].friction.st.s;
-                for (states, simd) in [(&mut a, Simd::Portable), (&mut b, Simd::Avx2)] {
-                    if lanes == 8 {
-                        let eight: &mut [PlantState<LuGreState>; 8] =
-                            states.as_mut_slice().try_into().unwrap();
-                        plant.advance_lanes(eight.each_mut(), i_cmd, f_noise, simd);
-                    } else {
-                        let four: &mut [PlantState<LuGreState>; 4] =
-                            states.as_mut_slice().try_into().unwrap();
-                        let (i4, f4) = (i_cmd[..4].try_into(), f_noise[..4].try_into());
-                        plant.advance_lanes(four.each_mut(), i4.unwrap(), f4.unwrap(), simd);
-                    }
-                }
-                flips += usize::from(a[0].friction.st.s != before);
-                for (l, (p, q)) in a.iter().zip(&b).enumerate() {
-                    let bits = |s: &PlantState<LuGreState>| {
-                        [s.x, s.v, s.current, s.friction.st.z, s.friction.st.force]
-                            .map(f64::to_bits)
-                    };
-                    assert_eq!(bits(p), bits(q), "lane {l} of {lanes}");
-                    assert_eq!(p.friction.st.s, q.friction.st.s, "lane {l} of {lanes}");
-                }
-            }
+            let start: Vec<PlantState<LuGreState>> = (0..lanes).map(start).collect();
+            let (end, f) = crate::plant::avx2_against_portable(
+                &plant,
+                &start,
+                4_000,
+                9 + lanes as u64,
+                (7, 0.0, f7),
+                |s| {
+                    let st = s.friction.st;
+                    [s.x, s.v, s.current, st.z, st.force, st.s]
+                        .map(f64::to_bits)
+                        .to_vec()
+                },
+                |s| s.friction.st.s,
+            );
+            flips += f;
             if lanes == 8 {
-                let still = b[7].friction.st;
-                assert!(b[7].v == 0.0 && (still.z, still.force, still.s) == (z7, f7, s7));
+                let still = end[7].friction.st;
+                assert!(end[7].v == 0.0 && (still.z, still.force, still.s) == (z7, f7, s7));
             }
         }
         assert!(flips > 100, "only {flips} reversals");

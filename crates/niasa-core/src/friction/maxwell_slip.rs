@@ -221,24 +221,11 @@ impl FrictionState for MaxwellSlipState {
         f_noise: [f64; LANES],
         simd: Simd,
     ) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if simd == Simd::Avx2
-            && st
-                .iter()
-                .all(|s| s.friction.model.len == st[0].friction.model.len)
+        if st
+            .iter()
+            .all(|s| s.friction.model.len == st[0].friction.model.len)
         {
-            // SAFETY: the AVX2 path is chosen only when the CPU has AVX2 (`Simd::available`).
-            match LANES {
-                4 => {
-                    unsafe { advance_avx2::<1, LANES>(plant, st, i_cmd, f_noise) };
-                    return true;
-                }
-                8 => {
-                    unsafe { advance_avx2::<2, LANES>(plant, st, i_cmd, f_noise) };
-                    return true;
-                }
-                _ => {}
-            }
+            avx2_lanes!(advance_avx2::<LANES>, simd, plant, st, i_cmd, f_noise);
         }
         let _ = (plant, st, i_cmd, f_noise, simd);
         false
@@ -262,14 +249,9 @@ impl FrictionState for MaxwellSlipState {
     }
 }
 
-/// [`FrictionState::advance_fused_lanes`] of `LANES = 4 G` Maxwell-slip lanes of `n` elements
-/// each, without a structural mode, with AVX2, lane `4g + k` in element `k` of the `g`-th
-/// register of each quantity: the plant's general substep (`Plant::advance_general`: half
-/// kick, then per substep the drift, [`step`] over it, the current's lag and a kick of
-/// [`force`]) with the same IEEE operations in the same order on each lane (no FMA; the clamp
-/// as `f64::clamp`, the direction's test as a blend, the force summed in element order from
-/// `-0.0` as `f64`'s `Sum`), so each lane's bits are the scalar kernel's. Each element's limit
-/// `f_i / k_i` is formed once per call (the scalar step forms the same quotient each substep).
+/// [`FrictionState::advance_fused_lanes`] of `LANES = 4 G` Maxwell-slip lanes of one element
+/// count, without a structural mode, with AVX2: the plant's general substep in registers
+/// ([`Plant::advance_general_avx2`]) with [`SlipLanes`].
 ///
 /// # Safety
 /// The CPU must have AVX2.
@@ -281,74 +263,74 @@ unsafe fn advance_avx2<const G: usize, const LANES: usize>(
     i_cmd: [f64; LANES],
     f_noise: [f64; LANES],
 ) {
-    use crate::simd::{clamp, each_lane, lanes_of};
-    use core::arch::x86_64::*;
-    debug_assert_eq!(LANES, 4 * G);
-    let all = _mm256_set1_pd;
-    let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
-    let sign = all(-0.0);
+    use crate::simd::{each_lane, lanes_of};
     let n = st[0].friction.model.len;
-    let zero = _mm256_setzero_pd();
-    let mut k = [[zero; G]; MAX_ELEMENTS];
-    let mut w = [[zero; G]; MAX_ELEMENTS];
-    let mut d = [[zero; G]; MAX_ELEMENTS];
+    let zero = core::arch::x86_64::_mm256_setzero_pd();
+    let mut fr = SlipLanes {
+        n,
+        k: [[zero; G]; MAX_ELEMENTS],
+        w: [[zero; G]; MAX_ELEMENTS],
+        d: [[zero; G]; MAX_ELEMENTS],
+        s: lanes_of(|l| st[l].friction.s),
+    };
     for e in 0..n {
-        k[e] = lanes_of(|l| st[l].friction.model.stiffness[e]);
-        w[e] = lanes_of(|l| {
+        fr.k[e] = lanes_of(|l| st[l].friction.model.stiffness[e]);
+        fr.w[e] = lanes_of(|l| {
             let m = &st[l].friction.model;
             m.slip_force[e] / m.stiffness[e]
         });
-        d[e] = lanes_of(|l| st[l].friction.deflection[e]);
+        fr.d[e] = lanes_of(|l| st[l].friction.deflection[e]);
     }
-    let mut x = lanes_of::<G>(|l| st[l].x);
-    let mut v = lanes_of::<G>(|l| st[l].v);
-    let mut i = lanes_of::<G>(|l| st[l].current);
-    let mut s = lanes_of::<G>(|l| st[l].friction.s);
-    let i_cmd = lanes_of::<G>(|l| i_cmd[l]);
-    let f_noise = lanes_of::<G>(|l| f_noise[l]);
-    let (bias_m, inv_m, kf_m, c_m) = (all(p.bias_m), all(p.inv_m), all(p.kf_m), all(p.c_m));
-    let (h, lag) = (all(p.h), all(p.lag));
-    let mut a_ext = [zero; G];
-    for g in 0..G {
-        a_ext[g] = add(bias_m, mul(f_noise[g], inv_m));
+    // SAFETY: this function's CPU has AVX2.
+    unsafe { p.advance_general_avx2(st, &mut fr, i_cmd, f_noise) };
+    each_lane(&fr.s, |l, e| st[l].friction.s = e);
+    for (e, de) in fr.d.iter().enumerate().take(n) {
+        each_lane(de, |l, x| st[l].friction.deflection[e] = x);
     }
-    // `Σ k_e d_e` from `-0.0`, in element order.
-    let force = |d: &[[__m256d; G]; MAX_ELEMENTS], g: usize| {
-        let mut f = sign;
-        for e in 0..n {
-            f = add(f, mul(k[e][g], d[e][g]));
+}
+
+/// Maxwell-slip elements of `4 G` lanes of `n` elements each in AVX2 registers: stiffnesses
+/// \[N/m\], deflection limits `f_i / k_i` \[m\] (formed once: the scalar step forms the same
+/// quotient each substep), deflections \[m\], the remembered direction. [`step`] and
+/// [`force`] on each lane with the same IEEE operations in the same order (the clamp as
+/// `f64::clamp`, the direction's test as a blend, the force summed in element order from
+/// `-0.0` as `f64`'s `Sum`).
+#[cfg(target_arch = "x86_64")]
+struct SlipLanes<const G: usize> {
+    n: usize,
+    k: [[core::arch::x86_64::__m256d; G]; MAX_ELEMENTS],
+    w: [[core::arch::x86_64::__m256d; G]; MAX_ELEMENTS],
+    d: [[core::arch::x86_64::__m256d; G]; MAX_ELEMENTS],
+    s: [core::arch::x86_64::__m256d; G],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<const G: usize> crate::plant::FrictionLanes<G> for SlipLanes<G> {
+    #[inline(always)]
+    unsafe fn force(&self, g: usize) -> core::arch::x86_64::__m256d {
+        use core::arch::x86_64::*;
+        let mut f = _mm256_set1_pd(-0.0);
+        for e in 0..self.n {
+            f = _mm256_add_pd(f, _mm256_mul_pd(self.k[e][g], self.d[e][g]));
         }
         f
-    };
-    // `a_ext + kf_m i - F inv_m - c_m v`, left to right.
-    let accel =
-        |g: usize, i, f, v| sub(sub(add(a_ext[g], mul(kf_m, i)), mul(f, inv_m)), mul(c_m, v));
-    for g in 0..G {
-        v[g] = add(v[g], mul(all(p.half_h), accel(g, i[g], force(&d, g), v[g])));
     }
-    for j in 0..p.substeps {
-        let kick = all(if j + 1 == p.substeps { p.half_h } else { p.h });
-        for g in 0..G {
-            let dx = mul(h, v[g]);
-            x[g] = add(x[g], dx);
-            // `step`: the direction of a displacement that is not zero (NaN included).
-            let moved = _mm256_cmp_pd::<_CMP_NEQ_UQ>(dx, zero);
-            let back = _mm256_cmp_pd::<_CMP_LT_OQ>(dx, zero);
-            let s_new = _mm256_blendv_pd(all(1.0), all(-1.0), back);
-            s[g] = _mm256_blendv_pd(s[g], s_new, moved);
-            for e in 0..n {
-                d[e][g] = clamp(add(d[e][g], dx), _mm256_xor_pd(w[e][g], sign), w[e][g]);
-            }
-            i[g] = add(i_cmd[g], mul(sub(i[g], i_cmd[g]), lag));
-            v[g] = add(v[g], mul(kick, accel(g, i[g], force(&d, g), v[g])));
+
+    /// The direction of a displacement that is not zero (NaN included), then each element.
+    #[inline(always)]
+    unsafe fn advance(&mut self, g: usize, dx: core::arch::x86_64::__m256d) {
+        use core::arch::x86_64::*;
+        let (zero, sign) = (_mm256_setzero_pd(), _mm256_set1_pd(-0.0));
+        let moved = _mm256_cmp_pd::<_CMP_NEQ_UQ>(dx, zero);
+        let back = _mm256_cmp_pd::<_CMP_LT_OQ>(dx, zero);
+        let s_new = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_set1_pd(-1.0), back);
+        self.s[g] = _mm256_blendv_pd(self.s[g], s_new, moved);
+        for e in 0..self.n {
+            let w = self.w[e][g];
+            let d = _mm256_add_pd(self.d[e][g], dx);
+            // SAFETY: the caller's CPU has AVX2.
+            self.d[e][g] = unsafe { crate::simd::clamp(d, _mm256_xor_pd(w, sign), w) };
         }
-    }
-    each_lane(&x, |l, e| st[l].x = e);
-    each_lane(&v, |l, e| st[l].v = e);
-    each_lane(&i, |l, e| st[l].current = e);
-    each_lane(&s, |l, e| st[l].friction.s = e);
-    for (e, de) in d.iter().enumerate().take(n) {
-        each_lane(de, |l, x| st[l].friction.deflection[e] = x);
     }
 }
 
@@ -362,13 +344,12 @@ mod tests {
     /// model of eight elements (the default Dahl's match, a stiffer and weaker one, one with
     /// uneven elements), one lane that never moves with its remembered direction negative;
     /// and lanes of unequal element counts (the scalar lanes). Catches e.g. a force summed in
-    /// another order or from `+0.0`, the direction set by a zero displacement, or a clamp
-    /// that is not `f64::clamp`.
+    /// another order, the direction set by a zero displacement, a limit formed by a
+    /// reciprocal, or a clamp that is not `f64::clamp`.
     #[test]
     fn avx2_lanes_equal_portable_lanes_bit_for_bit() {
         use crate::plant::{Plant, PlantState};
         use crate::simd::Simd;
-        use rand::{Rng, SeedableRng};
         if !Simd::Avx2.available() {
             return;
         }
@@ -407,41 +388,26 @@ mod tests {
             }
         };
         let unequal = [models[0], MaxwellSlip::matching(&dahl, 5).unwrap()];
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
         let mut flips = 0;
         for (lanes, models) in [(8usize, &models[..]), (4, &models[..]), (8, &unequal[..])] {
-            let mut a: Vec<PlantState<MaxwellSlipState>> =
+            let start: Vec<PlantState<MaxwellSlipState>> =
                 (0..lanes).map(|l| start(l, models)).collect();
-            let mut b = a.clone();
-            for _ in 0..2_000 {
-                let mut i_cmd: [f64; 8] = core::array::from_fn(|_| rng.random_range(-3.0..3.0));
-                let mut f_noise: [f64; 8] = core::array::from_fn(|_| rng.random_range(-0.5..0.5));
-                (i_cmd[7], f_noise[7]) = (0.0, 0.0);
-                let before = a[0].friction.s;
-                for (states, simd) in [(&mut a, Simd::Portable), (&mut b, Simd::Avx2)] {
-                    if lanes == 8 {
-                        let eight: &mut [PlantState<MaxwellSlipState>; 8] =
-                            states.as_mut_slice().try_into().unwrap();
-                        plant.advance_lanes(eight.each_mut(), i_cmd, f_noise, simd);
-                    } else {
-                        let four: &mut [PlantState<MaxwellSlipState>; 4] =
-                            states.as_mut_slice().try_into().unwrap();
-                        let (i4, f4) = (i_cmd[..4].try_into(), f_noise[..4].try_into());
-                        plant.advance_lanes(four.each_mut(), i4.unwrap(), f4.unwrap(), simd);
-                    }
-                }
-                flips += usize::from(a[0].friction.s != before);
-                for (l, (p, q)) in a.iter().zip(&b).enumerate() {
-                    let bits = |s: &PlantState<MaxwellSlipState>| {
-                        let mut b = vec![s.x, s.v, s.current, s.friction.s];
-                        b.extend_from_slice(&s.friction.deflection);
-                        b.into_iter().map(f64::to_bits).collect::<Vec<_>>()
-                    };
-                    assert_eq!(bits(p), bits(q), "lane {l} of {lanes}");
-                }
-            }
+            let (end, f) = crate::plant::avx2_against_portable(
+                &plant,
+                &start,
+                2_000,
+                11,
+                (7, 0.0, 0.0),
+                |s| {
+                    let mut b = vec![s.x, s.v, s.current, s.friction.s];
+                    b.extend_from_slice(&s.friction.deflection);
+                    b.into_iter().map(f64::to_bits).collect()
+                },
+                |s| s.friction.s,
+            );
+            flips += f;
             if lanes == 8 {
-                assert!(b[7].v == 0.0 && b[7].friction.s == -1.0);
+                assert!(end[7].v == 0.0 && end[7].friction.s == -1.0);
             }
         }
         assert!(flips > 100, "only {flips} reversals");
