@@ -16,14 +16,15 @@
 //! (elements with Stribeck slip levels and a sliding rate law, exact). A new model is one file here and one arm of the `friction_family!` declaration below.
 
 /// In a model's [`FrictionState::advance_fused_lanes`] with `LANES` lanes: on the AVX2 path
-/// (`simd`), runs the model's `kernel::<G, LANES>(plant, st, i_cmd, f_noise)` (four lanes in
-/// one register, `G = 1`; eight in two, `G = 2`) and returns `true`; otherwise falls through.
+/// (`simd`) of a CPU that has AVX2 (tested here too: the trait and `Plant::advance_lanes` are
+/// public, so `simd` may come from a caller that never asked the CPU), runs the model's
+/// `kernel::<G, LANES>(plant, st, i_cmd, f_noise)` (four lanes in one register, `G = 1`; eight
+/// in two, `G = 2`) and returns `true`; otherwise falls through.
 macro_rules! avx2_lanes {
     ($kernel:ident::<$lanes:ident>, $simd:expr, $plant:expr, $st:expr, $i_cmd:expr, $f_noise:expr) => {
         #[cfg(target_arch = "x86_64")]
-        if $simd == crate::simd::Simd::Avx2 {
-            // SAFETY: the AVX2 path is chosen only when the CPU has AVX2 (`Simd::available`,
-            // checked by `crate::simd`).
+        if $simd == crate::simd::Simd::Avx2 && crate::simd::Simd::Avx2.available() {
+            // SAFETY: the CPU has AVX2 (`Simd::available`, just tested).
             match $lanes {
                 4 => {
                     unsafe { $kernel::<1, $lanes>($plant, $st, $i_cmd, $f_noise) };

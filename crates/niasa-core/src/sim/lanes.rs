@@ -118,7 +118,7 @@ pub(super) fn run<S: FrictionState, C: ControlState, R: Recorder>(
     if references.iter().any(|(r, _)| !r.injection.is_empty()) {
         return None;
     }
-    let mut padding = vec![Vec::with_capacity(n); lanes - m];
+    let mut padding: Vec<Vec<f64>> = (m..lanes).map(|_| Vec::with_capacity(n)).collect();
     let mut errors = Vec::with_capacity(lanes);
     for rec in recs.iter_mut() {
         errors.push(rec.errors()?);
