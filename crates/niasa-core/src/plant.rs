@@ -291,13 +291,12 @@ impl Plant {
 }
 
 /// The check of a model's AVX2 plant lanes: `periods` control periods of the lanes `start`
-/// (four or eight, in one call), random currents in ±3 A and disturbances in ±0.5 N (seeded
+/// (four or eight, in one call) on the default stage without its bias force, random currents in ±3 A and disturbances in ±0.5 N (seeded
 /// `seed`) except lane `held.0`'s, held at `(held.1, held.2)`, on the portable path and on the
 /// AVX2 path side by side; fails unless `bits` of every lane agree after every period. The
 /// AVX2 lanes' end states, and the periods in which lane 0's `direction` changed.
 #[cfg(test)]
 pub(crate) fn avx2_against_portable<S: FrictionState>(
-    plant: &Plant,
     start: &[PlantState<S>],
     periods: usize,
     seed: u64,
@@ -306,6 +305,10 @@ pub(crate) fn avx2_against_portable<S: FrictionState>(
     direction: impl Fn(&PlantState<S>) -> f64,
 ) -> (Vec<PlantState<S>>, usize) {
     use rand::{Rng, SeedableRng};
+    let plant = Plant::new(&Stage {
+        bias_force: 0.0,
+        ..Stage::als130h()
+    });
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
     let (mut a, mut b) = (start.to_vec(), start.to_vec());
     let mut flips = 0;

@@ -364,16 +364,11 @@ mod tests {
     /// formed by a reciprocal.
     #[test]
     fn avx2_lanes_equal_portable_lanes_bit_for_bit() {
-        use crate::plant::{Plant, PlantState};
+        use crate::plant::PlantState;
         use crate::simd::Simd;
         if !Simd::Avx2.available() {
             return;
         }
-        let stage = crate::Stage {
-            bias_force: 0.0,
-            ..crate::Stage::als130h()
-        };
-        let plant = Plant::new(&stage);
         let models = [
             model(),
             LuGre::new(8.66e6, 3948.0, 12.0, 0.64, 0.96, 1e-3).unwrap(),
@@ -407,7 +402,6 @@ mod tests {
         for lanes in [8usize, 4] {
             let start: Vec<PlantState<LuGreState>> = (0..lanes).map(start).collect();
             let (end, f) = crate::plant::avx2_against_portable(
-                &plant,
                 &start,
                 4_000,
                 9 + lanes as u64,

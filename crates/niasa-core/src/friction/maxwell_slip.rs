@@ -221,9 +221,12 @@ impl FrictionState for MaxwellSlipState {
         f_noise: [f64; LANES],
         simd: Simd,
     ) -> bool {
-        if st
-            .iter()
-            .all(|s| s.friction.model.len == st[0].friction.model.len)
+        // The element counts are compared only where the AVX2 kernel could run.
+        #[cfg(target_arch = "x86_64")]
+        if simd == Simd::Avx2
+            && st
+                .iter()
+                .all(|s| s.friction.model.len == st[0].friction.model.len)
         {
             avx2_lanes!(advance_avx2::<LANES>, simd, plant, st, i_cmd, f_noise);
         }
@@ -348,16 +351,11 @@ mod tests {
     /// reciprocal, or a clamp that is not `f64::clamp`.
     #[test]
     fn avx2_lanes_equal_portable_lanes_bit_for_bit() {
-        use crate::plant::{Plant, PlantState};
+        use crate::plant::PlantState;
         use crate::simd::Simd;
         if !Simd::Avx2.available() {
             return;
         }
-        let stage = crate::Stage {
-            bias_force: 0.0,
-            ..crate::Stage::als130h()
-        };
-        let plant = Plant::new(&stage);
         let dahl = Dahl::new(8.66e6, 0.64, 1.0).unwrap();
         let uneven: Vec<f64> = (1..=8).map(|e| 1e6 * (e * e) as f64).collect();
         let slips: Vec<f64> = (1..=8).map(|e| 0.02 * (9 - e) as f64).collect();
@@ -393,7 +391,6 @@ mod tests {
             let start: Vec<PlantState<MaxwellSlipState>> =
                 (0..lanes).map(|l| start(l, models)).collect();
             let (end, f) = crate::plant::avx2_against_portable(
-                &plant,
                 &start,
                 2_000,
                 11,
